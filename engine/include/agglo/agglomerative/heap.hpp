@@ -1,0 +1,74 @@
+#pragma once
+
+#include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/pair_order.hpp>
+
+#include <queue>
+#include <vector>
+
+namespace agglo {
+
+/// Heap-based greedy clustering of Walter et al. (RT 2008, Sec. 3.2): a k-d tree finds each
+/// cluster's best match, a lazily updated min-heap holds one entry per active cluster. Popping
+/// (A, B): A dead -> drop; B dead -> A's best match is searched again and pushed; both alive ->
+/// merge them, replace them by A+B in the k-d tree, push A+B's best match.
+///
+/// Exact for any dissimilarity, non-monotone ones included: the first valid entry popped is the
+/// globally smallest pair in the strict pair order (an entry computed before its partner's
+/// birth is stale with a value no larger than the true one, so it surfaces first and is
+/// refreshed). O(N log N) heap work plus O(N) k-d tree queries; sequential; reentrant.
+struct HeapBuilder {
+    struct Config {
+        KdTreeConfig index{};        ///< leaf size and rebuild policy of the k-d tree
+        BuildStats* stats = nullptr; ///< where to add work counters; null to skip
+    };
+
+    template <Dissimilarity D>
+    [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
+                                           const Config& config = {}) {
+        using Scalar = typename D::Scalar;
+        detail::MergeState<D> state(elements);
+        KdTree<D> index = state.leaf_index(config.index);
+        std::vector<std::uint8_t> alive(state.summary.size(), 0);
+        std::fill(alive.begin(), alive.begin() + std::ptrdiff_t(elements.size()), 1);
+
+        struct HeapEntry {
+            PairKey<Scalar> key;
+            std::uint32_t cluster, partner;
+            bool operator>(const HeapEntry& o) const { return o.key < key; }
+        };
+        std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap;
+        auto push_best = [&](std::uint32_t id) {
+            const Candidate<Scalar> c = index.best_match(id, state.summary[id], config.stats);
+            if (c.found())
+                heap.push({PairKey<Scalar>::of(c.d, state.min_element[id], c.partner_min), id, c.partner});
+        };
+        for (std::uint32_t i = 0; i < elements.size(); ++i) push_best(i);
+
+        while (!heap.empty()) {
+            const HeapEntry top = heap.top();
+            heap.pop();
+            if (config.stats) ++config.stats->heap_pops;
+            if (!alive[top.cluster]) continue;
+            if (!alive[top.partner]) {
+                push_best(top.cluster);
+                continue;
+            }
+            const std::uint32_t merged = state.merge(top.cluster, top.partner, top.key.d);
+            alive[top.cluster] = alive[top.partner] = 0;
+            alive[merged] = 1;
+            index.remove(top.cluster, config.stats);
+            index.remove(top.partner, config.stats);
+            index.insert(state.entry(merged));
+            push_best(merged);
+        }
+        if (state.next_id != state.summary.size())
+            throw InternalError("heap builder ended with " +
+                                std::to_string(state.summary.size() - state.next_id) + " merges missing");
+        if (config.stats) config.stats->merges += elements.size() - 1;
+        return std::move(state.tree);
+    }
+};
+
+} // namespace agglo

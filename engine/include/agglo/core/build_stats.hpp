@@ -1,0 +1,19 @@
+#pragma once
+
+#include <cstdint>
+
+namespace agglo {
+
+/// Work counters a builder fills in when its Config names a BuildStats; machine-independent
+/// measures of how much searching a build did (used by perf/ and the hang guards in tests).
+struct BuildStats {
+    std::uint64_t merges = 0;               ///< internal nodes created
+    std::uint64_t best_match_queries = 0;   ///< k-d tree (or brute-force) best-match searches
+    std::uint64_t nodes_visited = 0;        ///< k-d tree nodes opened by those searches
+    std::uint64_t distance_evaluations = 0; ///< calls of d(A, B)
+    std::uint64_t chain_steps = 0;          ///< pushes onto a nearest-neighbour chain
+    std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
+    std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
+};
+
+} // namespace agglo

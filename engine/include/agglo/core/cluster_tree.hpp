@@ -1,0 +1,93 @@
+#pragma once
+// The cluster tree as plain data, and the operations every builder's output supports.
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace agglo {
+
+using NodeIndex = std::uint32_t;
+inline constexpr NodeIndex no_node = std::numeric_limits<NodeIndex>::max();
+
+/// One node of a binary cluster tree. A leaf has no children and names its element; an
+/// internal node stands for the union of its two children, merged at dissimilarity `height`.
+struct ClusterNode {
+    NodeIndex left = no_node;    ///< first child, or no_node for a leaf
+    NodeIndex right = no_node;   ///< second child, or no_node for a leaf
+    NodeIndex element = no_node; ///< element index for a leaf, no_node for an internal node
+    double height = 0.0;         ///< d(left, right) at the merge (0 for a leaf)
+
+    [[nodiscard]] bool is_leaf() const { return left == no_node; }
+};
+
+/// A binary cluster tree over N elements: 2N-1 nodes, node i < N is the leaf of element i,
+/// nodes N..2N-2 are internal in the order the builder created them, the root is the last node.
+/// Plain data: copyable, comparable, no hidden state. Not thread-safe to mutate.
+struct ClusterTree {
+    std::vector<ClusterNode> nodes;
+
+    [[nodiscard]] std::size_t element_count() const { return (nodes.size() + 1) / 2; }
+    [[nodiscard]] NodeIndex root() const { return static_cast<NodeIndex>(nodes.size() - 1); }
+    friend bool operator==(const ClusterTree& a, const ClusterTree& b);
+};
+
+inline bool operator==(const ClusterNode& a, const ClusterNode& b) {
+    return a.left == b.left && a.right == b.right && a.element == b.element &&
+           a.height == b.height;
+}
+inline bool operator==(const ClusterTree& a, const ClusterTree& b) { return a.nodes == b.nodes; }
+
+/// Result of validate(): empty `problem` means the tree is well formed.
+struct Validation {
+    std::string problem;
+    [[nodiscard]] explicit operator bool() const { return problem.empty(); }
+};
+
+/// Checks that `tree` is a cluster tree over `element_count` elements: 2N-1 nodes, every
+/// element in exactly one leaf, every non-root node has exactly one parent, the root reaches
+/// every node, every height is finite and non-negative, and, when `monotone_heights`, no
+/// parent is lower than a child (true for non-decreasing and reducible dissimilarities).
+[[nodiscard]] Validation validate(const ClusterTree& tree, std::size_t element_count,
+                                  bool monotone_heights = true);
+
+/// Canonical form of the topology: a pre-order walk in which each internal node lists first
+/// the child holding the smaller element index; leaves appear as their element index,
+/// internal nodes as -1. Two trees have the same canonical form exactly when they hold the same
+/// set of clusters. O(N) time.
+[[nodiscard]] std::vector<std::int64_t> canonical_form(const ClusterTree& tree);
+
+/// True when both trees hold the same clusters, whatever the node numbering and child order.
+[[nodiscard]] bool identical(const ClusterTree& a, const ClusterTree& b);
+
+/// 64-bit FNV-1a hash of canonical_form(): stable across platforms, builds and runs.
+[[nodiscard]] std::uint64_t tree_hash(const ClusterTree& tree);
+
+/// One row of a SciPy linkage matrix: clusters id1 < id2 merged at `height` into a cluster of
+/// `size` elements; ids below N are elements, id N+i is the cluster formed in row i.
+struct LinkageRow {
+    std::uint64_t id1 = 0;
+    std::uint64_t id2 = 0;
+    double height = 0.0;
+    std::uint64_t size = 0;
+};
+
+/// Converts `tree` to SciPy's linkage format (scipy.cluster.hierarchy.linkage): N-1 rows in
+/// greedy merge order, i.e. by (height, smallest element index of either side, of the other),
+/// children always before parents; id1 < id2. `heights`, when not empty, replaces each internal
+/// node's height (indexed by node) -- used to map an internal dissimilarity to SciPy's scale.
+[[nodiscard]] std::vector<LinkageRow> to_linkage(const ClusterTree& tree,
+                                                 std::span<const double> heights = {});
+
+/// Smallest element index below each node (indexed by node). O(N).
+[[nodiscard]] std::vector<NodeIndex> smallest_elements(const ClusterTree& tree);
+
+/// Number of elements below each node (indexed by node). O(N).
+[[nodiscard]] std::vector<std::uint32_t> cluster_sizes(const ClusterTree& tree);
+
+/// Depth of the deepest leaf (root has depth 0). O(N).
+[[nodiscard]] std::size_t max_depth(const ClusterTree& tree);
+
+} // namespace agglo

@@ -1,0 +1,52 @@
+#pragma once
+// The strict total order on candidate pairs that makes the greedy result unique under ties.
+
+#include <cstdint>
+#include <limits>
+
+namespace agglo {
+
+/// A candidate merge seen from one cluster: the dissimilarity to the other cluster and the
+/// other cluster's smallest element index. Clusters are disjoint, so `partner_min` names the
+/// partner uniquely; comparing (d, partner_min) lexicographically orders the pairs of a fixed
+/// query cluster exactly as the global pair order below does (the sorted index pair is strictly
+/// increasing in partner_min for a fixed query), so "best match" and "global best pair" agree.
+///
+/// Why this tie key keeps the locally-ordered result equal to the greedy one (CONTRIBUTING.md,
+/// "Ties"): the smallest element index of A+B is that of A or of B, so the key of (X, A+B) equals
+/// the key of (X, A) or of (X, B). With d non-decreasing, d(X, A+B) >= max(d(X,A), d(X,B)), so
+/// the pair (X, A+B) never sorts before both (X,A) and (X,B): the order stays reducible with ties.
+template <class Scalar>
+struct Candidate {
+    Scalar d = std::numeric_limits<Scalar>::infinity();
+    std::uint32_t partner_min = std::numeric_limits<std::uint32_t>::max();
+    std::uint32_t partner = std::numeric_limits<std::uint32_t>::max(); ///< cluster id, not ordered
+
+    [[nodiscard]] bool found() const { return partner != std::numeric_limits<std::uint32_t>::max(); }
+    /// Strictly better in the pair order. d is compared with <, so +inf (overflowed) values still
+    /// order by index; NaN never reaches here (inputs are validated, summaries stay finite).
+    [[nodiscard]] bool better_than(Scalar other_d, std::uint32_t other_min) const {
+        return d < other_d || (d == other_d && partner_min < other_min);
+    }
+    [[nodiscard]] bool better_than(const Candidate& o) const { return better_than(o.d, o.partner_min); }
+};
+
+/// Global key of the pair {A, B}: (d, min(minA, minB), max(minA, minB)). The greedy algorithm
+/// merges the pair with the smallest key; all builders use this one comparison.
+template <class Scalar>
+struct PairKey {
+    Scalar d;
+    std::uint32_t lo;
+    std::uint32_t hi;
+
+    static PairKey of(Scalar d, std::uint32_t min_a, std::uint32_t min_b) {
+        return min_a < min_b ? PairKey{d, min_a, min_b} : PairKey{d, min_b, min_a};
+    }
+    [[nodiscard]] friend bool operator<(const PairKey& a, const PairKey& b) {
+        if (a.d != b.d) return a.d < b.d;
+        if (a.lo != b.lo) return a.lo < b.lo;
+        return a.hi < b.hi;
+    }
+};
+
+} // namespace agglo

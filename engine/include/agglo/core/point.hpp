@@ -1,0 +1,52 @@
+#pragma once
+// Points of a fixed dimension: the element type of the data-analysis metrics.
+
+#include <agglo/core/error.hpp>
+
+#include <glm/vector_relational.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+namespace agglo {
+
+/// Adapts a point type to the engine: its dimension and coordinate access. Provided for GLM
+/// vectors (dimension 1 to 4) and std::array (any dimension, used by the CSV front end).
+template <class P>
+struct PointTraits;
+
+template <glm::length_t D, class T, glm::qualifier Q>
+struct PointTraits<glm::vec<D, T, Q>> {
+    static constexpr std::size_t dimension = D;
+    using Scalar = T;
+};
+
+template <class T, std::size_t D>
+struct PointTraits<std::array<T, D>> {
+    static constexpr std::size_t dimension = D;
+    using Scalar = T;
+};
+
+template <class P>
+concept PointType = requires(const P& p) {
+    PointTraits<P>::dimension;
+    { p[0] };
+};
+
+/// Throws InputError naming `index` and the coordinate when `point` is not finite.
+template <PointType P>
+void validate_point(const P& point, std::size_t index) {
+    for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
+        const auto v = point[static_cast<decltype(0)>(k)];
+        if (!std::isfinite(v))
+            throw element_error(index, "coordinate " + std::to_string(k) + " is " +
+                                           (std::isnan(v) ? "NaN" : "infinite"));
+    }
+}
+
+} // namespace agglo

@@ -1,0 +1,89 @@
+#pragma once
+
+#include <agglo/core/point.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+namespace agglo {
+
+/// Complete linkage on points: d(A, B) = diameter of A + B, the largest distance between two of
+/// its elements (stored squared; linkage_height reports the distance). Non-decreasing exactly in
+/// floating point (a max over a superset of the same computed terms). The summary must keep the
+/// element set, so merge is O(|A| + |B|) and d is O(|A| |B|): exact, meant for small sets.
+/// Key: the cluster's first point. NodeBound: key box and smallest diameter below the node;
+/// the bound max(diam A, min diam, squared gap from A's key to the box) is <= the computed d,
+/// because each term is <= one of the terms d maximises (same formula, monotone rounding).
+template <PointType P>
+struct Diameter {
+    static constexpr std::size_t dim = PointTraits<P>::dimension;
+    using Coords = std::array<double, dim>;
+    using Element = P;
+    using Scalar = double;
+    struct Summary {
+        std::vector<Coords> points;
+        double squared_diameter = 0;
+    };
+    struct NodeBound {
+        Coords lower, upper;
+        double min_squared_diameter;
+    };
+    static constexpr std::size_t key_dimension = dim;
+    static constexpr bool non_decreasing = true;
+    static constexpr bool reducible = true;
+
+    static double squared_distance(const Coords& a, const Coords& b) {
+        double sum = 0;
+        for (std::size_t k = 0; k < dim; ++k) {
+            const double diff = a[k] - b[k];
+            sum += diff * diff;
+        }
+        return sum;
+    }
+    static double cross_diameter(const Summary& a, const Summary& b) {
+        double best = 0;
+        for (const Coords& p : a.points)
+            for (const Coords& q : b.points) best = std::max(best, squared_distance(p, q));
+        return best;
+    }
+    static void validate(const Element& point, std::size_t index) { validate_point(point, index); }
+    static Summary leaf(const Element& point) {
+        Coords c;
+        for (std::size_t k = 0; k < dim; ++k) c[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+        return {{c}, 0.0};
+    }
+    static Summary merge(const Summary& a, const Summary& b) {
+        Summary s{a.points, distance(a, b)};
+        s.points.insert(s.points.end(), b.points.begin(), b.points.end());
+        return s;
+    }
+    static Scalar distance(const Summary& a, const Summary& b) {
+        return std::max({a.squared_diameter, b.squared_diameter, cross_diameter(a, b)});
+    }
+    static Scalar key(const Summary& s, std::size_t axis) { return s.points.front()[axis]; }
+    static NodeBound bound(const Summary& s) {
+        return {s.points.front(), s.points.front(), s.squared_diameter};
+    }
+    static NodeBound join(const NodeBound& x, const NodeBound& y) {
+        NodeBound r;
+        for (std::size_t k = 0; k < dim; ++k) {
+            r.lower[k] = std::min(x.lower[k], y.lower[k]);
+            r.upper[k] = std::max(x.upper[k], y.upper[k]);
+        }
+        r.min_squared_diameter = std::min(x.min_squared_diameter, y.min_squared_diameter);
+        return r;
+    }
+    static Scalar lower_bound(const Summary& q, const NodeBound& node) {
+        Coords nearest;
+        for (std::size_t k = 0; k < dim; ++k)
+            nearest[k] = std::clamp(q.points.front()[k], node.lower[k], node.upper[k]);
+        return std::max({q.squared_diameter, node.min_squared_diameter,
+                         squared_distance(q.points.front(), nearest)});
+    }
+    static double linkage_height(double d) { return std::sqrt(d); }
+};
+
+} // namespace agglo

@@ -1,0 +1,90 @@
+#pragma once
+// Shared machinery of the centroid-based point metrics (Ward, centroid distance).
+
+#include <agglo/core/point.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+namespace agglo {
+
+/// Summary of a cluster of points: coordinate sums (exact for integer data below 2^53), the
+/// element count and the centroid sum / count (one correctly rounded division, so equal points
+/// keep exactly equal centroids). Storage: 2D+1 doubles.
+template <std::size_t D>
+struct PointCluster {
+    std::array<double, D> sum{};
+    std::array<double, D> centroid{};
+    double count = 0;
+};
+
+/// Base of metrics of the form d(A, B) = Weight(nA, nB) * |cA - cB|^2. The k-d key is the
+/// centroid; NodeBound holds the centroid box and the smallest count below the node. The lower
+/// bound is Weight(nA, min count) * (squared gap from cA to the box), evaluated with the same
+/// per-axis subtraction, squaring and summation order as distance(): each rounded step is
+/// monotone and Weight is non-decreasing in its second argument, so it is <= the computed d.
+template <PointType P, class WeightPolicy>
+struct PointClusterMetric {
+    static constexpr std::size_t dim = PointTraits<P>::dimension;
+    using Element = P;
+    using Summary = PointCluster<dim>;
+    using Scalar = double;
+    struct NodeBound {
+        std::array<double, dim> lower;
+        std::array<double, dim> upper;
+        double min_count;
+    };
+    static constexpr std::size_t key_dimension = dim;
+
+    static void validate(const Element& point, std::size_t index) { validate_point(point, index); }
+    static Summary leaf(const Element& point) {
+        Summary s;
+        for (std::size_t k = 0; k < dim; ++k)
+            s.sum[k] = s.centroid[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+        s.count = 1;
+        return s;
+    }
+    static Summary merge(const Summary& a, const Summary& b) {
+        Summary s;
+        s.count = a.count + b.count;
+        for (std::size_t k = 0; k < dim; ++k) {
+            s.sum[k] = a.sum[k] + b.sum[k];
+            s.centroid[k] = s.sum[k] / s.count;
+        }
+        return s;
+    }
+    static double squared_distance(const std::array<double, dim>& a, const std::array<double, dim>& b) {
+        double sum = 0;
+        for (std::size_t k = 0; k < dim; ++k) {
+            const double diff = a[k] - b[k];
+            sum += diff * diff;
+        }
+        return sum;
+    }
+    static Scalar distance(const Summary& a, const Summary& b) {
+        return WeightPolicy::weight(a.count, b.count) * squared_distance(a.centroid, b.centroid);
+    }
+    static Scalar key(const Summary& s, std::size_t axis) { return s.centroid[axis]; }
+    static NodeBound bound(const Summary& s) { return {s.centroid, s.centroid, s.count}; }
+    static NodeBound join(const NodeBound& x, const NodeBound& y) {
+        NodeBound r;
+        for (std::size_t k = 0; k < dim; ++k) {
+            r.lower[k] = std::min(x.lower[k], y.lower[k]);
+            r.upper[k] = std::max(x.upper[k], y.upper[k]);
+        }
+        r.min_count = std::min(x.min_count, y.min_count);
+        return r;
+    }
+    static Scalar lower_bound(const Summary& q, const NodeBound& node) {
+        // The nearest point of the box, per axis; its difference to q is computed exactly as in
+        // distance() (q - x with x clamped into the box), so |gap| <= |q - x| for every member.
+        std::array<double, dim> nearest;
+        for (std::size_t k = 0; k < dim; ++k)
+            nearest[k] = std::clamp(q.centroid[k], node.lower[k], node.upper[k]);
+        return WeightPolicy::weight(q.count, node.min_count) * squared_distance(q.centroid, nearest);
+    }
+};
+
+} // namespace agglo

@@ -1,0 +1,204 @@
+#include <agglo/core/cluster_tree.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <tuple>
+
+namespace agglo {
+
+namespace {
+
+// Post-order over internal nodes computed iteratively, so deep (chain-like) trees of millions
+// of nodes cannot overflow the call stack. Children are visited before parents.
+template <class Visit>
+void for_each_postorder(const ClusterTree& tree, Visit&& visit) {
+    if (tree.nodes.empty()) return;
+    std::vector<std::pair<NodeIndex, bool>> stack{{tree.root(), false}};
+    while (!stack.empty()) {
+        auto [node, expanded] = stack.back();
+        stack.pop_back();
+        const ClusterNode& n = tree.nodes[node];
+        if (n.is_leaf() || expanded) {
+            visit(node);
+            continue;
+        }
+        stack.push_back({node, true});
+        stack.push_back({n.right, false});
+        stack.push_back({n.left, false});
+    }
+}
+
+} // namespace
+
+std::vector<NodeIndex> smallest_elements(const ClusterTree& tree) {
+    std::vector<NodeIndex> smallest(tree.nodes.size(), no_node);
+    for_each_postorder(tree, [&](NodeIndex i) {
+        const ClusterNode& n = tree.nodes[i];
+        smallest[i] = n.is_leaf() ? n.element : std::min(smallest[n.left], smallest[n.right]);
+    });
+    return smallest;
+}
+
+std::vector<std::uint32_t> cluster_sizes(const ClusterTree& tree) {
+    std::vector<std::uint32_t> size(tree.nodes.size(), 0);
+    for_each_postorder(tree, [&](NodeIndex i) {
+        const ClusterNode& n = tree.nodes[i];
+        size[i] = n.is_leaf() ? 1 : size[n.left] + size[n.right];
+    });
+    return size;
+}
+
+std::size_t max_depth(const ClusterTree& tree) {
+    if (tree.nodes.empty()) return 0;
+    std::size_t deepest = 0;
+    std::vector<std::pair<NodeIndex, std::size_t>> stack{{tree.root(), 0}};
+    while (!stack.empty()) {
+        auto [node, depth] = stack.back();
+        stack.pop_back();
+        deepest = std::max(deepest, depth);
+        const ClusterNode& n = tree.nodes[node];
+        if (!n.is_leaf()) {
+            stack.push_back({n.left, depth + 1});
+            stack.push_back({n.right, depth + 1});
+        }
+    }
+    return deepest;
+}
+
+Validation validate(const ClusterTree& tree, std::size_t element_count, bool monotone_heights) {
+    const std::size_t n = element_count;
+    if (n == 0) return {"a tree needs at least one element"};
+    if (tree.nodes.size() != 2 * n - 1)
+        return {"expected " + std::to_string(2 * n - 1) + " nodes, found " +
+                std::to_string(tree.nodes.size())};
+    const std::size_t count = tree.nodes.size();
+    std::vector<std::uint32_t> parents(count, 0);
+    std::vector<std::uint32_t> element_seen(n, 0);
+    for (std::size_t i = 0; i < count; ++i) {
+        const ClusterNode& node = tree.nodes[i];
+        const std::string where = "node " + std::to_string(i) + ": ";
+        if (!std::isfinite(node.height) || node.height < 0)
+            return {where + "height " + std::to_string(node.height) + " is not finite and >= 0"};
+        if (node.is_leaf()) {
+            if (node.right != no_node) return {where + "leaf with a right child"};
+            if (node.element >= n) return {where + "element index out of range"};
+            if (++element_seen[node.element] > 1)
+                return {where + "element " + std::to_string(node.element) + " appears twice"};
+            continue;
+        }
+        if (node.right == no_node) return {where + "internal node with one child"};
+        if (node.element != no_node) return {where + "internal node names an element"};
+        for (NodeIndex child : {node.left, node.right}) {
+            if (child >= count) return {where + "child index out of range"};
+            if (child == i) return {where + "node is its own child"};
+            if (++parents[child] > 1)
+                return {"node " + std::to_string(child) + " has two parents"};
+            if (monotone_heights && tree.nodes[child].height > node.height)
+                return {where + "height below that of child " + std::to_string(child)};
+        }
+    }
+    const NodeIndex root = tree.root();
+    if (parents[root] != 0) return {"the root (last node) has a parent"};
+    for (std::size_t i = 0; i + 1 < count; ++i)
+        if (parents[i] != 1) return {"node " + std::to_string(i) + " has no parent"};
+    // Every non-root node has one parent; a cycle would leave the root unable to reach it.
+    std::size_t reached = 0;
+    std::vector<NodeIndex> stack{root};
+    while (!stack.empty() && reached <= count) {
+        const ClusterNode& node = tree.nodes[stack.back()];
+        stack.pop_back();
+        ++reached;
+        if (!node.is_leaf()) {
+            stack.push_back(node.left);
+            stack.push_back(node.right);
+        }
+    }
+    if (reached != count) return {"the root does not reach every node (cycle)"};
+    return {};
+}
+
+std::vector<std::int64_t> canonical_form(const ClusterTree& tree) {
+    std::vector<std::int64_t> form;
+    if (tree.nodes.empty()) return form;
+    const std::vector<NodeIndex> smallest = smallest_elements(tree);
+    form.reserve(tree.nodes.size());
+    std::vector<NodeIndex> stack{tree.root()};
+    while (!stack.empty()) {
+        const ClusterNode& node = tree.nodes[stack.back()];
+        stack.pop_back();
+        if (node.is_leaf()) {
+            form.push_back(node.element);
+            continue;
+        }
+        form.push_back(-1);
+        NodeIndex first = node.left, second = node.right;
+        if (smallest[second] < smallest[first]) std::swap(first, second);
+        stack.push_back(second);
+        stack.push_back(first);
+    }
+    return form;
+}
+
+bool identical(const ClusterTree& a, const ClusterTree& b) {
+    return a.nodes.size() == b.nodes.size() && canonical_form(a) == canonical_form(b);
+}
+
+std::uint64_t tree_hash(const ClusterTree& tree) {
+    std::uint64_t hash = 14695981039346656037ull;
+    for (std::int64_t value : canonical_form(tree)) {
+        auto bits = static_cast<std::uint64_t>(value);
+        for (int byte = 0; byte < 8; ++byte) {
+            hash ^= (bits >> (8 * byte)) & 0xffu;
+            hash *= 1099511628211ull;
+        }
+    }
+    return hash;
+}
+
+std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const double> heights) {
+    std::vector<LinkageRow> rows;
+    const std::size_t n = tree.element_count();
+    if (tree.nodes.size() < 2) return rows;
+    const std::vector<NodeIndex> smallest = smallest_elements(tree);
+    const std::vector<std::uint32_t> size = cluster_sizes(tree);
+    auto height_of = [&](NodeIndex i) { return heights.empty() ? tree.nodes[i].height : heights[i]; };
+
+    // Kahn's algorithm with a priority queue keyed like the greedy pair order: a node is ready
+    // once both children are emitted, and the smallest ready key goes next. A ready node is a
+    // pair of clusters active at that moment, so for a greedy tree this replays its merges.
+    using Key = std::tuple<double, NodeIndex, NodeIndex, NodeIndex>; // height, lo, hi, node
+    std::priority_queue<Key, std::vector<Key>, std::greater<>> ready;
+    std::vector<NodeIndex> parent(tree.nodes.size(), no_node);
+    std::vector<std::uint8_t> pending(tree.nodes.size(), 0);
+    auto push = [&](NodeIndex i) {
+        const ClusterNode& node = tree.nodes[i];
+        const NodeIndex a = smallest[node.left], b = smallest[node.right];
+        ready.emplace(tree.nodes[i].height, std::min(a, b), std::max(a, b), i);
+    };
+    for (NodeIndex i = 0; i < tree.nodes.size(); ++i) {
+        const ClusterNode& node = tree.nodes[i];
+        if (node.is_leaf()) continue;
+        parent[node.left] = parent[node.right] = i;
+        pending[i] = static_cast<std::uint8_t>(!tree.nodes[node.left].is_leaf() +
+                                               !tree.nodes[node.right].is_leaf());
+        if (pending[i] == 0) push(i);
+    }
+    std::vector<std::uint64_t> linkage_id(tree.nodes.size(), 0);
+    for (NodeIndex i = 0; i < tree.nodes.size(); ++i)
+        if (tree.nodes[i].is_leaf()) linkage_id[i] = tree.nodes[i].element;
+    rows.reserve(n - 1);
+    while (!ready.empty()) {
+        const NodeIndex i = std::get<3>(ready.top());
+        ready.pop();
+        const ClusterNode& node = tree.nodes[i];
+        std::uint64_t a = linkage_id[node.left], b = linkage_id[node.right];
+        if (b < a) std::swap(a, b);
+        linkage_id[i] = n + rows.size();
+        rows.push_back({a, b, height_of(i), size[i]});
+        if (parent[i] != no_node && --pending[parent[i]] == 0) push(parent[i]);
+    }
+    return rows;
+}
+
+} // namespace agglo

@@ -1,0 +1,5 @@
+find_package(doctest REQUIRED)
+include(doctest)
+add_executable(agglo_tests main.cpp smoke_test.cpp)
+target_link_libraries(agglo_tests PRIVATE agglo::engine doctest::doctest agglo_warnings)
+doctest_discover_tests(agglo_tests)
