@@ -1,7 +1,5 @@
-add_library(agglo_engine STATIC
-  src/cluster_tree.cpp
-  src/convex_hull.cpp
-)
+file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(agglo_engine STATIC ${AGGLO_ENGINE_SOURCES})
 add_library(agglo::engine ALIAS agglo_engine)
 set_target_properties(agglo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME agglo POSITION_INDEPENDENT_CODE ON)
 target_include_directories(agglo_engine PUBLIC

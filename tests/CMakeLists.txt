@@ -1,5 +1,20 @@
 find_package(doctest REQUIRED)
+find_package(flann REQUIRED)
 include(doctest)
-add_executable(agglo_tests main.cpp smoke_test.cpp)
-target_link_libraries(agglo_tests PRIVATE agglo::engine doctest::doctest agglo_warnings)
+
+# One doctest binary for the library: every tests/*_test.cpp is part of it.
+file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(agglo_tests main.cpp ${AGGLO_TEST_SOURCES})
+target_include_directories(agglo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# FLANN is the nearest-neighbour oracle; its headers are not ours to keep warning-free.
+get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(agglo_tests SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
+target_link_libraries(agglo_tests PRIVATE agglo::engine flann::flann_cpp doctest::doctest agglo_warnings)
 doctest_discover_tests(agglo_tests)
+
+# Command-line tests of the apps (exit codes, messages, JSON fields).
+if(AGGLO_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
+# An outside project built against an installed agglo.
+include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)

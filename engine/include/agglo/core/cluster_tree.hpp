@@ -72,6 +72,7 @@ struct LinkageRow {
     std::uint64_t id2 = 0;
     double height = 0.0;
     std::uint64_t size = 0;
+    friend bool operator==(const LinkageRow&, const LinkageRow&) = default;
 };
 
 /// Converts `tree` to SciPy's linkage format (scipy.cluster.hierarchy.linkage): N-1 rows in

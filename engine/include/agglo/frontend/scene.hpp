@@ -1,0 +1,44 @@
+#pragma once
+// Triangle scenes for the BVH metrics: built-in generators and their element boxes.
+
+#include <agglo/core/box.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace agglo {
+
+struct Triangle {
+    glm::vec3 a, b, c;
+};
+
+/// A named triangle soup. Plain data.
+struct Scene {
+    std::string name;
+    std::vector<Triangle> triangles;
+};
+
+/// Bounding box of each triangle: the elements the BVH builders cluster.
+[[nodiscard]] std::vector<Box> triangle_boxes(std::span<const Triangle> triangles);
+
+/// The embedded default scene: a closed room with several objects (boxes, spheres, a staircase
+/// and a tessellated floor), tens of thousands of triangles, generated in code, deterministic.
+[[nodiscard]] Scene default_scene();
+
+/// `count` random small triangles in the unit cube; the same (count, seed) gives the same
+/// triangles on every platform (own generator, no std:: distributions).
+[[nodiscard]] Scene random_triangles(std::size_t count, std::uint64_t seed = 1);
+
+/// `count` unit right triangles on an integer grid: every d value repeats, a tie stress test.
+[[nodiscard]] Scene grid_triangles(std::size_t count);
+
+/// Parses a scene name as the apps accept it: "default", "random:N[:SEED]", "grid:N". Throws
+/// InputError naming the bad part of the spec.
+[[nodiscard]] Scene make_scene(std::string_view spec);
+
+} // namespace agglo

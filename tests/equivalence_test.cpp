@@ -1,0 +1,166 @@
+// Every builder the library offers for a dissimilarity produces the greedy tree: the naive
+// O(N^3) loop for small sets, the heap-based builder for large ones.
+
+#include "generators.hpp"
+
+#include <agglo/agglomerative/heap.hpp>
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/convex_hull_volume.hpp>
+#include <agglo/dissimilarity/diameter.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace agglo;
+using agglo::test::SetKind;
+
+namespace {
+
+using P2 = std::array<double, 2>;
+using P3 = std::array<double, 3>;
+using P5 = std::array<double, 5>;
+
+template <class D>
+concept LocallyOrderedAccepts =
+    requires(std::span<const typename D::Element> s) { LocallyOrderedBuilder::build<D>(s); };
+
+/// Heights can be checked for monotonicity exactly where d is non-decreasing as computed. Ward
+/// is reducible only in exact arithmetic: its rounded heights can invert by an ulp (seen on
+/// integer grids), so its trees are validated without the height order.
+template <class D>
+constexpr bool monotone = D::non_decreasing;
+
+/// The test set converted to the policy's element type (float or double boxes, arrays or GLM).
+template <class D>
+std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
+    using E = typename D::Element;
+    std::vector<E> out;
+    if constexpr (requires(E e) { e.lower; }) {
+        for (const Box& b : test::make_boxes(kind, n, seed))
+            out.push_back({decltype(E::lower)(b.lower), decltype(E::upper)(b.upper)});
+    } else {
+        constexpr std::size_t dim = PointTraits<E>::dimension;
+        for (const auto& p : test::make_points<dim>(kind, n, seed)) {
+            E e{};
+            for (std::size_t k = 0; k < dim; ++k) e[static_cast<decltype(0)>(k)] = p[k];
+            out.push_back(e);
+        }
+    }
+    return out;
+}
+
+/// Runs `sets` cases of sizes 2..max_n (all four kinds in turn) and checks every accepted
+/// builder against the naive greedy loop.
+template <class D>
+void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
+    test::Rng sizes(seed_base);
+    for (int c = 0; c < sets; ++c) {
+        const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
+        const std::size_t n = 2 + sizes.below(max_n - 1);
+        const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
+        const auto elements = make_set<D>(kind, n, seed);
+        const std::string kind_name = test::name(kind);
+        CAPTURE(kind_name);
+        CAPTURE(n);
+        CAPTURE(seed);
+        const ClusterTree naive = NaiveBuilder::build<D>(elements);
+        REQUIRE(validate(naive, n, monotone<D>).problem == "");
+        const ClusterTree heap = HeapBuilder::build<D>(elements);
+        CHECK(validate(heap, n, monotone<D>).problem == "");
+        CHECK(identical(heap, naive));
+        CHECK(to_linkage(heap) == to_linkage(naive));
+        if constexpr (LocallyOrderedAccepts<D>) {
+            // Leaf size 1 and 2 force deep trees and many rebuilds; 16 is the default.
+            for (std::uint32_t leaf_size : {1u, 2u, 16u}) {
+                LocallyOrderedBuilder::Config config;
+                config.index.leaf_size = leaf_size;
+                const ClusterTree local = LocallyOrderedBuilder::build<D>(elements, {}, config);
+                CAPTURE(leaf_size);
+                CHECK(validate(local, n, monotone<D>).problem == "");
+                CHECK(identical(local, naive));
+                CHECK(to_linkage(local) == to_linkage(naive));
+            }
+        }
+    }
+}
+
+} // namespace
+
+static_assert(LocallyOrderedAccepts<SurfaceArea<>>);
+static_assert(LocallyOrderedAccepts<Volume<>>);
+static_assert(LocallyOrderedAccepts<Ward<P3>>);
+static_assert(LocallyOrderedAccepts<Diameter<P3>>);
+static_assert(LocallyOrderedAccepts<ConvexHullVolume<P3>>);
+static_assert(!LocallyOrderedAccepts<Centroid<P3>>, "centroid linkage is not reducible");
+
+TEST_CASE("surface area: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<SurfaceArea<float>>(200, 400, 11);
+}
+TEST_CASE("surface area in double: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<SurfaceArea<double>>(40, 200, 12);
+}
+TEST_CASE("volume: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<Volume<float>>(200, 400, 13);
+}
+TEST_CASE("ward 3D: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<Ward<P3>>(200, 400, 14);
+}
+TEST_CASE("ward 2D and 5D: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<Ward<P2>>(60, 200, 15);
+    check_against_naive<Ward<P5>>(60, 200, 16);
+}
+TEST_CASE("ward on GLM points") {
+    check_against_naive<Ward<glm::dvec3>>(20, 100, 17);
+}
+TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
+    check_against_naive<Centroid<P3>>(200, 400, 18);
+}
+TEST_CASE("diameter: heap and locally-ordered equal the naive greedy tree (small sets)") {
+    check_against_naive<Diameter<P3>>(200, 48, 19);
+}
+TEST_CASE("convex hull volume: heap and locally-ordered equal the naive greedy tree (small sets)") {
+    check_against_naive<ConvexHullVolume<P3>>(200, 32, 20);
+}
+
+TEST_CASE("locally-ordered equals heap-based on 10^5 elements") {
+    constexpr std::size_t n = 100000;
+    SUBCASE("surface area, random boxes") {
+        const auto boxes = test::make_boxes(SetKind::random, n, 101);
+        CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(boxes), HeapBuilder::build<SurfaceArea<>>(boxes)));
+    }
+    SUBCASE("surface area, integer grid boxes (ties)") {
+        const auto boxes = test::make_boxes(SetKind::integer_grid, n, 102);
+        CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(boxes), HeapBuilder::build<SurfaceArea<>>(boxes)));
+    }
+    SUBCASE("volume, duplicated boxes") {
+        const auto boxes = test::make_boxes(SetKind::duplicates, n, 103);
+        CHECK(identical(LocallyOrderedBuilder::build<Volume<>>(boxes), HeapBuilder::build<Volume<>>(boxes)));
+    }
+    SUBCASE("ward, random 3D points") {
+        const auto points = test::make_points<3>(SetKind::random, n, 104);
+        CHECK(identical(LocallyOrderedBuilder::build<Ward<P3>>(points), HeapBuilder::build<Ward<P3>>(points)));
+    }
+    SUBCASE("ward, integer grid points (ties)") {
+        const auto points = test::make_points<3>(SetKind::integer_grid, n, 105);
+        CHECK(identical(LocallyOrderedBuilder::build<Ward<P3>>(points), HeapBuilder::build<Ward<P3>>(points)));
+    }
+}
+
+TEST_CASE("work counters: locally-ordered needs a few best-match queries per element") {
+    const auto boxes = test::make_boxes(SetKind::random, 20000, 7);
+    BuildStats stats;
+    LocallyOrderedBuilder::Config config;
+    config.stats = &stats;
+    const ClusterTree tree = LocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config);
+    CHECK(stats.merges == boxes.size() - 1);
+    // Each merge ends a chain link; every query either extends a chain or merges.
+    CHECK(stats.best_match_queries == stats.chain_steps + stats.merges);
+    CHECK(stats.best_match_queries < 5 * boxes.size());
+    CHECK(stats.rebuilds > 0);
+}

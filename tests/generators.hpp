@@ -1,0 +1,110 @@
+#pragma once
+// Seeded, replayable input generators for the tests: random, integer-grid and duplicated sets.
+
+#include <agglo/core/box.hpp>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace agglo::test {
+
+/// splitmix64: tiny, platform-independent, so a printed seed replays the same case everywhere.
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed) : state_(seed) {}
+    std::uint64_t next() {
+        std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * 0x1.0p-53; } ///< [0, 1)
+    std::uint64_t below(std::uint64_t n) { return next() % n; }
+    int integer(int lo, int hi) { return lo + int(below(std::uint64_t(hi - lo + 1))); } ///< [lo, hi]
+
+private:
+    std::uint64_t state_;
+};
+
+/// The kinds of input every equivalence test sweeps: tie-free, tie-heavy and duplicated.
+enum class SetKind { random, integer_grid, duplicates, clumps };
+inline constexpr std::array<SetKind, 4> all_set_kinds{SetKind::random, SetKind::integer_grid,
+                                                      SetKind::duplicates, SetKind::clumps};
+inline const char* name(SetKind k) {
+    switch (k) {
+    case SetKind::random: return "random";
+    case SetKind::integer_grid: return "integer_grid";
+    case SetKind::duplicates: return "duplicates";
+    case SetKind::clumps: return "clumps";
+    }
+    return "?";
+}
+
+/// n points of dimension D (as std::array<double, D>) of the given kind.
+template <std::size_t D>
+std::vector<std::array<double, D>> make_points(SetKind kind, std::size_t n, std::uint64_t seed) {
+    Rng rng(seed);
+    std::vector<std::array<double, D>> points(n);
+    const std::size_t distinct = std::max<std::size_t>(1, n / 4);
+    for (std::size_t i = 0; i < n; ++i) {
+        auto& p = points[i];
+        switch (kind) {
+        case SetKind::random:
+            for (auto& c : p) c = rng.uniform();
+            break;
+        case SetKind::integer_grid:
+            for (auto& c : p) c = rng.integer(0, 6);
+            break;
+        case SetKind::duplicates:
+            if (i >= distinct) p = points[rng.below(distinct)];
+            else
+                for (auto& c : p) c = rng.uniform();
+            break;
+        case SetKind::clumps: {
+            const double centre = double(rng.below(3)) * 1000.0;
+            for (auto& c : p) c = centre + rng.uniform();
+            break;
+        }
+        }
+    }
+    return points;
+}
+
+/// n boxes of the given kind; the grid kind has integer corners and zero-size boxes among them.
+inline std::vector<Box> make_boxes(SetKind kind, std::size_t n, std::uint64_t seed) {
+    Rng rng(seed);
+    std::vector<Box> boxes(n);
+    const std::size_t distinct = std::max<std::size_t>(1, n / 4);
+    for (std::size_t i = 0; i < n; ++i) {
+        Box& b = boxes[i];
+        switch (kind) {
+        case SetKind::random:
+        case SetKind::clumps: {
+            const float offset = kind == SetKind::clumps ? float(rng.below(3)) * 1000.0f : 0.0f;
+            for (int k = 0; k < 3; ++k) {
+                b.lower[k] = offset + float(rng.uniform());
+                b.upper[k] = b.lower[k] + float(rng.uniform() * 0.1);
+            }
+            break;
+        }
+        case SetKind::integer_grid:
+            for (int k = 0; k < 3; ++k) {
+                b.lower[k] = float(rng.integer(0, 5));
+                b.upper[k] = b.lower[k] + float(rng.integer(0, 2));
+            }
+            break;
+        case SetKind::duplicates:
+            if (i >= distinct) b = boxes[rng.below(distinct)];
+            else
+                for (int k = 0; k < 3; ++k) {
+                    b.lower[k] = float(rng.uniform());
+                    b.upper[k] = b.lower[k] + float(rng.uniform() * 0.1);
+                }
+            break;
+        }
+    }
+    return boxes;
+}
+
+} // namespace agglo::test
