@@ -77,3 +77,13 @@ TEST_CASE_TEMPLATE("all elements coincident: ties only, every builder terminates
     CHECK(validate(tree, same.size()));
     CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
 }
+
+TEST_CASE_TEMPLATE("an overflowing union extent saturates to +inf instead of NaN", Builder, NaiveBuilder,
+                   HeapBuilder, LocallyOrderedBuilder) {
+    // Found by the k-d tree tests: the x extent overflows float, inf * 0 used to give NaN.
+    const std::vector<Box> boxes{{{-3e38f, 0, 0}, {3e38f, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}};
+    CHECK(std::isinf(SurfaceArea<>::distance(boxes[0], boxes[1])));
+    const auto tree = Builder::template build<SurfaceArea<>>(boxes);
+    CHECK(tree.nodes.size() == 5);
+    CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(boxes)));
+}

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <limits>
 
 namespace agglo {
 
@@ -37,7 +38,13 @@ struct BoxExtentMetric {
     static void validate(const Element& box, std::size_t index) { validate_box(box, index); }
     static Summary leaf(const Element& box) { return box; }
     static Summary merge(const Summary& a, const Summary& b) { return box_union(a, b); }
-    static Scalar measure(const Summary& box) { return Measure::of(box.upper - box.lower); }
+    /// Overflow saturates: an infinite extent times a zero one (NaN) counts as +inf, which keeps
+    /// the measure monotone in each extent and keeps NaN out of every comparison.
+    static Scalar saturated(const Vec& extent) {
+        const Scalar m = Measure::of(extent);
+        return m == m ? m : std::numeric_limits<Scalar>::infinity();
+    }
+    static Scalar measure(const Summary& box) { return saturated(box.upper - box.lower); }
     static Scalar distance(const Summary& a, const Summary& b) { return measure(box_union(a, b)); }
     static Scalar key(const Summary& box, std::size_t axis) {
         const auto k = static_cast<glm::length_t>(axis);
@@ -50,7 +57,7 @@ struct BoxExtentMetric {
     }
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
         const Vec spread = glm::max(q.upper, node.min_upper) - glm::min(q.lower, node.max_lower);
-        return Measure::of(glm::max(spread, node.min_extent));
+        return saturated(glm::max(spread, node.min_extent));
     }
 };
 

@@ -1,0 +1,854 @@
+// The k-d tree's best-match answers against two oracles: a brute-force scan over the same live
+// clusters (same D::distance, same strict pair order, so d, partner_min and partner must agree
+// exactly) and FLANN's exact single k-d tree (KDTreeSingleIndex, L2<double>) on point keys,
+// where only the nearest distance is compared (FLANN picks one of several tied neighbours
+// arbitrarily). Also: exhaustive checks that every policy's lower_bound(q, node) is <= the
+// computed distance(q, x) for every member x of a node, on stiff inputs.
+
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/pair_order.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
+#include <agglo/spatial/kd_tree.hpp>
+
+#include <doctest/doctest.h>
+#include <flann/flann.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <iomanip>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace {
+
+using agglo::Candidate;
+using agglo::KdTree;
+using agglo::KdTreeConfig;
+
+template <std::size_t Dim>
+using Pt = std::array<double, Dim>;
+
+constexpr std::uint32_t leaf_sizes[] = {1, 2, 16};
+
+/// Exact printing of a value (hex float plus decimal) for failure messages.
+template <class T>
+std::string show(T v) {
+    std::ostringstream os;
+    os << std::setprecision(std::numeric_limits<T>::max_digits10) << v << " (" << std::hexfloat
+       << double(v) << ")";
+    return os.str();
+}
+
+/// Collects mismatches of a whole case; the case asserts that there were none and prints the
+/// first few (doctest assertions in inner loops would dominate the runtime).
+struct Failures {
+    std::size_t count = 0;
+    std::size_t checked = 0;
+    std::string first;
+    void add(const std::string& what) {
+        if (count++ < 5) first += what + "\n";
+    }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Clusters tracked beside the tree: the brute-force oracle.
+
+template <class D>
+struct Clusters {
+    using Summary = typename D::Summary;
+    using Entry = typename KdTree<D>::Entry;
+    std::vector<Summary> summary;        // by cluster id
+    std::vector<std::uint32_t> min_elem; // by cluster id
+    std::vector<std::uint32_t> live;     // ids of the live clusters, unordered
+    std::vector<std::size_t> pos;        // id -> index in live, or npos
+    static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
+
+    /// Leaves 0..n-1 with the given tie keys; room for `capacity` ids.
+    Clusters(const std::vector<Summary>& leaves, const std::vector<std::uint32_t>& keys,
+             std::size_t capacity)
+        : summary(leaves), min_elem(keys), pos(capacity, npos) {
+        summary.reserve(capacity);
+        min_elem.reserve(capacity);
+        for (std::uint32_t i = 0; i < leaves.size(); ++i) add_live(i);
+    }
+    void add_live(std::uint32_t id) {
+        pos[id] = live.size();
+        live.push_back(id);
+    }
+    void kill(std::uint32_t id) {
+        const std::size_t p = pos[id];
+        live[p] = live.back();
+        pos[live[p]] = p;
+        live.pop_back();
+        pos[id] = npos;
+    }
+    /// A new live cluster (not yet in any tree); returns its id.
+    std::uint32_t add(const Summary& s, std::uint32_t key) {
+        const auto id = static_cast<std::uint32_t>(summary.size());
+        summary.push_back(s);
+        min_elem.push_back(key);
+        add_live(id);
+        return id;
+    }
+    Entry entry(std::uint32_t id) const { return {summary[id], id, min_elem[id]}; }
+    std::vector<Entry> live_entries() const {
+        std::vector<Entry> e;
+        for (std::uint32_t id : live) e.push_back(entry(id));
+        return e;
+    }
+    /// Brute force: minimum of (d, partner_min) over the live clusters other than `self`.
+    Candidate<typename D::Scalar> brute_best(std::uint32_t self, const Summary& q) const {
+        Candidate<typename D::Scalar> best;
+        for (std::uint32_t id : live) {
+            if (id == self) continue;
+            const Candidate<typename D::Scalar> c{D::distance(q, summary[id]), min_elem[id], id};
+            if (c.better_than(best)) best = c;
+        }
+        return best;
+    }
+    /// Merges two live clusters as a builder would: remove both from the tree, insert the union.
+    std::uint32_t merge(KdTree<D>& tree, std::uint32_t a, std::uint32_t b, agglo::BuildStats* stats) {
+        tree.remove(a, stats);
+        tree.remove(b, stats);
+        const auto id = static_cast<std::uint32_t>(summary.size());
+        summary.push_back(D::merge(summary[a], summary[b]));
+        min_elem.push_back(std::min(min_elem[a], min_elem[b]));
+        kill(a);
+        kill(b);
+        add_live(id);
+        tree.insert(entry(id));
+        return id;
+    }
+};
+
+template <class Scalar>
+std::string show(const Candidate<Scalar>& c) {
+    std::ostringstream os;
+    os << "{d=" << show(c.d) << ", partner_min=" << c.partner_min << ", partner=" << c.partner << "}";
+    return os.str();
+}
+
+/// Every live cluster's best match from the tree must equal brute force exactly; also checks the
+/// tree's size and content.
+template <class D>
+void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& label, Failures& f) {
+    if (tree.size() != c.live.size())
+        f.add(label + ": tree.size()=" + std::to_string(tree.size()) +
+              " but live=" + std::to_string(c.live.size()));
+    std::vector<std::uint8_t> seen(c.pos.size(), 0);
+    std::size_t listed = 0;
+    tree.for_each([&](const auto& e) {
+        ++listed;
+        if (e.id >= seen.size() || c.pos[e.id] == Clusters<D>::npos || seen[e.id]++)
+            f.add(label + ": for_each lists dead or repeated id " + std::to_string(e.id));
+        else if (e.min_element != c.min_elem[e.id])
+            f.add(label + ": wrong min_element stored for id " + std::to_string(e.id));
+    });
+    if (listed != c.live.size()) f.add(label + ": for_each lists " + std::to_string(listed) + " entries");
+    for (std::uint32_t id : c.live) {
+        const auto got = tree.best_match(id, c.summary[id]);
+        const auto want = c.brute_best(id, c.summary[id]);
+        ++f.checked;
+        if (got.d != want.d || got.partner_min != want.partner_min || got.partner != want.partner ||
+            got.found() != want.found())
+            f.add(label + ": query id " + std::to_string(id) + " (min_element " +
+                  std::to_string(c.min_elem[id]) + "): got " + show(got) + ", brute force " + show(want));
+    }
+}
+
+void report(const Failures& f) {
+    INFO("queries checked: " << f.checked);
+    CHECK(f.checked > 0);
+    CHECK_MESSAGE(f.count == 0, f.count << " mismatches; first:\n" << f.first);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inputs.
+
+enum class Layout { uniform, grid, duplicates };
+const char* name(Layout l) {
+    return l == Layout::uniform ? "uniform" : l == Layout::grid ? "integer grid" : "duplicates";
+}
+
+/// n points: uniform in [0,1)^Dim; integers on a small grid (many exact ties); or draws with
+/// repetition from a pool of n/4 points (exact duplicates: distance 0).
+template <std::size_t Dim>
+std::vector<Pt<Dim>> make_points(std::size_t n, Layout layout, std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Pt<Dim>> pts(n);
+    if (layout == Layout::uniform) {
+        for (auto& p : pts)
+            for (auto& x : p) x = u(rng);
+    } else if (layout == Layout::grid) {
+        std::uniform_int_distribution<int> g(0, Dim <= 2 ? 15 : Dim == 3 ? 6 : 3);
+        for (auto& p : pts)
+            for (auto& x : p) x = g(rng);
+    } else {
+        std::vector<Pt<Dim>> pool(std::max<std::size_t>(1, n / 4));
+        for (auto& p : pool)
+            for (auto& x : p) x = std::floor(u(rng) * 64) / 8;
+        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        for (auto& p : pts) p = pool[pick(rng)];
+    }
+    return pts;
+}
+
+/// A random permutation of 0..n-1: tie keys unrelated to ids and to positions.
+std::vector<std::uint32_t> shuffled_keys(std::size_t n, std::mt19937_64& rng) {
+    std::vector<std::uint32_t> k(n);
+    std::iota(k.begin(), k.end(), 0u);
+    std::shuffle(k.begin(), k.end(), rng);
+    return k;
+}
+
+template <class T>
+std::vector<agglo::BasicBox<T>> make_boxes(std::size_t n, Layout layout, std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<agglo::BasicBox<T>> boxes(n);
+    if (layout == Layout::uniform) {
+        for (auto& b : boxes) {
+            const glm::vec<3, T> c(T(u(rng)), T(u(rng)), T(u(rng)));
+            b = {c, c + glm::vec<3, T>(T(u(rng)), T(u(rng)), T(u(rng))) * T(0.05)};
+        }
+    } else if (layout == Layout::grid) {
+        // Integer corners, extents 0..2 on each axis: flat boxes, equal areas and volumes.
+        std::uniform_int_distribution<int> g(0, 7), e(0, 2);
+        for (auto& b : boxes) {
+            const glm::vec<3, T> lo(T(g(rng)), T(g(rng)), T(g(rng)));
+            b = {lo, lo + glm::vec<3, T>(T(e(rng)), T(e(rng)), T(e(rng)))};
+        }
+    } else {
+        const auto pool = make_boxes<T>(std::max<std::size_t>(1, n / 4), Layout::grid, rng);
+        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        for (auto& b : boxes) b = pool[pick(rng)];
+    }
+    return boxes;
+}
+
+// ---------------------------------------------------------------------------------------------
+// FLANN oracle on point keys.
+
+/// Nearest distance from each query to the dataset by FLANN's exact single k-d tree. With
+/// `self_included` the queries are dataset rows: k = 2 and the second distance is taken (the
+/// query itself contributes exactly one 0).
+template <std::size_t Dim>
+std::vector<double> flann_nearest(const std::vector<Pt<Dim>>& data, const std::vector<Pt<Dim>>& queries,
+                                  bool self_included, int flann_leaf) {
+    std::vector<double> d_flat(data.size() * Dim), q_flat(queries.size() * Dim);
+    for (std::size_t i = 0; i < data.size(); ++i)
+        std::copy(data[i].begin(), data[i].end(), d_flat.begin() + std::ptrdiff_t(i * Dim));
+    for (std::size_t i = 0; i < queries.size(); ++i)
+        std::copy(queries[i].begin(), queries[i].end(), q_flat.begin() + std::ptrdiff_t(i * Dim));
+    flann::Matrix<double> dataset(d_flat.data(), data.size(), Dim);
+    flann::Matrix<double> query(q_flat.data(), queries.size(), Dim);
+    flann::KDTreeSingleIndex<flann::L2<double>> index(dataset, flann::KDTreeSingleIndexParams(flann_leaf));
+    index.buildIndex();
+    const std::size_t k = self_included ? 2 : 1;
+    std::vector<std::size_t> idx(queries.size() * k);
+    std::vector<double> dist(queries.size() * k);
+    flann::Matrix<std::size_t> indices(idx.data(), queries.size(), k);
+    flann::Matrix<double> dists(dist.data(), queries.size(), k);
+    flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED, 0.0f, true);
+    index.knnSearch(query, indices, dists, k, params);
+    std::vector<double> nearest(queries.size());
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+        // With the query in the data set its own distance, 0, must be the first of the two.
+        if (self_included && dist[i * k] != 0.0) nearest[i] = -1; // reported as a mismatch
+        else nearest[i] = dist[i * k + (k - 1)];
+    }
+    return nearest;
+}
+
+template <std::size_t Dim>
+Pt<Dim> centroid_of(const agglo::PointCluster<Dim>& s) {
+    return s.centroid;
+}
+
+/// The tree's d against FLANN's nearest distance, for every live cluster (Centroid: d is the
+/// squared L2 distance between centroids, FLANN's L2 on the same doubles in the same order).
+template <std::size_t Dim, class D>
+void check_against_flann(const KdTree<D>& tree, const Clusters<D>& c, const std::string& label,
+                         Failures& f, int flann_leaf) {
+    if (c.live.size() < 2) return;
+    std::vector<Pt<Dim>> keys;
+    for (std::uint32_t id : c.live) keys.push_back(centroid_of(c.summary[id]));
+    const auto nearest = flann_nearest<Dim>(keys, keys, true, flann_leaf);
+    for (std::size_t i = 0; i < c.live.size(); ++i) {
+        const auto got = tree.best_match(c.live[i], c.summary[c.live[i]]);
+        ++f.checked;
+        if (got.d != nearest[i])
+            f.add(label + ": query id " + std::to_string(c.live[i]) + ": tree d=" + show(got.d) +
+                  ", FLANN nearest=" + show(nearest[i]));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Static trees: build once, query everything.
+
+template <std::size_t Dim>
+void static_points_case(Layout layout, std::size_t n, std::uint64_t seed, Failures& f) {
+    using D = agglo::Centroid<Pt<Dim>>;
+    std::mt19937_64 rng(seed);
+    const auto pts = make_points<Dim>(n, layout, rng);
+    std::vector<typename D::Summary> leaves;
+    for (const auto& p : pts) leaves.push_back(D::leaf(p));
+    const auto keys = shuffled_keys(n, rng);
+    // Off-set queries (not in the tree; their id is one the tree never held).
+    const auto extra = make_points<Dim>(n / 4 + 1, layout, rng);
+    const auto extra_nearest = flann_nearest<Dim>(pts, extra, false, 4);
+    for (std::uint32_t leaf : leaf_sizes) {
+        const std::string label = "Centroid dim " + std::to_string(Dim) + ", " + name(layout) +
+                                  ", n=" + std::to_string(n) + ", seed=" + std::to_string(seed) +
+                                  ", leaf_size=" + std::to_string(leaf);
+        Clusters<D> c(leaves, keys, n + 1);
+        KdTree<D> tree(n + 1, KdTreeConfig{leaf, 0.5});
+        tree.build(c.live_entries());
+        check_all(tree, c, label, f);
+        check_against_flann<Dim>(tree, c, label + " (FLANN)", f, int(leaf));
+        for (std::size_t i = 0; i < extra.size(); ++i) {
+            const auto q = D::leaf(extra[i]);
+            const auto got = tree.best_match(std::uint32_t(n), q);
+            const auto want = c.brute_best(std::uint32_t(n), q);
+            ++f.checked;
+            if (got.d != want.d || got.partner != want.partner || got.partner_min != want.partner_min)
+                f.add(label + ": outside query #" + std::to_string(i) + ": got " + show(got) +
+                      ", brute force " + show(want));
+            if (got.d != extra_nearest[i])
+                f.add(label + ": outside query #" + std::to_string(i) + ": tree d=" + show(got.d) +
+                      ", FLANN nearest=" + show(extra_nearest[i]));
+        }
+    }
+}
+
+template <class D>
+void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const std::string& metric,
+                       Failures& f) {
+    std::mt19937_64 rng(seed);
+    const auto boxes = make_boxes<typename D::Scalar>(n, layout, rng);
+    const auto keys = shuffled_keys(n, rng);
+    for (std::uint32_t leaf : leaf_sizes) {
+        const std::string label = metric + ", " + name(layout) + ", n=" + std::to_string(n) +
+                                  ", seed=" + std::to_string(seed) + ", leaf_size=" + std::to_string(leaf);
+        Clusters<D> c(boxes, keys, n);
+        KdTree<D> tree(n, KdTreeConfig{leaf, 0.5});
+        tree.build(c.live_entries());
+        check_all(tree, c, label, f);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dynamic trees: merges (remove two, insert the union) in batches, every live cluster checked
+// after each batch; the automatic rebuild happens on the way.
+
+/// Half the merges join a random cluster with its brute-force best match (as a builder would),
+/// half join two random clusters (stress for the eager removal and bound refits).
+template <class D, class CheckExtra>
+agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed,
+                            KdTreeConfig config, const std::string& label, Failures& f,
+                            CheckExtra&& check_extra) {
+    const std::size_t n = leaves.size();
+    std::mt19937_64 rng(seed);
+    Clusters<D> c(leaves, shuffled_keys(n, rng), 2 * n - 1);
+    KdTree<D> tree(2 * n - 1, config);
+    tree.build(c.live_entries());
+    agglo::BuildStats stats;
+    std::size_t batch_no = 0;
+    check_all(tree, c, label + ", initial", f);
+    while (c.live.size() > 1) {
+        const std::size_t batch = std::max<std::size_t>(1, c.live.size() / 6);
+        for (std::size_t m = 0; m < batch && c.live.size() > 1; ++m) {
+            std::uniform_int_distribution<std::size_t> pick(0, c.live.size() - 1);
+            const std::uint32_t a = c.live[pick(rng)];
+            std::uint32_t b;
+            if (rng() & 1) {
+                b = c.brute_best(a, c.summary[a]).partner;
+            } else {
+                do b = c.live[pick(rng)];
+                while (b == a);
+            }
+            c.merge(tree, a, b, &stats);
+        }
+        const std::string at = label + ", after batch " + std::to_string(++batch_no) + " (" +
+                               std::to_string(c.live.size()) + " live, " +
+                               std::to_string(stats.rebuilds) + " rebuilds so far)";
+        check_all(tree, c, at, f);
+        check_extra(tree, c, at);
+    }
+    // The last cluster alone: no partner.
+    const auto last = tree.best_match(c.live[0], c.summary[c.live[0]]);
+    if (last.found()) f.add(label + ": a single live cluster found partner " + std::to_string(last.partner));
+    return stats;
+}
+
+template <class D>
+agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed,
+                            KdTreeConfig config, const std::string& label, Failures& f) {
+    return merge_run<D>(leaves, seed, config, label, f, [](const auto&, const auto&, const auto&) {});
+}
+
+template <class D, class P>
+std::vector<typename D::Summary> leaves_of(const std::vector<P>& elements) {
+    std::vector<typename D::Summary> s;
+    for (const auto& e : elements) s.push_back(D::leaf(e));
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lower bounds: lower_bound(q, fold of bound/join over a subset) <= distance(q, x) for every x.
+
+/// Folds D::bound / D::join over `members` in a random tree shape (as refits and rebuilds do).
+template <class D>
+typename D::NodeBound fold_bound(const std::vector<typename D::Summary>& members, std::mt19937_64& rng) {
+    std::vector<typename D::NodeBound> parts;
+    for (const auto& s : members) parts.push_back(D::bound(s));
+    while (parts.size() > 1) {
+        std::uniform_int_distribution<std::size_t> pick(0, parts.size() - 1);
+        const std::size_t i = pick(rng);
+        std::size_t j = pick(rng);
+        while (j == i) j = pick(rng);
+        parts[std::min(i, j)] = D::join(parts[i], parts[j]);
+        parts.erase(parts.begin() + std::ptrdiff_t(std::max(i, j)));
+    }
+    return parts[0];
+}
+
+/// Adds unions of random pairs (and unions of unions) to a pool of leaves: merged summaries
+/// (counts > 1, rounded centroids, union boxes) are what the tree holds mid-build.
+template <class D>
+std::vector<typename D::Summary> with_merges(std::vector<typename D::Summary> pool, std::size_t extra,
+                                             std::mt19937_64& rng) {
+    for (std::size_t k = 0; k < extra; ++k) {
+        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        const auto a = pick(rng), b = pick(rng);
+        pool.push_back(D::merge(pool[a], pool[b]));
+    }
+    return pool;
+}
+
+/// Exhaustive over queries: for `subsets` random subsets of `pool` and every q in the pool,
+/// lower_bound(q, node) <= distance(q, x) for each member x; also distance is exactly symmetric.
+template <class D>
+void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_t subsets,
+                        std::uint64_t seed, const std::string& label, Failures& f) {
+    std::mt19937_64 rng(seed);
+    std::uniform_int_distribution<std::size_t> size_of(1, std::min<std::size_t>(pool.size(), 9));
+    std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+    for (std::size_t t = 0; t < subsets; ++t) {
+        std::vector<typename D::Summary> members;
+        std::vector<std::size_t> member_index;
+        const std::size_t m = size_of(rng);
+        for (std::size_t k = 0; k < m; ++k) {
+            member_index.push_back(pick(rng));
+            members.push_back(pool[member_index.back()]);
+        }
+        const auto nb = fold_bound<D>(members, rng);
+        for (std::size_t qi = 0; qi < pool.size(); ++qi) {
+            const auto& q = pool[qi];
+            const auto lb = D::lower_bound(q, nb);
+            for (std::size_t k = 0; k < m; ++k) {
+                const auto d = D::distance(q, members[k]);
+                const auto d_rev = D::distance(members[k], q);
+                ++f.checked;
+                if (!(lb <= d))
+                    f.add(label + ", seed=" + std::to_string(seed) + ", subset " + std::to_string(t) +
+                          ": query pool[" + std::to_string(qi) + "], member pool[" +
+                          std::to_string(member_index[k]) + "]: lower_bound=" + show(lb) +
+                          " > distance=" + show(d));
+                if (!(d == d_rev))
+                    f.add(label + ", seed=" + std::to_string(seed) + ": distance not symmetric for pool[" +
+                          std::to_string(qi) + "], pool[" + std::to_string(member_index[k]) +
+                          "]: " + show(d) + " vs " + show(d_rev));
+            }
+        }
+    }
+}
+
+/// Stiff point sets: large offsets with tiny features, tiny and huge magnitudes, last-bit
+/// neighbours (std::nextafter), each as leaves plus merged clusters.
+template <std::size_t Dim>
+std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> stiff_points(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    std::uniform_int_distribution<int> small(0, 3);
+    std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> sets;
+    const std::size_t n = 40;
+    {
+        Pt<Dim> base;
+        for (auto& x : base) x = 1e6 + u(rng) * 9e6;
+        std::vector<Pt<Dim>> s(n);
+        for (auto& p : s)
+            for (std::size_t k = 0; k < Dim; ++k) p[k] = base[k] + small(rng) * 1e-3;
+        sets.emplace_back("offset 1e6..1e7, 1e-3 features", s);
+    }
+    for (double scale : {1e-30, 1e30}) {
+        std::vector<Pt<Dim>> s(n);
+        for (auto& p : s)
+            for (auto& x : p) x = (u(rng) - 0.5) * scale;
+        sets.emplace_back("magnitude " + show(scale), s);
+    }
+    for (double base : {1.0, 1e7, -3.5e-3, 1e30, 0.0}) {
+        std::vector<Pt<Dim>> s(n);
+        for (auto& p : s)
+            for (auto& x : p) {
+                x = base;
+                const int steps = small(rng) - 1; // -1..2 ulps
+                for (int i = 0; i < steps; ++i) x = std::nextafter(x, HUGE_VAL);
+                if (steps < 0) x = std::nextafter(x, -HUGE_VAL);
+            }
+        sets.emplace_back("last-bit neighbours of " + show(base), s);
+    }
+    return sets;
+}
+
+template <class T>
+std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> stiff_boxes(std::mt19937_64& rng) {
+    using V = glm::vec<3, T>;
+    std::uniform_real_distribution<double> u(0, 1);
+    std::uniform_int_distribution<int> small(0, 3);
+    std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> sets;
+    const std::size_t n = 40;
+    auto box = [](V a, V b) { return agglo::BasicBox<T>{glm::min(a, b), glm::max(a, b)}; };
+    {
+        const V base(T(1e6 + u(rng) * 9e6), T(1e6 + u(rng) * 9e6), T(1e6 + u(rng) * 9e6));
+        std::vector<agglo::BasicBox<T>> s;
+        for (std::size_t i = 0; i < n; ++i) {
+            const V lo = base + V(T(small(rng) * 1e-3), T(small(rng) * 1e-3), T(small(rng) * 1e-3));
+            s.push_back(box(lo, lo + V(T(small(rng) * 1e-3), T(small(rng) * 1e-3), T(small(rng) * 1e-3))));
+        }
+        sets.emplace_back("offset 1e6..1e7, 1e-3 features", s);
+    }
+    // Huge sizes only where the measure stays finite: 1e30 for double, 1e12 for float.
+    const double huge = std::is_same_v<T, double> ? 1e30 : 1e12;
+    for (double scale : {1e-30, huge}) {
+        for (double centre : {0.0, 1.0}) {
+            std::vector<agglo::BasicBox<T>> s;
+            for (std::size_t i = 0; i < n; ++i) {
+                const V c(T(centre + (u(rng) - 0.5) * scale), T(centre + (u(rng) - 0.5) * scale),
+                          T(centre + (u(rng) - 0.5) * scale));
+                s.push_back(box(c, c + V(T(u(rng) * scale), T(u(rng) * scale), T(u(rng) * scale))));
+            }
+            sets.emplace_back("sizes " + show(scale) + " around " + show(centre), s);
+        }
+    }
+    for (double base : {1.0, 1e7, -3.5e-3, 0.0}) {
+        std::vector<agglo::BasicBox<T>> s;
+        for (std::size_t i = 0; i < n; ++i) {
+            V lo, hi;
+            for (int k = 0; k < 3; ++k) {
+                T x = T(base);
+                const int steps = small(rng) - 1;
+                for (int j = 0; j < steps; ++j) x = std::nextafter(x, std::numeric_limits<T>::infinity());
+                if (steps < 0) x = std::nextafter(x, -std::numeric_limits<T>::infinity());
+                lo[k] = x;
+                T y = x;
+                for (int j = small(rng); j > 0; --j) y = std::nextafter(y, std::numeric_limits<T>::infinity());
+                hi[k] = y;
+            }
+            s.push_back({lo, hi});
+        }
+        sets.emplace_back("last-bit boxes at " + show(base), s);
+    }
+    return sets;
+}
+
+template <class D, class T>
+void box_lower_bound_case(const std::string& metric, std::uint64_t seed, Failures& f) {
+    std::mt19937_64 rng(seed);
+    auto sets = stiff_boxes<T>(rng);
+    sets.emplace_back("uniform", make_boxes<T>(24, Layout::uniform, rng));
+    sets.emplace_back("integer grid", make_boxes<T>(24, Layout::grid, rng));
+    for (const auto& [what, boxes] : sets) {
+        const auto pool = with_merges<D>(boxes, 12, rng);
+        check_lower_bounds<D>(pool, 3000, seed, metric + ", " + what, f);
+    }
+}
+
+template <template <class> class Policy, std::size_t Dim>
+void point_lower_bound_case(const std::string& metric, std::uint64_t seed, Failures& f) {
+    using D = Policy<Pt<Dim>>;
+    std::mt19937_64 rng(seed);
+    auto sets = stiff_points<Dim>(rng);
+    sets.emplace_back("uniform", make_points<Dim>(24, Layout::uniform, rng));
+    sets.emplace_back("integer grid", make_points<Dim>(24, Layout::grid, rng));
+    for (const auto& [what, pts] : sets) {
+        const auto pool = with_merges<D>(leaves_of<D>(pts), 16, rng);
+        check_lower_bounds<D>(pool, 3000, seed, metric + " dim " + std::to_string(Dim) + ", " + what, f);
+    }
+}
+
+/// A tree built on a tenth of the clusters and grown by inserts to all of them (leaves far over
+/// leaf_size, bounds only widened), then shrunk by removals without a rebuild; checked at each
+/// stage against brute force.
+template <class D>
+void grow_and_shrink(const std::vector<typename D::Summary>& all, std::uint32_t leaf, std::uint64_t seed,
+                     const std::string& label, Failures& f) {
+    std::mt19937_64 rng(seed);
+    const auto keys = shuffled_keys(all.size(), rng);
+    const std::size_t first = all.size() / 10 + 1;
+    Clusters<D> c(std::vector<typename D::Summary>(all.begin(), all.begin() + std::ptrdiff_t(first)),
+                  std::vector<std::uint32_t>(keys.begin(), keys.begin() + std::ptrdiff_t(first)), all.size());
+    KdTree<D> tree(all.size(), KdTreeConfig{leaf, 0.0});
+    tree.build(c.live_entries());
+    for (std::size_t i = first; i < all.size(); ++i) {
+        tree.insert(c.entry(c.add(all[i], keys[i])));
+        if (i == all.size() / 2) check_all(tree, c, label + ", grown to " + std::to_string(i + 1), f);
+    }
+    check_all(tree, c, label + ", grown to all", f);
+    while (c.live.size() > all.size() / 5) {
+        std::uniform_int_distribution<std::size_t> pick(0, c.live.size() - 1);
+        const std::uint32_t id = c.live[pick(rng)];
+        tree.remove(id);
+        c.kill(id);
+    }
+    check_all(tree, c, label + ", shrunk to a fifth", f);
+}
+
+} // namespace
+
+// =============================================================================================
+
+TEST_CASE("kd_tree: best match vs brute force and FLANN, random points (dims 2, 3, 5)") {
+    Failures f;
+    for (std::uint64_t seed : {11u, 12u, 13u}) {
+        static_points_case<2>(Layout::uniform, 2500, seed, f);
+        static_points_case<3>(Layout::uniform, 2500, seed, f);
+        static_points_case<5>(Layout::uniform, 2500, seed, f);
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: best match vs brute force and FLANN, integer grids and duplicates (ties)") {
+    Failures f;
+    for (Layout layout : {Layout::grid, Layout::duplicates}) {
+        static_points_case<2>(layout, 2000, 21, f);
+        static_points_case<3>(layout, 2000, 22, f);
+        static_points_case<5>(layout, 2000, 23, f);
+    }
+    static_points_case<3>(Layout::duplicates, 40, 24, f); // few distinct points, tiny tree
+    report(f);
+}
+
+TEST_CASE("kd_tree: glm::dvec3 keys vs FLANN") {
+    // The same check on glm points (the type the apps use), against FLANN only.
+    using D = agglo::Centroid<glm::dvec3>;
+    Failures f;
+    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+        std::mt19937_64 rng(31);
+        const auto pts = make_points<3>(3000, layout, rng);
+        std::vector<glm::dvec3> g;
+        for (const auto& p : pts) g.emplace_back(p[0], p[1], p[2]);
+        std::vector<D::Summary> leaves;
+        for (const auto& p : g) leaves.push_back(D::leaf(p));
+        const auto nearest = flann_nearest<3>(pts, pts, true, 10);
+        for (std::uint32_t leaf : leaf_sizes) {
+            KdTree<D> tree(g.size(), KdTreeConfig{leaf, 0.5});
+            std::vector<KdTree<D>::Entry> entries;
+            for (std::uint32_t i = 0; i < g.size(); ++i) entries.push_back({leaves[i], i, i});
+            tree.build(entries);
+            for (std::uint32_t i = 0; i < g.size(); ++i) {
+                const auto got = tree.best_match(i, leaves[i]);
+                ++f.checked;
+                if (got.d != nearest[i])
+                    f.add(std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) + ", point " +
+                          std::to_string(i) + ": tree d=" + show(got.d) + ", FLANN " + show(nearest[i]));
+            }
+        }
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: box metrics vs brute force (SurfaceArea, Volume)") {
+    Failures f;
+    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+        static_boxes_case<agglo::SurfaceArea<float>>(layout, 2000, 41, "SurfaceArea<float>", f);
+        static_boxes_case<agglo::SurfaceArea<double>>(layout, 1200, 42, "SurfaceArea<double>", f);
+        static_boxes_case<agglo::Volume<float>>(layout, 2000, 43, "Volume<float>", f);
+        static_boxes_case<agglo::Volume<double>>(layout, 1200, 44, "Volume<double>", f);
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: tiny trees and edge cases") {
+    using D = agglo::Centroid<Pt<2>>;
+    KdTree<D> tree(8, KdTreeConfig{1, 0.5});
+    CHECK_FALSE(tree.best_match(0, D::leaf({0, 0})).found()); // never built
+    tree.build({});
+    CHECK(tree.size() == 0);
+    CHECK_FALSE(tree.best_match(0, D::leaf({0, 0})).found());
+    tree.insert({D::leaf({1, 1}), 3, 5});
+    CHECK(tree.size() == 1);
+    CHECK_FALSE(tree.best_match(3, D::leaf({1, 1})).found()); // only itself
+    const auto outside = tree.best_match(7, D::leaf({1, 2}));
+    CHECK(outside.found());
+    CHECK(outside.partner == 3);
+    CHECK(outside.partner_min == 5);
+    CHECK(outside.d == 1.0);
+    // Equidistant partners: the smaller partner_min wins, whatever the ids and insertion order.
+    tree.insert({D::leaf({1, 3}), 1, 2});
+    tree.insert({D::leaf({1, 3}), 6, 0}); // a duplicate of id 1, smaller tie key
+    const auto tie = tree.best_match(7, D::leaf({1, 2}));
+    CHECK(tie.d == 1.0);
+    CHECK(tie.partner == 6);
+    CHECK(tie.partner_min == 0);
+    const auto dup = tree.best_match(1, D::leaf({1, 3}));
+    CHECK(dup.d == 0.0);
+    CHECK(dup.partner == 6);
+    tree.remove(6);
+    tree.remove(1);
+    CHECK(tree.size() == 1);
+    CHECK(tree.best_match(7, D::leaf({1, 2})).partner == 3);
+    tree.remove(3);
+    CHECK(tree.size() == 0);
+    CHECK_FALSE(tree.best_match(7, D::leaf({1, 2})).found());
+    tree.insert({D::leaf({4, 4}), 2, 2}); // into a tree whose nodes are all empty
+    CHECK(tree.best_match(7, D::leaf({0, 0})).partner == 2);
+    CHECK_THROWS(KdTree<D>(4, KdTreeConfig{0, 0.5}));
+}
+
+TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds, points") {
+    Failures f;
+    for (std::uint32_t leaf : leaf_sizes) {
+        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+            const std::uint64_t seed = 100 + leaf * 10 + std::uint64_t(layout);
+            std::mt19937_64 rng(seed);
+            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
+                                    ", seed=" + std::to_string(seed);
+            {
+                using D = agglo::Centroid<Pt<3>>;
+                const auto leaves = leaves_of<D>(make_points<3>(1500, layout, rng));
+                const auto stats = merge_run<D>(
+                    leaves, seed, KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + tag, f,
+                    [&](const KdTree<D>& tree, const Clusters<D>& c, const std::string& at) {
+                        check_against_flann<3>(tree, c, at + " (FLANN)", f, 10);
+                    });
+                CHECK(stats.rebuilds > 0); // the automatic rebuild was exercised
+            }
+            {
+                using D = agglo::Ward<Pt<2>>;
+                merge_run<D>(leaves_of<D>(make_points<2>(1200, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
+                             "Ward dim 2, " + tag, f);
+            }
+            {
+                using D = agglo::Ward<Pt<5>>;
+                merge_run<D>(leaves_of<D>(make_points<5>(800, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
+                             "Ward dim 5, " + tag, f);
+            }
+        }
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: merges with no rebuild and with frequent rebuilds") {
+    Failures f;
+    using D = agglo::Ward<glm::dvec3>;
+    std::mt19937_64 rng(7);
+    std::vector<glm::dvec3> pts;
+    for (const auto& p : make_points<3>(1200, Layout::grid, rng)) pts.emplace_back(p[0], p[1], p[2]);
+    const auto leaves = leaves_of<D>(pts);
+    for (std::uint32_t leaf : leaf_sizes) {
+        const auto never = merge_run<D>(leaves, 71, KdTreeConfig{leaf, 0.0},
+                                        "Ward dvec3, rebuild_fraction=0, leaf_size=" + std::to_string(leaf), f);
+        CHECK(never.rebuilds == 0);
+        const auto often = merge_run<D>(leaves, 72, KdTreeConfig{leaf, 0.95},
+                                        "Ward dvec3, rebuild_fraction=0.95, leaf_size=" + std::to_string(leaf), f);
+        CHECK(often.rebuilds > 10);
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: merges and rebuilds, box metrics") {
+    Failures f;
+    for (std::uint32_t leaf : leaf_sizes) {
+        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+            const std::uint64_t seed = 200 + leaf * 10 + std::uint64_t(layout);
+            std::mt19937_64 rng(seed);
+            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
+                                    ", seed=" + std::to_string(seed);
+            const auto sa = merge_run<agglo::SurfaceArea<float>>(make_boxes<float>(1200, layout, rng), seed,
+                                                                  KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
+            CHECK(sa.rebuilds > 0);
+            merge_run<agglo::Volume<float>>(make_boxes<float>(1200, layout, rng), seed, KdTreeConfig{leaf, 0.5},
+                                            "Volume<float>, " + tag, f);
+            merge_run<agglo::SurfaceArea<double>>(make_boxes<double>(600, layout, rng), seed,
+                                                  KdTreeConfig{leaf, 0.7}, "SurfaceArea<double>, " + tag, f);
+            merge_run<agglo::Volume<double>>(make_boxes<double>(600, layout, rng), seed, KdTreeConfig{leaf, 0.7},
+                                             "Volume<double>, " + tag, f);
+        }
+    }
+    report(f);
+}
+
+TEST_CASE("kd_tree: lower_bound <= distance for every member, point policies, stiff inputs") {
+    Failures f;
+    point_lower_bound_case<agglo::Centroid, 2>("Centroid", 301, f);
+    point_lower_bound_case<agglo::Centroid, 3>("Centroid", 302, f);
+    point_lower_bound_case<agglo::Centroid, 5>("Centroid", 303, f);
+    point_lower_bound_case<agglo::Ward, 2>("Ward", 304, f);
+    point_lower_bound_case<agglo::Ward, 3>("Ward", 305, f);
+    point_lower_bound_case<agglo::Ward, 5>("Ward", 306, f);
+    report(f);
+}
+
+TEST_CASE("kd_tree: lower_bound <= distance for every member, box policies, stiff inputs") {
+    Failures f;
+    box_lower_bound_case<agglo::SurfaceArea<float>, float>("SurfaceArea<float>", 401, f);
+    box_lower_bound_case<agglo::SurfaceArea<double>, double>("SurfaceArea<double>", 402, f);
+    box_lower_bound_case<agglo::Volume<float>, float>("Volume<float>", 403, f);
+    box_lower_bound_case<agglo::Volume<double>, double>("Volume<double>", 404, f);
+    report(f);
+}
+
+TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
+    // The stiff sets of the lower-bound checks, now through whole trees (small leaves: every
+    // bound is used), merged down to one cluster.
+    Failures f;
+    std::mt19937_64 rng(501);
+    for (const auto& [what, pts] : stiff_points<3>(rng))
+        for (std::uint32_t leaf : {1u, 2u}) {
+            merge_run<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(pts), 502, KdTreeConfig{leaf, 0.5},
+                                          "Ward dim 3, " + what, f);
+            merge_run<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(pts), 503,
+                                              KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + what, f);
+        }
+    for (const auto& [what, boxes] : stiff_boxes<float>(rng))
+        for (std::uint32_t leaf : {1u, 2u}) {
+            merge_run<agglo::SurfaceArea<float>>(boxes, 504, KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + what, f);
+            merge_run<agglo::Volume<float>>(boxes, 505, KdTreeConfig{leaf, 0.5}, "Volume<float>, " + what, f);
+        }
+    for (const auto& [what, boxes] : stiff_boxes<double>(rng))
+        for (std::uint32_t leaf : {1u, 2u}) {
+            merge_run<agglo::SurfaceArea<double>>(boxes, 506, KdTreeConfig{leaf, 0.5}, "SurfaceArea<double>, " + what, f);
+            merge_run<agglo::Volume<double>>(boxes, 507, KdTreeConfig{leaf, 0.5}, "Volume<double>, " + what, f);
+        }
+    report(f);
+}
+
+TEST_CASE("kd_tree: trees grown by inserts, then shrunk without rebuild") {
+    Failures f;
+    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates})
+        for (std::uint32_t leaf : leaf_sizes) {
+            const std::uint64_t seed = 600 + leaf * 10 + std::uint64_t(layout);
+            std::mt19937_64 rng(seed);
+            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
+                                    ", seed=" + std::to_string(seed);
+            grow_and_shrink<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(make_points<3>(1500, layout, rng)),
+                                                    leaf, seed, "Centroid dim 3, " + tag, f);
+            grow_and_shrink<agglo::Ward<Pt<5>>>(leaves_of<agglo::Ward<Pt<5>>>(make_points<5>(1000, layout, rng)), leaf,
+                                                seed, "Ward dim 5, " + tag, f);
+            grow_and_shrink<agglo::SurfaceArea<float>>(make_boxes<float>(1500, layout, rng), leaf, seed,
+                                                       "SurfaceArea<float>, " + tag, f);
+            grow_and_shrink<agglo::Volume<double>>(make_boxes<double>(1000, layout, rng), leaf, seed,
+                                                   "Volume<double>, " + tag, f);
+        }
+    report(f);
+}
