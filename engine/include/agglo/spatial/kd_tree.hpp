@@ -4,6 +4,7 @@
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/pair_order.hpp>
+#include <agglo/core/parallel.hpp>
 #include <agglo/dissimilarity/concept.hpp>
 
 #include <algorithm>
@@ -35,7 +36,10 @@ struct KdTreeConfig {
 /// Insertion descends by key and widens the bounds on its path. The tree rebuilds itself once it
 /// has shrunk below rebuild_fraction of its size, so total rebuild work is O(N log N).
 /// Cost: build O(n log n); insert and remove O(depth + leaf); a query typically visits
-/// O(log n) nodes. Thread safety: const queries may run concurrently; mutation may not.
+/// O(log n) nodes. Thread safety: const queries may run concurrently; mutation may not, but
+/// build() and update() given a parallel::Schedule parallelise internally (oneTBB patterns,
+/// caller's task arena). The answers of best_match never depend on the tree's shape, so
+/// parallel and sequential construction give the same results.
 template <Dissimilarity D>
 class KdTree {
 public:
@@ -55,15 +59,15 @@ public:
         if (config_.leaf_size == 0) throw InputError("KdTreeConfig::leaf_size must be at least 1");
     }
 
-    /// Replaces the content with `entries`. Deterministic: same entries, same tree.
-    void build(std::vector<Entry> entries) {
-        nodes_.clear();
-        leaves_.clear();
+    /// Replaces the content with `entries`; in parallel when `schedule` is given. Deterministic:
+    /// the same entries give the same tree, whatever the thread count.
+    void build(std::vector<Entry> entries, const parallel::Schedule* schedule = nullptr) {
         built_size_ = entries.size();
         live_ = entries.size();
+        nodes_.assign(entries.empty() ? 0 : subtree_nodes(entries.size()), Node{});
+        leaves_.assign((nodes_.size() + 1) / 2, Leaf{});
         if (entries.empty()) return;
-        nodes_.reserve(2 * (entries.size() / config_.leaf_size + 1));
-        build_node(entries, 0, entries.size(), no_node_index);
+        build_node(entries, {0, entries.size(), 0, 0, no_node_index}, schedule);
     }
 
     [[nodiscard]] std::size_t size() const { return live_; }
@@ -103,6 +107,88 @@ public:
         if (live_ > 0 && double(live_) < config_.rebuild_fraction * double(built_size_)) {
             if (stats) ++stats->rebuilds;
             build(take_entries());
+        }
+    }
+
+    /// Removes the clusters `removed` and adds `inserted` in one batch, parallel over the leaves
+    /// they touch; rebuilds (in parallel) instead once the tree has shrunk below
+    /// rebuild_fraction of its last build. Same content as the single-entry calls.
+    void update(std::span<const std::uint32_t> removed, std::span<const Entry> inserted,
+                const parallel::Schedule& schedule, BuildStats* stats = nullptr) {
+        const std::size_t after = live_ - removed.size() + inserted.size();
+        for (std::uint32_t id : removed)
+            if (leaf_of_[id] == no_leaf) throw InternalError("k-d tree: removing a cluster it does not hold");
+        if (nodes_.empty() || after == 0 || double(after) < config_.rebuild_fraction * double(built_size_)) {
+            for (std::uint32_t id : removed) leaf_of_[id] = no_leaf;
+            std::vector<Entry> entries;
+            entries.reserve(after);
+            for (Leaf& leaf : leaves_)
+                for (Entry& e : leaf.entries)
+                    if (leaf_of_[e.id] != no_leaf) entries.push_back(std::move(e));
+            entries.insert(entries.end(), inserted.begin(), inserted.end());
+            if (stats && !nodes_.empty()) ++stats->rebuilds;
+            build(std::move(entries), &schedule);
+            return;
+        }
+        // Every change as (leaf, index into `removed` or `inserted`), grouped by leaf, so one
+        // task owns each touched leaf.
+        struct Change {
+            std::uint32_t leaf;
+            std::uint32_t index;
+            bool insert;
+        };
+        std::vector<Change> changes(removed.size() + inserted.size());
+        parallel::for_chunks(0, removed.size(), schedule, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i)
+                changes[i] = {leaf_of_[removed[i]], static_cast<std::uint32_t>(i), false};
+        });
+        parallel::for_chunks(0, inserted.size(), schedule, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i)
+                changes[removed.size() + i] = {descend(inserted[i].summary), static_cast<std::uint32_t>(i), true};
+        });
+        parallel::sort(changes.begin(), changes.end(), [](const Change& a, const Change& b) {
+            return a.leaf != b.leaf ? a.leaf < b.leaf : (a.insert != b.insert ? !a.insert : a.index < b.index);
+        });
+        std::vector<std::size_t> group_starts;
+        for (std::size_t i = 0; i < changes.size(); ++i)
+            if (i == 0 || changes[i].leaf != changes[i - 1].leaf) group_starts.push_back(i);
+        group_starts.push_back(changes.size());
+        parallel::Schedule per_leaf = schedule;
+        per_leaf.grain = std::max<std::size_t>(1, schedule.grain / 16);
+        parallel::for_chunks(0, group_starts.size() - 1, per_leaf, [&](std::size_t b, std::size_t e) {
+            for (std::size_t g = b; g < e; ++g) {
+                Leaf& leaf = leaves_[changes[group_starts[g]].leaf];
+                for (std::size_t c = group_starts[g]; c < group_starts[g + 1]; ++c) {
+                    const Change& change = changes[c];
+                    if (change.insert) {
+                        leaf_of_[inserted[change.index].id] = change.leaf;
+                        leaf.entries.push_back(inserted[change.index]);
+                        continue;
+                    }
+                    const std::uint32_t id = removed[change.index];
+                    auto it = std::find_if(leaf.entries.begin(), leaf.entries.end(),
+                                           [id](const Entry& x) { return x.id == id; });
+                    *it = std::move(leaf.entries.back());
+                    leaf.entries.pop_back();
+                    leaf_of_[id] = no_leaf;
+                }
+                refit_leaf(leaf.node);
+            }
+        });
+        live_ = after;
+        // Ancestors of touched leaves, refitted bottom-up: nodes are laid out in pre-order, so
+        // a parent always has a smaller index than its children.
+        std::vector<std::uint32_t> dirty;
+        for (std::size_t g = 0; g + 1 < group_starts.size(); ++g)
+            for (std::uint32_t n = nodes_[leaves_[changes[group_starts[g]].leaf].node].parent;
+                 n != no_node_index && !nodes_[n].dirty; n = nodes_[n].parent) {
+                nodes_[n].dirty = true;
+                dirty.push_back(n);
+            }
+        std::sort(dirty.begin(), dirty.end(), std::greater<>());
+        for (std::uint32_t n : dirty) {
+            refit_internal(n);
+            nodes_[n].dirty = false;
         }
     }
 
@@ -164,6 +250,7 @@ private:
     static constexpr std::uint32_t no_leaf = 0xffffffffu;
     static constexpr std::uint32_t no_node_index = 0xffffffffu;
     static constexpr std::size_t max_depth = 64;
+    static constexpr std::size_t parallel_build_cutoff = 4096; ///< smaller subtrees build in one task
 
     struct Node {
         NodeBound bound{};
@@ -174,11 +261,20 @@ private:
         std::uint32_t leaf = no_leaf;      ///< index into leaves_, for leaves
         std::uint32_t axis = 0;
         double split = 0;                  ///< keys below go left
+        bool dirty = false;                ///< scratch flag of update()
     };
     struct Leaf {
         std::vector<Entry> entries;
-        std::uint32_t node;
+        std::uint32_t node = 0;
     };
+
+    /// Leaf that insert() would put a cluster with this summary in.
+    [[nodiscard]] std::uint32_t descend(const Summary& summary) const {
+        std::uint32_t n = 0;
+        while (nodes_[n].leaf == no_leaf)
+            n = double(D::key(summary, nodes_[n].axis)) < nodes_[n].split ? nodes_[n].left : nodes_[n].right;
+        return nodes_[n].leaf;
+    }
 
     static void widen(Node& node, const Entry& e) {
         node.bound = node.live > 0 ? D::join(node.bound, D::bound(e.summary)) : D::bound(e.summary);
@@ -215,26 +311,52 @@ private:
         return entries;
     }
 
-    std::uint32_t build_node(std::vector<Entry>& entries, std::size_t begin, std::size_t end,
-                             std::uint32_t parent) {
-        const auto n = static_cast<std::uint32_t>(nodes_.size());
-        nodes_.push_back({});
-        nodes_[n].parent = parent;
-        if (end - begin <= config_.leaf_size) {
-            nodes_[n].leaf = static_cast<std::uint32_t>(leaves_.size());
-            Leaf leaf{{}, n};
-            leaf.entries.assign(std::make_move_iterator(entries.begin() + std::ptrdiff_t(begin)),
-                                std::make_move_iterator(entries.begin() + std::ptrdiff_t(end)));
-            for (const Entry& e : leaf.entries) leaf_of_[e.id] = nodes_[n].leaf;
-            leaves_.push_back(std::move(leaf));
-            refit_leaf(n);
-            return n;
+    /// Node count of the subtree built over m entries: the median split makes the sizes of one
+    /// level take at most two adjacent values, so O(log m) per call. Lets the parallel build
+    /// place every node and leaf at a precomputed index.
+    [[nodiscard]] std::size_t subtree_nodes(std::size_t m) const {
+        std::size_t total = 0, small = m, count_small = 1, count_large = 0; // sizes small, small+1
+        while (count_small + count_large > 0) {
+            total += count_small + count_large;
+            const std::size_t half = small / 2;
+            std::size_t next_small = 0, next_large = 0;
+            auto split = [&](std::size_t size, std::size_t count) {
+                if (count == 0 || size <= config_.leaf_size) return;
+                for (std::size_t child : {size / 2, size - size / 2}) (child == half ? next_small : next_large) += count;
+            };
+            split(small, count_small);
+            split(small + 1, count_large);
+            small = half;
+            count_small = next_small;
+            count_large = next_large;
+        }
+        return total;
+    }
+
+    struct Placement {
+        std::size_t begin, end;
+        std::uint32_t node, leaf, parent;
+    };
+
+    void build_node(std::vector<Entry>& entries, const Placement& at, const parallel::Schedule* schedule) {
+        Node& node = nodes_[at.node];
+        node.parent = at.parent;
+        const std::size_t count = at.end - at.begin;
+        if (count <= config_.leaf_size) {
+            node.leaf = at.leaf;
+            Leaf& leaf = leaves_[at.leaf];
+            leaf.node = at.node;
+            leaf.entries.assign(std::make_move_iterator(entries.begin() + std::ptrdiff_t(at.begin)),
+                                std::make_move_iterator(entries.begin() + std::ptrdiff_t(at.end)));
+            for (const Entry& e : leaf.entries) leaf_of_[e.id] = at.leaf;
+            refit_leaf(at.node);
+            return;
         }
         std::size_t axis = 0;
         double widest = -1;
         for (std::size_t k = 0; k < D::key_dimension; ++k) {
-            double lo = double(D::key(entries[begin].summary, k)), hi = lo;
-            for (std::size_t i = begin + 1; i < end; ++i) {
+            double lo = double(D::key(entries[at.begin].summary, k)), hi = lo;
+            for (std::size_t i = at.begin + 1; i < at.end; ++i) {
                 const double v = double(D::key(entries[i].summary, k));
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
@@ -244,21 +366,28 @@ private:
                 axis = k;
             }
         }
-        const std::size_t mid = begin + (end - begin) / 2;
+        const std::size_t mid = at.begin + count / 2;
         auto key_less = [axis](const Entry& a, const Entry& b) {
             const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));
             return ka < kb || (ka == kb && a.id < b.id);
         };
-        std::nth_element(entries.begin() + std::ptrdiff_t(begin), entries.begin() + std::ptrdiff_t(mid),
-                         entries.begin() + std::ptrdiff_t(end), key_less);
-        nodes_[n].axis = static_cast<std::uint32_t>(axis);
-        nodes_[n].split = double(D::key(entries[mid].summary, axis));
-        const std::uint32_t left = build_node(entries, begin, mid, n);
-        const std::uint32_t right = build_node(entries, mid, end, n);
-        nodes_[n].left = left;
-        nodes_[n].right = right;
-        refit_internal(n);
-        return n;
+        std::nth_element(entries.begin() + std::ptrdiff_t(at.begin), entries.begin() + std::ptrdiff_t(mid),
+                         entries.begin() + std::ptrdiff_t(at.end), key_less);
+        node.axis = static_cast<std::uint32_t>(axis);
+        node.split = double(D::key(entries[mid].summary, axis));
+        const std::size_t left_nodes = subtree_nodes(mid - at.begin);
+        node.left = at.node + 1;
+        node.right = static_cast<std::uint32_t>(at.node + 1 + left_nodes);
+        const Placement left{at.begin, mid, node.left, at.leaf, at.node};
+        const Placement right{mid, at.end, node.right, static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
+        if (schedule && count > parallel_build_cutoff)
+            parallel::invoke([&] { build_node(entries, left, schedule); },
+                             [&] { build_node(entries, right, schedule); });
+        else {
+            build_node(entries, left, schedule);
+            build_node(entries, right, schedule);
+        }
+        refit_internal(at.node);
     }
 
     KdTreeConfig config_;

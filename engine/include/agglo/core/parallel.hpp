@@ -1,0 +1,132 @@
+#pragma once
+// The few parallel patterns agglo uses. Every parallel loop in the engine goes through here.
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#ifndef AGGLO_PARALLEL_STD_THREADS
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_sort.h>
+#endif
+
+namespace agglo::parallel {
+
+/// How a parallel region is scheduled. The default is the normal, fastest schedule. A non-zero
+/// perturbation seed makes every chunk sleep a pseudo-random 0-200 microseconds first, so the
+/// determinism tests can run the same input under many different interleavings.
+struct Schedule {
+    std::size_t grain = 1024;      ///< elements per chunk handed to one task
+    std::uint64_t perturb_seed = 0; ///< 0: no perturbation; otherwise the seed of the sleeps
+};
+
+namespace detail {
+inline void perturb(const Schedule& schedule, std::size_t chunk_begin) {
+    if (schedule.perturb_seed == 0) return;
+    std::uint64_t z = schedule.perturb_seed + 0x9e3779b97f4a7c15ull * (chunk_begin + 1);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z ^= z >> 27;
+    if (z % 4 == 0) std::this_thread::yield();
+    else std::this_thread::sleep_for(std::chrono::microseconds(z % 200));
+}
+} // namespace detail
+
+#ifdef AGGLO_PARALLEL_STD_THREADS
+// Race-check backend: the same patterns on plain std::thread workers, so ThreadSanitizer (which
+// reports false races inside Debian's uninstrumented TBB) sees every synchronisation.
+
+/// Number of std::thread workers a parallel loop uses in this backend.
+inline std::atomic<unsigned>& std_thread_count() {
+    static std::atomic<unsigned> count{4};
+    return count;
+}
+
+template <class Body>
+void for_chunks(std::size_t begin, std::size_t end, const Schedule& schedule, Body&& body) {
+    if (begin >= end) return;
+    const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+    std::atomic<std::size_t> next{begin};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto worker = [&] {
+        for (;;) {
+            const std::size_t b = next.fetch_add(grain);
+            if (b >= end) return;
+            try {
+                detail::perturb(schedule, b);
+                body(b, std::min(end, b + grain));
+            } catch (...) {
+                std::lock_guard lock(error_mutex);
+                if (!error) error = std::current_exception();
+            }
+        }
+    };
+    std::vector<std::thread> threads;
+    for (unsigned t = 1; t < std_thread_count(); ++t) threads.emplace_back(worker);
+    worker();
+    for (std::thread& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+template <class F, class G>
+void invoke(F&& f, G&& g) {
+    std::exception_ptr error;
+    std::thread other([&] {
+        try {
+            f();
+        } catch (...) {
+            error = std::current_exception();
+        }
+    });
+    g();
+    other.join();
+    if (error) std::rethrow_exception(error);
+}
+
+template <class It, class Less>
+void sort(It first, It last, Less less) {
+    std::sort(first, last, less);
+}
+
+#else
+
+/// Runs body(chunk_begin, chunk_end) over [begin, end) in chunks of about schedule.grain, in
+/// the calling thread's task arena; exceptions propagate to the caller.
+template <class Body>
+void for_chunks(std::size_t begin, std::size_t end, const Schedule& schedule, Body&& body) {
+    if (begin >= end) return;
+    const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+    if (end - begin <= grain && schedule.perturb_seed == 0) {
+        body(begin, end);
+        return;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, grain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          detail::perturb(schedule, r.begin());
+                          body(r.begin(), r.end());
+                      });
+}
+
+/// Runs f and g, possibly in parallel, in the calling thread's task arena.
+template <class F, class G>
+void invoke(F&& f, G&& g) {
+    tbb::parallel_invoke(std::forward<F>(f), std::forward<G>(g));
+}
+
+/// Parallel sort; the result is fully determined when `less` is a strict total order.
+template <class It, class Less>
+void sort(It first, It last, Less less) {
+    tbb::parallel_sort(first, last, less);
+}
+
+#endif
+
+} // namespace agglo::parallel
