@@ -1,0 +1,158 @@
+// `agglo build`: greedy BVH over a generated scene, with a human or a JSON report.
+
+#include "cli.hpp"
+#include "commands.hpp"
+
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/frontend/build.hpp>
+#include <agglo/frontend/sah.hpp>
+#include <agglo/frontend/scene.hpp>
+
+#include <array>
+#include <charconv>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+namespace agglo::app {
+
+namespace {
+
+constexpr const char* build_usage =
+    "Usage: agglo build SCENE [--builder naive|heap|local] [--metric area|volume] [--json]\n"
+    "\n"
+    "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles,\n"
+    "checks it and reports its SAH cost, shape and the work done.\n"
+    "\n"
+    "SCENE:\n"
+    "  default            a furnished room, about 50k triangles\n"
+    "  random:N[:SEED]    N small random triangles in the unit cube (SEED defaults to 1)\n"
+    "  grid:N             N unit right triangles on an integer grid (many exact ties)\n"
+    "\n"
+    "Options:\n"
+    "  --builder B   naive (O(N^3), at most 5000 elements), heap or local (default local)\n"
+    "  --metric M    area (surface area, default) or volume of the union box\n"
+    "  --json        print one JSON object on one line instead of the summary\n"
+    "  -h, --help    print this help\n";
+
+constexpr std::array<cli::OptionSpec, 3> build_options{{{"--builder", "naive|heap|local"},
+                                                         {"--metric", "area|volume"},
+                                                         {"--json", ""}}};
+constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
+
+/// Everything the report shows about one build.
+struct BuildReport {
+    std::string scene;
+    std::size_t elements = 0;
+    BuilderKind builder{};
+    BoxMetric metric{};
+    double build_seconds = 0;
+    double sah_cost = 0;
+    std::uint64_t tree_hash = 0;
+    std::size_t max_depth = 0;
+    BuildStats stats;
+};
+
+/// `text` as a JSON string literal (the scene spec is user input: quotes, backslashes, controls).
+std::string json_string(std::string_view text) {
+    std::string out = "\"";
+    for (const char c : text) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            std::array<char, 8> escaped{};
+            std::snprintf(escaped.data(), escaped.size(), "\\u%04x", static_cast<unsigned>(c));
+            out += escaped.data();
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
+}
+
+/// Shortest text that reads back as exactly `value` (locale-independent).
+std::string shortest_double(double value) {
+    std::array<char, 32> text{};
+    const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+    return std::string(text.data(), result.ptr);
+}
+
+std::string hex64(std::uint64_t value) {
+    std::array<char, 17> text{};
+    std::snprintf(text.data(), text.size(), "%016llx", static_cast<unsigned long long>(value));
+    return text.data();
+}
+
+void print_json(const BuildReport& r) {
+    std::string line = "{";
+    auto field = [&](std::string_view key, const std::string& value) {
+        if (line.size() > 1) line += ",";
+        line += json_string(key) + ":" + value;
+    };
+    field("scene", json_string(r.scene));
+    field("elements", std::to_string(r.elements));
+    field("builder", json_string(name_of(r.builder)));
+    field("threads", "1");
+    field("metric", json_string(name_of(r.metric)));
+    field("build_seconds", shortest_double(r.build_seconds));
+    field("sah_cost", shortest_double(r.sah_cost));
+    field("tree_hash", json_string(hex64(r.tree_hash)));
+    field("max_depth", std::to_string(r.max_depth));
+    field("merges", std::to_string(r.stats.merges));
+    field("best_match_queries", std::to_string(r.stats.best_match_queries));
+    field("nodes_visited", std::to_string(r.stats.nodes_visited));
+    field("distance_evaluations", std::to_string(r.stats.distance_evaluations));
+    field("chain_steps", std::to_string(r.stats.chain_steps));
+    field("heap_pops", std::to_string(r.stats.heap_pops));
+    std::printf("%s}\n", line.c_str());
+}
+
+void print_summary(const BuildReport& r) {
+    std::printf("scene %s: %zu triangles\n", r.scene.c_str(), r.elements);
+    std::printf("builder %s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(),
+                std::string(name_of(r.metric)).c_str(), r.build_seconds);
+    std::printf("SAH cost %.6g, max depth %zu, tree hash %s\n", r.sah_cost, r.max_depth, hex64(r.tree_hash).c_str());
+    std::printf("%llu best-match queries, %llu k-d tree nodes visited\n",
+                static_cast<unsigned long long>(r.stats.best_match_queries),
+                static_cast<unsigned long long>(r.stats.nodes_visited));
+}
+
+} // namespace
+
+int run_build(const std::vector<std::string>& args) {
+    const cli::Arguments arguments = cli::parse("agglo build", args, build_options, build_positionals);
+    if (arguments.help) {
+        std::fputs(build_usage, stdout);
+        return 0;
+    }
+    BuildReport report;
+    report.scene = arguments.positionals[0];
+    report.builder = parse_builder(arguments.value("--builder").value_or("local"));
+    report.metric = parse_box_metric(arguments.value("--metric").value_or("area"));
+    const Scene scene = make_scene(report.scene);
+    const std::vector<Box> boxes = triangle_boxes(scene.triangles);
+    report.elements = boxes.size();
+    check_builder_size(report.builder, boxes.size());
+
+    const auto start = std::chrono::steady_clock::now();
+    const ClusterTree tree = build_boxes(report.builder, report.metric, boxes, &report.stats);
+    const auto stop = std::chrono::steady_clock::now();
+    report.build_seconds = std::chrono::duration<double>(stop - start).count();
+
+    // Area and volume are non-decreasing, so heights must be monotone up the tree.
+    if (const Validation check = validate(tree, boxes.size(), true); !check)
+        throw InternalError("the " + std::string(name_of(report.builder)) + " builder produced an invalid tree: " +
+                            check.problem);
+    report.sah_cost = sah_cost(tree, boxes);
+    report.tree_hash = tree_hash(tree);
+    report.max_depth = max_depth(tree);
+    if (arguments.flag("--json"))
+        print_json(report);
+    else
+        print_summary(report);
+    return 0;
+}
+
+} // namespace agglo::app

@@ -1,0 +1,77 @@
+#include "cli.hpp"
+
+#include <agglo/core/error.hpp>
+
+#include <algorithm>
+
+namespace agglo::cli {
+
+namespace {
+
+/// "WHAT (see 'agglo build --help')": the problem, then where the valid usage is described.
+InputError usage_error(std::string_view command, const std::string& what) {
+    return InputError(what + " (see '" + std::string(command) + " --help')");
+}
+
+bool is_help(std::string_view word) { return word == "-h" || word == "--help"; }
+
+} // namespace
+
+std::optional<std::string> Arguments::value(std::string_view option) const {
+    const auto found = values.find(option);
+    if (found == values.end()) return std::nullopt;
+    return found->second;
+}
+
+Arguments parse(std::string_view command, std::span<const std::string> args, std::span<const OptionSpec> options,
+                std::span<const std::string_view> positional_names) {
+    Arguments result;
+    const auto end_of_options = std::find(args.begin(), args.end(), "--");
+    if (std::any_of(args.begin(), end_of_options, [](const std::string& word) { return is_help(word); })) {
+        result.help = true;
+        return result;
+    }
+    for (auto word = args.begin(); word != args.end(); ++word) {
+        if (word == end_of_options) {
+            result.positionals.insert(result.positionals.end(), word + 1, args.end());
+            break;
+        }
+        if (!word->starts_with("-") || *word == "-") {
+            result.positionals.push_back(*word);
+            continue;
+        }
+        const std::size_t equals = word->find('=');
+        const std::string name = word->substr(0, equals);
+        const auto spec = std::find_if(options.begin(), options.end(),
+                                       [&](const OptionSpec& option) { return option.name == name; });
+        if (spec == options.end()) throw usage_error(command, "unknown option '" + name + "'");
+        if (result.values.contains(name) || result.flags.contains(name))
+            throw usage_error(command, "option '" + name + "' given twice");
+        if (spec->value_name.empty()) {
+            if (equals != std::string::npos) throw usage_error(command, "option '" + name + "' takes no value");
+            result.flags.insert(name);
+            continue;
+        }
+        if (equals != std::string::npos) {
+            result.values[name] = word->substr(equals + 1);
+        } else if (word + 1 == args.end() || word + 1 == end_of_options || (word + 1)->starts_with("--")) {
+            throw usage_error(command, "option '" + name + "' needs a value (" + std::string(spec->value_name) + ")");
+        } else {
+            result.values[name] = *++word;
+        }
+        if (result.values[name].empty())
+            throw usage_error(command, "option '" + name + "' needs a non-empty value (" + std::string(spec->value_name) + ")");
+    }
+    if (result.positionals.size() < positional_names.size())
+        throw usage_error(command, "missing argument " + std::string(positional_names[result.positionals.size()]));
+    if (result.positionals.size() > positional_names.size())
+        throw usage_error(command, "unexpected argument '" + result.positionals[positional_names.size()] + "'");
+    return result;
+}
+
+std::string required_value(std::string_view command, const Arguments& arguments, std::string_view option) {
+    if (auto value = arguments.value(option)) return *value;
+    throw usage_error(command, "missing required option " + std::string(option));
+}
+
+} // namespace agglo::cli

@@ -1,0 +1,44 @@
+#pragma once
+// The small command-line parser every agglo subcommand shares (no external CLI library).
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <set>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace agglo::cli {
+
+/// One option a subcommand accepts: `name` with its dashes ("--builder"); a non-empty
+/// `value_name` means it takes a value ("--builder heap" or "--builder=heap"), else it is a flag.
+struct OptionSpec {
+    std::string_view name;
+    std::string_view value_name;
+};
+
+/// What a subcommand was given. Options appear at most once; `help` is set when -h or --help
+/// appeared anywhere, in which case nothing else was checked.
+struct Arguments {
+    std::vector<std::string> positionals;
+    std::map<std::string, std::string, std::less<>> values;
+    std::set<std::string, std::less<>> flags;
+    bool help = false;
+
+    [[nodiscard]] std::optional<std::string> value(std::string_view option) const;
+    [[nodiscard]] bool flag(std::string_view option) const { return flags.contains(option); }
+};
+
+/// Parses `args`, the words after the subcommand `command` ("agglo build"), against `options`,
+/// expecting exactly `positional_names.size()` positional arguments ("--" ends the options).
+/// Throws InputError, pointing at "COMMAND --help", for an unknown option, a missing value, a
+/// repeated option, a missing or an unexpected positional argument.
+[[nodiscard]] Arguments parse(std::string_view command, std::span<const std::string> args,
+                              std::span<const OptionSpec> options, std::span<const std::string_view> positional_names);
+
+/// The value of a required option, or an InputError naming it.
+[[nodiscard]] std::string required_value(std::string_view command, const Arguments& arguments, std::string_view option);
+
+} // namespace agglo::cli

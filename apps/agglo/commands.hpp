@@ -1,0 +1,29 @@
+#pragma once
+// The agglo subcommands. Each takes the words after its name, prints its results on stdout
+// and reports bad input by throwing agglo::InputError (main turns it into exit code 2).
+
+#include <agglo/core/error.hpp>
+#include <agglo/frontend/build.hpp>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace agglo::app {
+
+/// `agglo build SCENE ...`: a BVH over the triangle boxes of a generated scene.
+int run_build(const std::vector<std::string>& args);
+/// `agglo cluster POINTS.csv ...`: the SciPy linkage matrix of a CSV point file.
+int run_cluster(const std::vector<std::string>& args);
+
+/// Largest input the naive O(N^3) builder is run on: 5000 elements already take minutes.
+inline constexpr std::size_t naive_element_limit = 5000;
+
+/// Refuses inputs too large for the naive builder, before any work is done.
+inline void check_builder_size(BuilderKind builder, std::size_t elements) {
+    if (builder == BuilderKind::naive && elements > naive_element_limit)
+        throw InputError("the naive builder is O(N^3) and refuses more than " + std::to_string(naive_element_limit) +
+                         " elements, got " + std::to_string(elements) + ": use --builder heap or local");
+}
+
+} // namespace agglo::app

@@ -1,0 +1,60 @@
+#pragma once
+// The one place that maps run-time choices (builder, metric, linkage, dimension) onto the
+// compile-time builder and policy templates; used by the apps and the benchmarks.
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/io/csv_points.hpp>
+
+#include <cstddef>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace agglo {
+
+/// Which agglomerative builder runs: NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al.
+/// Sec. 3.2) or LocallyOrderedBuilder (Sec. 3.3, reducible dissimilarities only).
+enum class BuilderKind { naive, heap, local };
+
+/// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
+enum class BoxMetric { area, volume };
+
+/// The point linkage: Ward<P> (reducible) or Centroid<P> (not reducible: naive or heap only).
+enum class Linkage { ward, centroid };
+
+/// Most point dimensions cluster_points accepts (each dimension is its own instantiation).
+inline constexpr std::size_t max_point_dimension = 16;
+
+/// Parse the names the apps accept ("naive", "heap", "local"; "area", "volume"; "ward",
+/// "centroid"); anything else is an InputError listing the valid names.
+[[nodiscard]] BuilderKind parse_builder(std::string_view name);
+[[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
+[[nodiscard]] Linkage parse_linkage(std::string_view name);
+
+/// The names parse_* accept, for messages and JSON output.
+[[nodiscard]] std::string_view name_of(BuilderKind kind);
+[[nodiscard]] std::string_view name_of(BoxMetric metric);
+[[nodiscard]] std::string_view name_of(Linkage linkage);
+
+/// Builds the greedy cluster tree of `boxes` under `metric` with the chosen builder, adding
+/// work counters to `stats` when it is not null. Every builder gives the same tree. Throws
+/// InputError for empty or invalid boxes (the message names the element).
+[[nodiscard]] ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes,
+                                      BuildStats* stats = nullptr);
+
+/// Clusters the rows of `points` as std::array<double, D> points, D = points.dimension chosen
+/// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
+/// range, a table whose size is not rows x dimension, no rows, and for centroid linkage with
+/// the locally-ordered builder (centroid linkage is not reducible, so only naive and heap are
+/// exact for it).
+[[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
+                                         BuildStats* stats = nullptr);
+
+/// The SciPy linkage matrix (scipy.cluster.hierarchy.linkage) of a tree from cluster_points:
+/// to_linkage with each height mapped by the linkage's linkage_height, so Ward heights are
+/// sqrt(2 * increase of the sum of squares) and centroid heights the distance between centroids.
+[[nodiscard]] std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree);
+
+} // namespace agglo

@@ -1,0 +1,37 @@
+#pragma once
+// Reading point sets from CSV files: the input of `agglo cluster`.
+
+#include <cstddef>
+#include <filesystem>
+#include <istream>
+#include <string>
+#include <vector>
+
+namespace agglo {
+
+/// Most columns a point file may have; wider rows are rejected as they are read.
+inline constexpr std::size_t max_csv_columns = 64;
+
+/// Points read from a file: `dimension` coordinates per row, rows stored one after the other.
+struct PointTable {
+    std::size_t dimension = 0;
+    std::vector<double> values; ///< row-major: point i is values[i * dimension .. +dimension)
+
+    [[nodiscard]] std::size_t rows() const { return dimension == 0 ? 0 : values.size() / dimension; }
+};
+
+/// Reads one point per line: comma-separated decimal numbers (spaces and tabs around fields
+/// and CRLF line ends are accepted, parsed with std::from_chars, so no locale applies). Line 1
+/// is a header, and skipped, when one of its fields is not a number; a header fixes the column
+/// count. Blank lines may only end the file. Every row must have the same number of columns,
+/// at most max_csv_columns. Throws InputError as "NAME:LINE:COLUMN: problem" (or "NAME:LINE:"
+/// for whole-row problems, "NAME:" for the file): a field that is not a number, NaN or
+/// infinity, a value out of double range, an empty field, a wrong column count, a blank line
+/// inside the data, no data rows, a read error. Memory grows only with what was read.
+[[nodiscard]] PointTable read_csv_points(std::istream& input, const std::string& display_name);
+
+/// Opens `path` and reads it as above, naming the file by `path` in every message; a file that
+/// cannot be opened or is a directory is an InputError naming it.
+[[nodiscard]] PointTable read_csv_points(const std::filesystem::path& path);
+
+} // namespace agglo

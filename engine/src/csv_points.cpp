@@ -1,0 +1,157 @@
+#include <agglo/io/csv_points.hpp>
+
+#include <agglo/core/error.hpp>
+
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <string_view>
+#include <system_error>
+
+namespace agglo {
+
+namespace {
+
+/// What is wrong with a field, if anything. A `not_a_number` field on line 1 makes it a header;
+/// elsewhere every kind is an error.
+enum class FieldProblem { none, empty, not_a_number, out_of_range, not_finite };
+
+/// The fields of one line, parsed; fixed capacity so a hostile line cannot make us allocate.
+struct ParsedRow {
+    std::array<double, max_csv_columns> values{};
+    std::size_t columns = 0;
+    std::size_t bad_column = 0; ///< 1-based column of the first bad field, 0 when all are good
+    FieldProblem problem = FieldProblem::none;
+    std::string message; ///< what is wrong with that field
+    bool has_non_number = false; ///< some field is text: on line 1, the row is a header
+};
+
+std::string_view trim(std::string_view text) {
+    const std::size_t first = text.find_first_not_of(" \t");
+    if (first == std::string_view::npos) return {};
+    return text.substr(first, text.find_last_not_of(" \t") - first + 1);
+}
+
+/// Parses one trimmed field as a finite double into `value`. A leading '+' is accepted
+/// (from_chars alone refuses it); hexadecimal and locale-specific forms are not.
+FieldProblem parse_field(std::string_view field, double& value) {
+    if (field.empty()) return FieldProblem::empty;
+    std::string_view digits = field;
+    if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-') digits.remove_prefix(1);
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument)
+        return FieldProblem::not_a_number;
+    if (ec == std::errc::result_out_of_range) return FieldProblem::out_of_range;
+    if (!std::isfinite(value)) return FieldProblem::not_finite;
+    return FieldProblem::none;
+}
+
+/// The message for a bad field, quoting it.
+std::string describe(FieldProblem problem, std::string_view field, double value) {
+    std::string quoted(1, '\''); // appended, not "'" + string: GCC 12 -Wrestrict false positive
+    quoted.append(field).push_back('\'');
+    switch (problem) {
+    case FieldProblem::empty: return "empty field, expected a number";
+    case FieldProblem::not_a_number: return quoted + " is not a number";
+    case FieldProblem::out_of_range: return quoted + " is out of the range of a double";
+    case FieldProblem::not_finite:
+        return quoted + (std::isnan(value) ? " is NaN" : " is infinite") + ", coordinates must be finite";
+    case FieldProblem::none: break;
+    }
+    return {};
+}
+
+/// Where a message points: "NAME:LINE:COLUMN: ", "NAME:LINE: " or "NAME: ".
+std::string location(const std::string& name, std::size_t line = 0, std::size_t column = 0) {
+    std::string where = name;
+    if (line != 0) where += ":" + std::to_string(line);
+    if (column != 0) where += ":" + std::to_string(column);
+    return where + ": ";
+}
+
+/// Splits `line` at commas and parses each field. Throws when the row is wider than
+/// max_csv_columns; the first bad field is recorded, not thrown, so that line 1 can still turn
+/// out to be a header.
+ParsedRow parse_row(std::string_view line, const std::string& name, std::size_t line_number) {
+    ParsedRow row;
+    std::size_t start = 0;
+    for (;;) {
+        const std::size_t comma = line.find(',', start);
+        const std::string_view field =
+            trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
+        if (row.columns == max_csv_columns)
+            throw InputError(location(name, line_number) + "more than " + std::to_string(max_csv_columns) +
+                             " columns (at most " + std::to_string(max_csv_columns) + " are supported)");
+        double& value = row.values[row.columns];
+        const FieldProblem problem = parse_field(field, value);
+        ++row.columns;
+        row.has_non_number |= problem == FieldProblem::not_a_number;
+        if (problem != FieldProblem::none && row.bad_column == 0) {
+            row.bad_column = row.columns;
+            row.problem = problem;
+            row.message = describe(problem, field, value);
+        }
+        if (comma == std::string_view::npos) break;
+        start = comma + 1;
+    }
+    return row;
+}
+
+} // namespace
+
+PointTable read_csv_points(std::istream& input, const std::string& name) {
+    PointTable table;
+    std::string line;
+    std::size_t line_number = 0;
+    std::size_t first_blank_line = 0; // 0: no blank line seen since the last row
+    bool header_seen = false;
+    while (std::getline(input, line)) {
+        ++line_number;
+        std::string_view text = line;
+        if (line_number == 1 && text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3); // UTF-8 BOM
+        if (text.ends_with('\r')) text.remove_suffix(1);
+        if (trim(text).empty()) {
+            if (first_blank_line == 0) first_blank_line = line_number;
+            continue;
+        }
+        if (first_blank_line != 0)
+            throw InputError(location(name, first_blank_line) +
+                             "blank line inside the data (blank lines may only end the file)");
+        const ParsedRow row = parse_row(text, name, line_number);
+        if (line_number == 1 && row.has_non_number) {
+            header_seen = true; // line 1 with a field that is not a number: column names
+            table.dimension = row.columns;
+            continue;
+        }
+        if (table.dimension == 0) table.dimension = row.columns;
+        if (row.columns != table.dimension)
+            throw InputError(location(name, line_number) + "expected " + std::to_string(table.dimension) +
+                             " columns" + (header_seen ? " (as in the header)" : "") + ", found " +
+                             std::to_string(row.columns));
+        if (row.bad_column != 0) throw InputError(location(name, line_number, row.bad_column) + row.message);
+        table.values.insert(table.values.end(), row.values.begin(), row.values.begin() + std::ptrdiff_t(row.columns));
+    }
+    if (input.bad()) throw InputError(location(name, line_number + 1) + "read error");
+    if (line_number == 0) throw InputError(location(name) + "empty file, expected one point per line");
+    if (table.values.empty())
+        throw InputError(location(name) + "no data rows" + (header_seen ? " after the header" : ""));
+    return table;
+}
+
+PointTable read_csv_points(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw InputError(location(name) + "cannot read: is a directory");
+    std::ifstream file(path, std::ios::binary);
+    if (!file) {
+        const int error = errno;
+        throw InputError(location(name) + "cannot open: " +
+                         (error != 0 ? std::generic_category().message(error) : "unknown reason"));
+    }
+    return read_csv_points(file, name);
+}
+
+} // namespace agglo

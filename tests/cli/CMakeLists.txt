@@ -1,0 +1,110 @@
+# Command-line tests of the `agglo` app: exit codes, error messages, JSON fields, and that the
+# builders agree through the app. Each test runs check_agglo.cmake (one run, its expectations)
+# or same_tree_hash.cmake (one scene, several builders).
+
+set(AGGLO_CLI_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(AGGLO_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR})
+
+# agglo_cli_test(NAME ARGS "words" [RC code] [STDOUT regex] [STDERR regex] [JSON_FIELDS a,b]
+#                [OUTPUT_FILE path] [OUTPUT_LINES n] [OUTPUT_REGEX regex])
+function(agglo_cli_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "ARGS;RC;STDOUT;STDERR;JSON_FIELDS;OUTPUT_FILE;OUTPUT_LINES;OUTPUT_REGEX" "")
+  set(defines -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=${T_ARGS}")
+  foreach(option IN ITEMS RC STDOUT STDERR JSON_FIELDS OUTPUT_FILE OUTPUT_LINES OUTPUT_REGEX)
+    if(DEFINED T_${option})
+      set(variable ${option})
+      if(option STREQUAL "RC")
+        set(variable EXPECT_RC)
+      elseif(option MATCHES "^(STDOUT|STDERR)$")
+        set(variable ${option}_REGEX)
+      endif()
+      list(APPEND defines "-D${variable}=${T_${option}}")
+    endif()
+  endforeach()
+  add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} ${defines} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_agglo.cmake)
+endfunction()
+
+# agglo_cli_error(NAME "words" "regex the message must match"): exit code 2, one error line.
+function(agglo_cli_error name args message_regex)
+  agglo_cli_test(error.${name} ARGS "${args}" RC 2 STDERR "${message_regex}")
+endfunction()
+
+# agglo_cli_same_tree(NAME SCENE BUILDERS [METRIC]): the builders report one tree_hash.
+function(agglo_cli_same_tree name scene builders)
+  set(metric area)
+  if(ARGC GREATER 3)
+    set(metric ${ARGV3})
+  endif()
+  add_test(NAME cli.same_tree.${name}
+    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=${scene} -DBUILDERS=${builders}
+            -DMETRIC=${metric} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_tree_hash.cmake)
+endfunction()
+
+# --- help ---
+agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE.*cluster FILE")
+agglo_cli_test(build_help ARGS "build --help" STDOUT "^Usage: agglo build SCENE .*--builder.*--metric.*--json")
+agglo_cli_test(cluster_help ARGS "cluster -h" STDOUT "^Usage: agglo cluster POINTS.csv .*--linkage.*--out")
+agglo_cli_test(help_wins ARGS "build --no-such-flag --help" STDOUT "^Usage: agglo build")
+
+# --- build ---
+agglo_cli_test(build_default_json ARGS "build default --json"
+  JSON_FIELDS "scene,elements,builder,threads,metric,build_seconds,sah_cost,tree_hash,best_match_queries,nodes_visited,max_depth"
+  STDOUT "\"scene\":\"default\",\"elements\":[1-9][0-9][0-9][0-9][0-9],\"builder\":\"local\",\"threads\":1,\"metric\":\"area\".*\"tree_hash\":\"[0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]\"")
+agglo_cli_test(build_summary ARGS "build grid:300 --builder heap --metric volume"
+  STDOUT "^scene grid:300: 300 triangles\nbuilder heap, metric volume: .*SAH cost [0-9]")
+agglo_cli_test(build_options_with_equals ARGS "build random:500:2 --builder=naive --metric=area --json"
+  STDOUT "\"builder\":\"naive\"")
+
+agglo_cli_same_tree(random_2000_7 random:2000:7 heap,local)
+agglo_cli_same_tree(grid_500 grid:500 naive,heap,local)
+agglo_cli_same_tree(random_800_3_volume random:800:3 naive,heap,local volume)
+agglo_cli_same_tree(grid_3000_volume grid:3000 heap,local volume)
+
+# --- cluster ---
+# x = 10, 0, 4, 1: Ward merges 1+3 at 1, 2+{1,3} at sqrt(49/3), 0+rest at sqrt(625/6).
+agglo_cli_test(cluster_ward ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --out '${AGGLO_CLI_OUT}/line4_ward.csv'"
+  STDOUT "^4 points in 1 dimensions: wrote 3 merges"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_ward.csv OUTPUT_LINES 3
+  OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
+agglo_cli_test(cluster_ward_naive ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder naive --out '${AGGLO_CLI_OUT}/line4_naive.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_naive.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,")
+agglo_cli_test(cluster_centroid_crlf ARGS "cluster '${AGGLO_CLI_DATA}/triangle_crlf.csv' --linkage centroid --out '${AGGLO_CLI_OUT}/triangle.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/triangle.csv OUTPUT_LINES 2 OUTPUT_REGEX "^0,1,1,2\n2,3,3,3\n$")
+
+# --- errors: exit code 2, one line naming the problem ---
+agglo_cli_error(no_command "" "missing command")
+agglo_cli_error(unknown_command "frobnicate" "unknown command 'frobnicate'")
+agglo_cli_error(unknown_flag "build default --fast" "unknown option '--fast'.*agglo build --help")
+agglo_cli_error(unknown_cluster_flag "cluster x.csv --linkage ward --out z.csv -v" "unknown option '-v'")
+agglo_cli_error(repeated_flag "build default --json --json" "option '--json' given twice")
+agglo_cli_error(missing_value "build default --builder" "option '--builder' needs a value")
+agglo_cli_error(missing_value_before_flag "build default --metric --json" "option '--metric' needs a value")
+agglo_cli_error(missing_out_value "cluster x.csv --linkage ward --out" "option '--out' needs a value")
+agglo_cli_error(missing_scene "build" "missing argument SCENE")
+agglo_cli_error(extra_argument "build default grid:5" "unexpected argument 'grid:5'")
+agglo_cli_error(bad_scene_count "build random:abc" "scene 'random:abc': N 'abc' is not a positive integer")
+agglo_cli_error(bad_scene_seed "build random:10:x" "scene 'random:10:x': SEED 'x' is not an unsigned")
+agglo_cli_error(bad_scene_kind "build cornell" "scene 'cornell': unknown scene 'cornell'")
+agglo_cli_error(bad_builder "build default --builder quick" "unknown builder 'quick' .expected naive, heap or local.")
+agglo_cli_error(bad_metric "build default --metric sah" "unknown metric 'sah'")
+agglo_cli_error(naive_too_large "build random:6000 --builder naive" "naive builder .* refuses more than 5000 elements, got 6000")
+agglo_cli_error(missing_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --out '${AGGLO_CLI_OUT}/z.csv'" "missing required option --linkage")
+agglo_cli_error(missing_out "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward" "missing required option --out")
+agglo_cli_error(bad_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage single --out '${AGGLO_CLI_OUT}/z.csv'" "unknown linkage 'single'")
+agglo_cli_error(centroid_local "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage centroid --builder local --out '${AGGLO_CLI_OUT}/z.csv'"
+  "centroid linkage is not reducible: use --builder naive or heap")
+agglo_cli_error(unreadable_file "cluster '${AGGLO_CLI_OUT}/no-such-points.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "no-such-points.csv: cannot open: No such file or directory")
+agglo_cli_error(directory_as_file "cluster '${AGGLO_CLI_DATA}' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'" "data: cannot read: is a directory")
+agglo_cli_error(csv_bad_number "cluster '${AGGLO_CLI_DATA}/bad_number.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "bad_number.csv:3:2: 'abc' is not a number")
+agglo_cli_error(csv_bad_columns "cluster '${AGGLO_CLI_DATA}/bad_columns.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "bad_columns.csv:4: expected 2 columns .as in the header., found 3")
+agglo_cli_error(csv_nan "cluster '${AGGLO_CLI_DATA}/nan.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "nan.csv:2:1: 'nan' is NaN, coordinates must be finite")
+agglo_cli_error(csv_empty "cluster '${AGGLO_CLI_DATA}/empty.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "empty.csv: empty file")
+agglo_cli_error(csv_too_wide "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "wide.csv:1: more than 64 columns")
+agglo_cli_error(unwritable_output "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --out '${AGGLO_CLI_OUT}/no-such-dir/z.csv'"
+  "no-such-dir/z.csv: cannot write: No such file or directory")
