@@ -1,3 +1,4 @@
+include(GNUInstallDirs) # before INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
 file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(agglo_engine STATIC ${AGGLO_ENGINE_SOURCES})
 add_library(agglo::engine ALIAS agglo_engine)
@@ -11,7 +12,6 @@ target_compile_features(agglo_engine PUBLIC cxx_std_20)
 target_compile_options(agglo_engine PUBLIC -ffp-contract=off)
 target_link_libraries(agglo_engine PUBLIC TBB::tbb glm::glm PRIVATE $<BUILD_INTERFACE:agglo_warnings>)
 
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS agglo_engine EXPORT aggloTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
