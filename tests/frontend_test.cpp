@@ -250,7 +250,7 @@ TEST_CASE("frontend names: builder, metric and linkage parse and print back") {
     CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
     CHECK(agglo::parse_box_metric("volume") == agglo::BoxMetric::volume);
     CHECK(agglo::parse_linkage("centroid") == agglo::Linkage::centroid);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"), "unknown builder 'fast' (expected naive, heap or local)",
+    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"), "unknown builder 'fast' (expected naive, heap, local or parallel)",
                          agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
                          agglo::InputError);

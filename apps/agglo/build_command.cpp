@@ -8,6 +8,9 @@
 #include <agglo/frontend/sah.hpp>
 #include <agglo/frontend/scene.hpp>
 
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
 #include <array>
 #include <charconv>
 #include <chrono>
@@ -20,7 +23,7 @@ namespace agglo::app {
 namespace {
 
 constexpr const char* build_usage =
-    "Usage: agglo build SCENE [--builder naive|heap|local] [--metric area|volume] [--json]\n"
+    "Usage: agglo build SCENE [--builder naive|heap|local|parallel] [--threads N] [--metric area|volume] [--json]\n"
     "\n"
     "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles,\n"
     "checks it and reports its SAH cost, shape and the work done.\n"
@@ -31,12 +34,14 @@ constexpr const char* build_usage =
     "  grid:N             N unit right triangles on an integer grid (many exact ties)\n"
     "\n"
     "Options:\n"
-    "  --builder B   naive (O(N^3), at most 5000 elements), heap or local (default local)\n"
+    "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel\n"
+    "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
     "  --metric M    area (surface area, default) or volume of the union box\n"
     "  --json        print one JSON object on one line instead of the summary\n"
     "  -h, --help    print this help\n";
 
-constexpr std::array<cli::OptionSpec, 3> build_options{{{"--builder", "naive|heap|local"},
+constexpr std::array<cli::OptionSpec, 4> build_options{{{"--builder", "naive|heap|local|parallel"},
+                                                         {"--threads", "N"},
                                                          {"--metric", "area|volume"},
                                                          {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
@@ -47,6 +52,7 @@ struct BuildReport {
     std::size_t elements = 0;
     BuilderKind builder{};
     BoxMetric metric{};
+    int threads = 1;
     double build_seconds = 0;
     double sah_cost = 0;
     std::uint64_t tree_hash = 0;
@@ -94,7 +100,7 @@ void print_json(const BuildReport& r) {
     field("scene", json_string(r.scene));
     field("elements", std::to_string(r.elements));
     field("builder", json_string(name_of(r.builder)));
-    field("threads", "1");
+    field("threads", std::to_string(r.threads));
     field("metric", json_string(name_of(r.metric)));
     field("build_seconds", shortest_double(r.build_seconds));
     field("sah_cost", shortest_double(r.sah_cost));
@@ -131,13 +137,20 @@ int run_build(const std::vector<std::string>& args) {
     report.scene = arguments.positionals[0];
     report.builder = parse_builder(arguments.value("--builder").value_or("local"));
     report.metric = parse_box_metric(arguments.value("--metric").value_or("area"));
+    report.threads = cli::positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
     const Scene scene = make_scene(report.scene);
     const std::vector<Box> boxes = triangle_boxes(scene.triangles);
     report.elements = boxes.size();
     check_builder_size(report.builder, boxes.size());
 
+    // The builders never start threads: the parallel one runs in this arena. The global
+    // limit is raised too, so more threads than cores (oversubscription tests) are honoured.
+    const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                          static_cast<std::size_t>(report.threads));
+    tbb::task_arena arena(report.threads);
+    ClusterTree tree;
     const auto start = std::chrono::steady_clock::now();
-    const ClusterTree tree = build_boxes(report.builder, report.metric, boxes, &report.stats);
+    arena.execute([&] { tree = build_boxes(report.builder, report.metric, boxes, &report.stats); });
     const auto stop = std::chrono::steady_clock::now();
     report.build_seconds = std::chrono::duration<double>(stop - start).count();
 

@@ -3,6 +3,7 @@
 #include <agglo/core/error.hpp>
 
 #include <algorithm>
+#include <charconv>
 
 namespace agglo::cli {
 
@@ -72,6 +73,15 @@ Arguments parse(std::string_view command, std::span<const std::string> args, std
 std::string required_value(std::string_view command, const Arguments& arguments, std::string_view option) {
     if (auto value = arguments.value(option)) return *value;
     throw usage_error(command, "missing required option " + std::string(option));
+}
+
+int positive_int(std::string_view option, std::string_view text, int max) {
+    int value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc{} || end != text.data() + text.size() || value < 1 || value > max)
+        throw InputError("option " + std::string(option) + ": '" + std::string(text) +
+                         "' is not an integer from 1 to " + std::to_string(max));
+    return value;
 }
 
 } // namespace agglo::cli

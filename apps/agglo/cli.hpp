@@ -41,4 +41,7 @@ struct Arguments {
 /// The value of a required option, or an InputError naming it.
 [[nodiscard]] std::string required_value(std::string_view command, const Arguments& arguments, std::string_view option);
 
+/// `text` as an integer in [1, max], or an InputError naming the option and the bad value.
+[[nodiscard]] int positive_int(std::string_view option, std::string_view text, int max);
+
 } // namespace agglo::cli

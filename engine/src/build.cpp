@@ -3,6 +3,7 @@
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
@@ -30,7 +31,7 @@ Enum parse_choice(std::string_view what, std::string_view name, const std::array
     throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + valid + ")");
 }
 
-constexpr std::array<std::string_view, 3> builder_names{"naive", "heap", "local"};
+constexpr std::array<std::string_view, 4> builder_names{"naive", "heap", "local", "parallel"};
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
@@ -56,6 +57,14 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             return LocallyOrderedBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the locally-ordered builder needs a reducible dissimilarity");
+        }
+    case BuilderKind::parallel:
+        if constexpr (ReducibleDissimilarity<Metric>) {
+            ParallelLocallyOrderedBuilder::Config config;
+            config.stats = stats;
+            return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
         }
     }
     throw InputError("unknown builder kind " + std::to_string(static_cast<int>(builder)));
@@ -101,7 +110,7 @@ ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const B
 }
 
 ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats) {
-    if (linkage == Linkage::centroid && builder == BuilderKind::local)
+    if (linkage == Linkage::centroid && (builder == BuilderKind::local || builder == BuilderKind::parallel))
         throw InputError("centroid linkage is not reducible: use --builder naive or heap");
     if (points.dimension == 0 || points.dimension > max_point_dimension)
         throw InputError("points have " + std::to_string(points.dimension) + " coordinates; 1 to " +

@@ -55,10 +55,14 @@ agglo_cli_test(build_summary ARGS "build grid:300 --builder heap --metric volume
 agglo_cli_test(build_options_with_equals ARGS "build random:500:2 --builder=naive --metric=area --json"
   STDOUT "\"builder\":\"naive\"")
 
-agglo_cli_same_tree(random_2000_7 random:2000:7 heap,local)
-agglo_cli_same_tree(grid_500 grid:500 naive,heap,local)
+agglo_cli_same_tree(random_2000_7 random:2000:7 heap,local,parallel)
+agglo_cli_same_tree(grid_500 grid:500 naive,heap,local,parallel)
 agglo_cli_same_tree(random_800_3_volume random:800:3 naive,heap,local volume)
-agglo_cli_same_tree(grid_3000_volume grid:3000 heap,local volume)
+agglo_cli_same_tree(grid_3000_volume grid:3000 heap,local,parallel volume)
+agglo_cli_test(build.parallel_threads ARGS "build random:3000:2 --builder parallel --threads 3 --json"
+  STDOUT "\"builder\":\"parallel\",\"threads\":3,")
+agglo_cli_error(bad_threads_zero "build default --builder parallel --threads 0" "option --threads: '0' is not an integer from 1 to 1024")
+agglo_cli_error(bad_threads_text "build default --threads many" "option --threads: 'many' is not an integer from 1 to 1024")
 
 # --- cluster ---
 # x = 10, 0, 4, 1: Ward merges 1+3 at 1, 2+{1,3} at sqrt(49/3), 0+rest at sqrt(625/6).
@@ -85,7 +89,7 @@ agglo_cli_error(extra_argument "build default grid:5" "unexpected argument 'grid
 agglo_cli_error(bad_scene_count "build random:abc" "scene 'random:abc': N 'abc' is not a positive integer")
 agglo_cli_error(bad_scene_seed "build random:10:x" "scene 'random:10:x': SEED 'x' is not an unsigned")
 agglo_cli_error(bad_scene_kind "build cornell" "scene 'cornell': unknown scene 'cornell'")
-agglo_cli_error(bad_builder "build default --builder quick" "unknown builder 'quick' .expected naive, heap or local.")
+agglo_cli_error(bad_builder "build default --builder quick" "unknown builder 'quick' .expected naive, heap, local or parallel.")
 agglo_cli_error(bad_metric "build default --metric sah" "unknown metric 'sah'")
 agglo_cli_error(naive_too_large "build random:6000 --builder naive" "naive builder .* refuses more than 5000 elements, got 6000")
 agglo_cli_error(missing_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --out '${AGGLO_CLI_OUT}/z.csv'" "missing required option --linkage")

@@ -4,10 +4,18 @@
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
 namespace agglo {
+
+/// Settings of LocallyOrderedBuilder (a namespace-scope type so that `= {}` default arguments work on
+/// every compiler; clang 14 rejects nested structs with member initializers there).
+struct LocallyOrderedBuilderConfig {
+    KdTreeConfig index{};        ///< leaf size and rebuild policy of the k-d tree
+    BuildStats* stats = nullptr; ///< where to add work counters; null to skip
+};
 
 /// Locally-ordered clustering of Walter et al. (RT 2008, Sec. 3.3), kept as a nearest-neighbour
 /// chain: follow best matches A -> B -> C ... until two clusters are each other's best match,
@@ -22,10 +30,7 @@ namespace agglo {
 /// an InternalError is thrown instead of hanging. O(N) best-match queries (about 3 per element);
 /// sequential; reentrant.
 struct LocallyOrderedBuilder {
-    struct Config {
-        KdTreeConfig index{};        ///< leaf size and rebuild policy of the k-d tree
-        BuildStats* stats = nullptr; ///< where to add work counters; null to skip
-    };
+    using Config = LocallyOrderedBuilderConfig;
 
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
@@ -35,13 +40,28 @@ struct LocallyOrderedBuilder {
         std::vector<std::uint8_t> alive(state.summary.size(), 0);
         std::fill(alive.begin(), alive.begin() + std::ptrdiff_t(elements.size()), 1);
 
+        // Chains start from the leaves in k-d leaf order (neighbours one after another, for
+        // cache locality), then from the merged clusters in creation order. Any start order
+        // gives the same tree; this one is deterministic.
+        std::vector<std::uint32_t> starts(elements.size());
+        for (std::uint32_t i = 0; i < starts.size(); ++i) starts[i] = i;
+        std::sort(starts.begin(), starts.end(), [&](std::uint32_t a, std::uint32_t b) {
+            const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
+            return la != lb ? la < lb : a < b;
+        });
+        std::size_t next_start = 0;
+        std::uint32_t merged_cursor = static_cast<std::uint32_t>(elements.size());
         std::vector<std::uint32_t> chain;
-        std::uint32_t start_cursor = 0; // chains start at the lowest live id: deterministic
         std::size_t active = elements.size();
         while (active > 1) {
             if (chain.empty()) {
-                while (!alive[start_cursor]) ++start_cursor;
-                chain.push_back(start_cursor);
+                while (next_start < starts.size() && !alive[starts[next_start]]) ++next_start;
+                if (next_start < starts.size()) {
+                    chain.push_back(starts[next_start]);
+                } else {
+                    while (!alive[merged_cursor]) ++merged_cursor;
+                    chain.push_back(merged_cursor);
+                }
             }
             const std::uint32_t a = chain.back();
             const auto best = index.best_match(a, state.summary[a], config.stats);

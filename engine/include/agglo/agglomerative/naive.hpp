@@ -8,14 +8,18 @@
 
 namespace agglo {
 
+/// Settings of NaiveBuilder (a namespace-scope type so that `= {}` default arguments work on
+/// every compiler; clang 14 rejects nested structs with member initializers there).
+struct NaiveBuilderConfig {
+    BuildStats* stats = nullptr; ///< where to add work counters; null to skip
+};
+
 /// The naive greedy loop of Walter et al. (RT 2008, Sec. 3): evaluate d over every pair of
 /// active clusters, merge the smallest pair in the strict pair order, repeat. O(N^3) time,
 /// O(N) extra space; any dissimilarity. It is the oracle the other builders are tested against,
 /// so it is kept exactly as the paper states it. Sequential; reentrant.
 struct NaiveBuilder {
-    struct Config {
-        BuildStats* stats = nullptr; ///< where to add work counters; null to skip
-    };
+    using Config = NaiveBuilderConfig;
 
     template <Dissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},

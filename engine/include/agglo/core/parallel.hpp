@@ -21,8 +21,9 @@
 namespace agglo::parallel {
 
 /// How a parallel region is scheduled. The default is the normal, fastest schedule. A non-zero
-/// perturbation seed makes every chunk sleep a pseudo-random 0-200 microseconds first, so the
-/// determinism tests can run the same input under many different interleavings.
+/// perturbation seed makes every chunk first yield, or (one chunk in eight) sleep a
+/// pseudo-random 0-50 microseconds, so the determinism tests can run the same input under many
+/// different interleavings.
 struct Schedule {
     std::size_t grain = 1024;      ///< elements per chunk handed to one task
     std::uint64_t perturb_seed = 0; ///< 0: no perturbation; otherwise the seed of the sleeps
@@ -34,8 +35,8 @@ inline void perturb(const Schedule& schedule, std::size_t chunk_begin) {
     std::uint64_t z = schedule.perturb_seed + 0x9e3779b97f4a7c15ull * (chunk_begin + 1);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
     z ^= z >> 27;
-    if (z % 4 == 0) std::this_thread::yield();
-    else std::this_thread::sleep_for(std::chrono::microseconds(z % 200));
+    if (z % 8 != 0) std::this_thread::yield();
+    else std::this_thread::sleep_for(std::chrono::microseconds(z % 50));
 }
 } // namespace detail
 

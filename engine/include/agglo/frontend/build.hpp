@@ -15,8 +15,9 @@
 namespace agglo {
 
 /// Which agglomerative builder runs: NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al.
-/// Sec. 3.2) or LocallyOrderedBuilder (Sec. 3.3, reducible dissimilarities only).
-enum class BuilderKind { naive, heap, local };
+/// Sec. 3.2), LocallyOrderedBuilder (Sec. 3.3, reducible dissimilarities only) or
+/// ParallelLocallyOrderedBuilder (the same, in the caller's oneTBB task arena).
+enum class BuilderKind { naive, heap, local, parallel };
 
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
 enum class BoxMetric { area, volume };
@@ -27,7 +28,7 @@ enum class Linkage { ward, centroid };
 /// Most point dimensions cluster_points accepts (each dimension is its own instantiation).
 inline constexpr std::size_t max_point_dimension = 16;
 
-/// Parse the names the apps accept ("naive", "heap", "local"; "area", "volume"; "ward",
+/// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
 /// "centroid"); anything else is an InputError listing the valid names.
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);

@@ -72,6 +72,10 @@ public:
 
     [[nodiscard]] std::size_t size() const { return live_; }
 
+    /// Leaf holding cluster `id` (leaves are numbered in the build's spatial pre-order, so
+    /// sorting clusters by leaf groups neighbours), or a value above every leaf if absent.
+    [[nodiscard]] std::uint32_t leaf_of(std::uint32_t id) const { return leaf_of_[id]; }
+
     /// Adds a cluster. Its id must not be in the tree.
     void insert(const Entry& entry) {
         if (nodes_.empty()) {

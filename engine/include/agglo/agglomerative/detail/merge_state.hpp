@@ -53,24 +53,33 @@ struct MergeState {
 
     /// Records the merge of clusters a and b at dissimilarity d; returns the new cluster's id.
     std::uint32_t merge(std::uint32_t a, std::uint32_t b, Scalar d) {
-        const std::uint32_t id = next_id++;
+        merge_into(next_id, a, b, d);
+        return next_id++;
+    }
+
+    /// Records the merge of a and b as cluster `id`, which the caller has reserved; merges into
+    /// distinct ids may run concurrently.
+    void merge_into(std::uint32_t id, std::uint32_t a, std::uint32_t b, Scalar d) {
         summary[id] = D::merge(summary[a], summary[b]);
         min_element[id] = std::min(min_element[a], min_element[b]);
         tree.nodes[id] = {a, b, no_node, static_cast<double>(d)};
-        return id;
     }
 
     [[nodiscard]] typename KdTree<D>::Entry entry(std::uint32_t id) const {
         return {summary[id], id, min_element[id]};
     }
 
-    /// A k-d tree holding the N leaves.
-    [[nodiscard]] KdTree<D> leaf_index(const KdTreeConfig& config) const {
+    /// A k-d tree holding the N leaves; built in parallel when `schedule` is given.
+    [[nodiscard]] KdTree<D> leaf_index(const KdTreeConfig& config,
+                                       const parallel::Schedule* schedule = nullptr) const {
         KdTree<D> index(summary.size(), config);
-        std::vector<typename KdTree<D>::Entry> entries;
-        entries.reserve(element_count());
-        for (std::uint32_t i = 0; i < element_count(); ++i) entries.push_back(entry(i));
-        index.build(std::move(entries));
+        std::vector<typename KdTree<D>::Entry> entries(element_count());
+        auto fill = [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) entries[i] = entry(static_cast<std::uint32_t>(i));
+        };
+        if (schedule) parallel::for_chunks(0, entries.size(), *schedule, fill);
+        else fill(0, entries.size());
+        index.build(std::move(entries), schedule);
         return index;
     }
 };

@@ -1,0 +1,211 @@
+#pragma once
+
+#include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/pair_order.hpp>
+#include <agglo/core/parallel.hpp>
+
+#include <atomic>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace agglo {
+
+/// Settings of ParallelLocallyOrderedBuilder (a namespace-scope type so that `= {}` default arguments work on
+/// every compiler; clang 14 rejects nested structs with member initializers there).
+struct ParallelLocallyOrderedBuilderConfig {
+    KdTreeConfig index{};           ///< leaf size and rebuild policy of the k-d tree
+    std::size_t query_grain = 64;   ///< stale clusters per task in the best-match phase
+    std::size_t update_grain = 2048; ///< items per task in the merge and index-update phases
+    std::uint64_t perturb_seed = 0; ///< test hook: non-zero sleeps/yields randomly in every task
+    BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
+};
+
+/// Parallel locally-ordered clustering: Walter et al.'s mutual-best-match merging (RT 2008,
+/// Sec. 3.3) done in rounds over a shared k-d tree, after the round-based scheme of the Galois
+/// agglomerative clustering benchmark, but exact and deterministic. Each round:
+///   1. every stale cluster (new, or whose best match was merged away) searches its best match,
+///      in parallel (const k-d tree queries);
+///   2. every mutual best pair found among them is merged, in parallel, into ids given in the
+///      order of the pairs' smaller id;
+///   3. the k-d tree drops the merged clusters and takes the new ones in one parallel batch,
+///      or is rebuilt in parallel once it has shrunk enough.
+/// A cluster that was not stale keeps its best match: for a reducible dissimilarity no new
+/// cluster can beat it (CONTRIBUTING.md, condition R). Each round merges at least the globally
+/// smallest pair, so it terminates; only stale clusters can form new mutual pairs, so a round
+/// costs O(stale log stale) beyond its queries.
+///
+/// Exactness and determinism: every merge joins a mutual best pair in the strict pair order,
+/// so the tree equals the greedy tree (same argument as the sequential builder). Every step's
+/// result is a function of the previous round's state only -- best matches are unique, lists
+/// are sorted by id before use, the k-d tree's shape never changes an answer -- so node
+/// numbering, child order and heights are the same bit for bit for any thread count and any
+/// schedule. Runs in the caller's oneTBB task arena (honours tbb::global_control) and starts no
+/// threads of its own. O(N) queries (about 3 per element) and O(N log N) other work.
+struct ParallelLocallyOrderedBuilder {
+    using Config = ParallelLocallyOrderedBuilderConfig;
+
+    template <ReducibleDissimilarity D>
+    [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
+                                           const Config& config = {}) {
+        using Scalar = typename D::Scalar;
+        constexpr std::uint32_t none = 0xffffffffu;
+        const parallel::Schedule update_schedule{config.update_grain, config.perturb_seed};
+        detail::MergeState<D> state(elements);
+        const std::size_t n = elements.size();
+        const std::size_t ids = state.summary.size();
+        KdTree<D> index = state.leaf_index(config.index, &update_schedule);
+
+        std::vector<Candidate<Scalar>> best(ids);
+        std::vector<std::uint8_t> alive(ids, 0), stale_flag(ids, 0);
+        // Who currently has cluster X as best match: a lock-free list per X, pushed during the
+        // queries, read when X is merged away. Its order is irrelevant: readers sort.
+        std::vector<std::atomic<std::uint32_t>> watcher_head(ids);
+        std::vector<std::uint32_t> watcher_next(ids, none);
+        parallel::for_chunks(0, ids, update_schedule, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                watcher_head[i].store(none, std::memory_order_relaxed);
+                alive[i] = i < n;
+            }
+        });
+        std::vector<std::uint32_t> stale(n);
+        for (std::uint32_t i = 0; i < n; ++i) stale[i] = i;
+
+        std::mutex stats_mutex;
+        std::size_t active = n, rounds = 0;
+        std::vector<std::uint32_t> dormant; // may hold clusters that were woken or merged since
+        std::vector<std::uint32_t> removed;
+        std::vector<typename KdTree<D>::Entry> inserted;
+        auto watched = [&](std::uint32_t x) { // does a live cluster have x as its best match?
+            for (std::uint32_t w = watcher_head[x].load(std::memory_order_acquire); w != none; w = watcher_next[w])
+                if (alive[w] && best[w].partner == x) return true;
+            return false;
+        };
+        while (active > 1) {
+            if (++rounds > 2 * n)
+                throw InternalError("parallel locally-ordered: more rounds than merges can explain");
+            const std::uint64_t perturb = config.perturb_seed ? config.perturb_seed + rounds : 0;
+            const parallel::Schedule query_schedule{config.query_grain, perturb};
+            const parallel::Schedule round_schedule{config.update_grain, perturb};
+            if (stale.empty()) {
+                // Nobody is waiting on anybody: every dormant cluster answers (each needs at
+                // least one query before it can merge anyway).
+                for (std::uint32_t x : dormant)
+                    if (alive[x] && !best[x].found()) stale.push_back(x);
+                dormant.clear();
+            }
+            // Only the set of stale clusters matters, not its order: query them in k-d leaf
+            // order, so consecutive queries walk the same part of the tree (cache locality).
+            parallel::sort(stale.begin(), stale.end(), [&](std::uint32_t a, std::uint32_t b) {
+                const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
+                return la != lb ? la < lb : a < b;
+            });
+            stale.erase(std::unique(stale.begin(), stale.end()), stale.end());
+
+            // 1. Best matches of the stale clusters.
+            parallel::for_chunks(0, stale.size(), query_schedule, [&](std::size_t b, std::size_t e) {
+                BuildStats local;
+                for (std::size_t i = b; i < e; ++i) {
+                    const std::uint32_t x = stale[i];
+                    best[x] = index.best_match(x, state.summary[x], &local);
+                    stale_flag[x] = 1;
+                    std::atomic<std::uint32_t>& head = watcher_head[best[x].partner];
+                    std::uint32_t old = head.load(std::memory_order_relaxed);
+                    do watcher_next[x] = old;
+                    while (!head.compare_exchange_weak(old, x, std::memory_order_release, std::memory_order_relaxed));
+                }
+                add_stats(config.stats, local, stats_mutex);
+            });
+
+            // 2. Mutual pairs among them, each recorded once and ordered by the smaller id, and
+            //    the dormant clusters they point at, which answer next round.
+            const auto pairs = collect<std::pair<std::uint32_t, std::uint32_t>>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
+                const std::uint32_t p = best[x].partner;
+                if (best[p].partner == x && (x < p || !stale_flag[p])) out.emplace_back(std::min(x, p), std::max(x, p));
+            });
+            std::vector<std::uint32_t> next = collect<std::uint32_t>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
+                if (!best[best[x].partner].found()) out.push_back(best[x].partner);
+            });
+            parallel::for_chunks(0, stale.size(), round_schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) stale_flag[stale[i]] = 0;
+            });
+
+            // 3. Merge them into consecutive new ids; the new clusters start dormant.
+            const std::uint32_t first_new = state.next_id;
+            parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t k = b; k < e; ++k) {
+                    const auto [a, c] = pairs[k];
+                    const auto id = static_cast<std::uint32_t>(first_new + k);
+                    state.merge_into(id, a, c, best[a].d);
+                    alive[a] = alive[c] = 0;
+                    alive[id] = 1;
+                }
+            });
+            state.next_id = static_cast<std::uint32_t>(first_new + pairs.size());
+            active -= pairs.size();
+            if (config.stats) config.stats->merges += pairs.size();
+            for (std::size_t k = 0; k < pairs.size(); ++k) dormant.push_back(static_cast<std::uint32_t>(first_new + k));
+
+            // 4. Clusters whose best match was merged away: they answer next round if a live
+            //    cluster waits on them, and go dormant otherwise.
+            const std::vector<std::uint32_t> orphans = collect<std::uint32_t>(pairs, round_schedule, [&](const auto& pair, auto& out) {
+                for (std::uint32_t dead : {pair.first, pair.second})
+                    for (std::uint32_t w = watcher_head[dead].load(std::memory_order_acquire); w != none; w = watcher_next[w])
+                        if (alive[w] && best[w].partner == dead) out.push_back(w);
+            });
+            std::vector<std::uint8_t> orphan_watched(orphans.size());
+            parallel::for_chunks(0, orphans.size(), round_schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) orphan_watched[i] = watched(orphans[i]);
+            });
+            for (std::size_t i = 0; i < orphans.size(); ++i) {
+                best[orphans[i]] = {};
+                (orphan_watched[i] ? next : dormant).push_back(orphans[i]);
+            }
+            stale = std::move(next); // sorted and deduplicated at the start of the next round
+
+            // 5. The k-d tree follows.
+            if (active > 1 && !pairs.empty()) {
+                removed.resize(2 * pairs.size());
+                inserted.resize(pairs.size());
+                parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) {
+                        removed[2 * k] = pairs[k].first;
+                        removed[2 * k + 1] = pairs[k].second;
+                        inserted[k] = state.entry(static_cast<std::uint32_t>(first_new + k));
+                    }
+                });
+                index.update(removed, inserted, round_schedule, config.stats);
+            }
+        }
+        if (state.next_id != ids) throw InternalError("parallel locally-ordered ended with merges missing");
+        return std::move(state.tree);
+    }
+
+private:
+    static void add_stats(BuildStats* total, const BuildStats& local, std::mutex& mutex) {
+        if (!total) return;
+        std::lock_guard lock(mutex);
+        total->best_match_queries += local.best_match_queries;
+        total->nodes_visited += local.nodes_visited;
+        total->distance_evaluations += local.distance_evaluations;
+    }
+
+    /// Runs emit(item, out) over `items` in parallel, each chunk appending to its own vector,
+    /// and concatenates the chunks in order: the same output for any schedule.
+    template <class Out, class Item, class Emit>
+    static std::vector<Out> collect(const std::vector<Item>& items, const parallel::Schedule& schedule, Emit&& emit) {
+        const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+        std::vector<std::vector<Out>> chunks((items.size() + grain - 1) / grain);
+        parallel::for_chunks(0, chunks.size(), {1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+            for (std::size_t c = b; c < e; ++c)
+                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i)
+                    emit(items[i], chunks[c]);
+        });
+        std::vector<Out> out;
+        for (auto& chunk : chunks) out.insert(out.end(), chunk.begin(), chunk.end());
+        return out;
+    }
+};
+
+} // namespace agglo

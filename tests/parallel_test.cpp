@@ -1,0 +1,166 @@
+// The parallel locally-ordered builder: the greedy tree, and the same output arrays bit for bit
+// for every thread count and schedule.
+
+#include "generators.hpp"
+
+#include <agglo/agglomerative/heap.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
+
+#include <doctest/doctest.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <bit>
+#include <string>
+
+using namespace agglo;
+using agglo::test::SetKind;
+
+namespace {
+
+using P3 = std::array<double, 3>;
+constexpr int thread_counts[] = {1, 2, 3, 4, 8, 16};
+
+template <class D>
+ClusterTree parallel_build(std::span<const typename D::Element> elements, int threads,
+                           std::uint64_t perturb_seed = 0, std::size_t grain = 0) {
+    ParallelLocallyOrderedBuilder::Config config;
+    config.perturb_seed = perturb_seed;
+    if (grain) config.query_grain = config.update_grain = grain;
+    tbb::task_arena arena(threads);
+    ClusterTree tree;
+    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
+    return tree;
+}
+
+/// Bit-level equality of the node arrays: numbering, child order, and heights by bit pattern
+/// (field by field: ClusterNode has padding bytes that memcmp would compare).
+bool same_bytes(const ClusterTree& a, const ClusterTree& b) {
+    if (a.nodes.size() != b.nodes.size()) return false;
+    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+        const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
+        if (x.left != y.left || x.right != y.right || x.element != y.element ||
+            std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
+            return false;
+    }
+    return true;
+}
+
+template <class D>
+std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
+    if constexpr (std::is_same_v<typename D::Element, Box>) return test::make_boxes(kind, n, seed);
+    else return test::make_points<3>(kind, n, seed);
+}
+
+template <class D>
+void check_small_sets_against_naive(std::uint64_t seed_base) {
+    test::Rng sizes(seed_base);
+    for (int c = 0; c < 60; ++c) {
+        const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
+        const std::size_t n = 2 + sizes.below(399);
+        const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
+        const auto elements = make_set<D>(kind, n, seed);
+        const std::string kind_name = test::name(kind);
+        CAPTURE(kind_name);
+        CAPTURE(n);
+        CAPTURE(seed);
+        const ClusterTree naive = NaiveBuilder::build<D>(elements);
+        const ClusterTree reference = parallel_build<D>(elements, 1);
+        CHECK(validate(reference, n, D::non_decreasing).problem == "");
+        CHECK(identical(reference, naive));
+        // Tiny grains split every phase into many tasks.
+        for (int threads : {2, 3}) CHECK(same_bytes(parallel_build<D>(elements, threads, 0, 3), reference));
+    }
+}
+
+template <class D>
+void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) {
+    const auto elements = make_set<D>(kind, n, seed);
+    const ClusterTree reference = parallel_build<D>(elements, 1);
+    REQUIRE(identical(reference, HeapBuilder::build<D>(elements)));
+    int runs = 0, mismatches = 0;
+    for (int threads : thread_counts)
+        for (std::uint64_t run = 1; run <= 20; ++run) {
+            ++runs;
+            mismatches += !same_bytes(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 16), reference);
+        }
+    CHECK(runs == 120);
+    CHECK(mismatches == 0);
+}
+
+template <class D>
+void check_large_against_heap(SetKind kind, std::size_t n, std::uint64_t seed) {
+    const auto elements = make_set<D>(kind, n, seed);
+    const ClusterTree heap = HeapBuilder::build<D>(elements);
+    const ClusterTree reference = parallel_build<D>(elements, 1);
+    CHECK(identical(reference, heap));
+    for (int threads : thread_counts) {
+        CAPTURE(threads);
+        CHECK(same_bytes(parallel_build<D>(elements, threads), reference));
+    }
+}
+
+template <class D>
+concept ParallelAccepts =
+    requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
+
+} // namespace
+
+static_assert(ParallelAccepts<SurfaceArea<>> && ParallelAccepts<Volume<>> && ParallelAccepts<Ward<P3>>);
+static_assert(!ParallelAccepts<Centroid<P3>>, "centroid linkage is not reducible");
+
+TEST_CASE("parallel: equals naive greedy on small sets, identical bytes at 1, 2, 3 threads") {
+    check_small_sets_against_naive<SurfaceArea<>>(31);
+    check_small_sets_against_naive<Volume<>>(32);
+    check_small_sets_against_naive<Ward<P3>>(33);
+}
+
+TEST_CASE("parallel: 20 perturbed schedules x 6 thread counts give byte-identical arrays") {
+    SUBCASE("surface area, random") { check_perturbed_schedules<SurfaceArea<>>(SetKind::random, 1500, 41); }
+    SUBCASE("surface area, integer grid") { check_perturbed_schedules<SurfaceArea<>>(SetKind::integer_grid, 1500, 42); }
+    SUBCASE("volume, duplicates") { check_perturbed_schedules<Volume<>>(SetKind::duplicates, 1500, 43); }
+    SUBCASE("ward, integer grid") { check_perturbed_schedules<Ward<P3>>(SetKind::integer_grid, 1000, 44); }
+    SUBCASE("ward, random") { check_perturbed_schedules<Ward<P3>>(SetKind::random, 1000, 45); }
+}
+
+TEST_CASE("parallel: identical to heap greedy on 10^5 elements at 1-16 threads") {
+    SUBCASE("surface area, random") { check_large_against_heap<SurfaceArea<>>(SetKind::random, 100000, 51); }
+    SUBCASE("volume, integer grid") { check_large_against_heap<Volume<>>(SetKind::integer_grid, 30000, 52); }
+    SUBCASE("ward, random") { check_large_against_heap<Ward<P3>>(SetKind::random, 100000, 53); }
+    SUBCASE("ward, duplicates") { check_large_against_heap<Ward<P3>>(SetKind::duplicates, 30000, 54); }
+}
+
+TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1-16 threads [large]") {
+    check_large_against_heap<SurfaceArea<>>(SetKind::random, 1000000, 61);
+}
+
+TEST_CASE("parallel: honours tbb::global_control and reports work") {
+    const auto boxes = test::make_boxes(SetKind::random, 5000, 71);
+    const ClusterTree reference = parallel_build<SurfaceArea<>>(boxes, 1);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    BuildStats stats;
+    ParallelLocallyOrderedBuilder::Config config;
+    config.stats = &stats;
+    CHECK(same_bytes(ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config), reference));
+    CHECK(stats.merges == boxes.size() - 1);
+    CHECK(stats.best_match_queries >= 2 * boxes.size() - 2); // every cluster but the root asks once
+    CHECK(stats.best_match_queries < 5 * boxes.size());
+}
+
+TEST_CASE("parallel: bad input and tiny inputs") {
+    std::vector<Box> boxes(3, Box{glm::vec3(0), glm::vec3(1)});
+    boxes[1].upper.y = std::numeric_limits<float>::quiet_NaN();
+    CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN", InputError);
+    CHECK_THROWS_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(std::span<const Box>{}), InputError);
+    for (std::size_t n : {1u, 2u, 3u}) {
+        const std::vector<Box> same(n, Box{glm::vec3(0), glm::vec3(1)});
+        const ClusterTree tree = parallel_build<SurfaceArea<>>(same, 4);
+        CHECK(validate(tree, n));
+        CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
+    }
+}

@@ -1,0 +1,168 @@
+// ThreadSanitizer check of ParallelLocallyOrderedBuilder. Built by tests/race/run.sh with
+// -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke,
+// sort) runs on plain std::thread workers that TSan fully sees. Each case builds one input with
+// the sequential LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker
+// threads, without and with a perturbed schedule; every parallel tree must be identical() to the
+// sequential one and bit-for-bit equal to the first parallel tree of that case. Small grains make
+// every phase run many chunks concurrently. Exit code 0: all trees agree (TSan reports, if any,
+// are printed by TSan itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
+//
+// Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
+
+#include "../generators.hpp"
+
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/parallel.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
+
+#ifndef AGGLO_PARALLEL_STD_THREADS
+#error "race_check must be built with -DAGGLO_PARALLEL_STD_THREADS (TSan cannot see into TBB)"
+#endif
+
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+using namespace agglo;
+using agglo::test::SetKind;
+
+namespace {
+
+using P3 = std::array<double, 3>;
+
+int failures = 0;
+int runs = 0;
+
+void fail(const std::string& what) {
+    std::fprintf(stderr, "race_check: FAIL: %s\n", what.c_str());
+    ++failures;
+}
+
+/// Field-wise bit equality of the node arrays: numbering, child order and the bit pattern of
+/// every height (padding bytes are not part of the result, so no memcmp of whole nodes).
+bool same_bits(const ClusterTree& a, const ClusterTree& b) {
+    if (a.nodes.size() != b.nodes.size()) return false;
+    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+        const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
+        if (x.left != y.left || x.right != y.right || x.element != y.element ||
+            std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
+            return false;
+    }
+    return true;
+}
+
+template <class D>
+std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
+    if constexpr (std::is_same_v<typename D::Element, Box>) return test::make_boxes(kind, n, seed);
+    else return test::make_points<3>(kind, n, seed);
+}
+
+struct Case {
+    const char* metric;
+    SetKind kind;
+    std::size_t n;
+    std::uint64_t seed;
+    std::size_t query_grain, update_grain;
+    std::uint32_t leaf_size;
+    double rebuild_fraction; ///< 0: the k-d tree never rebuilds, only batched updates
+    bool perturb;            ///< also run with perturbed schedules (sleeps cost time at large n)
+};
+
+template <class D>
+void run_case(const Case& c) {
+    const auto elements = make_set<D>(c.kind, c.n, c.seed);
+    const std::string label = std::string(c.metric) + " " + test::name(c.kind) + " n=" + std::to_string(c.n) +
+                              " seed=" + std::to_string(c.seed) + " leaf=" + std::to_string(c.leaf_size) +
+                              " rebuild_fraction=" + std::to_string(c.rebuild_fraction);
+    const auto start = std::chrono::steady_clock::now();
+
+    LocallyOrderedBuilder::Config seq_config;
+    seq_config.index = {c.leaf_size, c.rebuild_fraction};
+    const ClusterTree sequential = LocallyOrderedBuilder::build<D>(elements, {}, seq_config);
+    if (const Validation v = validate(sequential, c.n, D::non_decreasing); !v)
+        fail(label + ": sequential tree invalid: " + v.problem);
+
+    ClusterTree first;
+    bool have_first = false;
+    std::uint64_t rebuilds = 0;
+    const std::uint64_t perturb_seeds[] = {0, c.seed * 7919 + 1};
+    for (unsigned threads : {2u, 3u, 4u})
+        for (std::uint64_t perturb_seed : perturb_seeds) {
+            if (perturb_seed && !c.perturb) continue;
+            parallel::std_thread_count() = threads;
+            BuildStats stats;
+            ParallelLocallyOrderedBuilder::Config config;
+            config.index = {c.leaf_size, c.rebuild_fraction};
+            config.query_grain = c.query_grain;
+            config.update_grain = c.update_grain;
+            config.perturb_seed = perturb_seed + threads * (perturb_seed != 0);
+            config.stats = &stats; // exercises the stats mutex and counters too
+            const ClusterTree tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config);
+            ++runs;
+            const std::string run = label + " threads=" + std::to_string(threads) +
+                                    " perturb_seed=" + std::to_string(config.perturb_seed);
+            if (const Validation v = validate(tree, c.n, D::non_decreasing); !v)
+                fail(run + ": invalid tree: " + v.problem);
+            if (!identical(tree, sequential)) fail(run + ": tree differs from LocallyOrderedBuilder");
+            if (stats.merges != c.n - 1) fail(run + ": stats.merges = " + std::to_string(stats.merges));
+            if (!have_first) {
+                first = tree;
+                have_first = true;
+                rebuilds = stats.rebuilds;
+            } else {
+                if (!same_bits(tree, first)) fail(run + ": node arrays differ from the first parallel run");
+                if (stats.rebuilds != rebuilds) fail(run + ": rebuild count differs from the first parallel run");
+            }
+        }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("race_check: %-70s ok, %llu k-d rebuilds, %.1f s\n", label.c_str(),
+                static_cast<unsigned long long>(rebuilds), seconds);
+    std::fflush(stdout);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+    // Sizes: tiny (many rounds on a handful of leaves), mid-size (batched KdTree::update and
+    // sequential rebuilds), > 4096 (the initial build and the early rebuilds take the parallel
+    // build_node path through parallel::invoke). rebuild_fraction 0 keeps the tree on the
+    // batched-update path for the whole run; 0.9 rebuilds almost every round.
+    const Case cases[] = {
+        {"surface_area", SetKind::random, 50, 1, 2, 2, 4, 0.5, true},
+        {"surface_area", SetKind::integer_grid, 300, 2, 3, 3, 4, 0.5, true},
+        {"volume", SetKind::duplicates, 200, 3, 2, 4, 2, 0.9, true},
+        {"ward", SetKind::random, 150, 4, 3, 3, 8, 0.0, true},
+        {"surface_area", SetKind::random, 1200, 5, 8, 16, 16, 0.5, true},
+        {"volume", SetKind::duplicates, 500, 6, 8, 16, 8, 0.0, true},
+        {"ward", SetKind::integer_grid, 1000, 7, 8, 16, 16, 0.9, true},
+        {"surface_area", SetKind::integer_grid, 2500, 8, 16, 32, 16, 0.5, false},
+        {"ward", SetKind::random, 9000, 9, 16, 32, 16, 0.5, false},
+        {"volume", SetKind::duplicates, 6000, 11, 32, 64, 16, 0.9, false},
+        {"surface_area", SetKind::random, 20000, 10, 32, 64, 16, 0.5, false},
+    };
+    for (const Case& c : cases) {
+        if (quick && c.n > 2000) continue;
+        const std::string metric = c.metric;
+        if (metric == "surface_area") run_case<SurfaceArea<>>(c);
+        else if (metric == "volume") run_case<Volume<>>(c);
+        else run_case<Ward<P3>>(c);
+    }
+    if (failures) {
+        std::fprintf(stderr, "race_check: %d failure(s) in %d parallel runs\n", failures, runs);
+        return 1;
+    }
+    std::printf("race_check: all %d parallel runs identical to the sequential builder and bit-equal across thread counts\n", runs);
+    std::printf("race_check: runs=%d\n", runs);
+    return 0;
+}
