@@ -121,11 +121,11 @@ TEST_CASE("ward on GLM points") {
 TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
     check_against_naive<Centroid<P3>>(200, 400, 18);
 }
-TEST_CASE("diameter: heap and locally-ordered equal the naive greedy tree (small sets)") {
-    check_against_naive<Diameter<P3>>(200, 48, 19);
+TEST_CASE("diameter: heap and locally-ordered equal the naive greedy tree") {
+    check_against_naive<Diameter<P3>>(200, 400, 19);
 }
-TEST_CASE("convex hull volume: heap and locally-ordered equal the naive greedy tree (small sets)") {
-    check_against_naive<ConvexHullVolume<P3>>(200, 32, 20);
+TEST_CASE("convex hull volume: heap and locally-ordered equal the naive greedy tree (sets of 2 to 40)") {
+    check_against_naive<ConvexHullVolume<P3>>(200, 40, 20);
 }
 
 TEST_CASE("locally-ordered equals heap-based on 10^5 elements") {

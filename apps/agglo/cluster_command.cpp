@@ -20,7 +20,7 @@ namespace agglo::app {
 namespace {
 
 constexpr const char* cluster_usage =
-    "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder naive|heap|local] --out Z.csv\n"
+    "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder naive|heap|local|parallel] --out Z.csv\n"
     "\n"
     "Clusters the points of a CSV file (one point per line, 1 to 16 comma-separated numbers,\n"
     "optional header line) and writes the linkage matrix as scipy.cluster.hierarchy.linkage\n"
@@ -30,13 +30,13 @@ constexpr const char* cluster_usage =
     "\n"
     "Options:\n"
     "  --linkage L   ward or centroid (required)\n"
-    "  --builder B   naive (O(N^3), at most 5000 points), heap or local (local refuses centroid);\n"
-    "                default local for ward, heap for centroid\n"
+    "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores);\n"
+    "                local and parallel refuse centroid; default local for ward, heap for centroid\n"
     "  --out FILE    where to write the linkage matrix (required)\n"
     "  -h, --help    print this help\n";
 
 constexpr std::array<cli::OptionSpec, 3> cluster_options{{{"--linkage", "ward|centroid"},
-                                                           {"--builder", "naive|heap|local"},
+                                                           {"--builder", "naive|heap|local|parallel"},
                                                            {"--out", "FILE"}}};
 constexpr std::array<std::string_view, 1> cluster_positionals{"POINTS.csv"};
 

@@ -1,9 +1,7 @@
 #include <agglo/frontend/build.hpp>
 
-#include <agglo/agglomerative/heap.hpp>
-#include <agglo/agglomerative/locally_ordered.hpp>
-#include <agglo/agglomerative/naive.hpp>
-#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include "run_builder.hpp"
+
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
@@ -35,65 +33,6 @@ constexpr std::array<std::string_view, 4> builder_names{"naive", "heap", "local"
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
-/// Runs the chosen builder with dissimilarity Metric. The locally-ordered builder only exists
-/// for reducible metrics; asking for it with another one is an InputError, not a compile error.
-template <Dissimilarity Metric>
-ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::Element> elements, BuildStats* stats) {
-    switch (builder) {
-    case BuilderKind::naive: {
-        NaiveBuilder::Config config;
-        config.stats = stats;
-        return NaiveBuilder::build<Metric>(elements, {}, config);
-    }
-    case BuilderKind::heap: {
-        HeapBuilder::Config config;
-        config.stats = stats;
-        return HeapBuilder::build<Metric>(elements, {}, config);
-    }
-    case BuilderKind::local:
-        if constexpr (ReducibleDissimilarity<Metric>) {
-            LocallyOrderedBuilder::Config config;
-            config.stats = stats;
-            return LocallyOrderedBuilder::build<Metric>(elements, {}, config);
-        } else {
-            throw InputError("the locally-ordered builder needs a reducible dissimilarity");
-        }
-    case BuilderKind::parallel:
-        if constexpr (ReducibleDissimilarity<Metric>) {
-            ParallelLocallyOrderedBuilder::Config config;
-            config.stats = stats;
-            return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
-        } else {
-            throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
-        }
-    }
-    throw InputError("unknown builder kind " + std::to_string(static_cast<int>(builder)));
-}
-
-/// Copies the rows of `points` into D-dimensional points and clusters them under Linkage<P>.
-template <std::size_t D>
-ClusterTree cluster_fixed_dimension(BuilderKind builder, Linkage linkage, const PointTable& points,
-                                    BuildStats* stats) {
-    using Point = std::array<double, D>;
-    std::vector<Point> elements(points.rows());
-    for (std::size_t i = 0; i < elements.size(); ++i)
-        std::copy_n(points.values.begin() + std::ptrdiff_t(i * D), D, elements[i].begin());
-    if (linkage == Linkage::ward) return run_builder<Ward<Point>>(builder, elements, stats);
-    return run_builder<Centroid<Point>>(builder, elements, stats);
-}
-
-/// cluster_fixed_dimension<D> for the run-time `dimension`, D = 1..max_point_dimension.
-template <std::size_t... Dims>
-ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder, Linkage linkage,
-                               const PointTable& points, BuildStats* stats) {
-    ClusterTree tree;
-    const bool found = ((points.dimension == Dims + 1 &&
-                         (tree = cluster_fixed_dimension<Dims + 1>(builder, linkage, points, stats), true)) ||
-                        ...);
-    if (!found) throw InputError("unsupported dimension " + std::to_string(points.dimension));
-    return tree;
-}
-
 } // namespace
 
 BuilderKind parse_builder(std::string_view name) { return parse_choice<BuilderKind>("builder", name, builder_names); }
@@ -105,8 +44,8 @@ std::string_view name_of(BoxMetric metric) { return box_metric_names.at(static_c
 std::string_view name_of(Linkage linkage) { return linkage_names.at(static_cast<std::size_t>(linkage)); }
 
 ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes, BuildStats* stats) {
-    if (metric == BoxMetric::area) return run_builder<SurfaceArea<float>>(builder, boxes, stats);
-    return run_builder<Volume<float>>(builder, boxes, stats);
+    if (metric == BoxMetric::area) return detail::run_builder<SurfaceArea<float>>(builder, boxes, stats);
+    return detail::run_builder<Volume<float>>(builder, boxes, stats);
 }
 
 ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats) {
@@ -118,7 +57,8 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
     if (points.values.size() % points.dimension != 0)
         throw InputError("point table holds " + std::to_string(points.values.size()) +
                          " values, not a multiple of its dimension " + std::to_string(points.dimension));
-    return dispatch_dimension(std::make_index_sequence<max_point_dimension>{}, builder, linkage, points, stats);
+    return linkage == Linkage::ward ? detail::cluster_ward(builder, points, stats)
+                                    : detail::cluster_centroid(builder, points, stats);
 }
 
 std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree) {

@@ -1,0 +1,11 @@
+#include "run_builder.hpp"
+
+#include <agglo/dissimilarity/ward.hpp>
+
+namespace agglo::detail {
+
+ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats) {
+    return dispatch_dimension<Ward>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats);
+}
+
+} // namespace agglo::detail

@@ -1,0 +1,82 @@
+#pragma once
+// Internal to the engine's front end: maps a run-time BuilderKind onto the builder templates.
+
+#include <agglo/agglomerative/heap.hpp>
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/frontend/build.hpp>
+
+#include <agglo/io/csv_points.hpp>
+
+#include <algorithm>
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace agglo::detail {
+
+/// Runs the chosen builder with dissimilarity Metric. The locally-ordered builder only exists
+/// for reducible metrics; asking for it with another one is an InputError, not a compile error.
+template <Dissimilarity Metric>
+ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::Element> elements, BuildStats* stats) {
+    switch (builder) {
+    case BuilderKind::naive: {
+        NaiveBuilder::Config config;
+        config.stats = stats;
+        return NaiveBuilder::build<Metric>(elements, {}, config);
+    }
+    case BuilderKind::heap: {
+        HeapBuilder::Config config;
+        config.stats = stats;
+        return HeapBuilder::build<Metric>(elements, {}, config);
+    }
+    case BuilderKind::local:
+        if constexpr (ReducibleDissimilarity<Metric>) {
+            LocallyOrderedBuilder::Config config;
+            config.stats = stats;
+            return LocallyOrderedBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the locally-ordered builder needs a reducible dissimilarity");
+        }
+    case BuilderKind::parallel:
+        if constexpr (ReducibleDissimilarity<Metric>) {
+            ParallelLocallyOrderedBuilder::Config config;
+            config.stats = stats;
+            return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
+        }
+    }
+    throw InputError("unknown builder kind " + std::to_string(static_cast<int>(builder)));
+}
+
+/// Copies the rows of `points` into D-dimensional points and clusters them under Policy<P>.
+template <template <class> class Policy, std::size_t D>
+ClusterTree cluster_fixed_dimension(BuilderKind builder, const PointTable& points, BuildStats* stats) {
+    using Point = std::array<double, D>;
+    std::vector<Point> elements(points.rows());
+    for (std::size_t i = 0; i < elements.size(); ++i)
+        std::copy_n(points.values.begin() + std::ptrdiff_t(i * D), D, elements[i].begin());
+    return run_builder<Policy<Point>>(builder, elements, stats);
+}
+
+/// cluster_fixed_dimension<Policy, D> for the run-time dimension, D = 1..max_point_dimension.
+template <template <class> class Policy, std::size_t... Dims>
+ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder, const PointTable& points,
+                               BuildStats* stats) {
+    ClusterTree tree;
+    const bool found = ((points.dimension == Dims + 1 &&
+                         (tree = cluster_fixed_dimension<Policy, Dims + 1>(builder, points, stats), true)) ||
+                        ...);
+    if (!found) throw InputError("unsupported dimension " + std::to_string(points.dimension));
+    return tree;
+}
+
+/// One translation unit each (build_ward.cpp, build_centroid.cpp): 64 instantiations apiece.
+ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats);
+ClusterTree cluster_centroid(BuilderKind builder, const PointTable& points, BuildStats* stats);
+
+} // namespace agglo::detail

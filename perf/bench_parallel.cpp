@@ -1,0 +1,78 @@
+// ParallelLocallyOrderedBuilder at 1, 2 and 4 threads against the sequential
+// LocallyOrderedBuilder, SurfaceArea on random triangles and on the default scene. Thread
+// counts are oneTBB task arenas (the builders never start threads). Repetitions are
+// interleaved at random so a slow phase of the shared machine hits every variant alike; ratios
+// are taken from medians of one run (perf/RESULTS.md, perf/parallel_ratios.py).
+
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/box.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/frontend/scene.hpp>
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <map>
+#include <vector>
+
+namespace {
+
+/// Boxes of random_triangles(n, seed 1); n == 0 means the default scene. Cached per process.
+const std::vector<agglo::Box>& input_boxes(std::size_t n) {
+    static std::map<std::size_t, std::vector<agglo::Box>> cache;
+    auto it = cache.find(n);
+    if (it == cache.end()) {
+        const agglo::Scene scene = n == 0 ? agglo::default_scene() : agglo::random_triangles(n, 1);
+        it = cache.emplace(n, agglo::triangle_boxes(scene.triangles)).first;
+    }
+    return it->second;
+}
+
+void report(benchmark::State& state, std::size_t n, const agglo::BuildStats& stats) {
+    state.SetItemsProcessed(state.iterations() * std::int64_t(n));
+    state.counters["N"] = double(n);
+    state.counters["queries_per_elem"] = double(stats.best_match_queries) / (double(n) * double(state.iterations()));
+}
+
+/// Sequential locally-ordered (Walter et al. Sec. 3.3): the 1-thread reference.
+void bm_sequential(benchmark::State& state) {
+    const auto& boxes = input_boxes(std::size_t(state.range(0)));
+    agglo::BuildStats stats;
+    agglo::LocallyOrderedBuilder::Config config;
+    config.stats = &stats;
+    for (auto _ : state) {
+        auto tree = agglo::LocallyOrderedBuilder::build<agglo::SurfaceArea<>>(boxes, {}, config);
+        benchmark::DoNotOptimize(tree.nodes.data());
+    }
+    report(state, boxes.size(), stats);
+}
+
+/// Parallel rounds in an arena of range(1) threads.
+void bm_parallel(benchmark::State& state) {
+    const auto& boxes = input_boxes(std::size_t(state.range(0)));
+    const int threads = int(state.range(1));
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    agglo::BuildStats stats;
+    agglo::ParallelLocallyOrderedBuilder::Config config;
+    config.stats = &stats;
+    for (auto _ : state) {
+        agglo::ClusterTree tree;
+        arena.execute([&] { tree = agglo::ParallelLocallyOrderedBuilder::build<agglo::SurfaceArea<>>(boxes, {}, config); });
+        benchmark::DoNotOptimize(tree.nodes.data());
+    }
+    state.counters["threads"] = threads;
+    report(state, boxes.size(), stats);
+}
+
+} // namespace
+
+BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(bm_parallel)->ArgNames({"N", "threads"})
+    ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(5)->ReportAggregatesOnly(true);
+
+BENCHMARK_MAIN();

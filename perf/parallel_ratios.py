@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""Ratios of medians from one run of agglo_bench_parallel (--benchmark_format=json).
+
+Prints, per input, the median wall time of the sequential locally-ordered builder and of the
+parallel one at each thread count, the speedup of T threads over 1 thread, and parallel-1T
+over sequential. Usage: python3 perf/parallel_ratios.py RESULT.json
+"""
+import json
+import re
+import sys
+
+
+def medians(path):
+    with open(path) as f:
+        data = json.load(f)
+    out = {}
+    for b in data["benchmarks"]:
+        if b.get("aggregate_name") != "median":
+            continue
+        name = b["run_name"]
+        m = re.match(r"bm_(sequential|parallel)/N:(\d+)(?:/threads:(\d+))?", name)
+        if not m:
+            continue
+        kind, n, threads = m.group(1), int(m.group(2)), int(m.group(3) or 1)
+        out[(n, kind, threads)] = b["real_time"]
+    return out
+
+
+def main():
+    med = medians(sys.argv[1])
+    sizes = sorted({k[0] for k in med})
+    print("| input | sequential ms | parallel 1T ms | 2T ms | 4T ms | 2T/1T speedup | 4T/1T speedup | parallel 1T / sequential |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for n in sizes:
+        seq = med.get((n, "sequential", 1))
+        p = {t: med.get((n, "parallel", t)) for t in (1, 2, 4)}
+        name = "default scene" if n == 0 else f"random {n:,}"
+        cell = lambda v: f"{v:.1f}" if v else "-"
+        ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "-"
+        print(f"| {name} | {cell(seq)} | {cell(p[1])} | {cell(p[2])} | {cell(p[4])} | "
+              f"{ratio(p[1], p[2])} | {ratio(p[1], p[4])} | {ratio(p[1], seq)} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,53 @@
+// Peak resident memory of one build per element: `agglo_peak_memory N THREADS [sequential]`
+// generates N random boxes (24 bytes each, the input), builds the tree with the parallel
+// locally-ordered builder in an arena of THREADS threads (or the sequential builder), and
+// prints getrusage's peak RSS of the whole process, input included, in bytes per element.
+
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/box.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: agglo_peak_memory N THREADS [sequential]\n");
+        return 2;
+    }
+    const std::size_t n = std::stoul(argv[1]);
+    const int threads = std::stoi(argv[2]);
+    const bool sequential = argc > 3 && std::string(argv[3]) == "sequential";
+    std::vector<agglo::Box> boxes(n);
+    std::uint64_t state = 1;
+    auto next = [&] { // splitmix64 -> [0, 1)
+        std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return float((z ^ (z >> 31)) >> 40) * 0x1.0p-24f;
+    };
+    for (agglo::Box& b : boxes) {
+        for (int k = 0; k < 3; ++k) b.lower[k] = next();
+        for (int k = 0; k < 3; ++k) b.upper[k] = b.lower[k] + 0.005f * next();
+    }
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    agglo::ClusterTree tree;
+    arena.execute([&] {
+        tree = sequential ? agglo::LocallyOrderedBuilder::build<agglo::SurfaceArea<>>(boxes)
+                          : agglo::ParallelLocallyOrderedBuilder::build<agglo::SurfaceArea<>>(boxes);
+    });
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double peak = double(usage.ru_maxrss) * 1024.0;
+    std::printf("{\"elements\":%zu,\"threads\":%d,\"builder\":\"%s\",\"nodes\":%zu,\"peak_rss_bytes\":%.0f,\"bytes_per_element\":%.1f}\n",
+                n, threads, sequential ? "sequential" : "parallel", tree.nodes.size(), peak, peak / double(n));
+    return 0;
+}
