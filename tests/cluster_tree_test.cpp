@@ -78,3 +78,16 @@ TEST_CASE("SciPy linkage: merge order, children first, id1 < id2, sizes") {
     CHECK(to_linkage(balanced_four(), scaled)[2].height == 50);
     CHECK(max_depth(t) == 2);
 }
+
+TEST_CASE("bitwise_equal sees numbering, child order and height bits") {
+    const ClusterTree a = balanced_four();
+    CHECK(bitwise_equal(a, balanced_four()));
+    ClusterTree b = balanced_four();
+    std::swap(b.nodes[6].left, b.nodes[6].right);
+    CHECK(identical(a, b));
+    CHECK_FALSE(bitwise_equal(a, b));
+    ClusterTree c = balanced_four();
+    c.nodes[0].height = -0.0; // == 0.0, but not the same bits
+    CHECK(c == a);
+    CHECK_FALSE(bitwise_equal(a, c));
+}

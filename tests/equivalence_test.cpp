@@ -36,25 +36,6 @@ concept LocallyOrderedAccepts =
 template <class D>
 constexpr bool monotone = D::non_decreasing;
 
-/// The test set converted to the policy's element type (float or double boxes, arrays or GLM).
-template <class D>
-std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
-    using E = typename D::Element;
-    std::vector<E> out;
-    if constexpr (requires(E e) { e.lower; }) {
-        for (const Box& b : test::make_boxes(kind, n, seed))
-            out.push_back({decltype(E::lower)(b.lower), decltype(E::upper)(b.upper)});
-    } else {
-        constexpr std::size_t dim = PointTraits<E>::dimension;
-        for (const auto& p : test::make_points<dim>(kind, n, seed)) {
-            E e{};
-            for (std::size_t k = 0; k < dim; ++k) e[static_cast<decltype(0)>(k)] = p[k];
-            out.push_back(e);
-        }
-    }
-    return out;
-}
-
 /// Runs `sets` cases of sizes 2..max_n (all four kinds in turn) and checks every accepted
 /// builder against the naive greedy loop.
 template <class D>
@@ -64,7 +45,7 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
         const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
         const std::size_t n = 2 + sizes.below(max_n - 1);
         const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
-        const auto elements = make_set<D>(kind, n, seed);
+        const auto elements = test::make_set<D>(kind, n, seed);
         const std::string kind_name = test::name(kind);
         CAPTURE(kind_name);
         CAPTURE(n);

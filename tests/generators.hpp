@@ -2,6 +2,7 @@
 // Seeded, replayable input generators for the tests: random, integer-grid and duplicated sets.
 
 #include <agglo/core/box.hpp>
+#include <agglo/core/point.hpp>
 
 #include <array>
 #include <cstdint>
@@ -105,6 +106,26 @@ inline std::vector<Box> make_boxes(SetKind kind, std::size_t n, std::uint64_t se
         }
     }
     return boxes;
+}
+
+/// The test set of the given kind converted to the policy's element type (float or double
+/// boxes; std::array or GLM points of the policy's dimension).
+template <class D>
+std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
+    using E = typename D::Element;
+    std::vector<E> out;
+    if constexpr (requires(E e) { e.lower; }) {
+        for (const Box& b : make_boxes(kind, n, seed))
+            out.push_back({decltype(E::lower)(b.lower), decltype(E::upper)(b.upper)});
+    } else {
+        constexpr std::size_t dim = PointTraits<E>::dimension;
+        for (const auto& p : make_points<dim>(kind, n, seed)) {
+            E e{};
+            for (std::size_t k = 0; k < dim; ++k) e[static_cast<decltype(0)>(k)] = p[k];
+            out.push_back(e);
+        }
+    }
+    return out;
 }
 
 } // namespace agglo::test

@@ -38,25 +38,6 @@ ClusterTree parallel_build(std::span<const typename D::Element> elements, int th
     return tree;
 }
 
-/// Bit-level equality of the node arrays: numbering, child order, and heights by bit pattern
-/// (field by field: ClusterNode has padding bytes that memcmp would compare).
-bool same_bytes(const ClusterTree& a, const ClusterTree& b) {
-    if (a.nodes.size() != b.nodes.size()) return false;
-    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-        const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
-        if (x.left != y.left || x.right != y.right || x.element != y.element ||
-            std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
-            return false;
-    }
-    return true;
-}
-
-template <class D>
-std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
-    if constexpr (std::is_same_v<typename D::Element, Box>) return test::make_boxes(kind, n, seed);
-    else return test::make_points<3>(kind, n, seed);
-}
-
 template <class D>
 void check_small_sets_against_naive(std::uint64_t seed_base) {
     test::Rng sizes(seed_base);
@@ -64,7 +45,7 @@ void check_small_sets_against_naive(std::uint64_t seed_base) {
         const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
         const std::size_t n = 2 + sizes.below(399);
         const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
-        const auto elements = make_set<D>(kind, n, seed);
+        const auto elements = test::make_set<D>(kind, n, seed);
         const std::string kind_name = test::name(kind);
         CAPTURE(kind_name);
         CAPTURE(n);
@@ -74,20 +55,20 @@ void check_small_sets_against_naive(std::uint64_t seed_base) {
         CHECK(validate(reference, n, D::non_decreasing).problem == "");
         CHECK(identical(reference, naive));
         // Tiny grains split every phase into many tasks.
-        for (int threads : {2, 3}) CHECK(same_bytes(parallel_build<D>(elements, threads, 0, 3), reference));
+        for (int threads : {2, 3}) CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 3), reference));
     }
 }
 
 template <class D>
 void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) {
-    const auto elements = make_set<D>(kind, n, seed);
+    const auto elements = test::make_set<D>(kind, n, seed);
     const ClusterTree reference = parallel_build<D>(elements, 1);
     REQUIRE(identical(reference, HeapBuilder::build<D>(elements)));
     int runs = 0, mismatches = 0;
     for (int threads : thread_counts)
         for (std::uint64_t run = 1; run <= 20; ++run) {
             ++runs;
-            mismatches += !same_bytes(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 16), reference);
+            mismatches += !bitwise_equal(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 16), reference);
         }
     CHECK(runs == 120);
     CHECK(mismatches == 0);
@@ -95,13 +76,13 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
 
 template <class D>
 void check_large_against_heap(SetKind kind, std::size_t n, std::uint64_t seed) {
-    const auto elements = make_set<D>(kind, n, seed);
+    const auto elements = test::make_set<D>(kind, n, seed);
     const ClusterTree heap = HeapBuilder::build<D>(elements);
     const ClusterTree reference = parallel_build<D>(elements, 1);
     CHECK(identical(reference, heap));
     for (int threads : thread_counts) {
         CAPTURE(threads);
-        CHECK(same_bytes(parallel_build<D>(elements, threads), reference));
+        CHECK(bitwise_equal(parallel_build<D>(elements, threads), reference));
     }
 }
 
@@ -146,7 +127,7 @@ TEST_CASE("parallel: honours tbb::global_control and reports work") {
     BuildStats stats;
     ParallelLocallyOrderedBuilder::Config config;
     config.stats = &stats;
-    CHECK(same_bytes(ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config), reference));
+    CHECK(bitwise_equal(ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config), reference));
     CHECK(stats.merges == boxes.size() - 1);
     CHECK(stats.best_match_queries >= 2 * boxes.size() - 2); // every cluster but the root asks once
     CHECK(stats.best_match_queries < 5 * boxes.size());

@@ -1,6 +1,7 @@
 #include <agglo/core/cluster_tree.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <queue>
 #include <tuple>
@@ -142,6 +143,17 @@ std::vector<std::int64_t> canonical_form(const ClusterTree& tree) {
 
 bool identical(const ClusterTree& a, const ClusterTree& b) {
     return a.nodes.size() == b.nodes.size() && canonical_form(a) == canonical_form(b);
+}
+
+bool bitwise_equal(const ClusterTree& a, const ClusterTree& b) {
+    if (a.nodes.size() != b.nodes.size()) return false;
+    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+        const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
+        if (x.left != y.left || x.right != y.right || x.element != y.element ||
+            std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
+            return false;
+    }
+    return true;
 }
 
 std::uint64_t tree_hash(const ClusterTree& tree) {

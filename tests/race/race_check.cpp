@@ -48,25 +48,6 @@ void fail(const std::string& what) {
     ++failures;
 }
 
-/// Field-wise bit equality of the node arrays: numbering, child order and the bit pattern of
-/// every height (padding bytes are not part of the result, so no memcmp of whole nodes).
-bool same_bits(const ClusterTree& a, const ClusterTree& b) {
-    if (a.nodes.size() != b.nodes.size()) return false;
-    for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-        const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
-        if (x.left != y.left || x.right != y.right || x.element != y.element ||
-            std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
-            return false;
-    }
-    return true;
-}
-
-template <class D>
-std::vector<typename D::Element> make_set(SetKind kind, std::size_t n, std::uint64_t seed) {
-    if constexpr (std::is_same_v<typename D::Element, Box>) return test::make_boxes(kind, n, seed);
-    else return test::make_points<3>(kind, n, seed);
-}
-
 struct Case {
     const char* metric;
     SetKind kind;
@@ -80,7 +61,7 @@ struct Case {
 
 template <class D>
 void run_case(const Case& c) {
-    const auto elements = make_set<D>(c.kind, c.n, c.seed);
+    const auto elements = test::make_set<D>(c.kind, c.n, c.seed);
     const std::string label = std::string(c.metric) + " " + test::name(c.kind) + " n=" + std::to_string(c.n) +
                               " seed=" + std::to_string(c.seed) + " leaf=" + std::to_string(c.leaf_size) +
                               " rebuild_fraction=" + std::to_string(c.rebuild_fraction);
@@ -120,7 +101,7 @@ void run_case(const Case& c) {
                 have_first = true;
                 rebuilds = stats.rebuilds;
             } else {
-                if (!same_bits(tree, first)) fail(run + ": node arrays differ from the first parallel run");
+                if (!bitwise_equal(tree, first)) fail(run + ": node arrays differ from the first parallel run");
                 if (stats.rebuilds != rebuilds) fail(run + ": rebuild count differs from the first parallel run");
             }
         }

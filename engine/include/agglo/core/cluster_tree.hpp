@@ -62,6 +62,11 @@ struct Validation {
 /// True when both trees hold the same clusters, whatever the node numbering and child order.
 [[nodiscard]] bool identical(const ClusterTree& a, const ClusterTree& b);
 
+/// True when both trees have the same node arrays bit for bit: numbering, child order, element
+/// indices and the bit pattern of every height (what "deterministic" promises; operator== would
+/// call 0.0 and -0.0 equal).
+[[nodiscard]] bool bitwise_equal(const ClusterTree& a, const ClusterTree& b);
+
 /// 64-bit FNV-1a hash of canonical_form(): stable across platforms, builds and runs.
 [[nodiscard]] std::uint64_t tree_hash(const ClusterTree& tree);
 
