@@ -145,3 +145,21 @@ TEST_CASE("parallel: bad input and tiny inputs") {
         CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
     }
 }
+
+TEST_CASE("parallel: a line with growing gaps (one long chain, about two rounds per merge)") {
+    // Every point's best match is its left neighbour: the rounds degenerate to a sequential
+    // chain. It must still terminate, with the greedy tree, at any thread count.
+    constexpr int n = 2000;
+    std::vector<Box> boxes(n);
+    std::vector<P3> points(n);
+    for (int i = 0; i < n; ++i) {
+        const float x = float(i) * float(i);
+        boxes[std::size_t(i)] = {glm::vec3(x, 0, 0), glm::vec3(x, 0.5f, 0.5f)};
+        points[std::size_t(i)] = {double(i) * double(i), 0, 0};
+    }
+    const ClusterTree area = parallel_build<SurfaceArea<>>(boxes, 1);
+    CHECK(identical(area, HeapBuilder::build<SurfaceArea<>>(boxes)));
+    CHECK(bitwise_equal(parallel_build<SurfaceArea<>>(boxes, 3), area));
+    const ClusterTree ward = parallel_build<Ward<P3>>(points, 2);
+    CHECK(identical(ward, HeapBuilder::build<Ward<P3>>(points)));
+}

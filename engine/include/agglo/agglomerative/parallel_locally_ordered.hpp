@@ -25,8 +25,11 @@ struct ParallelLocallyOrderedBuilderConfig {
 /// Parallel locally-ordered clustering: Walter et al.'s mutual-best-match merging (RT 2008,
 /// Sec. 3.3) done in rounds over a shared k-d tree, after the round-based scheme of the Galois
 /// agglomerative clustering benchmark, but exact and deterministic. Each round:
-///   1. every stale cluster (new, or whose best match was merged away) searches its best match,
-///      in parallel (const k-d tree queries);
+///   1. every stale cluster searches its best match, in parallel (const k-d tree queries,
+///      in k-d leaf order for locality); stale are the clusters whose best match was merged
+///      away while a live cluster waits on them, and sleeping clusters (new ones, orphans
+///      nobody waits on) that a fresh answer points at -- or all sleeping ones when nothing
+///      else is left;
 ///   2. every mutual best pair found among them is merged, in parallel, into ids given in the
 ///      order of the pairs' smaller id;
 ///   3. the k-d tree drops the merged clusters and takes the new ones in one parallel batch,
@@ -38,11 +41,12 @@ struct ParallelLocallyOrderedBuilderConfig {
 ///
 /// Exactness and determinism: every merge joins a mutual best pair in the strict pair order,
 /// so the tree equals the greedy tree (same argument as the sequential builder). Every step's
-/// result is a function of the previous round's state only -- best matches are unique, lists
-/// are sorted by id before use, the k-d tree's shape never changes an answer -- so node
+/// result is a function of the previous round's state only -- best matches are unique, every
+/// set is sorted before ids are handed out, the k-d tree's shape never changes an answer -- so node
 /// numbering, child order and heights are the same bit for bit for any thread count and any
 /// schedule. Runs in the caller's oneTBB task arena (honours tbb::global_control) and starts no
-/// threads of its own. O(N) queries (about 3 per element) and O(N log N) other work.
+/// threads of its own. O(N) queries (3.5 per element on random boxes, against the sequential
+/// chain's 2.7: perf/RESULTS.md) and O(N log N) other work.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
@@ -83,8 +87,7 @@ struct ParallelLocallyOrderedBuilder {
             return false;
         };
         while (active > 1) {
-            if (++rounds > 2 * n)
-                throw InternalError("parallel locally-ordered: more rounds than merges can explain");
+            ++rounds;
             const std::uint64_t perturb = config.perturb_seed ? config.perturb_seed + rounds : 0;
             const parallel::Schedule query_schedule{config.query_grain, perturb};
             const parallel::Schedule round_schedule{config.update_grain, perturb};
@@ -94,6 +97,8 @@ struct ParallelLocallyOrderedBuilder {
                 for (std::uint32_t x : dormant)
                     if (alive[x] && !best[x].found()) stale.push_back(x);
                 dormant.clear();
+                // Two or more live clusters and none to ask would loop for ever: a bug, not input.
+                if (stale.empty()) throw InternalError("parallel locally-ordered: no cluster left to query");
             }
             // Only the set of stale clusters matters, not its order: query them in k-d leaf
             // order, so consecutive queries walk the same part of the tree (cache locality).
