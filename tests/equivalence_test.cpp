@@ -6,6 +6,7 @@
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/convex_hull_volume.hpp>
 #include <agglo/dissimilarity/diameter.hpp>
@@ -28,7 +29,8 @@ using P5 = std::array<double, 5>;
 
 template <class D>
 concept LocallyOrderedAccepts =
-    requires(std::span<const typename D::Element> s) { LocallyOrderedBuilder::build<D>(s); };
+    requires(std::span<const typename D::Element> s) { LocallyOrderedBuilder::build<D>(s); } &&
+    requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
 
 /// Heights can be checked for monotonicity exactly where d is non-decreasing as computed. Ward
 /// is reducible only in exact arithmetic: its rounded heights can invert by an ulp (seen on
@@ -67,6 +69,10 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
                 CHECK(identical(local, naive));
                 CHECK(to_linkage(local) == to_linkage(naive));
             }
+            // The parallel builder accepts the same dissimilarities (default arena).
+            const ClusterTree parallel = ParallelLocallyOrderedBuilder::build<D>(elements);
+            CHECK(validate(parallel, n, monotone<D>).problem == "");
+            CHECK(identical(parallel, naive));
         }
     }
 }
@@ -80,19 +86,19 @@ static_assert(LocallyOrderedAccepts<Diameter<P3>>);
 static_assert(LocallyOrderedAccepts<ConvexHullVolume<P3>>);
 static_assert(!LocallyOrderedAccepts<Centroid<P3>>, "centroid linkage is not reducible");
 
-TEST_CASE("surface area: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("surface area: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<SurfaceArea<float>>(200, 400, 11);
 }
-TEST_CASE("surface area in double: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("surface area in double: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<SurfaceArea<double>>(40, 200, 12);
 }
-TEST_CASE("volume: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("volume: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<Volume<float>>(200, 400, 13);
 }
-TEST_CASE("ward 3D: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("ward 3D: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<Ward<P3>>(200, 400, 14);
 }
-TEST_CASE("ward 2D and 5D: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("ward 2D and 5D: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<Ward<P2>>(60, 200, 15);
     check_against_naive<Ward<P5>>(60, 200, 16);
 }
@@ -102,10 +108,10 @@ TEST_CASE("ward on GLM points") {
 TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
     check_against_naive<Centroid<P3>>(200, 400, 18);
 }
-TEST_CASE("diameter: heap and locally-ordered equal the naive greedy tree") {
+TEST_CASE("diameter: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<Diameter<P3>>(200, 400, 19);
 }
-TEST_CASE("convex hull volume: heap and locally-ordered equal the naive greedy tree (sets of 2 to 40)") {
+TEST_CASE("convex hull volume: heap, locally-ordered and parallel equal the naive greedy tree (sets of 2 to 40)") {
     check_against_naive<ConvexHullVolume<P3>>(200, 40, 20);
 }
 
