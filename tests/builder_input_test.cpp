@@ -62,7 +62,6 @@ TEST_CASE_TEMPLATE("one element gives a single leaf; two give one merge", Builde
     const auto one = Builder::template build<SurfaceArea<>>(unit_boxes(1));
     REQUIRE(one.nodes.size() == 1);
     CHECK(one.nodes[0].is_leaf());
-    CHECK(one.nodes[0].element == 0);
     CHECK(validate(one, 1));
     const auto two = Builder::template build<SurfaceArea<>>(unit_boxes(2));
     REQUIRE(two.nodes.size() == 3);

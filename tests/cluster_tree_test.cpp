@@ -11,10 +11,10 @@ namespace {
 /// ((0 1) (2 3)) built with nodes 4 = (0,1), 5 = (2,3), 6 = (4,5).
 ClusterTree balanced_four() {
     ClusterTree t;
-    for (NodeIndex i = 0; i < 4; ++i) t.nodes.push_back({no_node, no_node, i, 0.0});
-    t.nodes.push_back({0, 1, no_node, 1.0});
-    t.nodes.push_back({2, 3, no_node, 2.0});
-    t.nodes.push_back({4, 5, no_node, 5.0});
+    for (NodeIndex i = 0; i < 4; ++i) t.nodes.push_back({no_node, no_node, 0.0});
+    t.nodes.push_back({0, 1, 1.0});
+    t.nodes.push_back({2, 3, 2.0});
+    t.nodes.push_back({4, 5, 5.0});
     return t;
 }
 
@@ -23,8 +23,11 @@ ClusterTree balanced_four() {
 TEST_CASE("validate accepts a well-formed tree and names each defect") {
     CHECK(validate(balanced_four(), 4));
     auto t = balanced_four();
-    t.nodes[1].element = 0;
-    CHECK(validate(t, 4).problem == "node 1: element 0 appears twice");
+    t.nodes[1] = {2, 3, 1.0};
+    CHECK(validate(t, 4).problem == "node 1: internal node among the leaves (nodes below 4)");
+    t = balanced_four();
+    t.nodes[5] = {};
+    CHECK(validate(t, 4).problem == "node 5: leaf beyond the first 4 nodes");
     t = balanced_four();
     t.nodes[6].right = 4;
     CHECK(validate(t, 4).problem == "node 4 has two parents");
@@ -45,14 +48,14 @@ TEST_CASE("identical ignores child order and node numbering, and the hash follow
     ClusterTree b = balanced_four();
     // Swap children and renumber the two inner merges.
     std::swap(b.nodes[4], b.nodes[5]);
-    b.nodes[6] = {5, 4, no_node, 5.0};
+    b.nodes[6] = {5, 4, 5.0};
     std::swap(b.nodes[5].left, b.nodes[5].right);
     CHECK(validate(b, 4));
     CHECK(identical(a, b));
     CHECK(tree_hash(a) == tree_hash(b));
     ClusterTree c = balanced_four(); // ((0 2) (1 3)) is a different tree
-    c.nodes[4] = {0, 2, no_node, 1.0};
-    c.nodes[5] = {1, 3, no_node, 2.0};
+    c.nodes[4] = {0, 2, 1.0};
+    c.nodes[5] = {1, 3, 2.0};
     CHECK_FALSE(identical(a, c));
     CHECK(tree_hash(a) != tree_hash(c));
     CHECK(canonical_form(a) == std::vector<std::int64_t>{-1, -1, 0, 1, -1, 2, 3});
@@ -62,7 +65,7 @@ TEST_CASE("SciPy linkage: merge order, children first, id1 < id2, sizes") {
     ClusterTree t = balanced_four();
     // Create the higher merge first: export must still list (0,1) at height 1 first.
     std::swap(t.nodes[4], t.nodes[5]);
-    t.nodes[6] = {5, 4, no_node, 5.0};
+    t.nodes[6] = {5, 4, 5.0};
     const auto rows = to_linkage(t);
     REQUIRE(rows.size() == 3);
     CHECK(rows[0].id1 == 0);

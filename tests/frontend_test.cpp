@@ -61,10 +61,10 @@ bool same_triangles(const agglo::Scene& x, const agglo::Scene& y) {
 }
 
 agglo::ClusterNode internal(agglo::NodeIndex left, agglo::NodeIndex right, double height) {
-    return {left, right, agglo::no_node, height};
+    return {left, right, height};
 }
 
-agglo::ClusterNode leaf(agglo::NodeIndex element) { return {agglo::no_node, agglo::no_node, element, 0.0}; }
+agglo::ClusterNode leaf() { return {}; }
 
 } // namespace
 
@@ -199,19 +199,18 @@ TEST_CASE("frontend sah_cost: a hand-built tree") {
     // 3 x 1 x 3, SA 30). Cost = (0.5 * (14 + 30) + 3 * 6) / 30 = 4/3.
     const std::vector<agglo::Box> boxes{{{0, 0, 0}, {1, 1, 1}}, {{2, 0, 0}, {3, 1, 1}}, {{0, 0, 2}, {1, 1, 3}}};
     agglo::ClusterTree tree;
-    tree.nodes = {leaf(0), leaf(1), leaf(2), internal(0, 1, 14), internal(3, 2, 30)};
+    tree.nodes = {leaf(), leaf(), leaf(), internal(0, 1, 14), internal(3, 2, 30)};
     CHECK(agglo::sah_cost(tree, boxes) == doctest::Approx(4.0 / 3.0).epsilon(1e-15));
 
-    // The same clusters numbered differently cost bit-for-bit the same.
-    agglo::ClusterTree renumbered;
-    renumbered.nodes = {leaf(2), leaf(0), leaf(1), internal(2, 1, 14), internal(0, 3, 30)};
-    const std::vector<agglo::Box> permuted{boxes[1], boxes[0], boxes[2]};
-    CHECK(agglo::sah_cost(renumbered, permuted) == agglo::sah_cost(tree, boxes));
+    // The same clusters with the children swapped cost bit-for-bit the same.
+    agglo::ClusterTree swapped;
+    swapped.nodes = {leaf(), leaf(), leaf(), internal(1, 0, 14), internal(2, 3, 30)};
+    CHECK(agglo::sah_cost(swapped, boxes) == agglo::sah_cost(tree, boxes));
 
     // Zero root area: every term is zero, reported as 0.
     const std::vector<agglo::Box> points{{{1, 1, 1}, {1, 1, 1}}, {{1, 1, 1}, {1, 1, 1}}};
     agglo::ClusterTree pair;
-    pair.nodes = {leaf(0), leaf(1), internal(0, 1, 0)};
+    pair.nodes = {leaf(), leaf(), internal(0, 1, 0)};
     CHECK(agglo::sah_cost(pair, points) == 0.0);
 
     CHECK_THROWS_AS((void)agglo::sah_cost(tree, std::span(boxes).first(2)), agglo::InputError);
@@ -223,7 +222,7 @@ TEST_CASE("frontend sah_cost: a very deep chain, walked without recursion") {
     const std::size_t n = 300'000;
     std::vector<agglo::Box> boxes(n, agglo::Box{{0, 0, 0}, {1, 1, 1}});
     agglo::ClusterTree tree;
-    for (std::size_t i = 0; i < n; ++i) tree.nodes.push_back(leaf(agglo::NodeIndex(i)));
+    for (std::size_t i = 0; i < n; ++i) tree.nodes.push_back(leaf());
     tree.nodes.push_back(internal(0, 1, 1));
     for (std::size_t i = 2; i < n; ++i) tree.nodes.push_back(internal(agglo::NodeIndex(n + i - 2), agglo::NodeIndex(i), 1));
     // All boxes equal: (0.5 * (n - 1) * 6 + n * 6) / 6.

@@ -36,7 +36,7 @@ std::vector<NodeIndex> smallest_elements(const ClusterTree& tree) {
     std::vector<NodeIndex> smallest(tree.nodes.size(), no_node);
     for_each_postorder(tree, [&](NodeIndex i) {
         const ClusterNode& n = tree.nodes[i];
-        smallest[i] = n.is_leaf() ? n.element : std::min(smallest[n.left], smallest[n.right]);
+        smallest[i] = n.is_leaf() ? i : std::min(smallest[n.left], smallest[n.right]);
     });
     return smallest;
 }
@@ -75,7 +75,6 @@ Validation validate(const ClusterTree& tree, std::size_t element_count, bool mon
                 std::to_string(tree.nodes.size())};
     const std::size_t count = tree.nodes.size();
     std::vector<std::uint32_t> parents(count, 0);
-    std::vector<std::uint32_t> element_seen(n, 0);
     for (std::size_t i = 0; i < count; ++i) {
         const ClusterNode& node = tree.nodes[i];
         const std::string where = "node " + std::to_string(i) + ": ";
@@ -83,13 +82,11 @@ Validation validate(const ClusterTree& tree, std::size_t element_count, bool mon
             return {where + "height " + std::to_string(node.height) + " is not finite and >= 0"};
         if (node.is_leaf()) {
             if (node.right != no_node) return {where + "leaf with a right child"};
-            if (node.element >= n) return {where + "element index out of range"};
-            if (++element_seen[node.element] > 1)
-                return {where + "element " + std::to_string(node.element) + " appears twice"};
+            if (i >= n) return {where + "leaf beyond the first " + std::to_string(n) + " nodes"};
             continue;
         }
         if (node.right == no_node) return {where + "internal node with one child"};
-        if (node.element != no_node) return {where + "internal node names an element"};
+        if (i < n) return {where + "internal node among the leaves (nodes below " + std::to_string(n) + ")"};
         for (NodeIndex child : {node.left, node.right}) {
             if (child >= count) return {where + "child index out of range"};
             if (child == i) return {where + "node is its own child"};
@@ -126,10 +123,11 @@ std::vector<std::int64_t> canonical_form(const ClusterTree& tree) {
     form.reserve(tree.nodes.size());
     std::vector<NodeIndex> stack{tree.root()};
     while (!stack.empty()) {
-        const ClusterNode& node = tree.nodes[stack.back()];
+        const NodeIndex index = stack.back();
+        const ClusterNode& node = tree.nodes[index];
         stack.pop_back();
         if (node.is_leaf()) {
-            form.push_back(node.element);
+            form.push_back(index);
             continue;
         }
         form.push_back(-1);
@@ -149,7 +147,7 @@ bool bitwise_equal(const ClusterTree& a, const ClusterTree& b) {
     if (a.nodes.size() != b.nodes.size()) return false;
     for (std::size_t i = 0; i < a.nodes.size(); ++i) {
         const ClusterNode &x = a.nodes[i], &y = b.nodes[i];
-        if (x.left != y.left || x.right != y.right || x.element != y.element ||
+        if (x.left != y.left || x.right != y.right ||
             std::bit_cast<std::uint64_t>(x.height) != std::bit_cast<std::uint64_t>(y.height))
             return false;
     }
@@ -198,7 +196,7 @@ std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const doub
     }
     std::vector<std::uint64_t> linkage_id(tree.nodes.size(), 0);
     for (NodeIndex i = 0; i < tree.nodes.size(); ++i)
-        if (tree.nodes[i].is_leaf()) linkage_id[i] = tree.nodes[i].element;
+        if (tree.nodes[i].is_leaf()) linkage_id[i] = i;
     rows.reserve(n - 1);
     while (!ready.empty()) {
         const NodeIndex i = std::get<3>(ready.top());

@@ -38,11 +38,11 @@ double sah_cost(const ClusterTree& tree, std::span<const Box> elements) {
         if (++steps > 2 * tree.nodes.size()) throw InputError("sah_cost: the tree has a cycle");
         const ClusterNode& node = tree.nodes[index];
         if (node.is_leaf()) {
-            if (node.element >= elements.size())
-                throw InputError("sah_cost: leaf " + std::to_string(index) + " names element " +
-                                 std::to_string(node.element) + " of " + std::to_string(elements.size()));
-            box[index] = to_double(elements[node.element]);
-            smallest[index] = node.element;
+            if (index >= elements.size())
+                throw InputError("sah_cost: leaf " + std::to_string(index) + " is beyond the " +
+                                 std::to_string(elements.size()) + " elements");
+            box[index] = to_double(elements[index]);
+            smallest[index] = index;
         } else if (children_done) {
             box[index] = box_union(box[node.left], box[node.right]);
             smallest[index] = std::min(smallest[node.left], smallest[node.right]);

@@ -33,9 +33,7 @@ struct HeapBuilder {
                                            const Config& config = {}) {
         using Scalar = typename D::Scalar;
         detail::MergeState<D> state(elements);
-        KdTree<D> index = state.leaf_index(config.index);
-        std::vector<std::uint8_t> alive(state.summary.size(), 0);
-        std::fill(alive.begin(), alive.begin() + std::ptrdiff_t(elements.size()), 1);
+        KdTree<D> index = state.leaf_index(elements, config.index);
 
         struct HeapEntry {
             PairKey<Scalar> key;
@@ -44,9 +42,9 @@ struct HeapBuilder {
         };
         std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap;
         auto push_best = [&](std::uint32_t id) {
-            const Candidate<Scalar> c = index.best_match(id, state.summary[id], config.stats);
-            if (c.found())
-                heap.push({PairKey<Scalar>::of(c.d, state.min_element[id], c.partner_min), id, c.partner});
+            const auto& entry = index.entry(id);
+            const Candidate<Scalar> c = index.best_match(id, entry.summary, config.stats);
+            if (c.found()) heap.push({PairKey<Scalar>::of(c.d, entry.min_element, c.partner_min), id, c.partner});
         };
         for (std::uint32_t i = 0; i < elements.size(); ++i) push_best(i);
 
@@ -54,22 +52,20 @@ struct HeapBuilder {
             const HeapEntry top = heap.top();
             heap.pop();
             if (config.stats) ++config.stats->heap_pops;
-            if (!alive[top.cluster]) continue;
-            if (!alive[top.partner]) {
+            if (!index.contains(top.cluster)) continue;
+            if (!index.contains(top.partner)) {
                 push_best(top.cluster);
                 continue;
             }
-            const std::uint32_t merged = state.merge(top.cluster, top.partner, top.key.d);
-            alive[top.cluster] = alive[top.partner] = 0;
-            alive[merged] = 1;
+            const auto merged = state.merge(index.entry(top.cluster), index.entry(top.partner), top.key.d);
             index.remove(top.cluster, config.stats);
             index.remove(top.partner, config.stats);
-            index.insert(state.entry(merged));
-            push_best(merged);
+            index.insert(merged);
+            push_best(merged.id);
         }
-        if (state.next_id != state.summary.size())
-            throw InternalError("heap builder ended with " +
-                                std::to_string(state.summary.size() - state.next_id) + " merges missing");
+        if (state.next_id != state.id_count())
+            throw InternalError("heap builder ended with " + std::to_string(state.id_count() - state.next_id) +
+                                " merges missing");
         if (config.stats) config.stats->merges += elements.size() - 1;
         return std::move(state.tree);
     }

@@ -36,9 +36,7 @@ struct LocallyOrderedBuilder {
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {}) {
         detail::MergeState<D> state(elements);
-        KdTree<D> index = state.leaf_index(config.index);
-        std::vector<std::uint8_t> alive(state.summary.size(), 0);
-        std::fill(alive.begin(), alive.begin() + std::ptrdiff_t(elements.size()), 1);
+        KdTree<D> index = state.leaf_index(elements, config.index);
 
         // Chains start from the leaves in k-d leaf order (neighbours one after another, for
         // cache locality), then from the merged clusters in creation order. Any start order
@@ -55,25 +53,23 @@ struct LocallyOrderedBuilder {
         std::size_t active = elements.size();
         while (active > 1) {
             if (chain.empty()) {
-                while (next_start < starts.size() && !alive[starts[next_start]]) ++next_start;
+                while (next_start < starts.size() && !index.contains(starts[next_start])) ++next_start;
                 if (next_start < starts.size()) {
                     chain.push_back(starts[next_start]);
                 } else {
-                    while (!alive[merged_cursor]) ++merged_cursor;
+                    while (!index.contains(merged_cursor)) ++merged_cursor;
                     chain.push_back(merged_cursor);
                 }
             }
             const std::uint32_t a = chain.back();
-            const auto best = index.best_match(a, state.summary[a], config.stats);
+            const auto best = index.best_match(a, index.entry(a).summary, config.stats);
             if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
                 chain.pop_back();
                 chain.pop_back();
-                const std::uint32_t merged = state.merge(best.partner, a, best.d);
-                alive[a] = alive[best.partner] = 0;
-                alive[merged] = 1;
+                const auto merged = state.merge(index.entry(best.partner), index.entry(a), best.d);
                 index.remove(a, config.stats);
                 index.remove(best.partner, config.stats);
-                index.insert(state.entry(merged));
+                index.insert(merged);
                 --active;
                 continue;
             }

@@ -25,16 +25,15 @@ struct NaiveBuilder {
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {}) {
         detail::MergeState<D> state(elements);
-        std::vector<std::uint32_t> active(elements.size());
-        for (std::uint32_t i = 0; i < active.size(); ++i) active[i] = i;
+        std::vector<typename detail::MergeState<D>::Entry> active(elements.size());
+        for (std::uint32_t i = 0; i < active.size(); ++i) active[i] = state.leaf(elements, i);
         while (active.size() > 1) {
             std::size_t best_i = 0, best_j = 1;
             PairKey<typename D::Scalar> best{};
             for (std::size_t i = 0; i < active.size(); ++i) {
                 for (std::size_t j = i + 1; j < active.size(); ++j) {
-                    const auto key = PairKey<typename D::Scalar>::of(
-                        D::distance(state.summary[active[i]], state.summary[active[j]]),
-                        state.min_element[active[i]], state.min_element[active[j]]);
+                    const auto key = PairKey<typename D::Scalar>::of(D::distance(active[i].summary, active[j].summary),
+                                                                     active[i].min_element, active[j].min_element);
                     if ((i == 0 && j == 1) || key < best) {
                         best = key;
                         best_i = i;
@@ -43,9 +42,8 @@ struct NaiveBuilder {
                 }
             }
             if (config.stats) config.stats->distance_evaluations += active.size() * (active.size() - 1) / 2;
-            const std::uint32_t merged = state.merge(active[best_i], active[best_j], best.d);
+            active[best_i] = state.merge(active[best_i], active[best_j], best.d);
             active.erase(active.begin() + std::ptrdiff_t(best_j));
-            active[best_i] = merged;
         }
         if (config.stats) config.stats->merges += elements.size() - 1;
         return std::move(state.tree);

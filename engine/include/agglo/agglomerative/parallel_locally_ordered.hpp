@@ -53,24 +53,26 @@ struct ParallelLocallyOrderedBuilder {
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {}) {
-        using Scalar = typename D::Scalar;
         constexpr std::uint32_t none = 0xffffffffu;
         const parallel::Schedule update_schedule{config.update_grain, config.perturb_seed};
         detail::MergeState<D> state(elements);
         const std::size_t n = elements.size();
-        const std::size_t ids = state.summary.size();
-        KdTree<D> index = state.leaf_index(config.index, &update_schedule);
-
-        std::vector<Candidate<Scalar>> best(ids);
-        std::vector<std::uint8_t> alive(ids, 0), stale_flag(ids, 0);
-        // Who currently has cluster X as best match: a lock-free list per X, pushed during the
-        // queries, read when X is merged away. Its order is irrelevant: readers sort.
-        std::vector<std::atomic<std::uint32_t>> watcher_head(ids);
-        std::vector<std::uint32_t> watcher_next(ids, none);
-        parallel::for_chunks(0, ids, update_schedule, [&](std::size_t b, std::size_t e) {
+        // Clusters live in N slots: a merge puts A+B in the slot of the smaller one and frees the
+        // other, so every per-cluster array (and the k-d tree's leaf map) has N entries, not 2N-1.
+        // node_of maps a slot to its cluster's output node.
+        KdTree<D> index = state.leaf_index(elements, config.index, &update_schedule, n);
+        std::vector<std::uint32_t> partner(n, none), node_of(n); // best match: a slot, or none
+        std::vector<std::uint8_t> alive(n, 1), stale_flag(n, 0);
+        // Who has slot X as best match: a lock-free list per slot, pushed during the queries,
+        // read when X is merged away. Its order is irrelevant: readers sort. A slot stays in the
+        // list it was pushed to until that list's cluster is merged (it re-queries only then, and
+        // it can only merge with that cluster), so reusing slots never breaks a live list.
+        std::vector<std::atomic<std::uint32_t>> watcher_head(n);
+        std::vector<std::uint32_t> watcher_next(n, none);
+        parallel::for_chunks(0, n, update_schedule, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
                 watcher_head[i].store(none, std::memory_order_relaxed);
-                alive[i] = i < n;
+                node_of[i] = static_cast<std::uint32_t>(i);
             }
         });
         std::vector<std::uint32_t> stale(n);
@@ -78,12 +80,12 @@ struct ParallelLocallyOrderedBuilder {
 
         std::mutex stats_mutex;
         std::size_t active = n, rounds = 0;
-        std::vector<std::uint32_t> dormant; // may hold clusters that were woken or merged since
+        std::vector<std::uint32_t> dormant; // may hold slots that were woken or merged since
         std::vector<std::uint32_t> removed;
         std::vector<typename KdTree<D>::Entry> inserted;
         auto watched = [&](std::uint32_t x) { // does a live cluster have x as its best match?
             for (std::uint32_t w = watcher_head[x].load(std::memory_order_acquire); w != none; w = watcher_next[w])
-                if (alive[w] && best[w].partner == x) return true;
+                if (alive[w] && partner[w] == x) return true;
             return false;
         };
         while (active > 1) {
@@ -95,7 +97,7 @@ struct ParallelLocallyOrderedBuilder {
                 // Nobody is waiting on anybody: every dormant cluster answers (each needs at
                 // least one query before it can merge anyway).
                 for (std::uint32_t x : dormant)
-                    if (alive[x] && !best[x].found()) stale.push_back(x);
+                    if (alive[x] && partner[x] == none) stale.push_back(x);
                 dormant.clear();
                 // Two or more live clusters and none to ask would loop for ever: a bug, not input.
                 if (stale.empty()) throw InternalError("parallel locally-ordered: no cluster left to query");
@@ -113,9 +115,10 @@ struct ParallelLocallyOrderedBuilder {
                 BuildStats local;
                 for (std::size_t i = b; i < e; ++i) {
                     const std::uint32_t x = stale[i];
-                    best[x] = index.best_match(x, state.summary[x], &local);
+                    const std::uint32_t p = index.best_match(x, index.entry(x).summary, &local).partner;
+                    partner[x] = p;
                     stale_flag[x] = 1;
-                    std::atomic<std::uint32_t>& head = watcher_head[best[x].partner];
+                    std::atomic<std::uint32_t>& head = watcher_head[p];
                     std::uint32_t old = head.load(std::memory_order_relaxed);
                     do watcher_next[x] = old;
                     while (!head.compare_exchange_weak(old, x, std::memory_order_release, std::memory_order_relaxed));
@@ -123,67 +126,70 @@ struct ParallelLocallyOrderedBuilder {
                 add_stats(config.stats, local, stats_mutex);
             });
 
-            // 2. Mutual pairs among them, each recorded once and ordered by the smaller id, and
+            // 2. Mutual pairs among them, each recorded once and ordered by the smaller slot, and
             //    the dormant clusters they point at, which answer next round.
             const auto pairs = collect<std::pair<std::uint32_t, std::uint32_t>>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
-                const std::uint32_t p = best[x].partner;
-                if (best[p].partner == x && (x < p || !stale_flag[p])) out.emplace_back(std::min(x, p), std::max(x, p));
+                const std::uint32_t p = partner[x];
+                if (partner[p] == x && (x < p || !stale_flag[p])) out.push_back({std::min(x, p), std::max(x, p)});
             });
             std::vector<std::uint32_t> next = collect<std::uint32_t>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
-                if (!best[best[x].partner].found()) out.push_back(best[x].partner);
+                if (partner[partner[x]] == none) out.push_back(partner[x]);
             });
             parallel::for_chunks(0, stale.size(), round_schedule, [&](std::size_t b, std::size_t e) {
                 for (std::size_t i = b; i < e; ++i) stale_flag[stale[i]] = 0;
             });
 
-            // 3. Merge them into consecutive new ids; the new clusters start dormant.
+            // 3. Merge them into consecutive new output nodes, each in the slot of the pair's
+            //    first member; the new clusters start dormant. d is recomputed with the same
+            //    arguments as the query's, so it is the same value bit for bit.
             const std::uint32_t first_new = state.next_id;
+            removed.resize(2 * pairs.size());
+            inserted.resize(pairs.size());
             parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
                 for (std::size_t k = b; k < e; ++k) {
                     const auto [a, c] = pairs[k];
-                    const auto id = static_cast<std::uint32_t>(first_new + k);
-                    state.merge_into(id, a, c, best[a].d);
-                    alive[a] = alive[c] = 0;
-                    alive[id] = 1;
+                    const auto& ea = index.entry(a);
+                    const auto& ec = index.entry(c);
+                    const auto node = static_cast<std::uint32_t>(first_new + k);
+                    state.record(node, node_of[a], node_of[c], D::distance(ea.summary, ec.summary));
+                    inserted[k] = state.joined(ea, ec, a);
+                    removed[2 * k] = a;
+                    removed[2 * k + 1] = c;
+                    node_of[a] = node;
+                    partner[a] = none;
+                    alive[c] = 0;
                 }
             });
             state.next_id = static_cast<std::uint32_t>(first_new + pairs.size());
             active -= pairs.size();
             if (config.stats) config.stats->merges += pairs.size();
-            for (std::size_t k = 0; k < pairs.size(); ++k) dormant.push_back(static_cast<std::uint32_t>(first_new + k));
 
             // 4. Clusters whose best match was merged away: they answer next round if a live
-            //    cluster waits on them, and go dormant otherwise.
+            //    cluster waits on them, and go dormant otherwise. Then the new clusters' slots
+            //    start with empty watcher lists.
             const std::vector<std::uint32_t> orphans = collect<std::uint32_t>(pairs, round_schedule, [&](const auto& pair, auto& out) {
                 for (std::uint32_t dead : {pair.first, pair.second})
                     for (std::uint32_t w = watcher_head[dead].load(std::memory_order_acquire); w != none; w = watcher_next[w])
-                        if (alive[w] && best[w].partner == dead) out.push_back(w);
+                        if (alive[w] && partner[w] == dead) out.push_back(w);
+            });
+            parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t k = b; k < e; ++k) watcher_head[pairs[k].first].store(none, std::memory_order_relaxed);
             });
             std::vector<std::uint8_t> orphan_watched(orphans.size());
             parallel::for_chunks(0, orphans.size(), round_schedule, [&](std::size_t b, std::size_t e) {
                 for (std::size_t i = b; i < e; ++i) orphan_watched[i] = watched(orphans[i]);
             });
             for (std::size_t i = 0; i < orphans.size(); ++i) {
-                best[orphans[i]] = {};
+                partner[orphans[i]] = none;
                 (orphan_watched[i] ? next : dormant).push_back(orphans[i]);
             }
+            for (const auto& pair : pairs) dormant.push_back(pair.first);
             stale = std::move(next); // sorted and deduplicated at the start of the next round
 
             // 5. The k-d tree follows.
-            if (active > 1 && !pairs.empty()) {
-                removed.resize(2 * pairs.size());
-                inserted.resize(pairs.size());
-                parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
-                    for (std::size_t k = b; k < e; ++k) {
-                        removed[2 * k] = pairs[k].first;
-                        removed[2 * k + 1] = pairs[k].second;
-                        inserted[k] = state.entry(static_cast<std::uint32_t>(first_new + k));
-                    }
-                });
-                index.update(removed, inserted, round_schedule, config.stats);
-            }
+            if (active > 1 && !pairs.empty()) index.update(removed, inserted, round_schedule, config.stats);
         }
-        if (state.next_id != ids) throw InternalError("parallel locally-ordered ended with merges missing");
+        if (state.next_id != state.id_count()) throw InternalError("parallel locally-ordered ended with merges missing");
         return std::move(state.tree);
     }
 
@@ -196,19 +202,38 @@ private:
         total->distance_evaluations += local.distance_evaluations;
     }
 
-    /// Runs emit(item, out) over `items` in parallel, each chunk appending to its own vector,
-    /// and concatenates the chunks in order: the same output for any schedule.
+    /// Runs emit(item, out), which calls out.push_back, over `items` in parallel and returns what it emitted in item order:
+    /// the same output for any schedule. Two passes (count, then write in place), so the output
+    /// is never held twice.
     template <class Out, class Item, class Emit>
     static std::vector<Out> collect(const std::vector<Item>& items, const parallel::Schedule& schedule, Emit&& emit) {
+        struct Counter {
+            std::size_t size = 0;
+            void push_back(const Out&) { ++size; }
+        };
+        struct Writer {
+            Out* next;
+            void push_back(const Out& value) { *next++ = value; }
+        };
         const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
-        std::vector<std::vector<Out>> chunks((items.size() + grain - 1) / grain);
-        parallel::for_chunks(0, chunks.size(), {1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
-            for (std::size_t c = b; c < e; ++c)
-                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i)
-                    emit(items[i], chunks[c]);
+        const std::size_t chunks = (items.size() + grain - 1) / grain;
+        std::vector<std::size_t> offset(chunks + 1, 0);
+        const parallel::Schedule per_chunk{1, schedule.perturb_seed};
+        parallel::for_chunks(0, chunks, per_chunk, [&](std::size_t b, std::size_t e) {
+            for (std::size_t c = b; c < e; ++c) {
+                Counter counter;
+                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i) emit(items[i], counter);
+                offset[c + 1] = counter.size;
+            }
         });
-        std::vector<Out> out;
-        for (auto& chunk : chunks) out.insert(out.end(), chunk.begin(), chunk.end());
+        for (std::size_t c = 0; c < chunks; ++c) offset[c + 1] += offset[c];
+        std::vector<Out> out(offset[chunks]);
+        parallel::for_chunks(0, chunks, per_chunk, [&](std::size_t b, std::size_t e) {
+            for (std::size_t c = b; c < e; ++c) {
+                Writer writer{out.data() + offset[c]};
+                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i) emit(items[i], writer);
+            }
+        });
         return out;
     }
 };

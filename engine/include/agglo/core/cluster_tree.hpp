@@ -12,18 +12,19 @@ namespace agglo {
 using NodeIndex = std::uint32_t;
 inline constexpr NodeIndex no_node = std::numeric_limits<NodeIndex>::max();
 
-/// One node of a binary cluster tree. A leaf has no children and names its element; an
-/// internal node stands for the union of its two children, merged at dissimilarity `height`.
+/// One node of a binary cluster tree, 16 bytes. A leaf has no children; its element is its
+/// node index (see ClusterTree). An internal node stands for the union of its two children,
+/// merged at dissimilarity `height`.
 struct ClusterNode {
-    NodeIndex left = no_node;    ///< first child, or no_node for a leaf
-    NodeIndex right = no_node;   ///< second child, or no_node for a leaf
-    NodeIndex element = no_node; ///< element index for a leaf, no_node for an internal node
-    double height = 0.0;         ///< d(left, right) at the merge (0 for a leaf)
+    NodeIndex left = no_node;  ///< first child, or no_node for a leaf
+    NodeIndex right = no_node; ///< second child, or no_node for a leaf
+    double height = 0.0;       ///< d(left, right) at the merge (0 for a leaf)
 
     [[nodiscard]] bool is_leaf() const { return left == no_node; }
 };
 
-/// A binary cluster tree over N elements: 2N-1 nodes, node i < N is the leaf of element i,
+/// A binary cluster tree over N elements: 2N-1 nodes, node i < N is the leaf of element i (so a
+/// leaf needs no element field),
 /// nodes N..2N-2 are internal in the order the builder created them, the root is the last node.
 /// Plain data: copyable, comparable, no hidden state. Not thread-safe to mutate.
 struct ClusterTree {
@@ -35,8 +36,7 @@ struct ClusterTree {
 };
 
 inline bool operator==(const ClusterNode& a, const ClusterNode& b) {
-    return a.left == b.left && a.right == b.right && a.element == b.element &&
-           a.height == b.height;
+    return a.left == b.left && a.right == b.right && a.height == b.height;
 }
 inline bool operator==(const ClusterTree& a, const ClusterTree& b) { return a.nodes == b.nodes; }
 
@@ -46,8 +46,8 @@ struct Validation {
     [[nodiscard]] explicit operator bool() const { return problem.empty(); }
 };
 
-/// Checks that `tree` is a cluster tree over `element_count` elements: 2N-1 nodes, every
-/// element in exactly one leaf, every non-root node has exactly one parent, the root reaches
+/// Checks that `tree` is a cluster tree over `element_count` elements: 2N-1 nodes, nodes 0..N-1
+/// leaves and the others internal, every non-root node has exactly one parent, the root reaches
 /// every node, every height is finite and non-negative, and, when `monotone_heights`, no
 /// parent is lower than a child (true for non-decreasing and reducible dissimilarities).
 [[nodiscard]] Validation validate(const ClusterTree& tree, std::size_t element_count,

@@ -11,6 +11,9 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace agglo {
@@ -19,6 +22,7 @@ namespace agglo {
 struct KdTreeConfig {
     std::uint32_t leaf_size = 16;  ///< entries per leaf at (re)build time; 16 beat 8 by 5-10%
     double rebuild_fraction = 0.5; ///< rebuild once live entries drop below this share of the last build
+    double batch_rebuild_fraction = 0.25; ///< update() rebuilds instead when a batch removes more than this share
 };
 
 /// A k-d tree over the keys of active clusters, after Walter et al. (RT 2008, Sec. 3.1): median
@@ -35,6 +39,10 @@ struct KdTreeConfig {
 /// since stale bounds of dead entries dominated query cost in measurements (ANCHORS.md).
 /// Insertion descends by key and widens the bounds on its path. The tree rebuilds itself once it
 /// has shrunk below rebuild_fraction of its size, so total rebuild work is O(N log N).
+/// Memory: the entries live in one pool, partitioned in place by the build (no second copy);
+/// each leaf owns the pool slots it was built with, and inserts beyond them go to a small
+/// per-leaf overflow. The entries are the only copy of the active clusters' summaries the
+/// builders keep (entry()).
 /// Cost: build O(n log n); insert and remove O(depth + leaf); a query typically visits
 /// O(log n) nodes. Thread safety: const queries may run concurrently; mutation may not, but
 /// build() and update() given a parallel::Schedule parallelise internally (oneTBB patterns,
@@ -46,6 +54,7 @@ public:
     using Summary = typename D::Summary;
     using Scalar = typename D::Scalar;
     using NodeBound = typename D::NodeBound;
+    using Key = std::remove_cvref_t<decltype(D::key(std::declval<const Summary&>(), 0))>; ///< exact type of a key
 
     struct Entry {
         Summary summary;
@@ -59,15 +68,17 @@ public:
         if (config_.leaf_size == 0) throw InputError("KdTreeConfig::leaf_size must be at least 1");
     }
 
-    /// Replaces the content with `entries`; in parallel when `schedule` is given. Deterministic:
-    /// the same entries give the same tree, whatever the thread count.
+    /// Replaces the content with `entries`, partitioned in place; in parallel when `schedule`
+    /// is given. Deterministic: the same entries give the same tree, whatever the thread count.
     void build(std::vector<Entry> entries, const parallel::Schedule* schedule = nullptr) {
-        built_size_ = entries.size();
-        live_ = entries.size();
-        nodes_.assign(entries.empty() ? 0 : subtree_nodes(entries.size()), Node{});
+        if (entries.size() > std::size_t(no_leaf)) throw InputError("k-d tree: too many entries");
+        pool_ = std::move(entries);
+        built_size_ = pool_.size();
+        live_ = pool_.size();
+        nodes_.assign(pool_.empty() ? 0 : subtree_nodes(pool_.size()), Node{});
         leaves_.assign((nodes_.size() + 1) / 2, Leaf{});
-        if (entries.empty()) return;
-        build_node(entries, {0, entries.size(), 0, 0, no_node_index}, schedule);
+        if (pool_.empty()) return;
+        build_node({0, pool_.size(), 0, 0, no_node_index}, schedule);
     }
 
     [[nodiscard]] std::size_t size() const { return live_; }
@@ -75,6 +86,19 @@ public:
     /// Leaf holding cluster `id` (leaves are numbered in the build's spatial pre-order, so
     /// sorting clusters by leaf groups neighbours), or a value above every leaf if absent.
     [[nodiscard]] std::uint32_t leaf_of(std::uint32_t id) const { return leaf_of_[id]; }
+
+    [[nodiscard]] bool contains(std::uint32_t id) const { return id < leaf_of_.size() && leaf_of_[id] != no_leaf; }
+
+    /// The entry of cluster `id`, which must be in the tree: O(leaf size).
+    [[nodiscard]] const Entry& entry(std::uint32_t id) const {
+        if (!contains(id)) throw InternalError("k-d tree: no entry for cluster " + std::to_string(id));
+        const Leaf& leaf = leaves_[leaf_of_[id]];
+        for (const Entry& e : pooled(leaf))
+            if (e.id == id) return e;
+        for (const Entry& e : leaf.overflow)
+            if (e.id == id) return e;
+        throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+    }
 
     /// Adds a cluster. Its id must not be in the tree.
     void insert(const Entry& entry) {
@@ -86,11 +110,11 @@ public:
         for (;;) {
             Node& node = nodes_[n];
             widen(node, entry);
-            if (node.leaf != no_leaf) break;
-            n = double(D::key(entry.summary, node.axis)) < node.split ? node.left : node.right;
+            if (node.is_leaf) break;
+            n = child_for(node, n, entry.summary);
         }
-        leaf_of_[entry.id] = nodes_[n].leaf;
-        leaves_[nodes_[n].leaf].entries.push_back(entry);
+        leaf_of_[entry.id] = nodes_[n].leaf_or_right;
+        push(leaves_[nodes_[n].leaf_or_right], entry);
         ++live_;
     }
 
@@ -99,10 +123,7 @@ public:
         const std::uint32_t leaf_index = leaf_of_[id];
         if (leaf_index == no_leaf) throw InternalError("k-d tree: removing a cluster it does not hold");
         Leaf& leaf = leaves_[leaf_index];
-        auto it = std::find_if(leaf.entries.begin(), leaf.entries.end(),
-                               [id](const Entry& e) { return e.id == id; });
-        *it = std::move(leaf.entries.back());
-        leaf.entries.pop_back();
+        erase(leaf, id);
         leaf_of_[id] = no_leaf;
         --live_;
         refit_leaf(leaf.node);
@@ -110,28 +131,25 @@ public:
             refit_internal(n);
         if (live_ > 0 && double(live_) < config_.rebuild_fraction * double(built_size_)) {
             if (stats) ++stats->rebuilds;
-            build(take_entries());
+            rebuild_with({}, nullptr);
         }
     }
 
     /// Removes the clusters `removed` and adds `inserted` in one batch, parallel over the leaves
     /// they touch; rebuilds (in parallel) instead once the tree has shrunk below
-    /// rebuild_fraction of its last build. Same content as the single-entry calls.
+    /// rebuild_fraction of its last build, or when the batch removes more than
+    /// batch_rebuild_fraction of the entries (cheaper then, and it needs no change list). Same
+    /// content as the single-entry calls. An inserted id may be one that the batch removes.
     void update(std::span<const std::uint32_t> removed, std::span<const Entry> inserted,
                 const parallel::Schedule& schedule, BuildStats* stats = nullptr) {
         const std::size_t after = live_ - removed.size() + inserted.size();
         for (std::uint32_t id : removed)
             if (leaf_of_[id] == no_leaf) throw InternalError("k-d tree: removing a cluster it does not hold");
-        if (nodes_.empty() || after == 0 || double(after) < config_.rebuild_fraction * double(built_size_)) {
+        if (nodes_.empty() || after == 0 || double(after) < config_.rebuild_fraction * double(built_size_) ||
+            double(removed.size()) > config_.batch_rebuild_fraction * double(live_)) {
             for (std::uint32_t id : removed) leaf_of_[id] = no_leaf;
-            std::vector<Entry> entries;
-            entries.reserve(after);
-            for (Leaf& leaf : leaves_)
-                for (Entry& e : leaf.entries)
-                    if (leaf_of_[e.id] != no_leaf) entries.push_back(std::move(e));
-            entries.insert(entries.end(), inserted.begin(), inserted.end());
             if (stats && !nodes_.empty()) ++stats->rebuilds;
-            build(std::move(entries), &schedule);
+            rebuild_with(inserted, &schedule);
             return;
         }
         // Every change as (leaf, index into `removed` or `inserted`), grouped by leaf, so one
@@ -142,13 +160,16 @@ public:
             bool insert;
         };
         std::vector<Change> changes(removed.size() + inserted.size());
+        std::vector<std::uint32_t> inserted_leaf(inserted.size());
         parallel::for_chunks(0, removed.size(), schedule, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i)
                 changes[i] = {leaf_of_[removed[i]], static_cast<std::uint32_t>(i), false};
         });
         parallel::for_chunks(0, inserted.size(), schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i)
-                changes[removed.size() + i] = {descend(inserted[i].summary), static_cast<std::uint32_t>(i), true};
+            for (std::size_t i = b; i < e; ++i) {
+                inserted_leaf[i] = descend(inserted[i].summary);
+                changes[removed.size() + i] = {inserted_leaf[i], static_cast<std::uint32_t>(i), true};
+            }
         });
         parallel::sort(changes.begin(), changes.end(), [](const Change& a, const Change& b) {
             return a.leaf != b.leaf ? a.leaf < b.leaf : (a.insert != b.insert ? !a.insert : a.index < b.index);
@@ -164,20 +185,18 @@ public:
                 Leaf& leaf = leaves_[changes[group_starts[g]].leaf];
                 for (std::size_t c = group_starts[g]; c < group_starts[g + 1]; ++c) {
                     const Change& change = changes[c];
-                    if (change.insert) {
-                        leaf_of_[inserted[change.index].id] = change.leaf;
-                        leaf.entries.push_back(inserted[change.index]);
-                        continue;
-                    }
-                    const std::uint32_t id = removed[change.index];
-                    auto it = std::find_if(leaf.entries.begin(), leaf.entries.end(),
-                                           [id](const Entry& x) { return x.id == id; });
-                    *it = std::move(leaf.entries.back());
-                    leaf.entries.pop_back();
-                    leaf_of_[id] = no_leaf;
+                    if (change.insert) push(leaf, inserted[change.index]);
+                    else erase(leaf, removed[change.index]);
                 }
                 refit_leaf(leaf.node);
             }
+        });
+        // The leaf map last, removals first: an inserted id may be one removed in this batch.
+        parallel::for_chunks(0, removed.size(), schedule, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) leaf_of_[removed[i]] = no_leaf;
+        });
+        parallel::for_chunks(0, inserted.size(), schedule, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) leaf_of_[inserted[i].id] = inserted_leaf[i];
         });
         live_ = after;
         // Ancestors of touched leaves, refitted bottom-up: nodes are laid out in pre-order, so
@@ -217,19 +236,25 @@ public:
             const Candidate<Scalar> could_hold{p.bound, node.min_element};
             if (!could_hold.better_than(best)) continue;
             ++visited;
-            if (node.leaf != no_leaf) {
-                for (const Entry& e : leaves_[node.leaf].entries) {
-                    if (e.id == query_id) continue;
-                    ++evaluations;
-                    const Candidate<Scalar> c{D::distance(query, e.summary), e.min_element, e.id};
-                    if (c.better_than(best)) best = c;
-                }
+            if (node.is_leaf) {
+                auto scan = [&](std::span<const Entry> entries) {
+                    for (const Entry& e : entries) {
+                        if (e.id == query_id) continue;
+                        ++evaluations;
+                        const Candidate<Scalar> c{D::distance(query, e.summary), e.min_element, e.id};
+                        if (c.better_than(best)) best = c;
+                    }
+                };
+                const Leaf& leaf = leaves_[node.leaf_or_right];
+                scan(pooled(leaf));
+                scan(leaf.overflow);
                 continue;
             }
-            Pending near{node.left, Scalar{}}, far{node.right, Scalar{}};
-            const bool left_live = nodes_[node.left].live > 0, right_live = nodes_[node.right].live > 0;
-            if (left_live) near.bound = D::lower_bound(query, nodes_[node.left].bound);
-            if (right_live) far.bound = D::lower_bound(query, nodes_[node.right].bound);
+            const std::uint32_t left = p.node + 1, right = node.leaf_or_right;
+            Pending near{left, Scalar{}}, far{right, Scalar{}};
+            const bool left_live = nodes_[left].live > 0, right_live = nodes_[right].live > 0;
+            if (left_live) near.bound = D::lower_bound(query, nodes_[left].bound);
+            if (right_live) far.bound = D::lower_bound(query, nodes_[right].bound);
             if (!left_live) near = far;
             else if (right_live && far.bound < near.bound) std::swap(near, far);
             if (left_live && right_live) stack[top++] = far;
@@ -246,8 +271,10 @@ public:
     /// Calls f(entry) for every live entry, in leaf order.
     template <class F>
     void for_each(F&& f) const {
-        for (const Leaf& leaf : leaves_)
-            for (const Entry& e : leaf.entries) f(e);
+        for (const Leaf& leaf : leaves_) {
+            for (const Entry& e : pooled(leaf)) f(e);
+            for (const Entry& e : leaf.overflow) f(e);
+        }
     }
 
 private:
@@ -256,28 +283,64 @@ private:
     static constexpr std::size_t max_depth = 64;
     static constexpr std::size_t parallel_build_cutoff = 4096; ///< smaller subtrees build in one task
 
+    /// Nodes are stored in pre-order: an internal node's left child is the next node.
     struct Node {
         NodeBound bound{};
+        Key split{};                           ///< keys below go left
         std::uint32_t min_element = 0;
         std::uint32_t live = 0;
         std::uint32_t parent = no_node_index;
-        std::uint32_t left = 0, right = 0; ///< children, for internal nodes
-        std::uint32_t leaf = no_leaf;      ///< index into leaves_, for leaves
-        std::uint32_t axis = 0;
-        double split = 0;                  ///< keys below go left
-        bool dirty = false;                ///< scratch flag of update()
+        std::uint32_t leaf_or_right = no_leaf; ///< index into leaves_ for a leaf, else the right child
+        std::uint8_t axis = 0;
+        bool is_leaf = false;
+        bool dirty = false;                    ///< scratch flag of update()
     };
     struct Leaf {
-        std::vector<Entry> entries;
+        std::uint32_t begin = 0;      ///< first pool slot owned
+        std::uint32_t count = 0;      ///< live entries in pool_[begin, begin + count)
+        std::uint32_t capacity = 0;   ///< pool slots owned
         std::uint32_t node = 0;
+        std::vector<Entry> overflow;  ///< inserted entries beyond the owned slots
     };
+
+    [[nodiscard]] std::span<const Entry> pooled(const Leaf& leaf) const {
+        return {pool_.data() + leaf.begin, leaf.count};
+    }
+
+    void push(Leaf& leaf, const Entry& entry) {
+        if (leaf.count < leaf.capacity) pool_[leaf.begin + leaf.count++] = entry;
+        else leaf.overflow.push_back(entry);
+    }
+
+    /// Removes cluster `id` from `leaf`, keeping the owned slots filled first.
+    void erase(Leaf& leaf, std::uint32_t id) {
+        Entry* const slots = pool_.data() + leaf.begin;
+        for (std::uint32_t i = 0; i < leaf.count; ++i) {
+            if (slots[i].id != id) continue;
+            slots[i] = slots[leaf.count - 1];
+            if (leaf.overflow.empty()) {
+                --leaf.count;
+            } else {
+                slots[leaf.count - 1] = leaf.overflow.back();
+                leaf.overflow.pop_back();
+            }
+            return;
+        }
+        auto it = std::find_if(leaf.overflow.begin(), leaf.overflow.end(), [id](const Entry& e) { return e.id == id; });
+        if (it == leaf.overflow.end()) throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+        *it = leaf.overflow.back();
+        leaf.overflow.pop_back();
+    }
+
+    [[nodiscard]] std::uint32_t child_for(const Node& node, std::uint32_t n, const Summary& summary) const {
+        return double(D::key(summary, node.axis)) < double(node.split) ? n + 1 : node.leaf_or_right;
+    }
 
     /// Leaf that insert() would put a cluster with this summary in.
     [[nodiscard]] std::uint32_t descend(const Summary& summary) const {
         std::uint32_t n = 0;
-        while (nodes_[n].leaf == no_leaf)
-            n = double(D::key(summary, nodes_[n].axis)) < nodes_[n].split ? nodes_[n].left : nodes_[n].right;
-        return nodes_[n].leaf;
+        while (!nodes_[n].is_leaf) n = child_for(nodes_[n], n, summary);
+        return nodes_[n].leaf_or_right;
     }
 
     static void widen(Node& node, const Entry& e) {
@@ -289,13 +352,15 @@ private:
     void refit_leaf(std::uint32_t n) {
         Node& node = nodes_[n];
         node.live = 0;
-        for (const Entry& e : leaves_[node.leaf].entries) widen(node, e);
+        const Leaf& leaf = leaves_[node.leaf_or_right];
+        for (const Entry& e : pooled(leaf)) widen(node, e);
+        for (const Entry& e : leaf.overflow) widen(node, e);
     }
 
     void refit_internal(std::uint32_t n) {
         Node& node = nodes_[n];
-        const Node& l = nodes_[node.left];
-        const Node& r = nodes_[node.right];
+        const Node& l = nodes_[n + 1];
+        const Node& r = nodes_[node.leaf_or_right];
         node.live = l.live + r.live;
         if (l.live > 0 && r.live > 0) {
             node.bound = D::join(l.bound, r.bound);
@@ -307,12 +372,24 @@ private:
         }
     }
 
-    std::vector<Entry> take_entries() {
-        std::vector<Entry> entries;
-        entries.reserve(live_);
-        for (Leaf& leaf : leaves_)
-            for (Entry& e : leaf.entries) entries.push_back(std::move(e));
-        return entries;
+    /// Rebuilds over the entries still mapped to a leaf plus `inserted`, compacting the pool in
+    /// place: leaves own increasing pool ranges, so every live entry moves down or stays.
+    void rebuild_with(std::span<const Entry> inserted, const parallel::Schedule* schedule) {
+        std::vector<Entry> spilled;
+        std::size_t kept = 0;
+        for (Leaf& leaf : leaves_) {
+            for (std::uint32_t i = 0; i < leaf.count; ++i) {
+                const Entry& e = pool_[leaf.begin + i];
+                if (leaf_of_[e.id] != no_leaf) pool_[kept++] = e;
+            }
+            for (const Entry& e : leaf.overflow)
+                if (leaf_of_[e.id] != no_leaf) spilled.push_back(e);
+        }
+        leaves_.clear();
+        pool_.resize(kept);
+        pool_.insert(pool_.end(), spilled.begin(), spilled.end());
+        pool_.insert(pool_.end(), inserted.begin(), inserted.end());
+        build(std::move(pool_), schedule);
     }
 
     /// Node count of the subtree built over m entries: the median split makes the sizes of one
@@ -342,17 +419,19 @@ private:
         std::uint32_t node, leaf, parent;
     };
 
-    void build_node(std::vector<Entry>& entries, const Placement& at, const parallel::Schedule* schedule) {
+    void build_node(const Placement& at, const parallel::Schedule* schedule) {
+        std::vector<Entry>& entries = pool_;
         Node& node = nodes_[at.node];
         node.parent = at.parent;
         const std::size_t count = at.end - at.begin;
         if (count <= config_.leaf_size) {
-            node.leaf = at.leaf;
+            node.is_leaf = true;
+            node.leaf_or_right = at.leaf;
             Leaf& leaf = leaves_[at.leaf];
             leaf.node = at.node;
-            leaf.entries.assign(std::make_move_iterator(entries.begin() + std::ptrdiff_t(at.begin)),
-                                std::make_move_iterator(entries.begin() + std::ptrdiff_t(at.end)));
-            for (const Entry& e : leaf.entries) leaf_of_[e.id] = at.leaf;
+            leaf.begin = static_cast<std::uint32_t>(at.begin);
+            leaf.count = leaf.capacity = static_cast<std::uint32_t>(count);
+            for (const Entry& e : pooled(leaf)) leaf_of_[e.id] = at.leaf;
             refit_leaf(at.node);
             return;
         }
@@ -377,24 +456,23 @@ private:
         };
         std::nth_element(entries.begin() + std::ptrdiff_t(at.begin), entries.begin() + std::ptrdiff_t(mid),
                          entries.begin() + std::ptrdiff_t(at.end), key_less);
-        node.axis = static_cast<std::uint32_t>(axis);
-        node.split = double(D::key(entries[mid].summary, axis));
+        node.axis = static_cast<std::uint8_t>(axis);
+        node.split = D::key(entries[mid].summary, axis);
         const std::size_t left_nodes = subtree_nodes(mid - at.begin);
-        node.left = at.node + 1;
-        node.right = static_cast<std::uint32_t>(at.node + 1 + left_nodes);
-        const Placement left{at.begin, mid, node.left, at.leaf, at.node};
-        const Placement right{mid, at.end, node.right, static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
+        node.leaf_or_right = static_cast<std::uint32_t>(at.node + 1 + left_nodes);
+        const Placement left{at.begin, mid, at.node + 1, at.leaf, at.node};
+        const Placement right{mid, at.end, node.leaf_or_right, static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
         if (schedule && count > parallel_build_cutoff)
-            parallel::invoke([&] { build_node(entries, left, schedule); },
-                             [&] { build_node(entries, right, schedule); });
+            parallel::invoke([&] { build_node(left, schedule); }, [&] { build_node(right, schedule); });
         else {
-            build_node(entries, left, schedule);
-            build_node(entries, right, schedule);
+            build_node(left, schedule);
+            build_node(right, schedule);
         }
         refit_internal(at.node);
     }
 
     KdTreeConfig config_;
+    std::vector<Entry> pool_; ///< every entry, each leaf's owned slots contiguous, in leaf order
     std::vector<Node> nodes_;
     std::vector<Leaf> leaves_;
     std::vector<std::uint32_t> leaf_of_;

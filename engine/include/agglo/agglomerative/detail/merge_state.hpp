@@ -23,59 +23,61 @@ void validate_elements(std::span<const typename D::Element> elements) {
     for (std::size_t i = 0; i < elements.size(); ++i) D::validate(elements[i], i);
 }
 
-/// Cluster ids are output node indices: 0..N-1 are the leaves, N.. the merges in creation
-/// order. Holds each cluster's summary and smallest element index (the tie key).
+/// The tree under construction. Cluster ids are output node indices: 0..N-1 are the leaves,
+/// N.. the merges in creation order. A cluster travels as a k-d tree Entry (summary, id,
+/// smallest element index: the tie key); the k-d tree builders keep the active clusters' entries
+/// only in their index, so no summary is stored for clusters that were merged away.
 template <Dissimilarity D>
 struct MergeState {
-    using Summary = typename D::Summary;
     using Scalar = typename D::Scalar;
+    using Entry = typename KdTree<D>::Entry;
 
-    std::vector<Summary> summary;
-    std::vector<std::uint32_t> min_element;
     ClusterTree tree;
     std::uint32_t next_id;
 
     explicit MergeState(std::span<const typename D::Element> elements) {
         validate_elements<D>(elements);
         const std::size_t n = elements.size();
-        summary.resize(2 * n - 1);
-        min_element.resize(2 * n - 1);
         tree.nodes.resize(2 * n - 1);
-        for (std::size_t i = 0; i < n; ++i) {
-            summary[i] = D::leaf(elements[i]);
-            min_element[i] = static_cast<std::uint32_t>(i);
-            tree.nodes[i].element = static_cast<NodeIndex>(i);
-        }
         next_id = static_cast<std::uint32_t>(n);
     }
 
-    [[nodiscard]] std::size_t element_count() const { return (summary.size() + 1) / 2; }
+    /// Number of cluster ids, merged ones included (2N - 1).
+    [[nodiscard]] std::size_t id_count() const { return tree.nodes.size(); }
 
-    /// Records the merge of clusters a and b at dissimilarity d; returns the new cluster's id.
-    std::uint32_t merge(std::uint32_t a, std::uint32_t b, Scalar d) {
-        merge_into(next_id, a, b, d);
-        return next_id++;
+    [[nodiscard]] static Entry leaf(std::span<const typename D::Element> elements, std::uint32_t i) {
+        return {D::leaf(elements[i]), i, i};
     }
+
+    /// Records the merge of clusters a and b at dissimilarity d as the next id; returns the new
+    /// cluster.
+    Entry merge(const Entry& a, const Entry& b, Scalar d) { return merge_into(next_id++, a, b, d); }
 
     /// Records the merge of a and b as cluster `id`, which the caller has reserved; merges into
     /// distinct ids may run concurrently.
-    void merge_into(std::uint32_t id, std::uint32_t a, std::uint32_t b, Scalar d) {
-        summary[id] = D::merge(summary[a], summary[b]);
-        min_element[id] = std::min(min_element[a], min_element[b]);
-        tree.nodes[id] = {a, b, no_node, static_cast<double>(d)};
+    Entry merge_into(std::uint32_t id, const Entry& a, const Entry& b, Scalar d) {
+        record(id, a.id, b.id, d);
+        return joined(a, b, id);
     }
 
-    [[nodiscard]] typename KdTree<D>::Entry entry(std::uint32_t id) const {
-        return {summary[id], id, min_element[id]};
+    /// Writes output node `node`: the merge of nodes left and right at d.
+    void record(std::uint32_t node, NodeIndex left, NodeIndex right, Scalar d) {
+        tree.nodes[node] = {left, right, static_cast<double>(d)};
     }
 
-    /// A k-d tree holding the N leaves; built in parallel when `schedule` is given.
-    [[nodiscard]] KdTree<D> leaf_index(const KdTreeConfig& config,
-                                       const parallel::Schedule* schedule = nullptr) const {
-        KdTree<D> index(summary.size(), config);
-        std::vector<typename KdTree<D>::Entry> entries(element_count());
+    /// The cluster a+b, entered in the k-d tree under `id`.
+    [[nodiscard]] static Entry joined(const Entry& a, const Entry& b, std::uint32_t id) {
+        return {D::merge(a.summary, b.summary), id, std::min(a.min_element, b.min_element)};
+    }
+
+    /// A k-d tree holding the N leaves; built in parallel when `schedule` is given. `capacity`
+    /// bounds the ids it will hold: all cluster ids by default.
+    [[nodiscard]] KdTree<D> leaf_index(std::span<const typename D::Element> elements, const KdTreeConfig& config,
+                                       const parallel::Schedule* schedule = nullptr, std::size_t capacity = 0) const {
+        KdTree<D> index(capacity ? capacity : id_count(), config);
+        std::vector<Entry> entries(elements.size());
         auto fill = [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) entries[i] = entry(static_cast<std::uint32_t>(i));
+            for (std::size_t i = b; i < e; ++i) entries[i] = leaf(elements, static_cast<std::uint32_t>(i));
         };
         if (schedule) parallel::for_chunks(0, entries.size(), *schedule, fill);
         else fill(0, entries.size());
