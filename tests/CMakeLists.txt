@@ -18,3 +18,6 @@ if(AGGLO_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
 endif()
 # An outside project built against an installed agglo.
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
+  add_subdirectory(stability)
+endif()

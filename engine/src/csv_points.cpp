@@ -48,10 +48,30 @@ FieldProblem parse_field(std::string_view field, double& value) {
     return FieldProblem::none;
 }
 
+/// The field as a message quotes it: at most 40 characters, control and non-ASCII bytes as
+/// \xNN, so a message stays one short printable line whatever the file holds.
+std::string quote(std::string_view field) {
+    constexpr std::size_t shown = 40;
+    std::string quoted(1, '\''); // appended, not "'" + string: GCC 12 -Wrestrict false positive
+    for (std::size_t i = 0; i < field.size() && i < shown; ++i) {
+        const auto byte = static_cast<unsigned char>(field[i]);
+        if (byte >= 0x20 && byte < 0x7f) {
+            quoted.push_back(field[i]);
+        } else {
+            constexpr const char* hex = "0123456789abcdef";
+            quoted += "\\x";
+            quoted.push_back(hex[byte >> 4]);
+            quoted.push_back(hex[byte & 15]);
+        }
+    }
+    if (field.size() > shown) quoted += "...";
+    quoted.push_back('\'');
+    return quoted;
+}
+
 /// The message for a bad field, quoting it.
 std::string describe(FieldProblem problem, std::string_view field, double value) {
-    std::string quoted(1, '\''); // appended, not "'" + string: GCC 12 -Wrestrict false positive
-    quoted.append(field).push_back('\'');
+    const std::string quoted = quote(field);
     switch (problem) {
     case FieldProblem::empty: return "empty field, expected a number";
     case FieldProblem::not_a_number: return quoted + " is not a number";
@@ -99,17 +119,43 @@ ParsedRow parse_row(std::string_view line, const std::string& name, std::size_t 
     return row;
 }
 
+
+/// What read_line found.
+enum class LineRead { line, end, too_long };
+
+/// Reads one line into `buffer` (capacity max_line_bytes + 1, never more) and points `text` at
+/// it, without the '\n'. A line that does not fit is reported, not read: nothing unbounded is
+/// ever allocated for one line. Embedded NUL bytes stay in the line (and fail as a number).
+LineRead read_line(std::istream& input, std::string& buffer, std::string_view& text) {
+    input.getline(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const auto count = static_cast<std::size_t>(input.gcount());
+    if (input.fail()) {
+        if (input.bad()) return LineRead::end; // read errors are reported by the caller
+        if (count == 0 && input.eof()) return LineRead::end;
+        if (!input.eof()) return LineRead::too_long; // buffer full, no '\n' yet
+        input.clear(input.rdstate() & ~std::ios::failbit);
+    }
+    // With a '\n' extracted, gcount counts it; at the end of the file there is none.
+    text = std::string_view(buffer.data(), input.eof() ? count : count - 1);
+    return LineRead::line;
+}
+
 } // namespace
 
-PointTable read_csv_points(std::istream& input, const std::string& name) {
+PointTable read_csv_points(std::istream& input, const std::string& name, const CsvLimits& limits) {
     PointTable table;
-    std::string line;
+    std::string buffer(limits.max_line_bytes + 1, '\0');
     std::size_t line_number = 0;
     std::size_t first_blank_line = 0; // 0: no blank line seen since the last row
     bool header_seen = false;
-    while (std::getline(input, line)) {
+    std::string_view text;
+    for (;;) {
+        const LineRead read = read_line(input, buffer, text);
+        if (read == LineRead::end) break;
         ++line_number;
-        std::string_view text = line;
+        if (read == LineRead::too_long)
+            throw InputError(location(name, line_number) + "line longer than " + std::to_string(limits.max_line_bytes) +
+                             " bytes (at most " + std::to_string(limits.max_line_bytes) + " are supported)");
         if (line_number == 1 && text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3); // UTF-8 BOM
         if (text.ends_with('\r')) text.remove_suffix(1);
         if (trim(text).empty()) {
@@ -131,6 +177,9 @@ PointTable read_csv_points(std::istream& input, const std::string& name) {
                              " columns" + (header_seen ? " (as in the header)" : "") + ", found " +
                              std::to_string(row.columns));
         if (row.bad_column != 0) throw InputError(location(name, line_number, row.bad_column) + row.message);
+        if (table.values.size() + row.columns > limits.max_values)
+            throw InputError(location(name, line_number) + "more than " + std::to_string(limits.max_values) +
+                             " coordinates in all (at most " + std::to_string(limits.max_values) + " are supported)");
         table.values.insert(table.values.end(), row.values.begin(), row.values.begin() + std::ptrdiff_t(row.columns));
     }
     if (input.bad()) throw InputError(location(name, line_number + 1) + "read error");
@@ -140,7 +189,7 @@ PointTable read_csv_points(std::istream& input, const std::string& name) {
     return table;
 }
 
-PointTable read_csv_points(const std::filesystem::path& path) {
+PointTable read_csv_points(const std::filesystem::path& path, const CsvLimits& limits) {
     const std::string name = path.string();
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
@@ -151,7 +200,7 @@ PointTable read_csv_points(const std::filesystem::path& path) {
         throw InputError(location(name) + "cannot open: " +
                          (error != 0 ? std::generic_category().message(error) : "unknown reason"));
     }
-    return read_csv_points(file, name);
+    return read_csv_points(file, name, limits);
 }
 
 } // namespace agglo

@@ -12,6 +12,14 @@ namespace agglo {
 /// Most columns a point file may have; wider rows are rejected as they are read.
 inline constexpr std::size_t max_csv_columns = 64;
 
+/// Limits of the reader, so that a hostile or corrupt file fails with a message instead of an
+/// absurd allocation: a line is read into a buffer of at most `max_line_bytes` (it is never
+/// held whole), and the table grows to at most `max_values` coordinates (8 bytes each).
+struct CsvLimits {
+    std::size_t max_line_bytes = std::size_t(1) << 16; ///< 64 KiB per line
+    std::size_t max_values = std::size_t(1) << 28;     ///< 2 GiB of coordinates in all
+};
+
 /// Points read from a file: `dimension` coordinates per row, rows stored one after the other.
 struct PointTable {
     std::size_t dimension = 0;
@@ -27,11 +35,15 @@ struct PointTable {
 /// at most max_csv_columns. Throws InputError as "NAME:LINE:COLUMN: problem" (or "NAME:LINE:"
 /// for whole-row problems, "NAME:" for the file): a field that is not a number, NaN or
 /// infinity, a value out of double range, an empty field, a wrong column count, a blank line
-/// inside the data, no data rows, a read error. Memory grows only with what was read.
-[[nodiscard]] PointTable read_csv_points(std::istream& input, const std::string& display_name);
+/// inside the data, no data rows, a read error, a line longer than limits.max_line_bytes, more
+/// than limits.max_values coordinates. Quoted fields in messages are cut to 40 characters and
+/// control bytes are escaped (\xNN), so a message is always one printable line. Memory grows
+/// only with what was read, within the limits.
+[[nodiscard]] PointTable read_csv_points(std::istream& input, const std::string& display_name,
+                                         const CsvLimits& limits = {});
 
 /// Opens `path` and reads it as above, naming the file by `path` in every message; a file that
 /// cannot be opened or is a directory is an InputError naming it.
-[[nodiscard]] PointTable read_csv_points(const std::filesystem::path& path);
+[[nodiscard]] PointTable read_csv_points(const std::filesystem::path& path, const CsvLimits& limits = {});
 
 } // namespace agglo

@@ -1,0 +1,334 @@
+// Numerical stability and bad input (issue 4): every dissimilarity with every builder that
+// accepts it, on degenerate, stiff, tie-only and tiny inputs; bad input throws InputError
+// naming the element and the field; the floating-point rules of CONTRIBUTING.md
+// ("Floating-point rules"): exact symmetry, one rounding on every code path, true k-d bounds,
+// no chain cycle on ties. The harness (tests/stability/harness.hpp) is shared with the table
+// program and the soak run.
+
+#include "stability/harness.hpp"
+
+#include <agglo/frontend/build.hpp>
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace agglo;
+using namespace agglo::stability;
+
+namespace {
+
+/// Runs check_case for every named case at sizes `sizes` (set-summary policies: `small_sizes`).
+template <class D>
+void sweep_named_cases(const char* policy, std::initializer_list<std::size_t> sizes,
+                       std::initializer_list<std::size_t> small_sizes, const char* group) {
+    for (const NamedCase& c : named_cases()) {
+        if (std::string(c.group) != group) continue;
+        for (std::size_t n : set_summaries<D> ? small_sizes : sizes) {
+            const std::uint64_t seed = 4000 + n;
+            const auto elements = case_elements<D>(c, n, seed);
+            const CaseResult r = check_case<D>(elements);
+            INFO("policy ", policy, ", case '", c.name, "', N = ", n, ", seed = ", seed);
+            CHECK_MESSAGE(r.ok(), r.problems());
+        }
+    }
+}
+
+template <class D>
+void sweep_group(const char* group) {
+    sweep_named_cases<D>("", {1, 2, 3, 5, 17, 90}, {1, 2, 3, 5, 14}, group);
+}
+
+void sweep_all_policies(const char* group) {
+    for_each_policy([&]<class D>(const char* name) {
+        INFO("policy ", name);
+        sweep_group<D>(group);
+    });
+}
+
+} // namespace
+
+// --- every case x every policy x every builder ---------------------------------------------
+
+TEST_CASE("stability: degenerate geometry, every policy and builder equals greedy, finite, deterministic") {
+    sweep_all_policies("degenerate");
+}
+TEST_CASE("stability: stiff scales, every policy and builder equals greedy, finite, deterministic") {
+    sweep_all_policies("stiff");
+}
+TEST_CASE("stability: tie-only inputs, every policy and builder equals greedy, finite, deterministic") {
+    sweep_all_policies("ties");
+    sweep_all_policies("random");
+}
+
+TEST_CASE("stability: heap is the oracle at N = 400 on stiff and tie-only boxes and points") {
+    for (const NamedCase& c : named_cases()) {
+        INFO("case '", c.name, "'");
+        const auto boxes = case_elements<SurfaceArea<float>>(c, 400, 77);
+        CaseResult r = check_case<SurfaceArea<float>>(boxes, false);
+        CHECK_MESSAGE(r.ok(), r.problems());
+        const auto points = case_elements<Ward<P3>>(c, 400, 78);
+        r = check_case<Ward<P3>>(points, false);
+        CHECK_MESSAGE(r.ok(), r.problems());
+    }
+}
+
+// --- extreme counts ------------------------------------------------------------------------
+
+TEST_CASE("stability: N = 0 is an InputError for every builder") {
+    const std::vector<Box> none;
+    const std::vector<P3> no_points;
+    const std::string message = "empty input: N = 0, at least one element is needed";
+    CHECK_THROWS_WITH_AS((void)NaiveBuilder::build<SurfaceArea<>>(none), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)HeapBuilder::build<SurfaceArea<>>(none), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)LocallyOrderedBuilder::build<SurfaceArea<>>(none), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(none), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)HeapBuilder::build<Centroid<P3>>(no_points), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<Ward<P3>>(no_points), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)LocallyOrderedBuilder::build<ConvexHullVolume<P3>>(no_points), message.c_str(), InputError);
+}
+
+TEST_CASE("stability: N = 1, 2, 3 give 1, 3, 5 nodes under every policy and builder") {
+    for_each_policy([]<class D>(const char* name) {
+        for (std::size_t n : {1u, 2u, 3u}) {
+            const auto elements = to_elements<D>(random_boxes(n, 9, 0, 1, 0.1));
+            const CaseResult r = check_case<D>(elements);
+            INFO(name, " N = ", n);
+            CHECK_MESSAGE(r.ok(), r.problems());
+            for (const Run& run : r.runs) CHECK(run.depth == (n == 1 ? 0 : n - 1));
+        }
+    });
+}
+
+// --- bad input -----------------------------------------------------------------------------
+
+namespace {
+
+/// The InputError message of every builder on `elements`; all must agree.
+template <class D>
+std::string input_error_of(const std::vector<typename D::Element>& elements) {
+    std::vector<std::string> messages;
+    auto attempt = [&](auto&& build) {
+        try {
+            (void)build();
+            messages.push_back("no error");
+        } catch (const InputError& e) {
+            messages.emplace_back(e.what());
+        } catch (const std::exception& e) {
+            messages.push_back(std::string("not an InputError: ") + e.what());
+        }
+    };
+    attempt([&] { return NaiveBuilder::build<D>(elements); });
+    attempt([&] { return HeapBuilder::build<D>(elements); });
+    if constexpr (ReducibleDissimilarity<D>) {
+        attempt([&] { return LocallyOrderedBuilder::build<D>(elements); });
+        tbb::task_arena arena(2);
+        attempt([&] {
+            ClusterTree t;
+            arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements); });
+            return t;
+        });
+    }
+    for (const std::string& m : messages)
+        if (m != messages.front()) return "builders disagree: '" + messages.front() + "' vs '" + m + "'";
+    return messages.front();
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("stability: NaN, +-Inf and inverted boxes throw InputError naming element and field", D,
+                   SurfaceArea<float>, Volume<double>) {
+    using T = typename D::Scalar;
+    const T bad_values[] = {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
+                            -std::numeric_limits<T>::infinity(), std::numeric_limits<T>::signaling_NaN()};
+    const char* axis[] = {"x", "y", "z"};
+    for (std::size_t index : {0u, 6u, 11u}) {
+        for (int k = 0; k < 3; ++k) {
+            for (bool upper : {false, true}) {
+                for (T bad : bad_values) {
+                    auto boxes = to_elements<D>(random_boxes(12, 5, 0, 1, 0.1));
+                    (upper ? boxes[index].upper : boxes[index].lower)[k] = bad;
+                    const std::string expected = "element " + std::to_string(index) + ": " +
+                                                 (upper ? "upper." : "lower.") + axis[k] + " is " +
+                                                 (std::isnan(bad) ? "NaN" : "infinite");
+                    CHECK(input_error_of<D>(boxes) == expected);
+                }
+            }
+            auto boxes = to_elements<D>(random_boxes(12, 5, 0, 1, 0.1));
+            boxes[index].lower[k] = boxes[index].upper[k] + T(1);
+            const std::string message = input_error_of<D>(boxes);
+            CHECK(message.starts_with("element " + std::to_string(index) + ": inverted box: lower." + axis[k]));
+            // The smallest inversion: one ulp.
+            boxes = to_elements<D>(random_boxes(12, 5, 0, 1, 0.1));
+            boxes[index].lower[k] = std::nextafter(boxes[index].upper[k], std::numeric_limits<T>::infinity());
+            CHECK(input_error_of<D>(boxes).starts_with("element " + std::to_string(index) + ": inverted box"));
+        }
+    }
+}
+
+TEST_CASE_TEMPLATE("stability: non-finite point coordinates throw InputError naming element and coordinate", D,
+                   Ward<P3>, Centroid<P3>, Diameter<P3>, ConvexHullVolume<P3>, Ward<glm::vec3>) {
+    using T = typename PointTraits<typename D::Element>::Scalar;
+    for (std::size_t index : {0u, 4u, 9u})
+        for (int k = 0; k < 3; ++k)
+            for (T bad : {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
+                          -std::numeric_limits<T>::infinity()}) {
+                auto points = to_elements<D>(random_boxes(10, 6, 0, 1, 0));
+                points[index][k] = bad;
+                CHECK(input_error_of<D>(points) == "element " + std::to_string(index) + ": coordinate " +
+                                                       std::to_string(k) + " is " + (std::isnan(bad) ? "NaN" : "infinite"));
+            }
+}
+
+TEST_CASE("stability: point tables of the wrong shape or dimension throw InputError from cluster_points") {
+    PointTable table;
+    table.dimension = 3;
+    table.values = {0, 0, 0, 1, 1, 1, 2, 2}; // the last point has two of three coordinates
+    CHECK_THROWS_WITH_AS((void)cluster_points(BuilderKind::heap, Linkage::ward, table),
+                         "point table holds 8 values, not a multiple of its dimension 3", InputError);
+    table.dimension = 0;
+    CHECK_THROWS_AS((void)cluster_points(BuilderKind::local, Linkage::ward, table), InputError);
+    table.dimension = max_point_dimension + 1;
+    table.values.assign(table.dimension * 2, 1.0);
+    CHECK_THROWS_WITH_AS((void)cluster_points(BuilderKind::local, Linkage::ward, table),
+                         "points have 17 coordinates; 1 to 16 are supported", InputError);
+    table.dimension = 2;
+    table.values = {0, 0, 1, std::numeric_limits<double>::quiet_NaN(), 2, 2};
+    CHECK_THROWS_WITH_AS((void)cluster_points(BuilderKind::parallel, Linkage::ward, table),
+                         "element 1: coordinate 1 is NaN", InputError);
+    table.values.clear();
+    CHECK_THROWS_AS((void)cluster_points(BuilderKind::heap, Linkage::centroid, table), InputError);
+}
+
+// --- floating-point rules ------------------------------------------------------------------
+
+namespace {
+
+/// Summaries of leaves and of random merges of the case's elements: what d and the bounds see.
+template <class D>
+std::vector<typename D::Summary> mixed_summaries(const std::vector<typename D::Element>& elements, std::uint64_t seed) {
+    std::vector<typename D::Summary> s;
+    for (const auto& e : elements) s.push_back(D::leaf(e));
+    test::Rng rng(seed);
+    const std::size_t leaves = s.size();
+    for (std::size_t i = 0; i < leaves / 2; ++i) s.push_back(D::merge(s[rng.below(s.size())], s[rng.below(leaves)]));
+    return s;
+}
+
+template <class D>
+std::uint64_t bits(typename D::Scalar v) {
+    if constexpr (sizeof(v) == 4) return std::bit_cast<std::uint32_t>(v);
+    else return std::bit_cast<std::uint64_t>(v);
+}
+
+/// Runs f<D>(name, summaries) over every policy and every stiff, degenerate and tie case.
+template <class F>
+void over_case_summaries(std::size_t n, F&& f) {
+    for_each_policy([&]<class D>(const char* policy) {
+        for (const NamedCase& c : named_cases()) {
+            const auto s = mixed_summaries<D>(case_elements<D>(c, n, 31), 32);
+            f.template operator()<D>(std::string(policy) + " / " + c.name, s);
+        }
+    });
+}
+
+} // namespace
+
+TEST_CASE("floating-point rules: d(A, B) == d(B, A) bitwise on stiff values, every policy") {
+    std::size_t pairs = 0;
+    over_case_summaries(14, [&]<class D>(const std::string& where, const auto& s) {
+        INFO(where);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            for (std::size_t j = 0; j < s.size(); ++j) {
+                ++pairs;
+                const auto ab = D::distance(s[i], s[j]), ba = D::distance(s[j], s[i]);
+                if (bits<D>(ab) != bits<D>(ba)) FAIL_CHECK("d(", i, ",", j, ") = ", ab, " but d(", j, ",", i, ") = ", ba);
+                if (!(ab >= 0)) FAIL_CHECK("d(", i, ",", j, ") = ", ab, " is negative or NaN");
+            }
+    });
+    CHECK(pairs > 20000);
+}
+
+TEST_CASE("floating-point rules: the k-d bound path and the distance path round alike (no FMA contraction)") {
+    // A node holding one cluster: its bound must be d itself, bit for bit, for the metrics whose
+    // bound uses d's formula on the member's own values (a contracted a*b+c on one path only
+    // would show up here as a one-ulp difference).
+    auto exact_on_singletons = []<class D>(const std::string& where, const auto& s) {
+        INFO(where);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            for (std::size_t j = 0; j < s.size(); ++j) {
+                const auto d = D::distance(s[i], s[j]);
+                const auto b = D::lower_bound(s[i], D::bound(s[j]));
+                if constexpr (std::is_same_v<D, Diameter<P3>> || std::is_same_v<D, ConvexHullVolume<P3>>) {
+                    if (!(b <= d)) FAIL_CHECK("bound ", b, " > d ", d, " at ", i, ",", j);
+                } else if (bits<D>(b) != bits<D>(d)) {
+                    FAIL_CHECK("bound ", b, " != d ", d, " at ", i, ",", j);
+                }
+            }
+    };
+    over_case_summaries(12, exact_on_singletons);
+    // And the compiler really does not contract: fl(fl(a*b)+c) differs from fma(a,b,c) here.
+    volatile double a = 1.0 + std::ldexp(1.0, -30), b = 1.0 - std::ldexp(1.0, -30), c = -1.0;
+    const double product = a * b;
+    const double two_roundings = product + c;
+    CHECK(a * b + c == two_roundings);
+    CHECK(std::fma(double(a), double(b), double(c)) != two_roundings);
+}
+
+TEST_CASE("floating-point rules: every k-d lower bound <= the computed d of every member (exhaustive, stiff)") {
+    // All 2^8 - 1 subsets of 8 summaries (leaves and merged clusters) as k-d nodes, every query.
+    std::size_t checks = 0;
+    over_case_summaries(6, [&]<class D>(const std::string& where, const auto& s) {
+        INFO(where);
+        const std::size_t m = std::min<std::size_t>(s.size(), 8);
+        for (std::uint32_t subset = 1; subset < (1u << m); ++subset) {
+            typename D::NodeBound node{};
+            bool first = true;
+            for (std::size_t k = 0; k < m; ++k)
+                if (subset >> k & 1u) {
+                    node = first ? D::bound(s[k]) : D::join(node, D::bound(s[k]));
+                    first = false;
+                }
+            for (const auto& q : s) {
+                const auto bound = D::lower_bound(q, node);
+                for (std::size_t k = 0; k < m; ++k)
+                    if (subset >> k & 1u) {
+                        ++checks;
+                        const auto d = D::distance(q, s[k]);
+                        if (!(bound <= d)) FAIL_CHECK("subset ", subset, ": bound ", bound, " > d ", d, " of member ", k);
+                    }
+            }
+        }
+    });
+    CHECK(checks > 100000);
+}
+
+TEST_CASE("floating-point rules: the locally-ordered chain cannot cycle on ties (chain steps <= 2N)") {
+    // Tie-only inputs: every distance equal (coincident), or few distinct values (integer grids,
+    // lattices); the strict pair order must still make every chain link strictly smaller.
+    for (std::size_t n : {2u, 7u, 64u, 700u}) {
+        for (const char* name : {"all coincident", "all coincident points (zero-size)", "integer grid",
+                                 "regular lattice (every distance tied)", "collinear (zero-area boxes)"}) {
+            const NamedCase* c = nullptr;
+            for (const NamedCase& k : named_cases())
+                if (std::string(k.name) == name) c = &k;
+            REQUIRE(c != nullptr);
+            INFO(name, " N = ", n);
+            auto run = [&]<class D>() {
+                const auto elements = case_elements<D>(*c, n, n);
+                BuildStats stats;
+                LocallyOrderedBuilder::Config config;
+                config.stats = &stats;
+                config.index.leaf_size = 2;
+                const ClusterTree tree = LocallyOrderedBuilder::build<D>(elements, {}, config);
+                CHECK(stats.chain_steps <= 2 * n);
+                CHECK(stats.best_match_queries == stats.chain_steps + stats.merges);
+                CHECK(identical(tree, n <= 64 ? NaiveBuilder::build<D>(elements) : HeapBuilder::build<D>(elements)));
+            };
+            run.template operator()<SurfaceArea<float>>();
+            run.template operator()<Volume<float>>();
+            run.template operator()<Ward<P3>>();
+            if (n <= 64) run.template operator()<Diameter<P3>>();
+        }
+    }
+}
