@@ -24,3 +24,24 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aggloConfigVersion.
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aggloConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aggloConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)
+
+# agglo::scene_files: scene files (assimp meshes, Quake III levels through libzip) and the
+# SCENE spec of the apps. A library of its own, so that agglo::engine's users need neither
+# assimp nor libzip; installed as the package component `scene_files`, in its own export set
+# (aggloSceneFilesTargets.cmake) that aggloConfig.cmake loads only when asked for.
+# libzip through pkg-config: Debian 12's libzip-config.cmake fails unless the zipcmp,
+# zipmerge and ziptool programs (not in libzip-dev) are installed. GLOBAL: the tests link it too.
+find_package(assimp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AGGLO_LIBZIP REQUIRED IMPORTED_TARGET GLOBAL libzip)
+file(GLOB AGGLO_SCENE_FILES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/scene_files/*.cpp)
+add_library(agglo_scene_files STATIC ${AGGLO_SCENE_FILES_SOURCES})
+add_library(agglo::scene_files ALIAS agglo_scene_files)
+set_target_properties(agglo_scene_files PROPERTIES EXPORT_NAME scene_files OUTPUT_NAME agglo_scene_files
+  POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(agglo_scene_files PUBLIC agglo_engine
+  PRIVATE assimp::assimp PkgConfig::AGGLO_LIBZIP $<BUILD_INTERFACE:agglo_warnings>)
+install(TARGETS agglo_scene_files EXPORT aggloSceneFilesTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT aggloSceneFilesTargets NAMESPACE agglo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)

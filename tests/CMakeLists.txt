@@ -10,6 +10,8 @@ target_include_directories(agglo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(agglo_tests SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
 target_link_libraries(agglo_tests PRIVATE agglo::engine flann::flann_cpp doctest::doctest agglo_warnings)
+# Scene file loaders (scene_file_test.cpp); libzip also writes the test's own .pk3 archives.
+target_link_libraries(agglo_tests PRIVATE agglo::scene_files PkgConfig::AGGLO_LIBZIP)
 doctest_discover_tests(agglo_tests)
 
 # Command-line tests of the apps (exit codes, messages, JSON fields).

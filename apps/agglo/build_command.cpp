@@ -7,6 +7,7 @@
 #include <agglo/frontend/build.hpp>
 #include <agglo/frontend/sah.hpp>
 #include <agglo/frontend/scene.hpp>
+#include <agglo/io/scene_file.hpp>
 
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -20,27 +21,61 @@
 
 namespace agglo::app {
 
+std::string json_string(std::string_view text) {
+    std::string out = "\"";
+    for (const char c : text) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            std::array<char, 8> escaped{};
+            std::snprintf(escaped.data(), escaped.size(), "\\u%04x", static_cast<unsigned>(c));
+            out += escaped.data();
+        } else {
+            out += c;
+        }
+    }
+    return out + "\"";
+}
+
+std::string shortest_double(double value) {
+    std::array<char, 32> text{};
+    const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
+    return std::string(text.data(), result.ptr);
+}
+
+std::string hex64(std::uint64_t value) {
+    std::array<char, 17> text{};
+    std::snprintf(text.data(), text.size(), "%016llx", static_cast<unsigned long long>(value));
+    return text.data();
+}
+
 namespace {
 
 constexpr const char* build_usage =
-    "Usage: agglo build SCENE [--builder naive|heap|local|parallel] [--threads N] [--metric area|volume] [--json]\n"
+    "Usage: agglo build SCENE [--builder naive|heap|local|parallel|binned-sah|median] [--threads N] [--metric area|volume] [--json]\n"
     "\n"
-    "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles,\n"
-    "checks it and reports its SAH cost, shape and the work done.\n"
+    "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
+    "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
     "\n"
     "SCENE:\n"
     "  default            a furnished room, about 50k triangles\n"
     "  random:N[:SEED]    N small random triangles in the unit cube (SEED defaults to 1)\n"
     "  grid:N             N unit right triangles on an integer grid (many exact ties)\n"
+    "  FILE               a mesh file: .obj .ply .off .stl .gltf .glb\n"
+    "  FILE.bsp, FILE.pk3:maps/NAME.bsp  a Quake III level (Bezier patches tessellated)\n"
+    "  subdivide:K:SCENE  SCENE with every triangle split into 4, K times\n"
+    "  ('agglo scenes fetch' downloads real meshes and levels; 'agglo scenes list' names them)\n"
     "\n"
     "Options:\n"
-    "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel\n"
+    "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel;\n"
+    "                or a divisive baseline: binned-sah (Wald 2007, 16 bins) or median (object median)\n"
     "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
-    "  --metric M    area (surface area, default) or volume of the union box\n"
+    "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
     "  --json        print one JSON object on one line instead of the summary\n"
     "  -h, --help    print this help\n";
 
-constexpr std::array<cli::OptionSpec, 4> build_options{{{"--builder", "naive|heap|local|parallel"},
+constexpr std::array<cli::OptionSpec, 4> build_options{{{"--builder", "naive|heap|local|parallel|binned-sah|median"},
                                                          {"--threads", "N"},
                                                          {"--metric", "area|volume"},
                                                          {"--json", ""}}};
@@ -59,37 +94,6 @@ struct BuildReport {
     std::size_t max_depth = 0;
     BuildStats stats;
 };
-
-/// `text` as a JSON string literal (the scene spec is user input: quotes, backslashes, controls).
-std::string json_string(std::string_view text) {
-    std::string out = "\"";
-    for (const char c : text) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            std::array<char, 8> escaped{};
-            std::snprintf(escaped.data(), escaped.size(), "\\u%04x", static_cast<unsigned>(c));
-            out += escaped.data();
-        } else {
-            out += c;
-        }
-    }
-    return out + "\"";
-}
-
-/// Shortest text that reads back as exactly `value` (locale-independent).
-std::string shortest_double(double value) {
-    std::array<char, 32> text{};
-    const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
-    return std::string(text.data(), result.ptr);
-}
-
-std::string hex64(std::uint64_t value) {
-    std::array<char, 17> text{};
-    std::snprintf(text.data(), text.size(), "%016llx", static_cast<unsigned long long>(value));
-    return text.data();
-}
 
 void print_json(const BuildReport& r) {
     std::string line = "{";
@@ -135,10 +139,13 @@ int run_build(const std::vector<std::string>& args) {
     }
     BuildReport report;
     report.scene = arguments.positionals[0];
-    report.builder = parse_builder(arguments.value("--builder").value_or("local"));
+    report.builder = parse_bvh_builder(arguments.value("--builder").value_or("local"));
     report.metric = parse_box_metric(arguments.value("--metric").value_or("area"));
+    if (is_divisive(report.builder) && arguments.value("--metric"))
+        throw InputError("--metric applies to the agglomerative builders; the " + std::string(name_of(report.builder)) +
+                         " builder splits by box centroids");
     report.threads = cli::positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
-    const Scene scene = make_scene(report.scene);
+    const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
     const std::vector<Box> boxes = triangle_boxes(scene.triangles);
     report.elements = boxes.size();
     check_builder_size(report.builder, boxes.size());
@@ -154,7 +161,8 @@ int run_build(const std::vector<std::string>& args) {
     const auto stop = std::chrono::steady_clock::now();
     report.build_seconds = std::chrono::duration<double>(stop - start).count();
 
-    // Area and volume are non-decreasing, so heights must be monotone up the tree.
+    // Area and volume are non-decreasing, so heights must be monotone up the tree; the divisive
+    // builders' heights are box surface areas, monotone too.
     if (const Validation check = validate(tree, boxes.size(), true); !check)
         throw InternalError("the " + std::string(name_of(report.builder)) + " builder produced an invalid tree: " +
                             check.problem);

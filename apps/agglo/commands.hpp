@@ -6,7 +6,9 @@
 #include <agglo/frontend/build.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace agglo::app {
@@ -15,6 +17,19 @@ namespace agglo::app {
 int run_build(const std::vector<std::string>& args);
 /// `agglo cluster POINTS.csv ...`: the SciPy linkage matrix of a CSV point file.
 int run_cluster(const std::vector<std::string>& args);
+/// `agglo scenes fetch|list`: real scenes (CGAL meshes, OpenArena levels) in a cache folder.
+int run_scenes(const std::vector<std::string>& args);
+
+/// `agglo render SCENE ...`: ray casts a scene through a BVH, writes a PNG.
+int run_render(const std::vector<std::string>& args);
+
+/// `text` as a JSON string literal (scene specs and paths are user input: quotes, backslashes,
+/// control characters are escaped).
+[[nodiscard]] std::string json_string(std::string_view text);
+/// Shortest text that reads back as exactly `value` (locale-independent).
+[[nodiscard]] std::string shortest_double(double value);
+/// `value` as 16 lower-case hex digits.
+[[nodiscard]] std::string hex64(std::uint64_t value);
 
 /// Largest input the naive O(N^3) builder is run on: 5000 elements already take minutes.
 inline constexpr std::size_t naive_element_limit = 5000;

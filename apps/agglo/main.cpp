@@ -19,8 +19,10 @@ constexpr const char* main_usage =
     "Exact greedy agglomerative clustering (Walter et al., RT 2008).\n"
     "\n"
     "Commands:\n"
-    "  build SCENE      build a BVH over a generated triangle scene and report its quality\n"
+    "  build SCENE      build a BVH over a triangle scene (generated or a file) and report its quality\n"
     "  cluster FILE     cluster the points of a CSV file, write a SciPy linkage matrix\n"
+    "  render SCENE     ray cast a scene through a BVH, write a PNG, report rays per second\n"
+    "  scenes fetch|list  download real scenes (Debian packages) into a cache, list them\n"
     "\n"
     "Run 'agglo COMMAND --help' for the options of a command.\n";
 
@@ -39,7 +41,9 @@ int dispatch(const std::vector<std::string>& words) {
     }
     if (command == "build") return agglo::app::run_build(rest);
     if (command == "cluster") return agglo::app::run_cluster(rest);
-    throw agglo::InputError("unknown command '" + command + "' (expected build or cluster; see 'agglo --help')");
+    if (command == "render") return agglo::app::run_render(rest);
+    if (command == "scenes") return agglo::app::run_scenes(rest);
+    throw agglo::InputError("unknown command '" + command + "' (expected build, cluster, render or scenes; see 'agglo --help')");
 }
 
 } // namespace

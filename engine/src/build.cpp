@@ -29,13 +29,24 @@ Enum parse_choice(std::string_view what, std::string_view name, const std::array
     throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + valid + ")");
 }
 
-constexpr std::array<std::string_view, 4> builder_names{"naive", "heap", "local", "parallel"};
+// Indexed by BuilderKind; the first four are the agglomerative builders.
+constexpr std::array<std::string_view, 6> builder_names{"naive", "heap", "local", "parallel", "binned-sah", "median"};
+constexpr std::array<std::string_view, 4> agglomerative_names{"naive", "heap", "local", "parallel"};
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
 } // namespace
 
-BuilderKind parse_builder(std::string_view name) { return parse_choice<BuilderKind>("builder", name, builder_names); }
+BuilderKind parse_builder(std::string_view name) { return parse_choice<BuilderKind>("builder", name, agglomerative_names); }
+
+BuilderKind parse_bvh_builder(std::string_view name) {
+    // The message names the agglomerative builders as parse_builder's does, then the divisive
+    // baselines apart, since they are a different kind of builder (heuristic, boxes only).
+    for (std::size_t i = 0; i < builder_names.size(); ++i)
+        if (builder_names[i] == name) return static_cast<BuilderKind>(i);
+    throw InputError("unknown builder '" + std::string(name) +
+                     "' (expected naive, heap, local or parallel, or a divisive baseline: binned-sah or median)");
+}
 BoxMetric parse_box_metric(std::string_view name) { return parse_choice<BoxMetric>("metric", name, box_metric_names); }
 Linkage parse_linkage(std::string_view name) { return parse_choice<Linkage>("linkage", name, linkage_names); }
 
@@ -49,6 +60,9 @@ ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const B
 }
 
 ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats) {
+    if (is_divisive(builder))
+        throw InputError("the " + std::string(name_of(builder)) +
+                         " builder is divisive and builds BVHs over boxes: cluster points with naive, heap, local or parallel");
     if (linkage == Linkage::centroid && (builder == BuilderKind::local || builder == BuilderKind::parallel))
         throw InputError("centroid linkage is not reducible: use --builder naive or heap");
     if (points.dimension == 0 || points.dimension > max_point_dimension)

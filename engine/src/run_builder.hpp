@@ -6,6 +6,8 @@
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/divisive/binned_sah.hpp>
+#include <agglo/divisive/median_split.hpp>
 #include <agglo/frontend/build.hpp>
 
 #include <agglo/io/csv_points.hpp>
@@ -13,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -48,6 +51,21 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
+        }
+    case BuilderKind::binned_sah:
+    case BuilderKind::median:
+        // Divisive builders split boxes by their centroids and ignore the metric.
+        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
+            if (builder == BuilderKind::median) {
+                MedianSplitBuilder::Config config;
+                config.stats = stats;
+                return MedianSplitBuilder::build(elements, config);
+            }
+            BinnedSahBuilder::Config config;
+            config.stats = stats;
+            return BinnedSahBuilder::build(elements, config);
+        } else {
+            throw InputError("the " + std::string(name_of(builder)) + " builder is divisive and only builds BVHs over boxes");
         }
     }
     throw InputError("unknown builder kind " + std::to_string(static_cast<int>(builder)));

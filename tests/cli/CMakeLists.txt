@@ -112,3 +112,57 @@ agglo_cli_error(csv_too_wide "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage war
   "wide.csv:1: more than 64 columns")
 agglo_cli_error(unwritable_output "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --out '${AGGLO_CLI_OUT}/no-such-dir/z.csv'"
   "no-such-dir/z.csv: cannot write: No such file or directory")
+
+# --- divisive builders and the ray caster (render) ---
+agglo_cli_test(build_binned_sah_json ARGS "build random:3000:4 --builder binned-sah --threads 2 --json"
+  JSON_FIELDS "scene,elements,builder,threads,metric,build_seconds,sah_cost,tree_hash,max_depth,merges"
+  STDOUT "\"builder\":\"binned-sah\",\"threads\":2,.*\"merges\":2999,")
+agglo_cli_test(build_median_summary ARGS "build grid:500 --builder median"
+  STDOUT "^scene grid:500: 500 triangles\nbuilder median, metric area: .*SAH cost [0-9].*max depth 9,")
+agglo_cli_error(divisive_with_metric "build default --builder median --metric volume"
+  "--metric applies to the agglomerative builders; the median builder splits by box centroids")
+agglo_cli_error(bad_bvh_builder "build default --builder sweep"
+  "unknown builder 'sweep' .expected naive, heap, local or parallel, or a divisive baseline: binned-sah or median.")
+agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
+  "unknown builder 'median' .expected naive, heap, local or parallel.")
+
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .*--bvh.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_json ARGS "render random:2000:3 --bvh binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
+  JSON_FIELDS "scene,elements,bvh,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
+  STDOUT "\"bvh\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
+agglo_cli_test(render_summary ARGS "render grid:200 --bvh median --width 16 --height 12 --camera 5,5,30,5,5,0,60"
+  STDOUT "^scene grid:200: 200 triangles, median BVH built in .*\n16 x 12: 192 eye \\+ [0-9]+ shadow rays in .*rays/s\nper ray: ")
+add_test(NAME cli.render.png_size
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:500:2 --width 37 --height 21 --out '${AGGLO_CLI_OUT}/render_37x21.png'"
+          -DPNG=${AGGLO_CLI_OUT}/render_37x21.png -DWIDTH=37 -DHEIGHT=21 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
+add_test(NAME cli.render.png_default_size
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:300 --bvh heap --out '${AGGLO_CLI_OUT}/render_default.png'"
+          -DPNG=${AGGLO_CLI_OUT}/render_default.png -DWIDTH=320 -DHEIGHT=240 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
+add_test(NAME cli.render.same_image
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=naive,heap,local,parallel,binned-sah,median
+          "-DOPTIONS=--width 48 --height 32 --spp 2 --threads 2" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+agglo_cli_error(render_bad_width "render random:100 --width 0" "option --width: '0' is not an integer from 1 to 16384")
+agglo_cli_error(render_bad_spp "render random:100 --spp lots" "option --spp: 'lots' is not an integer from 1 to 4096")
+agglo_cli_error(render_bad_camera "render random:100 --camera 1,2,3" "camera '1,2,3': expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found 3")
+agglo_cli_error(render_bad_bvh "render random:100 --bvh quick" "unknown builder 'quick'")
+agglo_cli_error(render_naive_too_large "render random:6000 --bvh naive" "naive builder .* refuses more than 5000 elements")
+agglo_cli_error(render_missing_scene "render --json" "missing argument SCENE")
+agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '${AGGLO_CLI_OUT}/no-such-dir/x.png'"
+  "no-such-dir/x.png: cannot write: No such file or directory")
+
+# --- scene files (fixtures in tests/data/scenes: tetra.off 4 triangles, quad.bsp a Quake III
+# level with one quad polygon face, nan.off and truncated.bsp broken on purpose) ---
+set(AGGLO_CLI_SCENES ${CMAKE_CURRENT_SOURCE_DIR}/../data/scenes)
+agglo_cli_test(build_off_file ARGS "build '${AGGLO_CLI_SCENES}/tetra.off' --json" STDOUT "\"elements\":4,")
+agglo_cli_test(build_bsp_file ARGS "build '${AGGLO_CLI_SCENES}/quad.bsp' --builder heap" STDOUT "quad.bsp: 2 triangles\n")
+agglo_cli_test(build_subdivided_file ARGS "build 'subdivide:2:${AGGLO_CLI_SCENES}/tetra.off' --json"
+  STDOUT "\"scene\":\"subdivide:2:[^\"]*tetra.off\",\"elements\":64,")
+agglo_cli_test(scenes_help ARGS "scenes --help" STDOUT "^Usage: agglo scenes fetch[|]list .*--cache DIR")
+agglo_cli_error(scene_file_missing "build '${AGGLO_CLI_OUT}/no-such.obj'" "no-such.obj: cannot open: No such file or directory")
+agglo_cli_error(scene_file_nan "build '${AGGLO_CLI_SCENES}/nan.off'" "nan.off:4: vertex 1: y is NaN")
+agglo_cli_error(scene_file_truncated_bsp "build '${AGGLO_CLI_SCENES}/truncated.bsp'" "truncated.bsp: truncated: 17 bytes, a header needs 144")
+agglo_cli_error(scene_file_extension "build '${AGGLO_CLI_SCENES}/tetra.xyz'" "tetra.xyz: unknown scene file extension '.xyz'")
+agglo_cli_error(scene_pk3_missing "build '${AGGLO_CLI_OUT}/no-such.pk3:maps/q.bsp'" "no-such.pk3: cannot open: No such file or directory")
+agglo_cli_error(scene_subdivide_bad "build subdivide:x:default" "scene 'subdivide:x:default': K 'x' is not an integer")
+agglo_cli_error(scenes_unknown_action "scenes frobnicate --cache '${AGGLO_CLI_OUT}'" "unknown action 'frobnicate' .expected fetch or list")
+agglo_cli_error(scenes_list_empty "scenes list --cache '${AGGLO_CLI_SCENES}'" "scenes: no cached scenes .run 'agglo scenes fetch")

@@ -53,8 +53,8 @@ function(step what)
   message(STATUS "consumer_project: ${what}: ok")
 endfunction()
 
-step("build agglo::engine"
-  ${CMAKE_COMMAND} --build ${AGGLO_BUILD_DIR} --target agglo_engine ${config_args})
+step("build agglo::engine and agglo::scene_files"
+  ${CMAKE_COMMAND} --build ${AGGLO_BUILD_DIR} --target agglo_engine agglo_scene_files ${config_args})
 # engine/ holds every install rule of the library; installing that directory alone leaves out
 # whatever other directories (apps) install.
 step("install into ${prefix}"

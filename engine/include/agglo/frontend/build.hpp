@@ -14,10 +14,18 @@
 
 namespace agglo {
 
-/// Which agglomerative builder runs: NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al.
-/// Sec. 3.2), LocallyOrderedBuilder (Sec. 3.3, reducible dissimilarities only) or
-/// ParallelLocallyOrderedBuilder (the same, in the caller's oneTBB task arena).
-enum class BuilderKind { naive, heap, local, parallel };
+/// Which builder runs. Agglomerative (exact greedy, every one gives the same tree): NaiveBuilder
+/// (O(N^3) oracle), HeapBuilder (Walter et al. Sec. 3.2), LocallyOrderedBuilder (Sec. 3.3,
+/// reducible dissimilarities only) or ParallelLocallyOrderedBuilder (the same, in the caller's
+/// oneTBB task arena). Divisive baselines, over boxes only and heuristic: BinnedSahBuilder
+/// (Wald 2007) and MedianSplitBuilder (object median), both in the caller's arena too.
+enum class BuilderKind { naive, heap, local, parallel, binned_sah, median };
+
+/// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
+/// cannot cluster points.
+[[nodiscard]] constexpr bool is_divisive(BuilderKind kind) {
+    return kind == BuilderKind::binned_sah || kind == BuilderKind::median;
+}
 
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
 enum class BoxMetric { area, volume };
@@ -29,8 +37,11 @@ enum class Linkage { ward, centroid };
 inline constexpr std::size_t max_point_dimension = 16;
 
 /// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
-/// "centroid"); anything else is an InputError listing the valid names.
+/// "centroid"); anything else is an InputError listing the valid names. parse_builder names the
+/// agglomerative builders only (what `agglo cluster` can run); parse_bvh_builder also accepts
+/// the divisive BVH builders "binned-sah" and "median" (what `agglo build` and `render` run).
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
+[[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
 [[nodiscard]] Linkage parse_linkage(std::string_view name);
 
@@ -40,16 +51,18 @@ inline constexpr std::size_t max_point_dimension = 16;
 [[nodiscard]] std::string_view name_of(Linkage linkage);
 
 /// Builds the greedy cluster tree of `boxes` under `metric` with the chosen builder, adding
-/// work counters to `stats` when it is not null. Every builder gives the same tree. Throws
-/// InputError for empty or invalid boxes (the message names the element).
+/// work counters to `stats` when it is not null. Every agglomerative builder gives the same
+/// tree; a divisive one (is_divisive) builds its own heuristic tree, ignores `metric`, and sets
+/// each internal node's height to the surface area of its box. Throws InputError for empty or
+/// invalid boxes (the message names the element).
 [[nodiscard]] ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes,
                                       BuildStats* stats = nullptr);
 
 /// Clusters the rows of `points` as std::array<double, D> points, D = points.dimension chosen
 /// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
-/// range, a table whose size is not rows x dimension, no rows, and for centroid linkage with
-/// the locally-ordered builder (centroid linkage is not reducible, so only naive and heap are
-/// exact for it).
+/// range, a table whose size is not rows x dimension, no rows, a divisive builder (they build
+/// BVHs over boxes), and for centroid linkage with the locally-ordered builder (centroid
+/// linkage is not reducible, so only naive and heap are exact for it).
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
                                          BuildStats* stats = nullptr);
 

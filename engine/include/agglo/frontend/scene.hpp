@@ -37,8 +37,9 @@ struct Scene {
 /// `count` unit right triangles on an integer grid: every d value repeats, a tie stress test.
 [[nodiscard]] Scene grid_triangles(std::size_t count);
 
-/// Parses a scene name as the apps accept it: "default", "random:N[:SEED]", "grid:N". Throws
-/// InputError naming the bad part of the spec.
+/// Parses a generator spec: "default", "random:N[:SEED]", "grid:N". Throws InputError naming
+/// the bad part of the spec. The apps call agglo::load_scene (agglo/io/scene_file.hpp, library
+/// agglo::scene_files), which adds scene files and subdivide:K:SCENE and falls back to this.
 [[nodiscard]] Scene make_scene(std::string_view spec);
 
 } // namespace agglo

@@ -1,0 +1,157 @@
+#pragma once
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/parallel.hpp>
+#include <agglo/divisive/detail/top_down.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <mutex>
+#include <span>
+
+namespace agglo {
+
+/// Settings of BinnedSahBuilder (namespace scope, so `= {}` default arguments compile with clang).
+struct BinnedSahBuilderConfig {
+    std::size_t grain = 4096;    ///< ranges of at most this many elements are binned and built by one task
+    BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
+};
+
+/// Binned surface-area-heuristic BVH of Wald, "On fast construction of SAH-based bounding volume
+/// hierarchies" (RT 2007): at each node the box centroids are projected into 16 equal bins
+/// along the longest axis of the centroid bounds, and of the 15 planes between bins the one
+/// minimising SA(left box) * n_left + SA(right box) * n_right (areas in double; ties: the
+/// lowest plane) splits the node. Both end bins hold an element, so both sides are never empty;
+/// when all centroids coincide the elements are halved in element order. The elements keep
+/// their relative order on each side (stable partition).
+///
+/// Output: a ClusterTree (leaf i is element i; internal nodes N..2N-2 in post-order, root last);
+/// the height of an internal node is the surface area of its box. ClusterTree leaves are single
+/// elements, so there is no leaf-size or SAH termination rule: every node is split down to
+/// single elements (a BVH with one triangle per leaf, as the greedy trees are).
+///
+/// Heuristic, not greedy: a fast top-down approximation of the SAH-optimal tree, the baseline
+/// the greedy trees are compared against. O(N log N) expected time (O(n) binning and partition
+/// per node; O(N^2) worst case for chain-like splits of adversarial inputs), O(N) memory. Runs
+/// in the caller's oneTBB task arena: nodes above `grain` elements bin in parallel chunks
+/// (bin counts and box unions are exact, so the merged bins do not depend on the chunking) and
+/// large subtrees are built in parallel; starts no threads; the node arrays are the same bit for
+/// bit for any thread count. Reentrant.
+struct BinnedSahBuilder {
+    using Config = BinnedSahBuilderConfig;
+
+    /// Bins per node, as in the paper (15 candidate planes).
+    static constexpr std::size_t bin_count = 16;
+
+    [[nodiscard]] static ClusterTree build(std::span<const Box> boxes, const Config& config = {}) {
+        const std::size_t grain = config.grain == 0 ? 1 : config.grain;
+        detail::TopDownState state(boxes, grain);
+        auto split = [&state, grain](std::size_t begin, std::size_t end) { return split_range(state, begin, end, grain); };
+        ClusterTree tree = detail::build_top_down(state, grain, split);
+        if (config.stats) config.stats->merges += boxes.size() - 1;
+        return tree;
+    }
+
+private:
+    struct Bin {
+        Box box = detail::empty_box();
+        std::size_t count = 0;
+    };
+    using Bins = std::array<Bin, bin_count>;
+
+    /// Runs body(first, last) over order[begin, end) in chunks and merges what each chunk
+    /// produced with `merge`: exact, order-independent merges (min, max, counts) make the result
+    /// the same for any chunking.
+    template <class Partial, class Body, class Merge>
+    static Partial reduce(std::size_t begin, std::size_t end, std::size_t grain, Partial identity, Body body,
+                          Merge merge) {
+        Partial total = identity;
+        std::mutex total_mutex;
+        parallel::for_chunks(begin, end, {grain, 0}, [&](std::size_t first, std::size_t last) {
+            Partial partial = identity;
+            body(first, last, partial);
+            const std::lock_guard lock(total_mutex);
+            merge(total, partial);
+        });
+        return total;
+    }
+
+    static std::size_t split_range(detail::TopDownState& state, std::size_t begin, std::size_t end, std::size_t grain) {
+        const auto& centroids = state.centroids;
+        const auto& order = state.order;
+        // Centroid bounds of the range.
+        const Box bounds = reduce(
+            begin, end, grain, detail::empty_box(),
+            [&](std::size_t first, std::size_t last, Box& partial) {
+                for (std::size_t i = first; i < last; ++i)
+                    partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
+            },
+            [](Box& total, const Box& partial) { total = box_union(total, partial); });
+        const glm::vec3 extent = bounds.upper - bounds.lower;
+        const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+        const std::size_t halfway = begin + (end - begin) / 2;
+        if (!(extent[axis] > 0)) return halfway; // all centroids coincide: halve in element order
+
+        // Bin index of a centroid: floor(bin_count * (c - lower) / extent), scaled by 1 - 2^-20
+        // so the largest centroid lands in the last bin, clamped against any rounding.
+        const float lower = bounds.lower[axis];
+        const float scale = float(bin_count) * (1.0f - 0x1.0p-20f) / extent[axis];
+        auto bin_of = [&](std::uint32_t element) {
+            const float position = (centroids[element][axis] - lower) * scale;
+            return std::min<std::size_t>(bin_count - 1, position > 0 ? std::size_t(position) : 0);
+        };
+        const Bins bins = reduce(
+            begin, end, grain, Bins{},
+            [&](std::size_t first, std::size_t last, Bins& partial) {
+                for (std::size_t i = first; i < last; ++i) {
+                    Bin& bin = partial[bin_of(order[i])];
+                    bin.box = box_union(bin.box, state.boxes[order[i]]);
+                    ++bin.count;
+                }
+            },
+            [](Bins& total, const Bins& partial) {
+                for (std::size_t b = 0; b < bin_count; ++b) {
+                    total[b].box = box_union(total[b].box, partial[b].box);
+                    total[b].count += partial[b].count;
+                }
+            });
+
+        // Sweep: SAH cost of every plane between bin b and b + 1 (b = 0..14).
+        std::array<double, bin_count> right_area{};
+        std::array<std::size_t, bin_count> right_count{};
+        Box right_box = detail::empty_box();
+        std::size_t right_total = 0;
+        for (std::size_t b = bin_count - 1; b > 0; --b) {
+            right_box = box_union(right_box, bins[b].box);
+            right_total += bins[b].count;
+            right_area[b] = right_total ? detail::box_surface_area(right_box) : 0.0;
+            right_count[b] = right_total;
+        }
+        Box left_box = detail::empty_box();
+        std::size_t left_total = 0, best_plane = bin_count;
+        double best_cost = std::numeric_limits<double>::infinity();
+        for (std::size_t b = 0; b + 1 < bin_count; ++b) {
+            left_box = box_union(left_box, bins[b].box);
+            left_total += bins[b].count;
+            if (left_total == 0 || right_count[b + 1] == 0) continue;
+            const double cost = detail::box_surface_area(left_box) * double(left_total) +
+                                right_area[b + 1] * double(right_count[b + 1]);
+            if (cost < best_cost) {
+                best_cost = cost;
+                best_plane = b;
+            }
+        }
+        if (best_plane == bin_count) return halfway; // every centroid in one bin (rounding): halve
+
+        const auto first = state.order.begin() + std::ptrdiff_t(begin);
+        const auto middle = std::stable_partition(first, state.order.begin() + std::ptrdiff_t(end),
+                                                  [&](std::uint32_t element) { return bin_of(element) <= best_plane; });
+        return begin + std::size_t(middle - first);
+    }
+};
+
+} // namespace agglo

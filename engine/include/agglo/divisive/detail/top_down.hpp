@@ -1,0 +1,169 @@
+#pragma once
+// What the divisive (top-down) builders share: input checks, the node numbering of a top-down
+// build, the sequential and parallel drivers, and the bottom-up pass that sets node heights.
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/core/parallel.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace agglo::detail {
+
+/// Surface area 2 (xy + yz + zx) of a float box, evaluated in double. Monotone under box
+/// inclusion (every extent is one exact subtraction in double, the rest are sums and products of
+/// non-negative numbers), so a parent's height is never below a child's.
+[[nodiscard]] inline double box_surface_area(const Box& box) {
+    const double x = double(box.upper.x) - double(box.lower.x);
+    const double y = double(box.upper.y) - double(box.lower.y);
+    const double z = double(box.upper.z) - double(box.lower.z);
+    return 2.0 * (x * y + y * z + z * x);
+}
+
+/// A box that every union with a real box replaces (lower = +max, upper = -max).
+[[nodiscard]] inline Box empty_box() {
+    constexpr float big = std::numeric_limits<float>::max();
+    return {glm::vec3(big), glm::vec3(-big)};
+}
+
+/// Throws InputError for an empty input, more than 2^31 elements, or a box with a non-finite
+/// coordinate or lower > upper (the message names the element and the field).
+inline void validate_divisive_input(std::span<const Box> boxes) {
+    if (boxes.empty()) throw InputError("empty input: N = 0, at least one element is needed");
+    if (boxes.size() > (std::size_t(1) << 31))
+        throw InputError("too many elements: " + std::to_string(boxes.size()) + " (at most 2^31)");
+    for (std::size_t i = 0; i < boxes.size(); ++i) validate_box(boxes[i], i);
+}
+
+/// State of one top-down build over N boxes. `order` is a permutation of the element indices;
+/// every node of the tree stands for a contiguous range of it, and splitting a node partitions
+/// its range in place.
+///
+/// Node numbering, fixed by the ranges alone (so the same splits give the same arrays whatever
+/// ran them): the subtree over a range of n >= 2 elements owns the n - 1 internal ids
+/// [base, base + n - 1), its left subtree (n_l elements) the first n_l - 1 of them, its right
+/// subtree the next n_r - 1, and its own node the last one. The whole tree has base N, so the
+/// root is node 2N - 2, children always precede their parent, and a single element of a range
+/// is the leaf whose index is that element.
+struct TopDownState {
+    std::span<const Box> boxes;
+    std::vector<glm::vec3> centroids;
+    std::vector<std::uint32_t> order;
+    ClusterTree tree;
+
+    TopDownState(std::span<const Box> input, std::size_t grain) : boxes(input) {
+        validate_divisive_input(input);
+        const std::size_t n = input.size();
+        centroids.resize(n);
+        order.resize(n);
+        tree.nodes.resize(2 * n - 1);
+        parallel::for_chunks(0, n, {grain, 0}, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i) {
+                centroids[i] = 0.5f * (input[i].lower + input[i].upper);
+                order[i] = static_cast<std::uint32_t>(i); // leaf node i is element i: nothing to set
+            }
+        });
+    }
+
+    /// Node id of the subtree over `count` elements starting at order[begin] with id base `base`.
+    [[nodiscard]] NodeIndex subtree_root(std::size_t begin, std::size_t count, std::size_t base) const {
+        return count == 1 ? order[begin] : static_cast<NodeIndex>(base + count - 2);
+    }
+
+    /// Links the node of range [begin, end) (id base `base`) split at `middle` to its children.
+    void link(std::size_t begin, std::size_t middle, std::size_t end, std::size_t base) {
+        const std::size_t left_count = middle - begin, right_count = end - middle;
+        ClusterNode& node = tree.nodes[base + (end - begin) - 2];
+        node.left = subtree_root(begin, left_count, base);
+        node.right = subtree_root(middle, right_count, base + left_count - 1);
+    }
+
+    /// Sets every internal node's height to the surface area of its box (the union of the boxes
+    /// below it), children first: ids are in post-order, so one forward sweep suffices. O(N).
+    void set_heights() {
+        const std::size_t n = boxes.size();
+        std::vector<Box> node_box(tree.nodes.size());
+        std::copy(boxes.begin(), boxes.end(), node_box.begin());
+        for (std::size_t i = n; i < tree.nodes.size(); ++i) {
+            ClusterNode& node = tree.nodes[i];
+            node_box[i] = box_union(node_box[node.left], node_box[node.right]);
+            node.height = box_surface_area(node_box[i]);
+        }
+    }
+};
+
+/// Builds the subtree over order[begin, end) (id base `base`) sequentially with an explicit
+/// stack (a heuristic may produce chains as deep as N). `split(begin, end)` partitions the range
+/// in place and returns the middle, strictly inside it.
+template <class Split>
+void build_sequential(TopDownState& state, std::size_t begin, std::size_t end, std::size_t base, Split& split) {
+    struct Range {
+        std::size_t begin, end, base;
+    };
+    std::vector<Range> pending{{begin, end, base}};
+    while (!pending.empty()) {
+        const Range r = pending.back();
+        pending.pop_back();
+        if (r.end - r.begin < 2) continue;
+        const std::size_t middle = split(r.begin, r.end);
+        if (middle <= r.begin || middle >= r.end)
+            throw InternalError("divisive split of [" + std::to_string(r.begin) + ", " + std::to_string(r.end) +
+                                ") returned " + std::to_string(middle));
+        state.link(r.begin, middle, r.end, r.base);
+        pending.push_back({middle, r.end, r.base + (middle - r.begin) - 1});
+        pending.push_back({r.begin, middle, r.base});
+    }
+}
+
+/// Builds the subtree over order[begin, end) in the caller's task arena: ranges above `grain`
+/// elements are split here (where `split` may itself work in parallel), two large halves are
+/// built by parallel::invoke, and a small half is built sequentially before the loop goes on
+/// with the large one, so the recursion depth stays below log2(N / grain) even for chain-like
+/// trees. The result does not depend on the schedule: every range is split by the same function
+/// of its contents, and each node id is written by exactly one task.
+template <class Split>
+void build_parallel(TopDownState& state, std::size_t begin, std::size_t end, std::size_t base, std::size_t grain,
+                    Split& split) {
+    for (;;) {
+        if (end - begin <= grain) return build_sequential(state, begin, end, base, split);
+        const std::size_t middle = split(begin, end);
+        if (middle <= begin || middle >= end)
+            throw InternalError("divisive split of [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") returned " + std::to_string(middle));
+        state.link(begin, middle, end, base);
+        const std::size_t right_base = base + (middle - begin) - 1;
+        const bool left_large = middle - begin > grain, right_large = end - middle > grain;
+        if (left_large && right_large) {
+            parallel::invoke([&] { build_parallel(state, begin, middle, base, grain, split); },
+                             [&] { build_parallel(state, middle, end, right_base, grain, split); });
+            return;
+        }
+        if (left_large) {
+            build_sequential(state, middle, end, right_base, split);
+            end = middle;
+        } else {
+            build_sequential(state, begin, middle, base, split);
+            begin = middle;
+            base = right_base;
+        }
+    }
+}
+
+/// Runs a whole top-down build: the driver over all elements, then the heights.
+template <class Split>
+ClusterTree build_top_down(TopDownState& state, std::size_t grain, Split& split) {
+    const std::size_t n = state.boxes.size();
+    if (n > 1) build_parallel(state, 0, n, n, grain == 0 ? 1 : grain, split);
+    state.set_heights();
+    return std::move(state.tree);
+}
+
+} // namespace agglo::detail

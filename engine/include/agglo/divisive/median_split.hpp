@@ -1,0 +1,64 @@
+#pragma once
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/divisive/detail/top_down.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <span>
+
+namespace agglo {
+
+/// Settings of MedianSplitBuilder (namespace scope, so `= {}` default arguments compile with clang).
+struct MedianSplitBuilderConfig {
+    std::size_t grain = 4096;    ///< ranges of at most this many elements are built by one task
+    BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
+};
+
+/// Object-median split BVH, the classic cheap divisive baseline (Kay and Kajiya 1986; the
+/// "median" builder compared against SAH in Wald, "On fast construction of SAH-based bounding
+/// volume hierarchies", RT 2007): each node's elements are split at the median of their box
+/// centroids along the longest axis of the centroid bounds, ordered by (centroid coordinate,
+/// element index), so the split is unique and the left half gets floor(n/2) elements. When all
+/// centroids coincide the elements are halved in element order.
+///
+/// Output: a ClusterTree (leaf i is element i, one element per leaf since ClusterTree leaves are
+/// elements; internal nodes N..2N-2 in post-order, root last); the height of an internal node is
+/// the surface area of its box, so heights never decrease towards the root.
+///
+/// Heuristic, not greedy: it is a baseline for the quality (SAH cost) of the greedy trees.
+/// O(N log N) time (a linear selection per node, depth ceil(log2 N)), O(N) memory. Runs in the
+/// caller's oneTBB task arena (subtrees above `grain` elements in parallel), starts no threads,
+/// and returns the same node arrays bit for bit for any thread count. Reentrant.
+struct MedianSplitBuilder {
+    using Config = MedianSplitBuilderConfig;
+
+    [[nodiscard]] static ClusterTree build(std::span<const Box> boxes, const Config& config = {}) {
+        detail::TopDownState state(boxes, config.grain == 0 ? 1 : config.grain);
+        auto split = [&state](std::size_t begin, std::size_t end) {
+            glm::vec3 lower = state.centroids[state.order[begin]], upper = lower;
+            for (std::size_t i = begin + 1; i < end; ++i) {
+                lower = glm::min(lower, state.centroids[state.order[i]]);
+                upper = glm::max(upper, state.centroids[state.order[i]]);
+            }
+            const glm::vec3 extent = upper - lower;
+            const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+            const std::size_t middle = begin + (end - begin) / 2;
+            const auto first = state.order.begin() + std::ptrdiff_t(begin);
+            // A strict total order, so the set on each side is unique whatever the range's order.
+            std::nth_element(first, state.order.begin() + std::ptrdiff_t(middle), state.order.begin() + std::ptrdiff_t(end),
+                             [&](std::uint32_t a, std::uint32_t b) {
+                                 const float ca = state.centroids[a][axis], cb = state.centroids[b][axis];
+                                 return ca < cb || (ca == cb && a < b);
+                             });
+            return middle;
+        };
+        ClusterTree tree = detail::build_top_down(state, config.grain, split);
+        if (config.stats) config.stats->merges += boxes.size() - 1;
+        return tree;
+    }
+};
+
+} // namespace agglo

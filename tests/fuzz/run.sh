@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang-14 (-fsanitize=fuzzer,address,undefined) into
+# build-fuzz/ and runs each for SECONDS seconds (default 30), one job per target. Findings (crash-*,
+# leak-*, timeout-*, oom-* files) land in build-fuzz/findings/<target>/; copy each into
+# tests/fuzz/regressions/<target>/ once fixed, where ctest replays it (fuzz.regressions.*).
+# Prints, per target, libFuzzer's final line (executions, exec/s, corpus) and the findings.
+# Usage: bash tests/fuzz/run.sh [SECONDS] [TARGET...]     (targets: csv engine bsp scene_file)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds=${1:-30}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(csv engine bsp scene_file)
+
+mkdir -p build-fuzz
+flags=(-std=c++20 -g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+       -Wall -Wextra -Wpedantic -Werror -Iengine/include -Itests)
+# Each target compiles the engine sources it needs with the same sanitizers (header-only builders).
+declare -A sources=([csv]="engine/src/csv_points.cpp engine/src/cluster_tree.cpp"
+                    [engine]="engine/src/cluster_tree.cpp engine/src/convex_hull.cpp"
+                    [bsp]="$(echo engine/src/scene_files/*.cpp) engine/src/scene.cpp"
+                    [scene_file]="$(echo engine/src/scene_files/*.cpp) engine/src/scene.cpp")
+# The scene loaders link assimp and libzip (uninstrumented: assimp leaks on malformed ASCII STL,
+# its own bug, suppressed below).
+declare -A libraries=([csv]="-ltbb" [engine]="-ltbb" [bsp]="-lassimp -lzip -ltbb" [scene_file]="-lassimp -lzip -ltbb")
+for target in "${targets[@]}"; do
+  binary=build-fuzz/fuzz_$target
+  if [ ! -x $binary ] || [ -n "$(find tests/fuzz tests/stability engine -newer $binary -name '*.[ch]pp' | head -1)" ]; then
+    echo "+ clang++-14 -fsanitize=fuzzer,address,undefined tests/fuzz/fuzz_$target.cpp ${sources[$target]}"
+    clang++-14 "${flags[@]}" tests/fuzz/fuzz_$target.cpp ${sources[$target]} ${libraries[$target]} -o $binary
+  fi
+done
+
+printf 'leak:libassimp.so\n' > build-fuzz/lsan.supp
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$PWD/build-fuzz/lsan.supp
+for target in "${targets[@]}"; do
+  corpus=build-fuzz/corpus/$target findings=build-fuzz/findings/$target
+  mkdir -p "$corpus" "$findings"
+  # Seeds: the regression inputs (and the CLI test files for the CSV reader).
+  cp -n tests/fuzz/regressions/$target/* "$corpus"/ 2>/dev/null || true
+  [ "$target" = csv ] && cp -n tests/cli/data/*.csv "$corpus"/ 2>/dev/null || true
+  echo "+ fuzz_$target for ${seconds} s"
+  set +e
+  build-fuzz/fuzz_$target "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+    -max_len=4096 -timeout=20 -artifact_prefix="$findings/" -print_final_stats=1 \
+    >build-fuzz/fuzz_$target.log 2>&1
+  rc=$?
+  set -e
+  grep -E "^#[0-9]+.*DONE|^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done [0-9]+ runs" build-fuzz/fuzz_$target.log || true
+  echo "fuzz_$target: exit code $rc, findings: $(ls "$findings" | wc -l) ($(ls "$findings" | tr '\n' ' '))"
+  [ $rc -eq 0 ] || tail -40 build-fuzz/fuzz_$target.log
+done
