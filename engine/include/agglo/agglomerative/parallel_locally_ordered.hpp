@@ -30,10 +30,10 @@ struct ParallelLocallyOrderedBuilderConfig {
 ///      away while a live cluster waits on them, and sleeping clusters (new ones, orphans
 ///      nobody waits on) that a fresh answer points at -- or all sleeping ones when nothing
 ///      else is left;
-///   2. every mutual best pair found among them is merged, in parallel, into ids given in the
-///      order of the pairs' smaller id;
+///   2. every mutual best pair found among them is merged, in parallel, into output nodes
+///      given in the order of the pairs' smaller slot (clusters live in N reused slots);
 ///   3. the k-d tree drops the merged clusters and takes the new ones in one parallel batch,
-///      or is rebuilt in parallel once it has shrunk enough.
+///      or is rebuilt in parallel once it has shrunk enough or the batch is large.
 /// A cluster that was not stale keeps its best match: for a reducible dissimilarity no new
 /// cluster can beat it (CONTRIBUTING.md, condition R). Each round merges at least the globally
 /// smallest pair, so it terminates; only stale clusters can form new mutual pairs, so a round
@@ -45,8 +45,10 @@ struct ParallelLocallyOrderedBuilderConfig {
 /// set is sorted before ids are handed out, the k-d tree's shape never changes an answer -- so node
 /// numbering, child order and heights are the same bit for bit for any thread count and any
 /// schedule. Runs in the caller's oneTBB task arena (honours tbb::global_control) and starts no
-/// threads of its own. O(N) queries (3.5 per element on random boxes, against the sequential
-/// chain's 2.7: perf/RESULTS.md) and O(N log N) other work.
+/// threads of its own. O(N) queries on typical inputs (3.5 per element on random boxes, against
+/// the sequential chain's 2.7: perf/RESULTS.md) and O(N log N) other work; memory about 120
+/// bytes per element beyond the input. When every pair ties (all elements coincident) each
+/// round merges one pair: O(N^2) queries (tests/STABILITY.md, finding 1).
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
