@@ -298,6 +298,20 @@ inline std::vector<DBox> random_boxes(std::size_t n, std::uint64_t seed, double 
     return boxes;
 }
 
+/// Boxes on a lattice of pitch `step`: per axis lower = origin + step * integer(corner_lo,
+/// corner_hi), upper = lower + step * integer(0, size_hi). Exact ties by construction.
+inline std::vector<DBox> lattice_boxes(std::size_t n, std::uint64_t seed, double origin, double step, int corner_lo,
+                                       int corner_hi, int size_hi) {
+    test::Rng rng(seed);
+    std::vector<DBox> boxes(n);
+    for (DBox& b : boxes)
+        for (int k = 0; k < 3; ++k) {
+            b.lower[k] = origin + step * rng.integer(corner_lo, corner_hi);
+            b.upper[k] = b.lower[k] + step * rng.integer(0, size_hi);
+        }
+    return boxes;
+}
+
 /// Every case of issue 4 (bad input is tested separately: it must throw, not build).
 inline const std::vector<NamedCase>& named_cases() {
     static const std::vector<NamedCase> cases{
@@ -369,48 +383,17 @@ inline const std::vector<NamedCase>& named_cases() {
              return boxes;
          }},
         {"stiff", "float denormals (multiples of 2^-149)", [](std::size_t n, std::uint64_t seed) {
-             test::Rng rng(seed);
-             const double tiny = std::ldexp(1.0, -149);
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 for (int k = 0; k < 3; ++k) {
-                     b.lower[k] = tiny * rng.integer(-20, 20);
-                     b.upper[k] = b.lower[k] + tiny * rng.integer(0, 3);
-                 }
-             return boxes;
+             return lattice_boxes(n, seed, 0.0, std::ldexp(1.0, -149), -20, 20, 3);
          }},
         {"stiff", "double denormals (multiples of 2^-1074)", [](std::size_t n, std::uint64_t seed) {
-             test::Rng rng(seed);
-             const double tiny = std::numeric_limits<double>::denorm_min();
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 for (int k = 0; k < 3; ++k) {
-                     b.lower[k] = tiny * rng.integer(-20, 20);
-                     b.upper[k] = b.lower[k] + tiny * rng.integer(0, 3);
-                 }
-             return boxes;
+             return lattice_boxes(n, seed, 0.0, std::numeric_limits<double>::denorm_min(), -20, 20, 3);
          }},
         {"stiff", "near-ties (last-bit differences)", [](std::size_t n, std::uint64_t seed) {
              // Steps of one float ulp at 1 (exact in double too), so both types see last-bit ties.
-             test::Rng rng(seed);
-             const double ulp = std::ldexp(1.0, -23);
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 for (int k = 0; k < 3; ++k) {
-                     b.lower[k] = 1.0 + ulp * rng.integer(0, 4);
-                     b.upper[k] = b.lower[k] + ulp * rng.integer(0, 2);
-                 }
-             return boxes;
+             return lattice_boxes(n, seed, 1.0, std::ldexp(1.0, -23), 0, 4, 2);
          }},
         {"ties", "integer grid", [](std::size_t n, std::uint64_t seed) {
-             test::Rng rng(seed);
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 for (int k = 0; k < 3; ++k) {
-                     b.lower[k] = rng.integer(0, 4);
-                     b.upper[k] = b.lower[k] + rng.integer(0, 1);
-                 }
-             return boxes;
+             return lattice_boxes(n, seed, 0.0, 1.0, 0, 4, 1);
          }},
         {"ties", "regular lattice (every distance tied)", [](std::size_t n, std::uint64_t) {
              std::vector<DBox> boxes(n);
