@@ -1,0 +1,724 @@
+// agglo_bench_bvh: BVHs over the same triangles, side by side, one scene per table row.
+//
+//   agglo_bench_bvh SCENE... [--reps R] [--width W] [--height H] [--spp S] [--render-threads T]
+//                   [--skip-heap] [--json FILE]
+//
+// For each SCENE (any spec `agglo build` takes) it measures, in one process so that every
+// builder sees the same triangles and the same machine state:
+//   - build time, median of R repetitions, of our divisive binned SAH (1 and 2 threads), the
+//     heap and locally-ordered greedy builders, the parallel locally-ordered builder (1 and 2
+//     threads), and Embree 3's rtcBuildBVH at quality LOW, MEDIUM and HIGH (1 and 2 threads);
+//   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
+//   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH
+//     and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
+//     tests per ray.
+// Why: issue 5 asks whether exact greedy clustering gives better BVHs than the divisive
+// heuristics users run today (Embree is the peer), at what build cost. Tracing every tree with
+// the same tracer compares the trees, not two traversal kernels; Embree's own kernels would
+// measure Embree's node layout and SIMD code instead.
+//
+// Checks that fail loudly (message on stderr, exit code 1): heap, locally-ordered and parallel
+// trees must hold the same clusters (they are the same greedy tree), the parallel and binned
+// trees must be bit-identical at 1 and 2 threads, every tree must pass validate, and every
+// render must give the same image and the same primary hits (the tracer returns the nearest
+// hit independently of the tree).
+//
+// Repetitions are interleaved (rep 1 of every builder, then rep 2, ...), so a slow phase of the
+// shared machine hits all builders alike. Timed: the build call alone (Embree: rtcBuildBVH
+// alone; the primitive array, which Embree partitions in place, is copied fresh before each
+// build, outside the timer; converting its nodes to a ClusterTree is not timed either).
+//
+// Embree is a perf/ dependency only; this file uses the library's public headers only.
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/frontend/build.hpp>
+#include <agglo/frontend/raycast.hpp>
+#include <agglo/frontend/sah.hpp>
+#include <agglo/frontend/scene.hpp>
+#include <agglo/io/scene_file.hpp>
+
+#include <embree3/rtcore.h>
+#include <embree3/rtcore_builder.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <functional>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace {
+
+using agglo::Box;
+using agglo::BuilderKind;
+using agglo::ClusterTree;
+using agglo::NodeIndex;
+
+struct Options {
+    std::vector<std::string> scenes;
+    int reps = 5;
+    int width = 320;
+    int height = 240;
+    int spp = 4;
+    int render_threads = 2;
+    bool skip_heap = false;
+    std::string json_path;
+};
+
+[[noreturn]] void fail(const std::string& message) { throw std::runtime_error(message); }
+
+double median(std::vector<double> values) {
+    if (values.empty()) return 0;
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double surface_area(const Box& b) {
+    const double dx = double(b.upper.x) - double(b.lower.x);
+    const double dy = double(b.upper.y) - double(b.lower.y);
+    const double dz = double(b.upper.z) - double(b.lower.z);
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Embree's rtcBuildBVH, converted to a ClusterTree.
+
+/// A binary node as Embree's callbacks build it. `bounds` are the children's boxes as Embree
+/// passes them; the conversion checks each leaf's against its primitive (see to_cluster_tree).
+struct EmbreeNode {
+    EmbreeNode* child[2] = {nullptr, nullptr};
+    std::array<float, 6> bounds[2] = {};
+    std::uint32_t prim = 0;
+    bool leaf = false;
+};
+
+/// What the callbacks share. They cannot throw through Embree's C interface, so a broken
+/// promise (a node of other than 2 children, a leaf of other than 1 primitive) sets a flag.
+struct EmbreeBuildState {
+    std::atomic<bool> bad_shape{false};
+    std::atomic<int> max_thread_index{0};
+};
+
+void* embree_create_node(RTCThreadLocalAllocator alloc, unsigned int child_count, void* user) {
+    auto* state = static_cast<EmbreeBuildState*>(user);
+    if (child_count != 2) state->bad_shape.store(true, std::memory_order_relaxed);
+    void* memory = rtcThreadLocalAlloc(alloc, sizeof(EmbreeNode), alignof(EmbreeNode));
+    return new (memory) EmbreeNode{};
+}
+
+void embree_set_children(void* node, void** children, unsigned int child_count, void* user) {
+    auto* n = static_cast<EmbreeNode*>(node);
+    if (child_count != 2) static_cast<EmbreeBuildState*>(user)->bad_shape.store(true, std::memory_order_relaxed);
+    for (unsigned int i = 0; i < std::min(child_count, 2u); ++i) n->child[i] = static_cast<EmbreeNode*>(children[i]);
+}
+
+void embree_set_bounds(void* node, const RTCBounds** bounds, unsigned int child_count, void*) {
+    auto* n = static_cast<EmbreeNode*>(node);
+    for (unsigned int i = 0; i < std::min(child_count, 2u); ++i)
+        n->bounds[i] = {bounds[i]->lower_x, bounds[i]->lower_y, bounds[i]->lower_z,
+                        bounds[i]->upper_x, bounds[i]->upper_y, bounds[i]->upper_z};
+}
+
+void* embree_create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive* prims, std::size_t count, void* user) {
+    auto* state = static_cast<EmbreeBuildState*>(user);
+    if (count != 1) state->bad_shape.store(true, std::memory_order_relaxed);
+    // Which worker ran this leaf: the evidence that the 1- and 2-thread settings are honoured.
+    const int index = tbb::this_task_arena::current_thread_index();
+    if (index > state->max_thread_index.load(std::memory_order_relaxed))
+        state->max_thread_index.store(index, std::memory_order_relaxed);
+    void* memory = rtcThreadLocalAlloc(alloc, sizeof(EmbreeNode), alignof(EmbreeNode));
+    auto* leaf = new (memory) EmbreeNode{};
+    leaf->leaf = true;
+    leaf->prim = prims[0].primID;
+    return leaf;
+}
+
+std::array<float, 6> box_key(const Box& b) {
+    return {b.lower.x, b.lower.y, b.lower.z, b.upper.x, b.upper.y, b.upper.z};
+}
+
+struct BoxKeyHash {
+    std::size_t operator()(const std::array<float, 6>& k) const {
+        std::uint64_t h = 0xcbf29ce484222325ull; // FNV-1a over the bytes
+        unsigned char bytes[sizeof(k)];
+        std::memcpy(bytes, k.data(), sizeof(k));
+        for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
+        return std::size_t(h);
+    }
+};
+
+/// Converts Embree's node graph to a ClusterTree: leaf i = triangle i, internal nodes numbered
+/// in post-order (children before parents, root last), each internal height the surface area of
+/// its box (what our divisive builders store; monotone, so validate's strict check applies).
+///
+/// Leaves are named by the primID Embree hands createLeaf, except where the box Embree reports
+/// for that leaf is not that primitive's box. Embree 3's Morton (LOW) path hands createLeaf the
+/// primitive at the leaf's position in the *unsorted* array rather than the Morton-sorted one
+/// (embree issue #240), so its leaves name the wrong triangles while the bounds it propagates
+/// are right; the tree Embree actually built is the one its bounds describe, so such leaves are
+/// re-identified by their box (among primitives with the same box any one will do: they are
+/// indistinguishable to SAH and to a tracer's traversal). `relabelled` counts them.
+ClusterTree to_cluster_tree(const EmbreeNode* root, const std::vector<Box>& boxes, std::size_t& relabelled) {
+    const std::size_t n = boxes.size();
+    ClusterTree tree;
+    tree.nodes.resize(2 * n - 1);
+    relabelled = 0;
+    if (root->leaf) {
+        if (n != 1) fail("Embree returned a single leaf for " + std::to_string(n) + " primitives");
+        return tree;
+    }
+    // Pass 1: collect (leaf node, box Embree gave it) and check them.
+    std::vector<std::pair<EmbreeNode*, const std::array<float, 6>*>> leaves;
+    leaves.reserve(n);
+    std::vector<const EmbreeNode*> stack{root};
+    std::size_t internal = 0;
+    while (!stack.empty()) {
+        const EmbreeNode* node = stack.back();
+        stack.pop_back();
+        ++internal;
+        for (int c = 0; c < 2; ++c) {
+            EmbreeNode* child = node->child[c];
+            if (!child) fail("Embree node without a child");
+            if (child->leaf)
+                leaves.emplace_back(child, &node->bounds[c]);
+            else
+                stack.push_back(child);
+        }
+    }
+    if (leaves.size() != n || internal != n - 1)
+        fail("Embree tree has " + std::to_string(leaves.size()) + " leaves and " + std::to_string(internal) +
+             " internal nodes for " + std::to_string(n) + " primitives");
+    std::vector<std::uint8_t> mismatched(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto [leaf, bound] = leaves[i];
+        if (leaf->prim >= n || box_key(boxes[leaf->prim]) != *bound) {
+            mismatched[i] = 1;
+            ++relabelled;
+        }
+    }
+    if (relabelled) {
+        std::vector<std::uint8_t> used(n, 0);
+        for (std::size_t i = 0; i < n; ++i)
+            if (!mismatched[i]) used[leaves[i].first->prim] = 1;
+        std::unordered_map<std::array<float, 6>, std::vector<std::uint32_t>, BoxKeyHash> free_by_box;
+        for (std::uint32_t p = 0; p < n; ++p)
+            if (!used[p]) free_by_box[box_key(boxes[p])].push_back(p);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!mismatched[i]) continue;
+            auto it = free_by_box.find(*leaves[i].second);
+            if (it == free_by_box.end() || it->second.empty())
+                fail("Embree leaf with a box that no unused primitive has");
+            leaves[i].first->prim = it->second.back();
+            it->second.pop_back();
+        }
+    }
+    std::vector<std::uint8_t> seen(n, 0);
+    for (const auto& [leaf, bound] : leaves) {
+        if (seen[leaf->prim]) fail("Embree tree holds primitive " + std::to_string(leaf->prim) + " twice");
+        seen[leaf->prim] = 1;
+    }
+    // Pass 2: post-order numbering with boxes computed bottom-up.
+    struct Frame {
+        const EmbreeNode* node;
+        int next_child;
+        NodeIndex ids[2];
+        Box box;
+    };
+    std::vector<Frame> frames{{root, 0, {agglo::no_node, agglo::no_node}, {}}};
+    NodeIndex next_id = NodeIndex(n);
+    while (!frames.empty()) {
+        Frame& top = frames.back();
+        if (top.next_child < 2) {
+            const EmbreeNode* child = top.node->child[top.next_child];
+            if (child->leaf) {
+                top.ids[top.next_child] = child->prim;
+                const Box& b = boxes[child->prim];
+                top.box = top.next_child == 0 ? b : agglo::box_union(top.box, b);
+                ++top.next_child;
+            } else {
+                frames.push_back({child, 0, {agglo::no_node, agglo::no_node}, {}});
+            }
+            continue;
+        }
+        const NodeIndex id = next_id++;
+        tree.nodes[id] = {top.ids[0], top.ids[1], surface_area(top.box)};
+        const Box box = top.box;
+        frames.pop_back();
+        if (frames.empty()) break;
+        Frame& parent = frames.back();
+        parent.ids[parent.next_child] = id;
+        parent.box = parent.next_child == 0 ? box : agglo::box_union(parent.box, box);
+        ++parent.next_child;
+    }
+    return tree;
+}
+
+const char* quality_name(RTCBuildQuality q) {
+    return q == RTC_BUILD_QUALITY_LOW ? "low" : q == RTC_BUILD_QUALITY_MEDIUM ? "medium" : "high";
+}
+
+struct EmbreeResult {
+    double seconds = 0;
+    ClusterTree tree;
+    std::size_t relabelled = 0;
+    int threads_seen = 0;
+};
+
+void embree_error(void* user, RTCError code, const char* message) {
+    auto* text = static_cast<std::string*>(user);
+    if (text->empty()) *text = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+/// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as many.
+EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads) {
+    // The device is made and released per build: Embree's "threads=N" (TBB tasking) installs a
+    // process-wide tbb::global_control while the device lives, and a live 1-thread device would
+    // cap every later 2-thread run, ours included.
+    const std::string config = "threads=" + std::to_string(threads);
+    RTCDevice device = rtcNewDevice(config.c_str());
+    if (!device) fail("rtcNewDevice(\"" + config + "\") failed");
+    std::string error;
+    rtcSetDeviceErrorFunction(device, embree_error, &error);
+    RTCBVH bvh = rtcNewBVH(device);
+
+    std::vector<RTCBuildPrimitive> prims(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+        const Box& b = boxes[i];
+        prims[i] = {b.lower.x, b.lower.y, b.lower.z, 0u, b.upper.x, b.upper.y, b.upper.z, std::uint32_t(i)};
+    }
+    EmbreeBuildState state;
+    RTCBuildArguments args = rtcDefaultBuildArguments();
+    args.buildQuality = quality;
+    args.maxBranchingFactor = 2;
+    // One triangle per leaf, like every ClusterTree; the default maxDepth of 32 is far too small
+    // for single-triangle leaves on millions of triangles (Embree throws "depth limit reached").
+    args.maxDepth = 1024;
+    args.minLeafSize = 1;
+    args.maxLeafSize = 1;
+    args.sahBlockSize = 1;
+    // agglo::sah_cost's constants (traversal 0.5, intersection 1). With one-primitive leaves they
+    // cannot change a split (the SAH split cost compares child areas times counts), only the
+    // leaf-or-split decision that maxLeafSize = 1 already forces; set for consistency.
+    args.traversalCost = 0.5f;
+    args.intersectionCost = 1.0f;
+    args.bvh = bvh;
+    args.primitives = prims.data();
+    args.primitiveCount = prims.size();
+    // No splitPrimitive callback and no spare capacity: Embree 3.13's HIGH then runs the same
+    // binned SAH builder as MEDIUM (spatial splits need both), and it must, because a split
+    // triangle would sit in two leaves, which no ClusterTree (leaf i = element i) can express.
+    args.primitiveArrayCapacity = prims.size();
+    args.createNode = embree_create_node;
+    args.setNodeChildren = embree_set_children;
+    args.setNodeBounds = embree_set_bounds;
+    args.createLeaf = embree_create_leaf;
+    args.splitPrimitive = nullptr;
+    args.buildProgress = nullptr;
+    args.userPtr = &state;
+
+    EmbreeResult result;
+    void* root = nullptr;
+    {
+        const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        tbb::task_arena arena(threads);
+        arena.execute([&] {
+            const auto start = std::chrono::steady_clock::now();
+            root = rtcBuildBVH(&args);
+            result.seconds = seconds_since(start);
+        });
+    }
+    if (!error.empty() || !root) {
+        rtcReleaseBVH(bvh);
+        rtcReleaseDevice(device);
+        fail(std::string("rtcBuildBVH ") + quality_name(quality) + ": " + (error.empty() ? "returned null" : error));
+    }
+    if (state.bad_shape) fail("Embree built a node of more than 2 children or a leaf of more than 1 primitive");
+    result.threads_seen = state.max_thread_index.load() + 1;
+    result.tree = to_cluster_tree(static_cast<const EmbreeNode*>(root), boxes, result.relabelled);
+    rtcReleaseBVH(bvh); // frees the nodes (rtcThreadLocalAlloc memory)
+    rtcReleaseDevice(device);
+    return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Our builders.
+
+double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    double seconds = 0;
+    arena.execute([&] {
+        const auto start = std::chrono::steady_clock::now();
+        tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes);
+        seconds = seconds_since(start);
+    });
+    return seconds;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One scene.
+
+/// The builds of the table, in column order.
+enum Column : int {
+    binned_1t, binned_2t, heap, local, parallel_1t, parallel_2t,
+    low_1t, low_2t, medium_1t, medium_2t, high_1t, high_2t, column_count
+};
+constexpr std::array<const char*, column_count> column_names{
+    "binned-sah 1T", "binned-sah 2T", "heap", "local", "parallel 1T", "parallel 2T",
+    "embree low 1T", "embree low 2T", "embree medium 1T", "embree medium 2T", "embree high 1T", "embree high 2T"};
+constexpr std::array<const char*, column_count> column_keys{
+    "binned_1t", "binned_2t", "heap", "local", "parallel_1t", "parallel_2t",
+    "embree_low_1t", "embree_low_2t", "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+
+/// The trees that are ray cast, in column order.
+enum Traced : int { traced_agglo, traced_binned, traced_medium, traced_high, traced_count };
+constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "embree_medium", "embree_high"};
+
+struct SceneResult {
+    std::string scene;
+    std::size_t triangles = 0;
+    double load_seconds = 0;
+    std::array<double, column_count> build_ms{};   ///< medians; < 0: not run
+    std::array<double, column_count> sah{};        ///< SAH cost of each column's first tree
+    std::array<bool, column_count> deterministic{}; ///< same tree (hash) in every repetition
+    std::array<int, column_count> threads_seen{};  ///< Embree: workers that made leaves
+    std::size_t low_relabelled = 0;               ///< Embree LOW leaves re-identified by box
+    bool embree_1t_2t_same = true;                 ///< Embree trees equal at 1 and 2 threads
+    bool high_equals_medium = true;
+    std::array<double, traced_count> render_ms{};
+    std::array<double, traced_count> nodes_per_ray{};
+    std::array<double, traced_count> tests_per_ray{};
+    std::uint64_t rays = 0;
+    std::uint64_t image_hash = 0;
+};
+
+SceneResult run_scene(const std::string& spec, const Options& options) {
+    SceneResult r;
+    r.scene = spec;
+    const auto load_start = std::chrono::steady_clock::now();
+    const agglo::Scene scene = agglo::load_scene(spec);
+    r.load_seconds = seconds_since(load_start);
+    const std::vector<Box> boxes = agglo::triangle_boxes(scene.triangles);
+    r.triangles = boxes.size();
+    if (r.triangles < 2) fail(spec + ": fewer than 2 triangles");
+    std::fprintf(stderr, "[%s] %zu triangles, loaded in %.2f s\n", spec.c_str(), r.triangles, r.load_seconds);
+
+    // Untimed warm-up: Embree initialises itself lazily on first use and TBB starts its worker on
+    // the first 2-thread arena; neither belongs in the first repetition's figures.
+    (void)embree_build(boxes, RTC_BUILD_QUALITY_LOW, 2);
+
+    std::array<std::vector<double>, column_count> times;
+    std::array<ClusterTree, column_count> first;
+    std::array<std::uint64_t, column_count> first_hash{};
+    r.deterministic.fill(true);
+    r.threads_seen.fill(0);
+    for (int rep = 0; rep < options.reps; ++rep) {
+        for (int c = 0; c < column_count; ++c) {
+            if (c == heap && options.skip_heap) continue;
+            ClusterTree tree;
+            double seconds = 0;
+            switch (c) {
+            case binned_1t: seconds = agglo_build(BuilderKind::binned_sah, boxes, 1, tree); break;
+            case binned_2t: seconds = agglo_build(BuilderKind::binned_sah, boxes, 2, tree); break;
+            case heap: seconds = agglo_build(BuilderKind::heap, boxes, 1, tree); break;
+            case local: seconds = agglo_build(BuilderKind::local, boxes, 1, tree); break;
+            case parallel_1t: seconds = agglo_build(BuilderKind::parallel, boxes, 1, tree); break;
+            case parallel_2t: seconds = agglo_build(BuilderKind::parallel, boxes, 2, tree); break;
+            default: {
+                const int q = (c - low_1t) / 2;
+                const int threads = (c - low_1t) % 2 + 1;
+                const RTCBuildQuality quality =
+                    q == 0 ? RTC_BUILD_QUALITY_LOW : q == 1 ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH;
+                EmbreeResult e = embree_build(boxes, quality, threads);
+                seconds = e.seconds;
+                tree = std::move(e.tree);
+                r.threads_seen[c] = std::max(r.threads_seen[c], e.threads_seen);
+                if (quality == RTC_BUILD_QUALITY_LOW) r.low_relabelled = std::max(r.low_relabelled, e.relabelled);
+            }
+            }
+            times[c].push_back(seconds);
+            if (rep == 0) {
+                if (const agglo::Validation v = agglo::validate(tree, boxes.size(), true); !v)
+                    fail(spec + ": " + column_names[c] + " tree is invalid: " + v.problem);
+                first_hash[c] = agglo::tree_hash(tree);
+                first[c] = std::move(tree);
+            } else if (agglo::tree_hash(tree) != first_hash[c]) {
+                r.deterministic[c] = false;
+            }
+        }
+        std::fprintf(stderr, "[%s] build repetition %d/%d done\n", spec.c_str(), rep + 1, options.reps);
+    }
+    for (int c = 0; c < column_count; ++c) r.build_ms[c] = times[c].empty() ? -1.0 : 1e3 * median(times[c]);
+
+    // The greedy builders compute one tree; ours are deterministic for any thread count.
+    if (!options.skip_heap && !agglo::identical(first[heap], first[local]))
+        fail(spec + ": heap and locally-ordered trees differ");
+    if (!agglo::identical(first[parallel_1t], first[local]))
+        fail(spec + ": parallel and locally-ordered trees differ");
+    if (!agglo::bitwise_equal(first[parallel_1t], first[parallel_2t]))
+        fail(spec + ": parallel tree differs between 1 and 2 threads");
+    if (!agglo::bitwise_equal(first[binned_1t], first[binned_2t]))
+        fail(spec + ": binned SAH tree differs between 1 and 2 threads");
+    for (int c = 0; c < column_count; ++c) {
+        if (c == heap && options.skip_heap) continue;
+        if (!r.deterministic[c] && c < low_1t) fail(spec + ": " + column_names[c] + " is not deterministic");
+        r.sah[c] = agglo::sah_cost(first[c], boxes);
+    }
+    if (options.skip_heap) r.sah[heap] = -1;
+    for (int c = low_1t; c < column_count; c += 2)
+        if (first_hash[c] != first_hash[c + 1]) r.embree_1t_2t_same = false;
+    r.high_equals_medium = first_hash[high_2t] == first_hash[medium_2t];
+
+    // Only the traced trees are needed from here on; at millions of triangles the others are
+    // hundreds of MB that the four RayBvh copies below would otherwise sit on top of.
+    for (int c = 0; c < column_count; ++c)
+        if (c != local && c != binned_1t && c != medium_2t && c != high_2t) first[c] = ClusterTree{};
+
+    // Ray casting: the same tracer through four trees.
+    const std::array<const ClusterTree*, traced_count> traced{&first[local], &first[binned_1t], &first[medium_2t],
+                                                              &first[high_2t]};
+    std::vector<agglo::RayBvh> bvhs;
+    bvhs.reserve(traced_count);
+    for (const ClusterTree* tree : traced) bvhs.emplace_back(*tree, scene.triangles);
+    agglo::RenderSettings settings;
+    settings.width = options.width;
+    settings.height = options.height;
+    settings.samples_per_pixel = options.spp;
+    settings.camera = agglo::default_camera(bvhs[0].bounds());
+    settings.light = agglo::default_light(bvhs[0].bounds());
+    std::array<std::vector<double>, traced_count> render_times;
+    std::vector<agglo::RayHit> reference_hits;
+    {
+        const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                        std::size_t(options.render_threads));
+        tbb::task_arena arena(options.render_threads);
+        for (int rep = 0; rep < options.reps; ++rep) {
+            for (int t = 0; t < traced_count; ++t) {
+                agglo::RenderResult image;
+                arena.execute([&] {
+                    const auto start = std::chrono::steady_clock::now();
+                    image = agglo::render(bvhs[std::size_t(t)], settings);
+                    render_times[t].push_back(seconds_since(start));
+                });
+                if (rep > 0) continue;
+                const std::uint64_t hash = agglo::image_hash(image);
+                if (t == 0) {
+                    r.image_hash = hash;
+                    reference_hits = image.primary_hits;
+                } else if (hash != r.image_hash || image.primary_hits != reference_hits) {
+                    fail(spec + ": the " + traced_keys[t] + " BVH renders a different image than the agglomerative one");
+                }
+                const agglo::TraversalCounters all = [&] {
+                    agglo::TraversalCounters sum = image.eye;
+                    sum += image.shadow;
+                    return sum;
+                }();
+                r.rays = all.rays;
+                r.nodes_per_ray[t] = double(all.nodes_visited) / double(std::max<std::uint64_t>(all.rays, 1));
+                r.tests_per_ray[t] = double(all.triangle_tests) / double(std::max<std::uint64_t>(all.rays, 1));
+            }
+        }
+    }
+    for (int t = 0; t < traced_count; ++t) r.render_ms[t] = 1e3 * median(render_times[t]);
+    return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output.
+
+std::string fixed(double value, int digits) {
+    if (value < 0) return "-";
+    char text[64];
+    std::snprintf(text, sizeof(text), "%.*f", digits, value);
+    return text;
+}
+
+std::string with_commas(std::size_t value) {
+    std::string digits = std::to_string(value), out;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i && (digits.size() - i) % 3 == 0) out += ',';
+        out += digits[i];
+    }
+    return out;
+}
+
+/// A short table name: a file's stem, a level's map name; generators as given.
+std::string display_name(const std::string& spec) {
+    if (spec.starts_with("subdivide:")) {
+        const std::size_t colon = spec.find(':', 10);
+        if (colon != std::string::npos) return spec.substr(0, colon + 1) + display_name(spec.substr(colon + 1));
+    }
+    if (spec.find('/') == std::string::npos && spec.find('.') == std::string::npos) return spec;
+    std::string name = spec.substr(spec.find_last_of('/') + 1);
+    if (const std::size_t dot = name.find_last_of('.'); dot != std::string::npos && dot > 0) name.resize(dot);
+    return name;
+}
+
+std::string ratio(double a, double b) { return a < 0 || b <= 0 ? "-" : fixed(a / b, 3); }
+
+void print_tables(const std::vector<SceneResult>& results, const Options& o) {
+    std::printf("\n### Build time, ms (median of %d; 1T/2T = threads)\n\n", o.reps);
+    std::printf("| scene | triangles |");
+    for (const char* name : column_names) std::printf(" %s |", name);
+    std::printf("\n|---|---:|");
+    for (int c = 0; c < column_count; ++c) std::printf("---:|");
+    std::printf("\n");
+    for (const SceneResult& r : results) {
+        std::printf("| %s | %s |", display_name(r.scene).c_str(), with_commas(r.triangles).c_str());
+        for (double ms : r.build_ms) std::printf(" %s |", fixed(ms, ms < 100 ? 2 : 1).c_str());
+        std::printf("\n");
+    }
+
+    std::printf("\n### SAH cost (agglo::sah_cost: traversal 0.5, intersection 1, one triangle per leaf) and ratios\n\n");
+    std::printf("| scene | agglomerative | binned SAH | Embree LOW | Embree MEDIUM | Embree HIGH | agglo / binned SAH | "
+                "agglo / Embree HIGH SAH | parallel 2T / Embree MEDIUM 2T build | agglo / binned ray time |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const SceneResult& r : results) {
+        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", display_name(r.scene).c_str(), fixed(r.sah[local], 2).c_str(),
+                    fixed(r.sah[binned_1t], 2).c_str(), fixed(r.sah[low_2t], 2).c_str(),
+                    fixed(r.sah[medium_2t], 2).c_str(), fixed(r.sah[high_2t], 2).c_str(),
+                    ratio(r.sah[local], r.sah[binned_1t]).c_str(), ratio(r.sah[local], r.sah[high_2t]).c_str(),
+                    ratio(r.build_ms[parallel_2t], r.build_ms[medium_2t]).c_str(),
+                    ratio(r.render_ms[traced_agglo], r.render_ms[traced_binned]).c_str());
+    }
+
+    std::printf("\n### Ray casting with our tracer (%dx%d, %d spp, eye + shadow rays, %d threads; time median of %d)\n\n",
+                o.width, o.height, o.spp, o.render_threads, o.reps);
+    std::printf("| scene | rays | ms agglo | ms binned | ms Embree MED | ms Embree HIGH | nodes/ray agglo | binned | "
+                "Embree MED | Embree HIGH | tri tests/ray agglo | binned | Embree MED | Embree HIGH |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const SceneResult& r : results) {
+        std::printf("| %s | %s |", display_name(r.scene).c_str(), with_commas(r.rays).c_str());
+        for (double ms : r.render_ms) std::printf(" %s |", fixed(ms, 1).c_str());
+        for (double v : r.nodes_per_ray) std::printf(" %s |", fixed(v, 2).c_str());
+        for (double v : r.tests_per_ray) std::printf(" %s |", fixed(v, 2).c_str());
+        std::printf("\n");
+    }
+
+    std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel and binned SAH "
+                "bit-identical at 1 and 2 threads; every tree valid; every traced BVH gives the same image and "
+                "primary hits.\n",
+                o.skip_heap ? " (heap skipped)" : "");
+    for (const SceneResult& r : results) {
+        std::printf("- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "
+                    "at 1T and 2T: %s; same in every repetition: %s; HIGH tree = MEDIUM tree: %s; LOW leaves "
+                    "re-identified by box (embree #240): %zu; image hash %016llx\n",
+                    display_name(r.scene).c_str(), r.threads_seen[low_1t], r.threads_seen[low_2t], r.threads_seen[medium_1t],
+                    r.threads_seen[medium_2t], r.threads_seen[high_1t], r.threads_seen[high_2t],
+                    r.embree_1t_2t_same ? "yes" : "no",
+                    std::all_of(r.deterministic.begin(), r.deterministic.end(), [](bool b) { return b; }) ? "yes" : "no",
+                    r.high_equals_medium ? "yes" : "no", r.low_relabelled,
+                    static_cast<unsigned long long>(r.image_hash));
+    }
+}
+
+std::string json_line(const SceneResult& r, const Options& o) {
+    std::string s = "{\"scene\":\"";
+    for (char c : r.scene) {
+        if (c == '"' || c == '\\') s += '\\';
+        s += c;
+    }
+    auto number = [](double v) {
+        char text[48];
+        std::snprintf(text, sizeof(text), "%.17g", v);
+        return std::string(text);
+    };
+    s += "\",\"triangles\":" + std::to_string(r.triangles) + ",\"reps\":" + std::to_string(o.reps);
+    s += ",\"build_ms\":{";
+    for (int c = 0; c < column_count; ++c)
+        s += std::string(c ? "," : "") + "\"" + column_keys[c] + "\":" + (r.build_ms[c] < 0 ? "null" : number(r.build_ms[c]));
+    s += "},\"sah\":{";
+    for (int c = 0; c < column_count; ++c)
+        s += std::string(c ? "," : "") + "\"" + column_keys[c] + "\":" + (r.sah[c] < 0 ? "null" : number(r.sah[c]));
+    s += "},\"render\":{\"width\":" + std::to_string(o.width) + ",\"height\":" + std::to_string(o.height) +
+         ",\"spp\":" + std::to_string(o.spp) + ",\"threads\":" + std::to_string(o.render_threads) +
+         ",\"rays\":" + std::to_string(r.rays);
+    for (int t = 0; t < traced_count; ++t)
+        s += std::string(",\"") + traced_keys[t] + "\":{\"ms\":" + number(r.render_ms[t]) +
+             ",\"nodes_per_ray\":" + number(r.nodes_per_ray[t]) + ",\"tests_per_ray\":" + number(r.tests_per_ray[t]) + "}";
+    char hash[32];
+    std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));
+    s += std::string("},\"image_hash\":\"") + hash + "\",\"embree_low_relabelled\":" + std::to_string(r.low_relabelled) +
+         ",\"embree_1t_2t_same\":" + (r.embree_1t_2t_same ? "true" : "false") +
+         ",\"embree_high_equals_medium\":" + (r.high_equals_medium ? "true" : "false") + "}";
+    return s;
+}
+
+int positive(const char* flag, const char* text) {
+    const int value = std::atoi(text);
+    if (value < 1) fail(std::string(flag) + " needs a positive integer, not '" + text + "'");
+    return value;
+}
+
+constexpr const char* usage =
+    "usage: agglo_bench_bvh SCENE... [--reps R (5)] [--width W (320)] [--height H (240)] [--spp S (4)]\n"
+    "                       [--render-threads T (2)] [--skip-heap] [--json FILE]\n"
+    "SCENE: any spec 'agglo build' takes (default, random:N, FILE.off, FILE.pk3:maps/NAME.bsp, subdivide:K:SCENE)\n";
+
+Options parse(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= argc) fail(arg + " needs a value");
+            return argv[++i];
+        };
+        if (arg == "--reps") o.reps = positive("--reps", value());
+        else if (arg == "--width") o.width = positive("--width", value());
+        else if (arg == "--height") o.height = positive("--height", value());
+        else if (arg == "--spp") o.spp = positive("--spp", value());
+        else if (arg == "--render-threads") o.render_threads = positive("--render-threads", value());
+        else if (arg == "--skip-heap") o.skip_heap = true;
+        else if (arg == "--json") o.json_path = value();
+        else if (arg == "-h" || arg == "--help") {
+            std::fputs(usage, stdout);
+            std::exit(0);
+        } else if (arg.starts_with("--")) fail("unknown option " + arg);
+        else o.scenes.push_back(arg);
+    }
+    if (o.scenes.empty()) fail("no SCENE given");
+    return o;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        const Options options = parse(argc, argv);
+        std::FILE* json = nullptr;
+        if (!options.json_path.empty() && !(json = std::fopen(options.json_path.c_str(), "w")))
+            fail("cannot write " + options.json_path);
+        std::vector<SceneResult> results;
+        for (const std::string& spec : options.scenes) {
+            results.push_back(run_scene(spec, options));
+            if (json) {
+                std::fprintf(json, "%s\n", json_line(results.back(), options).c_str());
+                std::fflush(json);
+            }
+        }
+        if (json) std::fclose(json);
+        print_tables(results, options);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "agglo_bench_bvh: FAILED: %s\n%s", e.what(), usage);
+        return 1;
+    }
+}
