@@ -502,8 +502,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     settings.width = options.width;
     settings.height = options.height;
     settings.samples_per_pixel = options.spp;
-    settings.camera = agglo::default_camera(bvhs[0].bounds());
-    settings.light = agglo::default_light(bvhs[0].bounds());
+    const agglo::View view = agglo::default_view(bvhs[0], scene.viewpoint);
+    settings.camera = view.camera;
+    settings.light = view.light;
     std::array<std::vector<double>, traced_count> render_times;
     std::vector<agglo::RayHit> reference_hits;
     {

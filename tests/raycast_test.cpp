@@ -257,3 +257,29 @@ TEST_CASE("raycast: bad input is an InputError saying what is wrong") {
     CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,2,3,0,0,0,180"), doctest::Contains("between 0 and 180"),
                          agglo::InputError);
 }
+
+TEST_CASE("raycast: the default view is inside a closed scene and outside an object") {
+    const auto inside = [](const glm::vec3& p, const agglo::Box& b) {
+        return p.x >= b.lower.x && p.x <= b.upper.x && p.y >= b.lower.y && p.y <= b.upper.y && p.z >= b.lower.z &&
+               p.z <= b.upper.z;
+    };
+    const agglo::Scene room = agglo::default_scene(); // a closed room
+    const agglo::RayBvh room_bvh(tree_of(BuilderKind::local, room), room.triangles);
+    const agglo::View room_view = agglo::default_view(room_bvh);
+    CHECK(inside(room_view.camera.eye, room_bvh.bounds()));
+    CHECK(room_view.camera.eye == agglo::default_camera(room_bvh.bounds()).eye);
+
+    // One open tetrahedron-like cluster of triangles: an object, seen from outside its bounds.
+    agglo::Scene object;
+    object.triangles = {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}}};
+    const agglo::RayBvh object_bvh(tree_of(BuilderKind::local, object), object.triangles);
+    const agglo::View object_view = agglo::default_view(object_bvh);
+    CHECK_FALSE(inside(object_view.camera.eye, object_bvh.bounds()));
+    CHECK_FALSE(inside(object_view.light, object_bvh.bounds()));
+    // It looks at the object: the centre ray hits it.
+    agglo::Ray centre_ray;
+    centre_ray.origin = object_view.camera.eye;
+    centre_ray.direction = object_view.camera.target - object_view.camera.eye;
+    agglo::TraversalCounters counters;
+    CHECK(object_bvh.closest_hit(centre_ray, counters).found());
+}

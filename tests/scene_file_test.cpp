@@ -84,6 +84,7 @@ struct BspLevel {
     std::vector<glm::vec3> vertices;
     std::vector<std::int32_t> meshverts;
     std::vector<BspFace> faces;
+    std::string entities; ///< lump 0, after the faces
 
     static constexpr std::size_t header = 144;
     std::size_t vertex_offset() const { return header; }
@@ -93,7 +94,9 @@ struct BspLevel {
     std::size_t face_field(std::size_t f, std::size_t byte) const { return face_offset() + 104 * f + byte; }
 
     std::vector<std::uint8_t> bytes() const {
-        std::vector<std::uint8_t> out(face_offset() + 104 * faces.size(), 0);
+        const std::size_t entity_offset = face_offset() + 104 * faces.size();
+        std::vector<std::uint8_t> out(entity_offset + entities.size(), 0);
+        std::memcpy(out.data() + entity_offset, entities.data(), entities.size());
         std::memcpy(out.data(), "IBSP", 4);
         put(out, 4, 46);
         for (int lump = 0; lump < 17; ++lump) put(out, 8 + 8 * std::size_t(lump), std::int32_t(header)); // empty lumps
@@ -104,6 +107,7 @@ struct BspLevel {
         directory(10, vertex_offset(), 44 * vertices.size());
         directory(11, meshvert_offset(), 4 * meshverts.size());
         directory(13, face_offset(), 104 * faces.size());
+        directory(0, entity_offset, entities.size());
         for (std::size_t v = 0; v < vertices.size(); ++v)
             for (int k = 0; k < 3; ++k)
                 put(out, vertex_offset() + 44 * v + 4 * std::size_t(k), std::bit_cast<std::int32_t>(vertices[v][k]));
@@ -334,6 +338,26 @@ TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the p
     const std::vector<std::uint8_t> nothing;
     CHECK(input_error([&] { return agglo::load_mesh_bytes(nothing, "stl", "empty.stl"); }) == "empty.stl: empty file");
     CHECK(contains(input_error([&] { return agglo::load_mesh_bytes(nothing, "3ds", "x.3ds"); }), "x.3ds: unknown mesh format '3ds'"));
+}
+
+TEST_CASE("scene files: a Quake III level's first player start is its viewpoint, eye height up z") {
+    BspLevel level = sample_level();
+    CHECK_FALSE(agglo::load_bsp(level.bytes(), "none.bsp").viewpoint.has_value()); // no entities
+    level.entities = "{\n\"classname\" \"worldspawn\"\n}\n{\n\"origin\" \"-64 128.5 24\"\n"
+                     "\"classname\" \"info_player_deathmatch\"\n}\n{\n\"classname\" \"info_player_deathmatch\"\n"
+                     "\"origin\" \"1 2 3\"\n}\n";
+    const agglo::Scene scene = agglo::load_bsp(level.bytes(), "start.bsp");
+    REQUIRE(scene.viewpoint.has_value());
+    CHECK(scene.viewpoint->eye == glm::vec3(-64, 128.5f, 24 + 26));
+    CHECK(scene.viewpoint->up == glm::vec3(0, 0, 1));
+    CHECK(scene.triangles.size() == sample_level_triangles); // the entities change no triangle
+    // A start whose origin is not three finite numbers is ignored, as is an unclosed entity.
+    for (const char* text : {"{ \"classname\" \"info_player_start\" \"origin\" \"1 2\" }",
+                             "{ \"classname\" \"info_player_start\" \"origin\" \"1 nan 2\" }",
+                             "{ \"classname\" \"info_player_start\" \"origin\" \"1 2 3\" "}) {
+        level.entities = text;
+        CHECK_FALSE(agglo::load_bsp(level.bytes(), "bad.bsp").viewpoint.has_value());
+    }
 }
 
 TEST_CASE("scene files: a synthetic Quake III level with polygon, mesh and Bezier patch faces") {

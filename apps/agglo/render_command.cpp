@@ -1,4 +1,4 @@
-// `agglo render`: ray casts a generated scene through a BVH from any builder and writes a PNG.
+// `agglo render`: ray casts a scene (generated, a mesh file or a Quake III level) through a BVH from any builder and writes a PNG.
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -8,6 +8,7 @@
 #include <agglo/frontend/raycast.hpp>
 #include <agglo/frontend/sah.hpp>
 #include <agglo/frontend/scene.hpp>
+#include <agglo/io/scene_file.hpp>
 
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -39,7 +40,8 @@ constexpr const char* render_usage =
     "watertight triangle test) with one point light and shadow rays, and reports rays per second,\n"
     "nodes visited and triangle tests per ray. Every BVH gives the same image.\n"
     "\n"
-    "SCENE: default, random:N[:SEED] or grid:N (see 'agglo build --help').\n"
+    "SCENE: default, random:N[:SEED], grid:N, a mesh file, FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE\n"
+    "(see 'agglo build --help').\n"
     "\n"
     "Options:\n"
     "  --bvh B        the builder of the BVH (default local; naive takes at most 5000 triangles)\n"
@@ -49,7 +51,8 @@ constexpr const char* render_usage =
     "                 the paper's images are 1280 x 960 with 16)\n"
     "  --threads N    worker threads of the oneTBB arena the build and the render run in (default 1)\n"
     "  --camera C     eye x,y,z, target x,y,z and vertical field of view in degrees (default: just\n"
-    "                 inside a top corner of the scene bounds, looking at the centre, 60 degrees)\n"
+    "                 inside a top corner of the scene bounds for a closed scene, outside on the same\n"
+    "                 diagonal for an object; looking at the centre, 60 degrees)\n"
     "  --out FILE     write the image as PNG (default: no file)\n"
     "  --progress     draw a progress bar on stderr (default: only when stderr is a terminal)\n"
     "  --json         print one JSON object on one line instead of the summary\n"
@@ -159,7 +162,7 @@ int run_render(const std::vector<std::string>& args) {
     std::optional<Camera> camera;
     if (const auto text = arguments.value("--camera")) camera = parse_camera(*text);
     report.out = arguments.value("--out");
-    const Scene scene = make_scene(report.scene);
+    const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
     const std::vector<Box> boxes = triangle_boxes(scene.triangles);
     report.elements = boxes.size();
     check_builder_size(report.bvh, boxes.size());
@@ -175,8 +178,10 @@ int run_render(const std::vector<std::string>& args) {
     report.sah_cost = sah_cost(tree, boxes);
 
     const RayBvh bvh(tree, scene.triangles);
-    settings.camera = camera ? *camera : default_camera(bvh.bounds());
-    settings.light = default_light(bvh.bounds());
+    const View view = default_view(bvh, scene.viewpoint);
+    settings.camera = camera ? *camera : view.camera;
+    if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)
+    settings.light = view.light;
     if (arguments.flag("--progress") || isatty(fileno(stderr))) settings.progress = draw_progress;
     const auto render_start = std::chrono::steady_clock::now();
     arena.execute([&] { report.image = render(bvh, settings); });

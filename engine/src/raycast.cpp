@@ -256,6 +256,44 @@ glm::vec3 default_light(const Box& bounds) {
     return {centre.x, bounds.upper.y - 0.1f * (bounds.upper.y - bounds.lower.y), centre.z};
 }
 
+View default_view(const RayBvh& bvh, const std::optional<Viewpoint>& viewpoint) {
+    const Box& bounds = bvh.bounds();
+    View view{default_camera(bounds), default_light(bounds)};
+    if (viewpoint && glm::dot(viewpoint->up, viewpoint->up) > 0) {
+        const glm::vec3 up = glm::normalize(viewpoint->up);
+        const glm::vec3 to_centre = 0.5f * (bounds.lower + bounds.upper) - viewpoint->eye;
+        glm::vec3 level = to_centre - glm::dot(to_centre, up) * up; // look level, not down at the floor
+        if (glm::dot(level, level) < 1e-12f * (glm::dot(to_centre, to_centre) + 1))
+            level = glm::cross(up, std::abs(up.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0));
+        view.camera.eye = viewpoint->eye;
+        view.camera.target = viewpoint->eye + glm::normalize(level);
+        view.camera.up = up;
+        view.light = viewpoint->eye + 0.02f * glm::length(bounds.upper - bounds.lower) * up;
+        return view;
+    }
+    int hits = 0;
+    TraversalCounters ignored;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                if (x == 0 && y == 0 && z == 0) continue;
+                Ray probe;
+                probe.origin = view.camera.eye;
+                probe.direction = glm::vec3(float(x), float(y), float(z));
+                hits += bvh.any_hit(probe, ignored) ? 1 : 0;
+            }
+    constexpr int enclosed_hits = 20; // of 26: a room with a door or a window still counts
+    if (hits >= enclosed_hits) return view;
+    const glm::vec3 centre = 0.5f * (bounds.lower + bounds.upper);
+    const float radius = 0.5f * glm::length(bounds.upper - bounds.lower);
+    if (!(radius > 0)) return view; // a point scene: any view sees all of it
+    const glm::vec3 diagonal = glm::normalize(glm::vec3(0.45f, 0.3f, 0.45f));
+    view.camera.eye = centre + 2.2f * radius * diagonal;
+    view.camera.target = centre;
+    view.light = view.camera.eye + glm::vec3(0, radius, 0);
+    return view;
+}
+
 Camera parse_camera(std::string_view text) {
     const std::string quoted = "camera '" + std::string(text) + "': ";
     std::array<float, 7> values{};
@@ -276,7 +314,10 @@ Camera parse_camera(std::string_view text) {
     }
     if (count != values.size())
         throw InputError(quoted + "expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found " + std::to_string(count));
-    Camera camera{{values[0], values[1], values[2]}, {values[3], values[4], values[5]}, values[6]};
+    Camera camera;
+    camera.eye = {values[0], values[1], values[2]};
+    camera.target = {values[3], values[4], values[5]};
+    camera.vertical_fov_degrees = values[6];
     if (camera.eye == camera.target) throw InputError(quoted + "the eye and the target are the same point");
     if (!(camera.vertical_fov_degrees > 0 && camera.vertical_fov_degrees < 180))
         throw InputError(quoted + "the field of view must be between 0 and 180 degrees");
@@ -291,8 +332,9 @@ struct ViewFrame {
 
     ViewFrame(const Camera& camera, int width, int height) : eye(camera.eye) {
         forward = glm::normalize(camera.target - camera.eye);
-        glm::vec3 side = glm::cross(forward, glm::vec3(0, 1, 0));
-        if (glm::dot(side, side) < 1e-12f) side = glm::cross(forward, glm::vec3(0, 0, 1)); // looking along y
+        glm::vec3 side = glm::cross(forward, camera.up);
+        if (glm::dot(side, side) < 1e-12f) side = glm::cross(forward, glm::vec3(0, 0, 1)); // looking along up
+        if (glm::dot(side, side) < 1e-12f) side = glm::cross(forward, glm::vec3(0, 1, 0));
         right = glm::normalize(side);
         up = glm::cross(right, forward);
         const float half_height = std::tan(0.5f * camera.vertical_fov_degrees * 3.14159265358979f / 180.0f);

@@ -9,9 +9,12 @@
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace agglo {
@@ -24,7 +27,7 @@ constexpr std::size_t vertex_bytes = 44; // drawVert_t: xyz, st, lightmap st, no
 constexpr std::size_t meshvert_bytes = 4;
 constexpr std::size_t face_bytes = 104; // dsurface_t
 
-enum Lump : int { vertex_lump = 10, meshvert_lump = 11, face_lump = 13 };
+enum Lump : int { entity_lump = 0, vertex_lump = 10, meshvert_lump = 11, face_lump = 13 };
 enum FaceType : std::int32_t { polygon = 1, patch = 2, mesh = 3, billboard = 4 };
 
 /// Little-endian reads at a byte offset the caller has checked to be inside `bytes`.
@@ -39,6 +42,7 @@ float read_f32(std::span<const std::uint8_t> bytes, std::size_t at) { return std
 
 const char* lump_name(int lump) {
     switch (lump) {
+    case entity_lump: return "entities";
     case vertex_lump: return "vertexes";
     case meshvert_lump: return "meshverts";
     case face_lump: return "faces";
@@ -88,10 +92,43 @@ public:
             else if (face.type == patch)
                 add_patch_triangles(face, scene.triangles);
         }
+        scene.viewpoint = player_start(lump(entity_lump, 1).bytes);
         return scene;
     }
 
 private:
+    /// The eye of the first player start in the entity text ({ "key" "value" ... } blocks):
+    /// its "origin" raised to eye height, z up. None when there is no start or its origin is not
+    /// three finite numbers: the viewpoint is a courtesy, the triangles do not depend on it.
+    static std::optional<Viewpoint> player_start(std::span<const std::uint8_t> text_bytes) {
+        const std::string_view text(reinterpret_cast<const char*>(text_bytes.data()), text_bytes.size());
+        constexpr float eye_height = 26; // above the origin, as the game's default view height
+        for (std::size_t open = text.find('{'); open != std::string_view::npos; open = text.find('{', open + 1)) {
+            const std::size_t close = text.find('}', open);
+            if (close == std::string_view::npos) break;
+            const std::string_view entity = text.substr(open, close - open);
+            const auto value_of = [&](std::string_view quoted) -> std::string_view { // quoted: "\"key\""
+                const std::size_t at = entity.find(quoted);
+                if (at == std::string_view::npos) return {};
+                const std::size_t begin = entity.find('"', at + quoted.size());
+                const std::size_t end = begin == std::string_view::npos ? begin : entity.find('"', begin + 1);
+                return end == std::string_view::npos ? std::string_view{} : entity.substr(begin + 1, end - begin - 1);
+            };
+            const std::string_view kind = value_of("\"classname\"");
+            if (kind != "info_player_deathmatch" && kind != "info_player_start") continue;
+            glm::vec3 origin{};
+            std::string_view rest = value_of("\"origin\"");
+            for (int k = 0; k < 3; ++k) {
+                while (!rest.empty() && rest.front() == ' ') rest.remove_prefix(1);
+                const auto [end, failure] = std::from_chars(rest.data(), rest.data() + rest.size(), origin[k]);
+                if (failure != std::errc{} || !std::isfinite(origin[k])) return std::nullopt;
+                rest.remove_prefix(std::size_t(end - rest.data()));
+            }
+            return Viewpoint{origin + glm::vec3(0, 0, eye_height), glm::vec3(0, 0, 1)};
+        }
+        return std::nullopt;
+    }
+
     InputError error(const std::string& what) const { return InputError(name_ + ": " + what); }
     InputError face_error(std::size_t face, const std::string& what) const {
         return error("lump 13 (faces), face " + std::to_string(face) + ": " + what);

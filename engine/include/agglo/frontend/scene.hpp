@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <span>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,10 +18,18 @@ struct Triangle {
     glm::vec3 a, b, c;
 };
 
-/// A named triangle soup. Plain data.
+/// Where a scene's author meant it to be seen from: an eye position inside it and the
+/// direction that is up there (Quake III levels: the first player start, z up).
+struct Viewpoint {
+    glm::vec3 eye{0, 0, 0};
+    glm::vec3 up{0, 1, 0};
+};
+
+/// A named triangle soup, with the viewpoint its file names, if any. Plain data.
 struct Scene {
     std::string name;
     std::vector<Triangle> triangles;
+    std::optional<Viewpoint> viewpoint{};
 };
 
 /// Bounding box of each triangle: the elements the BVH builders cluster.
