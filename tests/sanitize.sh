@@ -2,12 +2,23 @@
 # Builds the library and its unit tests with AddressSanitizer and UndefinedBehaviorSanitizer in
 # build-asan/ and runs them; any report fails the run (-fno-sanitize-recover=all). The 10^5 and
 # 10^6-element cases are left out: the same code paths run in the smaller cases, 20x slower here.
+#
+# Compiler and flags: clang++ at -O1 with line tables only. The sanitizers need no more for
+# exact reports (file:line stacks), and the template-heavy test files compile about 3x faster
+# than with g++ -O2 -g (the whole build: about 9 minutes instead of 26 on 2 cores), which keeps
+# CI under 30 minutes. It is also a second compiler over the whole code with -Werror, as the
+# race check (tests/race/run.sh) and the fuzz targets are. AGGLO_ASAN_CXX=g++ uses GCC instead.
 # Usage: bash tests/sanitize.sh [ctest -R regex]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAGGLO_SANITIZE=address,undefined \
-  -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON
+cxx=${AGGLO_ASAN_CXX:-clang++}
+case $cxx in clang++*) cc=${cxx/clang++/clang} ;; g++*) cc=${cxx/g++/gcc} ;; *) cc=cc ;; esac
+flags="-O1 -gline-tables-only -DNDEBUG"
+[[ $cxx == clang++* ]] || flags="-O1 -g1 -DNDEBUG"
+cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
+  -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]"

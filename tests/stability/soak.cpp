@@ -94,7 +94,7 @@ bool parse(std::string_view text, std::uint64_t& value) {
 int main(int argc, char** argv) {
     std::uint64_t cases = 100000, seed = 20261214, hang_seconds = 120, replay = 0;
     bool replaying = false;
-    for (int i = 1; i < argc; ++i) {
+    for (int i = 1; i < argc; i += 2) { // flag, value
         const std::string_view arg = argv[i];
         std::uint64_t* target = arg == "--cases" ? &cases : arg == "--seed" ? &seed
                               : arg == "--hang-seconds" ? &hang_seconds : arg == "--replay" ? &replay : nullptr;
@@ -103,7 +103,6 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "usage: agglo_soak [--cases N] [--seed S] [--hang-seconds T] | --replay CASE_SEED\n");
             return 2;
         }
-        ++i;
     }
     Tally tally;
     if (replaying) {
