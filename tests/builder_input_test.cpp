@@ -4,11 +4,14 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <limits>
+#include <string>
 
 using namespace agglo;
 
@@ -77,12 +80,57 @@ TEST_CASE_TEMPLATE("all elements coincident: ties only, every builder terminates
     CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
 }
 
-TEST_CASE_TEMPLATE("an overflowing union extent saturates to +inf instead of NaN", Builder, NaiveBuilder,
-                   HeapBuilder, LocallyOrderedBuilder) {
-    // Found by the k-d tree tests: the x extent overflows float, inf * 0 used to give NaN.
-    const std::vector<Box> boxes{{{-3e38f, 0, 0}, {3e38f, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}};
-    CHECK(std::isinf(SurfaceArea<>::distance(boxes[0], boxes[1])));
+TEST_CASE_TEMPLATE("float boxes whose extents overflow float keep a finite d, measured in double", Builder,
+                   NaiveBuilder, HeapBuilder, LocallyOrderedBuilder) {
+    // The x extent 6e38 overflows float: measured in float the area was +inf (and inf * 0 NaN
+    // before saturation), which validate() refuses as a height.
+    const std::vector<Box> boxes{{{-3e38f, 0, 0}, {3e38f, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 2, 0}},
+                                 {{-3e38f, -3e38f, -3e38f}, {3e38f, 3e38f, 3e38f}}};
+    CHECK(SurfaceArea<>::distance(boxes[0], boxes[1]) == 0.0); // flat: 6e38 x 0
+    CHECK(SurfaceArea<>::distance(boxes[0], boxes[2]) == 2.0 * (double(3e38f) * 2 * 2));
+    CHECK(std::isfinite(SurfaceArea<>::distance(boxes[3], boxes[0])));
+    CHECK(std::isfinite(Volume<>::distance(boxes[3], boxes[0])));
     const auto tree = Builder::template build<SurfaceArea<>>(boxes);
-    CHECK(tree.nodes.size() == 5);
+    CHECK(tree.nodes.size() == 7);
+    CHECK(validate(tree, boxes.size()));
+    for (const ClusterNode& node : tree.nodes) CHECK(std::isfinite(node.height));
     CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(boxes)));
+    const auto volume_tree = Builder::template build<Volume<>>(boxes);
+    CHECK(validate(volume_tree, boxes.size()));
+}
+
+TEST_CASE_TEMPLATE("double boxes beyond the metric's coordinate range are rejected naming element and field",
+                   Builder, NaiveBuilder, HeapBuilder, LocallyOrderedBuilder) {
+    // Beyond 2^508 (area) or 2^340 (volume) a union's d could overflow double; at the limit it
+    // cannot, so the limit itself is accepted and every height is finite.
+    const double area_limit = std::ldexp(1.0, 508), volume_limit = std::ldexp(1.0, 340);
+    std::vector<DBox> boxes{{{0, 0, 0}, {1, 1, 1}}, {{-area_limit, -area_limit, -area_limit}, {area_limit, area_limit, area_limit}},
+                            {{2, 2, 2}, {3, 3, 3}}};
+    const auto tree = Builder::template build<SurfaceArea<double>>(boxes);
+    CHECK(validate(tree, boxes.size()));
+    CHECK(std::isfinite(tree.nodes[tree.root()].height));
+    boxes[1].upper.y = std::nextafter(area_limit, 2 * area_limit);
+    try {
+        (void)Builder::template build<SurfaceArea<double>>(boxes);
+        FAIL("accepted upper.y beyond 2^508");
+    } catch (const InputError& e) {
+        const std::string message = e.what();
+        CHECK(message.starts_with("element 1: upper.y = 8.37987995621412"));
+        CHECK(message.ends_with(" is out of range for the area metric (|coordinate| must be at most 2^508 = "
+                                "8.379879956214123e+152, so that every union's area is finite)"));
+    }
+    boxes = {{{0, 0, 0}, {1, 1, 1}}, {{-volume_limit, 0, 0}, {volume_limit, volume_limit, volume_limit}}};
+    const auto volume_tree = Builder::template build<Volume<double>>(boxes);
+    CHECK(std::isfinite(volume_tree.nodes[volume_tree.root()].height));
+    boxes[0].lower.z = -1e103;
+    try {
+        (void)Builder::template build<Volume<double>>(boxes);
+        FAIL("accepted lower.z = -1e103");
+    } catch (const InputError& e) {
+        CHECK(std::string(e.what()).starts_with("element 0: lower.z = -1e+103 is out of range for the volume metric"));
+    }
+    // d evaluated directly on boxes that skipped validate() saturates to +inf, never NaN.
+    const DBox wide{{-1e308, 0, 0}, {1e308, 0, 0}};
+    CHECK(std::isinf(SurfaceArea<double>::distance(wide, DBox{})));
+    CHECK(std::isinf(SurfaceArea<double>::lower_bound(wide, SurfaceArea<double>::bound(DBox{}))));
 }

@@ -335,7 +335,7 @@ template <class D>
 void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const std::string& metric,
                        Failures& f) {
     std::mt19937_64 rng(seed);
-    const auto boxes = make_boxes<typename D::Scalar>(n, layout, rng);
+    const auto boxes = make_boxes<typename D::Element::coordinate_type>(n, layout, rng);
     const auto keys = shuffled_keys(n, rng);
     for (std::uint32_t leaf : leaf_sizes) {
         const std::string label = metric + ", " + name(layout) + ", n=" + std::to_string(n) +

@@ -11,7 +11,9 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <string>
+#include <type_traits>
 
 using namespace agglo;
 using namespace agglo::stability;
@@ -71,6 +73,71 @@ TEST_CASE("stability: heap is the oracle at N = 400 on stiff and tie-only boxes 
         r = check_case<Ward<P3>>(points, false);
         CHECK_MESSAGE(r.ok(), r.problems());
     }
+}
+
+// --- regressions ---------------------------------------------------------------------------
+
+namespace {
+
+const NamedCase& named_case(const std::string& name) {
+    for (const NamedCase& c : named_cases())
+        if (c.name == name) return c;
+    FAIL("no named case '", name, "'");
+    return named_cases().front();
+}
+
+} // namespace
+
+TEST_CASE("stability: regression: Ward on duplicated points, locally-ordered and parallel equal greedy") {
+    // Soak case seed 11554966721453809938 (agglo_soak --replay): ward<double>, duplicated
+    // elements, N = 64, element seed 4466942915063509661 (drawn by the soak's Rng from the case
+    // seed). Before the centroid clamp (point_cluster_metric.hpp, merge) local and parallel
+    // built other clusters than naive and heap: copies of one point got centroids an ulp apart.
+    const NamedCase& duplicated = named_case("duplicated elements");
+    {
+        const auto points = case_elements<Ward<P3>>(duplicated, 64, 4466942915063509661ull);
+        const CaseResult r = check_case<Ward<P3>>(points);
+        CHECK_MESSAGE(r.ok(), r.problems());
+    }
+    // The same family over many seeds and sizes, double and float points (naive oracle).
+    for (std::uint64_t seed = 1; seed <= 40; ++seed)
+        for (std::size_t n : {16u, 64u, 150u}) {
+            INFO("seed ", seed, ", N = ", n);
+            const auto points = case_elements<Ward<P3>>(duplicated, n, seed);
+            CaseResult r = check_case<Ward<P3>>(points);
+            CHECK_MESSAGE(r.ok(), r.problems());
+            const auto float_points = case_elements<Ward<glm::vec3>>(duplicated, n, seed);
+            r = check_case<Ward<glm::vec3>>(float_points);
+            CHECK_MESSAGE(r.ok(), r.problems());
+        }
+}
+
+TEST_CASE_TEMPLATE("floating-point rules: clusters of copies of one point keep it as centroid, at distance 0", D,
+                   Ward<P3>, Ward<glm::vec3>, Centroid<P3>) {
+    // The root cause of the Ward regression above: sum / count of k copies of x is not x in
+    // floating point (3 x 0.1 / 3 = 0.10000000000000002). Any merge order, any count.
+    test::Rng rng(12);
+    std::size_t moved = 0, clusters = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        typename D::Element p{};
+        for (std::size_t k = 0; k < PointTraits<typename D::Element>::dimension; ++k)
+            p[static_cast<decltype(0)>(k)] = static_cast<typename PointTraits<typename D::Element>::Scalar>(
+                log_uniform(rng, -20, 20) * (rng.uniform() - 0.5));
+        const auto leaf = D::leaf(p);
+        std::vector<typename D::Summary> pool{leaf};
+        for (int step = 0; step < 40; ++step) {
+            const auto a = pool[rng.below(pool.size())]; // copies: push_back may reallocate
+            const auto b = pool[rng.below(pool.size())];
+            pool.push_back(rng.below(2) ? D::merge(a, b) : D::merge(b, a));
+            ++clusters;
+            const auto& merged = pool.back();
+            moved += merged.centroid != leaf.centroid;
+            CHECK(D::distance(merged, leaf) == 0);
+            CHECK(D::distance(merged, a) == 0);
+        }
+    }
+    CHECK(moved == 0);
+    CHECK(clusters == 300 * 40);
 }
 
 // --- extreme counts ------------------------------------------------------------------------
@@ -138,7 +205,7 @@ std::string input_error_of(const std::vector<typename D::Element>& elements) {
 
 TEST_CASE_TEMPLATE("stability: NaN, +-Inf and inverted boxes throw InputError naming element and field", D,
                    SurfaceArea<float>, Volume<double>) {
-    using T = typename D::Scalar;
+    using T = typename D::Element::coordinate_type;
     const T bad_values[] = {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
                             -std::numeric_limits<T>::infinity(), std::numeric_limits<T>::signaling_NaN()};
     const char* axis[] = {"x", "y", "z"};
@@ -180,12 +247,61 @@ TEST_CASE_TEMPLATE("stability: non-finite point coordinates throw InputError nam
             }
 }
 
+TEST_CASE_TEMPLATE("stability: point coordinates beyond the metric's range throw InputError naming element and coordinate",
+                   D, Ward<P3>, Centroid<P3>, Diameter<P3>, ConvexHullVolume<P3>) {
+    // Beyond the range a squared distance (or a hull determinant) could overflow double; at the
+    // range's edge every height is finite. Found by fuzzing: Diameter on raw double bit
+    // patterns near 1e305 gave +inf diameters (tests/fuzz/regressions/engine/diameter_double_*).
+    const bool hull = std::is_same_v<D, ConvexHullVolume<P3>>;
+    const int exponent = hull ? 300 : 480;
+    const std::string metric = std::is_same_v<D, Ward<P3>>       ? "ward"
+                               : std::is_same_v<D, Centroid<P3>> ? "centroid"
+                               : hull                            ? "hull volume"
+                                                                 : "diameter";
+    const double limit = std::ldexp(1.0, exponent);
+    auto points = to_elements<D>(random_boxes(10, 6, 0, 1, 0));
+    points[2] = {limit, -limit, limit};
+    points[7] = {-limit, limit, -limit};
+    points[8] = {limit, limit, -limit};
+    points[9] = {-limit, -limit, limit};
+    if constexpr (std::is_same_v<D, ConvexHullVolume<P3>>) {
+        // The hull is non-decreasing as computed only on small integers (its header): check
+        // finiteness alone, on the builder that is exact for any dissimilarity.
+        for (const ClusterNode& node : HeapBuilder::build<D>(points).nodes) CHECK(std::isfinite(node.height));
+    } else {
+        const CaseResult r = check_case<D>(points);
+        CHECK_MESSAGE(r.ok(), r.problems());
+    }
+    for (std::size_t index : {0u, 4u, 9u})
+        for (int k = 0; k < 3; ++k) {
+            auto bad = points;
+            bad[index][k] = (k == 1 ? -1 : 1) * std::nextafter(limit, 2 * limit);
+            const std::string message = input_error_of<D>(bad);
+            INFO(message);
+            CHECK(message.starts_with("element " + std::to_string(index) + ": coordinate " + std::to_string(k) + " = " +
+                                      (k == 1 ? "-" : "")));
+            CHECK(message.find(" is out of range for the " + metric + " metric (|coordinate| must be at most 2^" +
+                               std::to_string(exponent) + " = ") != std::string::npos);
+            CHECK(message.ends_with(", so that every d is finite)"));
+        }
+    auto huge = points;
+    huge[4][0] = 1e300;
+    CHECK(input_error_of<D>(huge).starts_with("element 4: coordinate 0 = 1e+300 is out of range"));
+}
+
 TEST_CASE("stability: point tables of the wrong shape or dimension throw InputError from cluster_points") {
     PointTable table;
     table.dimension = 3;
     table.values = {0, 0, 0, 1, 1, 1, 2, 2}; // the last point has two of three coordinates
     CHECK_THROWS_WITH_AS((void)cluster_points(BuilderKind::heap, Linkage::ward, table),
-                         "point table holds 8 values, not a multiple of its dimension 3", InputError);
+                         "element 2: coordinate 2 is missing (the point table holds 8 values, not a multiple of "
+                         "its dimension 3)",
+                         InputError);
+    table.values = {0, 0, 0, 1}; // element 1 has one of three
+    CHECK_THROWS_WITH_AS((void)cluster_points(BuilderKind::parallel, Linkage::ward, table),
+                         "element 1: coordinate 1 is missing (the point table holds 4 values, not a multiple of "
+                         "its dimension 3)",
+                         InputError);
     table.dimension = 0;
     CHECK_THROWS_AS((void)cluster_points(BuilderKind::local, Linkage::ward, table), InputError);
     table.dimension = max_point_dimension + 1;

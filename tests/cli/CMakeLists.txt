@@ -110,6 +110,29 @@ agglo_cli_error(csv_empty "cluster '${AGGLO_CLI_DATA}/empty.csv' --linkage ward 
   "empty.csv: empty file")
 agglo_cli_error(csv_too_wide "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
   "wide.csv:1: more than 64 columns")
+# The reader's limits and line-level errors, each naming the line. Files too large or too odd to
+# keep in data/ are written here at configure time: a 70000-byte line (limit 65536) as line 2,
+# and a NUL byte inside a field. The coordinate-count limit (2^28) needs a 2 GiB file, so it is
+# tested through CsvLimits in tests/stability_csv_test.cpp instead.
+string(REPEAT "1" 70000 agglo_cli_long_field)
+file(WRITE ${AGGLO_CLI_OUT}/long_line.csv "1,2\n${agglo_cli_long_field},3\n")
+file(WRITE ${AGGLO_CLI_OUT}/header_only.csv "x,y\n")
+file(WRITE ${AGGLO_CLI_OUT}/blank_inside.csv "1,2\n\n3,4\n")
+file(WRITE ${AGGLO_CLI_OUT}/short_row.csv "x,y,z\n1,2,3\n4,5\n")
+file(WRITE ${AGGLO_CLI_OUT}/empty_field.csv "1,2\n3,\n")
+agglo_cli_error(csv_line_too_long "cluster '${AGGLO_CLI_OUT}/long_line.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "long_line.csv:2: line longer than 65536 bytes .at most 65536 are supported.")
+agglo_cli_error(csv_header_only "cluster '${AGGLO_CLI_OUT}/header_only.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "header_only.csv: no data rows after the header")
+agglo_cli_error(csv_blank_line_inside "cluster '${AGGLO_CLI_OUT}/blank_inside.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "blank_inside.csv:2: blank line inside the data")
+agglo_cli_error(csv_short_row "cluster '${AGGLO_CLI_OUT}/short_row.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "short_row.csv:3: expected 3 columns .as in the header., found 2")
+agglo_cli_error(csv_empty_field "cluster '${AGGLO_CLI_OUT}/empty_field.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "empty_field.csv:2:2: empty field, expected a number")
+file(WRITE ${AGGLO_CLI_OUT}/huge_coordinate.csv "0,0\n1e300,2\n")
+agglo_cli_error(points_out_of_range "cluster '${AGGLO_CLI_OUT}/huge_coordinate.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
+  "element 1: coordinate 0 = 1e.300 is out of range for the ward metric")
 agglo_cli_error(unwritable_output "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --out '${AGGLO_CLI_OUT}/no-such-dir/z.csv'"
   "no-such-dir/z.csv: cannot write: No such file or directory")
 

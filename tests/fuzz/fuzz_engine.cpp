@@ -6,9 +6,9 @@
 // agglo::InputError with the same "element I: field ..." message; valid input gives, from every
 // accepting builder, the greedy tree (checked against the naive builder), finite summaries, no
 // NaN height, heights = d(children) bit for bit, bitwise-equal parallel trees at 1, 2, 3
-// threads and work within the provable bounds (tests/stability/harness.hpp, check_case). The
-// one non-finite height allowed is +inf where d itself overflows the scalar type (documented
-// saturation of the box metrics, STABILITY.md).
+// threads and work within the provable bounds (tests/stability/harness.hpp, check_case). Every
+// height must be finite: the box metrics measure in double, and coordinates beyond a metric's
+// range (double boxes past 2^508 or 2^340, double points past 2^480 or 2^300) are an InputError.
 
 #include "stability/harness.hpp"
 
@@ -107,7 +107,7 @@ void run_policy(ByteSource& in, std::size_t n, int mode) {
     std::vector<E> elements(n);
     for (E& e : elements) {
         if constexpr (requires { e.lower; }) {
-            using T = typename D::Scalar;
+            using T = typename D::Element::coordinate_type;
             for (int k = 0; k < 3; ++k) {
                 T a = in.value<T>(mode), b = in.value<T>(mode);
                 if (mode == 3 && b < a) std::swap(a, b);
@@ -125,7 +125,7 @@ void run_policy(ByteSource& in, std::size_t n, int mode) {
     // The hull volume is non-decreasing as computed only for small integer coordinates (its
     // header): elsewhere only the builders that are exact for any dissimilarity are compared.
     constexpr bool hull = std::is_same_v<D, ConvexHullVolume<glm::vec3>>;
-    const CaseResult r = check_case<D>(elements, true, Overflow::saturate, !hull || mode == 1);
+    const CaseResult r = check_case<D>(elements, true, Overflow::forbid, !hull || mode == 1);
     if (!r.ok()) fail("N = " + std::to_string(n) + ", mode " + std::to_string(mode) + ": " + r.problems());
 }
 

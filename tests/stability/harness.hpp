@@ -126,8 +126,9 @@ std::string check_summaries(const ClusterTree& tree, std::span<const typename D:
     return {};
 }
 
-/// Whether a height may be +inf: never (the named cases are all representable), or where d
-/// itself overflows the scalar type (the box metrics saturate to +inf: fuzzing huge values).
+/// Whether a height may be +inf: never on valid input (the box metrics measure in double and
+/// every policy's validate() bounds the coordinates so that d fits), or, for callers that skip
+/// validation on purpose, where d saturates.
 enum class Overflow { forbid, saturate };
 
 /// Checks a finished tree: validate(), finite heights (or +inf saturation where allowed; never

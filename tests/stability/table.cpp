@@ -53,6 +53,17 @@ void rows_of(const NamedCase& c, const char* policy, std::size_t n) {
                 heap ? double(heap->stats.nodes_visited) / double(std::max<std::uint64_t>(1, heap->stats.best_match_queries)) : 0.0);
 }
 
+/// A message as a Markdown table cell: a '|' (as in "|coordinate|") would end the cell.
+std::string table_cell(const std::string& text) {
+    std::string cell;
+    for (char c : text) {
+        if (c == '|') cell += '\\';
+        cell += c;
+    }
+    return cell;
+}
+
+/// The InputError of every builder (one message when they agree), as a table cell.
 template <class D>
 std::string error_of(const std::vector<typename D::Element>& elements) {
     std::string all;
@@ -80,7 +91,7 @@ std::string error_of(const std::vector<typename D::Element>& elements) {
             return t;
         });
     }
-    return all;
+    return table_cell(all);
 }
 
 std::string csv_error(const std::string& text) {
@@ -144,7 +155,7 @@ int main() {
         std::printf("| %s | %s | %s |\n", what, policy, error_of<D>(boxes).c_str());
     };
     auto box_cases = [&]<class D>(const char* policy) {
-        using T = typename D::Scalar;
+        using T = typename D::Element::coordinate_type;
         bad_box.template operator()<D>(policy, "N = 0", [](auto& b) { b.clear(); });
         bad_box.template operator()<D>(policy, "NaN lower.y of element 3", [](auto& b) { b[3].lower.y = std::numeric_limits<T>::quiet_NaN(); });
         bad_box.template operator()<D>(policy, "+Inf upper.z of element 9", [](auto& b) { b[9].upper.z = std::numeric_limits<T>::infinity(); });
@@ -153,6 +164,10 @@ int main() {
     };
     box_cases.template operator()<SurfaceArea<float>>("area<float>");
     box_cases.template operator()<Volume<double>>("volume<double>");
+    bad_box.template operator()<SurfaceArea<double>>("area<double>", "upper.y = 1e160 of element 2 (beyond 2^508)",
+                                                     [](auto& b) { b[2].upper.y = 1e160; });
+    bad_box.template operator()<Volume<double>>("volume<double>", "lower.z = -1e103 of element 6 (beyond 2^340)",
+                                                [](auto& b) { b[6].lower.z = -1e103; });
     auto point_cases = [&]<class D>(const char* policy) {
         auto points = to_elements<D>(random_boxes(10, 3, 0, 1, 0));
         points[4][1] = std::numeric_limits<double>::quiet_NaN();
@@ -160,6 +175,9 @@ int main() {
         points = to_elements<D>(random_boxes(10, 3, 0, 1, 0));
         points[7][2] = -std::numeric_limits<double>::infinity();
         std::printf("| -Inf coordinate 2 of element 7 | %s | %s |\n", policy, error_of<D>(points).c_str());
+        points = to_elements<D>(random_boxes(10, 3, 0, 1, 0));
+        points[1][0] = 1e300;
+        std::printf("| coordinate 0 = 1e300 of element 1 | %s | %s |\n", policy, error_of<D>(points).c_str());
     };
     point_cases.template operator()<Ward<P3>>("ward");
     point_cases.template operator()<Centroid<P3>>("centroid");

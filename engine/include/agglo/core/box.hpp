@@ -17,6 +17,7 @@ namespace agglo {
 /// on some axis) is valid; lower > upper on any axis is not.
 template <class T>
 struct BasicBox {
+    using coordinate_type = T; ///< not the type of d: the box metrics measure in double
     glm::vec<3, T> lower{};
     glm::vec<3, T> upper{};
 

@@ -9,6 +9,7 @@
 #include <glm/vec4.hpp>
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -46,6 +47,29 @@ void validate_point(const P& point, std::size_t index) {
         if (!std::isfinite(v))
             throw element_error(index, "coordinate " + std::to_string(k) + " is " +
                                            (std::isnan(v) ? "NaN" : "infinite"));
+    }
+}
+
+/// As above, and refuses a coordinate beyond 2^max_exponent, naming the element, the coordinate
+/// and the metric: each point metric picks the exponent under which its d of any two clusters
+/// of such points is finite (Ward, centroid and diameter: 2^480, so a squared difference is at
+/// most 2^962 and, summed over up to 2^20 coordinates and weighted by at most 2^30, below
+/// 2^1012; the hull volume: 2^300). Centroids stay within the points' range (merge clamps them).
+template <PointType P>
+void validate_point(const P& point, std::size_t index, int max_exponent, const char* metric) {
+    validate_point(point, index);
+    const double limit = std::ldexp(1.0, max_exponent);
+    for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
+        const double v = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+        if (std::fabs(v) > limit) {
+            char value[32], bound[32];
+            const auto v_end = std::to_chars(value, value + sizeof value, v).ptr;
+            const auto b_end = std::to_chars(bound, bound + sizeof bound, limit).ptr;
+            throw element_error(index, "coordinate " + std::to_string(k) + " = " + std::string(value, v_end) +
+                                           " is out of range for the " + metric + " metric (|coordinate| must be at most 2^" +
+                                           std::to_string(max_exponent) + " = " + std::string(bound, b_end) +
+                                           ", so that every d is finite)");
+        }
     }
 }
 

@@ -3,61 +3,125 @@
 
 #include <agglo/core/box.hpp>
 
+#include <glm/vec3.hpp>
+
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstddef>
 #include <limits>
+#include <string>
 
 namespace agglo {
 
 /// Base of the union-box metrics: d(A, B) = Measure(extent of box(A + B)), where Measure is
 /// non-decreasing in each extent (area, volume). Summary = the cluster's box; merge is exact
 /// (min/max), so d(A,B) == measure of merge(A,B) bit for bit, and d is non-decreasing exactly
-/// in floating point: the union box only grows, the extent is one rounded subtraction
+/// in floating point: the union box only grows, the extent is one rounded subtraction in double
 /// (monotone), and the measure is sums and products of non-negative rounded values (monotone).
 ///
+/// d is a double for float boxes too (Scalar = double; the faces stay float). Evaluated in
+/// float, the area of two finite boxes overflows from extents near 10^19 (the volume from 10^12),
+/// and +inf heights tie with each other and fail validate(). In double every float box is safe:
+/// an extent is at most 2 FLT_MAX < 2^129, so the area is below 2^261 and the volume below
+/// 2^387, far under DBL_MAX. Double boxes have no wider type to fall back on; validate() instead
+/// refuses a coordinate beyond Measure::max_coordinate_exponent (2^508 for the area, 2^340 for
+/// the volume), naming the element and the field, which bounds every extent of every union by
+/// twice that and keeps every d, hence every height, finite. The limits are powers of two, so
+/// the bound of an extent is exact and the rest follows from monotone rounding.
+///
 /// NodeBound keeps, per axis, the smallest upper face, the largest lower face and the smallest
-/// extent of the boxes below a node. For every member X and axis k the computed union extent
+/// extent of the boxes below a node, the last rounded down to T (a member's double extent can
+/// lie below its nearest float, which would then exceed it). For every member X and axis k the
+/// computed union extent
 /// fl(max(Au,Xu) - min(Al,Xl)) is >= fl(max(Au, minU) - min(Al, maxL)) and >= fl(Xu - Xl) >=
 /// minExtent, by monotone rounding of the same subtraction; Measure of those per-axis bounds,
-/// by the same formula, is then <= d(A, X). No slack factor is needed.
+/// by the same formula, is then <= d(A, X). No slack factor is needed. For a node holding one
+/// cluster X the bound is d(A, X) bit for bit: the spread is X's union extent itself.
 template <class T, class Measure>
 struct BoxExtentMetric {
     using Element = BasicBox<T>;
     using Summary = BasicBox<T>;
-    using Scalar = T;
+    using Scalar = double;
     using Vec = glm::vec<3, T>;
+    using Extent = glm::dvec3;
     struct NodeBound {
         Vec min_upper;
         Vec max_lower;
-        Vec min_extent;
+        Vec min_extent; ///< rounded down from the members' double extents
     };
     static constexpr std::size_t key_dimension = 3;
     static constexpr bool non_decreasing = true;
     static constexpr bool reducible = true;
 
-    static void validate(const Element& box, std::size_t index) { validate_box(box, index); }
+    /// Largest coordinate magnitude validate() accepts: 2^Measure::max_coordinate_exponent.
+    static double max_coordinate() { return std::ldexp(1.0, Measure::max_coordinate_exponent); }
+
+    static void validate(const Element& box, std::size_t index) {
+        validate_box(box, index);
+        // Only double boxes can reach the limit (float coordinates are below 2^128).
+        if constexpr (std::numeric_limits<T>::max_exponent > Measure::max_coordinate_exponent) {
+            static constexpr const char* axis_name[3] = {"x", "y", "z"};
+            const double limit = max_coordinate();
+            for (int k = 0; k < 3; ++k)
+                for (bool upper : {false, true}) {
+                    const double c = upper ? box.upper[k] : box.lower[k];
+                    if (std::fabs(c) > limit)
+                        throw element_error(index, std::string(upper ? "upper." : "lower.") + axis_name[k] +
+                                                       " = " + format(c) + " is out of range for the " +
+                                                       Measure::name + " metric (|coordinate| must be at most 2^" +
+                                                       std::to_string(Measure::max_coordinate_exponent) + " = " +
+                                                       format(limit) + ", so that every union's " + Measure::name +
+                                                       " is finite)");
+                }
+        }
+    }
     static Summary leaf(const Element& box) { return box; }
     static Summary merge(const Summary& a, const Summary& b) { return box_union(a, b); }
-    /// Overflow saturates: an infinite extent times a zero one (NaN) counts as +inf, which keeps
-    /// the measure monotone in each extent and keeps NaN out of every comparison.
-    static Scalar saturated(const Vec& extent) {
+    /// Each face converted to double exactly, then one rounded subtraction.
+    static Extent extent(const Vec& lower, const Vec& upper) { return Extent(upper) - Extent(lower); }
+    /// Overflow (possible only for double boxes that skipped validate()) saturates: an infinite
+    /// extent times a zero one (NaN) counts as +inf, which keeps the measure monotone in each
+    /// extent and keeps NaN out of every comparison.
+    static Scalar saturated(const Extent& extent) {
         const Scalar m = Measure::of(extent);
         return m == m ? m : std::numeric_limits<Scalar>::infinity();
     }
-    static Scalar measure(const Summary& box) { return saturated(box.upper - box.lower); }
+    static Scalar measure(const Summary& box) { return saturated(extent(box.lower, box.upper)); }
     static Scalar distance(const Summary& a, const Summary& b) { return measure(box_union(a, b)); }
-    static Scalar key(const Summary& box, std::size_t axis) {
+    /// The box centre, summed in double so float faces near FLT_MAX do not overflow; the exact
+    /// midpoint lies between the faces, so its rounding to T is finite.
+    static T key(const Summary& box, std::size_t axis) {
         const auto k = static_cast<glm::length_t>(axis);
-        return (box.lower[k] + box.upper[k]) * T(0.5);
+        return static_cast<T>((double(box.lower[k]) + double(box.upper[k])) * 0.5);
     }
-    static NodeBound bound(const Summary& box) { return {box.upper, box.lower, box.upper - box.lower}; }
+    static NodeBound bound(const Summary& box) {
+        const Extent e = extent(box.lower, box.upper);
+        Vec down;
+        for (glm::length_t k = 0; k < 3; ++k) {
+            // Clamped first: converting a double beyond T's range is undefined behaviour.
+            const double v = std::min(e[k], double(std::numeric_limits<T>::max()));
+            T t = static_cast<T>(v);
+            if (double(t) > v) t = std::nextafter(t, T(0)); // v >= 0: towards zero is down
+            down[k] = t;
+        }
+        return {box.upper, box.lower, down};
+    }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
         return {glm::min(x.min_upper, y.min_upper), glm::max(x.max_lower, y.max_lower),
                 glm::min(x.min_extent, y.min_extent)};
     }
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
-        const Vec spread = glm::max(q.upper, node.min_upper) - glm::min(q.lower, node.max_lower);
-        return saturated(glm::max(spread, node.min_extent));
+        const Extent spread = extent(glm::min(q.lower, node.max_lower), glm::max(q.upper, node.min_upper));
+        return saturated(glm::max(spread, Extent(node.min_extent)));
+    }
+
+private:
+    /// Shortest text that reads back as v, so the message shows how far beyond the limit it is.
+    static std::string format(double v) {
+        char text[32];
+        const auto result = std::to_chars(text, text + sizeof text, v);
+        return std::string(text, result.ptr);
     }
 };
 

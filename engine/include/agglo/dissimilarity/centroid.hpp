@@ -15,6 +15,7 @@ template <PointType P>
 struct Centroid : PointClusterMetric<P, Centroid<P>> {
     static constexpr bool non_decreasing = false;
     static constexpr bool reducible = false;
+    static constexpr const char* name = "centroid";
     static double weight(double, double) { return 1.0; }
     static double linkage_height(double d) { return std::sqrt(d); }
 };

@@ -36,7 +36,11 @@ struct ConvexHullVolume {
     static constexpr bool non_decreasing = true;
     static constexpr bool reducible = true;
 
-    static void validate(const Element& point, std::size_t index) { validate_point(point, index); }
+    /// |coordinate| <= 2^300 keeps every orientation determinant (products of three coordinate
+    /// differences, at most 2^903 each) and hence every volume finite.
+    static void validate(const Element& point, std::size_t index) {
+        validate_point(point, index, 300, "hull volume");
+    }
     static Summary leaf(const Element& p) {
         return {{glm::dvec3(double(p[0]), double(p[1]), double(p[2]))}, 0.0};
     }

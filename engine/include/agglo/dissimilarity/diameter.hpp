@@ -49,7 +49,8 @@ struct Diameter {
             for (const Coords& q : b.points) best = std::max(best, squared_distance(p, q));
         return best;
     }
-    static void validate(const Element& point, std::size_t index) { validate_point(point, index); }
+    /// |coordinate| <= 2^480 keeps every squared distance finite (core/point.hpp).
+    static void validate(const Element& point, std::size_t index) { validate_point(point, index, 480, "diameter"); }
     static Summary leaf(const Element& point) {
         Coords c;
         for (std::size_t k = 0; k < dim; ++k) c[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);

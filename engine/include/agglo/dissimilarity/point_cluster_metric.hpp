@@ -11,8 +11,8 @@
 namespace agglo {
 
 /// Summary of a cluster of points: coordinate sums (exact for integer data below 2^53), the
-/// element count and the centroid sum / count (one correctly rounded division, so equal points
-/// keep exactly equal centroids). Storage: 2D+1 doubles.
+/// element count and the centroid: sum / count, clamped per axis into the interval of the two
+/// merged clusters' centroids (see PointClusterMetric::merge). Storage: 2D+1 doubles.
 template <std::size_t D>
 struct PointCluster {
     std::array<double, D> sum{};
@@ -38,7 +38,10 @@ struct PointClusterMetric {
     };
     static constexpr std::size_t key_dimension = dim;
 
-    static void validate(const Element& point, std::size_t index) { validate_point(point, index); }
+    /// |coordinate| <= 2^480 keeps every squared centroid gap, weighted, finite (core/point.hpp).
+    static void validate(const Element& point, std::size_t index) {
+        validate_point(point, index, 480, WeightPolicy::name);
+    }
     static Summary leaf(const Element& point) {
         Summary s;
         for (std::size_t k = 0; k < dim; ++k)
@@ -46,12 +49,23 @@ struct PointClusterMetric {
         s.count = 1;
         return s;
     }
+    /// The exact centroid of A + B lies between cA and cB on every axis, but a rounded sum can
+    /// put sum / count outside: three copies of 0.1 sum to 0.30000000000000004, whose third is
+    /// 0.10000000000000002. Copies of one point would then get centroids an ulp apart, their
+    /// Ward and centroid distances, exactly 0, would become tiny and unequal, and the
+    /// locally-ordered builders, which rely on zero-distance ties being ties (reducibility
+    /// with the pair order), built a tree other than greedy's (soak seed 11554966721453809938).
+    /// Clamping the quotient into [min(cA, cB), max(cA, cB)] restores the interval property, so
+    /// clusters of copies of one point keep that point as centroid bit for bit, and changes
+    /// nothing where the sum is exact (integer data): the correctly rounded exact centroid is
+    /// already in the interval, by monotone rounding. Symmetric in a and b bit for bit.
     static Summary merge(const Summary& a, const Summary& b) {
         Summary s;
         s.count = a.count + b.count;
         for (std::size_t k = 0; k < dim; ++k) {
             s.sum[k] = a.sum[k] + b.sum[k];
-            s.centroid[k] = s.sum[k] / s.count;
+            const auto [lo, hi] = std::minmax(a.centroid[k], b.centroid[k]);
+            s.centroid[k] = std::clamp(s.sum[k] / s.count, lo, hi);
         }
         return s;
     }
