@@ -180,6 +180,9 @@ agglo_cli_test(build_off_file ARGS "build '${AGGLO_CLI_SCENES}/tetra.off' --json
 agglo_cli_test(build_bsp_file ARGS "build '${AGGLO_CLI_SCENES}/quad.bsp' --builder heap" STDOUT "quad.bsp: 2 triangles\n")
 agglo_cli_test(build_subdivided_file ARGS "build 'subdivide:2:${AGGLO_CLI_SCENES}/tetra.off' --json"
   STDOUT "\"scene\":\"subdivide:2:[^\"]*tetra.off\",\"elements\":64,")
+agglo_cli_test(render_bsp_file ARGS "render '${AGGLO_CLI_SCENES}/quad.bsp' --width 8 --height 6 --json"
+  STDOUT "\"elements\":2,.*\"width\":8,\"height\":6,")
+agglo_cli_error(render_scene_file_nan "render '${AGGLO_CLI_SCENES}/nan.off'" "nan.off:4: vertex 1: y is NaN")
 agglo_cli_test(scenes_help ARGS "scenes --help" STDOUT "^Usage: agglo scenes fetch[|]list .*--cache DIR")
 agglo_cli_error(scene_file_missing "build '${AGGLO_CLI_OUT}/no-such.obj'" "no-such.obj: cannot open: No such file or directory")
 agglo_cli_error(scene_file_nan "build '${AGGLO_CLI_SCENES}/nan.off'" "nan.off:4: vertex 1: y is NaN")
