@@ -4,6 +4,7 @@
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
 #include <agglo/frontend/build.hpp>
 #include <agglo/frontend/raycast.hpp>
 #include <agglo/frontend/sah.hpp>
@@ -19,6 +20,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
@@ -33,7 +35,7 @@ namespace {
 
 constexpr const char* render_usage =
     "Usage: agglo render SCENE [--bvh naive|heap|local|parallel|binned-sah|median] [--width W] [--height H]\n"
-    "                    [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov] [--out FILE.png]\n"
+    "                    [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png]\n"
     "                    [--progress] [--json]\n"
     "\n"
     "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
@@ -50,7 +52,8 @@ constexpr const char* render_usage =
     "  --spp N        eye rays per pixel, each with one shadow ray when lit (default 1;\n"
     "                 the paper's images are 1280 x 960 with 16)\n"
     "  --threads N    worker threads of the oneTBB arena the build and the render run in (default 1)\n"
-    "  --camera C     eye x,y,z, target x,y,z and vertical field of view in degrees (default: just\n"
+    "  --camera C     eye x,y,z, target x,y,z and vertical field of view in degrees, or @FILE\n"
+    "                 holding them on its first line that is not blank or a # comment (default: just\n"
     "                 inside a top corner of the scene bounds for a closed scene, outside on the same\n"
     "                 diagonal for an object; looking at the centre, 60 degrees)\n"
     "  --out FILE     write the image as PNG (default: no file)\n"
@@ -143,6 +146,38 @@ void draw_progress(std::size_t done, std::size_t total) {
     std::fflush(stderr);
 }
 
+/// --camera's value: the seven numbers, or @FILE whose first line that is not blank or a
+/// '#' comment holds them (spaces allowed). Errors name the file and the line.
+Camera camera_argument(const std::string& text) {
+    if (!text.starts_with('@')) return parse_camera(text);
+    const std::string path = text.substr(1);
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
+    std::string content;
+    std::array<char, 4096> chunk{};
+    constexpr std::size_t max_bytes = 1 << 16; // a camera is one short line; refuse anything huge
+    for (std::size_t got; (got = std::fread(chunk.data(), 1, chunk.size(), file)) > 0 && content.size() <= max_bytes;)
+        content.append(chunk.data(), got);
+    std::fclose(file);
+    if (content.size() > max_bytes) throw InputError(path + ": more than 65536 bytes, not a camera file");
+    std::size_t line_number = 0;
+    for (std::size_t begin = 0; begin < content.size();) {
+        const std::size_t end = std::min(content.find('\n', begin), content.size());
+        std::string line = content.substr(begin, end - begin);
+        begin = end + 1;
+        ++line_number;
+        line = line.substr(0, line.find('#'));
+        std::erase_if(line, [](char c) { return c == ' ' || c == '\t' || c == '\r'; });
+        if (line.empty()) continue;
+        try {
+            return parse_camera(line);
+        } catch (const InputError& error) {
+            throw InputError(path + ":" + std::to_string(line_number) + ": " + error.what());
+        }
+    }
+    throw InputError(path + ": no camera line (ex,ey,ez,tx,ty,tz,fov)");
+}
+
 } // namespace
 
 int run_render(const std::vector<std::string>& args) {
@@ -160,7 +195,7 @@ int run_render(const std::vector<std::string>& args) {
     settings.height = cli::positive_int("--height", arguments.value("--height").value_or("240"), 16384);
     settings.samples_per_pixel = cli::positive_int("--spp", arguments.value("--spp").value_or("1"), 4096);
     std::optional<Camera> camera;
-    if (const auto text = arguments.value("--camera")) camera = parse_camera(*text);
+    if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
     report.out = arguments.value("--out");
     const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
     const std::vector<Box> boxes = triangle_boxes(scene.triangles);

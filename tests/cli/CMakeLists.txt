@@ -183,6 +183,11 @@ agglo_cli_test(build_subdivided_file ARGS "build 'subdivide:2:${AGGLO_CLI_SCENES
 agglo_cli_test(render_bsp_file ARGS "render '${AGGLO_CLI_SCENES}/quad.bsp' --width 8 --height 6 --json"
   STDOUT "\"elements\":2,.*\"width\":8,\"height\":6,")
 agglo_cli_error(render_scene_file_nan "render '${AGGLO_CLI_SCENES}/nan.off'" "nan.off:4: vertex 1: y is NaN")
+agglo_cli_test(render_camera_file ARGS "render '${AGGLO_CLI_SCENES}/tetra.off' --camera '@${AGGLO_CLI_SCENES}/front.camera' --width 8 --height 6 --json"
+  STDOUT "\"elements\":4,")
+agglo_cli_error(render_camera_file_bad "render default --camera '@${AGGLO_CLI_SCENES}/short.camera'"
+  "short.camera:2: camera '1,2,3,4,5,6': expected 7 numbers")
+agglo_cli_error(render_camera_file_missing "render default --camera '@${AGGLO_CLI_OUT}/no.camera'" "no.camera: cannot open: No such file")
 agglo_cli_test(scenes_help ARGS "scenes --help" STDOUT "^Usage: agglo scenes fetch[|]list .*--cache DIR")
 agglo_cli_error(scene_file_missing "build '${AGGLO_CLI_OUT}/no-such.obj'" "no-such.obj: cannot open: No such file or directory")
 agglo_cli_error(scene_file_nan "build '${AGGLO_CLI_SCENES}/nan.off'" "nan.off:4: vertex 1: y is NaN")
