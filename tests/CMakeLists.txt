@@ -13,6 +13,7 @@ target_link_libraries(agglo_tests PRIVATE agglo::engine flann::flann_cpp doctest
 # Scene file loaders (scene_file_test.cpp); libzip also writes the test's own .pk3 archives.
 target_link_libraries(agglo_tests PRIVATE agglo::scene_files PkgConfig::AGGLO_LIBZIP)
 doctest_discover_tests(agglo_tests)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/large_first.cmake)
 
 # Command-line tests of the apps (exit codes, messages, JSON fields).
 if(AGGLO_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
