@@ -1,7 +1,7 @@
 // libFuzzer target: agglo::load_bsp on arbitrary bytes, and the same bytes as a .pk3 holding
 // a level. Anything but a Scene or an InputError (a crash, a sanitizer report, another
 // exception) is a finding. Build: see tests/fuzz/run.sh, or by hand
-//   clang++-14 -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -Iengine/include \
+//   clang++-14 -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -Iengine/include
 //     tests/fuzz/fuzz_bsp.cpp engine/src/scene_files/*.cpp engine/src/scene.cpp -lassimp -lzip -ltbb
 
 #include <agglo/core/error.hpp>

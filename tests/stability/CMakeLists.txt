@@ -22,5 +22,15 @@ foreach(fuzzer IN ITEMS csv engine)
     COMMAND agglo_fuzz_${fuzzer}_replay ${AGGLO_TESTS_DIR}/fuzz/regressions/${fuzzer})
 endforeach()
 
+# The scene-file loaders' fuzz targets, replayed the same way (agglo::scene_files is optional).
+if(TARGET agglo::scene_files)
+  foreach(fuzzer IN ITEMS bsp scene_file)
+    add_executable(agglo_fuzz_${fuzzer}_replay ${AGGLO_TESTS_DIR}/fuzz/fuzz_${fuzzer}.cpp ${AGGLO_TESTS_DIR}/fuzz/replay_main.cpp)
+    target_link_libraries(agglo_fuzz_${fuzzer}_replay PRIVATE agglo::scene_files agglo_warnings)
+    add_test(NAME fuzz.regressions.${fuzzer}
+      COMMAND agglo_fuzz_${fuzzer}_replay ${AGGLO_TESTS_DIR}/fuzz/regressions/${fuzzer})
+  endforeach()
+endif()
+
 # A short soak (300 cases) as a smoke test of the program itself; the long run is soak.sh.
 add_test(NAME stability.soak_smoke COMMAND agglo_soak --cases 300 --seed 1)
