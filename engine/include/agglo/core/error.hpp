@@ -1,6 +1,8 @@
 #pragma once
 // Errors raised by the engine. Bad input is reported, never clamped or skipped.
 
+#include <charconv>
+#include <cmath>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
@@ -24,6 +26,23 @@ public:
 /// "element 17: lower.y is NaN" -- the single format every policy uses for bad elements.
 [[nodiscard]] inline InputError element_error(std::size_t index, const std::string& what) {
     return InputError("element " + std::to_string(index) + ": " + what);
+}
+
+/// "element 2: upper.y = 1e+160 is out of range for the area metric (|coordinate| must be at
+/// most 2^508 = 8.379879956214123e+152, so that every union's area is finite)": the one format
+/// of the coordinate-range checks of box and point policies. Numbers in their shortest exact
+/// text, so the message shows how far beyond the limit the value is.
+[[nodiscard]] inline InputError coordinate_range_error(std::size_t index, const std::string& field, double value,
+                                                       int max_exponent, const std::string& metric,
+                                                       const std::string& finite_quantity) {
+    const auto shortest = [](double v) {
+        char text[32];
+        return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
+    };
+    return element_error(index, field + " = " + shortest(value) + " is out of range for the " + metric +
+                                    " metric (|coordinate| must be at most 2^" + std::to_string(max_exponent) + " = " +
+                                    shortest(std::ldexp(1.0, max_exponent)) + ", so that every " + finite_quantity +
+                                    " is finite)");
 }
 
 } // namespace agglo

@@ -9,7 +9,6 @@
 #include <glm/vec4.hpp>
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -61,15 +60,8 @@ void validate_point(const P& point, std::size_t index, int max_exponent, const c
     const double limit = std::ldexp(1.0, max_exponent);
     for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
         const double v = static_cast<double>(point[static_cast<decltype(0)>(k)]);
-        if (std::fabs(v) > limit) {
-            char value[32], bound[32];
-            const auto v_end = std::to_chars(value, value + sizeof value, v).ptr;
-            const auto b_end = std::to_chars(bound, bound + sizeof bound, limit).ptr;
-            throw element_error(index, "coordinate " + std::to_string(k) + " = " + std::string(value, v_end) +
-                                           " is out of range for the " + metric + " metric (|coordinate| must be at most 2^" +
-                                           std::to_string(max_exponent) + " = " + std::string(bound, b_end) +
-                                           ", so that every d is finite)");
-        }
+        if (std::fabs(v) > limit)
+            throw coordinate_range_error(index, "coordinate " + std::to_string(k), v, max_exponent, metric, "d");
     }
 }
 

@@ -6,7 +6,6 @@
 #include <glm/vec3.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -67,12 +66,9 @@ struct BoxExtentMetric {
                 for (bool upper : {false, true}) {
                     const double c = upper ? box.upper[k] : box.lower[k];
                     if (std::fabs(c) > limit)
-                        throw element_error(index, std::string(upper ? "upper." : "lower.") + axis_name[k] +
-                                                       " = " + format(c) + " is out of range for the " +
-                                                       Measure::name + " metric (|coordinate| must be at most 2^" +
-                                                       std::to_string(Measure::max_coordinate_exponent) + " = " +
-                                                       format(limit) + ", so that every union's " + Measure::name +
-                                                       " is finite)");
+                        throw coordinate_range_error(index, std::string(upper ? "upper." : "lower.") + axis_name[k], c,
+                                                     Measure::max_coordinate_exponent, Measure::name,
+                                                     std::string("union's ") + Measure::name);
                 }
         }
     }
@@ -114,14 +110,6 @@ struct BoxExtentMetric {
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
         const Extent spread = extent(glm::min(q.lower, node.max_lower), glm::max(q.upper, node.min_upper));
         return saturated(glm::max(spread, Extent(node.min_extent)));
-    }
-
-private:
-    /// Shortest text that reads back as v, so the message shows how far beyond the limit it is.
-    static std::string format(double v) {
-        char text[32];
-        const auto result = std::to_chars(text, text + sizeof text, v);
-        return std::string(text, result.ptr);
     }
 };
 
