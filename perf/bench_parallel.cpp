@@ -49,7 +49,7 @@ void bm_sequential(benchmark::State& state) {
     report(state, boxes.size(), stats);
 }
 
-/// Parallel rounds in an arena of range(1) threads.
+/// Parallel phases in an arena of range(1) threads.
 void bm_parallel(benchmark::State& state) {
     const auto& boxes = input_boxes(std::size_t(state.range(0)));
     const int threads = int(state.range(1));

@@ -852,3 +852,65 @@ TEST_CASE("kd_tree: trees grown by inserts, then shrunk without rebuild") {
         }
     report(f);
 }
+
+namespace {
+
+/// Bounds taken from `tree` must say "could beat" exactly when one of the entries it held then
+/// beats the candidate: a brute-force scan of those entries, even after the tree has merged
+/// most of them away.
+template <class D>
+void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::uint32_t leaf_size, std::uint64_t seed,
+                         const std::string& what, Failures& f) {
+    std::vector<std::uint32_t> keys(leaves.size());
+    std::iota(keys.begin(), keys.end(), 0u);
+    Clusters<D> clusters(leaves, keys, 2 * leaves.size());
+    KdTree<D> tree(2 * leaves.size(), KdTreeConfig{leaf_size, 0.5});
+    tree.build(clusters.live_entries());
+    const typename KdTree<D>::Bounds frozen = tree.bounds();
+    std::vector<typename KdTree<D>::Entry> held;
+    tree.for_each([&](const auto& e) { held.push_back(e); });
+    std::mt19937_64 rng(seed);
+    // Merge away most clusters, so the live tree and the frozen one differ.
+    while (clusters.live.size() > leaves.size() / 4 + 1) {
+        const std::uint32_t a = clusters.live[rng() % clusters.live.size()];
+        const auto best = tree.best_match(a, clusters.summary[a]);
+        clusters.merge(tree, a, best.partner, nullptr);
+    }
+    for (int q = 0; q < 300; ++q) {
+        const std::uint32_t query = clusters.live[rng() % clusters.live.size()];
+        const auto& summary = clusters.summary[query];
+        // A threshold taken from a real pair, so that ties in d and in the index are tried.
+        const auto& other = held[rng() % held.size()];
+        const std::uint32_t min_element = rng() % 3 == 0 ? other.min_element : std::uint32_t(rng() % (leaves.size() + 1));
+        const Candidate<typename D::Scalar> best{D::distance(summary, other.summary), min_element};
+        bool brute = false;
+        for (const auto& e : held)
+            brute = brute || Candidate<typename D::Scalar>{D::distance(summary, e.summary), e.min_element}.better_than(best);
+        const bool answer = frozen.may_hold_better(summary, best, [&](std::uint32_t k) {
+            return Candidate<typename D::Scalar>{D::distance(summary, held[k].summary), held[k].min_element}.better_than(best);
+        });
+        ++f.checked;
+        if (answer != brute) f.add(what + ": query " + std::to_string(query) + " may_hold_better " + std::to_string(answer));
+    }
+}
+
+} // namespace
+
+TEST_CASE("kd_tree: frozen bounds answer exactly for the entries they were taken with") {
+    Failures f;
+    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates})
+        for (std::uint32_t leaf : leaf_sizes) {
+            const std::uint64_t seed = 700 + leaf * 10 + std::uint64_t(layout);
+            std::mt19937_64 rng(seed);
+            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
+                                    ", seed=" + std::to_string(seed);
+            check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
+                                                           "SurfaceArea<float>, " + tag, f);
+            check_frozen_bounds<agglo::Volume<double>>(make_boxes<double>(500, layout, rng), leaf, seed,
+                                                       "Volume<double>, " + tag, f);
+            check_frozen_bounds<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(600, layout, rng)), leaf,
+                                                    seed, "Ward dim 3, " + tag, f);
+        }
+    CHECK(f.checked == 3 * 3 * 3 * 300);
+    report(f);
+}

@@ -16,6 +16,7 @@
 #include <tbb/task_arena.h>
 
 #include <bit>
+#include <tuple>
 #include <string>
 
 using namespace agglo;
@@ -26,12 +27,17 @@ namespace {
 using P3 = std::array<double, 3>;
 constexpr int thread_counts[] = {1, 2, 3, 4, 8, 16};
 
+/// `parts` != 0 fixes the part count and lets parts be as small as 4 clusters, so even small
+/// inputs have many borders; 0 is the default configuration.
 template <class D>
 ClusterTree parallel_build(std::span<const typename D::Element> elements, int threads,
-                           std::uint64_t perturb_seed = 0, std::size_t grain = 0) {
+                           std::uint64_t perturb_seed = 0, std::size_t parts = 0) {
     ParallelLocallyOrderedBuilder::Config config;
     config.perturb_seed = perturb_seed;
-    if (grain) config.query_grain = config.update_grain = grain;
+    if (parts) {
+        config.parts = parts;
+        config.min_part_clusters = 4;
+    }
     tbb::task_arena arena(threads);
     ClusterTree tree;
     arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
@@ -54,8 +60,8 @@ void check_small_sets_against_naive(std::uint64_t seed_base) {
         const ClusterTree reference = parallel_build<D>(elements, 1);
         CHECK(validate(reference, n, D::non_decreasing).problem == "");
         CHECK(identical(reference, naive));
-        // Tiny grains split every phase into many tasks.
-        for (int threads : {2, 3}) CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 3), reference));
+        // Many small parts: most clusters sit near a border.
+        for (int threads : {2, 3}) CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 2 * std::size_t(threads) + 1), reference));
     }
 }
 
@@ -68,7 +74,7 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
     for (int threads : thread_counts)
         for (std::uint64_t run = 1; run <= 20; ++run) {
             ++runs;
-            mismatches += !bitwise_equal(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 16), reference);
+            mismatches += !bitwise_equal(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 1 + run % 9), reference);
         }
     CHECK(runs == 120);
     CHECK(mismatches == 0);
@@ -146,9 +152,10 @@ TEST_CASE("parallel: bad input and tiny inputs") {
     }
 }
 
-TEST_CASE("parallel: a line with growing gaps (one long chain, about two rounds per merge)") {
-    // Every point's best match is its left neighbour: the rounds degenerate to a sequential
-    // chain. It must still terminate, with the greedy tree, at any thread count.
+TEST_CASE("parallel: a line with growing gaps (one long chain across every border)") {
+    // Every point's best match is its left neighbour: one chain runs through every part, so
+    // every border parks it and the phases must fall back to fewer parts. It must still
+    // terminate, with the greedy tree, at any thread and part count.
     constexpr int n = 2000;
     std::vector<Box> boxes(n);
     std::vector<P3> points(n);
@@ -160,6 +167,37 @@ TEST_CASE("parallel: a line with growing gaps (one long chain, about two rounds 
     const ClusterTree area = parallel_build<SurfaceArea<>>(boxes, 1);
     CHECK(identical(area, HeapBuilder::build<SurfaceArea<>>(boxes)));
     CHECK(bitwise_equal(parallel_build<SurfaceArea<>>(boxes, 3), area));
+    CHECK(bitwise_equal(parallel_build<SurfaceArea<>>(boxes, 2, 0, 16), area));
     const ClusterTree ward = parallel_build<Ward<P3>>(points, 2);
     CHECK(identical(ward, HeapBuilder::build<Ward<P3>>(points)));
+    CHECK(bitwise_equal(parallel_build<Ward<P3>>(points, 2, 0, 7), ward));
+}
+
+TEST_CASE("parallel: node arrays in greedy merge order, the same for every part count") {
+    // The arrays do not record how the build went: internal nodes come in greedy merge order
+    // (the pair key: height, then the children's smallest elements) and the child holding the
+    // smaller element comes first, whatever the thread count, part count or phase sequence.
+    const auto boxes = test::make_boxes(SetKind::random, 6000, 81);
+    const ClusterTree reference = parallel_build<SurfaceArea<>>(boxes, 1);
+    CHECK(identical(reference, HeapBuilder::build<SurfaceArea<>>(boxes)));
+    const std::vector<NodeIndex> smallest = smallest_elements(reference);
+    const std::size_t n = boxes.size();
+    int out_of_order = 0, children_swapped = 0;
+    for (std::size_t i = n; i < reference.nodes.size(); ++i) {
+        const ClusterNode& node = reference.nodes[i];
+        children_swapped += smallest[node.left] > smallest[node.right];
+        if (i == n) continue;
+        const ClusterNode& before = reference.nodes[i - 1];
+        const auto key = std::tuple(node.height, smallest[node.left], smallest[node.right]);
+        const auto key_before = std::tuple(before.height, smallest[before.left], smallest[before.right]);
+        out_of_order += !(key_before < key);
+    }
+    CHECK(out_of_order == 0);
+    CHECK(children_swapped == 0);
+    for (std::size_t parts : {1u, 2u, 3u, 5u, 16u, 64u})
+        for (int threads : {1, 2, 4}) {
+            CAPTURE(parts);
+            CAPTURE(threads);
+            CHECK(bitwise_equal(parallel_build<SurfaceArea<>>(boxes, threads, 0, parts), reference));
+        }
 }

@@ -6,11 +6,11 @@
 // Usage: planted_race counter|slot|publish
 //   counter  parallel::for_chunks chunks increment one plain shared int
 //   slot     a builder-like merge phase with an off-by-one id: pair k writes output slot k / 2,
-//            so two chunks write the same std::vector element (the bug merge_into's distinct
-//            ids rule out in ParallelLocallyOrderedBuilder)
-//   publish  a lock-free list like the builder's watcher lists, but pushed and read with
-//            memory_order_relaxed, so the plain payload written before the push is read
-//            without a happens-before edge (the builder uses release / acquire)
+//            so two chunks write the same std::vector element (the bug the disjoint merge
+//            ranges of ParallelLocallyOrderedBuilder's parts rule out)
+//   publish  a lock-free list pushed and read with memory_order_relaxed, so the plain payload
+//            written before the push is read without a happens-before edge (what release /
+//            acquire would order)
 // Without TSan the program may well exit 0; it is only meaningful under -fsanitize=thread.
 
 #include <agglo/core/parallel.hpp>

@@ -3,8 +3,8 @@
 // sort) runs on plain std::thread workers that TSan fully sees. Each case builds one input with
 // the sequential LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker
 // threads, without and with a perturbed schedule; every parallel tree must be identical() to the
-// sequential one and bit-for-bit equal to the first parallel tree of that case. Small grains make
-// every phase run many chunks concurrently. Exit code 0: all trees agree (TSan reports, if any,
+// sequential one and bit-for-bit equal to the first parallel tree of that case. Many small parts
+// make every phase run many part tasks concurrently, each reading the others' frozen entries. Exit code 0: all trees agree (TSan reports, if any,
 // are printed by TSan itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
 //
 // Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
@@ -53,9 +53,9 @@ struct Case {
     SetKind kind;
     std::size_t n;
     std::uint64_t seed;
-    std::size_t query_grain, update_grain;
+    std::size_t parts; ///< fixed part count (parts as small as 4 clusters); 0: the default
     std::uint32_t leaf_size;
-    double rebuild_fraction; ///< 0: the k-d tree never rebuilds, only batched updates
+    double rebuild_fraction; ///< 0: the parts' k-d trees never rebuild as they shrink
     bool perturb;            ///< also run with perturbed schedules (sleeps cost time at large n)
 };
 
@@ -75,7 +75,6 @@ void run_case(const Case& c) {
 
     ClusterTree first;
     bool have_first = false;
-    std::uint64_t rebuilds = 0;
     const std::uint64_t perturb_seeds[] = {0, c.seed * 7919 + 1};
     for (unsigned threads : {2u, 3u, 4u})
         for (std::uint64_t perturb_seed : perturb_seeds) {
@@ -84,8 +83,10 @@ void run_case(const Case& c) {
             BuildStats stats;
             ParallelLocallyOrderedBuilder::Config config;
             config.index = {c.leaf_size, c.rebuild_fraction};
-            config.query_grain = c.query_grain;
-            config.update_grain = c.update_grain;
+            if (c.parts) {
+                config.parts = c.parts;
+                config.min_part_clusters = 4;
+            }
             config.perturb_seed = perturb_seed + threads * (perturb_seed != 0);
             config.stats = &stats; // exercises the stats mutex and counters too
             const ClusterTree tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config);
@@ -99,15 +100,12 @@ void run_case(const Case& c) {
             if (!have_first) {
                 first = tree;
                 have_first = true;
-                rebuilds = stats.rebuilds;
             } else {
                 if (!bitwise_equal(tree, first)) fail(run + ": node arrays differ from the first parallel run");
-                if (stats.rebuilds != rebuilds) fail(run + ": rebuild count differs from the first parallel run");
             }
         }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("race_check: %-70s ok, %llu k-d rebuilds, %.1f s\n", label.c_str(),
-                static_cast<unsigned long long>(rebuilds), seconds);
+    std::printf("race_check: %-70s ok, %.1f s\n", label.c_str(), seconds);
     std::fflush(stdout);
 }
 
@@ -115,22 +113,22 @@ void run_case(const Case& c) {
 
 int main(int argc, char** argv) {
     const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
-    // Sizes: tiny (many rounds on a handful of leaves), mid-size (batched KdTree::update and
-    // sequential rebuilds), > 4096 (the initial build and the early rebuilds take the parallel
-    // build_node path through parallel::invoke). rebuild_fraction 0 keeps the tree on the
-    // batched-update path for the whole run; 0.9 rebuilds almost every round.
+    // Sizes: tiny (parts of a handful of leaves, many phases), mid-size, > 4096 (the default
+    // configuration: parts of at least 2048 clusters, the lone last part's k-d tree built in
+    // parallel through parallel::invoke). rebuild_fraction 0 never rebuilds a shrinking part
+    // tree; 0.9 rebuilds it often.
     const Case cases[] = {
-        {"surface_area", SetKind::random, 50, 1, 2, 2, 4, 0.5, true},
-        {"surface_area", SetKind::integer_grid, 300, 2, 3, 3, 4, 0.5, true},
-        {"volume", SetKind::duplicates, 200, 3, 2, 4, 2, 0.9, true},
-        {"ward", SetKind::random, 150, 4, 3, 3, 8, 0.0, true},
-        {"surface_area", SetKind::random, 1200, 5, 8, 16, 16, 0.5, true},
-        {"volume", SetKind::duplicates, 500, 6, 8, 16, 8, 0.0, true},
-        {"ward", SetKind::integer_grid, 1000, 7, 8, 16, 16, 0.9, true},
-        {"surface_area", SetKind::integer_grid, 2500, 8, 16, 32, 16, 0.5, false},
-        {"ward", SetKind::random, 9000, 9, 16, 32, 16, 0.5, false},
-        {"volume", SetKind::duplicates, 6000, 11, 32, 64, 16, 0.9, false},
-        {"surface_area", SetKind::random, 20000, 10, 32, 64, 16, 0.5, false},
+        {"surface_area", SetKind::random, 50, 1, 3, 4, 0.5, true},
+        {"surface_area", SetKind::integer_grid, 300, 2, 5, 4, 0.5, true},
+        {"volume", SetKind::duplicates, 200, 3, 4, 2, 0.9, true},
+        {"ward", SetKind::random, 150, 4, 6, 8, 0.0, true},
+        {"surface_area", SetKind::random, 1200, 5, 8, 16, 0.5, true},
+        {"volume", SetKind::duplicates, 500, 6, 3, 8, 0.0, true},
+        {"ward", SetKind::integer_grid, 1000, 7, 7, 16, 0.9, true},
+        {"surface_area", SetKind::integer_grid, 2500, 8, 16, 16, 0.5, false},
+        {"ward", SetKind::random, 9000, 9, 0, 16, 0.5, false},
+        {"volume", SetKind::duplicates, 6000, 11, 9, 16, 0.9, false},
+        {"surface_area", SetKind::random, 20000, 10, 0, 16, 0.5, false},
     };
     for (const Case& c : cases) {
         if (quick && c.n > 2000) continue;

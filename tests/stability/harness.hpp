@@ -151,9 +151,12 @@ std::string check_tree(const ClusterTree& tree, std::span<const typename D::Elem
 /// Hang guards from the work counters (each provable, so a failure is a bug, never noise):
 /// a cluster enters the locally-ordered chain at most once (it leaves it only when merged), so
 /// chain_steps <= 2N - 1 and queries = chain_steps + merges; every heap entry comes from one
-/// query; a parallel round merges at least one pair and queries each live cluster at most once,
-/// so queries <= N (N + 1) / 2; a query opens each k-d node at most once (at most 4N nodes) and
-/// evaluates d at most once per other live cluster (at most 2N ids).
+/// query; a parallel phase over R clusters queries at most 6R times (each query pushes a chain
+/// cluster, at most 2R - 1; merges, at most R - 1; parks a chain, at least one new cluster of at
+/// most 2R - 1; or finds its part empty, at most once per part), and a phase either merges a
+/// quarter of its clusters or halves the part count (3 here), so phases <= 3 log2(N) + 8; a
+/// query opens each k-d node at most once (at most 4N nodes) and evaluates d at most once per
+/// other live cluster (at most 2N ids).
 inline std::string check_work(const std::string& builder, const BuildStats& s, std::size_t n) {
     const std::uint64_t N = n;
     if (s.merges != N - 1) return "merges " + std::to_string(s.merges) + " != N - 1";
@@ -167,8 +170,10 @@ inline std::string check_work(const std::string& builder, const BuildStats& s, s
         if (s.best_match_queries != s.chain_steps + s.merges) return "queries != chain steps + merges";
     } else if (builder == "heap") {
         if (s.heap_pops > s.best_match_queries) return "more heap pops than queries";
-    } else if (s.best_match_queries > N * (N + 1) / 2 + N) {
-        return "parallel queries " + std::to_string(s.best_match_queries) + " exceed N(N+1)/2 + N";
+    } else if (s.phases > 3 * std::uint64_t(std::bit_width(N)) + 8) {
+        return "parallel phases " + std::to_string(s.phases) + " exceed 3 log2(N) + 8";
+    } else if (s.best_match_queries > 6 * N * s.phases) {
+        return "parallel queries " + std::to_string(s.best_match_queries) + " exceed 6N per phase";
     }
     return {};
 }
@@ -247,8 +252,8 @@ CaseResult check_case(std::span<const typename D::Element> elements, bool with_n
             Run prun = timed_run("parallel:" + std::to_string(threads), [&](BuildStats* s) {
                 ParallelLocallyOrderedBuilder::Config c;
                 c.stats = s;
-                c.query_grain = 8; // small grains: several tasks even on small inputs
-                c.update_grain = 16;
+                c.parts = 3; // three parts even on small inputs and one thread: borders everywhere
+                c.min_part_clusters = 4;
                 ClusterTree t;
                 arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements, {}, c); });
                 return t;

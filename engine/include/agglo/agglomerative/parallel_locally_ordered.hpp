@@ -1,10 +1,12 @@
 #pragma once
 
+#include <agglo/agglomerative/detail/greedy_order.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/core/parallel.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <string>
@@ -15,228 +17,321 @@ namespace agglo {
 /// Settings of ParallelLocallyOrderedBuilder (a namespace-scope type so that `= {}` default arguments work on
 /// every compiler; clang 14 rejects nested structs with member initializers there).
 struct ParallelLocallyOrderedBuilderConfig {
-    KdTreeConfig index{};           ///< leaf size and rebuild policy of the k-d tree
-    std::size_t query_grain = 64;   ///< stale clusters per task in the best-match phase
-    std::size_t update_grain = 2048; ///< items per task in the merge and index-update phases
-    std::uint64_t perturb_seed = 0; ///< test hook: non-zero sleeps/yields randomly in every task
-    BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
+    KdTreeConfig index{};                ///< leaf size and rebuild policy of every part's k-d tree
+    std::size_t parts_per_thread = 1;    ///< spatial parts per arena thread: load balance against border work
+    std::size_t parts = 0;               ///< fixed part count (tests); 0: 1 on one thread, else parts_per_thread x threads
+    std::size_t min_part_clusters = 2048; ///< a phase has at most clusters / this many parts (so one below twice it)
+    double min_phase_progress = 0.25;    ///< a phase that merges under this share of its clusters halves the part count
+    std::uint64_t perturb_seed = 0;      ///< test hook: non-zero sleeps/yields randomly in every task
+    BuildStats* stats = nullptr;         ///< where to add work counters; null to skip
 };
 
-/// Parallel locally-ordered clustering: Walter et al.'s mutual-best-match merging (RT 2008,
-/// Sec. 3.3) done in rounds over a shared k-d tree, after the round-based scheme of the Galois
-/// agglomerative clustering benchmark, but exact and deterministic. Each round:
-///   1. every stale cluster searches its best match, in parallel (const k-d tree queries,
-///      in k-d leaf order for locality); stale are the clusters whose best match was merged
-///      away while a live cluster waits on them, and sleeping clusters (new ones, orphans
-///      nobody waits on) that a fresh answer points at -- or all sleeping ones when nothing
-///      else is left;
-///   2. every mutual best pair found among them is merged, in parallel, into output nodes
-///      given in the order of the pairs' smaller slot (clusters live in N reused slots);
-///   3. the k-d tree drops the merged clusters and takes the new ones in one parallel batch,
-///      or is rebuilt in parallel once it has shrunk enough or the batch is large.
-/// A cluster that was not stale keeps its best match: for a reducible dissimilarity no new
-/// cluster can beat it (CONTRIBUTING.md, condition R). Each round merges at least the globally
-/// smallest pair, so it terminates; only stale clusters can form new mutual pairs, so a round
-/// costs O(stale log stale) beyond its queries.
+/// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008,
+/// Sec. 3.3) run by many threads at once over a partitioned k-d tree, exact and deterministic.
+/// The build goes in phases. Each phase splits the active clusters by median cuts into spatial
+/// parts, each with its own k-d tree, and one task per part runs the sequential chain algorithm
+/// on its clusters with no lock. A chain may only use an answer that no cluster of another part
+/// beats: each part freezes its k-d bounds and keeps its clusters as the phase began, which the
+/// others search exactly, and by condition (R) every cluster a part holds later is a union of
+/// those, so none of them can beat the answer either. A cluster whose answer is beaten across a
+/// border is parked for the next phase, with every chain cluster waiting on it; the next phase
+/// cuts elsewhere. The phase ends once a thread would idle; phases that merge little halve the
+/// part count, down to one part, which is the sequential algorithm and finishes the build.
 ///
-/// Exactness and determinism: every merge joins a mutual best pair in the strict pair order,
-/// so the tree equals the greedy tree (same argument as the sequential builder). Every step's
-/// result is a function of the previous round's state only -- best matches are unique, every
-/// set is sorted before ids are handed out, the k-d tree's shape never changes an answer -- so node
-/// numbering, child order and heights are the same bit for bit for any thread count and any
-/// schedule. Runs in the caller's oneTBB task arena (honours tbb::global_control) and starts no
-/// threads of its own. O(N) queries on typical inputs (3.5 per element on random boxes, against
-/// the sequential chain's 2.7: perf/RESULTS.md) and O(N log N) other work; memory about 120
-/// bytes per element beyond the input. When every pair ties (all elements coincident) each
-/// round merges one pair: O(N^2) queries (tests/STABILITY.md, finding 1).
+/// Exactness: every merge joins a pair that is mutual best over all active clusters in the
+/// strict pair order, which by (R) stays so until merged: the greedy tree (CONTRIBUTING.md,
+/// "The parallel builder"). Determinism: the tree, a set of clusters and heights, is unique; the
+/// node arrays are then put in greedy merge order with the smaller element's child first
+/// (detail::tree_in_greedy_order), so numbering, child order and the bits of every height
+/// (D::distance of the same two summaries, exactly symmetric) are the same for every thread
+/// count, part count and schedule. On one thread there is one part: the sequential chain.
+/// Runs in the caller's oneTBB task arena (honours tbb::global_control); starts no threads.
+/// Work: the chains' O(N) queries (2.73 per element on 10^6 random boxes at one thread, 2.85 at
+/// two) plus border checks, and O(N log N) per phase for cuts and k-d builds, over O(log N)
+/// phases of shrinking size. Memory: 122 bytes per element at 10^6 boxes, input included.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {}) {
-        constexpr std::uint32_t none = 0xffffffffu;
-        const parallel::Schedule update_schedule{config.update_grain, config.perturb_seed};
-        detail::MergeState<D> state(elements);
+        detail::validate_elements<D>(elements);
         const std::size_t n = elements.size();
-        // Clusters live in N slots: a merge puts A+B in the slot of the smaller one and frees the
-        // other, so every per-cluster array (and the k-d tree's leaf map) has N entries, not 2N-1.
-        // node_of maps a slot to its cluster's output node.
-        KdTree<D> index = state.leaf_index(elements, config.index, &update_schedule, n);
-        std::vector<std::uint32_t> partner(n, none), node_of(n); // best match: a slot, or none
-        std::vector<std::uint8_t> alive(n, 1), stale_flag(n, 0);
-        // Who has slot X as best match: a lock-free list per slot, pushed during the queries,
-        // read when X is merged away. Its order is irrelevant: readers sort. A slot stays in the
-        // list it was pushed to until that list's cluster is merged (it re-queries only then, and
-        // it can only merge with that cluster), so reusing slots never breaks a live list.
-        std::vector<std::atomic<std::uint32_t>> watcher_head(n);
-        std::vector<std::uint32_t> watcher_next(n, none);
-        parallel::for_chunks(0, n, update_schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
-                watcher_head[i].store(none, std::memory_order_relaxed);
-                node_of[i] = static_cast<std::uint32_t>(i);
-            }
-        });
-        std::vector<std::uint32_t> stale(n);
-        for (std::uint32_t i = 0; i < n; ++i) stale[i] = i;
-
+        const std::size_t threads = parallel::concurrency();
+        std::size_t part_count = config.parts ? config.parts : threads <= 1 ? 1 : config.parts_per_thread * threads;
+        Phase<D> phase{elements, {}, {}, std::vector<ClusterNode>(n - 1), 0};
+        std::size_t active = n;
         std::mutex stats_mutex;
-        std::size_t active = n, rounds = 0;
-        std::vector<std::uint32_t> dormant; // may hold slots that were woken or merged since
-        std::vector<std::uint32_t> removed;
-        std::vector<typename KdTree<D>::Entry> inserted;
-        auto watched = [&](std::uint32_t x) { // does a live cluster have x as its best match?
-            for (std::uint32_t w = watcher_head[x].load(std::memory_order_acquire); w != none; w = watcher_next[w])
-                if (alive[w] && partner[w] == x) return true;
-            return false;
-        };
-        while (active > 1) {
-            ++rounds;
-            const std::uint64_t perturb = config.perturb_seed ? config.perturb_seed + rounds : 0;
-            const parallel::Schedule query_schedule{config.query_grain, perturb};
-            const parallel::Schedule round_schedule{config.update_grain, perturb};
-            if (stale.empty()) {
-                // Nobody is waiting on anybody: every dormant cluster answers (each needs at
-                // least one query before it can merge anyway).
-                for (std::uint32_t x : dormant)
-                    if (alive[x] && partner[x] == none) stale.push_back(x);
-                dormant.clear();
-                // Two or more live clusters and none to ask would loop for ever: a bug, not input.
-                if (stale.empty()) throw InternalError("parallel locally-ordered: no cluster left to query");
-            }
-            // Only the set of stale clusters matters, not its order: query them in k-d leaf
-            // order, so consecutive queries walk the same part of the tree (cache locality).
-            parallel::sort(stale.begin(), stale.end(), [&](std::uint32_t a, std::uint32_t b) {
-                const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
-                return la != lb ? la < lb : a < b;
-            });
-            stale.erase(std::unique(stale.begin(), stale.end()), stale.end());
-
-            // 1. Best matches of the stale clusters.
-            parallel::for_chunks(0, stale.size(), query_schedule, [&](std::size_t b, std::size_t e) {
-                BuildStats local;
-                for (std::size_t i = b; i < e; ++i) {
-                    const std::uint32_t x = stale[i];
-                    const std::uint32_t p = index.best_match(x, index.entry(x).summary, &local).partner;
-                    partner[x] = p;
-                    stale_flag[x] = 1;
-                    std::atomic<std::uint32_t>& head = watcher_head[p];
-                    std::uint32_t old = head.load(std::memory_order_relaxed);
-                    do watcher_next[x] = old;
-                    while (!head.compare_exchange_weak(old, x, std::memory_order_release, std::memory_order_relaxed));
-                }
-                add_stats(config.stats, local, stats_mutex);
-            });
-
-            // 2. Mutual pairs among them, each recorded once and ordered by the smaller slot, and
-            //    the dormant clusters they point at, which answer next round.
-            const auto pairs = collect<std::pair<std::uint32_t, std::uint32_t>>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
-                const std::uint32_t p = partner[x];
-                if (partner[p] == x && (x < p || !stale_flag[p])) out.push_back({std::min(x, p), std::max(x, p)});
-            });
-            std::vector<std::uint32_t> next = collect<std::uint32_t>(stale, round_schedule, [&](std::uint32_t x, auto& out) {
-                if (partner[partner[x]] == none) out.push_back(partner[x]);
-            });
-            parallel::for_chunks(0, stale.size(), round_schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; ++i) stale_flag[stale[i]] = 0;
-            });
-
-            // 3. Merge them into consecutive new output nodes, each in the slot of the pair's
-            //    first member; the new clusters start dormant. d is recomputed with the same
-            //    arguments as the query's, so it is the same value bit for bit.
-            const std::uint32_t first_new = state.next_id;
-            removed.resize(2 * pairs.size());
-            inserted.resize(pairs.size());
-            parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t k = b; k < e; ++k) {
-                    const auto [a, c] = pairs[k];
-                    const auto& ea = index.entry(a);
-                    const auto& ec = index.entry(c);
-                    const auto node = static_cast<std::uint32_t>(first_new + k);
-                    state.record(node, node_of[a], node_of[c], D::distance(ea.summary, ec.summary));
-                    inserted[k] = state.joined(ea, ec, a);
-                    removed[2 * k] = a;
-                    removed[2 * k + 1] = c;
-                    node_of[a] = node;
-                    partner[a] = none;
-                    alive[c] = 0;
+        for (std::uint64_t round = 1; active > 1; ++round) {
+            const std::size_t most = std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
+            part_count = std::min(part_count, most);
+            const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + round : 0};
+            std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
+            // Once fewer parts are left running than there are threads, the phase ends: a
+            // thread would idle, and the next phase's cut shares the rest out again. The parts
+            // stopped then keep every merge they made, which were all exact.
+            std::atomic<std::size_t> running{parts.size()};
+            std::atomic<bool> stop{false};
+            parallel::for_chunks(0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+                for (std::size_t p = b; p < e; ++p) {
+                    BuildStats local;
+                    if (run_chains(phase, parts, p, stop, &local) && running.fetch_sub(1) - 1 < threads)
+                        stop.store(true, std::memory_order_relaxed);
+                    if (config.stats) {
+                        std::lock_guard lock(stats_mutex);
+                        add(*config.stats, local);
+                    }
                 }
             });
-            state.next_id = static_cast<std::uint32_t>(first_new + pairs.size());
-            active -= pairs.size();
-            if (config.stats) config.stats->merges += pairs.size();
-
-            // 4. Clusters whose best match was merged away: they answer next round if a live
-            //    cluster waits on them, and go dormant otherwise. Then the new clusters' slots
-            //    start with empty watcher lists.
-            const std::vector<std::uint32_t> orphans = collect<std::uint32_t>(pairs, round_schedule, [&](const auto& pair, auto& out) {
-                for (std::uint32_t dead : {pair.first, pair.second})
-                    for (std::uint32_t w = watcher_head[dead].load(std::memory_order_acquire); w != none; w = watcher_next[w])
-                        if (alive[w] && partner[w] == dead) out.push_back(w);
-            });
-            parallel::for_chunks(0, pairs.size(), round_schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t k = b; k < e; ++k) watcher_head[pairs[k].first].store(none, std::memory_order_relaxed);
-            });
-            std::vector<std::uint8_t> orphan_watched(orphans.size());
-            parallel::for_chunks(0, orphans.size(), round_schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; ++i) orphan_watched[i] = watched(orphans[i]);
-            });
-            for (std::size_t i = 0; i < orphans.size(); ++i) {
-                partner[orphans[i]] = none;
-                (orphan_watched[i] ? next : dormant).push_back(orphans[i]);
-            }
-            for (const auto& pair : pairs) dormant.push_back(pair.first);
-            stale = std::move(next); // sorted and deduplicated at the start of the next round
-
-            // 5. The k-d tree follows.
-            if (active > 1 && !pairs.empty()) index.update(removed, inserted, round_schedule, config.stats);
+            const std::size_t before = active;
+            active = gather(phase, parts, schedule);
+            if (config.stats) ++config.stats->phases;
+            if (double(before - active) < config.min_phase_progress * double(before))
+                part_count = std::max<std::size_t>(1, part_count / 2);
         }
-        if (state.next_id != state.id_count()) throw InternalError("parallel locally-ordered ended with merges missing");
-        return std::move(state.tree);
+        if (phase.made != n - 1) throw InternalError("parallel locally-ordered ended with merges missing");
+        if (config.stats) config.stats->merges += n - 1;
+        return detail::tree_in_greedy_order(n, std::move(phase.merges), parallel::Schedule{2048, config.perturb_seed});
     }
 
 private:
-    static void add_stats(BuildStats* total, const BuildStats& local, std::mutex& mutex) {
-        if (!total) return;
-        std::lock_guard lock(mutex);
-        total->best_match_queries += local.best_match_queries;
-        total->nodes_visited += local.nodes_visited;
-        total->distance_evaluations += local.distance_evaluations;
+    /// What every phase shares: its clusters, the record of all merges so far, and `order`,
+    /// the clusters' positions by part (in each part's k-d leaf order once the part is built),
+    /// through which the parts read each other's frozen entries.
+    template <class D>
+    struct Phase {
+        using Entry = typename KdTree<D>::Entry;
+        std::span<const typename D::Element> elements; ///< the first phase's clusters are these leaves
+        std::vector<Entry> entries;                    ///< later phases' clusters, left over by the one before
+        std::vector<std::uint32_t> order;
+        std::vector<ClusterNode> merges; ///< merge k is output node N + k, children by cluster id
+        std::size_t made = 0;            ///< merges recorded so far
+
+        [[nodiscard]] bool leaves() const { return entries.empty(); }
+        [[nodiscard]] Entry entry(std::uint32_t i) const {
+            return leaves() ? detail::MergeState<D>::leaf(elements, i) : entries[i];
+        }
+        [[nodiscard]] std::uint32_t id(std::uint32_t i) const { return leaves() ? i : entries[i].id; }
+    };
+
+    /// One spatial part of a phase: the clusters order[begin, begin + size). They have local
+    /// ids: 0..size-1 for those it starts with (source_of gives their position in the phase),
+    /// size.. for the merges it makes, whose records go to merges[scratch..] (a range no other
+    /// part writes) with local child ids until gather() renames and packs them.
+    template <class D>
+    struct Part {
+        KdTree<D> index;
+        typename KdTree<D>::Bounds frozen; ///< the index's bounds at the start of the phase
+        std::vector<std::uint32_t> source_of;
+        std::vector<std::uint32_t> starts; ///< chain starts: the local ids in k-d leaf order
+        std::size_t begin = 0;
+        std::uint32_t size = 0;
+        std::uint32_t merges = 0;
+        std::size_t scratch = 0;
+    };
+
+    static void add(BuildStats& total, const BuildStats& part) {
+        total.best_match_queries += part.best_match_queries;
+        total.nodes_visited += part.nodes_visited;
+        total.distance_evaluations += part.distance_evaluations;
+        total.chain_steps += part.chain_steps;
+        total.rebuilds += part.rebuilds;
     }
 
-    /// Runs emit(item, out), which calls out.push_back, over `items` in parallel and returns what it emitted in item order:
-    /// the same output for any schedule. Two passes (count, then write in place), so the output
-    /// is never held twice.
-    template <class Out, class Item, class Emit>
-    static std::vector<Out> collect(const std::vector<Item>& items, const parallel::Schedule& schedule, Emit&& emit) {
-        struct Counter {
-            std::size_t size = 0;
-            void push_back(const Out&) { ++size; }
+    /// Splits the phase's `active` clusters into `count` parts by recursive median cuts on the
+    /// widest key axis (ties by smallest element: a function of the clusters only), builds each
+    /// part's k-d tree and, when there are several, freezes its bounds and writes its clusters
+    /// into phase.order in the tree's leaf order, where the other parts find them.
+    template <class D>
+    static std::vector<Part<D>> cut(Phase<D>& phase, std::size_t active, std::size_t count, const Config& config,
+                                    const parallel::Schedule& schedule) {
+        using Entry = typename KdTree<D>::Entry;
+        std::vector<std::uint32_t>& order = phase.order;
+        order.resize(active);
+        for (std::uint32_t i = 0; i < active; ++i) order[i] = i;
+        auto key = [&](std::uint32_t i, std::size_t axis) {
+            return double(phase.leaves() ? D::key(D::leaf(phase.elements[i]), axis) : D::key(phase.entries[i].summary, axis));
         };
-        struct Writer {
-            Out* next;
-            void push_back(const Out& value) { *next++ = value; }
+        auto smallest = [&](std::uint32_t i) { return phase.leaves() ? i : phase.entries[i].min_element; };
+        std::vector<std::size_t> bounds(count + 1);
+        bounds[count] = active;
+        auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
+            bounds[first] = begin;
+            if (parts == 1) return;
+            std::size_t axis = 0;
+            double widest = -1;
+            for (std::size_t k = 0; k < D::key_dimension; ++k) {
+                double lo = key(order[begin], k), hi = lo;
+                for (std::size_t i = begin + 1; i < end; ++i) {
+                    lo = std::min(lo, key(order[i], k));
+                    hi = std::max(hi, key(order[i], k));
+                }
+                if (hi - lo > widest) {
+                    widest = hi - lo;
+                    axis = k;
+                }
+            }
+            const std::size_t left_parts = parts / 2;
+            const std::size_t mid = begin + (end - begin) * left_parts / parts;
+            std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
+                             order.begin() + std::ptrdiff_t(end), [&](std::uint32_t a, std::uint32_t b) {
+                                 const double ka = key(a, axis), kb = key(b, axis);
+                                 return ka < kb || (ka == kb && smallest(a) < smallest(b));
+                             });
+            parallel::invoke([&] { self(self, begin, mid, first, left_parts); },
+                             [&] { self(self, mid, end, first + left_parts, parts - left_parts); });
         };
-        const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
-        const std::size_t chunks = (items.size() + grain - 1) / grain;
-        std::vector<std::size_t> offset(chunks + 1, 0);
-        const parallel::Schedule per_chunk{1, schedule.perturb_seed};
-        parallel::for_chunks(0, chunks, per_chunk, [&](std::size_t b, std::size_t e) {
-            for (std::size_t c = b; c < e; ++c) {
-                Counter counter;
-                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i) emit(items[i], counter);
-                offset[c + 1] = counter.size;
+        split(split, 0, active, 0, count);
+
+        std::vector<Part<D>> parts;
+        parts.reserve(count);
+        std::size_t scratch = phase.made;
+        for (std::size_t p = 0; p < count; ++p) {
+            const auto size = static_cast<std::uint32_t>(bounds[p + 1] - bounds[p]);
+            parts.push_back({KdTree<D>(2 * std::size_t(size) - 1, config.index), {}, {}, {}, bounds[p], size, 0, scratch});
+            scratch += size - 1;
+        }
+        parallel::for_chunks(0, count, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+            for (std::size_t p = b; p < e; ++p) {
+                Part<D>& part = parts[p];
+                std::vector<Entry> local(part.size);
+                part.source_of.assign(order.begin() + std::ptrdiff_t(part.begin), order.begin() + std::ptrdiff_t(part.begin + part.size));
+                for (std::uint32_t i = 0; i < part.size; ++i) {
+                    local[i] = phase.entry(part.source_of[i]);
+                    local[i].id = i;
+                }
+                // A lone part has the whole arena to itself: build its tree in parallel then.
+                part.index.build(std::move(local), count == 1 ? &schedule : nullptr);
+                part.starts.reserve(part.size);
+                std::size_t position = part.begin;
+                part.index.for_each([&](const Entry& entry) {
+                    part.starts.push_back(entry.id);
+                    order[position++] = part.source_of[entry.id];
+                });
+                if (count > 1) part.frozen = part.index.bounds();
             }
         });
-        for (std::size_t c = 0; c < chunks; ++c) offset[c + 1] += offset[c];
-        std::vector<Out> out(offset[chunks]);
-        parallel::for_chunks(0, chunks, per_chunk, [&](std::size_t b, std::size_t e) {
-            for (std::size_t c = b; c < e; ++c) {
-                Writer writer{out.data() + offset[c]};
-                for (std::size_t i = c * grain; i < std::min(items.size(), (c + 1) * grain); ++i) emit(items[i], writer);
+        return parts;
+    }
+
+    /// The sequential chain algorithm (LocallyOrderedBuilder) on part p, except that an answer
+    /// a frozen cluster of another part could beat stops the chain: its clusters are parked for
+    /// the next phase, and so is any cluster whose best match is parked. Returns false when
+    /// `stop` ended it first (never for a lone part, which always finishes the build).
+    template <class D>
+    static bool run_chains(Phase<D>& phase, std::vector<Part<D>>& parts, std::size_t p, const std::atomic<bool>& stop,
+                           BuildStats* stats) {
+        using Entry = typename KdTree<D>::Entry;
+        Part<D>& part = parts[p];
+        KdTree<D>& index = part.index;
+        const std::uint32_t size = part.size;
+        const bool alone = parts.size() == 1;
+        auto beatable = [&](const typename D::Summary& summary, const Candidate<typename D::Scalar>& best) {
+            for (std::size_t q = 0; q < parts.size(); ++q) {
+                if (q == p) continue;
+                const std::size_t begin = parts[q].begin;
+                auto beats = [&](std::uint32_t k) {
+                    const std::uint32_t source = phase.order[begin + k];
+                    const auto d = phase.leaves() ? D::distance(summary, D::leaf(phase.elements[source]))
+                                                  : D::distance(summary, phase.entries[source].summary);
+                    const std::uint32_t min_element = phase.leaves() ? source : phase.entries[source].min_element;
+                    return Candidate<typename D::Scalar>{d, min_element}.better_than(best);
+                };
+                if (parts[q].frozen.may_hold_better(summary, best, beats)) return true;
+            }
+            return false;
+        };
+        std::vector<std::uint8_t> parked(2 * std::size_t(size) - 1, 0);
+        std::size_t next_start = 0;
+        std::uint32_t next_local = size, merged_cursor = size;
+        std::vector<std::uint32_t> chain;
+        auto park_chain = [&] {
+            for (std::uint32_t c : chain) parked[c] = 1;
+            chain.clear();
+        };
+        auto available = [&](std::uint32_t c) { return index.contains(c) && !parked[c]; };
+        for (;;) {
+            if (!alone && stop.load(std::memory_order_relaxed)) return false;
+            if (chain.empty()) {
+                while (next_start < size && !available(part.starts[next_start])) ++next_start;
+                while (next_start == size && merged_cursor < next_local && !available(merged_cursor)) ++merged_cursor;
+                if (next_start < size) chain.push_back(part.starts[next_start]);
+                else if (merged_cursor < next_local) chain.push_back(merged_cursor);
+                else return true;
+            }
+            const std::uint32_t a = chain.back();
+            const Entry& entry = index.entry(a);
+            const auto best = index.best_match(a, entry.summary, stats);
+            if (!best.found()) { // a is this part's last cluster
+                if (!alone) park_chain();
+                return true;
+            }
+            if (parked[best.partner] || (!alone && beatable(entry.summary, best))) {
+                park_chain();
+                continue;
+            }
+            if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
+                chain.pop_back();
+                chain.pop_back();
+                const std::uint32_t merged = next_local++;
+                const Entry& partner = index.entry(best.partner);
+                phase.merges[part.scratch + (merged - size)] = {best.partner, a, static_cast<double>(best.d)};
+                const Entry joined = detail::MergeState<D>::joined(partner, entry, merged);
+                index.remove(a, stats);
+                index.remove(best.partner, stats);
+                index.insert(joined);
+                ++part.merges;
+                continue;
+            }
+            chain.push_back(best.partner);
+            if (stats) ++stats->chain_steps;
+            if (chain.size() > index.size())
+                throw InternalError("locally-ordered chain of " + std::to_string(chain.size()) + " exceeds the " +
+                                    std::to_string(index.size()) +
+                                    " active clusters of its part: the dissimilarity is not reducible as computed");
+        }
+    }
+
+    /// Ends a phase: renames every part's merge records to cluster ids (the parts' merges in
+    /// part order, each part's in its order), packs them after the merges already made, and
+    /// makes the clusters still active the next phase's. Returns how many there are.
+    template <class D>
+    static std::size_t gather(Phase<D>& phase, std::vector<Part<D>>& parts, const parallel::Schedule& schedule) {
+        const std::size_t n = phase.elements.size();
+        std::vector<std::size_t> first_merge(parts.size()), first_left(parts.size() + 1, 0);
+        std::size_t next = phase.made;
+        for (std::size_t p = 0; p < parts.size(); ++p) {
+            first_merge[p] = next;
+            next += parts[p].merges;
+            first_left[p + 1] = first_left[p] + (parts[p].size - parts[p].merges);
+        }
+        auto global = [&](std::size_t p, NodeIndex local) {
+            const Part<D>& part = parts[p];
+            return local < part.size ? phase.id(part.source_of[local])
+                                     : static_cast<NodeIndex>(n + first_merge[p] + (local - part.size));
+        };
+        // In place, in part order: a record only moves down, and never over one not yet read.
+        for (std::size_t p = 0; p < parts.size(); ++p)
+            for (std::uint32_t k = 0; k < parts[p].merges; ++k) {
+                ClusterNode node = phase.merges[parts[p].scratch + k];
+                node.left = global(p, node.left);
+                node.right = global(p, node.right);
+                phase.merges[first_merge[p] + k] = node;
+            }
+        phase.made = next;
+        std::vector<typename KdTree<D>::Entry> left(first_left.back());
+        parallel::for_chunks(0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+            for (std::size_t p = b; p < e; ++p) {
+                std::size_t out = first_left[p];
+                parts[p].index.for_each([&](const auto& entry) {
+                    left[out++] = {entry.summary, global(p, entry.id), entry.min_element};
+                });
+                parts[p] = Part<D>{KdTree<D>(0), {}, {}, {}, 0, 0, 0, 0}; // memory back before the next cut
             }
         });
-        return out;
+        phase.entries = std::move(left);
+        phase.order = std::vector<std::uint32_t>();
+        return phase.entries.size();
     }
 };
 

@@ -14,6 +14,7 @@ struct BuildStats {
     std::uint64_t chain_steps = 0;          ///< pushes onto a nearest-neighbour chain
     std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
     std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
+    std::uint64_t phases = 0;               ///< phases of the parallel builder (cut, chains, gather)
 };
 
 } // namespace agglo

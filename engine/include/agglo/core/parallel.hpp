@@ -13,9 +13,11 @@
 
 #ifndef AGGLO_PARALLEL_STD_THREADS
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
 #endif
 
 namespace agglo::parallel {
@@ -77,6 +79,9 @@ void for_chunks(std::size_t begin, std::size_t end, const Schedule& schedule, Bo
     if (error) std::rethrow_exception(error);
 }
 
+/// Threads a parallel loop may use here: the worker count of this backend.
+inline std::size_t concurrency() { return std_thread_count(); }
+
 template <class F, class G>
 void invoke(F&& f, G&& g) {
     std::exception_ptr error;
@@ -114,6 +119,13 @@ void for_chunks(std::size_t begin, std::size_t end, const Schedule& schedule, Bo
                           detail::perturb(schedule, r.begin());
                           body(r.begin(), r.end());
                       });
+}
+
+/// Threads a parallel loop may use here: the calling thread's task arena, capped by
+/// tbb::global_control's max_allowed_parallelism.
+inline std::size_t concurrency() {
+    const auto arena = static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
+    return std::min(arena, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 }
 
 /// Runs f and g, possibly in parallel, in the calling thread's task arena.

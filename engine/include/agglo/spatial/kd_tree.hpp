@@ -22,7 +22,6 @@ namespace agglo {
 struct KdTreeConfig {
     std::uint32_t leaf_size = 16;  ///< entries per leaf at (re)build time; 16 beat 8 by 5-10%
     double rebuild_fraction = 0.5; ///< rebuild once live entries drop below this share of the last build
-    double batch_rebuild_fraction = 0.25; ///< update() rebuilds instead when a batch removes more than this share
 };
 
 /// A k-d tree over the keys of active clusters, after Walter et al. (RT 2008, Sec. 3.1): median
@@ -45,7 +44,7 @@ struct KdTreeConfig {
 /// builders keep (entry()).
 /// Cost: build O(n log n); insert and remove O(depth + leaf); a query typically visits
 /// O(log n) nodes. Thread safety: const queries may run concurrently; mutation may not, but
-/// build() and update() given a parallel::Schedule parallelise internally (oneTBB patterns,
+/// build() given a parallel::Schedule parallelises internally (oneTBB patterns,
 /// caller's task arena). The answers of best_match never depend on the tree's shape, so
 /// parallel and sequential construction give the same results.
 template <Dissimilarity D>
@@ -131,87 +130,7 @@ public:
             refit_internal(n);
         if (live_ > 0 && double(live_) < config_.rebuild_fraction * double(built_size_)) {
             if (stats) ++stats->rebuilds;
-            rebuild_with({}, nullptr);
-        }
-    }
-
-    /// Removes the clusters `removed` and adds `inserted` in one batch, parallel over the leaves
-    /// they touch; rebuilds (in parallel) instead once the tree has shrunk below
-    /// rebuild_fraction of its last build, or when the batch removes more than
-    /// batch_rebuild_fraction of the entries (cheaper then, and it needs no change list). Same
-    /// content as the single-entry calls. An inserted id may be one that the batch removes.
-    void update(std::span<const std::uint32_t> removed, std::span<const Entry> inserted,
-                const parallel::Schedule& schedule, BuildStats* stats = nullptr) {
-        const std::size_t after = live_ - removed.size() + inserted.size();
-        for (std::uint32_t id : removed)
-            if (leaf_of_[id] == no_leaf) throw InternalError("k-d tree: removing a cluster it does not hold");
-        if (nodes_.empty() || after == 0 || double(after) < config_.rebuild_fraction * double(built_size_) ||
-            double(removed.size()) > config_.batch_rebuild_fraction * double(live_)) {
-            for (std::uint32_t id : removed) leaf_of_[id] = no_leaf;
-            if (stats && !nodes_.empty()) ++stats->rebuilds;
-            rebuild_with(inserted, &schedule);
-            return;
-        }
-        // Every change as (leaf, index into `removed` or `inserted`), grouped by leaf, so one
-        // task owns each touched leaf.
-        struct Change {
-            std::uint32_t leaf;
-            std::uint32_t index;
-            bool insert;
-        };
-        std::vector<Change> changes(removed.size() + inserted.size());
-        std::vector<std::uint32_t> inserted_leaf(inserted.size());
-        parallel::for_chunks(0, removed.size(), schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i)
-                changes[i] = {leaf_of_[removed[i]], static_cast<std::uint32_t>(i), false};
-        });
-        parallel::for_chunks(0, inserted.size(), schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
-                inserted_leaf[i] = descend(inserted[i].summary);
-                changes[removed.size() + i] = {inserted_leaf[i], static_cast<std::uint32_t>(i), true};
-            }
-        });
-        parallel::sort(changes.begin(), changes.end(), [](const Change& a, const Change& b) {
-            return a.leaf != b.leaf ? a.leaf < b.leaf : (a.insert != b.insert ? !a.insert : a.index < b.index);
-        });
-        std::vector<std::size_t> group_starts;
-        for (std::size_t i = 0; i < changes.size(); ++i)
-            if (i == 0 || changes[i].leaf != changes[i - 1].leaf) group_starts.push_back(i);
-        group_starts.push_back(changes.size());
-        parallel::Schedule per_leaf = schedule;
-        per_leaf.grain = std::max<std::size_t>(1, schedule.grain / 16);
-        parallel::for_chunks(0, group_starts.size() - 1, per_leaf, [&](std::size_t b, std::size_t e) {
-            for (std::size_t g = b; g < e; ++g) {
-                Leaf& leaf = leaves_[changes[group_starts[g]].leaf];
-                for (std::size_t c = group_starts[g]; c < group_starts[g + 1]; ++c) {
-                    const Change& change = changes[c];
-                    if (change.insert) push(leaf, inserted[change.index]);
-                    else erase(leaf, removed[change.index]);
-                }
-                refit_leaf(leaf.node);
-            }
-        });
-        // The leaf map last, removals first: an inserted id may be one removed in this batch.
-        parallel::for_chunks(0, removed.size(), schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) leaf_of_[removed[i]] = no_leaf;
-        });
-        parallel::for_chunks(0, inserted.size(), schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) leaf_of_[inserted[i].id] = inserted_leaf[i];
-        });
-        live_ = after;
-        // Ancestors of touched leaves, refitted bottom-up: nodes are laid out in pre-order, so
-        // a parent always has a smaller index than its children.
-        std::vector<std::uint32_t> dirty;
-        for (std::size_t g = 0; g + 1 < group_starts.size(); ++g)
-            for (std::uint32_t n = nodes_[leaves_[changes[group_starts[g]].leaf].node].parent;
-                 n != no_node_index && !nodes_[n].dirty; n = nodes_[n].parent) {
-                nodes_[n].dirty = true;
-                dirty.push_back(n);
-            }
-        std::sort(dirty.begin(), dirty.end(), std::greater<>());
-        for (std::uint32_t n : dirty) {
-            refit_internal(n);
-            nodes_[n].dirty = false;
+            rebuild();
         }
     }
 
@@ -268,6 +187,16 @@ public:
         return best;
     }
 
+    /// A frozen copy of the node bounds, without the entries: with the entries the tree held when
+    /// it was taken, which the caller keeps (named by their position in for_each order then), it
+    /// answers whether one of them -- or any union of them, by condition (R) of CONTRIBUTING.md --
+    /// could beat a candidate, while the tree itself goes on changing. The parallel builder
+    /// guards the borders between its parts with it. Taking one is O(nodes); const queries may
+    /// run concurrently.
+    class Bounds;
+
+    [[nodiscard]] Bounds bounds() const;
+
     /// Calls f(entry) for every live entry, in leaf order.
     template <class F>
     void for_each(F&& f) const {
@@ -293,7 +222,6 @@ private:
         std::uint32_t leaf_or_right = no_leaf; ///< index into leaves_ for a leaf, else the right child
         std::uint8_t axis = 0;
         bool is_leaf = false;
-        bool dirty = false;                    ///< scratch flag of update()
     };
     struct Leaf {
         std::uint32_t begin = 0;      ///< first pool slot owned
@@ -336,13 +264,6 @@ private:
         return double(D::key(summary, node.axis)) < double(node.split) ? n + 1 : node.leaf_or_right;
     }
 
-    /// Leaf that insert() would put a cluster with this summary in.
-    [[nodiscard]] std::uint32_t descend(const Summary& summary) const {
-        std::uint32_t n = 0;
-        while (!nodes_[n].is_leaf) n = child_for(nodes_[n], n, summary);
-        return nodes_[n].leaf_or_right;
-    }
-
     static void widen(Node& node, const Entry& e) {
         node.bound = node.live > 0 ? D::join(node.bound, D::bound(e.summary)) : D::bound(e.summary);
         node.min_element = node.live > 0 ? std::min(node.min_element, e.min_element) : e.min_element;
@@ -372,9 +293,9 @@ private:
         }
     }
 
-    /// Rebuilds over the entries still mapped to a leaf plus `inserted`, compacting the pool in
-    /// place: leaves own increasing pool ranges, so every live entry moves down or stays.
-    void rebuild_with(std::span<const Entry> inserted, const parallel::Schedule* schedule) {
+    /// Rebuilds over the entries still mapped to a leaf, compacting the pool in place: leaves
+    /// own increasing pool ranges, so every live entry moves down or stays.
+    void rebuild() {
         std::vector<Entry> spilled;
         std::size_t kept = 0;
         for (Leaf& leaf : leaves_) {
@@ -388,8 +309,7 @@ private:
         leaves_.clear();
         pool_.resize(kept);
         pool_.insert(pool_.end(), spilled.begin(), spilled.end());
-        pool_.insert(pool_.end(), inserted.begin(), inserted.end());
-        build(std::move(pool_), schedule);
+        build(std::move(pool_));
     }
 
     /// Node count of the subtree built over m entries: the median split makes the sizes of one
@@ -479,5 +399,55 @@ private:
     std::size_t built_size_ = 0;
     std::size_t live_ = 0;
 };
+
+template <Dissimilarity D>
+class KdTree<D>::Bounds {
+public:
+    Bounds() = default;
+
+    /// True when a frozen entry beats `best` in the strict pair order: `beats(k)` says whether
+    /// the k-th one (for_each order when the copy was taken) does. Nodes are skipped by the same
+    /// rule as in best_match, so only leaves that could hold a winner are asked about.
+    template <class Beats>
+    [[nodiscard]] bool may_hold_better(const Summary& query, const Candidate<Scalar>& best, Beats&& beats) const {
+        if (nodes_.empty() || nodes_[0].live == 0) return false;
+        std::array<std::uint32_t, max_depth + 2> stack;
+        std::size_t top = 0;
+        stack[top++] = 0;
+        while (top > 0) {
+            const std::uint32_t n = stack[--top];
+            const Node& node = nodes_[n];
+            if (!Candidate<Scalar>{D::lower_bound(query, node.bound), node.min_element}.better_than(best)) continue;
+            if (node.is_leaf) {
+                const std::uint32_t first = first_[node.leaf_or_right], end = first_[node.leaf_or_right + 1];
+                for (std::uint32_t k = first; k < end; ++k)
+                    if (beats(k)) return true;
+                continue;
+            }
+            for (std::uint32_t child : {node.leaf_or_right, n + 1})
+                if (nodes_[child].live > 0) stack[top++] = child;
+        }
+        return false;
+    }
+
+private:
+    friend class KdTree;
+    std::vector<Node> nodes_;
+    std::vector<std::uint32_t> first_; ///< per leaf, the for_each position of its first entry; one more at the end
+};
+
+template <Dissimilarity D>
+typename KdTree<D>::Bounds KdTree<D>::bounds() const {
+    Bounds frozen;
+    frozen.nodes_ = nodes_;
+    frozen.first_.resize(leaves_.size() + 1);
+    std::uint32_t position = 0;
+    for (std::size_t i = 0; i < leaves_.size(); ++i) {
+        frozen.first_[i] = position;
+        position += leaves_[i].count + static_cast<std::uint32_t>(leaves_[i].overflow.size());
+    }
+    frozen.first_[leaves_.size()] = position;
+    return frozen;
+}
 
 } // namespace agglo
