@@ -2,7 +2,8 @@
 // LocallyOrderedBuilder, SurfaceArea on random triangles and on the default scene. Thread
 // counts are oneTBB task arenas (the builders never start threads). Repetitions are
 // interleaved at random so a slow phase of the shared machine hits every variant alike; ratios
-// are taken from medians of one run (perf/RESULTS.md, perf/parallel_ratios.py).
+// are taken from medians of 9 repetitions in one run (perf/RESULTS.md, perf/parallel_ratios.py):
+// this machine is shared, and single runs spread by 5-10%.
 
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
@@ -70,9 +71,9 @@ void bm_parallel(benchmark::State& state) {
 } // namespace
 
 BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(5)->ReportAggregatesOnly(true);
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(bm_parallel)->ArgNames({"N", "threads"})
     ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(5)->ReportAggregatesOnly(true);
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -117,9 +118,10 @@ private:
     /// One spatial part of a phase: the clusters order[begin, begin + size). They have local
     /// ids: 0..size-1 for those it starts with (source_of gives their position in the phase),
     /// size.. for the merges it makes, whose records go to merges[scratch..] (a range no other
-    /// part writes) with local child ids until gather() renames and packs them.
+    /// part writes) with local child ids until gather() renames and packs them. Cache-line
+    /// aligned: a part's task writes its own tree while the others read its frozen fields.
     template <class D>
-    struct Part {
+    struct alignas(64) Part {
         KdTree<D> index;
         typename KdTree<D>::Bounds frozen; ///< the index's bounds at the start of the phase
         std::vector<std::uint32_t> source_of;
@@ -158,26 +160,52 @@ private:
         auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
             bounds[first] = begin;
             if (parts == 1) return;
+            // The key range per axis, one pass, per chunk in parallel (min and max are exact,
+            // so the chunking cannot change the result).
+            constexpr std::size_t dims = D::key_dimension;
+            const std::size_t grain = std::max<std::size_t>(1, schedule.grain), chunks = (end - begin + grain - 1) / grain;
+            std::vector<double> lo(chunks * dims, std::numeric_limits<double>::infinity());
+            std::vector<double> hi(chunks * dims, -std::numeric_limits<double>::infinity());
+            parallel::for_chunks(0, chunks, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+                for (std::size_t c = b; c < e; ++c)
+                    for (std::size_t i = begin + c * grain; i < std::min(end, begin + (c + 1) * grain); ++i)
+                        for (std::size_t k = 0; k < dims; ++k) {
+                            const double v = key(order[i], k);
+                            lo[c * dims + k] = std::min(lo[c * dims + k], v);
+                            hi[c * dims + k] = std::max(hi[c * dims + k], v);
+                        }
+            });
             std::size_t axis = 0;
             double widest = -1;
-            for (std::size_t k = 0; k < D::key_dimension; ++k) {
-                double lo = key(order[begin], k), hi = lo;
-                for (std::size_t i = begin + 1; i < end; ++i) {
-                    lo = std::min(lo, key(order[i], k));
-                    hi = std::max(hi, key(order[i], k));
+            for (std::size_t k = 0; k < dims; ++k) {
+                double l = lo[k], h = hi[k];
+                for (std::size_t c = 1; c < chunks; ++c) {
+                    l = std::min(l, lo[c * dims + k]);
+                    h = std::max(h, hi[c * dims + k]);
                 }
-                if (hi - lo > widest) {
-                    widest = hi - lo;
+                if (h - l > widest) {
+                    widest = h - l;
                     axis = k;
                 }
             }
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
-            std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
-                             order.begin() + std::ptrdiff_t(end), [&](std::uint32_t a, std::uint32_t b) {
-                                 const double ka = key(a, axis), kb = key(b, axis);
-                                 return ka < kb || (ka == kb && smallest(a) < smallest(b));
-                             });
+            // The median by key, ties by smallest element, on a flat copy of the keys (not
+            // looked up through `order` at every comparison).
+            struct Keyed {
+                double key;
+                std::uint32_t smallest, cluster;
+                [[nodiscard]] bool operator<(const Keyed& o) const { return key < o.key || (key == o.key && smallest < o.smallest); }
+            };
+            std::vector<Keyed> keyed(end - begin);
+            parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) keyed[i - begin] = {key(order[i], axis), smallest(order[i]), order[i]};
+            });
+            std::nth_element(keyed.begin(), keyed.begin() + std::ptrdiff_t(mid - begin), keyed.end());
+            parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) order[i] = keyed[i - begin].cluster;
+            });
+            keyed = std::vector<Keyed>();
             parallel::invoke([&] { self(self, begin, mid, first, left_parts); },
                              [&] { self(self, mid, end, first + left_parts, parts - left_parts); });
         };
@@ -250,21 +278,26 @@ private:
             chain.clear();
         };
         auto available = [&](std::uint32_t c) { return index.contains(c) && !parked[c]; };
+        std::uint32_t merges = 0; // counted here, stored once: the other parts read this Part
+        auto done = [&](bool finished) {
+            part.merges = merges;
+            return finished;
+        };
         for (;;) {
-            if (!alone && stop.load(std::memory_order_relaxed)) return false;
+            if (!alone && stop.load(std::memory_order_relaxed)) return done(false);
             if (chain.empty()) {
                 while (next_start < size && !available(part.starts[next_start])) ++next_start;
                 while (next_start == size && merged_cursor < next_local && !available(merged_cursor)) ++merged_cursor;
                 if (next_start < size) chain.push_back(part.starts[next_start]);
                 else if (merged_cursor < next_local) chain.push_back(merged_cursor);
-                else return true;
+                else return done(true);
             }
             const std::uint32_t a = chain.back();
             const Entry& entry = index.entry(a);
             const auto best = index.best_match(a, entry.summary, stats);
             if (!best.found()) { // a is this part's last cluster
                 if (!alone) park_chain();
-                return true;
+                return done(true);
             }
             if (parked[best.partner] || (!alone && beatable(entry.summary, best))) {
                 park_chain();
@@ -280,7 +313,7 @@ private:
                 index.remove(a, stats);
                 index.remove(best.partner, stats);
                 index.insert(joined);
-                ++part.merges;
+                ++merges;
                 continue;
             }
             chain.push_back(best.partner);
