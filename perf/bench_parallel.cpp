@@ -13,9 +13,11 @@
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include <map>
+#include <span>
 #include <vector>
 
 namespace {
@@ -68,8 +70,39 @@ void bm_parallel(benchmark::State& state) {
     report(state, boxes.size(), stats);
 }
 
+/// The machine's own ceiling for this workload: the sequential builder on the two halves of the
+/// input, one after the other (range(1) = 1) or at once in a 2-thread arena. Nothing is shared
+/// between the halves, so 2T/1T here is what two threads of this machine give on the same
+/// memory traffic at that moment; the parallel builder's 2T/1T is read against it.
+void bm_ceiling(benchmark::State& state) {
+    const auto& boxes = input_boxes(std::size_t(state.range(0)));
+    const int threads = int(state.range(1));
+    const std::span<const agglo::Box> all(boxes);
+    const auto first = all.first(all.size() / 2), second = all.subspan(all.size() / 2);
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    for (auto _ : state) {
+        agglo::ClusterTree a, b;
+        arena.execute([&] {
+            auto build = [](std::span<const agglo::Box> half) { return agglo::LocallyOrderedBuilder::build<agglo::SurfaceArea<>>(half); };
+            if (threads == 1) {
+                a = build(first);
+                b = build(second);
+            } else {
+                tbb::parallel_invoke([&] { a = build(first); }, [&] { b = build(second); });
+            }
+        });
+        benchmark::DoNotOptimize(a.nodes.data());
+        benchmark::DoNotOptimize(b.nodes.data());
+    }
+    state.counters["threads"] = threads;
+}
+
 } // namespace
 
+BENCHMARK(bm_ceiling)->ArgNames({"N", "threads"})
+    ->ArgsProduct({{1000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(bm_parallel)->ArgNames({"N", "threads"})

@@ -3,7 +3,8 @@
 
 Prints, per input, the median wall time of the sequential locally-ordered builder and of the
 parallel one at each thread count, the speedup of T threads over 1 thread, and parallel-1T
-over sequential. Usage: python3 perf/parallel_ratios.py RESULT.json
+over sequential; and, where the run has it, the machine's ceiling: the sequential builder on
+the two halves of the input one after the other and at once (bm_ceiling). Usage: python3 perf/parallel_ratios.py RESULT.json
 """
 import json
 import re
@@ -18,7 +19,7 @@ def medians(path):
         if b.get("aggregate_name") != "median":
             continue
         name = b["run_name"]
-        m = re.match(r"bm_(sequential|parallel)/N:(\d+)(?:/threads:(\d+))?", name)
+        m = re.match(r"bm_(sequential|parallel|ceiling)/N:(\d+)(?:/threads:(\d+))?", name)
         if not m:
             continue
         kind, n, threads = m.group(1), int(m.group(2)), int(m.group(3) or 1)
@@ -28,7 +29,7 @@ def medians(path):
 
 def main():
     med = medians(sys.argv[1])
-    sizes = sorted({k[0] for k in med})
+    sizes = sorted({k[0] for k in med if k[1] != "ceiling"})
     print("| input | sequential ms | parallel 1T ms | 2T ms | 4T ms | 2T/1T speedup | 4T/1T speedup | parallel 1T / sequential |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for n in sizes:
@@ -39,6 +40,11 @@ def main():
         ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "-"
         print(f"| {name} | {cell(seq)} | {cell(p[1])} | {cell(p[2])} | {cell(p[4])} | "
               f"{ratio(p[1], p[2])} | {ratio(p[1], p[4])} | {ratio(p[1], seq)} |")
+    for n in sorted({k[0] for k in med if k[1] == "ceiling"}):
+        one, two = med.get((n, "ceiling", 1)), med.get((n, "ceiling", 2))
+        if one and two:
+            print(f"\nMachine ceiling at {n:,} (two independent halves): 1T {one:.1f} ms, 2T {two:.1f} ms, "
+                  f"2T/1T {one / two:.2f}x")
 
 
 if __name__ == "__main__":
