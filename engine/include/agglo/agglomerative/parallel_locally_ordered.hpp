@@ -63,10 +63,10 @@ struct ParallelLocallyOrderedBuilder {
         Phase<D> phase{elements, {}, {}, std::vector<ClusterNode>(n - 1), 0};
         std::size_t active = n;
         std::mutex stats_mutex;
-        for (std::uint64_t round = 1; active > 1; ++round) {
+        for (std::uint64_t phase_index = 1; active > 1; ++phase_index) {
             const std::size_t most = std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
             part_count = std::min(part_count, most);
-            const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + round : 0};
+            const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
             std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
             // Once fewer parts are left running than there are threads, the phase ends: a
             // thread would idle, and the next phase's cut shares the rest out again. The parts
@@ -140,23 +140,18 @@ private:
         total.rebuilds += part.rebuilds;
     }
 
-    /// Splits the phase's `active` clusters into `count` parts by recursive median cuts on the
-    /// widest key axis (ties by smallest element: a function of the clusters only), builds each
-    /// part's k-d tree and, when there are several, freezes its bounds and writes its clusters
-    /// into phase.order in the tree's leaf order, where the other parts find them.
+    /// Permutes phase.order (all active clusters) into `count` runs by recursive median cuts on
+    /// the widest key axis, ties by smallest element (a function of the clusters only); returns
+    /// where each run starts, and the end.
     template <class D>
-    static std::vector<Part<D>> cut(Phase<D>& phase, std::size_t active, std::size_t count, const Config& config,
-                                    const parallel::Schedule& schedule) {
-        using Entry = typename KdTree<D>::Entry;
+    static std::vector<std::size_t> median_cuts(Phase<D>& phase, std::size_t count, const parallel::Schedule& schedule) {
         std::vector<std::uint32_t>& order = phase.order;
-        order.resize(active);
-        for (std::uint32_t i = 0; i < active; ++i) order[i] = i;
         auto key = [&](std::uint32_t i, std::size_t axis) {
             return double(phase.leaves() ? D::key(D::leaf(phase.elements[i]), axis) : D::key(phase.entries[i].summary, axis));
         };
         auto smallest = [&](std::uint32_t i) { return phase.leaves() ? i : phase.entries[i].min_element; };
         std::vector<std::size_t> bounds(count + 1);
-        bounds[count] = active;
+        bounds[count] = order.size();
         auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
             bounds[first] = begin;
             if (parts == 1) return;
@@ -209,7 +204,21 @@ private:
             parallel::invoke([&] { self(self, begin, mid, first, left_parts); },
                              [&] { self(self, mid, end, first + left_parts, parts - left_parts); });
         };
-        split(split, 0, active, 0, count);
+        split(split, 0, order.size(), 0, count);
+        return bounds;
+    }
+
+    /// Splits the phase's `active` clusters into `count` parts (median_cuts), builds each part's
+    /// k-d tree and, when there are several, freezes its bounds and writes its clusters into
+    /// phase.order in the tree's leaf order, where the other parts find them.
+    template <class D>
+    static std::vector<Part<D>> cut(Phase<D>& phase, std::size_t active, std::size_t count, const Config& config,
+                                    const parallel::Schedule& schedule) {
+        using Entry = typename KdTree<D>::Entry;
+        std::vector<std::uint32_t>& order = phase.order;
+        order.resize(active);
+        for (std::uint32_t i = 0; i < active; ++i) order[i] = i;
+        const std::vector<std::size_t> bounds = median_cuts(phase, count, schedule);
 
         std::vector<Part<D>> parts;
         parts.reserve(count);
