@@ -146,10 +146,6 @@ private:
     template <class D>
     static std::vector<std::size_t> median_cuts(Phase<D>& phase, std::size_t count, const parallel::Schedule& schedule) {
         std::vector<std::uint32_t>& order = phase.order;
-        auto key = [&](std::uint32_t i, std::size_t axis) {
-            return double(phase.leaves() ? D::key(D::leaf(phase.elements[i]), axis) : D::key(phase.entries[i].summary, axis));
-        };
-        auto smallest = [&](std::uint32_t i) { return phase.leaves() ? i : phase.entries[i].min_element; };
         std::vector<std::size_t> bounds(count + 1);
         bounds[count] = order.size();
         auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
@@ -163,12 +159,14 @@ private:
             std::vector<double> hi(chunks * dims, -std::numeric_limits<double>::infinity());
             parallel::for_chunks(0, chunks, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
                 for (std::size_t c = b; c < e; ++c)
-                    for (std::size_t i = begin + c * grain; i < std::min(end, begin + (c + 1) * grain); ++i)
+                    for (std::size_t i = begin + c * grain; i < std::min(end, begin + (c + 1) * grain); ++i) {
+                        const auto entry = phase.entry(order[i]);
                         for (std::size_t k = 0; k < dims; ++k) {
-                            const double v = key(order[i], k);
+                            const double v = double(D::key(entry.summary, k));
                             lo[c * dims + k] = std::min(lo[c * dims + k], v);
                             hi[c * dims + k] = std::max(hi[c * dims + k], v);
                         }
+                    }
             });
             std::size_t axis = 0;
             double widest = -1;
@@ -194,7 +192,10 @@ private:
             };
             std::vector<Keyed> keyed(end - begin);
             parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; ++i) keyed[i - begin] = {key(order[i], axis), smallest(order[i]), order[i]};
+                for (std::size_t i = b; i < e; ++i) {
+                    const auto entry = phase.entry(order[i]);
+                    keyed[i - begin] = {double(D::key(entry.summary, axis)), entry.min_element, order[i]};
+                }
             });
             std::nth_element(keyed.begin(), keyed.begin() + std::ptrdiff_t(mid - begin), keyed.end());
             parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
@@ -268,11 +269,8 @@ private:
                 if (q == p) continue;
                 const std::size_t begin = parts[q].begin;
                 auto beats = [&](std::uint32_t k) {
-                    const std::uint32_t source = phase.order[begin + k];
-                    const auto d = phase.leaves() ? D::distance(summary, D::leaf(phase.elements[source]))
-                                                  : D::distance(summary, phase.entries[source].summary);
-                    const std::uint32_t min_element = phase.leaves() ? source : phase.entries[source].min_element;
-                    return Candidate<typename D::Scalar>{d, min_element}.better_than(best);
+                    const auto frozen = phase.entry(phase.order[begin + k]);
+                    return Candidate<typename D::Scalar>{D::distance(summary, frozen.summary), frozen.min_element}.better_than(best);
                 };
                 if (parts[q].frozen.may_hold_better(summary, best, beats)) return true;
             }
