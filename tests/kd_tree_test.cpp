@@ -181,6 +181,20 @@ const char* name(Layout l) {
     return l == Layout::uniform ? "uniform" : l == Layout::grid ? "integer grid" : "duplicates";
 }
 
+/// Runs body(layout, leaf_size, seed, rng, tag) for every layout and leaf size, with the seed
+/// base_seed + 10 * leaf_size + layout, a generator seeded with it and a label naming all three.
+template <class Body>
+void for_each_layout_and_leaf(std::uint64_t base_seed, Body&& body) {
+    for (std::uint32_t leaf : leaf_sizes)
+        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+            const std::uint64_t seed = base_seed + leaf * 10 + std::uint64_t(layout);
+            std::mt19937_64 rng(seed);
+            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
+                                    ", seed=" + std::to_string(seed);
+            body(layout, leaf, seed, rng, tag);
+        }
+}
+
 /// n points: uniform in [0,1)^Dim; integers on a small grid (many exact ties); or draws with
 /// repetition from a pool of n/4 points (exact duplicates: distance 0).
 template <std::size_t Dim>
@@ -717,34 +731,29 @@ TEST_CASE("kd_tree: tiny trees and edge cases") {
 
 TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds, points") {
     Failures f;
-    for (std::uint32_t leaf : leaf_sizes) {
-        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
-            const std::uint64_t seed = 100 + leaf * 10 + std::uint64_t(layout);
-            std::mt19937_64 rng(seed);
-            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
-                                    ", seed=" + std::to_string(seed);
-            {
-                using D = agglo::Centroid<Pt<3>>;
-                const auto leaves = leaves_of<D>(make_points<3>(1500, layout, rng));
-                const auto stats = merge_run<D>(
-                    leaves, seed, KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + tag, f,
-                    [&](const KdTree<D>& tree, const Clusters<D>& c, const std::string& at) {
-                        check_against_flann<3>(tree, c, at + " (FLANN)", f, 10);
-                    });
-                CHECK(stats.rebuilds > 0); // the automatic rebuild was exercised
-            }
-            {
-                using D = agglo::Ward<Pt<2>>;
-                merge_run<D>(leaves_of<D>(make_points<2>(1200, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
-                             "Ward dim 2, " + tag, f);
-            }
-            {
-                using D = agglo::Ward<Pt<5>>;
-                merge_run<D>(leaves_of<D>(make_points<5>(800, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
-                             "Ward dim 5, " + tag, f);
-            }
+    for_each_layout_and_leaf(100, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+                                      const std::string& tag) {
+        {
+            using D = agglo::Centroid<Pt<3>>;
+            const auto leaves = leaves_of<D>(make_points<3>(1500, layout, rng));
+            const auto stats = merge_run<D>(
+                leaves, seed, KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + tag, f,
+                [&](const KdTree<D>& tree, const Clusters<D>& c, const std::string& at) {
+                    check_against_flann<3>(tree, c, at + " (FLANN)", f, 10);
+                });
+            CHECK(stats.rebuilds > 0); // the automatic rebuild was exercised
         }
-    }
+        {
+            using D = agglo::Ward<Pt<2>>;
+            merge_run<D>(leaves_of<D>(make_points<2>(1200, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
+                         "Ward dim 2, " + tag, f);
+        }
+        {
+            using D = agglo::Ward<Pt<5>>;
+            merge_run<D>(leaves_of<D>(make_points<5>(800, layout, rng)), seed, KdTreeConfig{leaf, 0.5},
+                         "Ward dim 5, " + tag, f);
+        }
+    });
     report(f);
 }
 
@@ -768,23 +777,18 @@ TEST_CASE("kd_tree: merges with no rebuild and with frequent rebuilds") {
 
 TEST_CASE("kd_tree: merges and rebuilds, box metrics") {
     Failures f;
-    for (std::uint32_t leaf : leaf_sizes) {
-        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
-            const std::uint64_t seed = 200 + leaf * 10 + std::uint64_t(layout);
-            std::mt19937_64 rng(seed);
-            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
-                                    ", seed=" + std::to_string(seed);
-            const auto sa = merge_run<agglo::SurfaceArea<float>>(make_boxes<float>(1200, layout, rng), seed,
-                                                                  KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
-            CHECK(sa.rebuilds > 0);
-            merge_run<agglo::Volume<float>>(make_boxes<float>(1200, layout, rng), seed, KdTreeConfig{leaf, 0.5},
-                                            "Volume<float>, " + tag, f);
-            merge_run<agglo::SurfaceArea<double>>(make_boxes<double>(600, layout, rng), seed,
-                                                  KdTreeConfig{leaf, 0.7}, "SurfaceArea<double>, " + tag, f);
-            merge_run<agglo::Volume<double>>(make_boxes<double>(600, layout, rng), seed, KdTreeConfig{leaf, 0.7},
-                                             "Volume<double>, " + tag, f);
-        }
-    }
+    for_each_layout_and_leaf(200, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+                                      const std::string& tag) {
+        const auto sa = merge_run<agglo::SurfaceArea<float>>(make_boxes<float>(1200, layout, rng), seed,
+                                                              KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
+        CHECK(sa.rebuilds > 0);
+        merge_run<agglo::Volume<float>>(make_boxes<float>(1200, layout, rng), seed, KdTreeConfig{leaf, 0.5},
+                                        "Volume<float>, " + tag, f);
+        merge_run<agglo::SurfaceArea<double>>(make_boxes<double>(600, layout, rng), seed,
+                                              KdTreeConfig{leaf, 0.7}, "SurfaceArea<double>, " + tag, f);
+        merge_run<agglo::Volume<double>>(make_boxes<double>(600, layout, rng), seed, KdTreeConfig{leaf, 0.7},
+                                         "Volume<double>, " + tag, f);
+    });
     report(f);
 }
 
@@ -835,21 +839,17 @@ TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
 
 TEST_CASE("kd_tree: trees grown by inserts, then shrunk without rebuild") {
     Failures f;
-    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates})
-        for (std::uint32_t leaf : leaf_sizes) {
-            const std::uint64_t seed = 600 + leaf * 10 + std::uint64_t(layout);
-            std::mt19937_64 rng(seed);
-            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
-                                    ", seed=" + std::to_string(seed);
-            grow_and_shrink<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(make_points<3>(1500, layout, rng)),
-                                                    leaf, seed, "Centroid dim 3, " + tag, f);
-            grow_and_shrink<agglo::Ward<Pt<5>>>(leaves_of<agglo::Ward<Pt<5>>>(make_points<5>(1000, layout, rng)), leaf,
-                                                seed, "Ward dim 5, " + tag, f);
-            grow_and_shrink<agglo::SurfaceArea<float>>(make_boxes<float>(1500, layout, rng), leaf, seed,
-                                                       "SurfaceArea<float>, " + tag, f);
-            grow_and_shrink<agglo::Volume<double>>(make_boxes<double>(1000, layout, rng), leaf, seed,
-                                                   "Volume<double>, " + tag, f);
-        }
+    for_each_layout_and_leaf(600, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+                                      const std::string& tag) {
+        grow_and_shrink<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(make_points<3>(1500, layout, rng)),
+                                                leaf, seed, "Centroid dim 3, " + tag, f);
+        grow_and_shrink<agglo::Ward<Pt<5>>>(leaves_of<agglo::Ward<Pt<5>>>(make_points<5>(1000, layout, rng)), leaf,
+                                            seed, "Ward dim 5, " + tag, f);
+        grow_and_shrink<agglo::SurfaceArea<float>>(make_boxes<float>(1500, layout, rng), leaf, seed,
+                                                   "SurfaceArea<float>, " + tag, f);
+        grow_and_shrink<agglo::Volume<double>>(make_boxes<double>(1000, layout, rng), leaf, seed,
+                                               "Volume<double>, " + tag, f);
+    });
     report(f);
 }
 
@@ -898,19 +898,15 @@ void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::ui
 
 TEST_CASE("kd_tree: frozen bounds answer exactly for the entries they were taken with") {
     Failures f;
-    for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates})
-        for (std::uint32_t leaf : leaf_sizes) {
-            const std::uint64_t seed = 700 + leaf * 10 + std::uint64_t(layout);
-            std::mt19937_64 rng(seed);
-            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
-                                    ", seed=" + std::to_string(seed);
-            check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
-                                                           "SurfaceArea<float>, " + tag, f);
-            check_frozen_bounds<agglo::Volume<double>>(make_boxes<double>(500, layout, rng), leaf, seed,
-                                                       "Volume<double>, " + tag, f);
-            check_frozen_bounds<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(600, layout, rng)), leaf,
-                                                    seed, "Ward dim 3, " + tag, f);
-        }
+    for_each_layout_and_leaf(700, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+                                      const std::string& tag) {
+        check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
+                                                       "SurfaceArea<float>, " + tag, f);
+        check_frozen_bounds<agglo::Volume<double>>(make_boxes<double>(500, layout, rng), leaf, seed,
+                                                   "Volume<double>, " + tag, f);
+        check_frozen_bounds<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(600, layout, rng)), leaf,
+                                                seed, "Ward dim 3, " + tag, f);
+    });
     CHECK(f.checked == 3 * 3 * 3 * 300);
     report(f);
 }
