@@ -1,11 +1,11 @@
 #pragma once
 
 #include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/agglomerative/detail/nn_chain.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 
 #include <algorithm>
-#include <string>
 #include <vector>
 
 namespace agglo {
@@ -19,7 +19,7 @@ struct LocallyOrderedBuilderConfig {
 
 /// Locally-ordered clustering of Walter et al. (RT 2008, Sec. 3.3), kept as a nearest-neighbour
 /// chain: follow best matches A -> B -> C ... until two clusters are each other's best match,
-/// merge them at once, and go on from the rest of the chain. No heap.
+/// merge them at once, and go on from the rest of the chain (detail::follow_chains). No heap.
 ///
 /// Exact (the same tree as the greedy builders) for reducible dissimilarities, non-decreasing
 /// ones included, which the constraint enforces at compile time: a mutual best pair stays
@@ -47,39 +47,13 @@ struct LocallyOrderedBuilder {
             const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
             return la != lb ? la < lb : a < b;
         });
-        std::size_t next_start = 0;
-        std::uint32_t merged_cursor = static_cast<std::uint32_t>(elements.size());
-        std::vector<std::uint32_t> chain;
-        std::size_t active = elements.size();
-        while (active > 1) {
-            if (chain.empty()) {
-                while (next_start < starts.size() && !index.contains(starts[next_start])) ++next_start;
-                if (next_start < starts.size()) {
-                    chain.push_back(starts[next_start]);
-                } else {
-                    while (!index.contains(merged_cursor)) ++merged_cursor;
-                    chain.push_back(merged_cursor);
-                }
-            }
-            const std::uint32_t a = chain.back();
-            const auto best = index.best_match(a, index.entry(a).summary, config.stats);
-            if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
-                chain.pop_back();
-                chain.pop_back();
-                const auto merged = state.merge(index.entry(best.partner), index.entry(a), best.d);
-                index.remove(a, config.stats);
-                index.remove(best.partner, config.stats);
-                index.insert(merged);
-                --active;
-                continue;
-            }
-            chain.push_back(best.partner);
-            if (config.stats) ++config.stats->chain_steps;
-            if (chain.size() > active)
-                throw InternalError("locally-ordered chain of " + std::to_string(chain.size()) +
-                                    " exceeds the " + std::to_string(active) +
-                                    " active clusters: the dissimilarity is not reducible as computed");
-        }
+        using Entry = typename KdTree<D>::Entry;
+        detail::follow_chains(index, starts, static_cast<std::uint32_t>(elements.size()),
+                              detail::ChainHooks{[] { return false; },
+                                                 [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
+                                                 [&](std::uint32_t id, const Entry& partner, const Entry& entry,
+                                                     typename D::Scalar d) { return state.merge_into(id, partner, entry, d); }},
+                              config.stats);
         if (config.stats) config.stats->merges += elements.size() - 1;
         return std::move(state.tree);
     }

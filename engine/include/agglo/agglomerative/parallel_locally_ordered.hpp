@@ -2,6 +2,7 @@
 
 #include <agglo/agglomerative/detail/greedy_order.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/agglomerative/detail/nn_chain.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/core/parallel.hpp>
@@ -252,16 +253,15 @@ private:
         return parts;
     }
 
-    /// The sequential chain algorithm (LocallyOrderedBuilder) on part p, except that an answer
-    /// a frozen cluster of another part could beat stops the chain: its clusters are parked for
-    /// the next phase, and so is any cluster whose best match is parked. Returns false when
-    /// `stop` ended it first (never for a lone part, which always finishes the build).
+    /// The sequential chain algorithm (detail::follow_chains, as in LocallyOrderedBuilder) on
+    /// part p, where an answer that a frozen cluster of another part could beat is not usable:
+    /// its chain is parked for the next phase. Returns false when `stop` ended it first (never
+    /// for a lone part, which always finishes the build).
     template <class D>
     static bool run_chains(Phase<D>& phase, std::vector<Part<D>>& parts, std::size_t p, const std::atomic<bool>& stop,
                            BuildStats* stats) {
         using Entry = typename KdTree<D>::Entry;
         Part<D>& part = parts[p];
-        KdTree<D>& index = part.index;
         const std::uint32_t size = part.size;
         const bool alone = parts.size() == 1;
         auto beatable = [&](const typename D::Summary& summary, const Candidate<typename D::Scalar>& best) {
@@ -276,60 +276,21 @@ private:
             }
             return false;
         };
-        std::vector<std::uint8_t> parked(2 * std::size_t(size) - 1, 0);
-        std::size_t next_start = 0;
-        std::uint32_t next_local = size, merged_cursor = size;
-        std::vector<std::uint32_t> chain;
-        auto park_chain = [&] {
-            for (std::uint32_t c : chain) parked[c] = 1;
-            chain.clear();
-        };
-        auto available = [&](std::uint32_t c) { return index.contains(c) && !parked[c]; };
         std::uint32_t merges = 0; // counted here, stored once: the other parts read this Part
-        auto done = [&](bool finished) {
-            part.merges = merges;
-            return finished;
-        };
-        for (;;) {
-            if (!alone && stop.load(std::memory_order_relaxed)) return done(false);
-            if (chain.empty()) {
-                while (next_start < size && !available(part.starts[next_start])) ++next_start;
-                while (next_start == size && merged_cursor < next_local && !available(merged_cursor)) ++merged_cursor;
-                if (next_start < size) chain.push_back(part.starts[next_start]);
-                else if (merged_cursor < next_local) chain.push_back(merged_cursor);
-                else return done(true);
-            }
-            const std::uint32_t a = chain.back();
-            const Entry& entry = index.entry(a);
-            const auto best = index.best_match(a, entry.summary, stats);
-            if (!best.found()) { // a is this part's last cluster
-                if (!alone) park_chain();
-                return done(true);
-            }
-            if (parked[best.partner] || (!alone && beatable(entry.summary, best))) {
-                park_chain();
-                continue;
-            }
-            if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
-                chain.pop_back();
-                chain.pop_back();
-                const std::uint32_t merged = next_local++;
-                const Entry& partner = index.entry(best.partner);
-                phase.merges[part.scratch + (merged - size)] = {best.partner, a, static_cast<double>(best.d)};
-                const Entry joined = detail::MergeState<D>::joined(partner, entry, merged);
-                index.remove(a, stats);
-                index.remove(best.partner, stats);
-                index.insert(joined);
-                ++merges;
-                continue;
-            }
-            chain.push_back(best.partner);
-            if (stats) ++stats->chain_steps;
-            if (chain.size() > index.size())
-                throw InternalError("locally-ordered chain of " + std::to_string(chain.size()) + " exceeds the " +
-                                    std::to_string(index.size()) +
-                                    " active clusters of its part: the dissimilarity is not reducible as computed");
-        }
+        const bool finished = detail::follow_chains(
+            part.index, part.starts, size,
+            detail::ChainHooks{[&] { return !alone && stop.load(std::memory_order_relaxed); },
+                               [&](const Entry& entry, const Candidate<typename D::Scalar>& best) {
+                                   return alone || !beatable(entry.summary, best);
+                               },
+                               [&](std::uint32_t merged, const Entry& partner, const Entry& entry, typename D::Scalar d) {
+                                   phase.merges[part.scratch + (merged - size)] = {partner.id, entry.id, static_cast<double>(d)};
+                                   ++merges;
+                                   return detail::MergeState<D>::joined(partner, entry, merged);
+                               }},
+            stats);
+        part.merges = merges;
+        return finished;
     }
 
     /// Ends a phase: renames every part's merge records to cluster ids (the parts' merges in

@@ -1,0 +1,82 @@
+#pragma once
+// The nearest-neighbour chain loop that both locally-ordered builders run.
+
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/core/pair_order.hpp>
+#include <agglo/spatial/kd_tree.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace agglo::detail {
+
+/// What a caller of follow_chains decides: `stopped()`, checked before every step, ends the
+/// loop early; `usable(entry, best)` false means the answer must wait (the chain is parked);
+/// `merge(id, partner, entry, d)` records the merge and returns the joined cluster under `id`.
+template <class Stopped, class Usable, class Merge>
+struct ChainHooks {
+    Stopped stopped;
+    Usable usable;
+    Merge merge;
+};
+
+/// Walter et al.'s locally-ordered merging (RT 2008, Sec. 3.3) kept as a nearest-neighbour
+/// chain over `index`: follow best matches until two clusters are each other's, merge them at
+/// once, go on from the rest of the chain. Chains start from `starts` in order, then from the
+/// merged clusters in creation order, which get the ids first_merged, first_merged + 1, ...
+/// A chain whose answer is not usable is parked with all its clusters, and so is any cluster
+/// whose best match is parked; parked clusters stay in the index as they are. Runs until the
+/// index holds one cluster, every cluster left is parked (true) or hooks.stopped() (false).
+/// Exact for reducible D: each link is strictly smaller in the pair order than the one before,
+/// so a chain never holds more clusters than the index -- checked, an InternalError instead of
+/// a hang. About 3 best-match queries per merge; sequential; touches only `index` and `hooks`.
+template <class D, class Hooks>
+bool follow_chains(KdTree<D>& index, std::span<const std::uint32_t> starts, std::uint32_t first_merged, Hooks&& hooks,
+                   BuildStats* stats) {
+    std::vector<std::uint8_t> parked; // sized at the first park: a builder that never parks pays nothing
+    auto is_parked = [&](std::uint32_t c) { return !parked.empty() && parked[c]; };
+    auto available = [&](std::uint32_t c) { return index.contains(c) && !is_parked(c); };
+    std::vector<std::uint32_t> chain;
+    std::size_t next_start = 0;
+    std::uint32_t next_merged = first_merged, merged_cursor = first_merged;
+    while (index.size() > 1) {
+        if (hooks.stopped()) return false;
+        if (chain.empty()) {
+            while (next_start < starts.size() && !available(starts[next_start])) ++next_start;
+            while (next_start == starts.size() && merged_cursor < next_merged && !available(merged_cursor)) ++merged_cursor;
+            if (next_start < starts.size()) chain.push_back(starts[next_start]);
+            else if (merged_cursor < next_merged) chain.push_back(merged_cursor);
+            else return true;
+        }
+        const std::uint32_t a = chain.back();
+        const auto& entry = index.entry(a);
+        const auto best = index.best_match(a, entry.summary, stats);
+        if (is_parked(best.partner) || !hooks.usable(entry, best)) {
+            if (parked.empty()) parked.assign(std::size_t(next_merged) + index.size(), 0); // every id still to come
+            for (std::uint32_t c : chain) parked[c] = 1;
+            chain.clear();
+            continue;
+        }
+        if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
+            chain.pop_back();
+            chain.pop_back();
+            const auto joined = hooks.merge(next_merged++, index.entry(best.partner), entry, best.d);
+            index.remove(a, stats);
+            index.remove(best.partner, stats);
+            index.insert(joined);
+            continue;
+        }
+        chain.push_back(best.partner);
+        if (stats) ++stats->chain_steps;
+        if (chain.size() > index.size())
+            throw InternalError("locally-ordered chain of " + std::to_string(chain.size()) + " exceeds the " +
+                                std::to_string(index.size()) +
+                                " active clusters: the dissimilarity is not reducible as computed");
+    }
+    return true;
+}
+
+} // namespace agglo::detail
