@@ -116,6 +116,8 @@ void print_json(const BuildReport& r) {
     field("distance_evaluations", std::to_string(r.stats.distance_evaluations));
     field("chain_steps", std::to_string(r.stats.chain_steps));
     field("heap_pops", std::to_string(r.stats.heap_pops));
+    field("rebuilds", std::to_string(r.stats.rebuilds));
+    field("phases", std::to_string(r.stats.phases));
     std::printf("%s}\n", line.c_str());
 }
 

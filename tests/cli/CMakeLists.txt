@@ -60,7 +60,9 @@ agglo_cli_same_tree(grid_500 grid:500 naive,heap,local,parallel)
 agglo_cli_same_tree(random_800_3_volume random:800:3 naive,heap,local volume)
 agglo_cli_same_tree(grid_3000_volume grid:3000 heap,local,parallel volume)
 agglo_cli_test(build.parallel_threads ARGS "build random:3000:2 --builder parallel --threads 3 --json"
-  STDOUT "\"builder\":\"parallel\",\"threads\":3,")
+  STDOUT "\"builder\":\"parallel\",\"threads\":3,.*\"phases\":[1-9][0-9]*}")
+agglo_cli_test(build.parallel_phases ARGS "build random:20000:2 --builder parallel --threads 4 --json"
+  STDOUT "\"builder\":\"parallel\",\"threads\":4,.*\"phases\":([2-9]|[1-9][0-9]+)}")
 agglo_cli_error(bad_threads_zero "build default --builder parallel --threads 0" "option --threads: '0' is not an integer from 1 to 1024")
 agglo_cli_error(bad_threads_text "build default --threads many" "option --threads: 'many' is not an integer from 1 to 1024")
 
