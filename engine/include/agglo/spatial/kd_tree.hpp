@@ -174,8 +174,11 @@ public:
             const bool left_live = nodes_[left].live > 0, right_live = nodes_[right].live > 0;
             if (left_live) near.bound = D::lower_bound(query, nodes_[left].bound);
             if (right_live) far.bound = D::lower_bound(query, nodes_[right].bound);
+            // The child that could hold the better pair first, in the pair order: under ties
+            // (equal bounds) that is the smaller element, which then prunes the other.
             if (!left_live) near = far;
-            else if (right_live && far.bound < near.bound) std::swap(near, far);
+            else if (right_live && Candidate<Scalar>{far.bound, nodes_[right].min_element}.better_than(near.bound, nodes_[left].min_element))
+                std::swap(near, far);
             if (left_live && right_live) stack[top++] = far;
             if (left_live || right_live) stack[top++] = near;
         }
