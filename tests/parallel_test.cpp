@@ -126,6 +126,17 @@ TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1-16 threads [lar
     check_large_against_heap<SurfaceArea<>>(SetKind::random, 1000000, 61);
 }
 
+// Duplicates, not the integer grid: at 10^6 the grid is 5832 distinct boxes, each about 170
+// times, and every k-d query ties with a share of the set that grows with N (STABILITY.md,
+// finding 6).
+TEST_CASE("parallel: identical to heap greedy on 10^6 duplicated boxes by volume at 1-16 threads [large]") {
+    check_large_against_heap<Volume<>>(SetKind::duplicates, 1000000, 62);
+}
+
+TEST_CASE("parallel: identical to heap greedy on 10^6 points by Ward at 1-16 threads [large]") {
+    check_large_against_heap<Ward<P3>>(SetKind::random, 1000000, 63);
+}
+
 TEST_CASE("parallel: honours tbb::global_control and reports work") {
     const auto boxes = test::make_boxes(SetKind::random, 5000, 71);
     const ClusterTree reference = parallel_build<SurfaceArea<>>(boxes, 1);
