@@ -1,5 +1,6 @@
 // ParallelLocallyOrderedBuilder at 1, 2 and 4 threads against the sequential
-// LocallyOrderedBuilder, SurfaceArea on random triangles and on the default scene. Thread
+// LocallyOrderedBuilder, SurfaceArea on random triangles and on the default scene; volume and
+// Ward (on the boxes' centres) at 1 and 2 threads on 10^5 of those triangles. Thread
 // counts are oneTBB task arenas (the builders never start threads). Repetitions are
 // interleaved at random so a slow phase of the shared machine hits every variant alike; ratios
 // are taken from medians of 9 repetitions in one run (perf/RESULTS.md, perf/parallel_ratios.py):
@@ -9,6 +10,8 @@
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/box.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
 #include <agglo/frontend/scene.hpp>
 
 #include <benchmark/benchmark.h>
@@ -16,8 +19,10 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
+#include <array>
 #include <map>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -70,6 +75,45 @@ void bm_parallel(benchmark::State& state) {
     report(state, boxes.size(), stats);
 }
 
+using Point3 = std::array<double, 3>;
+
+/// The centres of input_boxes(n), for the point metrics. Cached per process.
+const std::vector<Point3>& input_centres(std::size_t n) {
+    static std::map<std::size_t, std::vector<Point3>> cache;
+    auto it = cache.find(n);
+    if (it == cache.end()) {
+        const auto& boxes = input_boxes(n);
+        std::vector<Point3> centres(boxes.size());
+        for (std::size_t i = 0; i < boxes.size(); ++i)
+            for (int k = 0; k < 3; ++k) centres[i][k] = 0.5 * (double(boxes[i].lower[k]) + double(boxes[i].upper[k]));
+        it = cache.emplace(n, std::move(centres)).first;
+    }
+    return it->second;
+}
+
+/// The parallel builder with another dissimilarity, range(1) threads: how its speed-up depends
+/// on the metric (a best match across a part border parks the chain).
+template <class D>
+void bm_metric(benchmark::State& state) {
+    const std::size_t n = std::size_t(state.range(0));
+    std::span<const typename D::Element> elements;
+    if constexpr (std::is_same_v<typename D::Element, agglo::Box>) elements = input_boxes(n);
+    else elements = input_centres(n);
+    const int threads = int(state.range(1));
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    agglo::BuildStats stats;
+    agglo::ParallelLocallyOrderedBuilder::Config config;
+    config.stats = &stats;
+    for (auto _ : state) {
+        agglo::ClusterTree tree;
+        arena.execute([&] { tree = agglo::ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
+        benchmark::DoNotOptimize(tree.nodes.data());
+    }
+    state.counters["threads"] = threads;
+    report(state, elements.size(), stats);
+}
+
 /// The machine's own ceiling for this workload: the sequential builder on the two halves of the
 /// input, one after the other (range(1) = 1) or at once in a 2-thread arena. Nothing is shared
 /// between the halves, so 2T/1T here is what two threads of this machine give on the same
@@ -107,6 +151,13 @@ BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(bm_parallel)->ArgNames({"N", "threads"})
     ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
+
+BENCHMARK(bm_metric<agglo::Volume<>>)->Name("bm_metric_volume")->ArgNames({"N", "threads"})
+    ->ArgsProduct({{100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(bm_metric<agglo::Ward<Point3>>)->Name("bm_metric_ward")->ArgNames({"N", "threads"})
+    ->ArgsProduct({{100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

@@ -3,7 +3,8 @@
 
 Prints, per input, the median wall time of the sequential locally-ordered builder and of the
 parallel one at each thread count, the speedup of T threads over 1 thread, and parallel-1T
-over sequential; and, where the run has it, the machine's ceiling: the sequential builder on
+over sequential; the parallel builder's 2T/1T with the volume and Ward metrics; and, where
+the run has it, the machine's ceiling: the sequential builder on
 the two halves of the input one after the other and at once (bm_ceiling). Usage: python3 perf/parallel_ratios.py RESULT.json
 """
 import json
@@ -19,7 +20,7 @@ def medians(path):
         if b.get("aggregate_name") != "median":
             continue
         name = b["run_name"]
-        m = re.match(r"bm_(sequential|parallel|ceiling)/N:(\d+)(?:/threads:(\d+))?", name)
+        m = re.match(r"bm_(sequential|parallel|ceiling|metric_volume|metric_ward)/N:(\d+)(?:/threads:(\d+))?", name)
         if not m:
             continue
         kind, n, threads = m.group(1), int(m.group(2)), int(m.group(3) or 1)
@@ -29,7 +30,7 @@ def medians(path):
 
 def main():
     med = medians(sys.argv[1])
-    sizes = sorted({k[0] for k in med if k[1] != "ceiling"})
+    sizes = sorted({k[0] for k in med if k[1] in ("sequential", "parallel")})
     print("| input | sequential ms | parallel 1T ms | 2T ms | 4T ms | 2T/1T speedup | 4T/1T speedup | parallel 1T / sequential |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for n in sizes:
@@ -40,6 +41,14 @@ def main():
         ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "-"
         print(f"| {name} | {cell(seq)} | {cell(p[1])} | {cell(p[2])} | {cell(p[4])} | "
               f"{ratio(p[1], p[2])} | {ratio(p[1], p[4])} | {ratio(p[1], seq)} |")
+    metrics = sorted({(k[1], k[0]) for k in med if k[1].startswith("metric_")})
+    if metrics:
+        print("\n| parallel builder, other metrics | parallel 1T ms | 2T ms | 2T/1T speedup |")
+        print("|---|---:|---:|---:|")
+        for kind, n in metrics:
+            one, two = med.get((n, kind, 1)), med.get((n, kind, 2))
+            if one and two:
+                print(f"| {kind[len('metric_'):]}, random {n:,} | {one:.1f} | {two:.1f} | {one / two:.2f}x |")
     for n in sorted({k[0] for k in med if k[1] == "ceiling"}):
         one, two = med.get((n, "ceiling", 1)), med.get((n, "ceiling", 2))
         if one and two:
