@@ -186,25 +186,18 @@ private:
             }
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
-            // The median by key, ties by smallest element, on a flat copy of the keys (not
-            // looked up through `order` at every comparison).
-            struct Keyed {
-                double key;
-                std::uint32_t smallest, cluster;
-                [[nodiscard]] bool operator<(const Keyed& o) const { return key < o.key || (key == o.key && smallest < o.smallest); }
+            // The median by key, ties by smallest element, in place on `order`. A flat copy of
+            // the keys would halve this sort's time (about 20 ms at 10^6), but freeing a buffer
+            // that large just before the parts allocate theirs raises glibc's mmap threshold, and
+            // the parts' memory then stays in the allocator's arenas after the phase: 150 instead
+            // of 119 bytes per element at the peak (perf/RESULTS.md 1d).
+            auto by_key = [&, axis](std::uint32_t a, std::uint32_t b) {
+                const auto ea = phase.entry(a), eb = phase.entry(b);
+                const double ka = double(D::key(ea.summary, axis)), kb = double(D::key(eb.summary, axis));
+                return ka < kb || (ka == kb && ea.min_element < eb.min_element);
             };
-            std::vector<Keyed> keyed(end - begin);
-            parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; ++i) {
-                    const auto entry = phase.entry(order[i]);
-                    keyed[i - begin] = {double(D::key(entry.summary, axis)), entry.min_element, order[i]};
-                }
-            });
-            std::nth_element(keyed.begin(), keyed.begin() + std::ptrdiff_t(mid - begin), keyed.end());
-            parallel::for_chunks(begin, end, schedule, [&](std::size_t b, std::size_t e) {
-                for (std::size_t i = b; i < e; ++i) order[i] = keyed[i - begin].cluster;
-            });
-            keyed = std::vector<Keyed>();
+            std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
+                             order.begin() + std::ptrdiff_t(end), by_key);
             parallel::invoke([&] { self(self, begin, mid, first, left_parts); },
                              [&] { self(self, mid, end, first + left_parts, parts - left_parts); });
         };
