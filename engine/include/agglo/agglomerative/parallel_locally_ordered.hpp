@@ -50,7 +50,7 @@ struct ParallelLocallyOrderedBuilderConfig {
 /// Runs in the caller's oneTBB task arena (honours tbb::global_control); starts no threads.
 /// Work: the chains' O(N) queries (2.73 per element on 10^6 random boxes at one thread, 2.85 at
 /// two) plus border checks, and O(N log N) per phase for cuts and k-d builds, over O(log N)
-/// phases of shrinking size. Memory: 122 bytes per element at 10^6 boxes, input included. The
+/// phases of shrinking size. Memory: 118 bytes per element at 10^6 boxes, input included. The
 /// speed-up needs best matches that are mostly local in key space (CONTRIBUTING.md, "Where it
 /// scales"): a metric whose best matches cross the cut parks its chains and falls back to one part.
 struct ParallelLocallyOrderedBuilder {
