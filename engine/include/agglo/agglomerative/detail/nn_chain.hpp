@@ -22,6 +22,9 @@ struct ChainHooks {
     Usable usable;
     Merge merge;
 };
+// Spelled out: clang before 17 does not deduce an aggregate's template arguments.
+template <class Stopped, class Usable, class Merge>
+ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 
 /// Walter et al.'s locally-ordered merging (RT 2008, Sec. 3.3) kept as a nearest-neighbour
 /// chain over `index`: follow best matches until two clusters are each other's, merge them at
