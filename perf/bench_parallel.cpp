@@ -57,24 +57,6 @@ void bm_sequential(benchmark::State& state) {
     report(state, boxes.size(), stats);
 }
 
-/// Parallel phases in an arena of range(1) threads.
-void bm_parallel(benchmark::State& state) {
-    const auto& boxes = input_boxes(std::size_t(state.range(0)));
-    const int threads = int(state.range(1));
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-    tbb::task_arena arena(threads);
-    agglo::BuildStats stats;
-    agglo::ParallelLocallyOrderedBuilder::Config config;
-    config.stats = &stats;
-    for (auto _ : state) {
-        agglo::ClusterTree tree;
-        arena.execute([&] { tree = agglo::ParallelLocallyOrderedBuilder::build<agglo::SurfaceArea<>>(boxes, {}, config); });
-        benchmark::DoNotOptimize(tree.nodes.data());
-    }
-    state.counters["threads"] = threads;
-    report(state, boxes.size(), stats);
-}
-
 using Point3 = std::array<double, 3>;
 
 /// The centres of input_boxes(n), for the point metrics. Cached per process.
@@ -91,10 +73,11 @@ const std::vector<Point3>& input_centres(std::size_t n) {
     return it->second;
 }
 
-/// The parallel builder with another dissimilarity, range(1) threads: how its speed-up depends
-/// on the metric (a best match across a part border parks the chain).
+/// Parallel phases with dissimilarity D in an arena of range(1) threads: surface area for the
+/// main ratios, volume and Ward for how the speed-up depends on the metric (a best match across
+/// a part border parks the chain).
 template <class D>
-void bm_metric(benchmark::State& state) {
+void bm_parallel(benchmark::State& state) {
     const std::size_t n = std::size_t(state.range(0));
     std::span<const typename D::Element> elements;
     if constexpr (std::is_same_v<typename D::Element, agglo::Box>) elements = input_boxes(n);
@@ -149,14 +132,14 @@ BENCHMARK(bm_ceiling)->ArgNames({"N", "threads"})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(bm_parallel)->ArgNames({"N", "threads"})
+BENCHMARK(bm_parallel<agglo::SurfaceArea<>>)->Name("bm_parallel")->ArgNames({"N", "threads"})
     ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 
-BENCHMARK(bm_metric<agglo::Volume<>>)->Name("bm_metric_volume")->ArgNames({"N", "threads"})
+BENCHMARK(bm_parallel<agglo::Volume<>>)->Name("bm_metric_volume")->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(bm_metric<agglo::Ward<Point3>>)->Name("bm_metric_ward")->ArgNames({"N", "threads"})
+BENCHMARK(bm_parallel<agglo::Ward<Point3>>)->Name("bm_metric_ward")->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
 

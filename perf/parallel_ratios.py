@@ -4,8 +4,8 @@
 Prints, per input, the median wall time of the sequential locally-ordered builder and of the
 parallel one at each thread count, the speedup of T threads over 1 thread, and parallel-1T
 over sequential; the parallel builder's 2T/1T with the volume and Ward metrics; and, where
-the run has it, the machine's ceiling: the sequential builder on
-the two halves of the input one after the other and at once (bm_ceiling). Usage: python3 perf/parallel_ratios.py RESULT.json
+the run has it, the machine's ceiling: the sequential builder on the two halves of the input
+one after the other and at once (bm_ceiling). Usage: python3 perf/parallel_ratios.py RESULT.json
 """
 import json
 import re
