@@ -6,6 +6,8 @@ include(doctest)
 file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(agglo_tests main.cpp ${AGGLO_TEST_SOURCES})
 target_include_directories(agglo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The golden hashes of golden_test.cpp.
+target_compile_definitions(agglo_tests PRIVATE AGGLO_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/hashes.txt")
 # FLANN is the nearest-neighbour oracle; its headers are not ours to keep warning-free.
 get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(agglo_tests SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
