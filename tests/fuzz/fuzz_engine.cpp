@@ -6,7 +6,8 @@
 // agglo::InputError with the same "element I: field ..." message; valid input gives, from every
 // accepting builder, the greedy tree (checked against the naive builder), finite summaries, no
 // NaN height, heights = d(children) bit for bit, bitwise-equal parallel trees at 1, 2, 3
-// threads and work within the provable bounds (tests/stability/harness.hpp, check_case). Every
+// threads and work within the provable bounds (tests/stability/harness.hpp, check_case), and
+// the same trees bit for bit when every -0.0 is made +0.0 (check_zero_signs). Every
 // height must be finite: the box metrics measure in double, and coordinates beyond a metric's
 // range (double boxes past 2^508 or 2^340, double points past 2^480 or 2^300) are an InputError.
 
@@ -127,6 +128,9 @@ void run_policy(ByteSource& in, std::size_t n, int mode) {
     constexpr bool hull = std::is_same_v<D, ConvexHullVolume<glm::vec3>>;
     const CaseResult r = check_case<D>(elements, true, Overflow::forbid, !hull || mode == 1);
     if (!r.ok()) fail("N = " + std::to_string(n) + ", mode " + std::to_string(mode) + ": " + r.problems());
+    if (!hull || mode == 1)
+        if (const std::string zeros = check_zero_signs<D>(elements); !zeros.empty())
+            fail("N = " + std::to_string(n) + ", mode " + std::to_string(mode) + ": " + zeros);
 }
 
 } // namespace

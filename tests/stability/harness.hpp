@@ -30,6 +30,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace agglo::stability {
@@ -37,32 +38,42 @@ namespace agglo::stability {
 using P3 = std::array<double, 3>;
 
 // ---------------------------------------------------------------------------------------------
-// Finiteness of summaries: every summary type the policies use.
+// The numbers a summary holds, for every summary type the policies use: finite, and no -0.0.
 
-template <class T>
-bool finite(const BasicBox<T>& b) {
-    for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(b.lower[k]) || !std::isfinite(b.upper[k])) return false;
-    return true;
+template <class T, class F>
+void for_each_number(const BasicBox<T>& b, F&& f) {
+    for (int k = 0; k < 3; ++k) f(double(b.lower[k])), f(double(b.upper[k]));
 }
-template <std::size_t N>
-bool finite(const PointCluster<N>& s) {
-    for (std::size_t k = 0; k < N; ++k)
-        if (!std::isfinite(s.sum[k]) || !std::isfinite(s.centroid[k])) return false;
-    return std::isfinite(s.count);
+template <std::size_t N, class F>
+void for_each_number(const PointCluster<N>& s, F&& f) {
+    for (std::size_t k = 0; k < N; ++k) f(s.sum[k]), f(s.centroid[k]);
+    f(s.count);
 }
-inline bool finite(const Hull& h) {
-    for (const auto& v : h.vertices)
-        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) return false;
-    return std::isfinite(h.volume);
+template <class F>
+void for_each_number(const Hull& h, F&& f) {
+    for (const auto& v : h.vertices) f(v.x), f(v.y), f(v.z);
+    f(h.volume);
 }
-template <class S>
+template <class S, class F>
     requires requires(const S& s) { s.points; s.squared_diameter; }
-bool finite(const S& s) {
+void for_each_number(const S& s, F&& f) {
     for (const auto& p : s.points)
-        for (double c : p)
-            if (!std::isfinite(c)) return false;
-    return std::isfinite(s.squared_diameter);
+        for (double c : p) f(c);
+    f(s.squared_diameter);
+}
+
+template <class S>
+bool finite(const S& s) {
+    bool all = true;
+    for_each_number(s, [&](double v) { all = all && std::isfinite(v); });
+    return all;
+}
+/// Summaries hold no -0.0 (core/float.hpp): min and max are then symmetric bit for bit.
+template <class S>
+bool has_negative_zero(const S& s) {
+    bool any = false;
+    for_each_number(s, [&](double v) { any = any || (v == 0 && std::signbit(v)); });
+    return any;
 }
 
 /// Which heights may be compared for monotonicity (as in equivalence_test.cpp): only where d is
@@ -111,6 +122,7 @@ std::string check_summaries(const ClusterTree& tree, std::span<const typename D:
     for (std::size_t i = 0; i < n; ++i) {
         summary[i] = D::leaf(elements[i]);
         if (!finite(summary[i])) return "leaf " + std::to_string(i) + " has a non-finite summary";
+        if (has_negative_zero(summary[i])) return "leaf " + std::to_string(i) + " has a -0.0 in its summary";
     }
     // Builders create parents after children, so index order is a valid bottom-up order.
     for (std::size_t i = n; i < tree.nodes.size(); ++i) {
@@ -122,6 +134,7 @@ std::string check_summaries(const ClusterTree& tree, std::span<const typename D:
                    " is not d(left, right) = " + std::to_string(d);
         summary[i] = D::merge(summary[node.left], summary[node.right]);
         if (!finite(summary[i])) return "node " + std::to_string(i) + " has a non-finite summary";
+        if (has_negative_zero(summary[i])) return "node " + std::to_string(i) + " has a -0.0 in its summary";
     }
     return {};
 }
@@ -267,6 +280,55 @@ CaseResult check_case(std::span<const typename D::Element> elements, bool with_n
         }
     }
     return result;
+}
+
+/// Calls f on every coordinate of an element (a box or a point), by reference.
+template <class E, class F>
+void for_each_coordinate(E& e, F&& f) {
+    if constexpr (requires { e.lower; }) {
+        for (int k = 0; k < 3; ++k) f(e.lower[k]), f(e.upper[k]);
+    } else {
+        for (std::size_t k = 0; k < PointTraits<std::remove_const_t<E>>::dimension; ++k) f(e[static_cast<decltype(0)>(k)]);
+    }
+}
+
+/// The elements with every -0.0 made +0.0, or empty when they hold none.
+template <class E>
+std::vector<E> zeros_made_positive(std::span<const E> elements) {
+    std::vector<E> positive(elements.begin(), elements.end());
+    bool changed = false;
+    for (E& e : positive)
+        for_each_coordinate(e, [&](auto& c) {
+            if (c == 0 && std::signbit(c)) c = 0, changed = true;
+        });
+    if (!changed) positive.clear();
+    return positive;
+}
+
+/// When `elements` hold a -0.0: the heap, locally-ordered and parallel (2 threads) trees are
+/// bitwise_equal to those of the same elements with every zero made +0.0 (a tree must not
+/// depend on the sign of a zero). Returns the first problem, or empty.
+template <class D>
+std::string check_zero_signs(std::span<const typename D::Element> elements) {
+    const auto positive = zeros_made_positive(elements);
+    if (positive.empty()) return {};
+    if (!bitwise_equal(HeapBuilder::build<D>(elements), HeapBuilder::build<D>(positive)))
+        return "heap: the tree depends on the sign of a zero";
+    if constexpr (ReducibleDissimilarity<D>) {
+        if (!bitwise_equal(LocallyOrderedBuilder::build<D>(elements), LocallyOrderedBuilder::build<D>(positive)))
+            return "local: the tree depends on the sign of a zero";
+        tbb::task_arena arena(2);
+        ParallelLocallyOrderedBuilder::Config c;
+        c.parts = 3;
+        c.min_part_clusters = 4;
+        ClusterTree mixed, plus;
+        arena.execute([&] {
+            mixed = ParallelLocallyOrderedBuilder::build<D>(elements, {}, c);
+            plus = ParallelLocallyOrderedBuilder::build<D>(positive, {}, c);
+        });
+        if (!bitwise_equal(mixed, plus)) return "parallel:2: the tree depends on the sign of a zero";
+    }
+    return {};
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 // Shared machinery of the metrics that measure the union bounding box (area, volume).
 
 #include <agglo/core/box.hpp>
+#include <agglo/core/float.hpp>
 
 #include <glm/vec3.hpp>
 
@@ -72,7 +73,16 @@ struct BoxExtentMetric {
                 }
         }
     }
-    static Summary leaf(const Element& box) { return box; }
+    /// The box with its negative zeros made +0.0 (core/float.hpp); unions of such boxes hold
+    /// none either, since min and max return one of their operands.
+    static Summary leaf(const Element& box) {
+        Summary s;
+        for (glm::length_t k = 0; k < 3; ++k) {
+            s.lower[k] = without_negative_zero(box.lower[k]);
+            s.upper[k] = without_negative_zero(box.upper[k]);
+        }
+        return s;
+    }
     static Summary merge(const Summary& a, const Summary& b) { return box_union(a, b); }
     /// Each face converted to double exactly, then one rounded subtraction.
     static Extent extent(const Vec& lower, const Vec& upper) { return Extent(upper) - Extent(lower); }

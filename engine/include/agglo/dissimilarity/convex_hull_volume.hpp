@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/core/float.hpp>
 #include <agglo/core/point.hpp>
 
 #include <glm/vec3.hpp>
@@ -42,7 +43,9 @@ struct ConvexHullVolume {
         validate_point(point, index, 300, "hull volume");
     }
     static Summary leaf(const Element& p) {
-        return {{glm::dvec3(double(p[0]), double(p[1]), double(p[2]))}, 0.0};
+        return {{glm::dvec3(without_negative_zero(double(p[0])), without_negative_zero(double(p[1])),
+                            without_negative_zero(double(p[2])))},
+                0.0};
     }
     static Summary merge(const Summary& a, const Summary& b) {
         std::vector<glm::dvec3> points = a.vertices;

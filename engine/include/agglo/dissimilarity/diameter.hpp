@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/core/float.hpp>
 #include <agglo/core/point.hpp>
 
 #include <algorithm>
@@ -53,7 +54,8 @@ struct Diameter {
     static void validate(const Element& point, std::size_t index) { validate_point(point, index, 480, "diameter"); }
     static Summary leaf(const Element& point) {
         Coords c;
-        for (std::size_t k = 0; k < dim; ++k) c[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+        for (std::size_t k = 0; k < dim; ++k)
+            c[k] = without_negative_zero(static_cast<double>(point[static_cast<decltype(0)>(k)]));
         return {{c}, 0.0};
     }
     static Summary merge(const Summary& a, const Summary& b) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared machinery of the centroid-based point metrics (Ward, centroid distance).
 
+#include <agglo/core/float.hpp>
 #include <agglo/core/point.hpp>
 
 #include <algorithm>
@@ -45,7 +46,7 @@ struct PointClusterMetric {
     static Summary leaf(const Element& point) {
         Summary s;
         for (std::size_t k = 0; k < dim; ++k)
-            s.sum[k] = s.centroid[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+            s.sum[k] = s.centroid[k] = without_negative_zero(static_cast<double>(point[static_cast<decltype(0)>(k)]));
         s.count = 1;
         return s;
     }
@@ -58,14 +59,16 @@ struct PointClusterMetric {
     /// Clamping the quotient into [min(cA, cB), max(cA, cB)] restores the interval property, so
     /// clusters of copies of one point keep that point as centroid bit for bit, and changes
     /// nothing where the sum is exact (integer data): the correctly rounded exact centroid is
-    /// already in the interval, by monotone rounding. Symmetric in a and b bit for bit.
+    /// already in the interval, by monotone rounding. Symmetric in a and b bit for bit: no
+    /// summary holds a negative zero (a sum of two values that are not -0.0 is not -0.0, and the
+    /// quotient, which can underflow to -0.0, is made +0.0 before the clamp).
     static Summary merge(const Summary& a, const Summary& b) {
         Summary s;
         s.count = a.count + b.count;
         for (std::size_t k = 0; k < dim; ++k) {
             s.sum[k] = a.sum[k] + b.sum[k];
             const auto [lo, hi] = std::minmax(a.centroid[k], b.centroid[k]);
-            s.centroid[k] = std::clamp(s.sum[k] / s.count, lo, hi);
+            s.centroid[k] = std::clamp(without_negative_zero(s.sum[k] / s.count), lo, hi);
         }
         return s;
     }
