@@ -313,6 +313,13 @@ TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the p
                    "open.ply: no 'end_header' line in the PLY header"));
     CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("bad.ply", header + "end_header\n1 2\n")); }),
                    "bad.ply: "));
+    // Only the file's own format reads it: an OFF text (with a vertex count assimp's OFF reader
+    // would allocate) in a .gltf or .obj file is that format's error (found by fuzz_scene_file).
+    const std::string off_text = "OFF\n3 666666666666666666666666666666 1 0\n0 1 0\n";
+    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("off.gltf", off_text)); }),
+                   "off.gltf: cannot parse: "));
+    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("off.stl", off_text)); }),
+                   "off.stl: cannot parse: Failed to determine STL storage representation for " + (folder.path / "off.stl").string() + "."));
     // OFF is read by our own reader (assimp 5.2 clamps bad indices): every kind of mistake.
     auto off_error = [&](const std::string& text) {
         return input_error([&] { return agglo::load_scene_file(folder.write("bad.off", text)); });

@@ -3,7 +3,9 @@
 # build-fuzz/ and runs each for SECONDS seconds (default 30), one job per target. Findings (crash-*,
 # leak-*, timeout-*, oom-* files) land in build-fuzz/findings/<target>/; copy each into
 # tests/fuzz/regressions/<target>/ once fixed, where ctest replays it (fuzz.regressions.*).
-# Prints, per target, libFuzzer's final line (executions, exec/s, corpus) and the findings.
+# Prints, per target, libFuzzer's final line (executions, exec/s, corpus) and the findings, and
+# exits with 1 when a target found something new (CI runs every target briefly: .ci/run).
+# AGGLO_FUZZ_SEED=N passes -seed=N to libFuzzer (default: libFuzzer picks one and prints it).
 # Usage: bash tests/fuzz/run.sh [SECONDS] [TARGET...]     (targets: csv engine bsp scene_file)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -40,14 +42,19 @@ for target in "${targets[@]}"; do
   # Seeds: the regression inputs (and the CLI test files for the CSV reader).
   cp -n tests/fuzz/regressions/$target/* "$corpus"/ 2>/dev/null || true
   [ "$target" = csv ] && cp -n tests/cli/data/*.csv "$corpus"/ 2>/dev/null || true
+  known=$(ls "$findings" | wc -l)
   echo "+ fuzz_$target for ${seconds} s"
   set +e
-  build-fuzz/fuzz_$target "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+  build-fuzz/fuzz_$target "$corpus" ${AGGLO_FUZZ_SEED:+-seed=$AGGLO_FUZZ_SEED} -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
     -max_len=4096 -timeout=20 -artifact_prefix="$findings/" -print_final_stats=1 \
     >build-fuzz/fuzz_$target.log 2>&1
   rc=$?
   set -e
-  grep -E "^#[0-9]+.*DONE|^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done [0-9]+ runs" build-fuzz/fuzz_$target.log || true
+  grep -E "^INFO: Seed:|^#[0-9]+.*DONE|^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done [0-9]+ runs" build-fuzz/fuzz_$target.log || true
   echo "fuzz_$target: exit code $rc, findings: $(ls "$findings" | wc -l) ($(ls "$findings" | tr '\n' ' '))"
-  [ $rc -eq 0 ] || tail -40 build-fuzz/fuzz_$target.log
+  if [ $rc -ne 0 ] || [ "$(ls "$findings" | wc -l)" -ne "$known" ]; then
+    failed=1
+    tail -40 build-fuzz/fuzz_$target.log
+  fi
 done
+exit ${failed:-0}

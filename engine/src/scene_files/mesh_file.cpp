@@ -2,17 +2,22 @@
 // file checks what it returns (indices, finite coordinates, limits) and flattens the node
 // hierarchy into one triangle soup in world space.
 
+#include "file_bytes.hpp"
 #include "mesh_file.hpp"
 
 #include <agglo/core/error.hpp>
 
+#include <assimp/BaseImporter.h>
 #include <assimp/Importer.hpp>
+#include <assimp/MemoryIOWrapper.h>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <cmath>
 #include <cstring>
+#include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -146,13 +151,32 @@ void check_glb_container(std::span<const std::uint8_t> bytes, const std::string&
     }
 }
 
-void configure(Assimp::Importer& importer) {
+/// Drops points and lines, and every importer but those of `extension`: when the file's own
+/// importer refuses it, assimp 5.2 tries every other format's signature, and one of them may
+/// trust what it finds (found by fuzz_scene_file: a .gltf file holding an OFF header with a
+/// vertex count of 10^60, which assimp's OFF reader tried to allocate).
+void configure(Assimp::Importer& importer, const std::string& extension) {
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    for (std::size_t i = importer.GetImporterCount(); i-- > 0;) {
+        Assimp::BaseImporter* format = importer.GetImporter(i);
+        std::set<std::string> extensions;
+        format->GetExtensionList(extensions);
+        if (extensions.count(extension)) continue;
+        // UnregisterLoader hands the importer back without deleting it.
+        if (importer.UnregisterLoader(format) == aiReturn_SUCCESS) delete format;
+    }
 }
 
-InputError import_error(const std::string& name, const Assimp::Importer& importer) {
-    const std::string reason = importer.GetErrorString();
-    return InputError(name + ": cannot parse: " + (reason.empty() ? "unknown assimp error" : reason));
+/// Assimp's reason, with the name it gives a file read from memory ("$$$___magic___$$$.stl")
+/// replaced by the file's own.
+InputError import_error(const std::string& name, const Assimp::Importer& importer, const std::string& extension = {}) {
+    std::string reason = importer.GetErrorString();
+    if (reason.empty()) reason = "unknown assimp error";
+    const std::string placeholder = AI_MEMORYIO_MAGIC_FILENAME "." + extension;
+    for (std::size_t at = reason.find(placeholder); !extension.empty() && at != std::string::npos;
+         at = reason.find(placeholder, at + name.size()))
+        reason.replace(at, placeholder.size(), name);
+    return InputError(name + ": cannot parse: " + reason);
 }
 
 } // namespace
@@ -165,7 +189,7 @@ bool is_mesh_extension(std::string_view extension) {
 
 Scene load_mesh_path(const std::filesystem::path& path) {
     Assimp::Importer importer;
-    configure(importer);
+    configure(importer, lower_extension(path));
     const std::string name = path.string();
     const aiScene* scene = importer.ReadFile(name, import_flags);
     if (!scene) throw import_error(name, importer);
@@ -185,11 +209,11 @@ Scene load_mesh_bytes(std::span<const std::uint8_t> bytes, std::string_view exte
         return scene_files::parse_off(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name);
     if (extension == "ply") scene_files::check_ply_header(bytes, name);
     if (extension == "glb") scene_files::check_glb_container(bytes, name);
-    Assimp::Importer importer;
-    scene_files::configure(importer);
     const std::string hint(extension);
+    Assimp::Importer importer;
+    scene_files::configure(importer, hint);
     const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), scene_files::import_flags, hint.c_str());
-    if (!scene) throw scene_files::import_error(name, importer);
+    if (!scene) throw scene_files::import_error(name, importer, hint);
     return scene_files::flatten(*scene, name);
 }
 
