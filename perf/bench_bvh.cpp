@@ -33,6 +33,7 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/core/hash.hpp>
 #include <agglo/frontend/build.hpp>
 #include <agglo/frontend/raycast.hpp>
 #include <agglo/frontend/sah.hpp>
@@ -63,6 +64,8 @@
 namespace {
 
 using agglo::Box;
+using agglo::Fnv1a64;
+using agglo::surface_area;
 using agglo::BuilderKind;
 using agglo::ClusterTree;
 using agglo::NodeIndex;
@@ -91,12 +94,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-double surface_area(const Box& b) {
-    const double dx = double(b.upper.x) - double(b.lower.x);
-    const double dy = double(b.upper.y) - double(b.lower.y);
-    const double dz = double(b.upper.z) - double(b.lower.z);
-    return 2.0 * (dx * dy + dy * dz + dz * dx);
-}
 
 // ---------------------------------------------------------------------------------------------
 // Embree's rtcBuildBVH, converted to a ClusterTree.
@@ -157,11 +154,9 @@ std::array<float, 6> box_key(const Box& b) {
 
 struct BoxKeyHash {
     std::size_t operator()(const std::array<float, 6>& k) const {
-        std::uint64_t h = 0xcbf29ce484222325ull; // FNV-1a over the bytes
-        unsigned char bytes[sizeof(k)];
-        std::memcpy(bytes, k.data(), sizeof(k));
-        for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
-        return std::size_t(h);
+        Fnv1a64 h;
+        for (const float v : k) h.add(v);
+        return std::size_t(h.value());
     }
 };
 

@@ -6,6 +6,7 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/box.hpp>
+#include <agglo/core/random.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 
 #include <sys/resource.h>
@@ -26,13 +27,8 @@ int main(int argc, char** argv) {
     const int threads = std::stoi(argv[2]);
     const bool sequential = argc > 3 && std::string(argv[3]) == "sequential";
     std::vector<agglo::Box> boxes(n);
-    std::uint64_t state = 1;
-    auto next = [&] { // splitmix64 -> [0, 1)
-        std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return float((z ^ (z >> 31)) >> 40) * 0x1.0p-24f;
-    };
+    agglo::SplitMix64 random(1);
+    auto next = [&] { return random.uniform_float(); };
     for (agglo::Box& b : boxes) {
         for (int k = 0; k < 3; ++k) b.lower[k] = next();
         for (int k = 0; k < 3; ++k) b.upper[k] = b.lower[k] + 0.005f * next();

@@ -1,6 +1,7 @@
 // Front end: CSV point reader, scene generators, SAH cost, point clustering in SciPy's format.
 
 #include <agglo/core/error.hpp>
+#include <agglo/core/hash.hpp>
 #include <agglo/frontend/build.hpp>
 #include <agglo/frontend/sah.hpp>
 #include <agglo/frontend/scene.hpp>
@@ -46,14 +47,10 @@ std::string scene_error(const std::string& spec) {
 
 /// FNV-1a over the bit patterns of every vertex coordinate: pins a generator's exact output.
 std::uint64_t triangle_bits_hash(const agglo::Scene& scene) {
-    std::uint64_t hash = 14695981039346656037ull;
+    agglo::Fnv1a64 hash;
     for (const agglo::Triangle& t : scene.triangles)
-        for (const glm::vec3& v : {t.a, t.b, t.c})
-            for (int k = 0; k < 3; ++k) {
-                hash ^= std::bit_cast<std::uint32_t>(v[k]);
-                hash *= 1099511628211ull;
-            }
-    return hash;
+        for (const glm::vec3& v : {t.a, t.b, t.c}) hash.add(v.x).add(v.y).add(v.z);
+    return hash.value();
 }
 
 bool same_triangles(const agglo::Scene& x, const agglo::Scene& y) {
@@ -152,8 +149,8 @@ TEST_CASE("frontend scene: generators are deterministic and pinned") {
     CHECK(!same_triangles(random, agglo::random_triangles(1000, 6)));
     CHECK(same_triangles(agglo::make_scene("random:1000"), agglo::random_triangles(1000, 1)));
     // Bit patterns pinned: a change of generator or float mapping shows up here on any platform.
-    CHECK(triangle_bits_hash(random) == 0xbbbdb5b4ef8c768cull);
-    CHECK(triangle_bits_hash(agglo::make_scene("grid:1000")) == 0xe672fcc42eb31845ull);
+    CHECK(triangle_bits_hash(random) == 0xd05eeda137e05db7ull);
+    CHECK(triangle_bits_hash(agglo::make_scene("grid:1000")) == 0x78b6b691b5331535ull);
 
     for (const agglo::Triangle& t : random.triangles)
         for (const glm::vec3& v : {t.a, t.b, t.c})

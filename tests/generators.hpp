@@ -3,6 +3,7 @@
 
 #include <agglo/core/box.hpp>
 #include <agglo/core/point.hpp>
+#include <agglo/core/random.hpp>
 
 #include <array>
 #include <cstdint>
@@ -10,23 +11,9 @@
 
 namespace agglo::test {
 
-/// splitmix64: tiny, platform-independent, so a printed seed replays the same case everywhere.
-class Rng {
-public:
-    explicit Rng(std::uint64_t seed) : state_(seed) {}
-    std::uint64_t next() {
-        std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return double(next() >> 11) * 0x1.0p-53; } ///< [0, 1)
-    std::uint64_t below(std::uint64_t n) { return next() % n; }
-    int integer(int lo, int hi) { return lo + int(below(std::uint64_t(hi - lo + 1))); } ///< [lo, hi]
-
-private:
-    std::uint64_t state_;
-};
+/// The tests' one generator: agglo::SplitMix64, platform-independent, so a printed seed replays
+/// the same case everywhere.
+using Rng = SplitMix64;
 
 /// The kinds of input every equivalence test sweeps: tie-free, tie-heavy and duplicated.
 enum class SetKind { random, integer_grid, duplicates, clumps };

@@ -1,5 +1,7 @@
 #include <agglo/core/cluster_tree.hpp>
 
+#include <agglo/core/hash.hpp>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -155,15 +157,9 @@ bool bitwise_equal(const ClusterTree& a, const ClusterTree& b) {
 }
 
 std::uint64_t tree_hash(const ClusterTree& tree) {
-    std::uint64_t hash = 14695981039346656037ull;
-    for (std::int64_t value : canonical_form(tree)) {
-        auto bits = static_cast<std::uint64_t>(value);
-        for (int byte = 0; byte < 8; ++byte) {
-            hash ^= (bits >> (8 * byte)) & 0xffu;
-            hash *= 1099511628211ull;
-        }
-    }
-    return hash;
+    Fnv1a64 hash;
+    for (std::int64_t value : canonical_form(tree)) hash.add(static_cast<std::uint64_t>(value));
+    return hash.value();
 }
 
 std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const double> heights) {

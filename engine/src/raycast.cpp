@@ -1,7 +1,9 @@
 #include <agglo/frontend/raycast.hpp>
 
 #include <agglo/core/error.hpp>
+#include <agglo/core/hash.hpp>
 #include <agglo/core/parallel.hpp>
+#include <agglo/core/random.hpp>
 
 #include <glm/geometric.hpp>
 
@@ -30,8 +32,7 @@ struct ShearedRay {
     float sx, sy, sz;
 
     explicit ShearedRay(const glm::vec3& d) {
-        const glm::vec3 a = glm::abs(d);
-        kz = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+        kz = int(largest_axis(glm::abs(d)));
         kx = (kz + 1) % 3;
         ky = (kx + 1) % 3;
         if (d[kz] < 0) std::swap(kx, ky);
@@ -101,15 +102,6 @@ bool improves(float t, std::uint32_t triangle, const RayHit& best) {
     return t < best.t || (t == best.t && triangle < best.triangle);
 }
 
-std::uint64_t mix64(std::uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
-/// Uniform in [0, 1) from the top 24 bits: exact in float.
-float unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1.0p-24f; }
-
 } // namespace
 
 float intersect_triangle(const Ray& ray, const Triangle& triangle) {
@@ -155,7 +147,7 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
         max_depth_ = std::max(max_depth_, p.depth);
         if (p.cluster_node < n) { // node i < N is the leaf of element i
             const Triangle& t = triangles_[p.cluster_node];
-            nodes_.push_back({{glm::min(glm::min(t.a, t.b), t.c), glm::max(glm::max(t.a, t.b), t.c)}, p.cluster_node, 1});
+            nodes_.push_back({agglo::bounds(t), p.cluster_node, 1});
             continue;
         }
         nodes_.push_back({});
@@ -418,8 +410,9 @@ RenderResult render(const RayBvh& bvh, const RenderSettings& settings) {
                     const std::size_t pixel = std::size_t(y) * std::size_t(settings.width) + std::size_t(x);
                     glm::vec3 sum(0);
                     for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                        const std::uint64_t bits = mix64(0x9e3779b97f4a7c15ull * (pixel + 1) + std::uint64_t(s));
-                        const float jx = unit_float(bits), jy = unit_float(bits << 24);
+                        const std::uint64_t bits =
+                            SplitMix64::mix(SplitMix64::increment * (pixel + 1) + std::uint64_t(s));
+                        const float jx = SplitMix64::unit_float(bits), jy = SplitMix64::unit_float(bits << 24);
                         const Ray ray{view.eye,
                                       view.direction((float(x) + jx) / float(settings.width),
                                                      (float(y) + jy) / float(settings.height))};
@@ -444,10 +437,6 @@ RenderResult render(const RayBvh& bvh, const RenderSettings& settings) {
     return result;
 }
 
-std::uint64_t image_hash(const RenderResult& image) {
-    std::uint64_t hash = 0xcbf29ce484222325ull;
-    for (const std::uint8_t byte : image.rgb) hash = (hash ^ byte) * 0x100000001b3ull;
-    return hash;
-}
+std::uint64_t image_hash(const RenderResult& image) { return Fnv1a64().add_bytes(image.rgb).value(); }
 
 } // namespace agglo

@@ -10,7 +10,7 @@
 #include <agglo/divisive/median_split.hpp>
 #include <agglo/frontend/build.hpp>
 
-#include <agglo/io/csv_points.hpp>
+#include <agglo/core/point_table.hpp>
 
 #include <algorithm>
 #include <array>

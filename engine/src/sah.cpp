@@ -10,12 +10,6 @@ namespace agglo {
 
 namespace {
 
-/// Surface area of a double box, 2 (xy + yz + zx).
-double surface_area(const DBox& box) {
-    const glm::dvec3 e = box.upper - box.lower;
-    return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
-}
-
 DBox to_double(const Box& box) { return {glm::dvec3(box.lower), glm::dvec3(box.upper)}; }
 
 } // namespace

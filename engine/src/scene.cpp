@@ -1,6 +1,7 @@
 #include <agglo/frontend/scene.hpp>
 
 #include <agglo/core/error.hpp>
+#include <agglo/core/random.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -11,34 +12,17 @@ namespace agglo {
 
 namespace {
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a tiny generator whose output depends only on integer
-/// arithmetic, so a seed gives the same stream on every platform and standard library.
-class SplitMix64 {
-public:
-    explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+/// Uniform in [low, high): one multiply and one add, both IEEE-rounded the same everywhere.
+float uniform(SplitMix64& random, float low, float high) { return low + (high - low) * random.uniform_float(); }
 
-    std::uint64_t next() {
-        std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        return z ^ (z >> 31);
-    }
-    /// Uniform in [0, 1): the top 24 bits scaled by 2^-24, exact in float (no rounding at all).
-    float unit() { return static_cast<float>(next() >> 40) * 0x1p-24f; }
-    /// Uniform in [low, high); one multiply and one add, both IEEE-rounded the same everywhere.
-    float uniform(float low, float high) { return low + (high - low) * unit(); }
-    /// Uniform in [low, high)^3. Coordinates are drawn in x, y, z order by separate statements:
-    /// the order of function arguments is unspecified, and would make the stream platform-dependent.
-    glm::vec3 uniform_vec3(float low, float high) {
-        const float x = uniform(low, high);
-        const float y = uniform(low, high);
-        const float z = uniform(low, high);
-        return {x, y, z};
-    }
-
-private:
-    std::uint64_t state_;
-};
+/// Uniform in [low, high)^3. Coordinates are drawn in x, y, z order by separate statements:
+/// the order of function arguments is unspecified, and would make the stream platform-dependent.
+glm::vec3 uniform_vec3(SplitMix64& random, float low, float high) {
+    const float x = uniform(random, low, high);
+    const float y = uniform(random, low, high);
+    const float z = uniform(random, low, high);
+    return {x, y, z};
+}
 
 /// Appends the two triangles of each cell of the parallelogram origin + s*edge_u + t*edge_v,
 /// s, t in [0, 1], cut into cells_u x cells_v cells. Vertices are computed from the integer cell
@@ -156,7 +140,7 @@ std::vector<Box> triangle_boxes(std::span<const Triangle> triangles) {
     std::vector<Box> boxes;
     boxes.reserve(triangles.size());
     for (const Triangle& t : triangles)
-        boxes.push_back({glm::min(glm::min(t.a, t.b), t.c), glm::max(glm::max(t.a, t.b), t.c)});
+        boxes.push_back(bounds(t));
     return boxes;
 }
 
@@ -190,9 +174,9 @@ Scene default_scene() {
 
     SplitMix64 random(0x5eed'0f'ca11ull);
     for (int k = 0; k < 120; ++k) { // small cubes lying on the floor
-        const float size = random.uniform(0.05f, 0.2f);
-        const float x = random.uniform(0.1f, room.x - 0.3f);
-        const float z = random.uniform(0.1f, room.z - 0.3f);
+        const float size = uniform(random, 0.05f, 0.2f);
+        const float x = uniform(random, 0.1f, room.x - 0.3f);
+        const float z = uniform(random, 0.1f, room.z - 0.3f);
         const glm::vec3 lower(x, 0.0f, z);
         add_box(out, lower, lower + glm::vec3(size), 0.1f);
     }
@@ -214,10 +198,10 @@ Scene random_triangles(std::size_t count, std::uint64_t seed) {
     scene.triangles.reserve(count);
     auto inside = [](glm::vec3 p) { return glm::clamp(p, glm::vec3(0.0f), glm::vec3(1.0f)); };
     for (std::size_t i = 0; i < count; ++i) {
-        const glm::vec3 corner = random.uniform_vec3(0.0f, 1.0f);
-        const float edge = scale * random.uniform(0.01f, 0.03f);
-        const glm::vec3 to_b = random.uniform_vec3(-1.0f, 1.0f) * edge;
-        const glm::vec3 to_c = random.uniform_vec3(-1.0f, 1.0f) * edge;
+        const glm::vec3 corner = uniform_vec3(random, 0.0f, 1.0f);
+        const float edge = scale * uniform(random, 0.01f, 0.03f);
+        const glm::vec3 to_b = uniform_vec3(random, -1.0f, 1.0f) * edge;
+        const glm::vec3 to_c = uniform_vec3(random, -1.0f, 1.0f) * edge;
         scene.triangles.push_back({corner, inside(corner + to_b), inside(corner + to_c)});
     }
     return scene;

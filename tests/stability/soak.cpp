@@ -26,7 +26,7 @@ using namespace agglo::stability;
 
 namespace {
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return test::Rng(a * 0x9e3779b97f4a7c15ull + b).next(); }
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return test::Rng(a * SplitMix64::increment + b).next(); }
 
 struct Tally {
     std::uint64_t cases = 0, tie_heavy = 0, large = 0, builds = 0, failures = 0, elements = 0;

@@ -83,7 +83,7 @@ struct ParallelLocallyOrderedBuilder {
                         stop.store(true, std::memory_order_relaxed);
                     if (config.stats) {
                         std::lock_guard lock(stats_mutex);
-                        add(*config.stats, local);
+                        *config.stats += local;
                     }
                 }
             });
@@ -134,14 +134,6 @@ private:
         std::uint32_t merges = 0;
         std::size_t scratch = 0;
     };
-
-    static void add(BuildStats& total, const BuildStats& part) {
-        total.best_match_queries += part.best_match_queries;
-        total.nodes_visited += part.nodes_visited;
-        total.distance_evaluations += part.distance_evaluations;
-        total.chain_steps += part.chain_steps;
-        total.rebuilds += part.rebuilds;
-    }
 
     /// Permutes phase.order (all active clusters) into `count` runs by recursive median cuts on
     /// the widest key axis, ties by smallest element (a function of the clusters only); returns

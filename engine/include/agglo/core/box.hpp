@@ -1,5 +1,6 @@
 #pragma once
-// Axis-aligned boxes: the element type of the BVH metrics.
+// The one box geometry: axis-aligned boxes, their union, extent, surface area and longest axis,
+// used by every box metric, builder, cost and benchmark, so that all of them round alike.
 
 #include <agglo/core/error.hpp>
 
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 
 namespace agglo {
@@ -28,6 +30,47 @@ struct BasicBox {
 template <class T>
 [[nodiscard]] BasicBox<T> box_union(const BasicBox<T>& a, const BasicBox<T>& b) {
     return {glm::min(a.lower, b.lower), glm::max(a.upper, b.upper)};
+}
+
+/// The box every union with a real box replaces: lower = +max, upper = -max.
+template <class T = float>
+[[nodiscard]] BasicBox<T> empty_box() {
+    constexpr T big = std::numeric_limits<T>::max();
+    return {glm::vec<3, T>(big), glm::vec<3, T>(-big)};
+}
+
+/// Per-axis extent upper - lower, each face converted to double exactly and subtracted once.
+template <class T>
+[[nodiscard]] glm::dvec3 extent(const BasicBox<T>& box) {
+    return glm::dvec3(box.upper) - glm::dvec3(box.lower);
+}
+
+/// xy + yz + zx of an extent, in this order: half the surface area.
+[[nodiscard]] inline double half_area(const glm::dvec3& e) { return e.x * e.y + e.y * e.z + e.z * e.x; }
+
+/// Surface area 2 (xy + yz + zx) of an extent. Non-decreasing in each non-negative extent (sums
+/// and products of non-negative numbers, monotone rounding).
+[[nodiscard]] inline double surface_area(const glm::dvec3& e) { return 2.0 * half_area(e); }
+
+/// Surface area of a box, in double.
+template <class T>
+[[nodiscard]] double surface_area(const BasicBox<T>& box) {
+    return surface_area(extent(box));
+}
+
+/// The axis of the largest of v[0], ..., v[dims - 1]; the lowest such axis on ties.
+template <class Vec>
+[[nodiscard]] std::size_t largest_axis(const Vec& v, std::size_t dims = 3) {
+    std::size_t axis = 0;
+    for (std::size_t k = 1; k < dims; ++k)
+        if (v[static_cast<glm::length_t>(k)] > v[static_cast<glm::length_t>(axis)]) axis = k;
+    return axis;
+}
+
+/// The axis along which the box is longest (its extent in T), the lowest on ties.
+template <class T>
+[[nodiscard]] std::size_t longest_axis(const BasicBox<T>& box) {
+    return largest_axis(box.upper - box.lower);
 }
 
 using Box = BasicBox<float>;

@@ -15,6 +15,18 @@ struct BuildStats {
     std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
     std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
     std::uint64_t phases = 0;               ///< phases of the parallel builder (cut, chains, gather)
+
+    BuildStats& operator+=(const BuildStats& o) {
+        merges += o.merges;
+        best_match_queries += o.best_match_queries;
+        nodes_visited += o.nodes_visited;
+        distance_evaluations += o.distance_evaluations;
+        chain_steps += o.chain_steps;
+        heap_pops += o.heap_pops;
+        rebuilds += o.rebuilds;
+        phases += o.phases;
+        return *this;
+    }
 };
 
 } // namespace agglo

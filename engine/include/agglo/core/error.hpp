@@ -23,6 +23,17 @@ public:
     using std::logic_error::logic_error;
 };
 
+/// Most elements a builder takes: node indices are 32-bit and a tree has 2N - 1 nodes.
+inline constexpr std::size_t max_elements = std::size_t(1) << 31;
+
+/// Throws InputError for an empty input or one beyond max_elements: the one size check of
+/// every builder.
+inline void check_element_count(std::size_t n) {
+    if (n == 0) throw InputError("empty input: N = 0, at least one element is needed");
+    if (n > max_elements)
+        throw InputError("too many elements: " + std::to_string(n) + " (at most 2^31 are supported)");
+}
+
 /// "element 17: lower.y is NaN" -- the single format every policy uses for bad elements.
 [[nodiscard]] inline InputError element_error(std::size_t index, const std::string& what) {
     return InputError("element " + std::to_string(index) + ": " + what);

@@ -1,6 +1,8 @@
 #pragma once
 // The few parallel patterns agglo uses. Every parallel loop in the engine goes through here.
 
+#include <agglo/core/random.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -34,9 +36,7 @@ struct Schedule {
 namespace detail {
 inline void perturb(const Schedule& schedule, std::size_t chunk_begin) {
     if (schedule.perturb_seed == 0) return;
-    std::uint64_t z = schedule.perturb_seed + 0x9e3779b97f4a7c15ull * (chunk_begin + 1);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z ^= z >> 27;
+    const std::uint64_t z = SplitMix64::mix(schedule.perturb_seed + SplitMix64::increment * (chunk_begin + 1));
     if (z % 8 != 0) std::this_thread::yield();
     else std::this_thread::sleep_for(std::chrono::microseconds(z % 50));
 }

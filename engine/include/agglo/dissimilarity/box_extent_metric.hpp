@@ -84,8 +84,8 @@ struct BoxExtentMetric {
         return s;
     }
     static Summary merge(const Summary& a, const Summary& b) { return box_union(a, b); }
-    /// Each face converted to double exactly, then one rounded subtraction.
-    static Extent extent(const Vec& lower, const Vec& upper) { return Extent(upper) - Extent(lower); }
+    /// Each face converted to double exactly, then one rounded subtraction (core/box.hpp).
+    static Extent extent(const Vec& lower, const Vec& upper) { return agglo::extent(Summary{lower, upper}); }
     /// Overflow (possible only for double boxes that skipped validate()) saturates: an infinite
     /// extent times a zero one (NaN) counts as +inf, which keeps the measure monotone in each
     /// extent and keeps NaN out of every comparison.

@@ -13,8 +13,8 @@ struct SurfaceArea : BoxExtentMetric<T, SurfaceArea<T>> {
     static constexpr const char* name = "area";
     /// Extents up to 2^509 keep 2 (xy + yz + zx) below 2^1021 (box_extent_metric.hpp).
     static constexpr int max_coordinate_exponent = 508;
-    /// 2 (xy + yz + zx), in double, one fixed evaluation order shared by d and its lower bound.
-    static double of(const glm::dvec3& e) { return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x); }
+    /// 2 (xy + yz + zx), in double (core/box.hpp), one evaluation order for d and its bound.
+    static double of(const glm::dvec3& e) { return surface_area(e); }
 };
 
 } // namespace agglo

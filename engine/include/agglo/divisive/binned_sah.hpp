@@ -58,7 +58,7 @@ struct BinnedSahBuilder {
 
 private:
     struct Bin {
-        Box box = detail::empty_box();
+        Box box = empty_box();
         std::size_t count = 0;
     };
     using Bins = std::array<Bin, bin_count>;
@@ -85,14 +85,14 @@ private:
         const auto& order = state.order;
         // Centroid bounds of the range.
         const Box bounds = reduce(
-            begin, end, grain, detail::empty_box(),
+            begin, end, grain, empty_box(),
             [&](std::size_t first, std::size_t last, Box& partial) {
                 for (std::size_t i = first; i < last; ++i)
                     partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
             },
             [](Box& total, const Box& partial) { total = box_union(total, partial); });
         const glm::vec3 extent = bounds.upper - bounds.lower;
-        const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+        const auto axis = static_cast<glm::length_t>(longest_axis(bounds));
         const std::size_t halfway = begin + (end - begin) / 2;
         if (!(extent[axis] > 0)) return halfway; // all centroids coincide: halve in element order
 
@@ -123,22 +123,22 @@ private:
         // Sweep: SAH cost of every plane between bin b and b + 1 (b = 0..14).
         std::array<double, bin_count> right_area{};
         std::array<std::size_t, bin_count> right_count{};
-        Box right_box = detail::empty_box();
+        Box right_box = empty_box();
         std::size_t right_total = 0;
         for (std::size_t b = bin_count - 1; b > 0; --b) {
             right_box = box_union(right_box, bins[b].box);
             right_total += bins[b].count;
-            right_area[b] = right_total ? detail::box_surface_area(right_box) : 0.0;
+            right_area[b] = right_total ? surface_area(right_box) : 0.0;
             right_count[b] = right_total;
         }
-        Box left_box = detail::empty_box();
+        Box left_box = empty_box();
         std::size_t left_total = 0, best_plane = bin_count;
         double best_cost = std::numeric_limits<double>::infinity();
         for (std::size_t b = 0; b + 1 < bin_count; ++b) {
             left_box = box_union(left_box, bins[b].box);
             left_total += bins[b].count;
             if (left_total == 0 || right_count[b + 1] == 0) continue;
-            const double cost = detail::box_surface_area(left_box) * double(left_total) +
+            const double cost = surface_area(left_box) * double(left_total) +
                                 right_area[b + 1] * double(right_count[b + 1]);
             if (cost < best_cost) {
                 best_cost = cost;

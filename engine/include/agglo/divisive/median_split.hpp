@@ -43,8 +43,7 @@ struct MedianSplitBuilder {
                 lower = glm::min(lower, state.centroids[state.order[i]]);
                 upper = glm::max(upper, state.centroids[state.order[i]]);
             }
-            const glm::vec3 extent = upper - lower;
-            const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+            const auto axis = static_cast<glm::length_t>(longest_axis(Box{lower, upper}));
             const std::size_t middle = begin + (end - begin) / 2;
             const auto first = state.order.begin() + std::ptrdiff_t(begin);
             // A strict total order, so the set on each side is unique whatever the range's order.

@@ -5,7 +5,7 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/io/csv_points.hpp>
+#include <agglo/core/point_table.hpp>
 
 #include <cstddef>
 #include <span>

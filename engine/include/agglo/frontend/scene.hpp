@@ -2,6 +2,7 @@
 // Triangle scenes for the BVH metrics: built-in generators and their element boxes.
 
 #include <agglo/core/box.hpp>
+#include <agglo/core/triangle.hpp>
 
 #include <glm/vec3.hpp>
 
@@ -13,10 +14,6 @@
 #include <vector>
 
 namespace agglo {
-
-struct Triangle {
-    glm::vec3 a, b, c;
-};
 
 /// Where a scene's author meant it to be seen from: an eye position inside it and the
 /// direction that is up there (Quake III levels: the first player start, z up).

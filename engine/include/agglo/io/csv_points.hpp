@@ -1,6 +1,8 @@
 #pragma once
 // Reading point sets from CSV files: the input of `agglo cluster`.
 
+#include <agglo/core/point_table.hpp>
+
 #include <cstddef>
 #include <filesystem>
 #include <istream>
@@ -18,14 +20,6 @@ inline constexpr std::size_t max_csv_columns = 64;
 struct CsvLimits {
     std::size_t max_line_bytes = std::size_t(1) << 16; ///< 64 KiB per line
     std::size_t max_values = std::size_t(1) << 28;     ///< 2 GiB of coordinates in all
-};
-
-/// Points read from a file: `dimension` coordinates per row, rows stored one after the other.
-struct PointTable {
-    std::size_t dimension = 0;
-    std::vector<double> values; ///< row-major: point i is values[i * dimension .. +dimension)
-
-    [[nodiscard]] std::size_t rows() const { return dimension == 0 ? 0 : values.size() / dimension; }
 };
 
 /// Reads one point per line: comma-separated decimal numbers (spaces and tabs around fields

@@ -1,6 +1,7 @@
 #pragma once
 // Dynamic k-d tree over cluster keys with exact branch-and-bound best-match search.
 
+#include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/pair_order.hpp>
@@ -358,8 +359,7 @@ private:
             refit_leaf(at.node);
             return;
         }
-        std::size_t axis = 0;
-        double widest = -1;
+        std::array<double, D::key_dimension> spread;
         for (std::size_t k = 0; k < D::key_dimension; ++k) {
             double lo = double(D::key(entries[at.begin].summary, k)), hi = lo;
             for (std::size_t i = at.begin + 1; i < at.end; ++i) {
@@ -367,11 +367,9 @@ private:
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
             }
-            if (hi - lo > widest) {
-                widest = hi - lo;
-                axis = k;
-            }
+            spread[k] = hi - lo;
         }
+        const std::size_t axis = largest_axis(spread, D::key_dimension);
         const std::size_t mid = at.begin + count / 2;
         auto key_less = [axis](const Entry& a, const Entry& b) {
             const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));

@@ -16,10 +16,7 @@ namespace agglo::detail {
 /// Checks every element (the policy names the bad field) and the element count.
 template <Dissimilarity D>
 void validate_elements(std::span<const typename D::Element> elements) {
-    if (elements.empty()) throw InputError("empty input: N = 0, at least one element is needed");
-    if (elements.size() > (std::size_t(1) << 31))
-        throw InputError("too many elements: " + std::to_string(elements.size()) +
-                         " (at most 2^31 are supported)");
+    check_element_count(elements.size());
     for (std::size_t i = 0; i < elements.size(); ++i) D::validate(elements[i], i);
 }
 

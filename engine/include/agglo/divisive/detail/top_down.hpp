@@ -18,28 +18,10 @@
 
 namespace agglo::detail {
 
-/// Surface area 2 (xy + yz + zx) of a float box, evaluated in double. Monotone under box
-/// inclusion (every extent is one exact subtraction in double, the rest are sums and products of
-/// non-negative numbers), so a parent's height is never below a child's.
-[[nodiscard]] inline double box_surface_area(const Box& box) {
-    const double x = double(box.upper.x) - double(box.lower.x);
-    const double y = double(box.upper.y) - double(box.lower.y);
-    const double z = double(box.upper.z) - double(box.lower.z);
-    return 2.0 * (x * y + y * z + z * x);
-}
-
-/// A box that every union with a real box replaces (lower = +max, upper = -max).
-[[nodiscard]] inline Box empty_box() {
-    constexpr float big = std::numeric_limits<float>::max();
-    return {glm::vec3(big), glm::vec3(-big)};
-}
-
 /// Throws InputError for an empty input, more than 2^31 elements, or a box with a non-finite
 /// coordinate or lower > upper (the message names the element and the field).
 inline void validate_divisive_input(std::span<const Box> boxes) {
-    if (boxes.empty()) throw InputError("empty input: N = 0, at least one element is needed");
-    if (boxes.size() > (std::size_t(1) << 31))
-        throw InputError("too many elements: " + std::to_string(boxes.size()) + " (at most 2^31)");
+    check_element_count(boxes.size());
     for (std::size_t i = 0; i < boxes.size(); ++i) validate_box(boxes[i], i);
 }
 
@@ -87,7 +69,8 @@ struct TopDownState {
     }
 
     /// Sets every internal node's height to the surface area of its box (the union of the boxes
-    /// below it), children first: ids are in post-order, so one forward sweep suffices. O(N).
+    /// below it; monotone under inclusion, so never below a child's), children first: ids are
+    /// in post-order, so one forward sweep suffices. O(N).
     void set_heights() {
         const std::size_t n = boxes.size();
         std::vector<Box> node_box(tree.nodes.size());
@@ -95,7 +78,7 @@ struct TopDownState {
         for (std::size_t i = n; i < tree.nodes.size(); ++i) {
             ClusterNode& node = tree.nodes[i];
             node_box[i] = box_union(node_box[node.left], node_box[node.right]);
-            node.height = box_surface_area(node_box[i]);
+            node.height = surface_area(node_box[i]);
         }
     }
 };
