@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/agglomerative/config.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
@@ -8,13 +9,6 @@
 #include <vector>
 
 namespace agglo {
-
-/// Settings of HeapBuilder (a namespace-scope type so that `= {}` default arguments work on
-/// every compiler; clang 14 rejects nested structs with member initializers there).
-struct HeapBuilderConfig {
-    KdTreeConfig index{};        ///< leaf size and rebuild policy of the k-d tree
-    BuildStats* stats = nullptr; ///< where to add work counters; null to skip
-};
 
 /// Heap-based greedy clustering of Walter et al. (RT 2008, Sec. 3.2): a k-d tree finds each
 /// cluster's best match, a lazily updated min-heap holds one entry per active cluster. Popping
@@ -26,7 +20,7 @@ struct HeapBuilderConfig {
 /// birth is stale with a value no larger than the true one, so it surfaces first and is
 /// refreshed). O(N log N) heap work plus O(N) k-d tree queries; sequential; reentrant.
 struct HeapBuilder {
-    using Config = HeapBuilderConfig;
+    using Config = KdBuilderConfig;
 
     template <Dissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},

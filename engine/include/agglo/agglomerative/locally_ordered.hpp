@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/agglomerative/config.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
 #include <agglo/agglomerative/detail/nn_chain.hpp>
 #include <agglo/core/build_stats.hpp>
@@ -9,13 +10,6 @@
 #include <vector>
 
 namespace agglo {
-
-/// Settings of LocallyOrderedBuilder (a namespace-scope type so that `= {}` default arguments work on
-/// every compiler; clang 14 rejects nested structs with member initializers there).
-struct LocallyOrderedBuilderConfig {
-    KdTreeConfig index{};        ///< leaf size and rebuild policy of the k-d tree
-    BuildStats* stats = nullptr; ///< where to add work counters; null to skip
-};
 
 /// Locally-ordered clustering of Walter et al. (RT 2008, Sec. 3.3), kept as a nearest-neighbour
 /// chain: follow best matches A -> B -> C ... until two clusters are each other's best match,
@@ -30,7 +24,7 @@ struct LocallyOrderedBuilderConfig {
 /// an InternalError is thrown instead of hanging. O(N) best-match queries (about 3 per element);
 /// sequential; reentrant.
 struct LocallyOrderedBuilder {
-    using Config = LocallyOrderedBuilderConfig;
+    using Config = KdBuilderConfig;
 
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},

@@ -8,8 +8,7 @@
 
 namespace agglo {
 
-/// Settings of NaiveBuilder (a namespace-scope type so that `= {}` default arguments work on
-/// every compiler; clang 14 rejects nested structs with member initializers there).
+/// Settings of NaiveBuilder.
 struct NaiveBuilderConfig {
     BuildStats* stats = nullptr; ///< where to add work counters; null to skip
 };

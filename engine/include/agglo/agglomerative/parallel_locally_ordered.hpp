@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/agglomerative/config.hpp>
 #include <agglo/agglomerative/detail/greedy_order.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
 #include <agglo/agglomerative/detail/nn_chain.hpp>
@@ -16,16 +17,14 @@
 
 namespace agglo {
 
-/// Settings of ParallelLocallyOrderedBuilder (a namespace-scope type so that `= {}` default arguments work on
-/// every compiler; clang 14 rejects nested structs with member initializers there).
-struct ParallelLocallyOrderedBuilderConfig {
-    KdTreeConfig index{};                ///< leaf size and rebuild policy of every part's k-d tree
+/// Settings of ParallelLocallyOrderedBuilder: those of the sequential builders (`index` is the
+/// tuning of every part's k-d tree) and the parallel ones.
+struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
     std::size_t parts_per_thread = 1;    ///< spatial parts per arena thread: load balance against border work
     std::size_t parts = 0;               ///< fixed part count (tests); 0: 1 on one thread, else parts_per_thread x threads
     std::size_t min_part_clusters = 2048; ///< a phase has at most clusters / this many parts (so one below twice it)
     double min_phase_progress = 0.25;    ///< a phase that merges under this share of its clusters halves the part count
     std::uint64_t perturb_seed = 0;      ///< test hook: non-zero sleeps/yields randomly in every task
-    BuildStats* stats = nullptr;         ///< where to add work counters; null to skip
 };
 
 /// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008,
@@ -146,36 +145,12 @@ private:
         auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
             bounds[first] = begin;
             if (parts == 1) return;
-            // The key range per axis, one pass, per chunk in parallel (min and max are exact,
-            // so the chunking cannot change the result).
-            constexpr std::size_t dims = D::key_dimension;
-            const std::size_t grain = std::max<std::size_t>(1, schedule.grain), chunks = (end - begin + grain - 1) / grain;
-            std::vector<double> lo(chunks * dims, std::numeric_limits<double>::infinity());
-            std::vector<double> hi(chunks * dims, -std::numeric_limits<double>::infinity());
-            parallel::for_chunks(0, chunks, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
-                for (std::size_t c = b; c < e; ++c)
-                    for (std::size_t i = begin + c * grain; i < std::min(end, begin + (c + 1) * grain); ++i) {
-                        const auto entry = phase.entry(order[i]);
-                        for (std::size_t k = 0; k < dims; ++k) {
-                            const double v = double(D::key(entry.summary, k));
-                            lo[c * dims + k] = std::min(lo[c * dims + k], v);
-                            hi[c * dims + k] = std::max(hi[c * dims + k], v);
-                        }
-                    }
-            });
-            std::size_t axis = 0;
-            double widest = -1;
-            for (std::size_t k = 0; k < dims; ++k) {
-                double l = lo[k], h = hi[k];
-                for (std::size_t c = 1; c < chunks; ++c) {
-                    l = std::min(l, lo[c * dims + k]);
-                    h = std::max(h, hi[c * dims + k]);
-                }
-                if (h - l > widest) {
-                    widest = h - l;
-                    axis = k;
-                }
-            }
+            const std::size_t axis = parallel::reduce(
+                begin, end, schedule, KeyRange<D>{},
+                [&](std::size_t first, std::size_t last, KeyRange<D>& range) {
+                    for (std::size_t i = first; i < last; ++i) range.add(phase.entry(order[i]).summary);
+                },
+                [](KeyRange<D>& total, const KeyRange<D>& range) { total.join(range); }).widest_axis();
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
             // The median by key, ties by smallest element, in place on `order`. A flat copy of

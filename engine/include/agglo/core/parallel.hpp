@@ -142,4 +142,26 @@ void sort(It first, It last, Less less) {
 
 #endif
 
+/// Deterministic reduction over [begin, end): the range is cut into fixed chunks of
+/// schedule.grain elements (a function of the range and the grain alone), body(first, last,
+/// partial) folds each chunk into its own partial, starting from `identity`, in parallel, and
+/// join(total, partial) then folds the partials into `identity` in chunk order, on the calling
+/// thread. The result is therefore the same bits for every thread count and schedule, even for
+/// joins that are not associative in floating point. O(chunks) extra memory.
+template <class T, class Body, class Join>
+[[nodiscard]] T reduce(std::size_t begin, std::size_t end, const Schedule& schedule, const T& identity, Body&& body,
+                       Join&& join) {
+    T total = identity;
+    if (begin >= end) return total;
+    const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+    const std::size_t chunks = (end - begin + grain - 1) / grain;
+    std::vector<T> partials(chunks, identity);
+    for_chunks(0, chunks, Schedule{1, schedule.perturb_seed}, [&](std::size_t first, std::size_t last) {
+        for (std::size_t c = first; c < last; ++c)
+            body(begin + c * grain, std::min(end, begin + (c + 1) * grain), partials[c]);
+    });
+    for (const T& partial : partials) join(total, partial);
+    return total;
+}
+
 } // namespace agglo::parallel

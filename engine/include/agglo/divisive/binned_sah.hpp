@@ -10,12 +10,11 @@
 #include <array>
 #include <cstddef>
 #include <limits>
-#include <mutex>
 #include <span>
 
 namespace agglo {
 
-/// Settings of BinnedSahBuilder (namespace scope, so `= {}` default arguments compile with clang).
+/// Settings of BinnedSahBuilder.
 struct BinnedSahBuilderConfig {
     std::size_t grain = 4096;    ///< ranges of at most this many elements are binned and built by one task
     BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
@@ -38,9 +37,8 @@ struct BinnedSahBuilderConfig {
 /// the greedy trees are compared against. O(N log N) expected time (O(n) binning and partition
 /// per node; O(N^2) worst case for chain-like splits of adversarial inputs), O(N) memory. Runs
 /// in the caller's oneTBB task arena: nodes above `grain` elements bin in parallel chunks
-/// (bin counts and box unions are exact, so the merged bins do not depend on the chunking) and
-/// large subtrees are built in parallel; starts no threads; the node arrays are the same bit for
-/// bit for any thread count. Reentrant.
+/// (parallel::reduce, joined in chunk order) and large subtrees are built in parallel; starts
+/// no threads; the node arrays are the same bit for bit for any thread count. Reentrant.
 struct BinnedSahBuilder {
     using Config = BinnedSahBuilderConfig;
 
@@ -63,29 +61,12 @@ private:
     };
     using Bins = std::array<Bin, bin_count>;
 
-    /// Runs body(first, last) over order[begin, end) in chunks and merges what each chunk
-    /// produced with `merge`: exact, order-independent merges (min, max, counts) make the result
-    /// the same for any chunking.
-    template <class Partial, class Body, class Merge>
-    static Partial reduce(std::size_t begin, std::size_t end, std::size_t grain, Partial identity, Body body,
-                          Merge merge) {
-        Partial total = identity;
-        std::mutex total_mutex;
-        parallel::for_chunks(begin, end, {grain, 0}, [&](std::size_t first, std::size_t last) {
-            Partial partial = identity;
-            body(first, last, partial);
-            const std::lock_guard lock(total_mutex);
-            merge(total, partial);
-        });
-        return total;
-    }
-
     static std::size_t split_range(detail::TopDownState& state, std::size_t begin, std::size_t end, std::size_t grain) {
         const auto& centroids = state.centroids;
         const auto& order = state.order;
         // Centroid bounds of the range.
-        const Box bounds = reduce(
-            begin, end, grain, empty_box(),
+        const Box bounds = parallel::reduce(
+            begin, end, {grain, 0}, empty_box(),
             [&](std::size_t first, std::size_t last, Box& partial) {
                 for (std::size_t i = first; i < last; ++i)
                     partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
@@ -104,8 +85,8 @@ private:
             const float position = (centroids[element][axis] - lower) * scale;
             return std::min<std::size_t>(bin_count - 1, position > 0 ? std::size_t(position) : 0);
         };
-        const Bins bins = reduce(
-            begin, end, grain, Bins{},
+        const Bins bins = parallel::reduce(
+            begin, end, {grain, 0}, Bins{},
             [&](std::size_t first, std::size_t last, Bins& partial) {
                 for (std::size_t i = first; i < last; ++i) {
                     Bin& bin = partial[bin_of(order[i])];

@@ -11,7 +11,7 @@
 
 namespace agglo {
 
-/// Settings of MedianSplitBuilder (namespace scope, so `= {}` default arguments compile with clang).
+/// Settings of MedianSplitBuilder.
 struct MedianSplitBuilderConfig {
     std::size_t grain = 4096;    ///< ranges of at most this many elements are built by one task
     BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -18,6 +19,42 @@
 #include <vector>
 
 namespace agglo {
+
+/// The range of the k-d keys of a set of clusters, per axis, in double; exact (min and max), so
+/// the order in which clusters are added or ranges joined does not matter.
+template <Dissimilarity D>
+struct KeyRange {
+    static constexpr std::size_t dims = D::key_dimension;
+    std::array<double, dims> lower = filled(std::numeric_limits<double>::infinity());
+    std::array<double, dims> upper = filled(-std::numeric_limits<double>::infinity());
+
+    void add(const typename D::Summary& summary) {
+        for (std::size_t k = 0; k < dims; ++k) {
+            const double v = double(D::key(summary, k));
+            lower[k] = std::min(lower[k], v);
+            upper[k] = std::max(upper[k], v);
+        }
+    }
+    void join(const KeyRange& other) {
+        for (std::size_t k = 0; k < dims; ++k) {
+            lower[k] = std::min(lower[k], other.lower[k]);
+            upper[k] = std::max(upper[k], other.upper[k]);
+        }
+    }
+    /// The axis of the widest range, the lowest on ties: where a median cut splits.
+    [[nodiscard]] std::size_t widest_axis() const {
+        std::array<double, dims> spread;
+        for (std::size_t k = 0; k < dims; ++k) spread[k] = upper[k] - lower[k];
+        return largest_axis(spread, dims);
+    }
+
+private:
+    static std::array<double, dims> filled(double v) {
+        std::array<double, dims> a;
+        a.fill(v);
+        return a;
+    }
+};
 
 /// Tuning of the k-d tree; every builder that searches one forwards these.
 struct KdTreeConfig {
@@ -139,56 +176,38 @@ public:
     /// the tree, in the strict pair order; not found() when the tree holds no other cluster.
     [[nodiscard]] Candidate<Scalar> best_match(std::uint32_t query_id, const Summary& query,
                                                BuildStats* stats = nullptr) const {
-        Candidate<Scalar> best;
-        if (nodes_.empty() || nodes_[0].live == 0) return best;
-        struct Pending {
-            std::uint32_t node;
-            Scalar bound;
-        };
-        // Depth is bounded by the median build (log2 n levels) and inserts never deepen it.
-        std::array<Pending, 2 * max_depth + 2> stack;
-        std::size_t top = 0;
-        stack[top++] = {0, D::lower_bound(query, nodes_[0].bound)};
-        std::uint64_t visited = 0, evaluations = 0;
-        while (top > 0) {
-            const Pending p = stack[--top];
-            const Node& node = nodes_[p.node];
-            const Candidate<Scalar> could_hold{p.bound, node.min_element};
-            if (!could_hold.better_than(best)) continue;
-            ++visited;
-            if (node.is_leaf) {
-                auto scan = [&](std::span<const Entry> entries) {
-                    for (const Entry& e : entries) {
-                        if (e.id == query_id) continue;
-                        ++evaluations;
-                        const Candidate<Scalar> c{D::distance(query, e.summary), e.min_element, e.id};
-                        if (c.better_than(best)) best = c;
-                    }
-                };
-                const Leaf& leaf = leaves_[node.leaf_or_right];
-                scan(pooled(leaf));
+        // The result set of the search: the best candidate so far, improved leaf by leaf.
+        struct BestMatch {
+            const KdTree& tree;
+            const Summary& query;
+            std::uint32_t query_id;
+            Candidate<Scalar> best{};
+            std::uint64_t evaluations = 0;
+
+            [[nodiscard]] const Candidate<Scalar>& to_beat() const { return best; }
+            [[nodiscard]] bool done() const { return false; }
+            void leaf(std::uint32_t index) {
+                const Leaf& leaf = tree.leaves_[index];
+                scan(tree.pooled(leaf));
                 scan(leaf.overflow);
-                continue;
             }
-            const std::uint32_t left = p.node + 1, right = node.leaf_or_right;
-            Pending near{left, Scalar{}}, far{right, Scalar{}};
-            const bool left_live = nodes_[left].live > 0, right_live = nodes_[right].live > 0;
-            if (left_live) near.bound = D::lower_bound(query, nodes_[left].bound);
-            if (right_live) far.bound = D::lower_bound(query, nodes_[right].bound);
-            // The child that could hold the better pair first, in the pair order: under ties
-            // (equal bounds) that is the smaller element, which then prunes the other.
-            if (!left_live) near = far;
-            else if (right_live && Candidate<Scalar>{far.bound, nodes_[right].min_element}.better_than(near.bound, nodes_[left].min_element))
-                std::swap(near, far);
-            if (left_live && right_live) stack[top++] = far;
-            if (left_live || right_live) stack[top++] = near;
-        }
+            void scan(std::span<const Entry> entries) {
+                for (const Entry& e : entries) {
+                    if (e.id == query_id) continue;
+                    ++evaluations;
+                    const Candidate<Scalar> c{D::distance(query, e.summary), e.min_element, e.id};
+                    if (c.better_than(best)) best = c;
+                }
+            }
+        } results{*this, query, query_id};
+        if (nodes_.empty() || nodes_[0].live == 0) return results.best;
+        const std::uint64_t visited = search(nodes_, query, results);
         if (stats) {
             ++stats->best_match_queries;
             stats->nodes_visited += visited;
-            stats->distance_evaluations += evaluations;
+            stats->distance_evaluations += results.evaluations;
         }
-        return best;
+        return results.best;
     }
 
     /// A frozen copy of the node bounds, without the entries: with the entries the tree held when
@@ -211,6 +230,17 @@ public:
     }
 
 private:
+    struct Node;
+
+    /// The one branch-and-bound descent, over a live tree's nodes or a frozen copy of them, for
+    /// a result set R: r.to_beat() is the candidate a cluster must beat in the strict pair order,
+    /// r.leaf(index) is called for each leaf that could hold one, r.done() ends the search. A
+    /// node is skipped when its (lower bound, smallest element) does not beat r.to_beat(); of
+    /// two children the one with the better pair is searched first, so under ties (equal
+    /// bounds) the smaller element is, which then prunes the other. Returns the nodes visited.
+    template <class R>
+    static std::uint64_t search(const std::vector<Node>& nodes, const Summary& query, R& r);
+
     static constexpr std::uint32_t no_leaf = 0xffffffffu;
     static constexpr std::uint32_t no_node_index = 0xffffffffu;
     static constexpr std::size_t max_depth = 64;
@@ -359,17 +389,9 @@ private:
             refit_leaf(at.node);
             return;
         }
-        std::array<double, D::key_dimension> spread;
-        for (std::size_t k = 0; k < D::key_dimension; ++k) {
-            double lo = double(D::key(entries[at.begin].summary, k)), hi = lo;
-            for (std::size_t i = at.begin + 1; i < at.end; ++i) {
-                const double v = double(D::key(entries[i].summary, k));
-                lo = std::min(lo, v);
-                hi = std::max(hi, v);
-            }
-            spread[k] = hi - lo;
-        }
-        const std::size_t axis = largest_axis(spread, D::key_dimension);
+        KeyRange<D> range;
+        for (std::size_t i = at.begin; i < at.end; ++i) range.add(entries[i].summary);
+        const std::size_t axis = range.widest_axis();
         const std::size_t mid = at.begin + count / 2;
         auto key_less = [axis](const Entry& a, const Entry& b) {
             const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));
@@ -411,24 +433,22 @@ public:
     /// rule as in best_match, so only leaves that could hold a winner are asked about.
     template <class Beats>
     [[nodiscard]] bool may_hold_better(const Summary& query, const Candidate<Scalar>& best, Beats&& beats) const {
-        if (nodes_.empty() || nodes_[0].live == 0) return false;
-        std::array<std::uint32_t, max_depth + 2> stack;
-        std::size_t top = 0;
-        stack[top++] = 0;
-        while (top > 0) {
-            const std::uint32_t n = stack[--top];
-            const Node& node = nodes_[n];
-            if (!Candidate<Scalar>{D::lower_bound(query, node.bound), node.min_element}.better_than(best)) continue;
-            if (node.is_leaf) {
-                const std::uint32_t first = first_[node.leaf_or_right], end = first_[node.leaf_or_right + 1];
-                for (std::uint32_t k = first; k < end; ++k)
-                    if (beats(k)) return true;
-                continue;
+        // The result set of the search: a fixed candidate to beat, done at the first that does.
+        struct Beaten {
+            const Bounds& frozen;
+            const Candidate<Scalar>& best;
+            Beats& beats;
+            bool found = false;
+
+            [[nodiscard]] const Candidate<Scalar>& to_beat() const { return best; }
+            [[nodiscard]] bool done() const { return found; }
+            void leaf(std::uint32_t index) {
+                for (std::uint32_t k = frozen.first_[index], end = frozen.first_[index + 1]; k < end && !found; ++k)
+                    found = beats(k);
             }
-            for (std::uint32_t child : {node.leaf_or_right, n + 1})
-                if (nodes_[child].live > 0) stack[top++] = child;
-        }
-        return false;
+        } results{*this, best, beats};
+        (void)search(nodes_, query, results);
+        return results.found;
     }
 
 private:
@@ -436,6 +456,43 @@ private:
     std::vector<Node> nodes_;
     std::vector<std::uint32_t> first_; ///< per leaf, the for_each position of its first entry; one more at the end
 };
+
+template <Dissimilarity D>
+template <class R>
+std::uint64_t KdTree<D>::search(const std::vector<Node>& nodes, const Summary& query, R& r) {
+    if (nodes.empty() || nodes[0].live == 0) return 0;
+    struct Pending {
+        std::uint32_t node;
+        Scalar bound;
+    };
+    // Depth is bounded by the median build (log2 n levels) and inserts never deepen it.
+    std::array<Pending, 2 * max_depth + 2> stack;
+    std::size_t top = 0;
+    stack[top++] = {0, D::lower_bound(query, nodes[0].bound)};
+    std::uint64_t visited = 0;
+    while (top > 0 && !r.done()) {
+        const Pending p = stack[--top];
+        const Node& node = nodes[p.node];
+        if (!Candidate<Scalar>{p.bound, node.min_element}.better_than(r.to_beat())) continue;
+        ++visited;
+        if (node.is_leaf) {
+            r.leaf(node.leaf_or_right);
+            continue;
+        }
+        const std::uint32_t left = p.node + 1, right = node.leaf_or_right;
+        Pending near{left, Scalar{}}, far{right, Scalar{}};
+        const bool left_live = nodes[left].live > 0, right_live = nodes[right].live > 0;
+        if (left_live) near.bound = D::lower_bound(query, nodes[left].bound);
+        if (right_live) far.bound = D::lower_bound(query, nodes[right].bound);
+        if (!left_live) near = far;
+        else if (right_live && Candidate<Scalar>{far.bound, nodes[right].min_element}.better_than(
+                                   near.bound, nodes[left].min_element))
+            std::swap(near, far);
+        if (left_live && right_live) stack[top++] = far;
+        if (left_live || right_live) stack[top++] = near;
+    }
+    return visited;
+}
 
 template <Dissimilarity D>
 typename KdTree<D>::Bounds KdTree<D>::bounds() const {
