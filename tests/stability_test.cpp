@@ -448,3 +448,23 @@ TEST_CASE("floating-point rules: the locally-ordered chain cannot cycle on ties 
         }
     }
 }
+
+TEST_CASE("floating-point rules: a flat point set's hull volume is never negative, nor -0.0") {
+    // Coplanar points with rounded coordinates: the hull's faces sum to tiny negative volumes
+    // for about one set in ten without the clamp (found by fuzz_engine as negative heights).
+    test::Rng rng(20261216);
+    for (int c = 0; c < 20000; ++c) {
+        CAPTURE(c);
+        const double a = rng.uniform() * 3 - 1.5, b = rng.uniform() * 3 - 1.5;
+        std::vector<glm::dvec3> points(4 + rng.below(12));
+        for (glm::dvec3& p : points) {
+            p.x = rng.uniform();
+            p.y = rng.uniform();
+            p.z = a * p.x + b * p.y;
+        }
+        const double volume = convex_hull(points).volume;
+        REQUIRE(volume >= 0);
+        REQUIRE(!std::signbit(volume));
+    }
+}
+

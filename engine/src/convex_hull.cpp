@@ -72,7 +72,11 @@ Hull convex_hull(std::vector<glm::dvec3> points) {
         hull.volume += orient(points[0], points[f.v[0]], points[f.v[1]], points[f.v[2]]);
         for (std::size_t v : f.v) used[v] = 1;
     }
-    hull.volume /= 6.0;
+    // In rounded arithmetic the faces of a flat set can sum to a tiny negative volume (about one
+    // in ten sets of coplanar points with non-integer coordinates; fuzz_engine found three);
+    // the exact volume is never negative, so the clamp only moves towards it. std::max(0.0, v)
+    // is +0.0 for v = -0.0 too (CONTRIBUTING.md, "Signed zeros").
+    hull.volume = std::max(0.0, hull.volume / 6.0);
     for (std::size_t k = 0; k < n; ++k)
         if (used[k]) hull.vertices.push_back(points[k]);
     return hull;

@@ -146,9 +146,10 @@ enum class Overflow { forbid, saturate };
 
 /// Checks a finished tree: validate(), finite heights (or +inf saturation where allowed; never
 /// NaN), finite summaries, heights = d(children) bit for bit.
+/// Heights are checked for order where D is non-decreasing and `monotone_as_computed`.
 template <class D>
 std::string check_tree(const ClusterTree& tree, std::span<const typename D::Element> elements,
-                       Overflow overflow = Overflow::forbid) {
+                       Overflow overflow = Overflow::forbid, bool monotone_as_computed = true) {
     ClusterTree checked = tree;
     for (ClusterNode& node : checked.nodes) {
         if (std::isnan(node.height)) return "NaN height";
@@ -157,7 +158,8 @@ std::string check_tree(const ClusterTree& tree, std::span<const typename D::Elem
             node.height = std::numeric_limits<double>::max(); // validate() refuses +inf itself
         }
     }
-    if (const Validation v = validate(checked, elements.size(), monotone<D>); !v) return "validate: " + v.problem;
+    if (const Validation v = validate(checked, elements.size(), monotone<D> && monotone_as_computed); !v)
+        return "validate: " + v.problem;
     return check_summaries<D>(tree, elements);
 }
 
@@ -210,16 +212,19 @@ Run timed_run(const std::string& name, Build&& build, ClusterTree& tree) {
 /// locally-ordered and parallel at 1, 2 and 3 threads, each in its own tbb::task_arena. Checks
 /// each tree (check_tree), its equality with the oracle (naive for small N, heap otherwise:
 /// same clusters and the same linkage rows, heights included), the work bounds (check_work)
-/// and that the parallel trees are bitwise_equal across thread counts.
+/// and that the parallel trees are bitwise_equal across thread counts. `monotone_as_computed`
+/// false says that D is non-decreasing only in exact arithmetic on these elements (the hull
+/// volume off small integers): heights are then not checked for order, and only the builders
+/// exact for every dissimilarity (naive, heap) run.
 template <class D>
 CaseResult check_case(std::span<const typename D::Element> elements, bool with_naive = true,
-                      Overflow overflow = Overflow::forbid, bool locally_ordered = true) {
+                      Overflow overflow = Overflow::forbid, bool monotone_as_computed = true) {
     const std::size_t n = elements.size();
     CaseResult result;
     ClusterTree oracle;
     bool have_oracle = false;
     auto finish = [&](Run run, const ClusterTree& tree) {
-        if (run.problem.empty()) run.problem = check_tree<D>(tree, elements, overflow);
+        if (run.problem.empty()) run.problem = check_tree<D>(tree, elements, overflow, monotone_as_computed);
         if (run.problem.empty()) run.problem = check_work(run.builder.substr(0, run.builder.find(':')), run.stats, n);
         if (run.problem.empty()) {
             run.depth = max_depth(tree);
@@ -252,7 +257,7 @@ CaseResult check_case(std::span<const typename D::Element> elements, bool with_n
         finish(std::move(run), tree);
     }
     if constexpr (ReducibleDissimilarity<D>) {
-        if (!locally_ordered) return result;
+        if (!monotone_as_computed) return result;
         Run run = timed_run("local", [&](BuildStats* s) {
             LocallyOrderedBuilder::Config c;
             c.stats = s;

@@ -13,7 +13,8 @@ namespace agglo {
 /// Vertices and volume of the convex hull of a small 3D point set (incremental algorithm,
 /// O(n^2)); degenerate (coplanar, collinear, coincident) sets keep their distinct points and
 /// have volume 0. Exact for integer coordinates below 2^16 (every orientation determinant is
-/// then exact in double); elsewhere it is ordinary double-precision geometry.
+/// then exact in double); elsewhere it is ordinary double-precision geometry, with the volume
+/// clamped at 0 (a flat set's rounded faces can sum to slightly below).
 struct Hull {
     std::vector<glm::dvec3> vertices;
     double volume = 0;
