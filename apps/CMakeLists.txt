@@ -1,12 +1,16 @@
-# The `agglo` command-line tool (build/apps/agglo): builds BVHs over scenes and SciPy-style
-# linkage matrices over CSV point files, using only the public headers of agglo::engine.
-add_executable(agglo
-  agglo/main.cpp
+# The `agglo` command-line tool (build/apps/agglo): builds BVHs over scenes, renders them and
+# writes SciPy-style linkage matrices of CSV point files, using only the public headers of
+# agglo::engine and agglo::scene_files. The commands are a static library (agglo_app) so that
+# the unit tests can reach their helpers (camera parsing); main.cpp only dispatches.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(agglo_app STATIC
   agglo/cli.cpp
+  agglo/camera_argument.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
-  agglo/render_command.cpp)
-target_link_libraries(agglo PRIVATE agglo::engine agglo_warnings)
-# Scene files and real scenes (agglo build FILE, agglo scenes fetch|list).
-target_sources(agglo PRIVATE agglo/scenes_command.cpp)
-target_link_libraries(agglo PRIVATE agglo::scene_files)
+  agglo/render_command.cpp
+  agglo/scenes_command.cpp)
+target_include_directories(agglo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE nlohmann_json::nlohmann_json agglo_warnings)
+add_executable(agglo agglo/main.cpp)
+target_link_libraries(agglo PRIVATE agglo_app agglo_warnings)

@@ -8,7 +8,8 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
-#include <agglo/frontend/scene.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <benchmark/benchmark.h>
 

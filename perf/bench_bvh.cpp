@@ -34,13 +34,16 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/raycast.hpp>
-#include <agglo/frontend/sah.hpp>
-#include <agglo/frontend/scene.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/ray_bvh.hpp>
+#include <agglo/render/render.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
 
 #include <embree3/rtcore.h>
+#include <nlohmann/json.hpp>
 #include <embree3/rtcore_builder.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -627,35 +630,30 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
 }
 
 std::string json_line(const SceneResult& r, const Options& o) {
-    std::string s = "{\"scene\":\"";
-    for (char c : r.scene) {
-        if (c == '"' || c == '\\') s += '\\';
-        s += c;
-    }
-    auto number = [](double v) {
-        char text[48];
-        std::snprintf(text, sizeof(text), "%.17g", v);
-        return std::string(text);
-    };
-    s += "\",\"triangles\":" + std::to_string(r.triangles) + ",\"reps\":" + std::to_string(o.reps);
-    s += ",\"build_ms\":{";
-    for (int c = 0; c < column_count; ++c)
-        s += std::string(c ? "," : "") + "\"" + column_keys[c] + "\":" + (r.build_ms[c] < 0 ? "null" : number(r.build_ms[c]));
-    s += "},\"sah\":{";
-    for (int c = 0; c < column_count; ++c)
-        s += std::string(c ? "," : "") + "\"" + column_keys[c] + "\":" + (r.sah[c] < 0 ? "null" : number(r.sah[c]));
-    s += "},\"render\":{\"width\":" + std::to_string(o.width) + ",\"height\":" + std::to_string(o.height) +
-         ",\"spp\":" + std::to_string(o.spp) + ",\"threads\":" + std::to_string(o.render_threads) +
-         ",\"rays\":" + std::to_string(r.rays);
+    using nlohmann::ordered_json;
+    auto measured = [](double v) { return v < 0 ? ordered_json(nullptr) : ordered_json(v); }; // -1: not run
+    ordered_json json;
+    json["scene"] = r.scene;
+    json["triangles"] = r.triangles;
+    json["reps"] = o.reps;
+    for (int c = 0; c < column_count; ++c) json["build_ms"][column_keys[c]] = measured(r.build_ms[c]);
+    for (int c = 0; c < column_count; ++c) json["sah"][column_keys[c]] = measured(r.sah[c]);
+    ordered_json& render = json["render"];
+    render["width"] = o.width;
+    render["height"] = o.height;
+    render["spp"] = o.spp;
+    render["threads"] = o.render_threads;
+    render["rays"] = r.rays;
     for (int t = 0; t < traced_count; ++t)
-        s += std::string(",\"") + traced_keys[t] + "\":{\"ms\":" + number(r.render_ms[t]) +
-             ",\"nodes_per_ray\":" + number(r.nodes_per_ray[t]) + ",\"tests_per_ray\":" + number(r.tests_per_ray[t]) + "}";
+        render[traced_keys[t]] = {{"ms", r.render_ms[t]}, {"nodes_per_ray", r.nodes_per_ray[t]},
+                                  {"tests_per_ray", r.tests_per_ray[t]}};
     char hash[32];
     std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));
-    s += std::string("},\"image_hash\":\"") + hash + "\",\"embree_low_relabelled\":" + std::to_string(r.low_relabelled) +
-         ",\"embree_1t_2t_same\":" + (r.embree_1t_2t_same ? "true" : "false") +
-         ",\"embree_high_equals_medium\":" + (r.high_equals_medium ? "true" : "false") + "}";
-    return s;
+    json["image_hash"] = hash;
+    json["embree_low_relabelled"] = r.low_relabelled;
+    json["embree_1t_2t_same"] = r.embree_1t_2t_same;
+    json["embree_high_equals_medium"] = r.high_equals_medium;
+    return json.dump();
 }
 
 int positive(const char* flag, const char* text) {

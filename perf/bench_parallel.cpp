@@ -12,7 +12,8 @@
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
-#include <agglo/frontend/scene.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>

@@ -12,7 +12,7 @@ mesh="$cache/cgal/data/meshes"
 pk3="$cache/openarena/pak6-patch088.pk3"
 mkdir -p "$out"
 render() { # NAME SCENE
-    "$build/apps/agglo" render "$2" --bvh local --width 320 --height 240 --spp 4 --threads 2 --out "$out/$1.png" --json
+    "$build/apps/agglo" render "$2" --builder local --width 320 --height 240 --spp 4 --threads 2 --out "$out/$1.png" --json
 }
 render default default
 render bunny00 "$mesh/bunny00.off"

@@ -4,6 +4,9 @@ include(doctest)
 
 # One doctest binary for the library: every tests/*_test.cpp is part of it.
 file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(NOT TARGET agglo_app)
+  list(FILTER AGGLO_TEST_SOURCES EXCLUDE REGEX "/app_test\\.cpp$") # the app's helpers need the app
+endif()
 add_executable(agglo_tests main.cpp ${AGGLO_TEST_SOURCES})
 target_include_directories(agglo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The golden hashes of golden_test.cpp.
@@ -14,6 +17,9 @@ target_include_directories(agglo_tests SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
 target_link_libraries(agglo_tests PRIVATE agglo::engine flann::flann_cpp doctest::doctest agglo_warnings)
 # Scene file loaders (scene_file_test.cpp); libzip also writes the test's own .pk3 archives.
 target_link_libraries(agglo_tests PRIVATE agglo::scene_files PkgConfig::AGGLO_LIBZIP)
+if(TARGET agglo_app)
+  target_link_libraries(agglo_tests PRIVATE agglo_app)
+endif()
 doctest_discover_tests(agglo_tests)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/large_first.cmake)
 

@@ -5,9 +5,10 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/median_split.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/sah.hpp>
-#include <agglo/frontend/scene.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include "generators.hpp"
 

@@ -2,10 +2,11 @@
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/sah.hpp>
-#include <agglo/frontend/scene.hpp>
 #include <agglo/io/csv_points.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <doctest/doctest.h>
 #include <glm/geometric.hpp>

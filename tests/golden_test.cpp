@@ -21,9 +21,12 @@
 #include <agglo/dissimilarity/ward.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/median_split.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/raycast.hpp>
-#include <agglo/frontend/scene.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/ray_bvh.hpp>
+#include <agglo/render/render.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <doctest/doctest.h>
 #include <glm/vec2.hpp>

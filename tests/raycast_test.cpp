@@ -2,9 +2,13 @@
 // from every builder (and a degenerate chain), images identical for every BVH and thread count.
 
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/raycast.hpp>
-#include <agglo/frontend/scene.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/ray_bvh.hpp>
+#include <agglo/render/render.hpp>
+#include <agglo/render/triangle_test.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include "generators.hpp"
 
@@ -243,19 +247,6 @@ TEST_CASE("raycast: bad input is an InputError saying what is wrong") {
     settings.width = 4;
     settings.samples_per_pixel = 0;
     CHECK_THROWS_AS((void)agglo::render(bvh, settings), agglo::InputError);
-
-    const agglo::Camera camera = agglo::parse_camera("1,2,3,0,0.5,-1,45");
-    CHECK(camera.eye == glm::vec3(1, 2, 3));
-    CHECK(camera.target == glm::vec3(0, 0.5f, -1));
-    CHECK(camera.vertical_fov_degrees == 45.0f);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,2,3,0,0,0"),
-                         "camera '1,2,3,0,0,0': expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found 6", agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,2,3,0,0,0,60,1"), doctest::Contains("found more"), agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,2,x,0,0,0,60"), "camera '1,2,x,0,0,0,60': 'x' is not a finite number",
-                         agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,1,1,1,1,1,60"), doctest::Contains("the same point"), agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_camera("1,2,3,0,0,0,180"), doctest::Contains("between 0 and 180"),
-                         agglo::InputError);
 }
 
 TEST_CASE("raycast: the default view is inside a closed scene and outside an object") {

@@ -3,7 +3,12 @@
 // spec, subdivision, and the InputError of each kind of bad input.
 
 #include <agglo/core/error.hpp>
+#include <agglo/io/bsp.hpp>
+#include <agglo/io/pk3.hpp>
 #include <agglo/io/scene_file.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
+#include <agglo/scene/subdivide.hpp>
 
 #include <doctest/doctest.h>
 #include <glm/geometric.hpp>

@@ -7,7 +7,7 @@
 
 #include "stability/harness.hpp"
 
-#include <agglo/frontend/build.hpp>
+#include <agglo/runtime/build.hpp>
 
 #include <doctest/doctest.h>
 

@@ -1,19 +1,18 @@
 // `agglo build`: greedy BVH over a generated scene, with a human or a JSON report.
 
+#include "arena.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/sah.hpp>
-#include <agglo/frontend/scene.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
 
-#include <tbb/global_control.h>
-#include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
-#include <charconv>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -21,64 +20,35 @@
 
 namespace agglo::app {
 
-std::string json_string(std::string_view text) {
-    std::string out = "\"";
-    for (const char c : text) {
-        if (c == '"' || c == '\\') {
-            out += '\\';
-            out += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            std::array<char, 8> escaped{};
-            std::snprintf(escaped.data(), escaped.size(), "\\u%04x", static_cast<unsigned>(c));
-            out += escaped.data();
-        } else {
-            out += c;
-        }
-    }
-    return out + "\"";
-}
-
-std::string shortest_double(double value) {
-    std::array<char, 32> text{};
-    const auto result = std::to_chars(text.data(), text.data() + text.size(), value);
-    return std::string(text.data(), result.ptr);
-}
-
-std::string hex64(std::uint64_t value) {
-    std::array<char, 17> text{};
-    std::snprintf(text.data(), text.size(), "%016llx", static_cast<unsigned long long>(value));
-    return text.data();
-}
-
 namespace {
 
-constexpr const char* build_usage =
-    "Usage: agglo build SCENE [--builder naive|heap|local|parallel|binned-sah|median] [--threads N] [--metric area|volume] [--json]\n"
-    "\n"
-    "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
-    "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
-    "\n"
-    "SCENE:\n"
-    "  default            a furnished room, about 50k triangles\n"
-    "  random:N[:SEED]    N small random triangles in the unit cube (SEED defaults to 1)\n"
-    "  grid:N             N unit right triangles on an integer grid (many exact ties)\n"
-    "  FILE               a mesh file: .obj .ply .off .stl .gltf .glb\n"
-    "  FILE.bsp, FILE.pk3:maps/NAME.bsp  a Quake III level (Bezier patches tessellated)\n"
-    "  subdivide:K:SCENE  SCENE with every triangle split into 4, K times\n"
-    "  ('agglo scenes fetch' downloads real meshes and levels; 'agglo scenes list' names them)\n"
-    "\n"
-    "Options:\n"
-    "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel;\n"
-    "                or a divisive baseline: binned-sah (Wald 2007, 16 bins) or median (object median)\n"
-    "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
-    "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
-    "  --json        print one JSON object on one line instead of the summary\n"
-    "  -h, --help    print this help\n";
+std::string build_usage() {
+    return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
+           "] [--threads N] [--metric area|volume] [--json]\n"
+           "\n"
+           "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
+           "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
+           "\n"
+           "SCENE:\n"
+           "  default            a furnished room, about 50k triangles\n"
+           "  random:N[:SEED]    N small random triangles in the unit cube (SEED defaults to 1)\n"
+           "  grid:N             N unit right triangles on an integer grid (many exact ties)\n"
+           "  FILE               a mesh file: .obj .ply .off .stl .gltf .glb\n"
+           "  FILE.bsp, FILE.pk3:maps/NAME.bsp  a Quake III level (Bezier patches tessellated)\n"
+           "  subdivide:K:SCENE  SCENE with every triangle split into 4, K times\n"
+           "  ('agglo scenes fetch' downloads real meshes and levels; 'agglo scenes list' names them)\n"
+           "\n"
+           "Options:\n"
+           "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel;\n"
+           "                or a divisive baseline: binned-sah (Wald 2007, 16 bins) or median (object median)\n"
+           "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
+           "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
+           "  --json        print one JSON object on one line instead of the summary\n"
+           "  -h, --help    print this help\n";
+}
 
-constexpr std::array<cli::OptionSpec, 4> build_options{{{"--builder", "naive|heap|local|parallel|binned-sah|median"},
-                                                         {"--threads", "N"},
-                                                         {"--metric", "area|volume"},
-                                                         {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 4> build_options{
+    {{"--builder", "BUILDER"}, {"--threads", "N"}, {"--metric", "area|volume"}, {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
 /// Everything the report shows about one build.
@@ -96,29 +66,25 @@ struct BuildReport {
 };
 
 void print_json(const BuildReport& r) {
-    std::string line = "{";
-    auto field = [&](std::string_view key, const std::string& value) {
-        if (line.size() > 1) line += ",";
-        line += json_string(key) + ":" + value;
-    };
-    field("scene", json_string(r.scene));
-    field("elements", std::to_string(r.elements));
-    field("builder", json_string(name_of(r.builder)));
-    field("threads", std::to_string(r.threads));
-    field("metric", json_string(name_of(r.metric)));
-    field("build_seconds", shortest_double(r.build_seconds));
-    field("sah_cost", shortest_double(r.sah_cost));
-    field("tree_hash", json_string(hex64(r.tree_hash)));
-    field("max_depth", std::to_string(r.max_depth));
-    field("merges", std::to_string(r.stats.merges));
-    field("best_match_queries", std::to_string(r.stats.best_match_queries));
-    field("nodes_visited", std::to_string(r.stats.nodes_visited));
-    field("distance_evaluations", std::to_string(r.stats.distance_evaluations));
-    field("chain_steps", std::to_string(r.stats.chain_steps));
-    field("heap_pops", std::to_string(r.stats.heap_pops));
-    field("rebuilds", std::to_string(r.stats.rebuilds));
-    field("phases", std::to_string(r.stats.phases));
-    std::printf("%s}\n", line.c_str());
+    nlohmann::ordered_json json;
+    json["scene"] = r.scene;
+    json["elements"] = r.elements;
+    json["builder"] = name_of(r.builder);
+    json["threads"] = r.threads;
+    json["metric"] = name_of(r.metric);
+    json["build_seconds"] = r.build_seconds;
+    json["sah_cost"] = r.sah_cost;
+    json["tree_hash"] = hex64(r.tree_hash);
+    json["max_depth"] = r.max_depth;
+    json["merges"] = r.stats.merges;
+    json["best_match_queries"] = r.stats.best_match_queries;
+    json["nodes_visited"] = r.stats.nodes_visited;
+    json["distance_evaluations"] = r.stats.distance_evaluations;
+    json["chain_steps"] = r.stats.chain_steps;
+    json["heap_pops"] = r.stats.heap_pops;
+    json["rebuilds"] = r.stats.rebuilds;
+    json["phases"] = r.stats.phases;
+    std::printf("%s\n", json.dump().c_str());
 }
 
 void print_summary(const BuildReport& r) {
@@ -136,7 +102,7 @@ void print_summary(const BuildReport& r) {
 int run_build(const std::vector<std::string>& args) {
     const cli::Arguments arguments = cli::parse("agglo build", args, build_options, build_positionals);
     if (arguments.help) {
-        std::fputs(build_usage, stdout);
+        std::fputs(build_usage().c_str(), stdout);
         return 0;
     }
     BuildReport report;
@@ -152,14 +118,10 @@ int run_build(const std::vector<std::string>& args) {
     report.elements = boxes.size();
     check_builder_size(report.builder, boxes.size());
 
-    // The builders never start threads: the parallel one runs in this arena. The global
-    // limit is raised too, so more threads than cores (oversubscription tests) are honoured.
-    const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
-                                          static_cast<std::size_t>(report.threads));
-    tbb::task_arena arena(report.threads);
+    ThreadArena arena(report.threads);
     ClusterTree tree;
     const auto start = std::chrono::steady_clock::now();
-    arena.execute([&] { tree = build_boxes(report.builder, report.metric, boxes, &report.stats); });
+    arena.run([&] { tree = build_boxes(report.builder, report.metric, boxes, &report.stats); });
     const auto stop = std::chrono::steady_clock::now();
     report.build_seconds = std::chrono::duration<double>(stop - start).count();
 

@@ -4,7 +4,7 @@
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/frontend/build.hpp>
+#include <agglo/runtime/build.hpp>
 #include <agglo/io/csv_points.hpp>
 
 #include <array>
@@ -19,25 +19,26 @@ namespace agglo::app {
 
 namespace {
 
-constexpr const char* cluster_usage =
-    "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder naive|heap|local|parallel] --out Z.csv\n"
-    "\n"
-    "Clusters the points of a CSV file (one point per line, 1 to 16 comma-separated numbers,\n"
-    "optional header line) and writes the linkage matrix as scipy.cluster.hierarchy.linkage\n"
-    "does: one line 'id1,id2,height,size' per merge, ids below N are points, N+i the cluster\n"
-    "of line i; Ward heights are sqrt(2 * increase of the sum of squares), centroid heights the\n"
-    "distance between the centroids.\n"
-    "\n"
-    "Options:\n"
-    "  --linkage L   ward or centroid (required)\n"
-    "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores);\n"
-    "                local and parallel refuse centroid; default local for ward, heap for centroid\n"
-    "  --out FILE    where to write the linkage matrix (required)\n"
-    "  -h, --help    print this help\n";
+std::string cluster_usage() {
+    return "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder " + builder_names("|", true) +
+           "] --out Z.csv\n"
+           "\n"
+           "Clusters the points of a CSV file (one point per line, 1 to 16 comma-separated numbers,\n"
+           "optional header line) and writes the linkage matrix as scipy.cluster.hierarchy.linkage\n"
+           "does: one line 'id1,id2,height,size' per merge, ids below N are points, N+i the cluster\n"
+           "of line i; Ward heights are sqrt(2 * increase of the sum of squares), centroid heights the\n"
+           "distance between the centroids.\n"
+           "\n"
+           "Options:\n"
+           "  --linkage L   ward or centroid (required)\n"
+           "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores);\n"
+           "                local and parallel refuse centroid; default local for ward, heap for centroid\n"
+           "  --out FILE    where to write the linkage matrix (required)\n"
+           "  -h, --help    print this help\n";
+}
 
-constexpr std::array<cli::OptionSpec, 3> cluster_options{{{"--linkage", "ward|centroid"},
-                                                           {"--builder", "naive|heap|local|parallel"},
-                                                           {"--out", "FILE"}}};
+constexpr std::array<cli::OptionSpec, 3> cluster_options{
+    {{"--linkage", "ward|centroid"}, {"--builder", "BUILDER"}, {"--out", "FILE"}}};
 constexpr std::array<std::string_view, 1> cluster_positionals{"POINTS.csv"};
 
 /// "id1,id2,height,size\n" with the height as printf's %.17g would print it (round-trips),
@@ -67,7 +68,7 @@ void write_linkage(const std::string& path, const std::vector<LinkageRow>& rows)
 int run_cluster(const std::vector<std::string>& args) {
     const cli::Arguments arguments = cli::parse("agglo cluster", args, cluster_options, cluster_positionals);
     if (arguments.help) {
-        std::fputs(cluster_usage, stdout);
+        std::fputs(cluster_usage().c_str(), stdout);
         return 0;
     }
     const Linkage linkage = parse_linkage(cli::required_value("agglo cluster", arguments, "--linkage"));

@@ -3,9 +3,11 @@
 // and reports bad input by throwing agglo::InputError (main turns it into exit code 2).
 
 #include <agglo/core/error.hpp>
-#include <agglo/frontend/build.hpp>
+#include <agglo/runtime/build.hpp>
 
+#include <array>
 #include <cstddef>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -23,13 +25,12 @@ int run_scenes(const std::vector<std::string>& args);
 /// `agglo render SCENE ...`: ray casts a scene through a BVH, writes a PNG.
 int run_render(const std::vector<std::string>& args);
 
-/// `text` as a JSON string literal (scene specs and paths are user input: quotes, backslashes,
-/// control characters are escaped).
-[[nodiscard]] std::string json_string(std::string_view text);
-/// Shortest text that reads back as exactly `value` (locale-independent).
-[[nodiscard]] std::string shortest_double(double value);
-/// `value` as 16 lower-case hex digits.
-[[nodiscard]] std::string hex64(std::uint64_t value);
+/// `value` as 16 lower-case hex digits (tree and image hashes in reports).
+[[nodiscard]] inline std::string hex64(std::uint64_t value) {
+    std::array<char, 17> text{};
+    std::snprintf(text.data(), text.size(), "%016llx", static_cast<unsigned long long>(value));
+    return text.data();
+}
 
 /// Largest input the naive O(N^3) builder is run on: 5000 elements already take minutes.
 inline constexpr std::size_t naive_element_limit = 5000;
@@ -40,5 +41,8 @@ inline void check_builder_size(BuilderKind builder, std::size_t elements) {
         throw InputError("the naive builder is O(N^3) and refuses more than " + std::to_string(naive_element_limit) +
                          " elements, got " + std::to_string(elements) + ": use --builder heap or local");
 }
+
+/// The BVH builders as a usage text writes them: "naive|heap|local|parallel|binned-sah|median".
+[[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|"); }
 
 } // namespace agglo::app

@@ -1,18 +1,22 @@
-// `agglo render`: ray casts a scene (generated, a mesh file or a Quake III level) through a BVH from any builder and writes a PNG.
+// `agglo render`: ray casts a scene (generated, a mesh file or a Quake III level) through a
+// BVH from any builder and writes a PNG.
 
+#include "arena.hpp"
+#include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
-#include <agglo/frontend/build.hpp>
-#include <agglo/frontend/raycast.hpp>
-#include <agglo/frontend/sah.hpp>
-#include <agglo/frontend/scene.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/ray_bvh.hpp>
+#include <agglo/render/render.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
 
-#include <tbb/global_control.h>
-#include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 // The PNG writer's implementation lives in this translation unit only.
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -33,50 +37,54 @@ namespace agglo::app {
 
 namespace {
 
-constexpr const char* render_usage =
-    "Usage: agglo render SCENE [--bvh naive|heap|local|parallel|binned-sah|median] [--width W] [--height H]\n"
-    "                    [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png]\n"
-    "                    [--progress] [--json]\n"
-    "\n"
-    "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
-    "watertight triangle test) with one point light and shadow rays, and reports rays per second,\n"
-    "nodes visited and triangle tests per ray. Every BVH gives the same image.\n"
-    "\n"
-    "SCENE: default, random:N[:SEED], grid:N, a mesh file, FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE\n"
-    "(see 'agglo build --help').\n"
-    "\n"
-    "Options:\n"
-    "  --bvh B        the builder of the BVH (default local; naive takes at most 5000 triangles)\n"
-    "  --width W      image width in pixels (default 320)\n"
-    "  --height H     image height in pixels (default 240)\n"
-    "  --spp N        eye rays per pixel, each with one shadow ray when lit (default 1;\n"
-    "                 the paper's images are 1280 x 960 with 16)\n"
-    "  --threads N    worker threads of the oneTBB arena the build and the render run in (default 1)\n"
-    "  --camera C     eye x,y,z, target x,y,z and vertical field of view in degrees, or @FILE\n"
-    "                 holding them on its first line that is not blank or a # comment (default: just\n"
-    "                 inside a top corner of the scene bounds for a closed scene, outside on the same\n"
-    "                 diagonal for an object; looking at the centre, 60 degrees)\n"
-    "  --out FILE     write the image as PNG (default: no file)\n"
-    "  --progress     draw a progress bar on stderr (default: only when stderr is a terminal)\n"
-    "  --json         print one JSON object on one line instead of the summary\n"
-    "  -h, --help     print this help\n";
+std::string render_usage() {
+    return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
+           "] [--width W] [--height H]\n"
+           "                    [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png]\n"
+           "                    [--progress] [--json]\n"
+           "\n"
+           "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
+           "watertight triangle test) with one point light and shadow rays, and reports rays per second,\n"
+           "nodes visited and triangle tests per ray. Every BVH gives the same image.\n"
+           "\n"
+           "SCENE: default, random:N[:SEED], grid:N, a mesh file, FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE\n"
+           "(see 'agglo build --help').\n"
+           "\n"
+           "Options:\n"
+           "  --builder B    the builder of the BVH (default local; naive takes at most 5000 triangles);\n"
+           "                 --bvh B is the same option under its older name\n"
+           "  --width W      image width in pixels (default 320)\n"
+           "  --height H     image height in pixels (default 240)\n"
+           "  --spp N        eye rays per pixel, each with one shadow ray when lit (default 1;\n"
+           "                 the paper's images are 1280 x 960 with 16)\n"
+           "  --threads N    worker threads of the oneTBB arena the build and the render run in (default 1)\n"
+           "  --camera C     eye x,y,z, target x,y,z and vertical field of view in degrees, or @FILE\n"
+           "                 holding them on its first line that is not blank or a # comment (default: just\n"
+           "                 inside a top corner of the scene bounds for a closed scene, outside on the same\n"
+           "                 diagonal for an object; looking at the centre, 60 degrees)\n"
+           "  --out FILE     write the image as PNG (default: no file)\n"
+           "  --progress     draw a progress bar on stderr (default: only when stderr is a terminal)\n"
+           "  --json         print one JSON object on one line instead of the summary\n"
+           "  -h, --help     print this help\n";
+}
 
-constexpr std::array<cli::OptionSpec, 9> render_options{{{"--bvh", "naive|heap|local|parallel|binned-sah|median"},
-                                                          {"--width", "W"},
-                                                          {"--height", "H"},
-                                                          {"--spp", "N"},
-                                                          {"--threads", "N"},
-                                                          {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
-                                                          {"--out", "FILE.png"},
-                                                          {"--progress", ""},
-                                                          {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 10> render_options{{{"--builder", "BUILDER"},
+                                                           {"--bvh", "BUILDER"},
+                                                           {"--width", "W"},
+                                                           {"--height", "H"},
+                                                           {"--spp", "N"},
+                                                           {"--threads", "N"},
+                                                           {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
+                                                           {"--out", "FILE.png"},
+                                                           {"--progress", ""},
+                                                           {"--json", ""}}};
 constexpr std::array<std::string_view, 1> render_positionals{"SCENE"};
 
 /// Everything the report shows about one render.
 struct RenderReport {
     std::string scene;
     std::size_t elements = 0;
-    BuilderKind bvh{};
+    BuilderKind builder{};
     int threads = 1;
     double build_seconds = 0;
     double sah_cost = 0;
@@ -91,33 +99,29 @@ void print_json(const RenderReport& r) {
     const TraversalCounters& eye = r.image.eye;
     const TraversalCounters& shadow = r.image.shadow;
     const std::uint64_t rays = eye.rays + shadow.rays;
-    std::string line = "{";
-    auto field = [&](std::string_view key, const std::string& value) {
-        if (line.size() > 1) line += ",";
-        line += json_string(key) + ":" + value;
-    };
-    field("scene", json_string(r.scene));
-    field("elements", std::to_string(r.elements));
-    field("bvh", json_string(name_of(r.bvh)));
-    field("threads", std::to_string(r.threads));
-    field("width", std::to_string(r.image.width));
-    field("height", std::to_string(r.image.height));
-    field("spp", std::to_string(eye.rays / std::uint64_t(r.image.width) / std::uint64_t(r.image.height)));
-    field("build_seconds", shortest_double(r.build_seconds));
-    field("sah_cost", shortest_double(r.sah_cost));
-    field("render_seconds", shortest_double(r.render_seconds));
-    field("eye_rays", std::to_string(eye.rays));
-    field("shadow_rays", std::to_string(shadow.rays));
-    field("rays_per_second", shortest_double(r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0));
-    field("nodes_per_ray", shortest_double(per_ray(eye.nodes_visited + shadow.nodes_visited, rays)));
-    field("triangle_tests_per_ray", shortest_double(per_ray(eye.triangle_tests + shadow.triangle_tests, rays)));
-    field("eye_nodes_per_ray", shortest_double(per_ray(eye.nodes_visited, eye.rays)));
-    field("eye_triangle_tests_per_ray", shortest_double(per_ray(eye.triangle_tests, eye.rays)));
-    field("shadow_nodes_per_ray", shortest_double(per_ray(shadow.nodes_visited, shadow.rays)));
-    field("shadow_triangle_tests_per_ray", shortest_double(per_ray(shadow.triangle_tests, shadow.rays)));
-    field("image_hash", json_string(hex64(image_hash(r.image))));
-    field("out", r.out ? json_string(*r.out) : "null");
-    std::printf("%s}\n", line.c_str());
+    nlohmann::ordered_json json;
+    json["scene"] = r.scene;
+    json["elements"] = r.elements;
+    json["builder"] = name_of(r.builder);
+    json["threads"] = r.threads;
+    json["width"] = r.image.width;
+    json["height"] = r.image.height;
+    json["spp"] = eye.rays / std::uint64_t(r.image.width) / std::uint64_t(r.image.height);
+    json["build_seconds"] = r.build_seconds;
+    json["sah_cost"] = r.sah_cost;
+    json["render_seconds"] = r.render_seconds;
+    json["eye_rays"] = eye.rays;
+    json["shadow_rays"] = shadow.rays;
+    json["rays_per_second"] = r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0;
+    json["nodes_per_ray"] = per_ray(eye.nodes_visited + shadow.nodes_visited, rays);
+    json["triangle_tests_per_ray"] = per_ray(eye.triangle_tests + shadow.triangle_tests, rays);
+    json["eye_nodes_per_ray"] = per_ray(eye.nodes_visited, eye.rays);
+    json["eye_triangle_tests_per_ray"] = per_ray(eye.triangle_tests, eye.rays);
+    json["shadow_nodes_per_ray"] = per_ray(shadow.nodes_visited, shadow.rays);
+    json["shadow_triangle_tests_per_ray"] = per_ray(shadow.triangle_tests, shadow.rays);
+    json["image_hash"] = hex64(image_hash(r.image));
+    json["out"] = r.out ? nlohmann::ordered_json(*r.out) : nlohmann::ordered_json(nullptr);
+    std::printf("%s\n", json.dump().c_str());
 }
 
 void print_summary(const RenderReport& r) {
@@ -125,7 +129,7 @@ void print_summary(const RenderReport& r) {
     const TraversalCounters& shadow = r.image.shadow;
     const std::uint64_t rays = eye.rays + shadow.rays;
     std::printf("scene %s: %zu triangles, %s BVH built in %.3f s, SAH cost %.6g\n", r.scene.c_str(), r.elements,
-                std::string(name_of(r.bvh)).c_str(), r.build_seconds, r.sah_cost);
+                std::string(name_of(r.builder)).c_str(), r.build_seconds, r.sah_cost);
     std::printf("%d x %d: %llu eye + %llu shadow rays in %.3f s, %.3g rays/s\n", r.image.width, r.image.height,
                 static_cast<unsigned long long>(eye.rays), static_cast<unsigned long long>(shadow.rays), r.render_seconds,
                 r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0);
@@ -146,49 +150,19 @@ void draw_progress(std::size_t done, std::size_t total) {
     std::fflush(stderr);
 }
 
-/// --camera's value: the seven numbers, or @FILE whose first line that is not blank or a
-/// '#' comment holds them (spaces allowed). Errors name the file and the line.
-Camera camera_argument(const std::string& text) {
-    if (!text.starts_with('@')) return parse_camera(text);
-    const std::string path = text.substr(1);
-    std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
-    std::string content;
-    std::array<char, 4096> chunk{};
-    constexpr std::size_t max_bytes = 1 << 16; // a camera is one short line; refuse anything huge
-    for (std::size_t got; (got = std::fread(chunk.data(), 1, chunk.size(), file)) > 0 && content.size() <= max_bytes;)
-        content.append(chunk.data(), got);
-    std::fclose(file);
-    if (content.size() > max_bytes) throw InputError(path + ": more than 65536 bytes, not a camera file");
-    std::size_t line_number = 0;
-    for (std::size_t begin = 0; begin < content.size();) {
-        const std::size_t end = std::min(content.find('\n', begin), content.size());
-        std::string line = content.substr(begin, end - begin);
-        begin = end + 1;
-        ++line_number;
-        line = line.substr(0, line.find('#'));
-        std::erase_if(line, [](char c) { return c == ' ' || c == '\t' || c == '\r'; });
-        if (line.empty()) continue;
-        try {
-            return parse_camera(line);
-        } catch (const InputError& error) {
-            throw InputError(path + ":" + std::to_string(line_number) + ": " + error.what());
-        }
-    }
-    throw InputError(path + ": no camera line (ex,ey,ez,tx,ty,tz,fov)");
-}
-
 } // namespace
 
 int run_render(const std::vector<std::string>& args) {
     const cli::Arguments arguments = cli::parse("agglo render", args, render_options, render_positionals);
     if (arguments.help) {
-        std::fputs(render_usage, stdout);
+        std::fputs(render_usage().c_str(), stdout);
         return 0;
     }
     RenderReport report;
     report.scene = arguments.positionals[0];
-    report.bvh = parse_bvh_builder(arguments.value("--bvh").value_or("local"));
+    const auto builder = arguments.value("--builder"), older_name = arguments.value("--bvh");
+    if (builder && older_name) throw InputError("--bvh is the older name of --builder: give one of them");
+    report.builder = parse_bvh_builder(builder ? *builder : older_name.value_or("local"));
     report.threads = cli::positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
     RenderSettings settings;
     settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
@@ -200,15 +174,12 @@ int run_render(const std::vector<std::string>& args) {
     const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
     const std::vector<Box> boxes = triangle_boxes(scene.triangles);
     report.elements = boxes.size();
-    check_builder_size(report.bvh, boxes.size());
+    check_builder_size(report.builder, boxes.size());
 
-    // The builders and the renderer never start threads: both run in this arena.
-    const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
-                                          static_cast<std::size_t>(report.threads));
-    tbb::task_arena arena(report.threads);
+    ThreadArena arena(report.threads); // the build and the render
     ClusterTree tree;
     const auto build_start = std::chrono::steady_clock::now();
-    arena.execute([&] { tree = build_boxes(report.bvh, BoxMetric::area, boxes); });
+    arena.run([&] { tree = build_boxes(report.builder, BoxMetric::area, boxes); });
     report.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
     report.sah_cost = sah_cost(tree, boxes);
 
@@ -219,7 +190,7 @@ int run_render(const std::vector<std::string>& args) {
     settings.light = view.light;
     if (arguments.flag("--progress") || isatty(fileno(stderr))) settings.progress = draw_progress;
     const auto render_start = std::chrono::steady_clock::now();
-    arena.execute([&] { report.image = render(bvh, settings); });
+    arena.run([&] { report.image = render(bvh, settings); });
     report.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 
     if (report.out) {

@@ -151,10 +151,10 @@ agglo_cli_error(bad_bvh_builder "build default --builder sweep"
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown builder 'median' .expected naive, heap, local or parallel.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .*--bvh.*--spp.*--camera.*--out.*--json")
-agglo_cli_test(render_json ARGS "render random:2000:3 --bvh binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
-  JSON_FIELDS "scene,elements,bvh,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
-  STDOUT "\"bvh\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
+  JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
+  STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
 agglo_cli_test(render_summary ARGS "render grid:200 --bvh median --width 16 --height 12 --camera 5,5,30,5,5,0,60"
   STDOUT "^scene grid:200: 200 triangles, median BVH built in .*\n16 x 12: 192 eye \\+ [0-9]+ shadow rays in .*rays/s\nper ray: ")
 add_test(NAME cli.render.png_size
@@ -170,6 +170,8 @@ agglo_cli_error(render_bad_width "render random:100 --width 0" "option --width: 
 agglo_cli_error(render_bad_spp "render random:100 --spp lots" "option --spp: 'lots' is not an integer from 1 to 4096")
 agglo_cli_error(render_bad_camera "render random:100 --camera 1,2,3" "camera '1,2,3': expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found 3")
 agglo_cli_error(render_bad_bvh "render random:100 --bvh quick" "unknown builder 'quick'")
+agglo_cli_test(render_bvh_alias ARGS "render random:300 --bvh median --width 8 --height 6 --json" STDOUT "\"builder\":\"median\"")
+agglo_cli_error(render_builder_and_bvh "render random:100 --builder heap --bvh local" "--bvh is the older name of --builder: give one of them")
 agglo_cli_error(render_naive_too_large "render random:6000 --bvh naive" "naive builder .* refuses more than 5000 elements")
 agglo_cli_error(render_missing_scene "render --json" "missing argument SCENE")
 agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '${AGGLO_CLI_OUT}/no-such-dir/x.png'"

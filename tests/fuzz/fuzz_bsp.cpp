@@ -5,7 +5,9 @@
 //     tests/fuzz/fuzz_bsp.cpp engine/src/scene_files/*.cpp engine/src/scene.cpp -lassimp -lzip -ltbb
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/io/bsp.hpp>
+#include <agglo/io/pk3.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <cstddef>
 #include <cstdint>

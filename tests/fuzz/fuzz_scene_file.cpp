@@ -4,6 +4,7 @@
 
 #include <agglo/core/error.hpp>
 #include <agglo/io/scene_file.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <array>
 #include <cstddef>

@@ -18,10 +18,10 @@ mkdir -p build-fuzz
 flags=(-std=c++20 -g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
        -Wall -Wextra -Wpedantic -Werror -Iengine/include -Itests)
 # Each target compiles the engine sources it needs with the same sanitizers (header-only builders).
-declare -A sources=([csv]="engine/src/csv_points.cpp engine/src/cluster_tree.cpp"
-                    [engine]="engine/src/cluster_tree.cpp engine/src/convex_hull.cpp"
-                    [bsp]="$(echo engine/src/scene_files/*.cpp) engine/src/scene.cpp"
-                    [scene_file]="$(echo engine/src/scene_files/*.cpp) engine/src/scene.cpp")
+declare -A sources=([csv]="engine/src/io/csv_points.cpp engine/src/core/cluster_tree.cpp"
+                    [engine]="engine/src/core/cluster_tree.cpp engine/src/dissimilarity/convex_hull.cpp"
+                    [bsp]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)"
+                    [scene_file]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)")
 # The scene loaders link assimp and libzip (uninstrumented: assimp leaks on malformed ASCII STL,
 # its own bug, suppressed below).
 declare -A libraries=([csv]="-ltbb" [engine]="-ltbb" [bsp]="-lassimp -lzip -ltbb" [scene_file]="-lassimp -lzip -ltbb")

@@ -6,6 +6,7 @@
 #include "mesh_file.hpp"
 
 #include <agglo/core/error.hpp>
+#include <agglo/io/scene_file.hpp>
 
 #include <assimp/BaseImporter.h>
 #include <assimp/Importer.hpp>

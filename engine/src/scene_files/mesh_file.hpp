@@ -1,7 +1,7 @@
 #pragma once
 // The assimp side of the scene loaders. Internal to agglo_scene_files.
 
-#include <agglo/io/scene_file.hpp>
+#include <agglo/scene/scene.hpp>
 
 #include <array>
 #include <filesystem>

@@ -4,7 +4,7 @@
 #include "file_bytes.hpp"
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/io/pk3.hpp>
 
 #include <zip.h>
 

@@ -1,11 +1,17 @@
-// The SCENE argument of the apps (load_scene), loading by extension (load_scene_file) and the
-// subdivision generator for scaling runs.
+// The SCENE argument of the apps (load_scene) and loading a scene file by its extension
+// (load_scene_file).
 
 #include "file_bytes.hpp"
 #include "mesh_file.hpp"
 
 #include <agglo/core/error.hpp>
+#include <agglo/io/bsp.hpp>
+#include <agglo/io/pk3.hpp>
 #include <agglo/io/scene_file.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
+#include <agglo/scene/subdivide.hpp>
 
 #include <charconv>
 
@@ -29,38 +35,7 @@ std::string lower(std::string_view text) {
     return out;
 }
 
-glm::vec3 midpoint(glm::vec3 p, glm::vec3 q) { return (p + q) * 0.5f; }
-
 } // namespace
-
-Scene subdivide(const Scene& scene, int levels) {
-    if (levels < 0) throw InputError("subdivide: negative level count " + std::to_string(levels));
-    std::size_t count = scene.triangles.size();
-    for (int k = 0; k < levels; ++k) {
-        count *= 4;
-        if (count > max_scene_triangles)
-            throw InputError("subdivide:" + std::to_string(levels) + ":" + scene.name + ": " +
-                             std::to_string(scene.triangles.size()) + " triangles x 4^" + std::to_string(levels) +
-                             " exceeds the limit of " + std::to_string(max_scene_triangles) + " triangles");
-    }
-    Scene result{"subdivide:" + std::to_string(levels) + ":" + scene.name, scene.triangles};
-    std::vector<Triangle> next;
-    for (int k = 0; k < levels; ++k) {
-        next.clear();
-        next.reserve(result.triangles.size() * 4);
-        for (const Triangle& t : result.triangles) {
-            // midpoint(p, q) == midpoint(q, p) bit for bit (+ is commutative), so a neighbour
-            // sharing the edge gets the same new vertex.
-            const glm::vec3 ab = midpoint(t.a, t.b), bc = midpoint(t.b, t.c), ca = midpoint(t.c, t.a);
-            next.push_back({t.a, ab, ca});
-            next.push_back({ab, t.b, bc});
-            next.push_back({ca, bc, t.c});
-            next.push_back({ab, bc, ca});
-        }
-        result.triangles.swap(next);
-    }
-    return result;
-}
 
 Scene load_scene_file(const std::filesystem::path& path) {
     const std::string extension = scene_files::lower_extension(path);

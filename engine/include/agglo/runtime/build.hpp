@@ -7,8 +7,10 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/point_table.hpp>
 
+#include <array>
 #include <cstddef>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -20,6 +22,11 @@ namespace agglo {
 /// oneTBB task arena). Divisive baselines, over boxes only and heuristic: BinnedSahBuilder
 /// (Wald 2007) and MedianSplitBuilder (object median), both in the caller's arena too.
 enum class BuilderKind { naive, heap, local, parallel, binned_sah, median };
+
+/// Every builder, agglomerative first: the order the apps list and run them in.
+inline constexpr std::array<BuilderKind, 6> all_builders{BuilderKind::naive,    BuilderKind::heap,
+                                                         BuilderKind::local,    BuilderKind::parallel,
+                                                         BuilderKind::binned_sah, BuilderKind::median};
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
 /// cannot cluster points.
@@ -44,6 +51,10 @@ inline constexpr std::size_t max_point_dimension = 16;
 [[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
 [[nodiscard]] Linkage parse_linkage(std::string_view name);
+
+/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|binned-sah|median"),
+/// the agglomerative ones only when asked: for usage texts, from the one table parse_* read.
+[[nodiscard]] std::string builder_names(std::string_view separator, bool agglomerative_only = false);
 
 /// The names parse_* accept, for messages and JSON output.
 [[nodiscard]] std::string_view name_of(BuilderKind kind);

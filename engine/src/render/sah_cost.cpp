@@ -1,4 +1,4 @@
-#include <agglo/frontend/sah.hpp>
+#include <agglo/render/sah_cost.hpp>
 
 #include <agglo/core/error.hpp>
 

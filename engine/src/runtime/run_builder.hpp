@@ -8,7 +8,7 @@
 #include <agglo/core/error.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/median_split.hpp>
-#include <agglo/frontend/build.hpp>
+#include <agglo/runtime/build.hpp>
 
 #include <agglo/core/point_table.hpp>
 

@@ -1,4 +1,4 @@
-#include <agglo/frontend/scene.hpp>
+#include <agglo/scene/generators.hpp>
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
@@ -92,10 +92,6 @@ std::uint64_t integer_cube_root_ceil(std::uint64_t n) {
     return s;
 }
 
-/// Largest number of triangles a generated scene may have: about 3.6 GB of vertices. Larger
-/// requests are typing mistakes far more often than intent, and would fail deep in allocation.
-constexpr std::uint64_t max_generated_triangles = 100'000'000;
-
 /// "scene 'SPEC': " -- every make_scene error starts by quoting the whole spec.
 InputError scene_error(std::string_view spec, const std::string& what) {
     return InputError("scene '" + std::string(spec) + "': " + what);
@@ -113,9 +109,9 @@ std::size_t parse_count(std::string_view spec, std::string_view text) {
     std::uint64_t count = 0;
     if (!parse_unsigned(text, count) || count == 0)
         throw scene_error(spec, "N '" + std::string(text) + "' is not a positive integer");
-    if (count > max_generated_triangles)
+    if (count > max_scene_triangles)
         throw scene_error(spec, "N " + std::string(text) + " exceeds the limit of " +
-                                    std::to_string(max_generated_triangles) + " triangles");
+                                    std::to_string(max_scene_triangles) + " triangles");
     return static_cast<std::size_t>(count);
 }
 
@@ -135,14 +131,6 @@ std::vector<std::string_view> split_spec(std::string_view spec, std::size_t max_
 }
 
 } // namespace
-
-std::vector<Box> triangle_boxes(std::span<const Triangle> triangles) {
-    std::vector<Box> boxes;
-    boxes.reserve(triangles.size());
-    for (const Triangle& t : triangles)
-        boxes.push_back(bounds(t));
-    return boxes;
-}
 
 Scene default_scene() {
     // A 8 x 3 x 6 room (y up) tessellated in 0.1 cells (about 36k triangles), furnished with

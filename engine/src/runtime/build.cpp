@@ -1,4 +1,4 @@
-#include <agglo/frontend/build.hpp>
+#include <agglo/runtime/build.hpp>
 
 #include "run_builder.hpp"
 
@@ -9,6 +9,7 @@
 #include <agglo/dissimilarity/ward.hpp>
 
 #include <algorithm>
+#include <span>
 #include <array>
 #include <string>
 #include <utility>
@@ -17,40 +18,53 @@ namespace agglo {
 
 namespace {
 
-/// Finds `name` among the enumerators' names (indexed by enumerator value), or throws naming
-/// the kind of choice, the bad name and the valid ones.
-template <class Enum, std::size_t Count>
-Enum parse_choice(std::string_view what, std::string_view name, const std::array<std::string_view, Count>& names) {
-    for (std::size_t i = 0; i < Count; ++i)
-        if (names[i] == name) return static_cast<Enum>(i);
-    std::string valid;
-    for (std::size_t i = 0; i < Count; ++i)
-        valid += std::string(i == 0 ? "" : i + 1 == Count ? " or " : ", ") + std::string(names[i]);
-    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + valid + ")");
+/// "a, b or c".
+std::string choice_list(std::span<const std::string_view> names) {
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        list += std::string(i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+    return list;
 }
 
-// Indexed by BuilderKind; the first four are the agglomerative builders.
-constexpr std::array<std::string_view, 6> builder_names{"naive", "heap", "local", "parallel", "binned-sah", "median"};
-constexpr std::array<std::string_view, 4> agglomerative_names{"naive", "heap", "local", "parallel"};
+/// Finds `name` among the enumerators' names (indexed by enumerator value), or throws naming
+/// the kind of choice, the bad name and the valid ones.
+template <class Enum>
+Enum parse_choice(std::string_view what, std::string_view name, std::span<const std::string_view> names) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return static_cast<Enum>(i);
+    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + choice_list(names) + ")");
+}
+
+// Indexed by the enumerators: the one table of each kind of name.
+constexpr std::array<std::string_view, all_builders.size()> builder_table{"naive",    "heap",       "local",
+                                                                         "parallel", "binned-sah", "median"};
+constexpr std::span<const std::string_view> agglomerative_names = std::span(builder_table).first(4);
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
 } // namespace
+
+std::string builder_names(std::string_view separator, bool agglomerative_only) {
+    const std::span<const std::string_view> names = agglomerative_only ? agglomerative_names : builder_table;
+    std::string joined;
+    for (std::size_t i = 0; i < names.size(); ++i) joined += std::string(i == 0 ? "" : separator) + std::string(names[i]);
+    return joined;
+}
 
 BuilderKind parse_builder(std::string_view name) { return parse_choice<BuilderKind>("builder", name, agglomerative_names); }
 
 BuilderKind parse_bvh_builder(std::string_view name) {
     // The message names the agglomerative builders as parse_builder's does, then the divisive
     // baselines apart, since they are a different kind of builder (heuristic, boxes only).
-    for (std::size_t i = 0; i < builder_names.size(); ++i)
-        if (builder_names[i] == name) return static_cast<BuilderKind>(i);
-    throw InputError("unknown builder '" + std::string(name) +
-                     "' (expected naive, heap, local or parallel, or a divisive baseline: binned-sah or median)");
+    for (std::size_t i = 0; i < builder_table.size(); ++i)
+        if (builder_table[i] == name) return static_cast<BuilderKind>(i);
+    throw InputError("unknown builder '" + std::string(name) + "' (expected " + choice_list(agglomerative_names) +
+                     ", or a divisive baseline: " + choice_list(std::span(builder_table).subspan(4)) + ")");
 }
 BoxMetric parse_box_metric(std::string_view name) { return parse_choice<BoxMetric>("metric", name, box_metric_names); }
 Linkage parse_linkage(std::string_view name) { return parse_choice<Linkage>("linkage", name, linkage_names); }
 
-std::string_view name_of(BuilderKind kind) { return builder_names.at(static_cast<std::size_t>(kind)); }
+std::string_view name_of(BuilderKind kind) { return builder_table.at(static_cast<std::size_t>(kind)); }
 std::string_view name_of(BoxMetric metric) { return box_metric_names.at(static_cast<std::size_t>(metric)); }
 std::string_view name_of(Linkage linkage) { return linkage_names.at(static_cast<std::size_t>(linkage)); }
 

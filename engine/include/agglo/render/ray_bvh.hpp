@@ -1,0 +1,57 @@
+#pragma once
+// A BVH laid out for ray traversal, built from any cluster tree over triangles.
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/triangle.hpp>
+#include <agglo/render/ray.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace agglo {
+
+/// A BVH laid out for traversal, built from any ClusterTree over triangles (leaf i is triangle
+/// i): nodes in depth-first order, the left child right after its parent, each node's box the
+/// union of its triangles' bounds (computed bottom-up in float, exact). 32 bytes per node.
+///
+/// closest_hit visits the nearer child first and skips a subtree whose box starts beyond the
+/// best hit so far; any_hit (shadow rays) stops at the first hit. Box tests use the slab method
+/// with the interval widened by a relative 2^-16 of t on both ends: far above the rounding
+/// error of either the slab or the triangle test, so a box never hides a hit the triangle test
+/// would find, and closest_hit always returns closest_hit_brute_force's answer, whatever the
+/// tree. O(N) construction; a query costs what the tree's quality allows (O(log N) for good
+/// trees). Immutable after construction: concurrent queries are safe.
+class RayBvh {
+public:
+    /// Throws InputError when `tree` is not a valid cluster tree over `triangles` or a vertex
+    /// is not finite (naming the triangle).
+    RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles);
+
+    [[nodiscard]] RayHit closest_hit(const Ray& ray, TraversalCounters& counters) const;
+    /// True when some triangle is hit in (ray.t_min, ray.t_max).
+    [[nodiscard]] bool any_hit(const Ray& ray, TraversalCounters& counters) const;
+
+    [[nodiscard]] const Box& bounds() const { return nodes_.front().box; }
+    [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
+    [[nodiscard]] std::span<const Triangle> triangles() const { return triangles_; }
+
+private:
+    struct Node {
+        Box box;
+        std::uint32_t right_or_triangle = 0; ///< internal: index of the right child; leaf: triangle
+        std::uint32_t is_leaf = 0;
+    };
+    template <bool AnyHit, class Stack>
+    RayHit traverse(const Ray& ray, TraversalCounters& counters, Stack& stack) const;
+    template <bool AnyHit>
+    RayHit traverse(const Ray& ray, TraversalCounters& counters) const;
+
+    std::vector<Node> nodes_;
+    std::vector<Triangle> triangles_;
+    std::size_t max_depth_ = 0;
+};
+
+} // namespace agglo
