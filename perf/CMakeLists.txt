@@ -10,7 +10,7 @@ target_link_libraries(agglo_bench_parallel PRIVATE agglo::engine benchmark::benc
 add_executable(agglo_peak_memory peak_memory.cpp)
 target_link_libraries(agglo_peak_memory PRIVATE agglo::engine agglo_warnings)
 
-# Side-by-side BVH table (issue 5): Embree 3 is the peer, a perf/-only dependency, so this one
+# Side-by-side BVH table: Embree 3 is the peer, a perf/-only dependency, so this one
 # program is built only where it is installed (Debian: libembree-dev).
 find_package(embree 3 QUIET)
 if(embree_FOUND AND TARGET agglo::scene_files)

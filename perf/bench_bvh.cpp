@@ -12,7 +12,7 @@
 //   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH
 //     and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
 //     tests per ray.
-// Why: issue 5 asks whether exact greedy clustering gives better BVHs than the divisive
+// Why: the question is whether exact greedy clustering gives better BVHs than the divisive
 // heuristics users run today (Embree is the peer), at what build cost. Tracing every tree with
 // the same tracer compares the trees, not two traversal kernels; Embree's own kernels would
 // measure Embree's node layout and SIMD code instead.

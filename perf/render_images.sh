@@ -1,5 +1,5 @@
 #!/bin/sh
-# The images of perf/images/ (issue 5): agglo render at 320x240, 4 eye rays per pixel, the
+# The images of perf/images/: agglo render at 320x240, 4 eye rays per pixel, the
 # default view (a level's player start; outside for an object), through the locally-ordered
 # greedy BVH. Every BVH gives the same image; perf/RESULTS.md compares their cost.
 # Needs `agglo scenes fetch` once for the real scenes.

@@ -5,6 +5,8 @@
 // arbitrarily). Also: exhaustive checks that every policy's lower_bound(q, node) is <= the
 // computed distance(q, x) for every member x of a node, on stiff inputs.
 
+#include "generators.hpp"
+
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
@@ -24,13 +26,18 @@
 #include <iomanip>
 #include <limits>
 #include <numeric>
-#include <random>
 #include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 namespace {
+
+/// Uniform integer in [lo, hi] from the suite's generator (replayable on every platform).
+template <class I>
+I uniform_int(agglo::test::Rng& rng, I lo, I hi) {
+    return I(lo + I(rng.below(std::uint64_t(hi - lo) + 1)));
+}
 
 using agglo::Candidate;
 using agglo::KdTree;
@@ -188,7 +195,7 @@ void for_each_layout_and_leaf(std::uint64_t base_seed, Body&& body) {
     for (std::uint32_t leaf : leaf_sizes)
         for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
             const std::uint64_t seed = base_seed + leaf * 10 + std::uint64_t(layout);
-            std::mt19937_64 rng(seed);
+            agglo::test::Rng rng(seed);
             const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
                                     ", seed=" + std::to_string(seed);
             body(layout, leaf, seed, rng, tag);
@@ -198,37 +205,37 @@ void for_each_layout_and_leaf(std::uint64_t base_seed, Body&& body) {
 /// n points: uniform in [0,1)^Dim; integers on a small grid (many exact ties); or draws with
 /// repetition from a pool of n/4 points (exact duplicates: distance 0).
 template <std::size_t Dim>
-std::vector<Pt<Dim>> make_points(std::size_t n, Layout layout, std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> u(0, 1);
+std::vector<Pt<Dim>> make_points(std::size_t n, Layout layout, agglo::test::Rng& rng) {
+    const auto u = [](agglo::test::Rng& r) { return r.uniform(); };
     std::vector<Pt<Dim>> pts(n);
     if (layout == Layout::uniform) {
         for (auto& p : pts)
             for (auto& x : p) x = u(rng);
     } else if (layout == Layout::grid) {
-        std::uniform_int_distribution<int> g(0, Dim <= 2 ? 15 : Dim == 3 ? 6 : 3);
+        const auto g = [lo = int(0), hi = int(Dim <= 2 ? 15 : Dim == 3 ? 6 : 3)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         for (auto& p : pts)
             for (auto& x : p) x = g(rng);
     } else {
         std::vector<Pt<Dim>> pool(std::max<std::size_t>(1, n / 4));
         for (auto& p : pool)
             for (auto& x : p) x = std::floor(u(rng) * 64) / 8;
-        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         for (auto& p : pts) p = pool[pick(rng)];
     }
     return pts;
 }
 
 /// A random permutation of 0..n-1: tie keys unrelated to ids and to positions.
-std::vector<std::uint32_t> shuffled_keys(std::size_t n, std::mt19937_64& rng) {
+std::vector<std::uint32_t> shuffled_keys(std::size_t n, agglo::test::Rng& rng) {
     std::vector<std::uint32_t> k(n);
     std::iota(k.begin(), k.end(), 0u);
-    std::shuffle(k.begin(), k.end(), rng);
+    for (std::size_t i = k.size(); i > 1; --i) std::swap(k[i - 1], k[rng.below(i)]); // Fisher-Yates
     return k;
 }
 
 template <class T>
-std::vector<agglo::BasicBox<T>> make_boxes(std::size_t n, Layout layout, std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> u(0, 1);
+std::vector<agglo::BasicBox<T>> make_boxes(std::size_t n, Layout layout, agglo::test::Rng& rng) {
+    const auto u = [](agglo::test::Rng& r) { return r.uniform(); };
     std::vector<agglo::BasicBox<T>> boxes(n);
     if (layout == Layout::uniform) {
         for (auto& b : boxes) {
@@ -237,14 +244,15 @@ std::vector<agglo::BasicBox<T>> make_boxes(std::size_t n, Layout layout, std::mt
         }
     } else if (layout == Layout::grid) {
         // Integer corners, extents 0..2 on each axis: flat boxes, equal areas and volumes.
-        std::uniform_int_distribution<int> g(0, 7), e(0, 2);
+        const auto g = [lo = int(0), hi = int(7)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto e = [lo = int(0), hi = int(2)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         for (auto& b : boxes) {
             const glm::vec<3, T> lo(T(g(rng)), T(g(rng)), T(g(rng)));
             b = {lo, lo + glm::vec<3, T>(T(e(rng)), T(e(rng)), T(e(rng)))};
         }
     } else {
         const auto pool = make_boxes<T>(std::max<std::size_t>(1, n / 4), Layout::grid, rng);
-        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         for (auto& b : boxes) b = pool[pick(rng)];
     }
     return boxes;
@@ -313,7 +321,7 @@ void check_against_flann(const KdTree<D>& tree, const Clusters<D>& c, const std:
 template <std::size_t Dim>
 void static_points_case(Layout layout, std::size_t n, std::uint64_t seed, Failures& f) {
     using D = agglo::Centroid<Pt<Dim>>;
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     const auto pts = make_points<Dim>(n, layout, rng);
     std::vector<typename D::Summary> leaves;
     for (const auto& p : pts) leaves.push_back(D::leaf(p));
@@ -348,7 +356,7 @@ void static_points_case(Layout layout, std::size_t n, std::uint64_t seed, Failur
 template <class D>
 void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const std::string& metric,
                        Failures& f) {
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     const auto boxes = make_boxes<typename D::Element::coordinate_type>(n, layout, rng);
     const auto keys = shuffled_keys(n, rng);
     for (std::uint32_t leaf : leaf_sizes) {
@@ -372,7 +380,7 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
                             KdTreeConfig config, const std::string& label, Failures& f,
                             CheckExtra&& check_extra) {
     const std::size_t n = leaves.size();
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     Clusters<D> c(leaves, shuffled_keys(n, rng), 2 * n - 1);
     KdTree<D> tree(2 * n - 1, config);
     tree.build(c.live_entries());
@@ -382,10 +390,10 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
     while (c.live.size() > 1) {
         const std::size_t batch = std::max<std::size_t>(1, c.live.size() / 6);
         for (std::size_t m = 0; m < batch && c.live.size() > 1; ++m) {
-            std::uniform_int_distribution<std::size_t> pick(0, c.live.size() - 1);
+            const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
             const std::uint32_t a = c.live[pick(rng)];
             std::uint32_t b;
-            if (rng() & 1) {
+            if (rng.next() & 1) {
                 b = c.brute_best(a, c.summary[a]).partner;
             } else {
                 do b = c.live[pick(rng)];
@@ -423,11 +431,11 @@ std::vector<typename D::Summary> leaves_of(const std::vector<P>& elements) {
 
 /// Folds D::bound / D::join over `members` in a random tree shape (as refits and rebuilds do).
 template <class D>
-typename D::NodeBound fold_bound(const std::vector<typename D::Summary>& members, std::mt19937_64& rng) {
+typename D::NodeBound fold_bound(const std::vector<typename D::Summary>& members, agglo::test::Rng& rng) {
     std::vector<typename D::NodeBound> parts;
     for (const auto& s : members) parts.push_back(D::bound(s));
     while (parts.size() > 1) {
-        std::uniform_int_distribution<std::size_t> pick(0, parts.size() - 1);
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(parts.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         const std::size_t i = pick(rng);
         std::size_t j = pick(rng);
         while (j == i) j = pick(rng);
@@ -441,9 +449,9 @@ typename D::NodeBound fold_bound(const std::vector<typename D::Summary>& members
 /// (counts > 1, rounded centroids, union boxes) are what the tree holds mid-build.
 template <class D>
 std::vector<typename D::Summary> with_merges(std::vector<typename D::Summary> pool, std::size_t extra,
-                                             std::mt19937_64& rng) {
+                                             agglo::test::Rng& rng) {
     for (std::size_t k = 0; k < extra; ++k) {
-        std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         const auto a = pick(rng), b = pick(rng);
         pool.push_back(D::merge(pool[a], pool[b]));
     }
@@ -455,9 +463,9 @@ std::vector<typename D::Summary> with_merges(std::vector<typename D::Summary> po
 template <class D>
 void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_t subsets,
                         std::uint64_t seed, const std::string& label, Failures& f) {
-    std::mt19937_64 rng(seed);
-    std::uniform_int_distribution<std::size_t> size_of(1, std::min<std::size_t>(pool.size(), 9));
-    std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+    agglo::test::Rng rng(seed);
+    const auto size_of = [lo = std::size_t(1), hi = std::size_t(std::min<std::size_t>(pool.size(), 9))](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+    const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
     for (std::size_t t = 0; t < subsets; ++t) {
         std::vector<typename D::Summary> members;
         std::vector<std::size_t> member_index;
@@ -491,9 +499,9 @@ void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_
 /// Stiff point sets: large offsets with tiny features, tiny and huge magnitudes, last-bit
 /// neighbours (std::nextafter), each as leaves plus merged clusters.
 template <std::size_t Dim>
-std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> stiff_points(std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> u(0, 1);
-    std::uniform_int_distribution<int> small(0, 3);
+std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> stiff_points(agglo::test::Rng& rng) {
+    const auto u = [](agglo::test::Rng& r) { return r.uniform(); };
+    const auto small = [lo = int(0), hi = int(3)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
     std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> sets;
     const std::size_t n = 40;
     {
@@ -525,10 +533,10 @@ std::vector<std::pair<std::string, std::vector<Pt<Dim>>>> stiff_points(std::mt19
 }
 
 template <class T>
-std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> stiff_boxes(std::mt19937_64& rng) {
+std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> stiff_boxes(agglo::test::Rng& rng) {
     using V = glm::vec<3, T>;
-    std::uniform_real_distribution<double> u(0, 1);
-    std::uniform_int_distribution<int> small(0, 3);
+    const auto u = [](agglo::test::Rng& r) { return r.uniform(); };
+    const auto small = [lo = int(0), hi = int(3)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
     std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> sets;
     const std::size_t n = 40;
     auto box = [](V a, V b) { return agglo::BasicBox<T>{glm::min(a, b), glm::max(a, b)}; };
@@ -577,7 +585,7 @@ std::vector<std::pair<std::string, std::vector<agglo::BasicBox<T>>>> stiff_boxes
 
 template <class D, class T>
 void box_lower_bound_case(const std::string& metric, std::uint64_t seed, Failures& f) {
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     auto sets = stiff_boxes<T>(rng);
     sets.emplace_back("uniform", make_boxes<T>(24, Layout::uniform, rng));
     sets.emplace_back("integer grid", make_boxes<T>(24, Layout::grid, rng));
@@ -590,7 +598,7 @@ void box_lower_bound_case(const std::string& metric, std::uint64_t seed, Failure
 template <template <class> class Policy, std::size_t Dim>
 void point_lower_bound_case(const std::string& metric, std::uint64_t seed, Failures& f) {
     using D = Policy<Pt<Dim>>;
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     auto sets = stiff_points<Dim>(rng);
     sets.emplace_back("uniform", make_points<Dim>(24, Layout::uniform, rng));
     sets.emplace_back("integer grid", make_points<Dim>(24, Layout::grid, rng));
@@ -606,7 +614,7 @@ void point_lower_bound_case(const std::string& metric, std::uint64_t seed, Failu
 template <class D>
 void grow_and_shrink(const std::vector<typename D::Summary>& all, std::uint32_t leaf, std::uint64_t seed,
                      const std::string& label, Failures& f) {
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     const auto keys = shuffled_keys(all.size(), rng);
     const std::size_t first = all.size() / 10 + 1;
     Clusters<D> c(std::vector<typename D::Summary>(all.begin(), all.begin() + std::ptrdiff_t(first)),
@@ -619,7 +627,7 @@ void grow_and_shrink(const std::vector<typename D::Summary>& all, std::uint32_t 
     }
     check_all(tree, c, label + ", grown to all", f);
     while (c.live.size() > all.size() / 5) {
-        std::uniform_int_distribution<std::size_t> pick(0, c.live.size() - 1);
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         const std::uint32_t id = c.live[pick(rng)];
         tree.remove(id);
         c.kill(id);
@@ -657,7 +665,7 @@ TEST_CASE("kd_tree: glm::dvec3 keys vs FLANN") {
     using D = agglo::Centroid<glm::dvec3>;
     Failures f;
     for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
-        std::mt19937_64 rng(31);
+        agglo::test::Rng rng(31);
         const auto pts = make_points<3>(3000, layout, rng);
         std::vector<glm::dvec3> g;
         for (const auto& p : pts) g.emplace_back(p[0], p[1], p[2]);
@@ -731,7 +739,7 @@ TEST_CASE("kd_tree: tiny trees and edge cases") {
 
 TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds, points") {
     Failures f;
-    for_each_layout_and_leaf(100, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+    for_each_layout_and_leaf(100, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
                                       const std::string& tag) {
         {
             using D = agglo::Centroid<Pt<3>>;
@@ -760,7 +768,7 @@ TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds
 TEST_CASE("kd_tree: merges with no rebuild and with frequent rebuilds") {
     Failures f;
     using D = agglo::Ward<glm::dvec3>;
-    std::mt19937_64 rng(7);
+    agglo::test::Rng rng(7);
     std::vector<glm::dvec3> pts;
     for (const auto& p : make_points<3>(1200, Layout::grid, rng)) pts.emplace_back(p[0], p[1], p[2]);
     const auto leaves = leaves_of<D>(pts);
@@ -777,7 +785,7 @@ TEST_CASE("kd_tree: merges with no rebuild and with frequent rebuilds") {
 
 TEST_CASE("kd_tree: merges and rebuilds, box metrics") {
     Failures f;
-    for_each_layout_and_leaf(200, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+    for_each_layout_and_leaf(200, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
                                       const std::string& tag) {
         const auto sa = merge_run<agglo::SurfaceArea<float>>(make_boxes<float>(1200, layout, rng), seed,
                                                               KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
@@ -816,7 +824,7 @@ TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
     // The stiff sets of the lower-bound checks, now through whole trees (small leaves: every
     // bound is used), merged down to one cluster.
     Failures f;
-    std::mt19937_64 rng(501);
+    agglo::test::Rng rng(501);
     for (const auto& [what, pts] : stiff_points<3>(rng))
         for (std::uint32_t leaf : {1u, 2u}) {
             merge_run<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(pts), 502, KdTreeConfig{leaf, 0.5},
@@ -839,7 +847,7 @@ TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
 
 TEST_CASE("kd_tree: trees grown by inserts, then shrunk without rebuild") {
     Failures f;
-    for_each_layout_and_leaf(600, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+    for_each_layout_and_leaf(600, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
                                       const std::string& tag) {
         grow_and_shrink<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(make_points<3>(1500, layout, rng)),
                                                 leaf, seed, "Centroid dim 3, " + tag, f);
@@ -869,19 +877,19 @@ void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::ui
     const typename KdTree<D>::Bounds frozen = tree.bounds();
     std::vector<typename KdTree<D>::Entry> held;
     tree.for_each([&](const auto& e) { held.push_back(e); });
-    std::mt19937_64 rng(seed);
+    agglo::test::Rng rng(seed);
     // Merge away most clusters, so the live tree and the frozen one differ.
     while (clusters.live.size() > leaves.size() / 4 + 1) {
-        const std::uint32_t a = clusters.live[rng() % clusters.live.size()];
+        const std::uint32_t a = clusters.live[rng.next() % clusters.live.size()];
         const auto best = tree.best_match(a, clusters.summary[a]);
         clusters.merge(tree, a, best.partner, nullptr);
     }
     for (int q = 0; q < 300; ++q) {
-        const std::uint32_t query = clusters.live[rng() % clusters.live.size()];
+        const std::uint32_t query = clusters.live[rng.next() % clusters.live.size()];
         const auto& summary = clusters.summary[query];
         // A threshold taken from a real pair, so that ties in d and in the index are tried.
-        const auto& other = held[rng() % held.size()];
-        const std::uint32_t min_element = rng() % 3 == 0 ? other.min_element : std::uint32_t(rng() % (leaves.size() + 1));
+        const auto& other = held[rng.next() % held.size()];
+        const std::uint32_t min_element = rng.next() % 3 == 0 ? other.min_element : std::uint32_t(rng.next() % (leaves.size() + 1));
         const Candidate<typename D::Scalar> best{D::distance(summary, other.summary), min_element};
         bool brute = false;
         for (const auto& e : held)
@@ -898,7 +906,7 @@ void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::ui
 
 TEST_CASE("kd_tree: frozen bounds answer exactly for the entries they were taken with") {
     Failures f;
-    for_each_layout_and_leaf(700, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, std::mt19937_64& rng,
+    for_each_layout_and_leaf(700, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
                                       const std::string& tag) {
         check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
                                                        "SurfaceArea<float>, " + tag, f);

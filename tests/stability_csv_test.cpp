@@ -1,4 +1,4 @@
-// Malformed CSV point files (issue 4): every problem is an InputError "NAME:LINE[:COLUMN]: ..."
+// Malformed CSV point files: every problem is an InputError "NAME:LINE[:COLUMN]: ..."
 // on one printable line, and no input -- endless lines, endless files, binary junk -- makes the
 // reader allocate more than its limits (agglo::CsvLimits).
 

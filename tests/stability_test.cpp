@@ -1,4 +1,4 @@
-// Numerical stability and bad input (issue 4): every dissimilarity with every builder that
+// Numerical stability and bad input: every dissimilarity with every builder that
 // accepts it, on degenerate, stiff, tie-only and tiny inputs; bad input throws InputError
 // naming the element and the field; the floating-point rules of CONTRIBUTING.md
 // ("Floating-point rules"): exact symmetry, one rounding on every code path, true k-d bounds,

@@ -1,6 +1,6 @@
 #pragma once
 // The stability harness shared by the ctest suite (tests/stability_test.cpp), the table program
-// (agglo_stability_table) and the soak run (agglo_soak): the named input cases of issue 4 and
+// (agglo_stability_table) and the soak run (agglo_soak): the named input cases and
 // one function that runs every builder a dissimilarity accepts on a case and checks the result.
 
 #include "generators.hpp"
@@ -385,7 +385,7 @@ inline std::vector<DBox> lattice_boxes(std::size_t n, std::uint64_t seed, double
     return boxes;
 }
 
-/// Every case of issue 4 (bad input is tested separately: it must throw, not build).
+/// Every named case (bad input is tested separately: it must throw, not build).
 inline const std::vector<NamedCase>& named_cases() {
     static const std::vector<NamedCase> cases{
         {"degenerate", "all coincident", [](std::size_t n, std::uint64_t) {

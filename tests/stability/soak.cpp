@@ -1,4 +1,4 @@
-// agglo_soak: the long randomized stability run of issue 4 (tests/stability/soak.sh runs it).
+// agglo_soak: the long randomized stability run (tests/stability/soak.sh runs it).
 // Each case is drawn from one 64-bit case seed (printed on failure, replayable with --replay):
 // a policy, an input family (the named stiff/degenerate/tie cases of harness.hpp or the
 // generators of tests/generators.hpp), an element count, and checks every builder with

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The long randomized stability run of issue 4, and the 10^7-element run. Builds agglo_soak,
+# The long randomized stability run, and the 10^7-element run. Builds agglo_soak,
 # agglo_stability_table and the agglo app in build-stab/ (Release, -Werror), then
 #   1. agglo_soak --cases CASES --seed SEED: every builder on CASES seeded cases (tie-heavy
 #      ones included), 0 wrong trees / hangs / crashes required; a failing case prints its

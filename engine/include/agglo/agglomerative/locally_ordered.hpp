@@ -14,15 +14,10 @@ namespace agglo {
 /// Locally-ordered clustering of Walter et al. (RT 2008, Sec. 3.3), kept as a nearest-neighbour
 /// chain: follow best matches A -> B -> C ... until two clusters are each other's best match,
 /// merge them at once, and go on from the rest of the chain (detail::follow_chains). No heap.
-///
-/// Exact (the same tree as the greedy builders) for reducible dissimilarities, non-decreasing
-/// ones included, which the constraint enforces at compile time: a mutual best pair stays
-/// mutual until merged, and the remaining chain links stay best matches, because no merge
-/// elsewhere can create a closer partner (CONTRIBUTING.md, "Ties" and "Why locally-ordered is
-/// exact"). The chain cannot cycle: each link is strictly smaller in the strict pair order
-/// than the one before, so a chain holds at most one entry per active cluster -- checked, and
-/// an InternalError is thrown instead of hanging. O(N) best-match queries (about 3 per element);
-/// sequential; reentrant.
+/// Exact -- the greedy tree -- for reducible dissimilarities, which the constraint enforces at
+/// compile time (CONTRIBUTING.md, "Why the locally-ordered result is the greedy result"); a
+/// chain longer than the active clusters, impossible by "The chain cannot cycle", throws
+/// InternalError instead of hanging. O(N) best-match queries; sequential; reentrant.
 struct LocallyOrderedBuilder {
     using Config = KdBuilderConfig;
 

@@ -28,30 +28,17 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
 };
 
 /// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008,
-/// Sec. 3.3) run by many threads at once over a partitioned k-d tree, exact and deterministic.
-/// The build goes in phases. Each phase splits the active clusters by median cuts into spatial
-/// parts, each with its own k-d tree, and one task per part runs the sequential chain algorithm
-/// on its clusters with no lock. A chain may only use an answer that no cluster of another part
-/// beats: each part freezes its k-d bounds and keeps its clusters as the phase began, which the
-/// others search exactly, and by condition (R) every cluster a part holds later is a union of
-/// those, so none of them can beat the answer either. A cluster whose answer is beaten across a
-/// border is parked for the next phase, with every chain cluster waiting on it; the next phase
-/// cuts elsewhere. The phase ends once a thread would idle; phases that merge little halve the
-/// part count, down to one part, which is the sequential algorithm and finishes the build.
-///
-/// Exactness: every merge joins a pair that is mutual best over all active clusters in the
-/// strict pair order, which by (R) stays so until merged: the greedy tree (CONTRIBUTING.md,
-/// "The parallel builder"). Determinism: the tree, a set of clusters and heights, is unique; the
-/// node arrays are then put in greedy merge order with the smaller element's child first
-/// (detail::tree_in_greedy_order), so numbering, child order and the bits of every height
-/// (D::distance of the same two summaries, exactly symmetric) are the same for every thread
-/// count, part count and schedule. On one thread there is one part: the sequential chain.
-/// Runs in the caller's oneTBB task arena (honours tbb::global_control); starts no threads.
-/// Work: the chains' O(N) queries (2.73 per element on 10^6 random boxes at one thread, 2.85 at
-/// two) plus border checks, and O(N log N) per phase for cuts and k-d builds, over O(log N)
-/// phases of shrinking size. Memory: 118 bytes per element at 10^6 boxes, input included. The
-/// speed-up needs best matches that are mostly local in key space (CONTRIBUTING.md, "Where it
-/// scales"): a metric whose best matches cross the cut parks its chains and falls back to one part.
+/// Sec. 3.3) run by many threads at once, exact and deterministic. The build goes in phases;
+/// each splits the active clusters by median cuts into spatial parts with a k-d tree each, and
+/// one task per part runs the sequential chain (detail::follow_chains) with no lock. A chain
+/// only uses an answer that no other part's cluster, as the phase began (frozen bounds), beats;
+/// otherwise it parks for the next phase. Every merge is then a greedy merge, and the node
+/// arrays are put in greedy merge order (detail::tree_in_greedy_order), so they are the same
+/// bit for bit for every thread count, part count and schedule (CONTRIBUTING.md, "The parallel
+/// builder"). Runs in the caller's oneTBB task arena, honours tbb::global_control, starts no
+/// threads. O(N) chain queries plus border checks, O(N log N) per phase over O(log N) phases;
+/// O(N) memory. The speed-up needs best matches that are mostly local in key space
+/// (CONTRIBUTING.md, "Where it scales"); reentrant.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
@@ -153,11 +140,8 @@ private:
                 [](KeyRange<D>& total, const KeyRange<D>& range) { total.join(range); }).widest_axis();
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
-            // The median by key, ties by smallest element, in place on `order`. A flat copy of
-            // the keys would halve this sort's time (about 20 ms at 10^6), but freeing a buffer
-            // that large just before the parts allocate theirs raises glibc's mmap threshold, and
-            // the parts' memory then stays in the allocator's arenas after the phase: 150 instead
-            // of 119 bytes per element at the peak (perf/RESULTS.md 1d).
+            // The median by key, ties by smallest element, in place on `order` (a flat copy of
+            // the keys sorts faster but raised the peak memory: perf/RESULTS.md 1d).
             auto by_key = [&, axis](std::uint32_t a, std::uint32_t b) {
                 const auto ea = phase.entry(a), eb = phase.entry(b);
                 const double ka = double(D::key(ea.summary, axis)), kb = double(D::key(eb.summary, axis));

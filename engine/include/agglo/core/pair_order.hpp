@@ -12,10 +12,8 @@ namespace agglo {
 /// query cluster exactly as the global pair order below does (the sorted index pair is strictly
 /// increasing in partner_min for a fixed query), so "best match" and "global best pair" agree.
 ///
-/// Why this tie key keeps the locally-ordered result equal to the greedy one (CONTRIBUTING.md,
-/// "Ties"): the smallest element index of A+B is that of A or of B, so the key of (X, A+B) equals
-/// the key of (X, A) or of (X, B). With d non-decreasing, d(X, A+B) >= max(d(X,A), d(X,B)), so
-/// the pair (X, A+B) never sorts before both (X,A) and (X,B): the order stays reducible with ties.
+/// Why this tie key keeps the locally-ordered result equal to the greedy one: CONTRIBUTING.md,
+/// "The strict pair order (ties)".
 template <class Scalar>
 struct Candidate {
     Scalar d = std::numeric_limits<Scalar>::infinity();

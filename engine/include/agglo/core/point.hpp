@@ -51,9 +51,7 @@ void validate_point(const P& point, std::size_t index) {
 
 /// As above, and refuses a coordinate beyond 2^max_exponent, naming the element, the coordinate
 /// and the metric: each point metric picks the exponent under which its d of any two clusters
-/// of such points is finite (Ward, centroid and diameter: 2^480, so a squared difference is at
-/// most 2^962 and, summed over up to 2^20 coordinates and weighted by at most 2^30, below
-/// 2^1012; the hull volume: 2^300). Centroids stay within the points' range (merge clamps them).
+/// of such points is finite (CONTRIBUTING.md, "Overflow").
 template <PointType P>
 void validate_point(const P& point, std::size_t index, int max_exponent, const char* metric) {
     validate_point(point, index);

@@ -14,30 +14,16 @@
 
 namespace agglo {
 
-/// Base of the union-box metrics: d(A, B) = Measure(extent of box(A + B)), where Measure is
-/// non-decreasing in each extent (area, volume). Summary = the cluster's box; merge is exact
-/// (min/max), so d(A,B) == measure of merge(A,B) bit for bit, and d is non-decreasing exactly
-/// in floating point: the union box only grows, the extent is one rounded subtraction in double
-/// (monotone), and the measure is sums and products of non-negative rounded values (monotone).
-///
-/// d is a double for float boxes too (Scalar = double; the faces stay float). Evaluated in
-/// float, the area of two finite boxes overflows from extents near 10^19 (the volume from 10^12),
-/// and +inf heights tie with each other and fail validate(). In double every float box is safe:
-/// an extent is at most 2 FLT_MAX < 2^129, so the area is below 2^261 and the volume below
-/// 2^387, far under DBL_MAX. Double boxes have no wider type to fall back on; validate() instead
-/// refuses a coordinate beyond Measure::max_coordinate_exponent (2^508 for the area, 2^340 for
-/// the volume), naming the element and the field, which bounds every extent of every union by
-/// twice that and keeps every d, hence every height, finite. The limits are powers of two, so
-/// the bound of an extent is exact and the rest follows from monotone rounding.
-///
-/// NodeBound keeps, per axis, the smallest upper face, the largest lower face and the smallest
-/// extent of the boxes below a node, the last rounded down to T (a member's double extent can
-/// lie below its nearest float, which would then exceed it). For every member X and axis k the
-/// computed union extent
-/// fl(max(Au,Xu) - min(Al,Xl)) is >= fl(max(Au, minU) - min(Al, maxL)) and >= fl(Xu - Xl) >=
-/// minExtent, by monotone rounding of the same subtraction; Measure of those per-axis bounds,
-/// by the same formula, is then <= d(A, X). No slack factor is needed. For a node holding one
-/// cluster X the bound is d(A, X) bit for bit: the spread is X's union extent itself.
+/// Base of the union-box metrics (area, volume): d(A, B) = Measure(extent of box(A + B)), with
+/// Measure non-decreasing in each extent. Summary: the cluster's box, merged exactly (min/max),
+/// so d is non-decreasing exactly as computed (CONTRIBUTING.md, "Why the locally-ordered result
+/// is the greedy result"). d is a double for float boxes too (Scalar = double, the faces stay
+/// float): finite for every finite float box; double boxes are range-checked by validate()
+/// (CONTRIBUTING.md, "Overflow"). NodeBound: per axis the smallest upper face, the largest
+/// lower face and the smallest extent below a node, the last rounded down to T; the bound
+/// evaluates Measure on the per-axis bounds of the union extent, a true lower bound of the
+/// computed d with no slack (CONTRIBUTING.md, "The k-d tree's lower bounds"). O(1) per
+/// evaluation; stateless, thread-safe.
 template <class T, class Measure>
 struct BoxExtentMetric {
     using Element = BasicBox<T>;

@@ -12,8 +12,7 @@
 namespace agglo {
 
 /// Summary of a cluster of points: coordinate sums (exact for integer data below 2^53), the
-/// element count and the centroid: sum / count, clamped per axis into the interval of the two
-/// merged clusters' centroids (see PointClusterMetric::merge). Storage: 2D+1 doubles.
+/// element count and the centroid (PointClusterMetric::merge). Storage: 2D+1 doubles.
 template <std::size_t D>
 struct PointCluster {
     std::array<double, D> sum{};
@@ -21,11 +20,11 @@ struct PointCluster {
     double count = 0;
 };
 
-/// Base of metrics of the form d(A, B) = Weight(nA, nB) * |cA - cB|^2. The k-d key is the
-/// centroid; NodeBound holds the centroid box and the smallest count below the node. The lower
-/// bound is Weight(nA, min count) * (squared gap from cA to the box), evaluated with the same
-/// per-axis subtraction, squaring and summation order as distance(): each rounded step is
-/// monotone and Weight is non-decreasing in its second argument, so it is <= the computed d.
+/// Base of the centroid metrics (Ward, centroid linkage): d(A, B) = Weight(nA, nB) |cA - cB|^2.
+/// The k-d key is the centroid; NodeBound holds the centroid box and the smallest count below a
+/// node, and the bound Weight(nA, min count) x (squared gap from cA to the box) uses distance()'s
+/// own steps, so it is <= the computed d (CONTRIBUTING.md, "The k-d tree's lower bounds").
+/// O(D) per evaluation; stateless, thread-safe.
 template <PointType P, class WeightPolicy>
 struct PointClusterMetric {
     static constexpr std::size_t dim = PointTraits<P>::dimension;
@@ -50,18 +49,11 @@ struct PointClusterMetric {
         s.count = 1;
         return s;
     }
-    /// The exact centroid of A + B lies between cA and cB on every axis, but a rounded sum can
-    /// put sum / count outside: three copies of 0.1 sum to 0.30000000000000004, whose third is
-    /// 0.10000000000000002. Copies of one point would then get centroids an ulp apart, their
-    /// Ward and centroid distances, exactly 0, would become tiny and unequal, and the
-    /// locally-ordered builders, which rely on zero-distance ties being ties (reducibility
-    /// with the pair order), built a tree other than greedy's (soak seed 11554966721453809938).
-    /// Clamping the quotient into [min(cA, cB), max(cA, cB)] restores the interval property, so
-    /// clusters of copies of one point keep that point as centroid bit for bit, and changes
-    /// nothing where the sum is exact (integer data): the correctly rounded exact centroid is
-    /// already in the interval, by monotone rounding. Symmetric in a and b bit for bit: no
-    /// summary holds a negative zero (a sum of two values that are not -0.0 is not -0.0, and the
-    /// quotient, which can underflow to -0.0, is made +0.0 before the clamp).
+    /// Sums and counts add; the centroid sum / count is clamped into [min(cA, cB), max(cA, cB)],
+    /// where the exact centroid lies, so clusters of copies of one point keep it bit for bit
+    /// (CONTRIBUTING.md, "Copies of one point: the centroid clamp"). Symmetric in a and b bit for
+    /// bit: no summary holds a -0.0, and the quotient, which can underflow to -0.0, is made +0.0
+    /// before the clamp (CONTRIBUTING.md, "Signed zeros").
     static Summary merge(const Summary& a, const Summary& b) {
         Summary s;
         s.count = a.count + b.count;

@@ -8,17 +8,11 @@ namespace agglo {
 
 /// Ward's criterion (Ward 1963): d(A, B) = nA nB / (nA + nB) |cA - cB|^2, the increase of the
 /// within-cluster sum of squares caused by merging A and B. Reducible (Lance-Williams), so the
-/// NN-chain / locally-ordered builders accept it; NOT non-decreasing in Walter et al.'s sense
-/// (merging a far cluster C into B can move B's centroid towards A). With ties the equality
-/// case of reducibility forces d(A,B) = d(A,C) = d(B,C), so the smallest-index tie key keeps the
-/// order reducible in exact arithmetic. In double precision the zero ties are kept exactly:
-/// the merged centroid is clamped into the children's centroid interval (PointClusterMetric::
-/// merge), so clusters of copies of one point all have that point as centroid and d = 0 between
-/// them bit for bit, as greedy needs to merge them first in index order (without the clamp,
-/// sum / count moved such centroids by an ulp and local/parallel differed from greedy on
-/// duplicated points). Otherwise the equality to greedy holds unless rounding reorders two
-/// pairs whose exact values differ by under an ulp (CONTRIBUTING.md).
-/// linkage_height maps d to SciPy's Ward height sqrt(2 d). O(D) per evaluation; thread-safe.
+/// locally-ordered builders accept it, but not non-decreasing (merging a far cluster into B can
+/// move B's centroid towards A): CONTRIBUTING.md, "Why the locally-ordered result is the greedy
+/// result", says when the computed d keeps the greedy tree, and "Copies of one point: the
+/// centroid clamp" how zero ties stay exact. linkage_height maps d to SciPy's Ward height
+/// sqrt(2 d). O(D) per evaluation; stateless, thread-safe.
 template <PointType P>
 struct Ward : PointClusterMetric<P, Ward<P>> {
     static constexpr bool non_decreasing = false;

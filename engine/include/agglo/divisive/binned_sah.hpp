@@ -21,24 +21,16 @@ struct BinnedSahBuilderConfig {
 };
 
 /// Binned surface-area-heuristic BVH of Wald, "On fast construction of SAH-based bounding volume
-/// hierarchies" (RT 2007): at each node the box centroids are projected into 16 equal bins
-/// along the longest axis of the centroid bounds, and of the 15 planes between bins the one
-/// minimising SA(left box) * n_left + SA(right box) * n_right (areas in double; ties: the
-/// lowest plane) splits the node. Both end bins hold an element, so both sides are never empty;
-/// when all centroids coincide the elements are halved in element order. The elements keep
-/// their relative order on each side (stable partition).
-///
-/// Output: a ClusterTree (leaf i is element i; internal nodes N..2N-2 in post-order, root last);
-/// the height of an internal node is the surface area of its box. ClusterTree leaves are single
-/// elements, so there is no leaf-size or SAH termination rule: every node is split down to
-/// single elements (a BVH with one triangle per leaf, as the greedy trees are).
-///
-/// Heuristic, not greedy: a fast top-down approximation of the SAH-optimal tree, the baseline
-/// the greedy trees are compared against. O(N log N) expected time (O(n) binning and partition
-/// per node; O(N^2) worst case for chain-like splits of adversarial inputs), O(N) memory. Runs
-/// in the caller's oneTBB task arena: nodes above `grain` elements bin in parallel chunks
-/// (parallel::reduce, joined in chunk order) and large subtrees are built in parallel; starts
-/// no threads; the node arrays are the same bit for bit for any thread count. Reentrant.
+/// hierarchies" (RT 2007): at each node the box centroids fall into 16 equal bins along the
+/// longest axis of their bounds, and of the 15 planes between bins the one minimising
+/// SA(left) n_left + SA(right) n_right (in double; ties: the lowest plane) splits the node,
+/// stably; coincident centroids are halved in element order. Leaves are single elements, as in
+/// every ClusterTree, so there is no termination rule; a node's height is the surface area of
+/// its box, and nodes are numbered in post-order (divisive/detail/top_down.hpp). Heuristic, not
+/// greedy: the baseline the greedy trees are compared against. O(N log N) expected (O(N^2) for
+/// adversarial chains), O(N) memory; runs in the caller's oneTBB arena (binning by
+/// parallel::reduce above `grain`, large subtrees in parallel), starts no threads, and gives the
+/// same arrays bit for bit for any thread count. Reentrant.
 struct BinnedSahBuilder {
     using Config = BinnedSahBuilderConfig;
 

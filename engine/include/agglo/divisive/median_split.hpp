@@ -18,20 +18,13 @@ struct MedianSplitBuilderConfig {
 };
 
 /// Object-median split BVH, the classic cheap divisive baseline (Kay and Kajiya 1986; the
-/// "median" builder compared against SAH in Wald, "On fast construction of SAH-based bounding
-/// volume hierarchies", RT 2007): each node's elements are split at the median of their box
-/// centroids along the longest axis of the centroid bounds, ordered by (centroid coordinate,
-/// element index), so the split is unique and the left half gets floor(n/2) elements. When all
-/// centroids coincide the elements are halved in element order.
-///
-/// Output: a ClusterTree (leaf i is element i, one element per leaf since ClusterTree leaves are
-/// elements; internal nodes N..2N-2 in post-order, root last); the height of an internal node is
-/// the surface area of its box, so heights never decrease towards the root.
-///
-/// Heuristic, not greedy: it is a baseline for the quality (SAH cost) of the greedy trees.
-/// O(N log N) time (a linear selection per node, depth ceil(log2 N)), O(N) memory. Runs in the
-/// caller's oneTBB task arena (subtrees above `grain` elements in parallel), starts no threads,
-/// and returns the same node arrays bit for bit for any thread count. Reentrant.
+/// "median" builder of Wald, RT 2007): each node's elements are split at the median of their
+/// box centroids along the longest axis of the centroid bounds, ordered by (centroid
+/// coordinate, element index), so the split is unique; coincident centroids are halved in
+/// element order. Output as BinnedSahBuilder's (single-element leaves, heights the surface area
+/// of a node's box, post-order numbering). Heuristic, not greedy. O(N log N) time, O(N) memory;
+/// runs in the caller's oneTBB arena (subtrees above `grain` in parallel), starts no threads,
+/// and gives the same arrays bit for bit for any thread count. Reentrant.
 struct MedianSplitBuilder {
     using Config = MedianSplitBuilderConfig;
 

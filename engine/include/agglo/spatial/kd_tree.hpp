@@ -58,33 +58,20 @@ private:
 
 /// Tuning of the k-d tree; every builder that searches one forwards these.
 struct KdTreeConfig {
-    std::uint32_t leaf_size = 16;  ///< entries per leaf at (re)build time; 16 beat 8 by 5-10%
+    std::uint32_t leaf_size = 16;  ///< entries per leaf at (re)build time
     double rebuild_fraction = 0.5; ///< rebuild once live entries drop below this share of the last build
 };
 
-/// A k-d tree over the keys of active clusters, after Walter et al. (RT 2008, Sec. 3.1): median
-/// splits on the widest key axis, leaves holding copies of the cluster summaries (locality),
-/// and per node the policy's NodeBound plus the smallest element index below it.
-///
-/// best_match(q) returns the minimum over the other live clusters X of (d(q, X), min element of
-/// X) -- the strict pair order of pair_order.hpp -- by branch and bound: a node is skipped only
-/// when its lower bound exceeds the best d, or equals it and its smallest element index is not
-/// smaller than the best's (no member can then win the tie). The bound is exact in floating
-/// point (see the policy), so the answer equals a brute-force scan, ties included.
-///
-/// Deletion is eager (cluster -> leaf map, the leaf compacted, bounds refitted up to the root),
-/// since stale bounds of dead entries dominated query cost in measurements (ANCHORS.md).
-/// Insertion descends by key and widens the bounds on its path. The tree rebuilds itself once it
-/// has shrunk below rebuild_fraction of its size, so total rebuild work is O(N log N).
-/// Memory: the entries live in one pool, partitioned in place by the build (no second copy);
-/// each leaf owns the pool slots it was built with, and inserts beyond them go to a small
-/// per-leaf overflow. The entries are the only copy of the active clusters' summaries the
-/// builders keep (entry()).
-/// Cost: build O(n log n); insert and remove O(depth + leaf); a query typically visits
-/// O(log n) nodes. Thread safety: const queries may run concurrently; mutation may not, but
-/// build() given a parallel::Schedule parallelises internally (oneTBB patterns,
-/// caller's task arena). The answers of best_match never depend on the tree's shape, so
-/// parallel and sequential construction give the same results.
+/// A dynamic k-d tree over the keys of active clusters, after Walter et al. (RT 2008, Sec. 3.1):
+/// median splits on the widest key axis, leaves holding the cluster summaries, and per node the
+/// policy's NodeBound and the smallest element below it. best_match(q) is the minimum over the
+/// other clusters in the strict pair order (core/pair_order.hpp) by branch and bound (search());
+/// the bounds are exact in floating point, so the answer equals a brute-force scan, ties
+/// included. Deletion is eager (cluster -> leaf map, leaf compacted, bounds refitted), and the
+/// tree rebuilds once it has shrunk below rebuild_fraction of its size (CONTRIBUTING.md, "The
+/// k-d tree"). Build O(n log n); insert and remove O(depth + leaf); a query typically visits
+/// O(log n) nodes. Const queries may run concurrently; mutation may not, but build() given a
+/// parallel::Schedule parallelises internally in the caller's arena, with the same result.
 template <Dissimilarity D>
 class KdTree {
 public:
@@ -212,10 +199,10 @@ public:
 
     /// A frozen copy of the node bounds, without the entries: with the entries the tree held when
     /// it was taken, which the caller keeps (named by their position in for_each order then), it
-    /// answers whether one of them -- or any union of them, by condition (R) of CONTRIBUTING.md --
-    /// could beat a candidate, while the tree itself goes on changing. The parallel builder
-    /// guards the borders between its parts with it. Taking one is O(nodes); const queries may
-    /// run concurrently.
+    /// answers whether one of them could beat a candidate -- and so whether any union of them
+    /// could (CONTRIBUTING.md, "Why every merge is a greedy merge") -- while the tree itself goes
+    /// on changing: the parallel builder guards its parts' borders with it. O(nodes) to take;
+    /// const queries may run concurrently.
     class Bounds;
 
     [[nodiscard]] Bounds bounds() const;

@@ -13,15 +13,12 @@
 namespace agglo::detail {
 
 /// The cluster tree over n elements whose internal nodes are `merges` (merge k is node n + k;
-/// children name leaves or earlier merges), numbered in greedy merge order, with the child
-/// holding the smaller element index first: the node arrays then depend only on the set of
-/// clusters and their heights, not on the order a builder happened to merge in. Greedy merge
-/// order is the order of the pair keys (height, smaller and larger of the children's smallest
-/// element indices): for a greedy tree the keys of successive merges increase strictly
-/// (condition R). Should a parent's key sort below a child's (an ulp of rounding,
-/// CONTRIBUTING.md on Ward), each node is ranked by the largest key in its subtree and then by
-/// its size, which keeps every parent after its children and is still a strict order.
-/// O(N log N) work, the sort parallel in the caller's task arena.
+/// children name leaves or earlier merges), numbered in greedy merge order -- the order of the
+/// pair keys (height, smaller and larger of the children's smallest elements) -- with the child
+/// holding the smaller element first: the arrays then depend only on the set of clusters and
+/// their heights (CONTRIBUTING.md, "Why the arrays cannot depend on the schedule", which also
+/// says why each node is ranked by the largest key in its subtree). O(N log N), the sort
+/// parallel in the caller's task arena.
 inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> merges, const parallel::Schedule& schedule) {
     ClusterTree tree;
     if (n < 2) {

@@ -26,16 +26,15 @@ struct ChainHooks {
 template <class Stopped, class Usable, class Merge>
 ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 
-/// Walter et al.'s locally-ordered merging (RT 2008, Sec. 3.3) kept as a nearest-neighbour
-/// chain over `index`: follow best matches until two clusters are each other's, merge them at
-/// once, go on from the rest of the chain. Chains start from `starts` in order, then from the
-/// merged clusters in creation order, which get the ids first_merged, first_merged + 1, ...
-/// A chain whose answer is not usable is parked with all its clusters, and so is any cluster
-/// whose best match is parked; parked clusters stay in the index as they are. Runs until the
-/// index holds one cluster, every cluster left is parked (true) or hooks.stopped() (false).
-/// Exact for reducible D: each link is strictly smaller in the pair order than the one before,
-/// so a chain never holds more clusters than the index -- checked, an InternalError instead of
-/// a hang. About 3 best-match queries per merge; sequential; touches only `index` and `hooks`.
+/// The nearest-neighbour chain over `index` (Walter et al., RT 2008, Sec. 3.3): follow best
+/// matches until two clusters are each other's, merge them at once, go on from the rest of the
+/// chain. Chains start from `starts` in order, then from the merged clusters in creation order,
+/// which get the ids first_merged, first_merged + 1, ... A chain whose answer is not usable is
+/// parked with all its clusters, and so is any cluster whose best match is parked; parked
+/// clusters stay in the index as they are. Runs until the index holds one cluster or every
+/// cluster left is parked (true), or hooks.stopped() (false). Exact for reducible D; a chain
+/// longer than the index throws InternalError (CONTRIBUTING.md, "The chain cannot cycle").
+/// O(1) best-match queries per merge; sequential; touches only `index` and `hooks`.
 template <class D, class Hooks>
 bool follow_chains(KdTree<D>& index, std::span<const std::uint32_t> starts, std::uint32_t first_merged, Hooks&& hooks,
                    BuildStats* stats) {
