@@ -6,7 +6,7 @@
 //   rm -f /tmp/golden && AGGLO_GOLDEN_OUT=/tmp/golden build/tests/agglo_tests -tc='golden*' &&
 //   sort /tmp/golden > tests/golden/hashes.txt
 
-#include "generators.hpp"
+#include "builders.hpp"
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
@@ -110,17 +110,6 @@ std::uint64_t array_hash(const ClusterTree& tree) {
 /// First: the clusters (tree_hash); second: the arrays.
 Golden tree_golden(const ClusterTree& tree) { return {tree_hash(tree), array_hash(tree)}; }
 
-template <class D>
-ClusterTree parallel_tree(std::span<const typename D::Element> elements, int threads) {
-    ParallelLocallyOrderedBuilder::Config config;
-    config.parts = std::size_t(threads) + 2;
-    config.min_part_clusters = 4;
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
-    return tree;
-}
-
 /// Every agglomerative builder that accepts D, on every set kind: naive where n is small.
 template <class D>
 void add_agglomerative(GoldenLines& lines, const std::string& group, const std::string& policy, std::size_t n,
@@ -133,8 +122,8 @@ void add_agglomerative(GoldenLines& lines, const std::string& group, const std::
         lines[base + "heap"] = tree_golden(HeapBuilder::build<D>(elements));
         if constexpr (ReducibleDissimilarity<D>) {
             lines[base + "local"] = tree_golden(LocallyOrderedBuilder::build<D>(elements));
-            lines[base + "parallel:1"] = tree_golden(parallel_tree<D>(elements, 1));
-            lines[base + "parallel:4"] = tree_golden(parallel_tree<D>(elements, 4));
+            lines[base + "parallel:1"] = tree_golden(test::parallel_build<D>(elements, 1, 0, 3));
+            lines[base + "parallel:4"] = tree_golden(test::parallel_build<D>(elements, 4, 0, 6));
         }
     }
 }

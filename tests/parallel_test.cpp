@@ -1,7 +1,7 @@
 // The parallel locally-ordered builder: the greedy tree, and the same output arrays bit for bit
 // for every thread count and schedule.
 
-#include "generators.hpp"
+#include "builders.hpp"
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -27,42 +27,19 @@ namespace {
 using P3 = std::array<double, 3>;
 constexpr int thread_counts[] = {1, 2, 3, 4, 8, 16};
 
-/// `parts` != 0 fixes the part count and lets parts be as small as 4 clusters, so even small
-/// inputs have many borders; 0 is the default configuration.
-template <class D>
-ClusterTree parallel_build(std::span<const typename D::Element> elements, int threads,
-                           std::uint64_t perturb_seed = 0, std::size_t parts = 0) {
-    ParallelLocallyOrderedBuilder::Config config;
-    config.perturb_seed = perturb_seed;
-    if (parts) {
-        config.parts = parts;
-        config.min_part_clusters = 4;
-    }
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
-    return tree;
-}
+using test::parallel_build;
 
 template <class D>
 void check_small_sets_against_naive(std::uint64_t seed_base) {
-    test::Rng sizes(seed_base);
-    for (int c = 0; c < 60; ++c) {
-        const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
-        const std::size_t n = 2 + sizes.below(399);
-        const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
-        const auto elements = test::make_set<D>(kind, n, seed);
-        const std::string kind_name = test::name(kind);
-        CAPTURE(kind_name);
-        CAPTURE(n);
-        CAPTURE(seed);
+    test::for_each_small_case<D>(60, 400, seed_base, [](std::span<const typename D::Element> elements) {
         const ClusterTree naive = NaiveBuilder::build<D>(elements);
         const ClusterTree reference = parallel_build<D>(elements, 1);
-        CHECK(validate(reference, n, D::non_decreasing).problem == "");
+        CHECK(validate(reference, elements.size(), D::non_decreasing).problem == "");
         CHECK(identical(reference, naive));
         // Many small parts: most clusters sit near a border.
-        for (int threads : {2, 3}) CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 2 * std::size_t(threads) + 1), reference));
-    }
+        for (int threads : {2, 3})
+            CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 2 * std::size_t(threads) + 1), reference));
+    });
 }
 
 template <class D>

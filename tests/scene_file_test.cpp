@@ -2,6 +2,8 @@
 // (polygon, mesh and Bezier patch faces) alone and inside a .pk3 made with libzip, the SCENE
 // spec, subdivision, and the InputError of each kind of bad input.
 
+#include "input_error.hpp"
+
 #include <agglo/core/error.hpp>
 #include <agglo/io/bsp.hpp>
 #include <agglo/io/pk3.hpp>
@@ -65,19 +67,8 @@ std::set<Vertex> vertex_set(const agglo::Scene& scene) {
     return vertices;
 }
 
-/// The message of the InputError `load` throws (fails the test when it throws none).
-template <class Load>
-std::string input_error(Load&& load) {
-    try {
-        (void)load();
-    } catch (const agglo::InputError& error) {
-        return error.what();
-    }
-    FAIL("no InputError");
-    return {};
-}
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using agglo::test::contains;
+using agglo::test::input_error;
 
 // ---- a Quake III level writer (IBSP 46: header, lumps 10 vertexes, 11 meshverts, 13 faces) ----
 

@@ -1,6 +1,7 @@
 // Signed zeros: -0.0 and +0.0 compare equal but are different bits; no tree, height or summary
 // may depend on which of them the input holds (CONTRIBUTING.md, "Signed zeros").
 
+#include "builders.hpp"
 #include "stability/harness.hpp"
 
 #include <agglo/divisive/binned_sah.hpp>
@@ -46,17 +47,6 @@ std::vector<typename D::Element> mixed_zero_set(std::size_t n, std::uint64_t see
     return elements;
 }
 
-template <class D>
-ClusterTree parallel_tree(std::span<const typename D::Element> elements, int threads) {
-    ParallelLocallyOrderedBuilder::Config config;
-    config.parts = std::size_t(threads) + 2;
-    config.min_part_clusters = 4;
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
-    return tree;
-}
-
 /// The tree of `build` on the mixed set: heights d(children) bit for bit, no -0.0 in any
 /// summary (check_summaries), and bitwise_equal to the tree of the set with +0.0 only.
 template <class D, class Build>
@@ -96,11 +86,11 @@ TEST_CASE_TEMPLATE("signed zeros: d is symmetric bit for bit and no tree depends
         check_builder<D>("heap", mixed, positive, [](std::span<const E> e) { return HeapBuilder::build<D>(e); });
         if constexpr (ReducibleDissimilarity<D>) {
             check_builder<D>("local", mixed, positive, [](std::span<const E> e) { return LocallyOrderedBuilder::build<D>(e); });
-            const ClusterTree one = parallel_tree<D>(mixed, 1);
+            const ClusterTree one = test::parallel_build<D>(mixed, 1, 0, 3);
             for (const int threads : thread_counts) {
                 CAPTURE(threads);
-                check_builder<D>("parallel", mixed, positive, [threads](std::span<const E> e) { return parallel_tree<D>(e, threads); });
-                CHECK(bitwise_equal(parallel_tree<D>(mixed, threads), one));
+                check_builder<D>("parallel", mixed, positive, [threads](std::span<const E> e) { return test::parallel_build<D>(e, threads, 0, std::size_t(threads) + 2); });
+                CHECK(bitwise_equal(test::parallel_build<D>(mixed, threads, 0, std::size_t(threads) + 2), one));
             }
         }
     }

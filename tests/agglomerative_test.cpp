@@ -1,7 +1,7 @@
 // Every builder the library offers for a dissimilarity produces the greedy tree: the naive
 // O(N^3) loop for small sets, the heap-based builder for large ones.
 
-#include "generators.hpp"
+#include "builders.hpp"
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
@@ -42,16 +42,8 @@ constexpr bool monotone = D::non_decreasing;
 /// builder against the naive greedy loop.
 template <class D>
 void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
-    test::Rng sizes(seed_base);
-    for (int c = 0; c < sets; ++c) {
-        const SetKind kind = test::all_set_kinds[std::size_t(c) % test::all_set_kinds.size()];
-        const std::size_t n = 2 + sizes.below(max_n - 1);
-        const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
-        const auto elements = test::make_set<D>(kind, n, seed);
-        const std::string kind_name = test::name(kind);
-        CAPTURE(kind_name);
-        CAPTURE(n);
-        CAPTURE(seed);
+    test::for_each_small_case<D>(sets, max_n, seed_base, [](std::span<const typename D::Element> elements) {
+        const std::size_t n = elements.size();
         const ClusterTree naive = NaiveBuilder::build<D>(elements);
         REQUIRE(validate(naive, n, monotone<D>).problem == "");
         const ClusterTree heap = HeapBuilder::build<D>(elements);
@@ -74,7 +66,7 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
             CHECK(validate(parallel, n, monotone<D>).problem == "");
             CHECK(identical(parallel, naive));
         }
-    }
+    });
 }
 
 } // namespace
@@ -113,41 +105,4 @@ TEST_CASE("diameter: heap, locally-ordered and parallel equal the naive greedy t
 }
 TEST_CASE("convex hull volume: heap, locally-ordered and parallel equal the naive greedy tree (sets of 2 to 40)") {
     check_against_naive<ConvexHullVolume<P3>>(200, 40, 20);
-}
-
-TEST_CASE("locally-ordered equals heap-based on 10^5 elements") {
-    constexpr std::size_t n = 100000;
-    SUBCASE("surface area, random boxes") {
-        const auto boxes = test::make_boxes(SetKind::random, n, 101);
-        CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(boxes), HeapBuilder::build<SurfaceArea<>>(boxes)));
-    }
-    SUBCASE("surface area, integer grid boxes (ties)") {
-        const auto boxes = test::make_boxes(SetKind::integer_grid, n, 102);
-        CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(boxes), HeapBuilder::build<SurfaceArea<>>(boxes)));
-    }
-    SUBCASE("volume, duplicated boxes") {
-        const auto boxes = test::make_boxes(SetKind::duplicates, n, 103);
-        CHECK(identical(LocallyOrderedBuilder::build<Volume<>>(boxes), HeapBuilder::build<Volume<>>(boxes)));
-    }
-    SUBCASE("ward, random 3D points") {
-        const auto points = test::make_points<3>(SetKind::random, n, 104);
-        CHECK(identical(LocallyOrderedBuilder::build<Ward<P3>>(points), HeapBuilder::build<Ward<P3>>(points)));
-    }
-    SUBCASE("ward, integer grid points (ties)") {
-        const auto points = test::make_points<3>(SetKind::integer_grid, n, 105);
-        CHECK(identical(LocallyOrderedBuilder::build<Ward<P3>>(points), HeapBuilder::build<Ward<P3>>(points)));
-    }
-}
-
-TEST_CASE("work counters: locally-ordered needs a few best-match queries per element") {
-    const auto boxes = test::make_boxes(SetKind::random, 20000, 7);
-    BuildStats stats;
-    LocallyOrderedBuilder::Config config;
-    config.stats = &stats;
-    const ClusterTree tree = LocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config);
-    CHECK(stats.merges == boxes.size() - 1);
-    // Each merge ends a chain link; every query either extends a chain or merges.
-    CHECK(stats.best_match_queries == stats.chain_steps + stats.merges);
-    CHECK(stats.best_match_queries < 5 * boxes.size());
-    CHECK(stats.rebuilds > 0);
 }

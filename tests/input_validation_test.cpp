@@ -1,5 +1,7 @@
 // Builders reject bad input with a message naming the element and the field.
 
+#include "input_error.hpp"
+
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -25,12 +27,7 @@ std::vector<Box> unit_boxes(std::size_t n) {
 
 template <class Builder>
 std::string error_of(const std::vector<Box>& boxes) {
-    try {
-        (void)Builder::template build<SurfaceArea<>>(boxes);
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "no error";
+    return test::input_error([&] { return Builder::template build<SurfaceArea<>>(boxes); });
 }
 
 } // namespace
@@ -110,25 +107,16 @@ TEST_CASE_TEMPLATE("double boxes beyond the metric's coordinate range are reject
     CHECK(validate(tree, boxes.size()));
     CHECK(std::isfinite(tree.nodes[tree.root()].height));
     boxes[1].upper.y = std::nextafter(area_limit, 2 * area_limit);
-    try {
-        (void)Builder::template build<SurfaceArea<double>>(boxes);
-        FAIL("accepted upper.y beyond 2^508");
-    } catch (const InputError& e) {
-        const std::string message = e.what();
-        CHECK(message.starts_with("element 1: upper.y = 8.37987995621412"));
-        CHECK(message.ends_with(" is out of range for the area metric (|coordinate| must be at most 2^508 = "
-                                "8.379879956214123e+152, so that every union's area is finite)"));
-    }
+    const std::string message = test::input_error([&] { return Builder::template build<SurfaceArea<double>>(boxes); });
+    CHECK(message.starts_with("element 1: upper.y = 8.37987995621412"));
+    CHECK(message.ends_with(" is out of range for the area metric (|coordinate| must be at most 2^508 = "
+                            "8.379879956214123e+152, so that every union's area is finite)"));
     boxes = {{{0, 0, 0}, {1, 1, 1}}, {{-volume_limit, 0, 0}, {volume_limit, volume_limit, volume_limit}}};
     const auto volume_tree = Builder::template build<Volume<double>>(boxes);
     CHECK(std::isfinite(volume_tree.nodes[volume_tree.root()].height));
     boxes[0].lower.z = -1e103;
-    try {
-        (void)Builder::template build<Volume<double>>(boxes);
-        FAIL("accepted lower.z = -1e103");
-    } catch (const InputError& e) {
-        CHECK(std::string(e.what()).starts_with("element 0: lower.z = -1e+103 is out of range for the volume metric"));
-    }
+    CHECK(test::input_error([&] { return Builder::template build<Volume<double>>(boxes); })
+              .starts_with("element 0: lower.z = -1e+103 is out of range for the volume metric"));
     // d evaluated directly on boxes that skipped validate() saturates to +inf, never NaN.
     const DBox wide{{-1e308, 0, 0}, {1e308, 0, 0}};
     CHECK(std::isinf(SurfaceArea<double>::distance(wide, DBox{})));

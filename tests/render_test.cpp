@@ -86,7 +86,7 @@ bool same_hit(const RayHit& a, const RayHit& b) {
 
 } // namespace
 
-TEST_CASE("raycast: the triangle test finds t, respects (t_min, t_max) and misses outside") {
+TEST_CASE("render: the triangle test finds t, respects (t_min, t_max) and misses outside") {
     const agglo::Triangle tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     CHECK(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, -1}}, tri) == 2.0f);
     CHECK(agglo::intersect_triangle({{0.25f, 0.25f, -2}, {0, 0, 0.5f}}, tri) == 4.0f); // two-sided, unnormalised
@@ -97,7 +97,7 @@ TEST_CASE("raycast: the triangle test finds t, respects (t_min, t_max) and misse
     CHECK(std::isinf(agglo::intersect_triangle({{-1, 0.25f, 0}, {1, 0, 0}}, tri))); // edge-on, in the plane
 }
 
-TEST_CASE("raycast: watertight, rays through the shared edge of a quad hit one of its triangles") {
+TEST_CASE("render: watertight, rays through the shared edge of a quad hit one of its triangles") {
     // A planar parallelogram in general orientation (d = a + c - b exactly), split along its
     // diagonal a-c; rays from random origins aimed at points of the diagonal (rounded: a hair off
     // it on either side). A test with per-triangle epsilons or inconsistent edge functions lets
@@ -124,7 +124,7 @@ TEST_CASE("raycast: watertight, rays through the shared edge of a quad hit one o
     CHECK(hits == rays);
 }
 
-TEST_CASE("raycast: every BVH finds brute force's closest hit, bit for bit") {
+TEST_CASE("render: every BVH finds brute force's closest hit, bit for bit") {
     // The naive O(N^3) builder gets a small scene of its own.
     const agglo::Scene small = test_scene(150, 20), large = test_scene(1500, 21);
     for (const BuilderKind builder : all_builders) {
@@ -148,7 +148,7 @@ TEST_CASE("raycast: every BVH finds brute force's closest hit, bit for bit") {
     }
 }
 
-TEST_CASE("raycast: a chain-shaped tree deeper than the traversal's inline stack") {
+TEST_CASE("render: a chain-shaped tree deeper than the traversal's inline stack") {
     const agglo::Scene scene = agglo::random_triangles(300, 8);
     const std::size_t n = scene.triangles.size();
     agglo::ClusterTree chain; // ((((0 1) 2) 3) ...): depth N - 1; nodes 0..N-1 are the leaves
@@ -165,7 +165,7 @@ TEST_CASE("raycast: a chain-shaped tree deeper than the traversal's inline stack
         REQUIRE(same_hit(bvh.closest_hit(ray, counters), agglo::closest_hit_brute_force(scene.triangles, ray)));
 }
 
-TEST_CASE("raycast: every BVH and every thread count give the same image") {
+TEST_CASE("render: every BVH and every thread count give the same image") {
     const agglo::Scene scene = test_scene(250, 3);
     agglo::RenderSettings settings;
     settings.width = 48;
@@ -212,7 +212,7 @@ TEST_CASE("raycast: every BVH and every thread count give the same image") {
     }
 }
 
-TEST_CASE("raycast: counters do not depend on the thread count") {
+TEST_CASE("render: counters do not depend on the thread count") {
     const agglo::Scene scene = agglo::random_triangles(2000, 5);
     const agglo::RayBvh bvh(tree_of(BuilderKind::binned_sah, scene), scene.triangles);
     agglo::RenderSettings settings;
@@ -230,7 +230,7 @@ TEST_CASE("raycast: counters do not depend on the thread count") {
     CHECK(one.shadow.triangle_tests == three.shadow.triangle_tests);
 }
 
-TEST_CASE("raycast: bad input is an InputError saying what is wrong") {
+TEST_CASE("render: bad input is an InputError saying what is wrong") {
     const agglo::Scene scene = agglo::random_triangles(10, 1);
     const agglo::ClusterTree tree = tree_of(BuilderKind::heap, scene);
     CHECK_THROWS_WITH_AS(agglo::RayBvh(tree, std::span(scene.triangles).first(9)),
@@ -249,7 +249,7 @@ TEST_CASE("raycast: bad input is an InputError saying what is wrong") {
     CHECK_THROWS_AS((void)agglo::render(bvh, settings), agglo::InputError);
 }
 
-TEST_CASE("raycast: the default view is inside a closed scene and outside an object") {
+TEST_CASE("render: the default view is inside a closed scene and outside an object") {
     const auto inside = [](const glm::vec3& p, const agglo::Box& b) {
         return p.x >= b.lower.x && p.x <= b.upper.x && p.y >= b.lower.y && p.y <= b.upper.y && p.z >= b.lower.z &&
                p.z <= b.upper.z;

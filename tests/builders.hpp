@@ -1,0 +1,56 @@
+#pragma once
+// Helpers the test files share to run builders: the parallel builder in an arena of its own,
+// and the loop over seeded small cases of every set kind.
+
+#include "generators.hpp"
+
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/cluster_tree.hpp>
+
+#include <doctest/doctest.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+
+namespace agglo::test {
+
+/// The parallel builder in an arena of `threads` threads. `parts` != 0 fixes the part count and
+/// lets parts be as small as 4 clusters, so even small inputs have many borders; 0 is the
+/// default configuration. `perturb_seed` != 0 perturbs the schedule.
+template <class D>
+ClusterTree parallel_build(std::span<const typename D::Element> elements, int threads, std::uint64_t perturb_seed = 0,
+                           std::size_t parts = 0) {
+    ParallelLocallyOrderedBuilder::Config config;
+    config.perturb_seed = perturb_seed;
+    if (parts) {
+        config.parts = parts;
+        config.min_part_clusters = 4;
+    }
+    tbb::task_arena arena(threads);
+    ClusterTree tree;
+    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
+    return tree;
+}
+
+/// Calls check(elements) on `cases` seeded element sets of D, of sizes 2..max_n, the set kinds
+/// in turn; kind, size and seed are captured in failure messages, so a failure replays.
+template <class D, class Check>
+void for_each_small_case(int cases, std::size_t max_n, std::uint64_t seed_base, Check&& check) {
+    Rng sizes(seed_base);
+    for (int c = 0; c < cases; ++c) {
+        const SetKind kind = all_set_kinds[std::size_t(c) % all_set_kinds.size()];
+        const std::size_t n = 2 + sizes.below(max_n - 1);
+        const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
+        const auto elements = make_set<D>(kind, n, seed);
+        const std::string kind_name = name(kind);
+        CAPTURE(kind_name);
+        CAPTURE(n);
+        CAPTURE(seed);
+        check(std::span<const typename D::Element>(elements));
+    }
+}
+
+} // namespace agglo::test

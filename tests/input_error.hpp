@@ -1,0 +1,27 @@
+#pragma once
+// Checking the messages of InputErrors: what every bad-input test compares.
+
+#include <agglo/core/error.hpp>
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+namespace agglo::test {
+
+/// The message of the InputError `f` throws (fails the test when it throws none).
+template <class F>
+std::string input_error(F&& f) {
+    try {
+        (void)f();
+    } catch (const InputError& error) {
+        return error.what();
+    }
+    FAIL("no InputError");
+    return {};
+}
+
+/// True when `part` occurs in `text`.
+inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+} // namespace agglo::test

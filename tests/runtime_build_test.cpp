@@ -1,0 +1,119 @@
+// Builder selection at run time (runtime/build.hpp): every builder through build_boxes, the
+// names, point clustering in SciPy's linkage format, and the refusals.
+
+#include "input_error.hpp"
+
+#include <agglo/core/error.hpp>
+#include <agglo/io/csv_points.hpp>
+#include <agglo/runtime/build.hpp>
+#include <agglo/scene/generators.hpp>
+#include <agglo/scene/scene.hpp>
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+agglo::PointTable read_text(const std::string& text) {
+    std::istringstream input(text);
+    return agglo::read_csv_points(input, "points.csv");
+}
+
+} // namespace
+
+TEST_CASE("runtime build_boxes: every builder gives the same tree") {
+    const std::vector<agglo::Box> boxes = agglo::triangle_boxes(agglo::make_scene("random:400:11").triangles);
+    for (const agglo::BoxMetric metric : {agglo::BoxMetric::area, agglo::BoxMetric::volume}) {
+        agglo::BuildStats stats;
+        const agglo::ClusterTree naive = agglo::build_boxes(agglo::BuilderKind::naive, metric, boxes);
+        const agglo::ClusterTree heap = agglo::build_boxes(agglo::BuilderKind::heap, metric, boxes);
+        const agglo::ClusterTree local = agglo::build_boxes(agglo::BuilderKind::local, metric, boxes, &stats);
+        CHECK(agglo::validate(naive, boxes.size()));
+        CHECK(agglo::identical(naive, heap));
+        CHECK(agglo::identical(naive, local));
+        CHECK(stats.merges == boxes.size() - 1);
+        CHECK(stats.best_match_queries > 0);
+    }
+}
+
+TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
+    CHECK(agglo::parse_builder("heap") == agglo::BuilderKind::heap);
+    CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
+    CHECK(agglo::parse_box_metric("volume") == agglo::BoxMetric::volume);
+    CHECK(agglo::parse_linkage("centroid") == agglo::Linkage::centroid);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"), "unknown builder 'fast' (expected naive, heap, local or parallel)",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_linkage("single"), "unknown linkage 'single' (expected ward or centroid)",
+                         agglo::InputError);
+}
+
+TEST_CASE("runtime cluster_points + scipy_linkage: Ward on 4 points of a line, by hand") {
+    // x = 10, 0, 4, 1 (elements 0..3). Ward d = nA nB / (nA + nB) (cA - cB)^2:
+    //   {0}+{1} (elements 1, 3): d = 1/2,           height sqrt(2 d) = 1             -> id 4
+    //   {4}+{4} (element 2 with cluster 4, centroid 0.5): d = 2/3 * 3.5^2 = 49/6,
+    //                                               height sqrt(49/3)                -> id 5
+    //   {10}+{0,1,4} (centroid 5/3): d = 3/4 * (25/3)^2 = 625/12, height sqrt(625/6)
+    const agglo::PointTable points = read_text("x\n10\n0\n4\n1\n");
+    for (const agglo::BuilderKind builder : {agglo::BuilderKind::naive, agglo::BuilderKind::heap, agglo::BuilderKind::local}) {
+        const agglo::ClusterTree tree = agglo::cluster_points(builder, agglo::Linkage::ward, points);
+        const std::vector<agglo::LinkageRow> z = agglo::scipy_linkage(agglo::Linkage::ward, tree);
+        REQUIRE(z.size() == 3);
+        CHECK(z[0].id1 == 1);
+        CHECK(z[0].id2 == 3);
+        CHECK(z[0].height == doctest::Approx(1.0).epsilon(1e-15));
+        CHECK(z[0].size == 2);
+        CHECK(z[1].id1 == 2);
+        CHECK(z[1].id2 == 4);
+        CHECK(z[1].height == doctest::Approx(std::sqrt(49.0 / 3.0)).epsilon(1e-15));
+        CHECK(z[1].size == 3);
+        CHECK(z[2].id1 == 0);
+        CHECK(z[2].id2 == 5);
+        CHECK(z[2].height == doctest::Approx(std::sqrt(625.0 / 6.0)).epsilon(1e-15));
+        CHECK(z[2].size == 4);
+    }
+}
+
+TEST_CASE("runtime cluster_points + scipy_linkage: centroid heights are centroid distances") {
+    // Points (0,0), (0,1), (3,0.5): merge 0+1 at distance 1 (centroid (0, 0.5)), then at 3.
+    const agglo::PointTable points = read_text("0,0\n0,1\n3,0.5\n");
+    for (const agglo::BuilderKind builder : {agglo::BuilderKind::naive, agglo::BuilderKind::heap}) {
+        const std::vector<agglo::LinkageRow> z = agglo::scipy_linkage(
+            agglo::Linkage::centroid, agglo::cluster_points(builder, agglo::Linkage::centroid, points));
+        REQUIRE(z.size() == 2);
+        CHECK((z[0].id1 == 0 && z[0].id2 == 1 && z[0].size == 2));
+        CHECK(z[0].height == 1.0);
+        CHECK((z[1].id1 == 2 && z[1].id2 == 3 && z[1].size == 3));
+        CHECK(z[1].height == 3.0);
+    }
+}
+
+TEST_CASE("runtime cluster_points: refusals name the problem") {
+    const agglo::PointTable points = read_text("0,0\n0,1\n3,0.5\n");
+    CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::local, agglo::Linkage::centroid, points),
+                         "centroid linkage is not reducible: use --builder naive or heap", agglo::InputError);
+    agglo::PointTable wide;
+    wide.dimension = 17;
+    wide.values.assign(34, 0.0);
+    CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::heap, agglo::Linkage::ward, wide),
+                         "points have 17 coordinates; 1 to 16 are supported", agglo::InputError);
+    agglo::PointTable ragged;
+    ragged.dimension = 2;
+    ragged.values.assign(3, 0.0);
+    CHECK_THROWS_AS((void)agglo::cluster_points(agglo::BuilderKind::heap, agglo::Linkage::ward, ragged),
+                    agglo::InputError);
+
+    // The largest dimension runs, and the builders agree there too.
+    agglo::PointTable sixteen;
+    sixteen.dimension = 16;
+    for (int i = 0; i < 16 * 40; ++i) sixteen.values.push_back(double((i * 7919) % 101));
+    const agglo::ClusterTree heap = agglo::cluster_points(agglo::BuilderKind::heap, agglo::Linkage::ward, sixteen);
+    const agglo::ClusterTree naive = agglo::cluster_points(agglo::BuilderKind::naive, agglo::Linkage::ward, sixteen);
+    CHECK(agglo::validate(heap, 40, false));
+    CHECK(agglo::identical(heap, naive));
+}
