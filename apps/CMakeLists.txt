@@ -9,6 +9,7 @@ add_library(agglo_app STATIC
   agglo/build_command.cpp
   agglo/cluster_command.cpp
   agglo/render_command.cpp
+  agglo/scene_bvh.cpp
   agglo/scenes_command.cpp)
 target_include_directories(agglo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE nlohmann_json::nlohmann_json agglo_warnings)

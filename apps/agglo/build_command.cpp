@@ -3,6 +3,7 @@
 #include "arena.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "scene_bvh.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/render/sah_cost.hpp>
@@ -112,27 +113,14 @@ int run_build(const std::vector<std::string>& args) {
     if (is_divisive(report.builder) && arguments.value("--metric"))
         throw InputError("--metric applies to the agglomerative builders; the " + std::string(name_of(report.builder)) +
                          " builder splits by box centroids");
-    report.threads = cli::positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
-    const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
-    const std::vector<Box> boxes = triangle_boxes(scene.triangles);
-    report.elements = boxes.size();
-    check_builder_size(report.builder, boxes.size());
-
+    report.threads = cli::thread_count(arguments);
     ThreadArena arena(report.threads);
-    ClusterTree tree;
-    const auto start = std::chrono::steady_clock::now();
-    arena.run([&] { tree = build_boxes(report.builder, report.metric, boxes, &report.stats); });
-    const auto stop = std::chrono::steady_clock::now();
-    report.build_seconds = std::chrono::duration<double>(stop - start).count();
-
-    // Area and volume are non-decreasing, so heights must be monotone up the tree; the divisive
-    // builders' heights are box surface areas, monotone too.
-    if (const Validation check = validate(tree, boxes.size(), true); !check)
-        throw InternalError("the " + std::string(name_of(report.builder)) + " builder produced an invalid tree: " +
-                            check.problem);
-    report.sah_cost = sah_cost(tree, boxes);
-    report.tree_hash = tree_hash(tree);
-    report.max_depth = max_depth(tree);
+    const SceneBvh built = build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats);
+    report.elements = built.boxes.size();
+    report.build_seconds = built.build_seconds;
+    report.sah_cost = sah_cost(built.tree, built.boxes);
+    report.tree_hash = tree_hash(built.tree);
+    report.max_depth = max_depth(built.tree);
     if (arguments.flag("--json"))
         print_json(report);
     else

@@ -44,4 +44,9 @@ struct Arguments {
 /// `text` as an integer in [1, max], or an InputError naming the option and the bad value.
 [[nodiscard]] int positive_int(std::string_view option, std::string_view text, int max);
 
+/// --threads N (1 to 1024; default 1): the threads of the arena a command runs in.
+[[nodiscard]] inline int thread_count(const Arguments& arguments) {
+    return positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
+}
+
 } // namespace agglo::cli

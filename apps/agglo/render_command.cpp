@@ -5,6 +5,7 @@
 #include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "scene_bvh.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
@@ -163,7 +164,7 @@ int run_render(const std::vector<std::string>& args) {
     const auto builder = arguments.value("--builder"), older_name = arguments.value("--bvh");
     if (builder && older_name) throw InputError("--bvh is the older name of --builder: give one of them");
     report.builder = parse_bvh_builder(builder ? *builder : older_name.value_or("local"));
-    report.threads = cli::positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
+    report.threads = cli::thread_count(arguments);
     RenderSettings settings;
     settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
     settings.height = cli::positive_int("--height", arguments.value("--height").value_or("240"), 16384);
@@ -171,19 +172,14 @@ int run_render(const std::vector<std::string>& args) {
     std::optional<Camera> camera;
     if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
     report.out = arguments.value("--out");
-    const Scene scene = load_scene(report.scene); // generators, mesh files, Quake III levels
-    const std::vector<Box> boxes = triangle_boxes(scene.triangles);
-    report.elements = boxes.size();
-    check_builder_size(report.builder, boxes.size());
-
     ThreadArena arena(report.threads); // the build and the render
-    ClusterTree tree;
-    const auto build_start = std::chrono::steady_clock::now();
-    arena.run([&] { tree = build_boxes(report.builder, BoxMetric::area, boxes); });
-    report.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
-    report.sah_cost = sah_cost(tree, boxes);
+    const SceneBvh built = build_scene_bvh(report.scene, report.builder, BoxMetric::area, arena);
+    const Scene& scene = built.scene;
+    report.elements = built.boxes.size();
+    report.build_seconds = built.build_seconds;
+    report.sah_cost = sah_cost(built.tree, built.boxes);
 
-    const RayBvh bvh(tree, scene.triangles);
+    const RayBvh bvh(built.tree, scene.triangles);
     const View view = default_view(bvh, scene.viewpoint);
     settings.camera = camera ? *camera : view.camera;
     if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)

@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -36,6 +37,42 @@ template <class P>
 concept PointType = requires(const P& p) {
     PointTraits<P>::dimension;
     { p[0] };
+};
+
+/// Squared Euclidean distance, summed over the axes in order (one evaluation order for a metric
+/// and its k-d bound).
+template <std::size_t D>
+[[nodiscard]] double squared_distance(const std::array<double, D>& a, const std::array<double, D>& b) {
+    double sum = 0;
+    for (std::size_t k = 0; k < D; ++k) {
+        const double diff = a[k] - b[k];
+        sum += diff * diff;
+    }
+    return sum;
+}
+
+/// The box of a set of D-dimensional points, as a k-d node bounds point keys; exact (min/max).
+template <std::size_t D>
+struct PointBox {
+    std::array<double, D> lower;
+    std::array<double, D> upper;
+
+    [[nodiscard]] static PointBox of(const std::array<double, D>& p) { return {p, p}; }
+    [[nodiscard]] static PointBox join(const PointBox& a, const PointBox& b) {
+        PointBox r;
+        for (std::size_t k = 0; k < D; ++k) {
+            r.lower[k] = std::min(a.lower[k], b.lower[k]);
+            r.upper[k] = std::max(a.upper[k], b.upper[k]);
+        }
+        return r;
+    }
+    /// The point of the box nearest to q (q clamped per axis): for every point x of the set,
+    /// each |q - nearest| <= |q - x| per axis, computed by the same subtraction.
+    [[nodiscard]] std::array<double, D> nearest(const std::array<double, D>& q) const {
+        std::array<double, D> p;
+        for (std::size_t k = 0; k < D; ++k) p[k] = std::clamp(q[k], lower[k], upper[k]);
+        return p;
+    }
 };
 
 /// Throws InputError naming `index` and the coordinate when `point` is not finite.

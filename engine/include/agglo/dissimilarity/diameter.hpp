@@ -29,21 +29,13 @@ struct Diameter {
         double squared_diameter = 0;
     };
     struct NodeBound {
-        Coords lower, upper;
+        PointBox<dim> keys;
         double min_squared_diameter;
     };
     static constexpr std::size_t key_dimension = dim;
     static constexpr bool non_decreasing = true;
     static constexpr bool reducible = true;
 
-    static double squared_distance(const Coords& a, const Coords& b) {
-        double sum = 0;
-        for (std::size_t k = 0; k < dim; ++k) {
-            const double diff = a[k] - b[k];
-            sum += diff * diff;
-        }
-        return sum;
-    }
     static double cross_diameter(const Summary& a, const Summary& b) {
         double best = 0;
         for (const Coords& p : a.points)
@@ -67,24 +59,13 @@ struct Diameter {
         return std::max({a.squared_diameter, b.squared_diameter, cross_diameter(a, b)});
     }
     static Scalar key(const Summary& s, std::size_t axis) { return s.points.front()[axis]; }
-    static NodeBound bound(const Summary& s) {
-        return {s.points.front(), s.points.front(), s.squared_diameter};
-    }
+    static NodeBound bound(const Summary& s) { return {PointBox<dim>::of(s.points.front()), s.squared_diameter}; }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
-        NodeBound r;
-        for (std::size_t k = 0; k < dim; ++k) {
-            r.lower[k] = std::min(x.lower[k], y.lower[k]);
-            r.upper[k] = std::max(x.upper[k], y.upper[k]);
-        }
-        r.min_squared_diameter = std::min(x.min_squared_diameter, y.min_squared_diameter);
-        return r;
+        return {PointBox<dim>::join(x.keys, y.keys), std::min(x.min_squared_diameter, y.min_squared_diameter)};
     }
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
-        Coords nearest;
-        for (std::size_t k = 0; k < dim; ++k)
-            nearest[k] = std::clamp(q.points.front()[k], node.lower[k], node.upper[k]);
-        return std::max({q.squared_diameter, node.min_squared_diameter,
-                         squared_distance(q.points.front(), nearest)});
+        const Coords& key = q.points.front();
+        return std::max({q.squared_diameter, node.min_squared_diameter, squared_distance(key, node.keys.nearest(key))});
     }
     static double linkage_height(double d) { return std::sqrt(d); }
 };

@@ -32,8 +32,7 @@ struct PointClusterMetric {
     using Summary = PointCluster<dim>;
     using Scalar = double;
     struct NodeBound {
-        std::array<double, dim> lower;
-        std::array<double, dim> upper;
+        PointBox<dim> centroids;
         double min_count;
     };
     static constexpr std::size_t key_dimension = dim;
@@ -64,35 +63,17 @@ struct PointClusterMetric {
         }
         return s;
     }
-    static double squared_distance(const std::array<double, dim>& a, const std::array<double, dim>& b) {
-        double sum = 0;
-        for (std::size_t k = 0; k < dim; ++k) {
-            const double diff = a[k] - b[k];
-            sum += diff * diff;
-        }
-        return sum;
-    }
     static Scalar distance(const Summary& a, const Summary& b) {
         return WeightPolicy::weight(a.count, b.count) * squared_distance(a.centroid, b.centroid);
     }
     static Scalar key(const Summary& s, std::size_t axis) { return s.centroid[axis]; }
-    static NodeBound bound(const Summary& s) { return {s.centroid, s.centroid, s.count}; }
+    static NodeBound bound(const Summary& s) { return {PointBox<dim>::of(s.centroid), s.count}; }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
-        NodeBound r;
-        for (std::size_t k = 0; k < dim; ++k) {
-            r.lower[k] = std::min(x.lower[k], y.lower[k]);
-            r.upper[k] = std::max(x.upper[k], y.upper[k]);
-        }
-        r.min_count = std::min(x.min_count, y.min_count);
-        return r;
+        return {PointBox<dim>::join(x.centroids, y.centroids), std::min(x.min_count, y.min_count)};
     }
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
-        // The nearest point of the box, per axis; its difference to q is computed exactly as in
-        // distance() (q - x with x clamped into the box), so |gap| <= |q - x| for every member.
-        std::array<double, dim> nearest;
-        for (std::size_t k = 0; k < dim; ++k)
-            nearest[k] = std::clamp(q.centroid[k], node.lower[k], node.upper[k]);
-        return WeightPolicy::weight(q.count, node.min_count) * squared_distance(q.centroid, nearest);
+        return WeightPolicy::weight(q.count, node.min_count) *
+               squared_distance(q.centroid, node.centroids.nearest(q.centroid));
     }
 };
 
