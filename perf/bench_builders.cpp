@@ -60,9 +60,7 @@ void bm_build(benchmark::State& state, std::size_t n_arg) {
     state.counters["rebuilds"] = double(stats.rebuilds) / builds;
 }
 
-void bm_heap_random(benchmark::State& state) {
-    bm_build<agglo::HeapBuilder>(state, std::size_t(state.range(0)));
-}
+void bm_heap_random(benchmark::State& state) { bm_build<agglo::HeapBuilder>(state, std::size_t(state.range(0))); }
 void bm_lo_random(benchmark::State& state) {
     bm_build<agglo::LocallyOrderedBuilder>(state, std::size_t(state.range(0)));
 }

@@ -43,8 +43,8 @@
 #include <agglo/scene/spec.hpp>
 
 #include <embree3/rtcore.h>
-#include <nlohmann/json.hpp>
 #include <embree3/rtcore_builder.h>
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
@@ -67,11 +67,11 @@
 namespace {
 
 using agglo::Box;
-using agglo::Fnv1a64;
-using agglo::surface_area;
 using agglo::BuilderKind;
 using agglo::ClusterTree;
+using agglo::Fnv1a64;
 using agglo::NodeIndex;
+using agglo::surface_area;
 
 struct Options {
     std::vector<std::string> scenes;
@@ -96,7 +96,6 @@ double median(std::vector<double> values) {
 double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // Embree's rtcBuildBVH, converted to a ClusterTree.
@@ -195,10 +194,8 @@ ClusterTree to_cluster_tree(const EmbreeNode* root, const std::vector<Box>& boxe
         for (int c = 0; c < 2; ++c) {
             EmbreeNode* child = node->child[c];
             if (!child) fail("Embree node without a child");
-            if (child->leaf)
-                leaves.emplace_back(child, &node->bounds[c]);
-            else
-                stack.push_back(child);
+            if (child->leaf) leaves.emplace_back(child, &node->bounds[c]);
+            else stack.push_back(child);
         }
     }
     if (leaves.size() != n || internal != n - 1)
@@ -376,30 +373,44 @@ double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads,
 
 /// The builds of the table, in column order.
 enum Column : int {
-    binned_1t, binned_2t, heap, local, parallel_1t, parallel_2t,
-    low_1t, low_2t, medium_1t, medium_2t, high_1t, high_2t, column_count
+    binned_1t,
+    binned_2t,
+    heap,
+    local,
+    parallel_1t,
+    parallel_2t,
+    low_1t,
+    low_2t,
+    medium_1t,
+    medium_2t,
+    high_1t,
+    high_2t,
+    column_count
 };
 constexpr std::array<const char*, column_count> column_names{
-    "binned-sah 1T", "binned-sah 2T", "heap", "local", "parallel 1T", "parallel 2T",
-    "embree low 1T", "embree low 2T", "embree medium 1T", "embree medium 2T", "embree high 1T", "embree high 2T"};
+    "binned-sah 1T",    "binned-sah 2T",    "heap",           "local",
+    "parallel 1T",      "parallel 2T",      "embree low 1T",  "embree low 2T",
+    "embree medium 1T", "embree medium 2T", "embree high 1T", "embree high 2T"};
 constexpr std::array<const char*, column_count> column_keys{
-    "binned_1t", "binned_2t", "heap", "local", "parallel_1t", "parallel_2t",
-    "embree_low_1t", "embree_low_2t", "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+    "binned_1t",        "binned_2t",        "heap",           "local",
+    "parallel_1t",      "parallel_2t",      "embree_low_1t",  "embree_low_2t",
+    "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
 
 /// The trees that are ray cast, in column order.
 enum Traced : int { traced_agglo, traced_binned, traced_medium, traced_high, traced_count };
-constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "embree_medium", "embree_high"};
+constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "embree_medium",
+                                                            "embree_high"};
 
 struct SceneResult {
     std::string scene;
     std::size_t triangles = 0;
     double load_seconds = 0;
-    std::array<double, column_count> build_ms{};   ///< medians; < 0: not run
-    std::array<double, column_count> sah{};        ///< SAH cost of each column's first tree
+    std::array<double, column_count> build_ms{};    ///< medians; < 0: not run
+    std::array<double, column_count> sah{};         ///< SAH cost of each column's first tree
     std::array<bool, column_count> deterministic{}; ///< same tree (hash) in every repetition
-    std::array<int, column_count> threads_seen{};  ///< Embree: workers that made leaves
-    std::size_t low_relabelled = 0;               ///< Embree LOW leaves re-identified by box
-    bool embree_1t_2t_same = true;                 ///< Embree trees equal at 1 and 2 threads
+    std::array<int, column_count> threads_seen{};   ///< Embree: workers that made leaves
+    std::size_t low_relabelled = 0;                 ///< Embree LOW leaves re-identified by box
+    bool embree_1t_2t_same = true;                  ///< Embree trees equal at 1 and 2 threads
     bool high_equals_medium = true;
     std::array<double, traced_count> render_ms{};
     std::array<double, traced_count> nodes_per_ray{};
@@ -443,8 +454,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             default: {
                 const int q = (c - low_1t) / 2;
                 const int threads = (c - low_1t) % 2 + 1;
-                const RTCBuildQuality quality =
-                    q == 0 ? RTC_BUILD_QUALITY_LOW : q == 1 ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH;
+                const RTCBuildQuality quality = q == 0   ? RTC_BUILD_QUALITY_LOW
+                                                : q == 1 ? RTC_BUILD_QUALITY_MEDIUM
+                                                         : RTC_BUILD_QUALITY_HIGH;
                 EmbreeResult e = embree_build(boxes, quality, threads);
                 seconds = e.seconds;
                 tree = std::move(e.tree);
@@ -469,8 +481,7 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     // The greedy builders compute one tree; ours are deterministic for any thread count.
     if (!options.skip_heap && !agglo::identical(first[heap], first[local]))
         fail(spec + ": heap and locally-ordered trees differ");
-    if (!agglo::identical(first[parallel_1t], first[local]))
-        fail(spec + ": parallel and locally-ordered trees differ");
+    if (!agglo::identical(first[parallel_1t], first[local])) fail(spec + ": parallel and locally-ordered trees differ");
     if (!agglo::bitwise_equal(first[parallel_1t], first[parallel_2t]))
         fail(spec + ": parallel tree differs between 1 and 2 threads");
     if (!agglo::bitwise_equal(first[binned_1t], first[binned_2t]))
@@ -523,7 +534,8 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
                     r.image_hash = hash;
                     reference_hits = image.primary_hits;
                 } else if (hash != r.image_hash || image.primary_hits != reference_hits) {
-                    fail(spec + ": the " + traced_keys[t] + " BVH renders a different image than the agglomerative one");
+                    fail(spec + ": the " + traced_keys[t] +
+                         " BVH renders a different image than the agglomerative one");
                 }
                 const agglo::TraversalCounters all = [&] {
                     agglo::TraversalCounters sum = image.eye;
@@ -586,21 +598,24 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
         std::printf("\n");
     }
 
-    std::printf("\n### SAH cost (agglo::sah_cost: traversal 0.5, intersection 1, one triangle per leaf) and ratios\n\n");
-    std::printf("| scene | agglomerative | binned SAH | Embree LOW | Embree MEDIUM | Embree HIGH | agglo / binned SAH | "
-                "agglo / Embree HIGH SAH | parallel 2T / Embree MEDIUM 2T build | agglo / binned ray time |\n");
+    std::printf(
+        "\n### SAH cost (agglo::sah_cost: traversal 0.5, intersection 1, one triangle per leaf) and ratios\n\n");
+    std::printf(
+        "| scene | agglomerative | binned SAH | Embree LOW | Embree MEDIUM | Embree HIGH | agglo / binned SAH | "
+        "agglo / Embree HIGH SAH | parallel 2T / Embree MEDIUM 2T build | agglo / binned ray time |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const SceneResult& r : results) {
-        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", display_name(r.scene).c_str(), fixed(r.sah[local], 2).c_str(),
-                    fixed(r.sah[binned_1t], 2).c_str(), fixed(r.sah[low_2t], 2).c_str(),
+        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", display_name(r.scene).c_str(),
+                    fixed(r.sah[local], 2).c_str(), fixed(r.sah[binned_1t], 2).c_str(), fixed(r.sah[low_2t], 2).c_str(),
                     fixed(r.sah[medium_2t], 2).c_str(), fixed(r.sah[high_2t], 2).c_str(),
                     ratio(r.sah[local], r.sah[binned_1t]).c_str(), ratio(r.sah[local], r.sah[high_2t]).c_str(),
                     ratio(r.build_ms[parallel_2t], r.build_ms[medium_2t]).c_str(),
                     ratio(r.render_ms[traced_agglo], r.render_ms[traced_binned]).c_str());
     }
 
-    std::printf("\n### Ray casting with our tracer (%dx%d, %d spp, eye + shadow rays, %d threads; time median of %d)\n\n",
-                o.width, o.height, o.spp, o.render_threads, o.reps);
+    std::printf(
+        "\n### Ray casting with our tracer (%dx%d, %d spp, eye + shadow rays, %d threads; time median of %d)\n\n",
+        o.width, o.height, o.spp, o.render_threads, o.reps);
     std::printf("| scene | rays | ms agglo | ms binned | ms Embree MED | ms Embree HIGH | nodes/ray agglo | binned | "
                 "Embree MED | Embree HIGH | tri tests/ray agglo | binned | Embree MED | Embree HIGH |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
@@ -617,15 +632,15 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
                 "primary hits.\n",
                 o.skip_heap ? " (heap skipped)" : "");
     for (const SceneResult& r : results) {
-        std::printf("- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "
-                    "at 1T and 2T: %s; same in every repetition: %s; HIGH tree = MEDIUM tree: %s; LOW leaves "
-                    "re-identified by box (embree #240): %zu; image hash %016llx\n",
-                    display_name(r.scene).c_str(), r.threads_seen[low_1t], r.threads_seen[low_2t], r.threads_seen[medium_1t],
-                    r.threads_seen[medium_2t], r.threads_seen[high_1t], r.threads_seen[high_2t],
-                    r.embree_1t_2t_same ? "yes" : "no",
-                    std::all_of(r.deterministic.begin(), r.deterministic.end(), [](bool b) { return b; }) ? "yes" : "no",
-                    r.high_equals_medium ? "yes" : "no", r.low_relabelled,
-                    static_cast<unsigned long long>(r.image_hash));
+        std::printf(
+            "- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "
+            "at 1T and 2T: %s; same in every repetition: %s; HIGH tree = MEDIUM tree: %s; LOW leaves "
+            "re-identified by box (embree #240): %zu; image hash %016llx\n",
+            display_name(r.scene).c_str(), r.threads_seen[low_1t], r.threads_seen[low_2t], r.threads_seen[medium_1t],
+            r.threads_seen[medium_2t], r.threads_seen[high_1t], r.threads_seen[high_2t],
+            r.embree_1t_2t_same ? "yes" : "no",
+            std::all_of(r.deterministic.begin(), r.deterministic.end(), [](bool b) { return b; }) ? "yes" : "no",
+            r.high_equals_medium ? "yes" : "no", r.low_relabelled, static_cast<unsigned long long>(r.image_hash));
     }
 }
 
@@ -645,8 +660,8 @@ std::string json_line(const SceneResult& r, const Options& o) {
     render["threads"] = o.render_threads;
     render["rays"] = r.rays;
     for (int t = 0; t < traced_count; ++t)
-        render[traced_keys[t]] = {{"ms", r.render_ms[t]}, {"nodes_per_ray", r.nodes_per_ray[t]},
-                                  {"tests_per_ray", r.tests_per_ray[t]}};
+        render[traced_keys[t]] = {
+            {"ms", r.render_ms[t]}, {"nodes_per_ray", r.nodes_per_ray[t]}, {"tests_per_ray", r.tests_per_ray[t]}};
     char hash[32];
     std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));
     json["image_hash"] = hash;

@@ -112,7 +112,9 @@ void bm_ceiling(benchmark::State& state) {
     for (auto _ : state) {
         agglo::ClusterTree a, b;
         arena.execute([&] {
-            auto build = [](std::span<const agglo::Box> half) { return agglo::LocallyOrderedBuilder::build<agglo::SurfaceArea<>>(half); };
+            auto build = [](std::span<const agglo::Box> half) {
+                return agglo::LocallyOrderedBuilder::build<agglo::SurfaceArea<>>(half);
+            };
             if (threads == 1) {
                 a = build(first);
                 b = build(second);
@@ -128,20 +130,46 @@ void bm_ceiling(benchmark::State& state) {
 
 } // namespace
 
-BENCHMARK(bm_ceiling)->ArgNames({"N", "threads"})
+BENCHMARK(bm_ceiling)
+    ->ArgNames({"N", "threads"})
     ->ArgsProduct({{1000000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(bm_parallel<agglo::SurfaceArea<>>)->Name("bm_parallel")->ArgNames({"N", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(bm_sequential)
+    ->ArgName("N")
+    ->Arg(0)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(bm_parallel<agglo::SurfaceArea<>>)
+    ->Name("bm_parallel")
+    ->ArgNames({"N", "threads"})
     ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
 
-BENCHMARK(bm_parallel<agglo::Volume<>>)->Name("bm_metric_volume")->ArgNames({"N", "threads"})
+BENCHMARK(bm_parallel<agglo::Volume<>>)
+    ->Name("bm_metric_volume")
+    ->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
-BENCHMARK(bm_parallel<agglo::Ward<Point3>>)->Name("bm_metric_ward")->ArgNames({"N", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(bm_parallel<agglo::Ward<Point3>>)
+    ->Name("bm_metric_ward")
+    ->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
 
 BENCHMARK_MAIN();

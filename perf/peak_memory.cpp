@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     const double peak = double(usage.ru_maxrss) * 1024.0;
-    std::printf("{\"elements\":%zu,\"threads\":%d,\"builder\":\"%s\",\"nodes\":%zu,\"peak_rss_bytes\":%.0f,\"bytes_per_element\":%.1f}\n",
+    std::printf("{\"elements\":%zu,\"threads\":%d,\"builder\":\"%s\",\"nodes\":%zu,\"peak_rss_bytes\":%.0f,\"bytes_per_"
+                "element\":%.1f}\n",
                 n, threads, sequential ? "sequential" : "parallel", tree.nodes.size(), peak, peak / double(n));
     return 0;
 }

@@ -28,9 +28,10 @@ using P3 = std::array<double, 3>;
 using P5 = std::array<double, 5>;
 
 template <class D>
-concept LocallyOrderedAccepts =
-    requires(std::span<const typename D::Element> s) { LocallyOrderedBuilder::build<D>(s); } &&
-    requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
+concept LocallyOrderedAccepts = requires(std::span<const typename D::Element> s) {
+    LocallyOrderedBuilder::build<D>(s);
+}
+&&requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
 
 /// Heights can be checked for monotonicity exactly where d is non-decreasing as computed. Ward
 /// is reducible only in exact arithmetic: its rounded heights can invert by an ulp (seen on
@@ -94,9 +95,7 @@ TEST_CASE("ward 2D and 5D: heap, locally-ordered and parallel equal the naive gr
     check_against_naive<Ward<P2>>(60, 200, 15);
     check_against_naive<Ward<P5>>(60, 200, 16);
 }
-TEST_CASE("ward on GLM points") {
-    check_against_naive<Ward<glm::dvec3>>(20, 100, 17);
-}
+TEST_CASE("ward on GLM points") { check_against_naive<Ward<glm::dvec3>>(20, 100, 17); }
 TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
     check_against_naive<Centroid<P3>>(200, 400, 18);
 }

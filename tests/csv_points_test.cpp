@@ -77,5 +77,6 @@ TEST_CASE("csv points: a file that cannot be opened is named") {
     using agglo::test::input_error;
     CHECK(input_error([] { return agglo::read_csv_points(std::filesystem::path("/nonexistent/agglo/points.csv")); }) ==
           "/nonexistent/agglo/points.csv: cannot open: No such file or directory");
-    CHECK(input_error([] { return agglo::read_csv_points(std::filesystem::path("/")); }) == "/: cannot read: is a directory");
+    CHECK(input_error([] { return agglo::read_csv_points(std::filesystem::path("/")); }) ==
+          "/: cannot read: is a directory");
 }

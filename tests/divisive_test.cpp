@@ -31,7 +31,8 @@ std::vector<Box> random_boxes(std::size_t n, std::uint64_t seed) {
 }
 
 double area(const Box& b) {
-    const double x = double(b.upper.x) - b.lower.x, y = double(b.upper.y) - b.lower.y, z = double(b.upper.z) - b.lower.z;
+    const double x = double(b.upper.x) - b.lower.x, y = double(b.upper.y) - b.lower.y,
+                 z = double(b.upper.z) - b.lower.z;
     return 2 * (x * y + y * z + z * x);
 }
 
@@ -95,7 +96,7 @@ TEST_CASE("divisive: valid trees, heights = box surface areas, on every kind of 
     std::vector<std::vector<Box>> inputs;
     for (std::size_t n : {1u, 2u, 3u, 17u, 1000u}) inputs.push_back(random_boxes(n, 5 + n));
     inputs.push_back(agglo::triangle_boxes(agglo::grid_triangles(700).triangles)); // many equal centroids per axis
-    inputs.push_back(std::vector<Box>(300, Box{{1, 2, 3}, {2, 3, 4}}));             // all centroids coincide
+    inputs.push_back(std::vector<Box>(300, Box{{1, 2, 3}, {2, 3, 4}}));            // all centroids coincide
     std::vector<Box> flat; // every centroid on one line, boxes of zero volume
     for (int i = 0; i < 257; ++i) flat.push_back({{float(i % 7), 0, 0}, {float(i % 7), 0, 1}});
     inputs.push_back(flat);

@@ -17,8 +17,8 @@ using Rng = SplitMix64;
 
 /// The kinds of input every equivalence test sweeps: tie-free, tie-heavy and duplicated.
 enum class SetKind { random, integer_grid, duplicates, clumps };
-inline constexpr std::array<SetKind, 4> all_set_kinds{SetKind::random, SetKind::integer_grid,
-                                                      SetKind::duplicates, SetKind::clumps};
+inline constexpr std::array<SetKind, 4> all_set_kinds{SetKind::random, SetKind::integer_grid, SetKind::duplicates,
+                                                      SetKind::clumps};
 inline const char* name(SetKind k) {
     switch (k) {
     case SetKind::random: return "random";

@@ -83,20 +83,25 @@ void check_golden(const std::string& prefix, const GoldenLines& actual) {
         return;
     }
     std::size_t recorded_here = 0;
-    for (const auto& [name, g] : recorded()) {
+    for (const auto& entry : recorded()) {
+        const std::string& name = entry.first;
         if (name.rfind(prefix, 0) != 0) continue;
         ++recorded_here;
         CHECK_MESSAGE(actual.count(name) == 1, "recorded but no longer computed: " << name);
     }
     CHECK(recorded_here == actual.size());
-    for (const auto& [name, g] : actual) {
+    for (const auto& entry : actual) {
+        const std::string& name = entry.first;
+        const auto& g = entry.second;
         const auto it = recorded().find(name);
         if (it == recorded().end()) {
             FAIL_CHECK("not recorded: " << name << ' ' << hex(g.first) << ' ' << hex(g.second));
             continue;
         }
-        CHECK_MESSAGE(it->second.first == g.first, name << ": " << hex(g.first) << " != recorded " << hex(it->second.first));
-        CHECK_MESSAGE(it->second.second == g.second, name << ": " << hex(g.second) << " != recorded " << hex(it->second.second));
+        CHECK_MESSAGE(it->second.first == g.first,
+                      name << ": " << hex(g.first) << " != recorded " << hex(it->second.first));
+        CHECK_MESSAGE(it->second.second == g.second,
+                      name << ": " << hex(g.second) << " != recorded " << hex(it->second.second));
     }
 }
 
@@ -182,7 +187,8 @@ TEST_CASE("golden: the divisive builders") {
     GoldenLines lines;
     const tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 3);
     std::vector<std::pair<std::string, std::vector<Box>>> sets;
-    for (const SetKind kind : test::all_set_kinds) sets.emplace_back(test::name(kind), test::make_boxes(kind, 6000, 1721));
+    for (const SetKind kind : test::all_set_kinds)
+        sets.emplace_back(test::name(kind), test::make_boxes(kind, 6000, 1721));
     sets.emplace_back("default_scene", triangle_boxes(default_scene().triangles));
     for (const auto& [set, boxes] : sets) {
         const std::string base = "divisive/";
@@ -199,8 +205,8 @@ TEST_CASE("golden: the divisive builders") {
 TEST_CASE("golden: the apps' build_boxes on the default scene") {
     GoldenLines lines;
     const std::vector<Box> boxes = triangle_boxes(default_scene().triangles);
-    for (const BuilderKind builder : {BuilderKind::heap, BuilderKind::local, BuilderKind::parallel,
-                                      BuilderKind::binned_sah, BuilderKind::median})
+    for (const BuilderKind builder :
+         {BuilderKind::heap, BuilderKind::local, BuilderKind::parallel, BuilderKind::binned_sah, BuilderKind::median})
         for (const BoxMetric metric : {BoxMetric::area, BoxMetric::volume}) {
             if (is_divisive(builder) && metric != BoxMetric::area) continue;
             tbb::task_arena arena(2);
@@ -263,7 +269,8 @@ TEST_CASE("golden: SciPy linkage of point sets") {
                     for (const LinkageRow& row : scipy_linkage(linkage, tree))
                         rows_hash.add(row.id1).add(row.id2).add(row.height).add(row.size);
                     lines["linkage/" + std::string(name_of(linkage)) + "/" + test::name(kind) + "/" +
-                          std::to_string(dimension) + "/" + std::string(name_of(builder))] = {tree_hash(tree), rows_hash.value()};
+                          std::to_string(dimension) + "/" + std::string(name_of(builder))] = {tree_hash(tree),
+                                                                                              rows_hash.value()};
                 }
         }
     check_golden("linkage/", lines);

@@ -69,8 +69,8 @@ TEST_CASE_TEMPLATE("one element gives a single leaf; two give one merge", Builde
     CHECK(two.nodes[2].height == doctest::Approx(2.0 * 3 * 4));
 }
 
-TEST_CASE_TEMPLATE("all elements coincident: ties only, every builder terminates with the greedy tree",
-                   Builder, HeapBuilder, LocallyOrderedBuilder) {
+TEST_CASE_TEMPLATE("all elements coincident: ties only, every builder terminates with the greedy tree", Builder,
+                   HeapBuilder, LocallyOrderedBuilder) {
     const std::vector<Box> same(300, Box{glm::vec3(1), glm::vec3(2)});
     const auto tree = Builder::template build<SurfaceArea<>>(same);
     CHECK(validate(tree, same.size()));
@@ -81,7 +81,9 @@ TEST_CASE_TEMPLATE("float boxes whose extents overflow float keep a finite d, me
                    NaiveBuilder, HeapBuilder, LocallyOrderedBuilder) {
     // The x extent 6e38 overflows float: measured in float the area was +inf (and inf * 0 NaN
     // before saturation), which validate() refuses as a height.
-    const std::vector<Box> boxes{{{-3e38f, 0, 0}, {3e38f, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 2, 0}},
+    const std::vector<Box> boxes{{{-3e38f, 0, 0}, {3e38f, 0, 0}},
+                                 {{0, 0, 0}, {1, 0, 0}},
+                                 {{0, 0, 0}, {1, 2, 0}},
                                  {{-3e38f, -3e38f, -3e38f}, {3e38f, 3e38f, 3e38f}}};
     CHECK(SurfaceArea<>::distance(boxes[0], boxes[1]) == 0.0); // flat: 6e38 x 0
     CHECK(SurfaceArea<>::distance(boxes[0], boxes[2]) == 2.0 * (double(3e38f) * 2 * 2));
@@ -96,12 +98,13 @@ TEST_CASE_TEMPLATE("float boxes whose extents overflow float keep a finite d, me
     CHECK(validate(volume_tree, boxes.size()));
 }
 
-TEST_CASE_TEMPLATE("double boxes beyond the metric's coordinate range are rejected naming element and field",
-                   Builder, NaiveBuilder, HeapBuilder, LocallyOrderedBuilder) {
+TEST_CASE_TEMPLATE("double boxes beyond the metric's coordinate range are rejected naming element and field", Builder,
+                   NaiveBuilder, HeapBuilder, LocallyOrderedBuilder) {
     // Beyond 2^508 (area) or 2^340 (volume) a union's d could overflow double; at the limit it
     // cannot, so the limit itself is accepted and every height is finite.
     const double area_limit = std::ldexp(1.0, 508), volume_limit = std::ldexp(1.0, 340);
-    std::vector<DBox> boxes{{{0, 0, 0}, {1, 1, 1}}, {{-area_limit, -area_limit, -area_limit}, {area_limit, area_limit, area_limit}},
+    std::vector<DBox> boxes{{{0, 0, 0}, {1, 1, 1}},
+                            {{-area_limit, -area_limit, -area_limit}, {area_limit, area_limit, area_limit}},
                             {{2, 2, 2}, {3, 3, 3}}};
     const auto tree = Builder::template build<SurfaceArea<double>>(boxes);
     CHECK(validate(tree, boxes.size()));
@@ -115,8 +118,9 @@ TEST_CASE_TEMPLATE("double boxes beyond the metric's coordinate range are reject
     const auto volume_tree = Builder::template build<Volume<double>>(boxes);
     CHECK(std::isfinite(volume_tree.nodes[volume_tree.root()].height));
     boxes[0].lower.z = -1e103;
-    CHECK(test::input_error([&] { return Builder::template build<Volume<double>>(boxes); })
-              .starts_with("element 0: lower.z = -1e+103 is out of range for the volume metric"));
+    CHECK(test::input_error([&] {
+              return Builder::template build<Volume<double>>(boxes);
+          }).starts_with("element 0: lower.z = -1e+103 is out of range for the volume metric"));
     // d evaluated directly on boxes that skipped validate() saturates to +inf, never NaN.
     const DBox wide{{-1e308, 0, 0}, {1e308, 0, 0}};
     CHECK(std::isinf(SurfaceArea<double>::distance(wide, DBox{})));

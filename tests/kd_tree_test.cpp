@@ -52,8 +52,7 @@ constexpr std::uint32_t leaf_sizes[] = {1, 2, 16};
 template <class T>
 std::string show(T v) {
     std::ostringstream os;
-    os << std::setprecision(std::numeric_limits<T>::max_digits10) << v << " (" << std::hexfloat
-       << double(v) << ")";
+    os << std::setprecision(std::numeric_limits<T>::max_digits10) << v << " (" << std::hexfloat << double(v) << ")";
     return os.str();
 }
 
@@ -82,9 +81,8 @@ struct Clusters {
     static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
 
     /// Leaves 0..n-1 with the given tie keys; room for `capacity` ids.
-    Clusters(const std::vector<Summary>& leaves, const std::vector<std::uint32_t>& keys,
-             std::size_t capacity)
-        : summary(leaves), min_elem(keys), pos(capacity, npos) {
+    Clusters(const std::vector<Summary>& leaves, const std::vector<std::uint32_t>& keys, std::size_t capacity)
+            : summary(leaves), min_elem(keys), pos(capacity, npos) {
         summary.reserve(capacity);
         min_elem.reserve(capacity);
         for (std::uint32_t i = 0; i < leaves.size(); ++i) add_live(i);
@@ -151,8 +149,7 @@ std::string show(const Candidate<Scalar>& c) {
 template <class D>
 void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& label, Failures& f) {
     if (tree.size() != c.live.size())
-        f.add(label + ": tree.size()=" + std::to_string(tree.size()) +
-              " but live=" + std::to_string(c.live.size()));
+        f.add(label + ": tree.size()=" + std::to_string(tree.size()) + " but live=" + std::to_string(c.live.size()));
     std::vector<std::uint8_t> seen(c.pos.size(), 0);
     std::size_t listed = 0;
     tree.for_each([&](const auto& e) {
@@ -169,8 +166,8 @@ void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& l
         ++f.checked;
         if (got.d != want.d || got.partner_min != want.partner_min || got.partner != want.partner ||
             got.found() != want.found())
-            f.add(label + ": query id " + std::to_string(id) + " (min_element " +
-                  std::to_string(c.min_elem[id]) + "): got " + show(got) + ", brute force " + show(want));
+            f.add(label + ": query id " + std::to_string(id) + " (min_element " + std::to_string(c.min_elem[id]) +
+                  "): got " + show(got) + ", brute force " + show(want));
     }
 }
 
@@ -196,8 +193,8 @@ void for_each_layout_and_leaf(std::uint64_t base_seed, Body&& body) {
         for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
             const std::uint64_t seed = base_seed + leaf * 10 + std::uint64_t(layout);
             agglo::test::Rng rng(seed);
-            const std::string tag = std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) +
-                                    ", seed=" + std::to_string(seed);
+            const std::string tag =
+                std::string(name(layout)) + ", leaf_size=" + std::to_string(leaf) + ", seed=" + std::to_string(seed);
             body(layout, leaf, seed, rng, tag);
         }
 }
@@ -212,14 +209,18 @@ std::vector<Pt<Dim>> make_points(std::size_t n, Layout layout, agglo::test::Rng&
         for (auto& p : pts)
             for (auto& x : p) x = u(rng);
     } else if (layout == Layout::grid) {
-        const auto g = [lo = int(0), hi = int(Dim <= 2 ? 15 : Dim == 3 ? 6 : 3)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto g = [lo = int(0), hi = int(Dim <= 2   ? 15
+                                              : Dim == 3 ? 6
+                                                         : 3)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
         for (auto& p : pts)
             for (auto& x : p) x = g(rng);
     } else {
         std::vector<Pt<Dim>> pool(std::max<std::size_t>(1, n / 4));
         for (auto& p : pool)
             for (auto& x : p) x = std::floor(u(rng) * 64) / 8;
-        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) {
+            return uniform_int(r, lo, hi);
+        };
         for (auto& p : pts) p = pool[pick(rng)];
     }
     return pts;
@@ -252,7 +253,9 @@ std::vector<agglo::BasicBox<T>> make_boxes(std::size_t n, Layout layout, agglo::
         }
     } else {
         const auto pool = make_boxes<T>(std::max<std::size_t>(1, n / 4), Layout::grid, rng);
-        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) {
+            return uniform_int(r, lo, hi);
+        };
         for (auto& b : boxes) b = pool[pick(rng)];
     }
     return boxes;
@@ -300,8 +303,8 @@ Pt<Dim> centroid_of(const agglo::PointCluster<Dim>& s) {
 /// The tree's d against FLANN's nearest distance, for every live cluster (Centroid: d is the
 /// squared L2 distance between centroids, FLANN's L2 on the same doubles in the same order).
 template <std::size_t Dim, class D>
-void check_against_flann(const KdTree<D>& tree, const Clusters<D>& c, const std::string& label,
-                         Failures& f, int flann_leaf) {
+void check_against_flann(const KdTree<D>& tree, const Clusters<D>& c, const std::string& label, Failures& f,
+                         int flann_leaf) {
     if (c.live.size() < 2) return;
     std::vector<Pt<Dim>> keys;
     for (std::uint32_t id : c.live) keys.push_back(centroid_of(c.summary[id]));
@@ -344,8 +347,8 @@ void static_points_case(Layout layout, std::size_t n, std::uint64_t seed, Failur
             const auto want = c.brute_best(std::uint32_t(n), q);
             ++f.checked;
             if (got.d != want.d || got.partner != want.partner || got.partner_min != want.partner_min)
-                f.add(label + ": outside query #" + std::to_string(i) + ": got " + show(got) +
-                      ", brute force " + show(want));
+                f.add(label + ": outside query #" + std::to_string(i) + ": got " + show(got) + ", brute force " +
+                      show(want));
             if (got.d != extra_nearest[i])
                 f.add(label + ": outside query #" + std::to_string(i) + ": tree d=" + show(got.d) +
                       ", FLANN nearest=" + show(extra_nearest[i]));
@@ -354,8 +357,7 @@ void static_points_case(Layout layout, std::size_t n, std::uint64_t seed, Failur
 }
 
 template <class D>
-void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const std::string& metric,
-                       Failures& f) {
+void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const std::string& metric, Failures& f) {
     agglo::test::Rng rng(seed);
     const auto boxes = make_boxes<typename D::Element::coordinate_type>(n, layout, rng);
     const auto keys = shuffled_keys(n, rng);
@@ -376,9 +378,8 @@ void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const s
 /// Half the merges join a random cluster with its brute-force best match (as a builder would),
 /// half join two random clusters (stress for the eager removal and bound refits).
 template <class D, class CheckExtra>
-agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed,
-                            KdTreeConfig config, const std::string& label, Failures& f,
-                            CheckExtra&& check_extra) {
+agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed, KdTreeConfig config,
+                            const std::string& label, Failures& f, CheckExtra&& check_extra) {
     const std::size_t n = leaves.size();
     agglo::test::Rng rng(seed);
     Clusters<D> c(leaves, shuffled_keys(n, rng), 2 * n - 1);
@@ -390,7 +391,9 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
     while (c.live.size() > 1) {
         const std::size_t batch = std::max<std::size_t>(1, c.live.size() / 6);
         for (std::size_t m = 0; m < batch && c.live.size() > 1; ++m) {
-            const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+            const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) {
+                return uniform_int(r, lo, hi);
+            };
             const std::uint32_t a = c.live[pick(rng)];
             std::uint32_t b;
             if (rng.next() & 1) {
@@ -402,8 +405,8 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
             c.merge(tree, a, b, &stats);
         }
         const std::string at = label + ", after batch " + std::to_string(++batch_no) + " (" +
-                               std::to_string(c.live.size()) + " live, " +
-                               std::to_string(stats.rebuilds) + " rebuilds so far)";
+                               std::to_string(c.live.size()) + " live, " + std::to_string(stats.rebuilds) +
+                               " rebuilds so far)";
         check_all(tree, c, at, f);
         check_extra(tree, c, at);
     }
@@ -414,8 +417,8 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
 }
 
 template <class D>
-agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed,
-                            KdTreeConfig config, const std::string& label, Failures& f) {
+agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed, KdTreeConfig config,
+                            const std::string& label, Failures& f) {
     return merge_run<D>(leaves, seed, config, label, f, [](const auto&, const auto&, const auto&) {});
 }
 
@@ -435,7 +438,9 @@ typename D::NodeBound fold_bound(const std::vector<typename D::Summary>& members
     std::vector<typename D::NodeBound> parts;
     for (const auto& s : members) parts.push_back(D::bound(s));
     while (parts.size() > 1) {
-        const auto pick = [lo = std::size_t(0), hi = std::size_t(parts.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(parts.size() - 1)](agglo::test::Rng& r) {
+            return uniform_int(r, lo, hi);
+        };
         const std::size_t i = pick(rng);
         std::size_t j = pick(rng);
         while (j == i) j = pick(rng);
@@ -451,7 +456,9 @@ template <class D>
 std::vector<typename D::Summary> with_merges(std::vector<typename D::Summary> pool, std::size_t extra,
                                              agglo::test::Rng& rng) {
     for (std::size_t k = 0; k < extra; ++k) {
-        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) {
+            return uniform_int(r, lo, hi);
+        };
         const auto a = pick(rng), b = pick(rng);
         pool.push_back(D::merge(pool[a], pool[b]));
     }
@@ -461,11 +468,14 @@ std::vector<typename D::Summary> with_merges(std::vector<typename D::Summary> po
 /// Exhaustive over queries: for `subsets` random subsets of `pool` and every q in the pool,
 /// lower_bound(q, node) <= distance(q, x) for each member x; also distance is exactly symmetric.
 template <class D>
-void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_t subsets,
-                        std::uint64_t seed, const std::string& label, Failures& f) {
+void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_t subsets, std::uint64_t seed,
+                        const std::string& label, Failures& f) {
     agglo::test::Rng rng(seed);
-    const auto size_of = [lo = std::size_t(1), hi = std::size_t(std::min<std::size_t>(pool.size(), 9))](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
-    const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+    const auto size_of = [lo = std::size_t(1), hi = std::size_t(std::min<std::size_t>(pool.size(), 9))](
+                             agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+    const auto pick = [lo = std::size_t(0), hi = std::size_t(pool.size() - 1)](agglo::test::Rng& r) {
+        return uniform_int(r, lo, hi);
+    };
     for (std::size_t t = 0; t < subsets; ++t) {
         std::vector<typename D::Summary> members;
         std::vector<std::size_t> member_index;
@@ -483,14 +493,13 @@ void check_lower_bounds(const std::vector<typename D::Summary>& pool, std::size_
                 const auto d_rev = D::distance(members[k], q);
                 ++f.checked;
                 if (!(lb <= d))
-                    f.add(label + ", seed=" + std::to_string(seed) + ", subset " + std::to_string(t) +
-                          ": query pool[" + std::to_string(qi) + "], member pool[" +
-                          std::to_string(member_index[k]) + "]: lower_bound=" + show(lb) +
-                          " > distance=" + show(d));
+                    f.add(label + ", seed=" + std::to_string(seed) + ", subset " + std::to_string(t) + ": query pool[" +
+                          std::to_string(qi) + "], member pool[" + std::to_string(member_index[k]) +
+                          "]: lower_bound=" + show(lb) + " > distance=" + show(d));
                 if (!(d == d_rev))
                     f.add(label + ", seed=" + std::to_string(seed) + ": distance not symmetric for pool[" +
-                          std::to_string(qi) + "], pool[" + std::to_string(member_index[k]) +
-                          "]: " + show(d) + " vs " + show(d_rev));
+                          std::to_string(qi) + "], pool[" + std::to_string(member_index[k]) + "]: " + show(d) + " vs " +
+                          show(d_rev));
             }
         }
     }
@@ -627,7 +636,9 @@ void grow_and_shrink(const std::vector<typename D::Summary>& all, std::uint32_t 
     }
     check_all(tree, c, label + ", grown to all", f);
     while (c.live.size() > all.size() / 5) {
-        const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) { return uniform_int(r, lo, hi); };
+        const auto pick = [lo = std::size_t(0), hi = std::size_t(c.live.size() - 1)](agglo::test::Rng& r) {
+            return uniform_int(r, lo, hi);
+        };
         const std::uint32_t id = c.live[pick(rng)];
         tree.remove(id);
         c.kill(id);
@@ -744,11 +755,10 @@ TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds
         {
             using D = agglo::Centroid<Pt<3>>;
             const auto leaves = leaves_of<D>(make_points<3>(1500, layout, rng));
-            const auto stats = merge_run<D>(
-                leaves, seed, KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + tag, f,
-                [&](const KdTree<D>& tree, const Clusters<D>& c, const std::string& at) {
-                    check_against_flann<3>(tree, c, at + " (FLANN)", f, 10);
-                });
+            const auto stats = merge_run<D>(leaves, seed, KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + tag, f,
+                                            [&](const KdTree<D>& tree, const Clusters<D>& c, const std::string& at) {
+                                                check_against_flann<3>(tree, c, at + " (FLANN)", f, 10);
+                                            });
             CHECK(stats.rebuilds > 0); // the automatic rebuild was exercised
         }
         {
@@ -788,12 +798,12 @@ TEST_CASE("kd_tree: merges and rebuilds, box metrics") {
     for_each_layout_and_leaf(200, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
                                       const std::string& tag) {
         const auto sa = merge_run<agglo::SurfaceArea<float>>(make_boxes<float>(1200, layout, rng), seed,
-                                                              KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
+                                                             KdTreeConfig{leaf, 0.5}, "SurfaceArea<float>, " + tag, f);
         CHECK(sa.rebuilds > 0);
         merge_run<agglo::Volume<float>>(make_boxes<float>(1200, layout, rng), seed, KdTreeConfig{leaf, 0.5},
                                         "Volume<float>, " + tag, f);
-        merge_run<agglo::SurfaceArea<double>>(make_boxes<double>(600, layout, rng), seed,
-                                              KdTreeConfig{leaf, 0.7}, "SurfaceArea<double>, " + tag, f);
+        merge_run<agglo::SurfaceArea<double>>(make_boxes<double>(600, layout, rng), seed, KdTreeConfig{leaf, 0.7},
+                                              "SurfaceArea<double>, " + tag, f);
         merge_run<agglo::Volume<double>>(make_boxes<double>(600, layout, rng), seed, KdTreeConfig{leaf, 0.7},
                                          "Volume<double>, " + tag, f);
     });
@@ -829,8 +839,8 @@ TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
         for (std::uint32_t leaf : {1u, 2u}) {
             merge_run<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(pts), 502, KdTreeConfig{leaf, 0.5},
                                           "Ward dim 3, " + what, f);
-            merge_run<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(pts), 503,
-                                              KdTreeConfig{leaf, 0.5}, "Centroid dim 3, " + what, f);
+            merge_run<agglo::Centroid<Pt<3>>>(leaves_of<agglo::Centroid<Pt<3>>>(pts), 503, KdTreeConfig{leaf, 0.5},
+                                              "Centroid dim 3, " + what, f);
         }
     for (const auto& [what, boxes] : stiff_boxes<float>(rng))
         for (std::uint32_t leaf : {1u, 2u}) {
@@ -839,7 +849,8 @@ TEST_CASE("kd_tree: best match on stiff inputs vs brute force, with merges") {
         }
     for (const auto& [what, boxes] : stiff_boxes<double>(rng))
         for (std::uint32_t leaf : {1u, 2u}) {
-            merge_run<agglo::SurfaceArea<double>>(boxes, 506, KdTreeConfig{leaf, 0.5}, "SurfaceArea<double>, " + what, f);
+            merge_run<agglo::SurfaceArea<double>>(boxes, 506, KdTreeConfig{leaf, 0.5}, "SurfaceArea<double>, " + what,
+                                                  f);
             merge_run<agglo::Volume<double>>(boxes, 507, KdTreeConfig{leaf, 0.5}, "Volume<double>, " + what, f);
         }
     report(f);
@@ -889,16 +900,20 @@ void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::ui
         const auto& summary = clusters.summary[query];
         // A threshold taken from a real pair, so that ties in d and in the index are tried.
         const auto& other = held[rng.next() % held.size()];
-        const std::uint32_t min_element = rng.next() % 3 == 0 ? other.min_element : std::uint32_t(rng.next() % (leaves.size() + 1));
+        const std::uint32_t min_element =
+            rng.next() % 3 == 0 ? other.min_element : std::uint32_t(rng.next() % (leaves.size() + 1));
         const Candidate<typename D::Scalar> best{D::distance(summary, other.summary), min_element};
         bool brute = false;
         for (const auto& e : held)
-            brute = brute || Candidate<typename D::Scalar>{D::distance(summary, e.summary), e.min_element}.better_than(best);
+            brute = brute ||
+                    Candidate<typename D::Scalar>{D::distance(summary, e.summary), e.min_element}.better_than(best);
         const bool answer = frozen.may_hold_better(summary, best, [&](std::uint32_t k) {
-            return Candidate<typename D::Scalar>{D::distance(summary, held[k].summary), held[k].min_element}.better_than(best);
+            return Candidate<typename D::Scalar>{D::distance(summary, held[k].summary), held[k].min_element}
+                .better_than(best);
         });
         ++f.checked;
-        if (answer != brute) f.add(what + ": query " + std::to_string(query) + " may_hold_better " + std::to_string(answer));
+        if (answer != brute)
+            f.add(what + ": query " + std::to_string(query) + " may_hold_better " + std::to_string(answer));
     }
 }
 
@@ -906,15 +921,15 @@ void check_frozen_bounds(const std::vector<typename D::Summary>& leaves, std::ui
 
 TEST_CASE("kd_tree: frozen bounds answer exactly for the entries they were taken with") {
     Failures f;
-    for_each_layout_and_leaf(700, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng,
-                                      const std::string& tag) {
-        check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
-                                                       "SurfaceArea<float>, " + tag, f);
-        check_frozen_bounds<agglo::Volume<double>>(make_boxes<double>(500, layout, rng), leaf, seed,
-                                                   "Volume<double>, " + tag, f);
-        check_frozen_bounds<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(600, layout, rng)), leaf,
-                                                seed, "Ward dim 3, " + tag, f);
-    });
+    for_each_layout_and_leaf(
+        700, [&](Layout layout, std::uint32_t leaf, std::uint64_t seed, agglo::test::Rng& rng, const std::string& tag) {
+            check_frozen_bounds<agglo::SurfaceArea<float>>(make_boxes<float>(800, layout, rng), leaf, seed,
+                                                           "SurfaceArea<float>, " + tag, f);
+            check_frozen_bounds<agglo::Volume<double>>(make_boxes<double>(500, layout, rng), leaf, seed,
+                                                       "Volume<double>, " + tag, f);
+            check_frozen_bounds<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(600, layout, rng)),
+                                                    leaf, seed, "Ward dim 3, " + tag, f);
+        });
     CHECK(f.checked == 3 * 3 * 3 * 300);
     report(f);
 }

@@ -16,8 +16,8 @@
 #include <tbb/task_arena.h>
 
 #include <bit>
-#include <tuple>
 #include <string>
+#include <tuple>
 
 using namespace agglo;
 using agglo::test::SetKind;
@@ -51,7 +51,8 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
     for (int threads : thread_counts)
         for (std::uint64_t run = 1; run <= 20; ++run) {
             ++runs;
-            mismatches += !bitwise_equal(parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 1 + run % 9), reference);
+            mismatches += !bitwise_equal(
+                parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 1 + run % 9), reference);
         }
     CHECK(runs == 120);
     CHECK(mismatches == 0);
@@ -70,8 +71,9 @@ void check_large_against_heap(SetKind kind, std::size_t n, std::uint64_t seed) {
 }
 
 template <class D>
-concept ParallelAccepts =
-    requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
+concept ParallelAccepts = requires(std::span<const typename D::Element> s) {
+    ParallelLocallyOrderedBuilder::build<D>(s);
+};
 
 } // namespace
 
@@ -130,7 +132,8 @@ TEST_CASE("parallel: honours tbb::global_control and reports work") {
 TEST_CASE("parallel: bad input and tiny inputs") {
     std::vector<Box> boxes(3, Box{glm::vec3(0), glm::vec3(1)});
     boxes[1].upper.y = std::numeric_limits<float>::quiet_NaN();
-    CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN", InputError);
+    CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN",
+                         InputError);
     CHECK_THROWS_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(std::span<const Box>{}), InputError);
     for (std::size_t n : {1u, 2u, 3u}) {
         const std::vector<Box> same(n, Box{glm::vec3(0), glm::vec3(1)});

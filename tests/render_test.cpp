@@ -89,9 +89,9 @@ bool same_hit(const RayHit& a, const RayHit& b) {
 TEST_CASE("render: the triangle test finds t, respects (t_min, t_max) and misses outside") {
     const agglo::Triangle tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     CHECK(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, -1}}, tri) == 2.0f);
-    CHECK(agglo::intersect_triangle({{0.25f, 0.25f, -2}, {0, 0, 0.5f}}, tri) == 4.0f); // two-sided, unnormalised
-    CHECK(std::isinf(agglo::intersect_triangle({{0.75f, 0.75f, 2}, {0, 0, -1}}, tri)));     // beyond the hypotenuse
-    CHECK(std::isinf(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, 1}}, tri)));      // pointing away
+    CHECK(agglo::intersect_triangle({{0.25f, 0.25f, -2}, {0, 0, 0.5f}}, tri) == 4.0f);  // two-sided, unnormalised
+    CHECK(std::isinf(agglo::intersect_triangle({{0.75f, 0.75f, 2}, {0, 0, -1}}, tri))); // beyond the hypotenuse
+    CHECK(std::isinf(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, 1}}, tri)));  // pointing away
     CHECK(std::isinf(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, -1}, 0, 1.5f}, tri)));
     CHECK(std::isinf(agglo::intersect_triangle({{0.25f, 0.25f, 2}, {0, 0, -1}, 2.5f}, tri)));
     CHECK(std::isinf(agglo::intersect_triangle({{-1, 0.25f, 0}, {1, 0, 0}}, tri))); // edge-on, in the plane
@@ -243,7 +243,8 @@ TEST_CASE("render: bad input is an InputError saying what is wrong") {
     const agglo::RayBvh bvh(tree, scene.triangles);
     agglo::RenderSettings settings;
     settings.width = 0;
-    CHECK_THROWS_WITH_AS((void)agglo::render(bvh, settings), doctest::Contains("must be at least 1 x 1"), agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::render(bvh, settings), doctest::Contains("must be at least 1 x 1"),
+                         agglo::InputError);
     settings.width = 4;
     settings.samples_per_pixel = 0;
     CHECK_THROWS_AS((void)agglo::render(bvh, settings), agglo::InputError);
@@ -262,7 +263,8 @@ TEST_CASE("render: the default view is inside a closed scene and outside an obje
 
     // One open tetrahedron-like cluster of triangles: an object, seen from outside its bounds.
     agglo::Scene object;
-    object.triangles = {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}}};
+    object.triangles = {
+        {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}}};
     const agglo::RayBvh object_bvh(tree_of(BuilderKind::local, object), object.triangles);
     const agglo::View object_view = agglo::default_view(object_bvh);
     CHECK_FALSE(inside(object_view.camera.eye, object_bvh.bounds()));

@@ -45,8 +45,8 @@ TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
     CHECK(agglo::parse_box_metric("volume") == agglo::BoxMetric::volume);
     CHECK(agglo::parse_linkage("centroid") == agglo::Linkage::centroid);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"), "unknown builder 'fast' (expected naive, heap, local or parallel)",
-                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"),
+                         "unknown builder 'fast' (expected naive, heap, local or parallel)", agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
                          agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_linkage("single"), "unknown linkage 'single' (expected ward or centroid)",
@@ -60,7 +60,8 @@ TEST_CASE("runtime cluster_points + scipy_linkage: Ward on 4 points of a line, b
     //                                               height sqrt(49/3)                -> id 5
     //   {10}+{0,1,4} (centroid 5/3): d = 3/4 * (25/3)^2 = 625/12, height sqrt(625/6)
     const agglo::PointTable points = read_text("x\n10\n0\n4\n1\n");
-    for (const agglo::BuilderKind builder : {agglo::BuilderKind::naive, agglo::BuilderKind::heap, agglo::BuilderKind::local}) {
+    for (const agglo::BuilderKind builder :
+         {agglo::BuilderKind::naive, agglo::BuilderKind::heap, agglo::BuilderKind::local}) {
         const agglo::ClusterTree tree = agglo::cluster_points(builder, agglo::Linkage::ward, points);
         const std::vector<agglo::LinkageRow> z = agglo::scipy_linkage(agglo::Linkage::ward, tree);
         REQUIRE(z.size() == 3);

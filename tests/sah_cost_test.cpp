@@ -48,7 +48,8 @@ TEST_CASE("sah_cost: a very deep chain, walked without recursion") {
     agglo::ClusterTree tree;
     for (std::size_t i = 0; i < n; ++i) tree.nodes.push_back(leaf());
     tree.nodes.push_back(internal(0, 1, 1));
-    for (std::size_t i = 2; i < n; ++i) tree.nodes.push_back(internal(agglo::NodeIndex(n + i - 2), agglo::NodeIndex(i), 1));
+    for (std::size_t i = 2; i < n; ++i)
+        tree.nodes.push_back(internal(agglo::NodeIndex(n + i - 2), agglo::NodeIndex(i), 1));
     // All boxes equal: (0.5 * (n - 1) * 6 + n * 6) / 6.
     CHECK(agglo::sah_cost(tree, boxes) == doctest::Approx(0.5 * double(n - 1) + double(n)));
 }

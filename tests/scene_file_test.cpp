@@ -111,12 +111,12 @@ struct BspLevel {
         for (std::size_t f = 0; f < faces.size(); ++f) {
             const BspFace& face = faces[f];
             const std::array<std::pair<std::size_t, std::int32_t>, 7> fields{{{8, face.type},
-                                                                             {12, face.first_vertex},
-                                                                             {16, face.vertex_count},
-                                                                             {20, face.first_meshvert},
-                                                                             {24, face.meshvert_count},
-                                                                             {96, face.width},
-                                                                             {100, face.height}}};
+                                                                              {12, face.first_vertex},
+                                                                              {16, face.vertex_count},
+                                                                              {20, face.first_meshvert},
+                                                                              {24, face.meshvert_count},
+                                                                              {96, face.width},
+                                                                              {100, face.height}}};
             for (const auto& [at, value] : fields) put(out, face_field(f, at), value);
         }
         return out;
@@ -168,7 +168,8 @@ std::string base64(const std::vector<std::uint8_t>& data) {
     constexpr const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     std::string out;
     for (std::size_t i = 0; i < data.size(); i += 3) {
-        const std::uint32_t n = std::uint32_t(data[i]) << 16 | (i + 1 < data.size() ? std::uint32_t(data[i + 1]) << 8 : 0) |
+        const std::uint32_t n = std::uint32_t(data[i]) << 16 |
+                                (i + 1 < data.size() ? std::uint32_t(data[i + 1]) << 8 : 0) |
                                 (i + 2 < data.size() ? std::uint32_t(data[i + 2]) : 0);
         out += alphabet[n >> 18 & 63];
         out += alphabet[n >> 12 & 63];
@@ -224,8 +225,9 @@ TEST_CASE("scene files: OBJ, PLY, OFF, STL, glTF and GLB load with their triangl
     const TempFolder folder;
     const std::string tetra_faces = "0 1 2\n0 1 3\n0 2 3\n1 2 3\n";
 
-    const agglo::Scene off = agglo::load_scene_file(
-        folder.write("tetra.off", "OFF\n# a comment\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 " + std::string("0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n")));
+    const agglo::Scene off =
+        agglo::load_scene_file(folder.write("tetra.off", "OFF\n# a comment\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 " +
+                                                             std::string("0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n")));
     CHECK(off.triangles.size() == 4);
     CHECK(vertex_set(off) == tetrahedron);
     CHECK(off.name == (folder.path / "tetra.off").string());
@@ -243,11 +245,11 @@ TEST_CASE("scene files: OBJ, PLY, OFF, STL, glTF and GLB load with their triangl
     CHECK(ply.triangles.size() == 4);
     CHECK(vertex_set(ply) == tetrahedron);
 
-    const agglo::Scene stl = agglo::load_scene_file(
-        folder.write("two.stl", "solid two\n"
-                                "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
-                                "facet normal 0 1 0\nouter loop\nvertex 0 0 0\nvertex 0 0 1\nvertex 1 0 0\nendloop\nendfacet\n"
-                                "endsolid two\n"));
+    const agglo::Scene stl = agglo::load_scene_file(folder.write(
+        "two.stl", "solid two\n"
+                   "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+                   "facet normal 0 1 0\nouter loop\nvertex 0 0 0\nvertex 0 0 1\nvertex 1 0 0\nendloop\nendfacet\n"
+                   "endsolid two\n"));
     CHECK(stl.triangles.size() == 2);
     CHECK(vertex_set(stl) == tetrahedron);
 
@@ -293,29 +295,37 @@ TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the p
           missing.string() + ": cannot open: No such file or directory");
     const fs::path directory = folder.path / "a-folder.obj";
     fs::create_directories(directory);
-    CHECK(input_error([&] { return agglo::load_scene_file(directory); }) == directory.string() + ": cannot read: is a directory");
+    CHECK(input_error([&] { return agglo::load_scene_file(directory); }) ==
+          directory.string() + ": cannot read: is a directory");
     CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.path / "mesh.xyz"); }),
                    "mesh.xyz: unknown scene file extension '.xyz' (expected .obj, .ply"));
-    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("points.obj", "v 0 0 0\nv 1 0 0\n")); }),
-                   "points.obj: "));
+    CHECK(
+        contains(input_error([&] { return agglo::load_scene_file(folder.write("points.obj", "v 0 0 0\nv 1 0 0\n")); }),
+                 "points.obj: "));
     const fs::path junk_ply = folder.write("junk.ply", "this is not a ply file");
     CHECK(input_error([&] { return agglo::load_scene_file(junk_ply); }) ==
           junk_ply.string() + ": not a PLY file: it does not start with a 'ply' line");
     // Headers assimp 5.2 would loop on forever (found by fuzz_scene_file): refused first.
     const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n";
-    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("nul.ply", std::string("ply\nform\0at", 12) + header.substr(8) + "end_header\n0 0 0\n")); }),
+    CHECK(contains(input_error([&] {
+                       return agglo::load_scene_file(folder.write(
+                           "nul.ply", std::string("ply\nform\0at", 12) + header.substr(8) + "end_header\n0 0 0\n"));
+                   }),
                    "nul.ply: byte 8 of the PLY header is not printable text"));
-    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("open.ply", header + "end_headers\n")); }),
-                   "open.ply: no 'end_header' line in the PLY header"));
-    CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("bad.ply", header + "end_header\n1 2\n")); }),
-                   "bad.ply: "));
+    CHECK(contains(
+        input_error([&] { return agglo::load_scene_file(folder.write("open.ply", header + "end_headers\n")); }),
+        "open.ply: no 'end_header' line in the PLY header"));
+    CHECK(contains(
+        input_error([&] { return agglo::load_scene_file(folder.write("bad.ply", header + "end_header\n1 2\n")); }),
+        "bad.ply: "));
     // Only the file's own format reads it: an OFF text (with a vertex count assimp's OFF reader
     // would allocate) in a .gltf or .obj file is that format's error (found by fuzz_scene_file).
     const std::string off_text = "OFF\n3 666666666666666666666666666666 1 0\n0 1 0\n";
     CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("off.gltf", off_text)); }),
                    "off.gltf: cannot parse: "));
     CHECK(contains(input_error([&] { return agglo::load_scene_file(folder.write("off.stl", off_text)); }),
-                   "off.stl: cannot parse: Failed to determine STL storage representation for " + (folder.path / "off.stl").string() + "."));
+                   "off.stl: cannot parse: Failed to determine STL storage representation for " +
+                       (folder.path / "off.stl").string() + "."));
     // OFF is read by our own reader (assimp 5.2 clamps bad indices): every kind of mistake.
     auto off_error = [&](const std::string& text) {
         return input_error([&] { return agglo::load_scene_file(folder.write("bad.off", text)); });
@@ -323,24 +333,31 @@ TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the p
     const std::string bad_off = (folder.path / "bad.off").string();
     CHECK(off_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n") ==
           bad_off + ":6: face 0: vertex index '7' is not an integer from 0 to 3 - 1");
-    CHECK(off_error("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") == bad_off + ": expected 2 faces, the file ends after 1");
-    CHECK(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") == bad_off + ": expected 1 faces, the file ends after 0");
+    CHECK(off_error("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") ==
+          bad_off + ": expected 2 faces, the file ends after 1");
+    CHECK(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") ==
+          bad_off + ": expected 1 faces, the file ends after 0");
     CHECK(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0\n") == bad_off + ":6: vertex 3: expected 3 coordinates");
     CHECK(off_error("OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n") == bad_off + ":4: vertex 1: z 'x' is not a number");
-    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n") == bad_off + ":6: face 0: 2 vertices, at least 3 expected");
-    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n") == bad_off + ":6: face 0: 4 vertex indices expected, 3 found");
-    CHECK(off_error("OFF\n99999999 1 0\n0 0 0\n") == bad_off + ":2: 99999999 vertices and 1 faces cannot fit in 23 bytes");
+    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n") ==
+          bad_off + ":6: face 0: 2 vertices, at least 3 expected");
+    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n") ==
+          bad_off + ":6: face 0: 4 vertex indices expected, 3 found");
+    CHECK(off_error("OFF\n99999999 1 0\n0 0 0\n") ==
+          bad_off + ":2: 99999999 vertices and 1 faces cannot fit in 23 bytes");
     CHECK(off_error("4OFF\n") == bad_off + ":1: '4OFF' is not a 3D OFF variant (OFF, COFF, NOFF, CNOFF, STOFF...)");
     CHECK(off_error("OFF\n") == bad_off + ": the file ends before the counts line");
     // Colours after the coordinates and the indices (CGAL's mesh_with_colors.off), counts on
     // the keyword line, comments, CRLF and a pentagon (3 triangles, a fan).
-    const agglo::Scene coloured = agglo::load_scene_file(folder.write(
-        "colour.off", "COFF 5 1 0 # counts here\r\n0 0 0 255 0 0\r\n1 0 0 #red\r\n1 1 0\r\n0.5 2 0\r\n0 1 0\r\n5 0 1 2 3 4 0.5 0.5 0.5\r\n"));
+    const agglo::Scene coloured = agglo::load_scene_file(
+        folder.write("colour.off", "COFF 5 1 0 # counts here\r\n0 0 0 255 0 0\r\n1 0 0 #red\r\n1 1 0\r\n0.5 2 0\r\n0 1 "
+                                   "0\r\n5 0 1 2 3 4 0.5 0.5 0.5\r\n"));
     CHECK(coloured.triangles.size() == 3);
     CHECK(coloured.triangles[2].c == glm::vec3(0, 1, 0));
     const std::vector<std::uint8_t> nothing;
     CHECK(input_error([&] { return agglo::load_mesh_bytes(nothing, "stl", "empty.stl"); }) == "empty.stl: empty file");
-    CHECK(contains(input_error([&] { return agglo::load_mesh_bytes(nothing, "3ds", "x.3ds"); }), "x.3ds: unknown mesh format '3ds'"));
+    CHECK(contains(input_error([&] { return agglo::load_mesh_bytes(nothing, "3ds", "x.3ds"); }),
+                   "x.3ds: unknown mesh format '3ds'"));
 }
 
 TEST_CASE("scene files: a Quake III level's first player start is its viewpoint, eye height up z") {
@@ -419,20 +436,24 @@ TEST_CASE("scene files: bad Quake III levels are InputErrors naming lump, face a
     CHECK(error_of(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 100)) ==
           "bad.bsp: truncated: 100 bytes, a header needs 144");
     CHECK(contains(error_of(std::vector<std::uint8_t>(bytes.begin(), bytes.end() - 1)),
-                   "bad.bsp: lump 13 (faces): offset " + std::to_string(good.face_offset()) + " + length 416 runs past the end"));
+                   "bad.bsp: lump 13 (faces): offset " + std::to_string(good.face_offset()) +
+                       " + length 416 runs past the end"));
     bytes[0] = 'X';
     CHECK(error_of(bytes) == "bad.bsp: not a Quake III level: magic is not 'IBSP'");
     CHECK(contains(error_of(poked(4, 47)), "bad.bsp: version 47 is not 46"));
-    CHECK(contains(error_of(poked(8 + 8 * 10 + 4, 45)), "lump 10 (vertexes): length 45 is not a multiple of the record size 44"));
+    CHECK(contains(error_of(poked(8 + 8 * 10 + 4, 45)),
+                   "lump 10 (vertexes): length 45 is not a multiple of the record size 44"));
     CHECK(contains(error_of(poked(8 + 8 * 11, -4)), "lump 11 (meshverts): negative offset -4"));
     CHECK(contains(error_of(poked(good.face_field(1, 8), 9)), "lump 13 (faces), face 1: type 9 is not 1 (polygon)"));
     CHECK(contains(error_of(poked(good.face_field(0, 24), 5)), "face 0: n_meshverts 5 is not a multiple of 3"));
-    CHECK(contains(error_of(poked(good.face_field(1, 20), 7)), "face 1: meshvert 7 + n_meshverts 3 is outside lump 11"));
+    CHECK(
+        contains(error_of(poked(good.face_field(1, 20), 7)), "face 1: meshvert 7 + n_meshverts 3 is outside lump 11"));
     CHECK(contains(error_of(poked(good.face_field(0, 12), 15)), "face 0: vertex 15 + n_vertexes 4 is outside lump 10"));
     CHECK(contains(error_of(poked(good.face_field(0, 16), -1)), "face 0: vertex 0 + n_vertexes -1"));
     CHECK(contains(error_of(poked(good.meshvert_offset() + 4 * 2, 4)),
                    "face 0: meshvert 2 (lump 11): offset 4 is outside the face's n_vertexes 4"));
-    CHECK(contains(error_of(poked(good.face_field(2, 96), 4)), "face 2: patch size 4 x 3 is not odd and at least 3 x 3"));
+    CHECK(
+        contains(error_of(poked(good.face_field(2, 96), 4)), "face 2: patch size 4 x 3 is not odd and at least 3 x 3"));
     CHECK(contains(error_of(poked(good.face_field(2, 100), 1)), "face 2: patch size 3 x 1 is not odd"));
     CHECK(contains(error_of(poked(good.face_field(2, 16), 8)), "face 2: patch size 3 x 3 does not match n_vertexes 8"));
     // A billboard's fields are not read: nothing to check.
@@ -466,7 +487,9 @@ TEST_CASE("scene files: a .pk3 with two levels gives the one asked for") {
     small.meshverts = {0, 1, 2};
     small.faces = {{1, 0, 3, 0, 3}};
     const fs::path pk3 = folder.path / "pack.pk3";
-    write_zip(pk3, {{"maps/small.bsp", small.bytes()}, {"maps/sample.bsp", sample_level().bytes()}, {"readme.txt", {'h', 'i'}}});
+    write_zip(
+        pk3,
+        {{"maps/small.bsp", small.bytes()}, {"maps/sample.bsp", sample_level().bytes()}, {"readme.txt", {'h', 'i'}}});
 
     CHECK(agglo::list_pk3_maps(pk3) == std::vector<std::string>{"maps/sample.bsp", "maps/small.bsp"});
     CHECK(agglo::read_pk3_map(pk3, "maps/small.bsp") == small.bytes());
@@ -478,7 +501,8 @@ TEST_CASE("scene files: a .pk3 with two levels gives the one asked for") {
 
     CHECK(input_error([&] { return agglo::load_scene(pk3.string() + ":maps/other.bsp"); }) ==
           pk3.string() + ": no entry 'maps/other.bsp' (it has maps/sample.bsp, maps/small.bsp)");
-    CHECK(contains(input_error([&] { return agglo::load_scene(pk3.string() + ":readme.txt"); }), ":readme.txt: truncated: 2 bytes"));
+    CHECK(contains(input_error([&] { return agglo::load_scene(pk3.string() + ":readme.txt"); }),
+                   ":readme.txt: truncated: 2 bytes"));
     CHECK(contains(input_error([&] { return agglo::load_scene(pk3.string() + ":"); }), "missing map after ':'"));
     const fs::path not_zip = folder.write("fake.pk3", "PK\x03\x04 but not really a zip archive");
     CHECK(contains(input_error([&] { return agglo::read_pk3_map(not_zip, "maps/x.bsp"); }),
@@ -496,12 +520,15 @@ TEST_CASE("scene files: the SCENE spec dispatches to generators, files and subdi
     CHECK(agglo::load_scene("grid:10").triangles.size() == 10);
     CHECK(agglo::load_scene("random:7:3").name == "random:7:3");
     CHECK(contains(input_error([] { return agglo::load_scene("random:abc"); }), "N 'abc' is not a positive integer"));
-    CHECK(contains(input_error([] { return agglo::load_scene("cornell"); }),
-                   "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED], grid:N, subdivide:K:SCENE"));
-    CHECK(contains(input_error([] { return agglo::load_scene("subdivide:x:grid:3"); }), "K 'x' is not an integer from 0 to 12"));
+    CHECK(contains(
+        input_error([] { return agglo::load_scene("cornell"); }),
+        "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED], grid:N, subdivide:K:SCENE"));
+    CHECK(contains(input_error([] { return agglo::load_scene("subdivide:x:grid:3"); }),
+                   "K 'x' is not an integer from 0 to 12"));
     CHECK(contains(input_error([] { return agglo::load_scene("subdivide:13:grid:3"); }), "K '13' is not an integer"));
     CHECK(contains(input_error([] { return agglo::load_scene("subdivide:2"); }), "expected subdivide:K:SCENE"));
-    CHECK(contains(input_error([] { return agglo::load_scene("subdivide:12:grid:10"); }), "exceeds the limit of 100000000"));
+    CHECK(contains(input_error([] { return agglo::load_scene("subdivide:12:grid:10"); }),
+                   "exceeds the limit of 100000000"));
     CHECK(contains(input_error([] { return agglo::load_scene("no-such-dir/level.pk3:maps/x.bsp"); }),
                    "no-such-dir/level.pk3: cannot open: No such file or directory"));
 

@@ -46,7 +46,8 @@ TEST_CASE("scene: make_scene errors name the bad part") {
           "scene 'grid:200000000': N 200000000 exceeds the limit of 100000000 triangles");
     CHECK(scene_error("default:1") == "scene 'default:1': 'default' takes no parameters");
     CHECK(scene_error("") == "scene '': unknown scene '' (expected default, random:N[:SEED] or grid:N)");
-    CHECK(scene_error("cornell") == "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED] or grid:N)");
+    CHECK(scene_error("cornell") ==
+          "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED] or grid:N)");
 }
 
 TEST_CASE("scene: generators are deterministic and pinned") {
@@ -67,7 +68,8 @@ TEST_CASE("scene: generators are deterministic and pinned") {
     const std::vector<agglo::Box> large = agglo::triangle_boxes(agglo::random_triangles(1'000'000, 3).triangles);
     auto widest = [](const std::vector<agglo::Box>& boxes) {
         float w = 0;
-        for (const agglo::Box& b : boxes) w = std::max({w, b.upper.x - b.lower.x, b.upper.y - b.lower.y, b.upper.z - b.lower.z});
+        for (const agglo::Box& b : boxes)
+            w = std::max({w, b.upper.x - b.lower.x, b.upper.y - b.lower.y, b.upper.z - b.lower.z});
         return w;
     };
     CHECK(widest(small) <= 0.06f);

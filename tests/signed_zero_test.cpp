@@ -61,8 +61,8 @@ void check_builder(const char* builder, std::span<const typename D::Element> mix
 } // namespace
 
 TEST_CASE_TEMPLATE("signed zeros: d is symmetric bit for bit and no tree depends on a zero's sign", D,
-                   SurfaceArea<float>, SurfaceArea<double>, Volume<float>, Volume<double>, Ward<P3>,
-                   Ward<glm::vec3>, Centroid<P3>, Diameter<P3>, ConvexHullVolume<glm::vec3>) {
+                   SurfaceArea<float>, SurfaceArea<double>, Volume<float>, Volume<double>, Ward<P3>, Ward<glm::vec3>,
+                   Centroid<P3>, Diameter<P3>, ConvexHullVolume<glm::vec3>) {
     const tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 8);
     constexpr bool small = std::is_same_v<D, Diameter<P3>> || std::is_same_v<D, ConvexHullVolume<glm::vec3>>;
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -74,7 +74,8 @@ TEST_CASE_TEMPLATE("signed zeros: d is symmetric bit for bit and no tree depends
         // Leaves, and clusters of two, against each other in both orders.
         std::vector<typename D::Summary> summaries;
         for (const auto& e : mixed) summaries.push_back(D::leaf(e));
-        for (std::size_t i = 0; i + 1 < mixed.size(); i += 2) summaries.push_back(D::merge(summaries[i], summaries[i + 1]));
+        for (std::size_t i = 0; i + 1 < mixed.size(); i += 2)
+            summaries.push_back(D::merge(summaries[i], summaries[i + 1]));
         for (const auto& s : summaries) REQUIRE(!has_negative_zero(s));
         for (std::size_t i = 0; i < summaries.size(); ++i)
             for (std::size_t j = 0; j < i; ++j)
@@ -85,11 +86,14 @@ TEST_CASE_TEMPLATE("signed zeros: d is symmetric bit for bit and no tree depends
         check_builder<D>("naive", mixed, positive, [](std::span<const E> e) { return NaiveBuilder::build<D>(e); });
         check_builder<D>("heap", mixed, positive, [](std::span<const E> e) { return HeapBuilder::build<D>(e); });
         if constexpr (ReducibleDissimilarity<D>) {
-            check_builder<D>("local", mixed, positive, [](std::span<const E> e) { return LocallyOrderedBuilder::build<D>(e); });
+            check_builder<D>("local", mixed, positive,
+                             [](std::span<const E> e) { return LocallyOrderedBuilder::build<D>(e); });
             const ClusterTree one = test::parallel_build<D>(mixed, 1, 0, 3);
             for (const int threads : thread_counts) {
                 CAPTURE(threads);
-                check_builder<D>("parallel", mixed, positive, [threads](std::span<const E> e) { return test::parallel_build<D>(e, threads, 0, std::size_t(threads) + 2); });
+                check_builder<D>("parallel", mixed, positive, [threads](std::span<const E> e) {
+                    return test::parallel_build<D>(e, threads, 0, std::size_t(threads) + 2);
+                });
                 CHECK(bitwise_equal(test::parallel_build<D>(mixed, threads, 0, std::size_t(threads) + 2), one));
             }
         }
@@ -110,7 +114,8 @@ TEST_CASE("signed zeros: the divisive trees do not depend on a zero's sign, at a
             arena.execute([&] { tree = decltype(builder)::build(boxes, config); });
             return tree;
         };
-        const ClusterTree sah = divisive(BinnedSahBuilder{}, positive, 1), median = divisive(MedianSplitBuilder{}, positive, 1);
+        const ClusterTree sah = divisive(BinnedSahBuilder{}, positive, 1),
+                          median = divisive(MedianSplitBuilder{}, positive, 1);
         for (const int threads : thread_counts) {
             CAPTURE(threads);
             CHECK(bitwise_equal(divisive(BinnedSahBuilder{}, mixed, threads), sah));

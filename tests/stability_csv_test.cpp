@@ -77,8 +77,10 @@ TEST_CASE("stability csv: a line longer than the limit is an error, never read w
     CsvLimits limits;
     limits.max_line_bytes = 16;
     CHECK(error_of("1,2\n1234567890,12345\n", limits) == "accepted 2x2"); // exactly 16 bytes + '\n'
-    CHECK(error_of("1,2\n1234567890,123456\n", limits) == "points.csv:2: line longer than 16 bytes (at most 16 are supported)");
-    CHECK(error_of("1234567890,123456", limits) == "points.csv:1: line longer than 16 bytes (at most 16 are supported)");
+    CHECK(error_of("1,2\n1234567890,123456\n", limits) ==
+          "points.csv:2: line longer than 16 bytes (at most 16 are supported)");
+    CHECK(error_of("1234567890,123456", limits) ==
+          "points.csv:1: line longer than 16 bytes (at most 16 are supported)");
     // An endless line with the default 64 KiB limit: stops after about 64 KiB.
     EndlessBuffer endless("1");
     std::istream in(&endless);
@@ -98,7 +100,8 @@ TEST_CASE("stability csv: an enormous file stops at the coordinate limit") {
     std::string rows;
     for (int i = 0; i < 500; ++i) rows += "1,2\n";
     CHECK(error_of(rows, limits) == "accepted 500x2");
-    CHECK(error_of(rows + "3,4\n", limits) == "points.csv:501: more than 1000 coordinates in all (at most 1000 are supported)");
+    CHECK(error_of(rows + "3,4\n", limits) ==
+          "points.csv:501: more than 1000 coordinates in all (at most 1000 are supported)");
 }
 
 TEST_CASE("stability csv: binary junk is an InputError, not a crash") {

@@ -152,7 +152,8 @@ TEST_CASE("stability: N = 0 is an InputError for every builder") {
     CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(none), message.c_str(), InputError);
     CHECK_THROWS_WITH_AS((void)HeapBuilder::build<Centroid<P3>>(no_points), message.c_str(), InputError);
     CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<Ward<P3>>(no_points), message.c_str(), InputError);
-    CHECK_THROWS_WITH_AS((void)LocallyOrderedBuilder::build<ConvexHullVolume<P3>>(no_points), message.c_str(), InputError);
+    CHECK_THROWS_WITH_AS((void)LocallyOrderedBuilder::build<ConvexHullVolume<P3>>(no_points), message.c_str(),
+                         InputError);
 }
 
 TEST_CASE("stability: N = 1, 2, 3 give 1, 3, 5 nodes under every policy and builder") {
@@ -243,12 +244,14 @@ TEST_CASE_TEMPLATE("stability: non-finite point coordinates throw InputError nam
                 auto points = to_elements<D>(random_boxes(10, 6, 0, 1, 0));
                 points[index][k] = bad;
                 CHECK(input_error_of<D>(points) == "element " + std::to_string(index) + ": coordinate " +
-                                                       std::to_string(k) + " is " + (std::isnan(bad) ? "NaN" : "infinite"));
+                                                       std::to_string(k) + " is " +
+                                                       (std::isnan(bad) ? "NaN" : "infinite"));
             }
 }
 
-TEST_CASE_TEMPLATE("stability: point coordinates beyond the metric's range throw InputError naming element and coordinate",
-                   D, Ward<P3>, Centroid<P3>, Diameter<P3>, ConvexHullVolume<P3>) {
+TEST_CASE_TEMPLATE(
+    "stability: point coordinates beyond the metric's range throw InputError naming element and coordinate", D,
+    Ward<P3>, Centroid<P3>, Diameter<P3>, ConvexHullVolume<P3>) {
     // Beyond the range a squared distance (or a hull determinant) could overflow double; at the
     // range's edge every height is finite. Found by fuzzing: Diameter on raw double bit
     // patterns near 1e305 gave +inf diameters (tests/fuzz/regressions/engine/diameter_double_*).
@@ -358,7 +361,8 @@ TEST_CASE("floating-point rules: d(A, B) == d(B, A) bitwise on stiff values, eve
             for (std::size_t j = 0; j < s.size(); ++j) {
                 ++pairs;
                 const auto ab = D::distance(s[i], s[j]), ba = D::distance(s[j], s[i]);
-                if (bits<D>(ab) != bits<D>(ba)) FAIL_CHECK("d(", i, ",", j, ") = ", ab, " but d(", j, ",", i, ") = ", ba);
+                if (bits<D>(ab) != bits<D>(ba))
+                    FAIL_CHECK("d(", i, ",", j, ") = ", ab, " but d(", j, ",", i, ") = ", ba);
                 if (!(ab >= 0)) FAIL_CHECK("d(", i, ",", j, ") = ", ab, " is negative or NaN");
             }
     });
@@ -411,7 +415,8 @@ TEST_CASE("floating-point rules: every k-d lower bound <= the computed d of ever
                     if (subset >> k & 1u) {
                         ++checks;
                         const auto d = D::distance(q, s[k]);
-                        if (!(bound <= d)) FAIL_CHECK("subset ", subset, ": bound ", bound, " > d ", d, " of member ", k);
+                        if (!(bound <= d))
+                            FAIL_CHECK("subset ", subset, ": bound ", bound, " > d ", d, " of member ", k);
                     }
             }
         }
@@ -467,4 +472,3 @@ TEST_CASE("floating-point rules: a flat point set's hull volume is never negativ
         REQUIRE(!std::signbit(volume));
     }
 }
-

@@ -15,7 +15,8 @@ namespace agglo::app {
 class ThreadArena {
 public:
     explicit ThreadArena(int threads)
-        : limit_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads)), arena_(threads) {}
+            : limit_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads)), arena_(threads) {
+    }
 
     /// f() inside the arena; returns what f returns.
     template <class F>

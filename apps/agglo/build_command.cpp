@@ -121,10 +121,8 @@ int run_build(const std::vector<std::string>& args) {
     report.sah_cost = sah_cost(built.tree, built.boxes);
     report.tree_hash = tree_hash(built.tree);
     report.max_depth = max_depth(built.tree);
-    if (arguments.flag("--json"))
-        print_json(report);
-    else
-        print_summary(report);
+    if (arguments.flag("--json")) print_json(report);
+    else print_summary(report);
     return 0;
 }
 

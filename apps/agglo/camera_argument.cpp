@@ -21,8 +21,7 @@ Camera parse_camera(std::string_view text) {
     for (;;) {
         const std::size_t comma = text.find(',', start);
         const std::string_view part = text.substr(start, comma == std::string_view::npos ? comma : comma - start);
-        if (count == values.size())
-            throw InputError(quoted + "expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found more");
+        if (count == values.size()) throw InputError(quoted + "expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found more");
         float value = 0;
         const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), value);
         if (part.empty() || error != std::errc{} || end != part.data() + part.size() || !std::isfinite(value))

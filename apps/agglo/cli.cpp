@@ -43,8 +43,8 @@ Arguments parse(std::string_view command, std::span<const std::string> args, std
         }
         const std::size_t equals = word->find('=');
         const std::string name = word->substr(0, equals);
-        const auto spec = std::find_if(options.begin(), options.end(),
-                                       [&](const OptionSpec& option) { return option.name == name; });
+        const auto spec =
+            std::find_if(options.begin(), options.end(), [&](const OptionSpec& option) { return option.name == name; });
         if (spec == options.end()) throw usage_error(command, "unknown option '" + name + "'");
         if (result.values.contains(name) || result.flags.contains(name))
             throw usage_error(command, "option '" + name + "' given twice");
@@ -61,7 +61,8 @@ Arguments parse(std::string_view command, std::span<const std::string> args, std
             result.values[name] = *++word;
         }
         if (result.values[name].empty())
-            throw usage_error(command, "option '" + name + "' needs a non-empty value (" + std::string(spec->value_name) + ")");
+            throw usage_error(command,
+                              "option '" + name + "' needs a non-empty value (" + std::string(spec->value_name) + ")");
     }
     if (result.positionals.size() < positional_names.size())
         throw usage_error(command, "missing argument " + std::string(positional_names[result.positionals.size()]));

@@ -4,8 +4,8 @@
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/runtime/build.hpp>
 #include <agglo/io/csv_points.hpp>
+#include <agglo/runtime/build.hpp>
 
 #include <array>
 #include <cerrno>
@@ -45,8 +45,8 @@ constexpr std::array<std::string_view, 1> cluster_positionals{"POINTS.csv"};
 /// but locale-independent.
 std::string linkage_line(const LinkageRow& row) {
     std::array<char, 40> height{};
-    const auto end = std::to_chars(height.data(), height.data() + height.size(), row.height,
-                                   std::chars_format::general, 17).ptr;
+    const auto end =
+        std::to_chars(height.data(), height.data() + height.size(), row.height, std::chars_format::general, 17).ptr;
     return std::to_string(row.id1) + "," + std::to_string(row.id2) + "," + std::string(height.data(), end) + "," +
            std::to_string(row.size) + "\n";
 }
@@ -56,7 +56,8 @@ void write_linkage(const std::string& path, const std::vector<LinkageRow>& rows)
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (!out) {
         const int error = errno;
-        throw InputError(path + ": cannot write: " + (error != 0 ? std::generic_category().message(error) : "unknown reason"));
+        throw InputError(path +
+                         ": cannot write: " + (error != 0 ? std::generic_category().message(error) : "unknown reason"));
     }
     for (const LinkageRow& row : rows) out << linkage_line(row);
     out.close();

@@ -43,7 +43,8 @@ int dispatch(const std::vector<std::string>& words) {
     if (command == "cluster") return agglo::app::run_cluster(rest);
     if (command == "render") return agglo::app::run_render(rest);
     if (command == "scenes") return agglo::app::run_scenes(rest);
-    throw agglo::InputError("unknown command '" + command + "' (expected build, cluster, render or scenes; see 'agglo --help')");
+    throw agglo::InputError("unknown command '" + command +
+                            "' (expected build, cluster, render or scenes; see 'agglo --help')");
 }
 
 } // namespace

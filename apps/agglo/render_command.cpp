@@ -70,15 +70,15 @@ std::string render_usage() {
 }
 
 constexpr std::array<cli::OptionSpec, 10> render_options{{{"--builder", "BUILDER"},
-                                                           {"--bvh", "BUILDER"},
-                                                           {"--width", "W"},
-                                                           {"--height", "H"},
-                                                           {"--spp", "N"},
-                                                           {"--threads", "N"},
-                                                           {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
-                                                           {"--out", "FILE.png"},
-                                                           {"--progress", ""},
-                                                           {"--json", ""}}};
+                                                          {"--bvh", "BUILDER"},
+                                                          {"--width", "W"},
+                                                          {"--height", "H"},
+                                                          {"--spp", "N"},
+                                                          {"--threads", "N"},
+                                                          {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
+                                                          {"--out", "FILE.png"},
+                                                          {"--progress", ""},
+                                                          {"--json", ""}}};
 constexpr std::array<std::string_view, 1> render_positionals{"SCENE"};
 
 /// Everything the report shows about one render.
@@ -132,8 +132,8 @@ void print_summary(const RenderReport& r) {
     std::printf("scene %s: %zu triangles, %s BVH built in %.3f s, SAH cost %.6g\n", r.scene.c_str(), r.elements,
                 std::string(name_of(r.builder)).c_str(), r.build_seconds, r.sah_cost);
     std::printf("%d x %d: %llu eye + %llu shadow rays in %.3f s, %.3g rays/s\n", r.image.width, r.image.height,
-                static_cast<unsigned long long>(eye.rays), static_cast<unsigned long long>(shadow.rays), r.render_seconds,
-                r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0);
+                static_cast<unsigned long long>(eye.rays), static_cast<unsigned long long>(shadow.rays),
+                r.render_seconds, r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0);
     std::printf("per ray: %.2f nodes visited, %.2f triangle tests\n",
                 per_ray(eye.nodes_visited + shadow.nodes_visited, rays),
                 per_ray(eye.triangle_tests + shadow.triangle_tests, rays));
@@ -193,12 +193,11 @@ int run_render(const std::vector<std::string>& args) {
         errno = 0;
         if (stbi_write_png(report.out->c_str(), report.image.width, report.image.height, 3, report.image.rgb.data(),
                            report.image.width * 3) == 0)
-            throw InputError(*report.out + ": cannot write" + (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
+            throw InputError(*report.out + ": cannot write" +
+                             (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
     }
-    if (arguments.flag("--json"))
-        print_json(report);
-    else
-        print_summary(report);
+    if (arguments.flag("--json")) print_json(report);
+    else print_summary(report);
     return 0;
 }
 

@@ -20,8 +20,8 @@ SceneBvh build_scene_bvh(std::string_view spec, BuilderKind builder, BoxMetric m
     arena.run([&] { result.tree = build_boxes(builder, metric, result.boxes, stats); });
     result.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (const Validation check = validate(result.tree, result.boxes.size(), true); !check)
-        throw InternalError("the " + std::string(name_of(builder)) + " builder produced an invalid tree: " +
-                            check.problem);
+        throw InternalError("the " + std::string(name_of(builder)) +
+                            " builder produced an invalid tree: " + check.problem);
     return result;
 }
 

@@ -73,9 +73,10 @@ void run_tool(const std::vector<std::string>& argv, const fs::path& directory) {
     int status = 0;
     if (waitpid(child, &status, 0) != child) throw InputError("'" + shown + "': lost the child process");
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        throw InputError("'" + shown + "' failed (" +
-                         (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status)) : "killed by a signal") +
-                         (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? ": not installed?" : "") + ")");
+        throw InputError(
+            "'" + shown + "' failed (" +
+            (WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status)) : "killed by a signal") +
+            (WIFEXITED(status) && WEXITSTATUS(status) == 127 ? ": not installed?" : "") + ")");
 }
 
 /// The .deb of `package` in `folder` (downloading it first when none is there).
@@ -143,7 +144,8 @@ int list(const fs::path& cache) {
     const std::vector<fs::path> meshes = files_with_extension(cache / "cgal" / "data" / "meshes", ".off");
     const std::vector<fs::path> packs = files_with_extension(cache / "openarena", ".pk3");
     if (meshes.empty() && packs.empty())
-        throw InputError(cache.string() + ": no cached scenes (run 'agglo scenes fetch --cache " + cache.string() + "')");
+        throw InputError(cache.string() + ": no cached scenes (run 'agglo scenes fetch --cache " + cache.string() +
+                         "')");
     std::printf("%10s %9s  %s\n", "triangles", "load ms", "scene");
     for (const fs::path& mesh : meshes) list_one(mesh.string());
     for (const fs::path& pack : packs)

@@ -17,14 +17,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::span<const std::uint8_t> bytes(data, size);
     try {
         (void)agglo::load_bsp(bytes, "fuzz.bsp");
-    } catch (const agglo::InputError&) {
-    }
+    } catch (const agglo::InputError&) {}
     // Inputs starting like a zip also exercise the .pk3 reader and the level inside it.
     if (size >= 4 && data[0] == 'P' && data[1] == 'K') {
         try {
-            (void)agglo::load_bsp(agglo::read_pk3_map_bytes(bytes, "maps/fuzz.bsp", "fuzz.pk3"), "fuzz.pk3:maps/fuzz.bsp");
-        } catch (const agglo::InputError&) {
-        }
+            (void)agglo::load_bsp(agglo::read_pk3_map_bytes(bytes, "maps/fuzz.bsp", "fuzz.pk3"),
+                                  "fuzz.pk3:maps/fuzz.bsp");
+        } catch (const agglo::InputError&) {}
     }
     return 0;
 }

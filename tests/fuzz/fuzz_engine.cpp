@@ -82,7 +82,8 @@ void expect_input_error(const std::vector<typename D::Element>& elements, const 
         try {
             (void)build();
         } catch (const InputError& e) {
-            if (expected != e.what()) fail(std::string(builder) + ": InputError '" + e.what() + "', expected '" + expected + "'");
+            if (expected != e.what())
+                fail(std::string(builder) + ": InputError '" + e.what() + "', expected '" + expected + "'");
             return;
         } catch (const std::exception& e) {
             fail(std::string(builder) + ": threw a non-InputError: " + e.what());

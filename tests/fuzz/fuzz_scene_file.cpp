@@ -19,7 +19,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         (void)agglo::load_mesh_bytes(std::span<const std::uint8_t>(data + 1, size - 1), format,
                                      "fuzz." + std::string(format));
-    } catch (const agglo::InputError&) {
-    }
+    } catch (const agglo::InputError&) {}
     return 0;
 }

@@ -4,8 +4,8 @@
 // the sequential LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker
 // threads, without and with a perturbed schedule; every parallel tree must be identical() to the
 // sequential one and bit-for-bit equal to the first parallel tree of that case. Many small parts
-// make every phase run many part tasks concurrently, each reading the others' frozen entries. Exit code 0: all trees agree (TSan reports, if any,
-// are printed by TSan itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
+// make every phase run many part tasks concurrently, each reading the others' frozen entries. Exit code 0: all trees
+// agree (TSan reports, if any, are printed by TSan itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
 //
 // Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
 
@@ -91,8 +91,8 @@ void run_case(const Case& c) {
             config.stats = &stats; // exercises the stats mutex and counters too
             const ClusterTree tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config);
             ++runs;
-            const std::string run = label + " threads=" + std::to_string(threads) +
-                                    " perturb_seed=" + std::to_string(config.perturb_seed);
+            const std::string run =
+                label + " threads=" + std::to_string(threads) + " perturb_seed=" + std::to_string(config.perturb_seed);
             if (const Validation v = validate(tree, c.n, D::non_decreasing); !v)
                 fail(run + ": invalid tree: " + v.problem);
             if (!identical(tree, sequential)) fail(run + ": tree differs from LocallyOrderedBuilder");
@@ -141,7 +141,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "race_check: %d failure(s) in %d parallel runs\n", failures, runs);
         return 1;
     }
-    std::printf("race_check: all %d parallel runs identical to the sequential builder and bit-equal across thread counts\n", runs);
+    std::printf(
+        "race_check: all %d parallel runs identical to the sequential builder and bit-equal across thread counts\n",
+        runs);
     std::printf("race_check: runs=%d\n", runs);
     return 0;
 }

@@ -55,7 +55,10 @@ void for_each_number(const Hull& h, F&& f) {
     f(h.volume);
 }
 template <class S, class F>
-    requires requires(const S& s) { s.points; s.squared_diameter; }
+requires requires(const S& s) {
+    s.points;
+    s.squared_diameter;
+}
 void for_each_number(const S& s, F&& f) {
     for (const auto& p : s.points)
         for (double c : p) f(c);
@@ -241,41 +244,53 @@ CaseResult check_case(std::span<const typename D::Element> elements, bool with_n
     };
     ClusterTree tree;
     if (with_naive && n <= naive_limit) {
-        Run run = timed_run("naive", [&](BuildStats* s) {
-            NaiveBuilder::Config c;
-            c.stats = s;
-            return NaiveBuilder::build<D>(elements, {}, c);
-        }, tree);
+        Run run = timed_run(
+            "naive",
+            [&](BuildStats* s) {
+                NaiveBuilder::Config c;
+                c.stats = s;
+                return NaiveBuilder::build<D>(elements, {}, c);
+            },
+            tree);
         finish(std::move(run), tree);
     }
     {
-        Run run = timed_run("heap", [&](BuildStats* s) {
-            HeapBuilder::Config c;
-            c.stats = s;
-            return HeapBuilder::build<D>(elements, {}, c);
-        }, tree);
+        Run run = timed_run(
+            "heap",
+            [&](BuildStats* s) {
+                HeapBuilder::Config c;
+                c.stats = s;
+                return HeapBuilder::build<D>(elements, {}, c);
+            },
+            tree);
         finish(std::move(run), tree);
     }
     if constexpr (ReducibleDissimilarity<D>) {
         if (!monotone_as_computed) return result;
-        Run run = timed_run("local", [&](BuildStats* s) {
-            LocallyOrderedBuilder::Config c;
-            c.stats = s;
-            return LocallyOrderedBuilder::build<D>(elements, {}, c);
-        }, tree);
+        Run run = timed_run(
+            "local",
+            [&](BuildStats* s) {
+                LocallyOrderedBuilder::Config c;
+                c.stats = s;
+                return LocallyOrderedBuilder::build<D>(elements, {}, c);
+            },
+            tree);
         finish(std::move(run), tree);
         ClusterTree first_parallel;
         for (int threads : {1, 2, 3}) {
             tbb::task_arena arena(threads);
-            Run prun = timed_run("parallel:" + std::to_string(threads), [&](BuildStats* s) {
-                ParallelLocallyOrderedBuilder::Config c;
-                c.stats = s;
-                c.parts = 3; // three parts even on small inputs and one thread: borders everywhere
-                c.min_part_clusters = 4;
-                ClusterTree t;
-                arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements, {}, c); });
-                return t;
-            }, tree);
+            Run prun = timed_run(
+                "parallel:" + std::to_string(threads),
+                [&](BuildStats* s) {
+                    ParallelLocallyOrderedBuilder::Config c;
+                    c.stats = s;
+                    c.parts = 3; // three parts even on small inputs and one thread: borders everywhere
+                    c.min_part_clusters = 4;
+                    ClusterTree t;
+                    arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements, {}, c); });
+                    return t;
+                },
+                tree);
             if (prun.problem.empty()) {
                 if (threads == 1) first_parallel = tree;
                 else if (!bitwise_equal(tree, first_parallel))
@@ -293,7 +308,8 @@ void for_each_coordinate(E& e, F&& f) {
     if constexpr (requires { e.lower; }) {
         for (int k = 0; k < 3; ++k) f(e.lower[k]), f(e.upper[k]);
     } else {
-        for (std::size_t k = 0; k < PointTraits<std::remove_const_t<E>>::dimension; ++k) f(e[static_cast<decltype(0)>(k)]);
+        for (std::size_t k = 0; k < PointTraits<std::remove_const_t<E>>::dimension; ++k)
+            f(e[static_cast<decltype(0)>(k)]);
     }
 }
 
@@ -351,9 +367,7 @@ struct NamedCase {
     Generator float_make = nullptr;
 };
 
-inline DBox cube(double x, double y, double z, double size) {
-    return {{x, y, z}, {x + size, y + size, z + size}};
-}
+inline DBox cube(double x, double y, double z, double size) { return {{x, y, z}, {x + size, y + size, z + size}}; }
 
 /// Uniform value in [lo, hi] spread over decades: 10^(uniform(log10 lo, log10 hi)).
 inline double log_uniform(test::Rng& rng, double lo_exp, double hi_exp) {
@@ -388,13 +402,12 @@ inline std::vector<DBox> lattice_boxes(std::size_t n, std::uint64_t seed, double
 /// Every named case (bad input is tested separately: it must throw, not build).
 inline const std::vector<NamedCase>& named_cases() {
     static const std::vector<NamedCase> cases{
-        {"degenerate", "all coincident", [](std::size_t n, std::uint64_t) {
-             return std::vector<DBox>(n, cube(1, 2, 3, 1));
-         }},
-        {"degenerate", "all coincident points (zero-size)", [](std::size_t n, std::uint64_t) {
-             return std::vector<DBox>(n, cube(-5, 0, 7, 0));
-         }},
-        {"degenerate", "collinear (zero-area boxes)", [](std::size_t n, std::uint64_t seed) {
+        {"degenerate", "all coincident",
+         [](std::size_t n, std::uint64_t) { return std::vector<DBox>(n, cube(1, 2, 3, 1)); }},
+        {"degenerate", "all coincident points (zero-size)",
+         [](std::size_t n, std::uint64_t) { return std::vector<DBox>(n, cube(-5, 0, 7, 0)); }},
+        {"degenerate", "collinear (zero-area boxes)",
+         [](std::size_t n, std::uint64_t seed) {
              test::Rng rng(seed);
              std::vector<DBox> boxes(n);
              for (DBox& b : boxes) {
@@ -403,22 +416,24 @@ inline const std::vector<NamedCase>& named_cases() {
              }
              return boxes;
          }},
-        {"degenerate", "coplanar (flat boxes)", [](std::size_t n, std::uint64_t seed) {
+        {"degenerate", "coplanar (flat boxes)",
+         [](std::size_t n, std::uint64_t seed) {
              auto boxes = random_boxes(n, seed, 0, 1, 0.05);
              for (DBox& b : boxes) b.lower.z = b.upper.z = 0.5;
              return boxes;
          }},
-        {"degenerate", "zero-size boxes", [](std::size_t n, std::uint64_t seed) {
-             return random_boxes(n, seed, 0, 1, 0);
-         }},
-        {"degenerate", "duplicated elements", [](std::size_t n, std::uint64_t seed) {
+        {"degenerate", "zero-size boxes",
+         [](std::size_t n, std::uint64_t seed) { return random_boxes(n, seed, 0, 1, 0); }},
+        {"degenerate", "duplicated elements",
+         [](std::size_t n, std::uint64_t seed) {
              test::Rng rng(seed);
              auto base = random_boxes(std::max<std::size_t>(1, n / 5), seed, 0, 1, 0.1);
              std::vector<DBox> boxes(n);
              for (DBox& b : boxes) b = base[rng.below(base.size())];
              return boxes;
          }},
-        {"degenerate", "two clumps 10^6 apart", [](std::size_t n, std::uint64_t seed) {
+        {"degenerate", "two clumps 10^6 apart",
+         [](std::size_t n, std::uint64_t seed) {
              auto boxes = random_boxes(n, seed, 0, 1, 0.1);
              for (std::size_t i = 0; i < n; i += 2) {
                  boxes[i].lower.x += 1e6;
@@ -426,17 +441,16 @@ inline const std::vector<NamedCase>& named_cases() {
              }
              return boxes;
          }},
-        {"degenerate", "one huge element among tiny ones", [](std::size_t n, std::uint64_t seed) {
+        {"degenerate", "one huge element among tiny ones",
+         [](std::size_t n, std::uint64_t seed) {
              auto boxes = random_boxes(n, seed, 0, 1, 1e-3);
              boxes[n / 2] = {{-1e6, -1e6, -1e6}, {1e6, 1e6, 1e6}};
              return boxes;
          }},
-        {"stiff", "offset 10^6, features 10^-3", [](std::size_t n, std::uint64_t seed) {
-             return random_boxes(n, seed, 1e6, 1e-2, 1e-3);
-         }},
-        {"stiff", "offset 10^7, features 10^-3", [](std::size_t n, std::uint64_t seed) {
-             return random_boxes(n, seed, 1e7, 1e-2, 1e-3);
-         }},
+        {"stiff", "offset 10^6, features 10^-3",
+         [](std::size_t n, std::uint64_t seed) { return random_boxes(n, seed, 1e6, 1e-2, 1e-3); }},
+        {"stiff", "offset 10^7, features 10^-3",
+         [](std::size_t n, std::uint64_t seed) { return random_boxes(n, seed, 1e7, 1e-2, 1e-3); }},
         {"stiff", "sizes 10^-30 to 10^30",
          [](std::size_t n, std::uint64_t seed) {
              test::Rng rng(seed);
@@ -455,29 +469,31 @@ inline const std::vector<NamedCase>& named_cases() {
                           log_uniform(rng, -30, 12));
              return boxes;
          }},
-        {"stiff", "float denormals (multiples of 2^-149)", [](std::size_t n, std::uint64_t seed) {
+        {"stiff", "float denormals (multiples of 2^-149)",
+         [](std::size_t n, std::uint64_t seed) {
              return lattice_boxes(n, seed, 0.0, std::ldexp(1.0, -149), -20, 20, 3);
          }},
-        {"stiff", "double denormals (multiples of 2^-1074)", [](std::size_t n, std::uint64_t seed) {
+        {"stiff", "double denormals (multiples of 2^-1074)",
+         [](std::size_t n, std::uint64_t seed) {
              return lattice_boxes(n, seed, 0.0, std::numeric_limits<double>::denorm_min(), -20, 20, 3);
          }},
-        {"stiff", "near-ties (last-bit differences)", [](std::size_t n, std::uint64_t seed) {
+        {"stiff", "near-ties (last-bit differences)",
+         [](std::size_t n, std::uint64_t seed) {
              // Steps of one float ulp at 1 (exact in double too), so both types see last-bit ties.
              return lattice_boxes(n, seed, 1.0, std::ldexp(1.0, -23), 0, 4, 2);
          }},
-        {"ties", "integer grid", [](std::size_t n, std::uint64_t seed) {
-             return lattice_boxes(n, seed, 0.0, 1.0, 0, 4, 1);
-         }},
-        {"ties", "regular lattice (every distance tied)", [](std::size_t n, std::uint64_t) {
+        {"ties", "integer grid",
+         [](std::size_t n, std::uint64_t seed) { return lattice_boxes(n, seed, 0.0, 1.0, 0, 4, 1); }},
+        {"ties", "regular lattice (every distance tied)",
+         [](std::size_t n, std::uint64_t) {
              std::vector<DBox> boxes(n);
              const auto side = static_cast<std::size_t>(std::ceil(std::cbrt(double(n))));
              for (std::size_t i = 0; i < n; ++i)
                  boxes[i] = cube(double(i % side), double(i / side % side), double(i / side / side), 0);
              return boxes;
          }},
-        {"random", "uniform random boxes", [](std::size_t n, std::uint64_t seed) {
-             return random_boxes(n, seed, 0, 1, 0.1);
-         }},
+        {"random", "uniform random boxes",
+         [](std::size_t n, std::uint64_t seed) { return random_boxes(n, seed, 0, 1, 0.1); }},
     };
     return cases;
 }

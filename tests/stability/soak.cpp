@@ -53,7 +53,8 @@ std::string run_case(std::uint64_t case_seed, Tally& tally, bool verbose) {
             elements = case_elements<D>(cases[family], n, rng.next());
             family_name = cases[family].name;
             ties = std::string(cases[family].group) == "ties" || family_name.find("coincident") != std::string::npos ||
-                   family_name.find("near-ties") != std::string::npos || family_name.find("duplicated") != std::string::npos;
+                   family_name.find("near-ties") != std::string::npos ||
+                   family_name.find("duplicated") != std::string::npos;
         } else {
             const test::SetKind kind = test::all_set_kinds[family - cases.size()];
             elements = test::make_set<D>(kind, n, rng.next());
@@ -96,8 +97,11 @@ int main(int argc, char** argv) {
     bool replaying = false;
     for (int i = 1; i < argc; i += 2) { // flag, value
         const std::string_view arg = argv[i];
-        std::uint64_t* target = arg == "--cases" ? &cases : arg == "--seed" ? &seed
-                              : arg == "--hang-seconds" ? &hang_seconds : arg == "--replay" ? &replay : nullptr;
+        std::uint64_t* target = arg == "--cases"          ? &cases
+                                : arg == "--seed"         ? &seed
+                                : arg == "--hang-seconds" ? &hang_seconds
+                                : arg == "--replay"       ? &replay
+                                                          : nullptr;
         replaying |= arg == "--replay";
         if (!target || i + 1 == argc || !parse(argv[i + 1], *target)) {
             std::fprintf(stderr, "usage: agglo_soak [--cases N] [--seed S] [--hang-seconds T] | --replay CASE_SEED\n");

@@ -48,9 +48,10 @@ void rows_of(const NamedCase& c, const char* policy, std::size_t n) {
     }
     const Run* local = find(r, "local");
     const Run* heap = find(r, "heap");
-    std::printf(" %zu | %.2f | %.1f |\n", depth,
-                local ? double(local->stats.chain_steps) / double(n) : 0.0,
-                heap ? double(heap->stats.nodes_visited) / double(std::max<std::uint64_t>(1, heap->stats.best_match_queries)) : 0.0);
+    std::printf(" %zu | %.2f | %.1f |\n", depth, local ? double(local->stats.chain_steps) / double(n) : 0.0,
+                heap ? double(heap->stats.nodes_visited) /
+                           double(std::max<std::uint64_t>(1, heap->stats.best_match_queries))
+                     : 0.0);
 }
 
 /// A message as a Markdown table cell: a '|' (as in "|coordinate|") would end the cell.
@@ -126,8 +127,10 @@ int main() {
                 "heap above), validate() passes, every height and summary finite, each height = d(children) bit "
                 "for bit, work within the provable bounds, parallel trees bitwise equal at 1, 2, 3 threads. "
                 "Depth: maximum tree depth. chain/N: locally-ordered chain steps per element (bound 2). "
-                "visits/query: k-d nodes opened per heap-builder query.\n\n", naive_limit);
-    std::printf("| case | policy | N | naive | heap | local | parallel 1 | parallel 2 | parallel 3 | depth | chain/N | visits/query |\n");
+                "visits/query: k-d nodes opened per heap-builder query.\n\n",
+                naive_limit);
+    std::printf("| case | policy | N | naive | heap | local | parallel 1 | parallel 2 | parallel 3 | depth | chain/N | "
+                "visits/query |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const NamedCase& c : named_cases()) {
         for_each_policy([&]<class D>(const char* policy) {
@@ -141,9 +144,8 @@ int main() {
     }
     for (std::size_t n : {1u, 2u, 3u})
         for_each_policy([&]<class D>(const char* policy) {
-            static const NamedCase tiny{"counts", "N = 1, 2, 3 (random)", [](std::size_t k, std::uint64_t s) {
-                                            return random_boxes(k, s, 0, 1, 0.1);
-                                        }};
+            static const NamedCase tiny{"counts", "N = 1, 2, 3 (random)",
+                                        [](std::size_t k, std::uint64_t s) { return random_boxes(k, s, 0, 1, 0.1); }};
             rows_of<D>(tiny, policy, n);
         });
 
@@ -157,10 +159,14 @@ int main() {
     auto box_cases = [&]<class D>(const char* policy) {
         using T = typename D::Element::coordinate_type;
         bad_box.template operator()<D>(policy, "N = 0", [](auto& b) { b.clear(); });
-        bad_box.template operator()<D>(policy, "NaN lower.y of element 3", [](auto& b) { b[3].lower.y = std::numeric_limits<T>::quiet_NaN(); });
-        bad_box.template operator()<D>(policy, "+Inf upper.z of element 9", [](auto& b) { b[9].upper.z = std::numeric_limits<T>::infinity(); });
-        bad_box.template operator()<D>(policy, "-Inf lower.x of element 0", [](auto& b) { b[0].lower.x = -std::numeric_limits<T>::infinity(); });
-        bad_box.template operator()<D>(policy, "inverted x of element 5", [](auto& b) { b[5].lower.x = b[5].upper.x + 1; });
+        bad_box.template operator()<D>(policy, "NaN lower.y of element 3",
+                                       [](auto& b) { b[3].lower.y = std::numeric_limits<T>::quiet_NaN(); });
+        bad_box.template operator()<D>(policy, "+Inf upper.z of element 9",
+                                       [](auto& b) { b[9].upper.z = std::numeric_limits<T>::infinity(); });
+        bad_box.template operator()<D>(policy, "-Inf lower.x of element 0",
+                                       [](auto& b) { b[0].lower.x = -std::numeric_limits<T>::infinity(); });
+        bad_box.template operator()<D>(policy, "inverted x of element 5",
+                                       [](auto& b) { b[5].lower.x = b[5].upper.x + 1; });
     };
     box_cases.template operator()<SurfaceArea<float>>("area<float>");
     box_cases.template operator()<Volume<double>>("volume<double>");

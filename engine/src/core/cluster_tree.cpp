@@ -73,8 +73,7 @@ Validation validate(const ClusterTree& tree, std::size_t element_count, bool mon
     const std::size_t n = element_count;
     if (n == 0) return {"a tree needs at least one element"};
     if (tree.nodes.size() != 2 * n - 1)
-        return {"expected " + std::to_string(2 * n - 1) + " nodes, found " +
-                std::to_string(tree.nodes.size())};
+        return {"expected " + std::to_string(2 * n - 1) + " nodes, found " + std::to_string(tree.nodes.size())};
     const std::size_t count = tree.nodes.size();
     std::vector<std::uint32_t> parents(count, 0);
     for (std::size_t i = 0; i < count; ++i) {
@@ -92,8 +91,7 @@ Validation validate(const ClusterTree& tree, std::size_t element_count, bool mon
         for (NodeIndex child : {node.left, node.right}) {
             if (child >= count) return {where + "child index out of range"};
             if (child == i) return {where + "node is its own child"};
-            if (++parents[child] > 1)
-                return {"node " + std::to_string(child) + " has two parents"};
+            if (++parents[child] > 1) return {"node " + std::to_string(child) + " has two parents"};
             if (monotone_heights && tree.nodes[child].height > node.height)
                 return {where + "height below that of child " + std::to_string(child)};
         }
@@ -186,8 +184,7 @@ std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const doub
         const ClusterNode& node = tree.nodes[i];
         if (node.is_leaf()) continue;
         parent[node.left] = parent[node.right] = i;
-        pending[i] = static_cast<std::uint8_t>(!tree.nodes[node.left].is_leaf() +
-                                               !tree.nodes[node.right].is_leaf());
+        pending[i] = static_cast<std::uint8_t>(!tree.nodes[node.left].is_leaf() + !tree.nodes[node.right].is_leaf());
         if (pending[i] == 0) push(i);
     }
     std::vector<std::uint64_t> linkage_id(tree.nodes.size(), 0);

@@ -49,16 +49,14 @@ Hull convex_hull(std::vector<glm::dvec3> points) {
         for (int k = 0; k < 4; ++k)
             if (k != skip) v[m++] = tetra[k];
         // Outward orientation: the tetrahedron's fourth vertex lies below the face.
-        if (orient(points[v[0]], points[v[1]], points[v[2]], points[tetra[skip]]) > 0)
-            std::swap(v[1], v[2]);
+        if (orient(points[v[0]], points[v[1]], points[v[2]], points[tetra[skip]]) > 0) std::swap(v[1], v[2]);
         faces.push_back({v, true});
     }
     for (std::size_t p = 0; p < n; ++p) {
         if (p == 0 || p == 1 || p == i2 || p == i3) continue;
         std::set<std::pair<std::size_t, std::size_t>> visible_edges;
         for (Face& f : faces) {
-            if (!f.alive || orient(points[f.v[0]], points[f.v[1]], points[f.v[2]], points[p]) <= 0)
-                continue;
+            if (!f.alive || orient(points[f.v[0]], points[f.v[1]], points[f.v[2]], points[p]) <= 0) continue;
             f.alive = false;
             for (int e = 0; e < 3; ++e) visible_edges.insert({f.v[e], f.v[(e + 1) % 3]});
         }

@@ -24,7 +24,7 @@ struct ParsedRow {
     std::size_t columns = 0;
     std::size_t bad_column = 0; ///< 1-based column of the first bad field, 0 when all are good
     FieldProblem problem = FieldProblem::none;
-    std::string message; ///< what is wrong with that field
+    std::string message;         ///< what is wrong with that field
     bool has_non_number = false; ///< some field is text: on line 1, the row is a header
 };
 
@@ -41,8 +41,7 @@ FieldProblem parse_field(std::string_view field, double& value) {
     std::string_view digits = field;
     if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-') digits.remove_prefix(1);
     const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-    if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument)
-        return FieldProblem::not_a_number;
+    if (end != digits.data() + digits.size() || ec == std::errc::invalid_argument) return FieldProblem::not_a_number;
     if (ec == std::errc::result_out_of_range) return FieldProblem::out_of_range;
     if (!std::isfinite(value)) return FieldProblem::not_finite;
     return FieldProblem::none;
@@ -119,7 +118,6 @@ ParsedRow parse_row(std::string_view line, const std::string& name, std::size_t 
     return row;
 }
 
-
 /// What read_line found.
 enum class LineRead { line, end, too_long };
 
@@ -173,9 +171,8 @@ PointTable read_csv_points(std::istream& input, const std::string& name, const C
         }
         if (table.dimension == 0) table.dimension = row.columns;
         if (row.columns != table.dimension)
-            throw InputError(location(name, line_number) + "expected " + std::to_string(table.dimension) +
-                             " columns" + (header_seen ? " (as in the header)" : "") + ", found " +
-                             std::to_string(row.columns));
+            throw InputError(location(name, line_number) + "expected " + std::to_string(table.dimension) + " columns" +
+                             (header_seen ? " (as in the header)" : "") + ", found " + std::to_string(row.columns));
         if (row.bad_column != 0) throw InputError(location(name, line_number, row.bad_column) + row.message);
         if (table.values.size() + row.columns > limits.max_values)
             throw InputError(location(name, line_number) + "more than " + std::to_string(limits.max_values) +
@@ -192,13 +189,12 @@ PointTable read_csv_points(std::istream& input, const std::string& name, const C
 PointTable read_csv_points(const std::filesystem::path& path, const CsvLimits& limits) {
     const std::string name = path.string();
     std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        throw InputError(location(name) + "cannot read: is a directory");
+    if (std::filesystem::is_directory(path, ec)) throw InputError(location(name) + "cannot read: is a directory");
     std::ifstream file(path, std::ios::binary);
     if (!file) {
         const int error = errno;
-        throw InputError(location(name) + "cannot open: " +
-                         (error != 0 ? std::generic_category().message(error) : "unknown reason"));
+        throw InputError(location(name) +
+                         "cannot open: " + (error != 0 ? std::generic_category().message(error) : "unknown reason"));
     }
     return read_csv_points(file, name, limits);
 }

@@ -59,7 +59,7 @@ struct SlabRay {
 } // namespace
 
 RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
-    : triangles_(triangles.begin(), triangles.end()) {
+        : triangles_(triangles.begin(), triangles.end()) {
     const std::size_t n = triangles.size();
     if (n == 0) throw InputError("ray caster: the scene has no triangles");
     if (n >= no_triangle) throw InputError("ray caster: too many triangles (" + std::to_string(n) + ")");
@@ -165,9 +165,7 @@ RayHit RayBvh::traverse(const Ray& ray, TraversalCounters& counters) const {
     return traverse<AnyHit>(ray, counters, stack);
 }
 
-RayHit RayBvh::closest_hit(const Ray& ray, TraversalCounters& counters) const {
-    return traverse<false>(ray, counters);
-}
+RayHit RayBvh::closest_hit(const Ray& ray, TraversalCounters& counters) const { return traverse<false>(ray, counters); }
 
 bool RayBvh::any_hit(const Ray& ray, TraversalCounters& counters) const {
     return traverse<true>(ray, counters).found();

@@ -79,7 +79,8 @@ RenderResult render(const RayBvh& bvh, const RenderSettings& settings) {
         throw InputError("render: image size " + std::to_string(settings.width) + " x " +
                          std::to_string(settings.height) + " is over 2^28 pixels");
     if (settings.samples_per_pixel < 1)
-        throw InputError("render: samples per pixel " + std::to_string(settings.samples_per_pixel) + " must be at least 1");
+        throw InputError("render: samples per pixel " + std::to_string(settings.samples_per_pixel) +
+                         " must be at least 1");
     if (settings.tile_size < 1) throw InputError("render: tile size must be at least 1");
 
     RenderResult result;
@@ -112,9 +113,8 @@ RenderResult render(const RayBvh& bvh, const RenderSettings& settings) {
                         const std::uint64_t bits =
                             SplitMix64::mix(SplitMix64::increment * (pixel + 1) + std::uint64_t(s));
                         const float jx = SplitMix64::unit_float(bits), jy = SplitMix64::unit_float(bits << 24);
-                        const Ray ray{view.eye,
-                                      view.direction((float(x) + jx) / float(settings.width),
-                                                     (float(y) + jy) / float(settings.height))};
+                        const Ray ray{view.eye, view.direction((float(x) + jx) / float(settings.width),
+                                                               (float(y) + jy) / float(settings.height))};
                         const RayHit hit = bvh.closest_hit(ray, eye_counters[t]);
                         if (s == 0) result.primary_hits[pixel] = hit;
                         sum += shade(bvh, ray, hit, settings.light, offset, shadow_counters[t]);

@@ -18,8 +18,7 @@ double sah_cost(const ClusterTree& tree, std::span<const Box> elements) {
     if (tree.nodes.empty()) throw InputError("sah_cost: the tree is empty");
     if (tree.element_count() != elements.size() || tree.nodes.size() != 2 * elements.size() - 1)
         throw InputError("sah_cost: the tree has " + std::to_string(tree.nodes.size()) + " nodes, " +
-                         std::to_string(elements.size()) + " elements need " +
-                         std::to_string(2 * elements.size() - 1));
+                         std::to_string(elements.size()) + " elements need " + std::to_string(2 * elements.size() - 1));
     // Pass 1, post-order with an explicit stack: a node's box and smallest element are formed
     // once both children have theirs. Malformed trees are reported, never followed forever.
     std::vector<DBox> box(tree.nodes.size());

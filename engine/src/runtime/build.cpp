@@ -9,8 +9,8 @@
 #include <agglo/dissimilarity/ward.hpp>
 
 #include <algorithm>
-#include <span>
 #include <array>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -32,12 +32,13 @@ template <class Enum>
 Enum parse_choice(std::string_view what, std::string_view name, std::span<const std::string_view> names) {
     for (std::size_t i = 0; i < names.size(); ++i)
         if (names[i] == name) return static_cast<Enum>(i);
-    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + choice_list(names) + ")");
+    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + choice_list(names) +
+                     ")");
 }
 
 // Indexed by the enumerators: the one table of each kind of name.
 constexpr std::array<std::string_view, all_builders.size()> builder_table{"naive",    "heap",       "local",
-                                                                         "parallel", "binned-sah", "median"};
+                                                                          "parallel", "binned-sah", "median"};
 constexpr std::span<const std::string_view> agglomerative_names = std::span(builder_table).first(4);
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
@@ -47,11 +48,14 @@ constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 std::string builder_names(std::string_view separator, bool agglomerative_only) {
     const std::span<const std::string_view> names = agglomerative_only ? agglomerative_names : builder_table;
     std::string joined;
-    for (std::size_t i = 0; i < names.size(); ++i) joined += std::string(i == 0 ? "" : separator) + std::string(names[i]);
+    for (std::size_t i = 0; i < names.size(); ++i)
+        joined += std::string(i == 0 ? "" : separator) + std::string(names[i]);
     return joined;
 }
 
-BuilderKind parse_builder(std::string_view name) { return parse_choice<BuilderKind>("builder", name, agglomerative_names); }
+BuilderKind parse_builder(std::string_view name) {
+    return parse_choice<BuilderKind>("builder", name, agglomerative_names);
+}
 
 BuilderKind parse_bvh_builder(std::string_view name) {
     // The message names the agglomerative builders as parse_builder's does, then the divisive
@@ -75,8 +79,9 @@ ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const B
 
 ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats) {
     if (is_divisive(builder))
-        throw InputError("the " + std::string(name_of(builder)) +
-                         " builder is divisive and builds BVHs over boxes: cluster points with naive, heap, local or parallel");
+        throw InputError(
+            "the " + std::string(name_of(builder)) +
+            " builder is divisive and builds BVHs over boxes: cluster points with naive, heap, local or parallel");
     if (linkage == Linkage::centroid && (builder == BuilderKind::local || builder == BuilderKind::parallel))
         throw InputError("centroid linkage is not reducible: use --builder naive or heap");
     if (points.dimension == 0 || points.dimension > max_point_dimension)
@@ -95,8 +100,8 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
 std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree) {
     // linkage_height does not depend on the point type; any instantiation gives the mapping.
     using AnyPoint = std::array<double, 1>;
-    auto height_of = linkage == Linkage::ward ? &agglo::linkage_height<Ward<AnyPoint>>
-                                              : &agglo::linkage_height<Centroid<AnyPoint>>;
+    auto height_of =
+        linkage == Linkage::ward ? &agglo::linkage_height<Ward<AnyPoint>> : &agglo::linkage_height<Centroid<AnyPoint>>;
     std::vector<double> heights(tree.nodes.size(), 0.0);
     for (std::size_t i = 0; i < tree.nodes.size(); ++i)
         if (!tree.nodes[i].is_leaf()) heights[i] = height_of(tree.nodes[i].height);

@@ -65,7 +65,8 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             config.stats = stats;
             return BinnedSahBuilder::build(elements, config);
         } else {
-            throw InputError("the " + std::string(name_of(builder)) + " builder is divisive and only builds BVHs over boxes");
+            throw InputError("the " + std::string(name_of(builder)) +
+                             " builder is divisive and only builds BVHs over boxes");
         }
     }
     throw InputError("unknown builder kind " + std::to_string(static_cast<int>(builder)));

@@ -27,8 +27,8 @@ glm::vec3 uniform_vec3(SplitMix64& random, float low, float high) {
 /// Appends the two triangles of each cell of the parallelogram origin + s*edge_u + t*edge_v,
 /// s, t in [0, 1], cut into cells_u x cells_v cells. Vertices are computed from the integer cell
 /// index (not accumulated), so shared edges of neighbouring cells coincide exactly.
-void add_grid(std::vector<Triangle>& out, glm::vec3 origin, glm::vec3 edge_u, glm::vec3 edge_v,
-              int cells_u, int cells_v) {
+void add_grid(std::vector<Triangle>& out, glm::vec3 origin, glm::vec3 edge_u, glm::vec3 edge_v, int cells_u,
+              int cells_v) {
     auto vertex = [&](int i, int j) {
         return origin + edge_u * (float(i) / float(cells_u)) + edge_v * (float(j) / float(cells_v));
     };
@@ -155,9 +155,9 @@ Scene default_scene() {
     add_sphere(out, {5.5f, 0.5f, 4.5f}, 0.5f, 32, 48);
     add_sphere(out, {6.8f, 2.3f, 1.2f}, 0.3f, 24, 32);
 
-    add_box(out, {4.0f, 0.0f, 1.0f}, {5.2f, 0.9f, 2.2f}, 0.15f);      // crate
-    add_box(out, {0.5f, 0.0f, 4.2f}, {1.7f, 0.75f, 5.4f}, 0.15f);     // table top block
-    add_box(out, {3.0f, 0.0f, 5.6f}, {4.5f, 2.2f, 5.95f}, 0.15f);     // cupboard by the front wall
+    add_box(out, {4.0f, 0.0f, 1.0f}, {5.2f, 0.9f, 2.2f}, 0.15f);  // crate
+    add_box(out, {0.5f, 0.0f, 4.2f}, {1.7f, 0.75f, 5.4f}, 0.15f); // table top block
+    add_box(out, {3.0f, 0.0f, 5.6f}, {4.5f, 2.2f, 5.95f}, 0.15f); // cupboard by the front wall
     add_staircase(out, {5.6f, 0.0f, 0.2f}, {0.25f, 0.2f, 1.0f}, 9, 0.125f);
 
     SplitMix64 random(0x5eed'0f'ca11ull);
@@ -243,8 +243,7 @@ Scene make_scene(std::string_view spec) {
             throw scene_error(spec, "unexpected extra field '" + std::string(fields[2]) + "' (expected grid:N)");
         return grid_triangles(parse_count(spec, fields[1]));
     }
-    throw scene_error(spec, "unknown scene '" + std::string(kind) +
-                                "' (expected default, random:N[:SEED] or grid:N)");
+    throw scene_error(spec, "unknown scene '" + std::string(kind) + "' (expected default, random:N[:SEED] or grid:N)");
 }
 
 } // namespace agglo

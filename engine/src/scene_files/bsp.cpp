@@ -39,7 +39,9 @@ std::uint32_t read_u32(std::span<const std::uint8_t> bytes, std::size_t at) {
 std::int32_t read_i32(std::span<const std::uint8_t> bytes, std::size_t at) {
     return std::bit_cast<std::int32_t>(read_u32(bytes, at));
 }
-float read_f32(std::span<const std::uint8_t> bytes, std::size_t at) { return std::bit_cast<float>(read_u32(bytes, at)); }
+float read_f32(std::span<const std::uint8_t> bytes, std::size_t at) {
+    return std::bit_cast<float>(read_u32(bytes, at));
+}
 
 const char* lump_name(int lump) {
     switch (lump) {
@@ -88,10 +90,8 @@ public:
         scene.triangles.reserve(total);
         for (std::size_t f = 0; f < faces_.count; ++f) {
             const Face face = checked_face(f);
-            if (face.type == polygon || face.type == mesh)
-                add_meshvert_triangles(f, face, scene.triangles);
-            else if (face.type == patch)
-                add_patch_triangles(face, scene.triangles);
+            if (face.type == polygon || face.type == mesh) add_meshvert_triangles(f, face, scene.triangles);
+            else if (face.type == patch) add_patch_triangles(face, scene.triangles);
         }
         scene.viewpoint = player_start(lump(entity_lump, 1).bytes);
         return scene;
@@ -279,6 +279,8 @@ private:
 
 } // namespace
 
-Scene load_bsp(std::span<const std::uint8_t> bytes, std::string name) { return BspReader(bytes, std::move(name)).read(); }
+Scene load_bsp(std::span<const std::uint8_t> bytes, std::string name) {
+    return BspReader(bytes, std::move(name)).read();
+}
 
 } // namespace agglo

@@ -13,8 +13,8 @@ namespace agglo::scene_files {
 namespace {
 
 InputError cannot_open(const std::filesystem::path& path, int error) {
-    return InputError(path.string() + ": cannot open: " +
-                      (error != 0 ? std::generic_category().message(error) : "unknown reason"));
+    return InputError(path.string() +
+                      ": cannot open: " + (error != 0 ? std::generic_category().message(error) : "unknown reason"));
 }
 
 } // namespace

@@ -2,8 +2,8 @@
 // file checks what it returns (indices, finite coordinates, limits) and flattens the node
 // hierarchy into one triangle soup in world space.
 
-#include "file_bytes.hpp"
 #include "mesh_file.hpp"
+#include "file_bytes.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/io/scene_file.hpp>
@@ -52,13 +52,14 @@ Scene flatten(const aiScene& scene, const std::string& name) {
         for (unsigned k = 0; k < at.node->mNumMeshes; ++k) {
             const unsigned mesh = at.node->mMeshes[k];
             if (mesh >= scene.mNumMeshes || !scene.mMeshes[mesh])
-                throw InputError(name + ": node '" + at.node->mName.C_Str() + "' refers to mesh " + std::to_string(mesh) +
-                                 " of " + std::to_string(scene.mNumMeshes));
+                throw InputError(name + ": node '" + at.node->mName.C_Str() + "' refers to mesh " +
+                                 std::to_string(mesh) + " of " + std::to_string(scene.mNumMeshes));
             const aiMesh& m = *scene.mMeshes[mesh];
             if (!(m.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
             triangle_count += m.mNumFaces;
             if (triangle_count > max_scene_triangles)
-                throw InputError(name + ": more than the limit of " + std::to_string(max_scene_triangles) + " triangles");
+                throw InputError(name + ": more than the limit of " + std::to_string(max_scene_triangles) +
+                                 " triangles");
             instances.emplace_back(&m, at.world);
         }
         if (at.depth == max_node_depth && at.node->mNumChildren > 0)
@@ -80,8 +81,8 @@ Scene flatten(const aiScene& scene, const std::string& name) {
         for (unsigned v = 0; v < mesh.mNumVertices; ++v)
             for (int axis = 0; axis < 3; ++axis)
                 if (const float value = mesh.mVertices[v][unsigned(axis)]; !std::isfinite(value))
-                    throw InputError(name + ": " + mesh_name + ", vertex " + std::to_string(v) + ": " + axis_name(axis) +
-                                     " is " + (std::isnan(value) ? "NaN" : "infinite"));
+                    throw InputError(name + ": " + mesh_name + ", vertex " + std::to_string(v) + ": " +
+                                     axis_name(axis) + " is " + (std::isnan(value) ? "NaN" : "infinite"));
         auto position = [&](unsigned face, unsigned index) {
             if (index >= mesh.mNumVertices)
                 throw InputError(name + ": " + mesh_name + ", face " + std::to_string(face) + ": vertex index " +
@@ -118,7 +119,8 @@ void check_ply_header(std::span<const std::uint8_t> bytes, const std::string& na
     }
     if (end == std::string_view::npos) throw InputError(name + ": no 'end_header' line in the PLY header");
     for (std::size_t i = 0; i < end; ++i)
-        if (const unsigned char c = static_cast<unsigned char>(text[i]); (c < 0x20 || c > 0x7e) && c != '\n' && c != '\r' && c != '\t')
+        if (const unsigned char c = static_cast<unsigned char>(text[i]);
+            (c < 0x20 || c > 0x7e) && c != '\n' && c != '\r' && c != '\t')
             throw InputError(name + ": byte " + std::to_string(i) + " of the PLY header is not printable text");
 }
 
@@ -133,7 +135,8 @@ void check_glb_container(std::span<const std::uint8_t> bytes, const std::string&
     if (bytes.size() < 20 || std::memcmp(bytes.data(), "glTF", 4) != 0)
         throw InputError(name + ": not a binary glTF file: no 'glTF' header");
     const std::uint32_t version = u32(4), length = u32(8);
-    if (version != 1 && version != 2) throw InputError(name + ": binary glTF version " + std::to_string(version) + " is not 1 or 2");
+    if (version != 1 && version != 2)
+        throw InputError(name + ": binary glTF version " + std::to_string(version) + " is not 1 or 2");
     if (length != bytes.size())
         throw InputError(name + ": binary glTF header says " + std::to_string(length) + " bytes, the file has " +
                          std::to_string(bytes.size()));
@@ -143,7 +146,8 @@ void check_glb_container(std::span<const std::uint8_t> bytes, const std::string&
         return;
     }
     for (std::size_t at = 12, chunk = 0; at < bytes.size(); ++chunk) {
-        if (bytes.size() - at < 8) throw InputError(name + ": binary glTF chunk " + std::to_string(chunk) + ": truncated header");
+        if (bytes.size() - at < 8)
+            throw InputError(name + ": binary glTF chunk " + std::to_string(chunk) + ": truncated header");
         const std::uint64_t chunk_length = u32(at);
         if (chunk_length > bytes.size() - at - 8)
             throw InputError(name + ": binary glTF chunk " + std::to_string(chunk) + ": length " +
@@ -207,13 +211,15 @@ Scene load_mesh_bytes(std::span<const std::uint8_t> bytes, std::string_view exte
                          scene_files::mesh_extension_list + ")");
     if (bytes.empty()) throw InputError(name + ": empty file");
     if (extension == "off")
-        return scene_files::parse_off(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name);
+        return scene_files::parse_off(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                                      name);
     if (extension == "ply") scene_files::check_ply_header(bytes, name);
     if (extension == "glb") scene_files::check_glb_container(bytes, name);
     const std::string hint(extension);
     Assimp::Importer importer;
     scene_files::configure(importer, hint);
-    const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), scene_files::import_flags, hint.c_str());
+    const aiScene* scene =
+        importer.ReadFileFromMemory(bytes.data(), bytes.size(), scene_files::import_flags, hint.c_str());
     if (!scene) throw scene_files::import_error(name, importer, hint);
     return scene_files::flatten(*scene, name);
 }

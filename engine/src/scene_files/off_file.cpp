@@ -73,12 +73,11 @@ Scene parse_off(std::string_view text, const std::string& name) {
         const std::string prefix = keyword.substr(0, keyword.size() - 3);
         if (prefix != "" && prefix != "C" && prefix != "N" && prefix != "CN" && prefix != "ST" && prefix != "STC" &&
             prefix != "STN" && prefix != "STCN")
-            throw lines.error("'" + std::string(keyword) + "' is not a 3D OFF variant (OFF, COFF, NOFF, CNOFF, STOFF...)");
+            throw lines.error("'" + std::string(keyword) +
+                              "' is not a 3D OFF variant (OFF, COFF, NOFF, CNOFF, STOFF...)");
         if (words.size() > 1 && words[1] == "BINARY") throw lines.error("binary OFF is not supported");
-        if (words.size() > 1)
-            words.erase(words.begin());
-        else if (!lines.next(words))
-            throw lines.end_error("the file ends before the counts line");
+        if (words.size() > 1) words.erase(words.begin());
+        else if (!lines.next(words)) throw lines.end_error("the file ends before the counts line");
     }
     std::size_t vertex_count = 0, face_count = 0;
     if (words.size() < 2 || !parse_number(words[0], vertex_count) || !parse_number(words[1], face_count))
@@ -116,10 +115,12 @@ Scene parse_off(std::string_view text, const std::string& name) {
         std::size_t corners = 0;
         if (!parse_number(words[0], corners))
             throw lines.error("face " + std::to_string(f) + ": '" + std::string(words[0]) + "' is not a vertex count");
-        if (corners < 3) throw lines.error("face " + std::to_string(f) + ": " + std::to_string(corners) + " vertices, at least 3 expected");
+        if (corners < 3)
+            throw lines.error("face " + std::to_string(f) + ": " + std::to_string(corners) +
+                              " vertices, at least 3 expected");
         if (words.size() - 1 < corners)
-            throw lines.error("face " + std::to_string(f) + ": " + std::to_string(corners) + " vertex indices expected, " +
-                              std::to_string(words.size() - 1) + " found");
+            throw lines.error("face " + std::to_string(f) + ": " + std::to_string(corners) +
+                              " vertex indices expected, " + std::to_string(words.size() - 1) + " found");
         if (scene.triangles.size() + (corners - 2) > max_scene_triangles)
             throw lines.error("more than the limit of " + std::to_string(max_scene_triangles) + " triangles");
         auto corner = [&](std::size_t k) {

@@ -105,8 +105,7 @@ std::vector<std::uint8_t> read_entry(zip_t* archive, std::string_view map_path, 
         const std::size_t at = bytes.size();
         bytes.resize(at + chunk);
         const zip_int64_t got = zip_fread(entry.get(), bytes.data() + at, chunk);
-        if (got < 0)
-            throw InputError(name + ": entry '" + wanted + "': damaged: " + zip_file_strerror(entry.get()));
+        if (got < 0) throw InputError(name + ": entry '" + wanted + "': damaged: " + zip_file_strerror(entry.get()));
         bytes.resize(at + std::size_t(got));
         if (got == 0) break;
         if (bytes.size() > stat.size)

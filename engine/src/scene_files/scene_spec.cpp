@@ -72,7 +72,8 @@ Scene load_scene(std::string_view spec) {
     if (const std::size_t pack = lowered.find(".pk3:"); pack != std::string::npos) {
         const std::filesystem::path pk3(std::string(spec.substr(0, pack + 4)));
         const std::string_view map = spec.substr(pack + 5);
-        if (map.empty()) throw InputError("scene '" + std::string(spec) + "': missing map after ':' (e.g. maps/NAME.bsp)");
+        if (map.empty())
+            throw InputError("scene '" + std::string(spec) + "': missing map after ':' (e.g. maps/NAME.bsp)");
         return load_bsp(read_pk3_map(pk3, map), std::string(spec));
     }
     if (spec.find_first_of("./") != std::string_view::npos) return load_scene_file(std::filesystem::path(spec));

@@ -20,11 +20,11 @@ namespace agglo {
 /// Settings of ParallelLocallyOrderedBuilder: those of the sequential builders (`index` is the
 /// tuning of every part's k-d tree) and the parallel ones.
 struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
-    std::size_t parts_per_thread = 1;    ///< spatial parts per arena thread: load balance against border work
-    std::size_t parts = 0;               ///< fixed part count (tests); 0: 1 on one thread, else parts_per_thread x threads
+    std::size_t parts_per_thread = 1; ///< spatial parts per arena thread: load balance against border work
+    std::size_t parts = 0;            ///< fixed part count (tests); 0: 1 on one thread, else parts_per_thread x threads
     std::size_t min_part_clusters = 2048; ///< a phase has at most clusters / this many parts (so one below twice it)
-    double min_phase_progress = 0.25;    ///< a phase that merges under this share of its clusters halves the part count
-    std::uint64_t perturb_seed = 0;      ///< test hook: non-zero sleeps/yields randomly in every task
+    double min_phase_progress = 0.25; ///< a phase that merges under this share of its clusters halves the part count
+    std::uint64_t perturb_seed = 0;   ///< test hook: non-zero sleeps/yields randomly in every task
 };
 
 /// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008,
@@ -53,7 +53,8 @@ struct ParallelLocallyOrderedBuilder {
         std::size_t active = n;
         std::mutex stats_mutex;
         for (std::uint64_t phase_index = 1; active > 1; ++phase_index) {
-            const std::size_t most = std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
+            const std::size_t most =
+                std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
             part_count = std::min(part_count, most);
             const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
             std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
@@ -62,17 +63,18 @@ struct ParallelLocallyOrderedBuilder {
             // stopped then keep every merge they made, which were all exact.
             std::atomic<std::size_t> running{parts.size()};
             std::atomic<bool> stop{false};
-            parallel::for_chunks(0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
-                for (std::size_t p = b; p < e; ++p) {
-                    BuildStats local;
-                    if (run_chains(phase, parts, p, stop, &local) && running.fetch_sub(1) - 1 < threads)
-                        stop.store(true, std::memory_order_relaxed);
-                    if (config.stats) {
-                        std::lock_guard lock(stats_mutex);
-                        *config.stats += local;
+            parallel::for_chunks(
+                0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+                    for (std::size_t p = b; p < e; ++p) {
+                        BuildStats local;
+                        if (run_chains(phase, parts, p, stop, &local) && running.fetch_sub(1) - 1 < threads)
+                            stop.store(true, std::memory_order_relaxed);
+                        if (config.stats) {
+                            std::lock_guard lock(stats_mutex);
+                            *config.stats += local;
+                        }
                     }
-                }
-            });
+                });
             const std::size_t before = active;
             active = gather(phase, parts, schedule);
             if (config.stats) ++config.stats->phases;
@@ -125,19 +127,23 @@ private:
     /// the widest key axis, ties by smallest element (a function of the clusters only); returns
     /// where each run starts, and the end.
     template <class D>
-    static std::vector<std::size_t> median_cuts(Phase<D>& phase, std::size_t count, const parallel::Schedule& schedule) {
+    static std::vector<std::size_t> median_cuts(Phase<D>& phase, std::size_t count,
+                                                const parallel::Schedule& schedule) {
         std::vector<std::uint32_t>& order = phase.order;
         std::vector<std::size_t> bounds(count + 1);
         bounds[count] = order.size();
-        auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first, std::size_t parts) -> void {
+        auto split = [&](auto&& self, std::size_t begin, std::size_t end, std::size_t first,
+                         std::size_t parts) -> void {
             bounds[first] = begin;
             if (parts == 1) return;
             const std::size_t axis = parallel::reduce(
-                begin, end, schedule, KeyRange<D>{},
-                [&](std::size_t first, std::size_t last, KeyRange<D>& range) {
-                    for (std::size_t i = first; i < last; ++i) range.add(phase.entry(order[i]).summary);
-                },
-                [](KeyRange<D>& total, const KeyRange<D>& range) { total.join(range); }).widest_axis();
+                                         begin, end, schedule, KeyRange<D>{},
+                                         [&](std::size_t first, std::size_t last, KeyRange<D>& range) {
+                                             for (std::size_t i = first; i < last; ++i)
+                                                 range.add(phase.entry(order[i]).summary);
+                                         },
+                                         [](KeyRange<D>& total, const KeyRange<D>& range) { total.join(range); })
+                                         .widest_axis();
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
             // The median by key, ties by smallest element, in place on `order` (a flat copy of
@@ -173,14 +179,16 @@ private:
         std::size_t scratch = phase.made;
         for (std::size_t p = 0; p < count; ++p) {
             const auto size = static_cast<std::uint32_t>(bounds[p + 1] - bounds[p]);
-            parts.push_back({KdTree<D>(2 * std::size_t(size) - 1, config.index), {}, {}, {}, bounds[p], size, 0, scratch});
+            parts.push_back(
+                {KdTree<D>(2 * std::size_t(size) - 1, config.index), {}, {}, {}, bounds[p], size, 0, scratch});
             scratch += size - 1;
         }
         parallel::for_chunks(0, count, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
             for (std::size_t p = b; p < e; ++p) {
                 Part<D>& part = parts[p];
                 std::vector<Entry> local(part.size);
-                part.source_of.assign(order.begin() + std::ptrdiff_t(part.begin), order.begin() + std::ptrdiff_t(part.begin + part.size));
+                part.source_of.assign(order.begin() + std::ptrdiff_t(part.begin),
+                                      order.begin() + std::ptrdiff_t(part.begin + part.size));
                 for (std::uint32_t i = 0; i < part.size; ++i) {
                     local[i] = phase.entry(part.source_of[i]);
                     local[i].id = i;
@@ -216,7 +224,8 @@ private:
                 const std::size_t begin = parts[q].begin;
                 auto beats = [&](std::uint32_t k) {
                     const auto frozen = phase.entry(phase.order[begin + k]);
-                    return Candidate<typename D::Scalar>{D::distance(summary, frozen.summary), frozen.min_element}.better_than(best);
+                    return Candidate<typename D::Scalar>{D::distance(summary, frozen.summary), frozen.min_element}
+                        .better_than(best);
                 };
                 if (parts[q].frozen.may_hold_better(summary, best, beats)) return true;
             }
@@ -225,15 +234,16 @@ private:
         std::uint32_t merges = 0; // counted here, stored once: the other parts read this Part
         const bool finished = detail::follow_chains(
             part.index, part.starts, size,
-            detail::ChainHooks{[&] { return !alone && stop.load(std::memory_order_relaxed); },
-                               [&](const Entry& entry, const Candidate<typename D::Scalar>& best) {
-                                   return alone || !beatable(entry.summary, best);
-                               },
-                               [&](std::uint32_t merged, const Entry& partner, const Entry& entry, typename D::Scalar d) {
-                                   phase.merges[part.scratch + (merged - size)] = {partner.id, entry.id, static_cast<double>(d)};
-                                   ++merges;
-                                   return detail::MergeState<D>::joined(partner, entry, merged);
-                               }},
+            detail::ChainHooks{
+                [&] { return !alone && stop.load(std::memory_order_relaxed); },
+                [&](const Entry& entry, const Candidate<typename D::Scalar>& best) {
+                    return alone || !beatable(entry.summary, best);
+                },
+                [&](std::uint32_t merged, const Entry& partner, const Entry& entry, typename D::Scalar d) {
+                    phase.merges[part.scratch + (merged - size)] = {partner.id, entry.id, static_cast<double>(d)};
+                    ++merges;
+                    return detail::MergeState<D>::joined(partner, entry, merged);
+                }},
             stats);
         part.merges = merges;
         return finished;
@@ -267,15 +277,16 @@ private:
             }
         phase.made = next;
         std::vector<typename KdTree<D>::Entry> left(first_left.back());
-        parallel::for_chunks(0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
-            for (std::size_t p = b; p < e; ++p) {
-                std::size_t out = first_left[p];
-                parts[p].index.for_each([&](const auto& entry) {
-                    left[out++] = {entry.summary, global(p, entry.id), entry.min_element};
-                });
-                parts[p] = Part<D>{KdTree<D>(0), {}, {}, {}, 0, 0, 0, 0}; // memory back before the next cut
-            }
-        });
+        parallel::for_chunks(
+            0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+                for (std::size_t p = b; p < e; ++p) {
+                    std::size_t out = first_left[p];
+                    parts[p].index.for_each([&](const auto& entry) {
+                        left[out++] = {entry.summary, global(p, entry.id), entry.min_element};
+                    });
+                    parts[p] = Part<D>{KdTree<D>(0), {}, {}, {}, 0, 0, 0, 0}; // memory back before the next cut
+                }
+            });
         phase.entries = std::move(left);
         phase.order = std::vector<std::uint32_t>();
         return phase.entries.size();

@@ -90,8 +90,8 @@ void validate_box(const BasicBox<T>& box, std::size_t index) {
                                            (std::isnan(box.upper[k]) ? "NaN" : "infinite"));
         if (box.lower[k] > box.upper[k])
             throw element_error(index, std::string("inverted box: lower.") + axis_name[k] + " = " +
-                                           std::to_string(box.lower[k]) + " > upper." +
-                                           axis_name[k] + " = " + std::to_string(box.upper[k]));
+                                           std::to_string(box.lower[k]) + " > upper." + axis_name[k] + " = " +
+                                           std::to_string(box.upper[k]));
     }
 }
 

@@ -50,8 +50,7 @@ struct Validation {
 /// leaves and the others internal, every non-root node has exactly one parent, the root reaches
 /// every node, every height is finite and non-negative, and, when `monotone_heights`, no
 /// parent is lower than a child (true for non-decreasing and reducible dissimilarities).
-[[nodiscard]] Validation validate(const ClusterTree& tree, std::size_t element_count,
-                                  bool monotone_heights = true);
+[[nodiscard]] Validation validate(const ClusterTree& tree, std::size_t element_count, bool monotone_heights = true);
 
 /// Canonical form of the topology: a pre-order walk in which each internal node lists first
 /// the child holding the smaller element index; leaves appear as their element index,
@@ -84,8 +83,7 @@ struct LinkageRow {
 /// greedy merge order, i.e. by (height, smallest element index of either side, of the other),
 /// children always before parents; id1 < id2. `heights`, when not empty, replaces each internal
 /// node's height (indexed by node) -- used to map an internal dissimilarity to SciPy's scale.
-[[nodiscard]] std::vector<LinkageRow> to_linkage(const ClusterTree& tree,
-                                                 std::span<const double> heights = {});
+[[nodiscard]] std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const double> heights = {});
 
 /// Smallest element index below each node (indexed by node). O(N).
 [[nodiscard]] std::vector<NodeIndex> smallest_elements(const ClusterTree& tree);

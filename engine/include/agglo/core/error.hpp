@@ -30,8 +30,7 @@ inline constexpr std::size_t max_elements = std::size_t(1) << 31;
 /// every builder.
 inline void check_element_count(std::size_t n) {
     if (n == 0) throw InputError("empty input: N = 0, at least one element is needed");
-    if (n > max_elements)
-        throw InputError("too many elements: " + std::to_string(n) + " (at most 2^31 are supported)");
+    if (n > max_elements) throw InputError("too many elements: " + std::to_string(n) + " (at most 2^31 are supported)");
 }
 
 /// "element 17: lower.y is NaN" -- the single format every policy uses for bad elements.

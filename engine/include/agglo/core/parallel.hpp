@@ -29,7 +29,7 @@ namespace agglo::parallel {
 /// pseudo-random 0-50 microseconds, so the determinism tests can run the same input under many
 /// different interleavings.
 struct Schedule {
-    std::size_t grain = 1024;      ///< elements per chunk handed to one task
+    std::size_t grain = 1024;       ///< elements per chunk handed to one task
     std::uint64_t perturb_seed = 0; ///< 0: no perturbation; otherwise the seed of the sleeps
 };
 

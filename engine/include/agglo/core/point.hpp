@@ -3,10 +3,10 @@
 
 #include <agglo/core/error.hpp>
 
-#include <glm/vector_relational.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
+#include <glm/vector_relational.hpp>
 
 #include <algorithm>
 #include <array>
@@ -36,7 +36,7 @@ struct PointTraits<std::array<T, D>> {
 template <class P>
 concept PointType = requires(const P& p) {
     PointTraits<P>::dimension;
-    { p[0] };
+    {p[0]};
 };
 
 /// Squared Euclidean distance, summed over the axes in order (one evaluation order for a metric
@@ -81,8 +81,8 @@ void validate_point(const P& point, std::size_t index) {
     for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
         const auto v = point[static_cast<decltype(0)>(k)];
         if (!std::isfinite(v))
-            throw element_error(index, "coordinate " + std::to_string(k) + " is " +
-                                           (std::isnan(v) ? "NaN" : "infinite"));
+            throw element_error(index,
+                                "coordinate " + std::to_string(k) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
     }
 }
 

@@ -45,7 +45,7 @@ concept Dissimilarity = requires(const typename D::Element& e, const typename D:
 /// Dissimilarities for which merging any mutual best pair at once yields the greedy tree
 /// (locally-ordered and NN-chain builders). Non-decreasing implies reducible.
 template <class D>
-concept ReducibleDissimilarity = Dissimilarity<D> && (D::reducible || D::non_decreasing);
+concept ReducibleDissimilarity = Dissimilarity<D> &&(D::reducible || D::non_decreasing);
 
 /// Maps a stored height to the scale a user expects (SciPy's for the point linkages). Policies
 /// may define `static double linkage_height(Scalar)`; otherwise the height is d itself.
@@ -53,8 +53,7 @@ template <class D>
 double linkage_height(double d) {
     if constexpr (requires { D::linkage_height(typename D::Scalar{}); })
         return D::linkage_height(static_cast<typename D::Scalar>(d));
-    else
-        return d;
+    else return d;
 }
 
 } // namespace agglo

@@ -28,8 +28,7 @@ struct Hull {
 /// computed in floating point whatever their rounding -- so searches are exhaustive: exact,
 /// O(n) per query, meant for small sets. Thread-safe (no shared state).
 template <PointType P>
-    requires(PointTraits<P>::dimension == 3)
-struct ConvexHullVolume {
+requires(PointTraits<P>::dimension == 3) struct ConvexHullVolume {
     using Element = P;
     using Summary = Hull;
     using Scalar = double;
@@ -40,9 +39,7 @@ struct ConvexHullVolume {
 
     /// |coordinate| <= 2^300 keeps every orientation determinant (products of three coordinate
     /// differences, at most 2^903 each) and hence every volume finite.
-    static void validate(const Element& point, std::size_t index) {
-        validate_point(point, index, 300, "hull volume");
-    }
+    static void validate(const Element& point, std::size_t index) { validate_point(point, index, 300, "hull volume"); }
     static Summary leaf(const Element& p) {
         return {{glm::dvec3(without_negative_zero(double(p[0])), without_negative_zero(double(p[1])),
                             without_negative_zero(double(p[2])))},

@@ -40,7 +40,9 @@ struct BinnedSahBuilder {
     [[nodiscard]] static ClusterTree build(std::span<const Box> boxes, const Config& config = {}) {
         const std::size_t grain = config.grain == 0 ? 1 : config.grain;
         detail::TopDownState state(boxes, grain);
-        auto split = [&state, grain](std::size_t begin, std::size_t end) { return split_range(state, begin, end, grain); };
+        auto split = [&state, grain](std::size_t begin, std::size_t end) {
+            return split_range(state, begin, end, grain);
+        };
         ClusterTree tree = detail::build_top_down(state, grain, split);
         if (config.stats) config.stats->merges += boxes.size() - 1;
         return tree;
@@ -111,8 +113,8 @@ private:
             left_box = box_union(left_box, bins[b].box);
             left_total += bins[b].count;
             if (left_total == 0 || right_count[b + 1] == 0) continue;
-            const double cost = surface_area(left_box) * double(left_total) +
-                                right_area[b + 1] * double(right_count[b + 1]);
+            const double cost =
+                surface_area(left_box) * double(left_total) + right_area[b + 1] * double(right_count[b + 1]);
             if (cost < best_cost) {
                 best_cost = cost;
                 best_plane = b;

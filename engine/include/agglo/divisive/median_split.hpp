@@ -40,8 +40,8 @@ struct MedianSplitBuilder {
             const std::size_t middle = begin + (end - begin) / 2;
             const auto first = state.order.begin() + std::ptrdiff_t(begin);
             // A strict total order, so the set on each side is unique whatever the range's order.
-            std::nth_element(first, state.order.begin() + std::ptrdiff_t(middle), state.order.begin() + std::ptrdiff_t(end),
-                             [&](std::uint32_t a, std::uint32_t b) {
+            std::nth_element(first, state.order.begin() + std::ptrdiff_t(middle),
+                             state.order.begin() + std::ptrdiff_t(end), [&](std::uint32_t a, std::uint32_t b) {
                                  const float ca = state.centroids[a][axis], cb = state.centroids[b][axis];
                                  return ca < cb || (ca == cb && a < b);
                              });

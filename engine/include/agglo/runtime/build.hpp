@@ -24,8 +24,8 @@ namespace agglo {
 enum class BuilderKind { naive, heap, local, parallel, binned_sah, median };
 
 /// Every builder, agglomerative first: the order the apps list and run them in.
-inline constexpr std::array<BuilderKind, 6> all_builders{BuilderKind::naive,    BuilderKind::heap,
-                                                         BuilderKind::local,    BuilderKind::parallel,
+inline constexpr std::array<BuilderKind, 6> all_builders{BuilderKind::naive,      BuilderKind::heap,
+                                                         BuilderKind::local,      BuilderKind::parallel,
                                                          BuilderKind::binned_sah, BuilderKind::median};
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and

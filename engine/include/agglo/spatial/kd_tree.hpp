@@ -87,8 +87,7 @@ public:
     };
 
     /// `capacity`: one more than the largest cluster id that will ever be inserted.
-    explicit KdTree(std::size_t capacity, KdTreeConfig config = {})
-        : config_(config), leaf_of_(capacity, no_leaf) {
+    explicit KdTree(std::size_t capacity, KdTreeConfig config = {}) : config_(config), leaf_of_(capacity, no_leaf) {
         if (config_.leaf_size == 0) throw InputError("KdTreeConfig::leaf_size must be at least 1");
     }
 
@@ -151,8 +150,7 @@ public:
         leaf_of_[id] = no_leaf;
         --live_;
         refit_leaf(leaf.node);
-        for (std::uint32_t n = nodes_[leaf.node].parent; n != no_node_index; n = nodes_[n].parent)
-            refit_internal(n);
+        for (std::uint32_t n = nodes_[leaf.node].parent; n != no_node_index; n = nodes_[n].parent) refit_internal(n);
         if (live_ > 0 && double(live_) < config_.rebuild_fraction * double(built_size_)) {
             if (stats) ++stats->rebuilds;
             rebuild();
@@ -236,7 +234,7 @@ private:
     /// Nodes are stored in pre-order: an internal node's left child is the next node.
     struct Node {
         NodeBound bound{};
-        Key split{};                           ///< keys below go left
+        Key split{}; ///< keys below go left
         std::uint32_t min_element = 0;
         std::uint32_t live = 0;
         std::uint32_t parent = no_node_index;
@@ -245,11 +243,11 @@ private:
         bool is_leaf = false;
     };
     struct Leaf {
-        std::uint32_t begin = 0;      ///< first pool slot owned
-        std::uint32_t count = 0;      ///< live entries in pool_[begin, begin + count)
-        std::uint32_t capacity = 0;   ///< pool slots owned
+        std::uint32_t begin = 0;    ///< first pool slot owned
+        std::uint32_t count = 0;    ///< live entries in pool_[begin, begin + count)
+        std::uint32_t capacity = 0; ///< pool slots owned
         std::uint32_t node = 0;
-        std::vector<Entry> overflow;  ///< inserted entries beyond the owned slots
+        std::vector<Entry> overflow; ///< inserted entries beyond the owned slots
     };
 
     [[nodiscard]] std::span<const Entry> pooled(const Leaf& leaf) const {
@@ -276,7 +274,8 @@ private:
             return;
         }
         auto it = std::find_if(leaf.overflow.begin(), leaf.overflow.end(), [id](const Entry& e) { return e.id == id; });
-        if (it == leaf.overflow.end()) throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+        if (it == leaf.overflow.end())
+            throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
         *it = leaf.overflow.back();
         leaf.overflow.pop_back();
     }
@@ -344,7 +343,8 @@ private:
             std::size_t next_small = 0, next_large = 0;
             auto split = [&](std::size_t size, std::size_t count) {
                 if (count == 0 || size <= config_.leaf_size) return;
-                for (std::size_t child : {size / 2, size - size / 2}) (child == half ? next_small : next_large) += count;
+                for (std::size_t child : {size / 2, size - size / 2})
+                    (child == half ? next_small : next_large) += count;
             };
             split(small, count_small);
             split(small + 1, count_large);
@@ -391,7 +391,8 @@ private:
         const std::size_t left_nodes = subtree_nodes(mid - at.begin);
         node.leaf_or_right = static_cast<std::uint32_t>(at.node + 1 + left_nodes);
         const Placement left{at.begin, mid, at.node + 1, at.leaf, at.node};
-        const Placement right{mid, at.end, node.leaf_or_right, static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
+        const Placement right{mid, at.end, node.leaf_or_right,
+                              static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
         if (schedule && count > parallel_build_cutoff)
             parallel::invoke([&] { build_node(left, schedule); }, [&] { build_node(right, schedule); });
         else {

@@ -19,7 +19,8 @@ namespace agglo::detail {
 /// their heights (CONTRIBUTING.md, "Why the arrays cannot depend on the schedule", which also
 /// says why each node is ranked by the largest key in its subtree). O(N log N), the sort
 /// parallel in the caller's task arena.
-inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> merges, const parallel::Schedule& schedule) {
+inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> merges,
+                                        const parallel::Schedule& schedule) {
     ClusterTree tree;
     if (n < 2) {
         tree.nodes.resize(n);
@@ -44,7 +45,8 @@ inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> 
         for (NodeIndex child : {node.left, node.right}) {
             if (child < n) continue;
             const Rank& c = rank[child - n];
-            if (std::tie(r.height, r.lo, r.hi) < std::tie(c.height, c.lo, c.hi)) std::tie(r.height, r.lo, r.hi) = std::tie(c.height, c.lo, c.hi);
+            if (std::tie(r.height, r.lo, r.hi) < std::tie(c.height, c.lo, c.hi))
+                std::tie(r.height, r.lo, r.hi) = std::tie(c.height, c.lo, c.hi);
         }
         rank[k] = r;
     }

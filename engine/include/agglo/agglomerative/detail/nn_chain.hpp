@@ -48,7 +48,8 @@ bool follow_chains(KdTree<D>& index, std::span<const std::uint32_t> starts, std:
         if (hooks.stopped()) return false;
         if (chain.empty()) {
             while (next_start < starts.size() && !available(starts[next_start])) ++next_start;
-            while (next_start == starts.size() && merged_cursor < next_merged && !available(merged_cursor)) ++merged_cursor;
+            while (next_start == starts.size() && merged_cursor < next_merged && !available(merged_cursor))
+                ++merged_cursor;
             if (next_start < starts.size()) chain.push_back(starts[next_start]);
             else if (merged_cursor < next_merged) chain.push_back(merged_cursor);
             else return true;
