@@ -12,8 +12,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace agglo::test {
 
@@ -35,14 +37,27 @@ ClusterTree parallel_build(std::span<const typename D::Element> elements, int th
     return tree;
 }
 
+/// True when AGGLO_TEST_QUICK is set to anything but 0 (tests/sanitize.sh sets it): the
+/// small-case loops then run a quarter of their cases, the same code paths at a sanitizer's
+/// 10-20x cost.
+inline bool quick_run() {
+    static const bool quick = [] {
+        const char* value = std::getenv("AGGLO_TEST_QUICK");
+        return value != nullptr && std::string_view(value) != "0";
+    }();
+    return quick;
+}
+
 /// Calls check(elements) on `cases` seeded element sets of D, of sizes 2..max_n, the set kinds
-/// in turn; kind, size and seed are captured in failure messages, so a failure replays.
+/// in turn; kind, size and seed are captured in failure messages, so a failure replays. In a
+/// quick_run(), one block of four cases (every kind once) in four: a subset of the same cases.
 template <class D, class Check>
 void for_each_small_case(int cases, std::size_t max_n, std::uint64_t seed_base, Check&& check) {
     Rng sizes(seed_base);
     for (int c = 0; c < cases; ++c) {
         const SetKind kind = all_set_kinds[std::size_t(c) % all_set_kinds.size()];
         const std::size_t n = 2 + sizes.below(max_n - 1);
+        if (quick_run() && (c / 4) % 4 != 0) continue;
         const std::uint64_t seed = seed_base * 1000 + std::uint64_t(c);
         const auto elements = make_set<D>(kind, n, seed);
         const std::string kind_name = name(kind);

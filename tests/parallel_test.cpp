@@ -16,6 +16,7 @@
 #include <tbb/task_arena.h>
 
 #include <bit>
+#include <span>
 #include <string>
 #include <tuple>
 
@@ -26,6 +27,9 @@ namespace {
 
 using P3 = std::array<double, 3>;
 constexpr int thread_counts[] = {1, 2, 3, 4, 8, 16};
+// At 10^6 each build takes seconds: the thread counts that change the parts (2, 4 and an
+// oversubscribed 16) after the 1-thread reference, which the heap tree checks.
+constexpr int large_thread_counts[] = {2, 4, 16};
 
 using test::parallel_build;
 
@@ -59,12 +63,12 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
 }
 
 template <class D>
-void check_large_against_heap(SetKind kind, std::size_t n, std::uint64_t seed) {
+void check_large_against_heap(SetKind kind, std::size_t n, std::uint64_t seed, std::span<const int> threads_to_check) {
     const auto elements = test::make_set<D>(kind, n, seed);
     const ClusterTree heap = HeapBuilder::build<D>(elements);
     const ClusterTree reference = parallel_build<D>(elements, 1);
     CHECK(identical(reference, heap));
-    for (int threads : thread_counts) {
+    for (int threads : threads_to_check) {
         CAPTURE(threads);
         CHECK(bitwise_equal(parallel_build<D>(elements, threads), reference));
     }
@@ -95,25 +99,29 @@ TEST_CASE("parallel: 20 perturbed schedules x 6 thread counts give byte-identica
 }
 
 TEST_CASE("parallel: identical to heap greedy on 10^5 elements at 1-16 threads") {
-    SUBCASE("surface area, random") { check_large_against_heap<SurfaceArea<>>(SetKind::random, 100000, 51); }
-    SUBCASE("volume, integer grid") { check_large_against_heap<Volume<>>(SetKind::integer_grid, 30000, 52); }
-    SUBCASE("ward, random") { check_large_against_heap<Ward<P3>>(SetKind::random, 100000, 53); }
-    SUBCASE("ward, duplicates") { check_large_against_heap<Ward<P3>>(SetKind::duplicates, 30000, 54); }
+    SUBCASE("surface area, random") {
+        check_large_against_heap<SurfaceArea<>>(SetKind::random, 100000, 51, thread_counts);
+    }
+    SUBCASE("volume, integer grid") {
+        check_large_against_heap<Volume<>>(SetKind::integer_grid, 30000, 52, thread_counts);
+    }
+    SUBCASE("ward, random") { check_large_against_heap<Ward<P3>>(SetKind::random, 100000, 53, thread_counts); }
+    SUBCASE("ward, duplicates") { check_large_against_heap<Ward<P3>>(SetKind::duplicates, 30000, 54, thread_counts); }
 }
 
-TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1-16 threads [large]") {
-    check_large_against_heap<SurfaceArea<>>(SetKind::random, 1000000, 61);
+TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1, 2, 4 and 16 threads [large]") {
+    check_large_against_heap<SurfaceArea<>>(SetKind::random, 1000000, 61, large_thread_counts);
 }
 
 // Duplicates, not the integer grid: at 10^6 the grid is 5832 distinct boxes, each about 170
 // times, and every k-d query ties with a share of the set that grows with N (STABILITY.md,
 // finding 6).
-TEST_CASE("parallel: identical to heap greedy on 10^6 duplicated boxes by volume at 1-16 threads [large]") {
-    check_large_against_heap<Volume<>>(SetKind::duplicates, 1000000, 62);
+TEST_CASE("parallel: identical to heap greedy on 10^6 duplicated boxes by volume at 1, 2, 4 and 16 threads [large]") {
+    check_large_against_heap<Volume<>>(SetKind::duplicates, 1000000, 62, large_thread_counts);
 }
 
-TEST_CASE("parallel: identical to heap greedy on 10^6 points by Ward at 1-16 threads [large]") {
-    check_large_against_heap<Ward<P3>>(SetKind::random, 1000000, 63);
+TEST_CASE("parallel: identical to heap greedy on 10^6 points by Ward at 1, 2, 4 and 16 threads [large]") {
+    check_large_against_heap<Ward<P3>>(SetKind::random, 1000000, 63, large_thread_counts);
 }
 
 TEST_CASE("parallel: honours tbb::global_control and reports work") {

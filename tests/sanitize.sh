@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Builds the library and its unit tests with AddressSanitizer and UndefinedBehaviorSanitizer in
 # build-asan/ and runs them; any report fails the run (-fno-sanitize-recover=all). The 10^5 and
-# 10^6-element cases are left out: the same code paths run in the smaller cases, 20x slower here.
+# 10^6-element cases are left out, and the seeded small-case loops run a quarter of their cases
+# (AGGLO_TEST_QUICK): the same code paths run, 10-20x slower here.
 #
 # Compiler and flags: clang++ at -O1 with line tables only. The sanitizers need no more for
 # exact reports (file:line stacks), and the template-heavy test files compile about 3x faster
 # than with g++ -O2 -g (the whole build: about 9 minutes instead of 26 on 2 cores), which keeps
 # CI under 30 minutes. It is also a second compiler over the whole code with -Werror, as the
 # race check (tests/race/run.sh) and the fuzz targets are. AGGLO_ASAN_CXX=g++ uses GCC instead.
-# Usage: bash tests/sanitize.sh [ctest -R regex]
+# Usage: [AGGLO_TEST_QUICK=0] bash tests/sanitize.sh [ctest -R regex]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup
@@ -21,4 +22,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER=
   -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# A quarter of the seeded small cases (tests/builders.hpp, quick_run): every builder, policy and
+# set kind still runs. AGGLO_TEST_QUICK=0 bash tests/sanitize.sh runs them all.
+export AGGLO_TEST_QUICK=${AGGLO_TEST_QUICK:-1}
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]"

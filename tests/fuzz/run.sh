@@ -25,13 +25,17 @@ declare -A sources=([csv]="engine/src/io/csv_points.cpp engine/src/core/cluster_
 # The scene loaders link assimp and libzip (uninstrumented: assimp leaks on malformed ASCII STL,
 # its own bug, suppressed below).
 declare -A libraries=([csv]="-ltbb" [engine]="-ltbb" [bsp]="-lassimp -lzip -ltbb" [scene_file]="-lassimp -lzip -ltbb")
+# The targets compile at once, one clang job each (they share no objects).
+pids=()
 for target in "${targets[@]}"; do
   binary=build-fuzz/fuzz_$target
   if [ ! -x $binary ] || [ -n "$(find tests/fuzz tests/stability engine -newer $binary -name '*.[ch]pp' | head -1)" ]; then
     echo "+ clang++-14 -fsanitize=fuzzer,address,undefined tests/fuzz/fuzz_$target.cpp ${sources[$target]}"
-    clang++-14 "${flags[@]}" tests/fuzz/fuzz_$target.cpp ${sources[$target]} ${libraries[$target]} -o $binary
+    clang++-14 "${flags[@]}" tests/fuzz/fuzz_$target.cpp ${sources[$target]} ${libraries[$target]} -o $binary &
+    pids+=($!)
   fi
 done
+for pid in "${pids[@]}"; do wait "$pid"; done
 
 printf 'leak:libassimp.so\n' > build-fuzz/lsan.supp
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
