@@ -6,6 +6,8 @@
 #include <bit>
 #include <cmath>
 #include <queue>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 
 namespace agglo {
@@ -67,6 +69,49 @@ std::size_t max_depth(const ClusterTree& tree) {
         }
     }
     return deepest;
+}
+
+double foreign_cluster_share(const ClusterTree& tree, const ClusterTree& reference) {
+    if (tree.nodes.size() != reference.nodes.size() || tree.nodes.empty())
+        throw std::invalid_argument("foreign_cluster_share: trees of " + std::to_string(tree.nodes.size()) + " and " +
+                                    std::to_string(reference.nodes.size()) + " nodes, not over the same elements");
+    const std::size_t n = reference.element_count();
+    if (n < 2) return 0.0;
+    // Leaves numbered in a depth-first order of the reference: each of its clusters is then the
+    // interval of positions [first, last], and a set of elements is one of them exactly when its
+    // positions fill such an interval.
+    std::vector<std::uint32_t> first(reference.nodes.size()), last(reference.nodes.size());
+    std::vector<std::uint64_t> intervals;
+    intervals.reserve(n - 1);
+    std::uint32_t next = 0;
+    for_each_postorder(reference, [&](NodeIndex i) {
+        const ClusterNode& node = reference.nodes[i];
+        if (node.is_leaf()) {
+            first[i] = last[i] = next++;
+            return;
+        }
+        first[i] = first[node.left];
+        last[i] = last[node.right];
+        intervals.push_back(std::uint64_t{first[i]} << 32 | last[i]);
+    });
+    std::sort(intervals.begin(), intervals.end());
+    std::vector<std::uint32_t> low(tree.nodes.size()), high(tree.nodes.size()), size(tree.nodes.size());
+    std::size_t foreign = 0;
+    for_each_postorder(tree, [&](NodeIndex i) {
+        const ClusterNode& node = tree.nodes[i];
+        if (node.is_leaf()) {
+            low[i] = high[i] = first[i];
+            size[i] = 1;
+            return;
+        }
+        low[i] = std::min(low[node.left], low[node.right]);
+        high[i] = std::max(high[node.left], high[node.right]);
+        size[i] = size[node.left] + size[node.right];
+        const bool contiguous = high[i] - low[i] + 1 == size[i];
+        foreign += !contiguous ||
+                   !std::binary_search(intervals.begin(), intervals.end(), std::uint64_t{low[i]} << 32 | high[i]);
+    });
+    return static_cast<double>(foreign) / static_cast<double>(n - 1);
 }
 
 Validation validate(const ClusterTree& tree, std::size_t element_count, bool monotone_heights) {

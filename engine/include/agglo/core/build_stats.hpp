@@ -15,6 +15,7 @@ struct BuildStats {
     std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
     std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
     std::uint64_t phases = 0;               ///< phases of the parallel builder (cut, chains, gather)
+    std::uint64_t rounds = 0;               ///< rounds of PLOC (search every window, merge every mutual pair)
 
     BuildStats& operator+=(const BuildStats& o) {
         merges += o.merges;
@@ -25,6 +26,7 @@ struct BuildStats {
         heap_pops += o.heap_pops;
         rebuilds += o.rebuilds;
         phases += o.phases;
+        rounds += o.rounds;
         return *this;
     }
 };

@@ -94,4 +94,10 @@ struct LinkageRow {
 /// Depth of the deepest leaf (root has depth 0). O(N).
 [[nodiscard]] std::size_t max_depth(const ClusterTree& tree);
 
+/// Share of the internal nodes of `tree` whose element sets are not clusters of `reference`
+/// (0: identical(tree, reference); 1: no cluster of more than one element in common). Both must
+/// be valid trees over the same elements, else std::invalid_argument. The error measure of the
+/// approximate builders against the greedy tree. Exact, O(N log N).
+[[nodiscard]] double foreign_cluster_share(const ClusterTree& tree, const ClusterTree& reference);
+
 } // namespace agglo

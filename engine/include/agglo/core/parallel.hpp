@@ -164,4 +164,35 @@ template <class T, class Body, class Join>
     return total;
 }
 
+/// Exclusive prefix sums: out[i] = count(0) + ... + count(i - 1) for i < n; returns the sum of
+/// all n. Two parallel passes over fixed chunks of schedule.grain (chunk sums, then each chunk
+/// from its offset); integer sums are exact, so every schedule gives the same result. `count`
+/// must be a pure function of i; the sums must fit in T.
+template <class T, class Count>
+T exclusive_scan(std::size_t n, const Schedule& schedule, std::vector<T>& out, Count&& count) {
+    out.resize(n);
+    if (n == 0) return T{};
+    const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+    const std::size_t chunks = (n + grain - 1) / grain;
+    std::vector<T> offsets(chunks + 1, T{});
+    for_chunks(0, chunks, Schedule{1, schedule.perturb_seed}, [&](std::size_t first, std::size_t last) {
+        for (std::size_t c = first; c < last; ++c) {
+            T sum{};
+            for (std::size_t i = c * grain, end = std::min(n, (c + 1) * grain); i < end; ++i) sum += count(i);
+            offsets[c + 1] = sum;
+        }
+    });
+    for (std::size_t c = 0; c < chunks; ++c) offsets[c + 1] += offsets[c];
+    for_chunks(0, chunks, Schedule{1, schedule.perturb_seed}, [&](std::size_t first, std::size_t last) {
+        for (std::size_t c = first; c < last; ++c) {
+            T sum = offsets[c];
+            for (std::size_t i = c * grain, end = std::min(n, (c + 1) * grain); i < end; ++i) {
+                out[i] = sum;
+                sum += count(i);
+            }
+        }
+    });
+    return offsets[chunks];
+}
+
 } // namespace agglo::parallel
