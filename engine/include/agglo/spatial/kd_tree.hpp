@@ -223,8 +223,9 @@ private:
     /// node is skipped when its (lower bound, smallest element) does not beat r.to_beat(); of
     /// two children the one with the better pair is searched first, so under ties (equal
     /// bounds) the smaller element is, which then prunes the other. Returns the nodes visited.
+    /// Always inlined into its caller, so that the result set's candidate stays in registers.
     template <class R>
-    static std::uint64_t search(const std::vector<Node>& nodes, const Summary& query, R& r);
+    [[gnu::always_inline]] static std::uint64_t search(const std::vector<Node>& nodes, const Summary& query, R& r);
 
     static constexpr std::uint32_t no_leaf = 0xffffffffu;
     static constexpr std::uint32_t no_node_index = 0xffffffffu;
@@ -447,7 +448,8 @@ private:
 
 template <Dissimilarity D>
 template <class R>
-std::uint64_t KdTree<D>::search(const std::vector<Node>& nodes, const Summary& query, R& r) {
+[[gnu::always_inline]] inline std::uint64_t KdTree<D>::search(const std::vector<Node>& nodes, const Summary& query,
+                                                              R& r) {
     if (nodes.empty() || nodes[0].live == 0) return 0;
     struct Pending {
         std::uint32_t node;
