@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
-#include <string>
 #include <vector>
 
 namespace agglo {
@@ -76,7 +75,8 @@ struct PlocBuilder {
                     partner_d[i] = best.d;
                 }
             });
-            for (std::size_t i = 0; i < m; ++i) evaluations += std::min(m - 1, i + r) - (i >= r ? i - r : 0);
+            if (config.stats) // the window sizes summed: r on each side, cut at both ends
+                for (std::size_t i = 0; i < m; ++i) evaluations += std::min(m - 1, i + r) - (i >= r ? i - r : 0);
             const auto merges_here = [&](std::size_t i) { return partner[i] > i && partner[partner[i]] == i; };
             const auto merged_away = [&](std::size_t i) { return partner[i] < i && partner[partner[i]] == i; };
             const std::uint64_t totals =
