@@ -159,8 +159,11 @@ public:
 
     /// Best partner of the cluster `query_id` with summary `query` among the other clusters in
     /// the tree, in the strict pair order; not found() when the tree holds no other cluster.
-    [[nodiscard]] Candidate<Scalar> best_match(std::uint32_t query_id, const Summary& query,
-                                               BuildStats* stats = nullptr) const {
+    /// Flattened (everything it calls inlined, the policy's distance and lower_bound included):
+    /// in a translation unit that also holds the parallel builders, GCC's inline-unit-growth
+    /// limit would otherwise leave them out of line.
+    [[nodiscard]] [[gnu::flatten]] Candidate<Scalar> best_match(std::uint32_t query_id, const Summary& query,
+                                                                BuildStats* stats = nullptr) const {
         // The result set of the search: the best candidate so far, improved leaf by leaf.
         struct BestMatch {
             const KdTree& tree;
@@ -419,9 +422,11 @@ public:
 
     /// True when a frozen entry beats `best` in the strict pair order: `beats(k)` says whether
     /// the k-th one (for_each order when the copy was taken) does. Nodes are skipped by the same
-    /// rule as in best_match, so only leaves that could hold a winner are asked about.
+    /// rule as in best_match, so only leaves that could hold a winner are asked about; flattened
+    /// as best_match is.
     template <class Beats>
-    [[nodiscard]] bool may_hold_better(const Summary& query, const Candidate<Scalar>& best, Beats&& beats) const {
+    [[nodiscard]] [[gnu::flatten]] bool may_hold_better(const Summary& query, const Candidate<Scalar>& best,
+                                                        Beats&& beats) const {
         // The result set of the search: a fixed candidate to beat, done at the first that does.
         struct Beaten {
             const Bounds& frozen;
