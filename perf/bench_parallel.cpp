@@ -8,6 +8,7 @@
 
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/box.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>

@@ -5,6 +5,7 @@
 #include "generators.hpp"
 
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/cluster_tree.hpp>
 
 #include <doctest/doctest.h>

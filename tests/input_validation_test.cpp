@@ -5,6 +5,7 @@
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>

@@ -5,6 +5,7 @@
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>

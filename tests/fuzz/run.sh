@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang-14 (-fsanitize=fuzzer,address,undefined) into
-# build-fuzz/ and runs each for SECONDS seconds (default 30), one job per target. Findings (crash-*,
-# leak-*, timeout-*, oom-* files) land in build-fuzz/findings/<target>/; copy each into
+# build-fuzz/ and runs each for SECONDS seconds (default 30), as many at once as there are
+# cores. Every run starts by executing its seed corpus, which holds the regression inputs, so
+# the replays run under the sanitizers here. Findings (crash-*, leak-*, timeout-*, oom-* files) land in build-fuzz/findings/<target>/; copy each into
 # tests/fuzz/regressions/<target>/ once fixed, where ctest replays it (fuzz.regressions.*).
 # Prints, per target, libFuzzer's final line (executions, exec/s, corpus) and the findings, and
 # exits with 1 when a target found something new (CI runs every target briefly: .ci/run).
@@ -19,7 +20,7 @@ flags=(-std=c++20 -g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -
        -Wall -Wextra -Wpedantic -Werror -Iengine/include -Itests)
 # Each target compiles the engine sources it needs with the same sanitizers (header-only builders).
 declare -A sources=([csv]="engine/src/io/csv_points.cpp engine/src/core/cluster_tree.cpp"
-                    [engine]="engine/src/core/cluster_tree.cpp engine/src/dissimilarity/convex_hull.cpp"
+                    [engine]="engine/src/core/cluster_tree.cpp engine/src/dissimilarity/convex_hull.cpp $(echo engine/src/agglomerative/*.cpp)"
                     [bsp]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)"
                     [scene_file]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)")
 # The scene loaders link assimp and libzip (uninstrumented: assimp leaks on malformed ASCII STL,
@@ -40,25 +41,38 @@ for pid in "${pids[@]}"; do wait "$pid"; done
 printf 'leak:libassimp.so\n' > build-fuzz/lsan.supp
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$PWD/build-fuzz/lsan.supp
-for target in "${targets[@]}"; do
-  corpus=build-fuzz/corpus/$target findings=build-fuzz/findings/$target
+# The targets run at once, as many as there are cores; each prints its summary when done.
+fuzz_target() {
+  local target=$1 corpus=build-fuzz/corpus/$1 findings=build-fuzz/findings/$1 known rc
   mkdir -p "$corpus" "$findings"
   # Seeds: the regression inputs (and the CLI test files for the CSV reader).
   cp -n tests/fuzz/regressions/$target/* "$corpus"/ 2>/dev/null || true
   [ "$target" = csv ] && cp -n tests/cli/data/*.csv "$corpus"/ 2>/dev/null || true
   known=$(ls "$findings" | wc -l)
-  echo "+ fuzz_$target for ${seconds} s"
   set +e
   build-fuzz/fuzz_$target "$corpus" ${AGGLO_FUZZ_SEED:+-seed=$AGGLO_FUZZ_SEED} -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
     -max_len=4096 -timeout=20 -artifact_prefix="$findings/" -print_final_stats=1 \
     >build-fuzz/fuzz_$target.log 2>&1
   rc=$?
   set -e
-  grep -E "^INFO: Seed:|^#[0-9]+.*DONE|^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done [0-9]+ runs" build-fuzz/fuzz_$target.log || true
-  echo "fuzz_$target: exit code $rc, findings: $(ls "$findings" | wc -l) ($(ls "$findings" | tr '\n' ' '))"
-  if [ $rc -ne 0 ] || [ "$(ls "$findings" | wc -l)" -ne "$known" ]; then
-    failed=1
-    tail -40 build-fuzz/fuzz_$target.log
-  fi
+  {
+    echo "+ fuzz_$target for ${seconds} s"
+    grep -E "^INFO: Seed:|^#[0-9]+.*DONE|^stat::number_of_executed_units|^stat::average_exec_per_sec|^Done [0-9]+ runs" build-fuzz/fuzz_$target.log || true
+    echo "fuzz_$target: exit code $rc, findings: $(ls "$findings" | wc -l) ($(ls "$findings" | tr '\n' ' '))"
+    if [ $rc -ne 0 ] || [ "$(ls "$findings" | wc -l)" -ne "$known" ]; then
+      tail -40 build-fuzz/fuzz_$target.log
+      return 1
+    fi
+  } >build-fuzz/fuzz_$target.summary
+}
+pids=()
+for target in "${targets[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$(nproc)" ]; do sleep 1; done
+  fuzz_target "$target" &
+  pids+=($!)
+done
+for i in "${!targets[@]}"; do
+  wait "${pids[$i]}" || failed=1
+  cat build-fuzz/fuzz_${targets[$i]}.summary
 done
 exit ${failed:-0}

@@ -9,6 +9,7 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/convex_hull_volume.hpp>

@@ -5,6 +5,7 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/median_split.hpp>

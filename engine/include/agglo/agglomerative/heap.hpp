@@ -24,45 +24,50 @@ struct HeapBuilder {
 
     template <Dissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
-                                           const Config& config = {}) {
-        using Scalar = typename D::Scalar;
-        detail::MergeState<D> state(elements);
-        KdTree<D> index = state.leaf_index(elements, config.index);
-
-        struct HeapEntry {
-            PairKey<Scalar> key;
-            std::uint32_t cluster, partner;
-            bool operator>(const HeapEntry& o) const { return o.key < key; }
-        };
-        std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap;
-        auto push_best = [&](std::uint32_t id) {
-            const auto& entry = index.entry(id);
-            const Candidate<Scalar> c = index.best_match(id, entry.summary, config.stats);
-            if (c.found()) heap.push({PairKey<Scalar>::of(c.d, entry.min_element, c.partner_min), id, c.partner});
-        };
-        for (std::uint32_t i = 0; i < elements.size(); ++i) push_best(i);
-
-        while (!heap.empty()) {
-            const HeapEntry top = heap.top();
-            heap.pop();
-            if (config.stats) ++config.stats->heap_pops;
-            if (!index.contains(top.cluster)) continue;
-            if (!index.contains(top.partner)) {
-                push_best(top.cluster);
-                continue;
-            }
-            const auto merged = state.merge(index.entry(top.cluster), index.entry(top.partner), top.key.d);
-            index.remove(top.cluster, config.stats);
-            index.remove(top.partner, config.stats);
-            index.insert(merged);
-            push_best(merged.id);
-        }
-        if (state.next_id != state.id_count())
-            throw InternalError("heap builder ended with " + std::to_string(state.id_count() - state.next_id) +
-                                " merges missing");
-        if (config.stats) config.stats->merges += elements.size() - 1;
-        return std::move(state.tree);
-    }
+                                           const Config& config = {});
 };
+
+// Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp
+// are not instantiated again for inlining in every translation unit that includes both.
+template <Dissimilarity D>
+ClusterTree HeapBuilder::build(std::span<const typename D::Element> elements, D, const Config& config) {
+    using Scalar = typename D::Scalar;
+    detail::MergeState<D> state(elements);
+    KdTree<D> index = state.leaf_index(elements, config.index);
+
+    struct HeapEntry {
+        PairKey<Scalar> key;
+        std::uint32_t cluster, partner;
+        bool operator>(const HeapEntry& o) const { return o.key < key; }
+    };
+    std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap;
+    auto push_best = [&](std::uint32_t id) {
+        const auto& entry = index.entry(id);
+        const Candidate<Scalar> c = index.best_match(id, entry.summary, config.stats);
+        if (c.found()) heap.push({PairKey<Scalar>::of(c.d, entry.min_element, c.partner_min), id, c.partner});
+    };
+    for (std::uint32_t i = 0; i < elements.size(); ++i) push_best(i);
+
+    while (!heap.empty()) {
+        const HeapEntry top = heap.top();
+        heap.pop();
+        if (config.stats) ++config.stats->heap_pops;
+        if (!index.contains(top.cluster)) continue;
+        if (!index.contains(top.partner)) {
+            push_best(top.cluster);
+            continue;
+        }
+        const auto merged = state.merge(index.entry(top.cluster), index.entry(top.partner), top.key.d);
+        index.remove(top.cluster, config.stats);
+        index.remove(top.partner, config.stats);
+        index.insert(merged);
+        push_best(merged.id);
+    }
+    if (state.next_id != state.id_count())
+        throw InternalError("heap builder ended with " + std::to_string(state.id_count() - state.next_id) +
+                            " merges missing");
+    if (config.stats) config.stats->merges += elements.size() - 1;
+    return std::move(state.tree);
+}
 
 } // namespace agglo

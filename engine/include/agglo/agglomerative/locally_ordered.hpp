@@ -23,31 +23,36 @@ struct LocallyOrderedBuilder {
 
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
-                                           const Config& config = {}) {
-        detail::MergeState<D> state(elements);
-        KdTree<D> index = state.leaf_index(elements, config.index);
-
-        // Chains start from the leaves in k-d leaf order (neighbours one after another, for
-        // cache locality), then from the merged clusters in creation order. Any start order
-        // gives the same tree; this one is deterministic.
-        std::vector<std::uint32_t> starts(elements.size());
-        for (std::uint32_t i = 0; i < starts.size(); ++i) starts[i] = i;
-        std::sort(starts.begin(), starts.end(), [&](std::uint32_t a, std::uint32_t b) {
-            const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
-            return la != lb ? la < lb : a < b;
-        });
-        using Entry = typename KdTree<D>::Entry;
-        detail::follow_chains(
-            index, starts, static_cast<std::uint32_t>(elements.size()),
-            detail::ChainHooks{[] { return false; },
-                               [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
-                               [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
-                                   return state.merge_into(id, partner, entry, d);
-                               }},
-            config.stats);
-        if (config.stats) config.stats->merges += elements.size() - 1;
-        return std::move(state.tree);
-    }
+                                           const Config& config = {});
 };
+
+// Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp
+// are not instantiated again for inlining in every translation unit that includes both.
+template <ReducibleDissimilarity D>
+ClusterTree LocallyOrderedBuilder::build(std::span<const typename D::Element> elements, D, const Config& config) {
+    detail::MergeState<D> state(elements);
+    KdTree<D> index = state.leaf_index(elements, config.index);
+
+    // Chains start from the leaves in k-d leaf order (neighbours one after another, for
+    // cache locality), then from the merged clusters in creation order. Any start order
+    // gives the same tree; this one is deterministic.
+    std::vector<std::uint32_t> starts(elements.size());
+    for (std::uint32_t i = 0; i < starts.size(); ++i) starts[i] = i;
+    std::sort(starts.begin(), starts.end(), [&](std::uint32_t a, std::uint32_t b) {
+        const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
+        return la != lb ? la < lb : a < b;
+    });
+    using Entry = typename KdTree<D>::Entry;
+    detail::follow_chains(
+        index, starts, static_cast<std::uint32_t>(elements.size()),
+        detail::ChainHooks{[] { return false; },
+                           [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
+                           [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
+                               return state.merge_into(id, partner, entry, d);
+                           }},
+        config.stats);
+    if (config.stats) config.stats->merges += elements.size() - 1;
+    return std::move(state.tree);
+}
 
 } // namespace agglo

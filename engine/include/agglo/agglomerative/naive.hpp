@@ -22,31 +22,36 @@ struct NaiveBuilder {
 
     template <Dissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
-                                           const Config& config = {}) {
-        detail::MergeState<D> state(elements);
-        std::vector<typename detail::MergeState<D>::Entry> active(elements.size());
-        for (std::uint32_t i = 0; i < active.size(); ++i) active[i] = state.leaf(elements, i);
-        while (active.size() > 1) {
-            std::size_t best_i = 0, best_j = 1;
-            PairKey<typename D::Scalar> best{};
-            for (std::size_t i = 0; i < active.size(); ++i) {
-                for (std::size_t j = i + 1; j < active.size(); ++j) {
-                    const auto key = PairKey<typename D::Scalar>::of(D::distance(active[i].summary, active[j].summary),
-                                                                     active[i].min_element, active[j].min_element);
-                    if ((i == 0 && j == 1) || key < best) {
-                        best = key;
-                        best_i = i;
-                        best_j = j;
-                    }
+                                           const Config& config = {});
+};
+
+// Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp
+// are not instantiated again for inlining in every translation unit that includes both.
+template <Dissimilarity D>
+ClusterTree NaiveBuilder::build(std::span<const typename D::Element> elements, D, const Config& config) {
+    detail::MergeState<D> state(elements);
+    std::vector<typename detail::MergeState<D>::Entry> active(elements.size());
+    for (std::uint32_t i = 0; i < active.size(); ++i) active[i] = state.leaf(elements, i);
+    while (active.size() > 1) {
+        std::size_t best_i = 0, best_j = 1;
+        PairKey<typename D::Scalar> best{};
+        for (std::size_t i = 0; i < active.size(); ++i) {
+            for (std::size_t j = i + 1; j < active.size(); ++j) {
+                const auto key = PairKey<typename D::Scalar>::of(D::distance(active[i].summary, active[j].summary),
+                                                                 active[i].min_element, active[j].min_element);
+                if ((i == 0 && j == 1) || key < best) {
+                    best = key;
+                    best_i = i;
+                    best_j = j;
                 }
             }
-            if (config.stats) config.stats->distance_evaluations += active.size() * (active.size() - 1) / 2;
-            active[best_i] = state.merge(active[best_i], active[best_j], best.d);
-            active.erase(active.begin() + std::ptrdiff_t(best_j));
         }
-        if (config.stats) config.stats->merges += elements.size() - 1;
-        return std::move(state.tree);
+        if (config.stats) config.stats->distance_evaluations += active.size() * (active.size() - 1) / 2;
+        active[best_i] = state.merge(active[best_i], active[best_j], best.d);
+        active.erase(active.begin() + std::ptrdiff_t(best_j));
     }
-};
+    if (config.stats) config.stats->merges += elements.size() - 1;
+    return std::move(state.tree);
+}
 
 } // namespace agglo

@@ -44,47 +44,7 @@ struct ParallelLocallyOrderedBuilder {
 
     template <ReducibleDissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
-                                           const Config& config = {}) {
-        detail::validate_elements<D>(elements);
-        const std::size_t n = elements.size();
-        const std::size_t threads = parallel::concurrency();
-        std::size_t part_count = config.parts ? config.parts : threads <= 1 ? 1 : config.parts_per_thread * threads;
-        Phase<D> phase{elements, {}, {}, std::vector<ClusterNode>(n - 1), 0};
-        std::size_t active = n;
-        std::mutex stats_mutex;
-        for (std::uint64_t phase_index = 1; active > 1; ++phase_index) {
-            const std::size_t most =
-                std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
-            part_count = std::min(part_count, most);
-            const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
-            std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
-            // Once fewer parts are left running than there are threads, the phase ends: a
-            // thread would idle, and the next phase's cut shares the rest out again. The parts
-            // stopped then keep every merge they made, which were all exact.
-            std::atomic<std::size_t> running{parts.size()};
-            std::atomic<bool> stop{false};
-            parallel::for_chunks(
-                0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
-                    for (std::size_t p = b; p < e; ++p) {
-                        BuildStats local;
-                        if (run_chains(phase, parts, p, stop, &local) && running.fetch_sub(1) - 1 < threads)
-                            stop.store(true, std::memory_order_relaxed);
-                        if (config.stats) {
-                            std::lock_guard lock(stats_mutex);
-                            *config.stats += local;
-                        }
-                    }
-                });
-            const std::size_t before = active;
-            active = gather(phase, parts, schedule);
-            if (config.stats) ++config.stats->phases;
-            if (double(before - active) < config.min_phase_progress * double(before))
-                part_count = std::max<std::size_t>(1, part_count / 2);
-        }
-        if (phase.made != n - 1) throw InternalError("parallel locally-ordered ended with merges missing");
-        if (config.stats) config.stats->merges += n - 1;
-        return detail::tree_in_greedy_order(n, std::move(phase.merges), parallel::Schedule{2048, config.perturb_seed});
-    }
+                                           const Config& config = {});
 
 private:
     /// What every phase shares: its clusters, the record of all merges so far, and `order`,
@@ -292,5 +252,50 @@ private:
         return phase.entries.size();
     }
 };
+
+// Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp
+// are not instantiated again for inlining in every translation unit that includes both.
+template <ReducibleDissimilarity D>
+ClusterTree ParallelLocallyOrderedBuilder::build(std::span<const typename D::Element> elements, D,
+                                                 const Config& config) {
+    detail::validate_elements<D>(elements);
+    const std::size_t n = elements.size();
+    const std::size_t threads = parallel::concurrency();
+    std::size_t part_count = config.parts ? config.parts : threads <= 1 ? 1 : config.parts_per_thread * threads;
+    Phase<D> phase{elements, {}, {}, std::vector<ClusterNode>(n - 1), 0};
+    std::size_t active = n;
+    std::mutex stats_mutex;
+    for (std::uint64_t phase_index = 1; active > 1; ++phase_index) {
+        const std::size_t most = std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
+        part_count = std::min(part_count, most);
+        const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
+        std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
+        // Once fewer parts are left running than there are threads, the phase ends: a
+        // thread would idle, and the next phase's cut shares the rest out again. The parts
+        // stopped then keep every merge they made, which were all exact.
+        std::atomic<std::size_t> running{parts.size()};
+        std::atomic<bool> stop{false};
+        parallel::for_chunks(
+            0, parts.size(), parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
+                for (std::size_t p = b; p < e; ++p) {
+                    BuildStats local;
+                    if (run_chains(phase, parts, p, stop, &local) && running.fetch_sub(1) - 1 < threads)
+                        stop.store(true, std::memory_order_relaxed);
+                    if (config.stats) {
+                        std::lock_guard lock(stats_mutex);
+                        *config.stats += local;
+                    }
+                }
+            });
+        const std::size_t before = active;
+        active = gather(phase, parts, schedule);
+        if (config.stats) ++config.stats->phases;
+        if (double(before - active) < config.min_phase_progress * double(before))
+            part_count = std::max<std::size_t>(1, part_count / 2);
+    }
+    if (phase.made != n - 1) throw InternalError("parallel locally-ordered ended with merges missing");
+    if (config.stats) config.stats->merges += n - 1;
+    return detail::tree_in_greedy_order(n, std::move(phase.merges), parallel::Schedule{2048, config.perturb_seed});
+}
 
 } // namespace agglo
