@@ -20,9 +20,12 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
   -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON
-cmake --build build-asan -j"$(nproc)"
+# What the other CI steps cover is not built again here: the fuzz regression replays (the
+# libFuzzer targets run them under ASan and UBSan first thing, tests/fuzz/run.sh) and the
+# stability table tool (no test runs it).
+cmake --build build-asan -j"$(nproc)" --target agglo_tests agglo agglo_soak
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # A quarter of the seeded small cases (tests/builders.hpp, quick_run): every builder, policy and
 # set kind still runs. AGGLO_TEST_QUICK=0 bash tests/sanitize.sh runs them all.
 export AGGLO_TEST_QUICK=${AGGLO_TEST_QUICK:-1}
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]"
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]|fuzz\.regressions"
