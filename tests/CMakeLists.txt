@@ -21,6 +21,8 @@ if(TARGET agglo_app)
   target_link_libraries(agglo_tests PRIVATE agglo_app)
 endif()
 doctest_discover_tests(agglo_tests)
+add_test(NAME test_names.no_semicolon
+  COMMAND ${CMAKE_COMMAND} -DTESTS=$<TARGET_FILE:agglo_tests> -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.cmake)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/large_first.cmake)
 
 # Command-line tests of the apps (exit codes, messages, JSON fields).

@@ -58,7 +58,7 @@ TEST_CASE("bad points are rejected naming element and coordinate") {
     CHECK_THROWS_WITH_AS((void)HeapBuilder::build<Ward3>(points), "element 1: coordinate 2 is NaN", InputError);
 }
 
-TEST_CASE_TEMPLATE("one element gives a single leaf; two give one merge", Builder, NaiveBuilder, HeapBuilder,
+TEST_CASE_TEMPLATE("one element gives a single leaf, two give one merge", Builder, NaiveBuilder, HeapBuilder,
                    LocallyOrderedBuilder) {
     const auto one = Builder::template build<SurfaceArea<>>(unit_boxes(1));
     REQUIRE(one.nodes.size() == 1);
