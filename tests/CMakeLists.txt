@@ -2,6 +2,12 @@ find_package(doctest REQUIRED)
 find_package(flann REQUIRED)
 include(doctest)
 
+# The test programs compile at -O2 in Release, about half the compile time of -O3 (most of CI's
+# time is compiling): the builders they run on large inputs are the library's precompiled ones
+# (agglomerative/precompiled.hpp), at -O3. Same results at any level (-ffp-contract=off, no
+# fast-math), which the golden hashes check.
+add_compile_options($<$<CONFIG:Release>:-O2>)
+
 # One doctest binary for the library: every tests/*_test.cpp is part of it.
 file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(NOT TARGET agglo_app)

@@ -27,9 +27,10 @@ namespace {
 
 using P3 = std::array<double, 3>;
 constexpr int thread_counts[] = {1, 2, 3, 4, 8, 16};
-// At 10^6 each build takes seconds: the thread counts that change the parts (2, 4 and an
-// oversubscribed 16) after the 1-thread reference, which the heap tree checks.
-constexpr int large_thread_counts[] = {2, 4, 16};
+// At 10^6 each build takes seconds: the thread counts that change the parts (2, and 4, which
+// oversubscribes CI's two cores) after the 1-thread reference, which the heap tree checks; the
+// 10^5 case runs 1 to 16.
+constexpr int large_thread_counts[] = {2, 4};
 
 using test::parallel_build;
 
@@ -109,18 +110,18 @@ TEST_CASE("parallel: identical to heap greedy on 10^5 elements at 1-16 threads")
     SUBCASE("ward, duplicates") { check_large_against_heap<Ward<P3>>(SetKind::duplicates, 30000, 54, thread_counts); }
 }
 
-TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1, 2, 4 and 16 threads [large]") {
+TEST_CASE("parallel: identical to heap greedy on 10^6 boxes at 1, 2 and 4 threads [large]") {
     check_large_against_heap<SurfaceArea<>>(SetKind::random, 1000000, 61, large_thread_counts);
 }
 
 // Duplicates, not the integer grid: at 10^6 the grid is 5832 distinct boxes, each about 170
 // times, and every k-d query ties with a share of the set that grows with N (STABILITY.md,
 // finding 6).
-TEST_CASE("parallel: identical to heap greedy on 10^6 duplicated boxes by volume at 1, 2, 4 and 16 threads [large]") {
+TEST_CASE("parallel: identical to heap greedy on 10^6 duplicated boxes by volume at 1, 2 and 4 threads [large]") {
     check_large_against_heap<Volume<>>(SetKind::duplicates, 1000000, 62, large_thread_counts);
 }
 
-TEST_CASE("parallel: identical to heap greedy on 10^6 points by Ward at 1, 2, 4 and 16 threads [large]") {
+TEST_CASE("parallel: identical to heap greedy on 10^6 points by Ward at 1, 2 and 4 threads [large]") {
     check_large_against_heap<Ward<P3>>(SetKind::random, 1000000, 63, large_thread_counts);
 }
 

@@ -16,27 +16,46 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(csv engine bsp scene_file)
 
 mkdir -p build-fuzz
-flags=(-std=c++20 -g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-       -Wall -Wextra -Wpedantic -Werror -Iengine/include -Itests)
-# Each target compiles the engine sources it needs with the same sanitizers (header-only builders).
+compile_flags="-std=c++20 -g -O1 -ffp-contract=off -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all \
+  -DAGGLO_NO_PRECOMPILED -Wall -Wextra -Wpedantic -Werror -I$PWD/engine/include -I$PWD/tests"
+link_flags="-fsanitize=fuzzer,address,undefined"
+# Each target compiles the engine sources it needs with the same sanitizers; the builders are
+# header code, instantiated by the harness itself (AGGLO_NO_PRECOMPILED: coverage must see them).
 declare -A sources=([csv]="engine/src/io/csv_points.cpp engine/src/core/cluster_tree.cpp"
-                    [engine]="engine/src/core/cluster_tree.cpp engine/src/dissimilarity/convex_hull.cpp $(echo engine/src/agglomerative/*.cpp)"
+                    [engine]="engine/src/core/cluster_tree.cpp engine/src/dissimilarity/convex_hull.cpp"
                     [bsp]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)"
                     [scene_file]="$(echo engine/src/scene_files/*.cpp engine/src/scene/*.cpp)")
 # The scene loaders link assimp and libzip (uninstrumented: assimp leaks on malformed ASCII STL,
 # its own bug, suppressed below).
 declare -A libraries=([csv]="-ltbb" [engine]="-ltbb" [bsp]="-lassimp -lzip -ltbb" [scene_file]="-lassimp -lzip -ltbb")
-# The targets compile at once, one clang job each (they share no objects).
-pids=()
-for target in "${targets[@]}"; do
-  binary=build-fuzz/fuzz_$target
-  if [ ! -x $binary ] || [ -n "$(find tests/fuzz tests/stability engine -newer $binary -name '*.[ch]pp' | head -1)" ]; then
-    echo "+ clang++-14 -fsanitize=fuzzer,address,undefined tests/fuzz/fuzz_$target.cpp ${sources[$target]}"
-    clang++-14 "${flags[@]}" tests/fuzz/fuzz_$target.cpp ${sources[$target]} ${libraries[$target]} -o $binary &
-    pids+=($!)
-  fi
-done
-for pid in "${pids[@]}"; do wait "$pid"; done
+# Built by ninja from a generated build-fuzz/build.ninja: one object per source, shared between
+# targets, compiled as many at once as there are cores, rebuilt when a header it includes
+# changes (clang's depfiles).
+{
+  echo "rule cxx"
+  echo "  command = clang++-14 $compile_flags -MD -MF \$out.d -c \$in -o \$out"
+  echo "  depfile = \$out.d"
+  echo "  deps = gcc"
+  echo "  description = clang++-14 -fsanitize=fuzzer-no-link,address,undefined \$in"
+  echo "rule link"
+  echo "  command = clang++-14 $link_flags \$in \$libraries -o \$out"
+  echo "  description = link \$out"
+  declare -A seen=()
+  for target in "${targets[@]}"; do
+    objects=""
+    for source in tests/fuzz/fuzz_$target.cpp ${sources[$target]}; do
+      object=obj/${source%.cpp}.o
+      objects+=" $object"
+      if [ -z "${seen[$object]:-}" ]; then
+        seen[$object]=1
+        echo "build $object: cxx $PWD/$source"
+      fi
+    done
+    echo "build fuzz_$target: link$objects"
+    echo "  libraries = ${libraries[$target]}"
+  done
+} > build-fuzz/build.ninja
+ninja -C build-fuzz $(printf 'fuzz_%s ' "${targets[@]}")
 
 printf 'leak:libassimp.so\n' > build-fuzz/lsan.supp
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

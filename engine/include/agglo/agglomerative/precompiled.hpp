@@ -54,6 +54,9 @@ using ConvexHullVolumeVec3 = ConvexHullVolume<glm::vec3>;
     AGGLO_PRECOMPILED_BUILD(KIND, LocallyOrderedBuilder, POLICY);                                                      \
     AGGLO_PRECOMPILED_BUILD(KIND, ParallelLocallyOrderedBuilder, POLICY)
 
+// AGGLO_NO_PRECOMPILED leaves the declarations out, so that every build is instantiated where it
+// is used: the fuzz targets define it, whose coverage instrumentation must see the builders.
+#ifndef AGGLO_NO_PRECOMPILED
 namespace agglo {
 
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::SurfaceAreaF);
@@ -68,3 +71,4 @@ AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::ConvexHullVolumeVec3);
 AGGLO_PRECOMPILED_ANY(extern, precompiled::Centroid3);
 
 } // namespace agglo
+#endif
