@@ -8,10 +8,16 @@ add_library(agglo_app STATIC
   agglo/camera_argument.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
+  agglo/progress.cpp
   agglo/render_command.cpp
   agglo/scene_bvh.cpp
-  agglo/scenes_command.cpp)
+  agglo/scenes_command.cpp
+  agglo/time_command.cpp
+  agglo/timing.cpp
+  agglo/write_file.cpp)
 target_include_directories(agglo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE nlohmann_json::nlohmann_json agglo_warnings)
-add_executable(agglo agglo/main.cpp)
+# allocation_hooks.cpp replaces operator new and delete (agglo time's peak memory): the
+# executable's own, so the unit tests that link agglo_app keep the standard ones.
+add_executable(agglo agglo/main.cpp agglo/allocation_hooks.cpp)
 target_link_libraries(agglo PRIVATE agglo_app agglo_warnings)

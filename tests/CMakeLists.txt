@@ -24,7 +24,9 @@ target_link_libraries(agglo_tests PRIVATE agglo::engine flann::flann_cpp doctest
 # Scene file loaders (scene_file_test.cpp); libzip also writes the test's own .pk3 archives.
 target_link_libraries(agglo_tests PRIVATE agglo::scene_files PkgConfig::AGGLO_LIBZIP)
 if(TARGET agglo_app)
-  target_link_libraries(agglo_tests PRIVATE agglo_app)
+  # app_test.cpp parses `agglo time`'s JSON back.
+  find_package(nlohmann_json 3 REQUIRED)
+  target_link_libraries(agglo_tests PRIVATE agglo_app nlohmann_json::nlohmann_json)
 endif()
 doctest_discover_tests(agglo_tests)
 add_test(NAME test_names.no_semicolon

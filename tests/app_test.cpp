@@ -1,15 +1,20 @@
 // The agglo app's own helpers (agglo_app): what its commands parse before the engine runs.
 
 #include "agglo/camera_argument.hpp"
+#include "agglo/cli.hpp"
+#include "agglo/timing.hpp"
 
 #include <agglo/core/error.hpp>
 
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
     const agglo::Camera camera = agglo::app::parse_camera("1,2,3,0,0.5,-1,45");
@@ -44,4 +49,75 @@ TEST_CASE("app: --camera @FILE reads the first line that is not blank or a comme
     std::filesystem::remove(path);
     CHECK_THROWS_WITH_AS((void)agglo::app::camera_argument(at_path), doctest::Contains("cannot open"),
                          agglo::InputError);
+}
+
+TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
+    CHECK(agglo::cli::positive_int_list("--threads", "4,1,2,2", 1024) == std::vector<int>{1, 2, 4});
+    CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "1,,2", 1024),
+                         "option --threads: '1,,2': '' is not an integer from 1 to 1024", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "2,0", 1024),
+                         "option --threads: '2,0': '0' is not an integer from 1 to 1024", agglo::InputError);
+    CHECK_THROWS_AS((void)agglo::cli::positive_int_list("--threads", "1,2,", 1024), agglo::InputError);
+}
+
+TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact builders at error 0") {
+    agglo::app::TimingOptions options;
+    options.scenes = {"random:700:5", "grid:300"};
+    options.threads = {1, 2, 3};
+    options.repeat = 2;
+    options.settings = agglo::app::timing_settings(agglo::app::default_timing_builders(), true);
+    REQUIRE(options.settings.size() == 5 + agglo::app::sweep_radii.size());
+    std::size_t progress_calls = 0;
+    options.progress = [&](std::size_t done, std::size_t total, const std::string&) {
+        ++progress_calls;
+        CHECK(done <= total);
+    };
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    const std::size_t expected = 2 * options.settings.size() * 3;
+    REQUIRE(results.rows.size() == expected);
+    CHECK(progress_calls == expected);
+    bool some_approximation_missed = false;
+    for (const agglo::app::TimingRow& row : results.rows) {
+        CAPTURE(row.scene);
+        CAPTURE(agglo::name_of(row.setting.builder));
+        CAPTURE(row.threads);
+        CHECK(row.min_seconds <= row.median_seconds);
+        CHECK(row.median_seconds <= row.max_seconds);
+        CHECK(row.oversubscribed == (unsigned(row.threads) > results.machine.cores));
+        REQUIRE(row.speedup);
+        if (row.threads == 1) CHECK(*row.speedup == 1.0);
+        CHECK_FALSE(row.peak_bytes); // the unit tests do not link the allocation hooks
+        if (agglo::is_exact(row.setting.builder)) {
+            CHECK(row.sah_excess == 0.0);
+            CHECK(row.foreign_share == 0.0);
+            CHECK(row.sah_cost == row.greedy_sah_cost);
+        } else {
+            CHECK(row.foreign_share >= 0.0);
+            CHECK(row.foreign_share <= 1.0);
+            some_approximation_missed |= row.foreign_share > 0.0;
+        }
+    }
+    CHECK(some_approximation_missed); // PLOC at radius 1 and the divisive trees are not greedy
+
+    std::istringstream csv(agglo::app::timing_csv(results));
+    std::string line;
+    std::size_t lines = 0;
+    while (std::getline(csv, line)) {
+        ++lines;
+        // 20 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 19);
+    }
+    CHECK(lines == expected + 1);
+
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    REQUIRE(json.at("rows").size() == expected);
+    CHECK(json.at("machine").at("cores") == results.machine.cores);
+    CHECK(json.at("repeat") == 2);
+    for (std::size_t i = 0; i < expected; ++i) {
+        const nlohmann::json& row = json.at("rows")[i];
+        CHECK(row.at("builder") == std::string(agglo::name_of(results.rows[i].setting.builder)));
+        CHECK(row.at("threads") == results.rows[i].threads);
+        CHECK(row.at("peak_bytes").is_null());
+        CHECK(row.at("radius").is_null() == (results.rows[i].setting.builder != agglo::BuilderKind::ploc));
+    }
 }

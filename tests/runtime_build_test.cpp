@@ -1,8 +1,10 @@
 // Builder selection at run time (runtime/build.hpp): every builder through build_boxes, the
 // names, point clustering in SciPy's linkage format, and the refusals.
 
+#include "generators.hpp"
 #include "input_error.hpp"
 
+#include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
 #include <agglo/runtime/build.hpp>
@@ -12,6 +14,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,6 +43,32 @@ TEST_CASE("runtime build_boxes: every builder gives the same tree") {
     }
 }
 
+TEST_CASE("runtime PLOC: its radius reaches the builder, a window over every cluster gives the greedy tree") {
+    const auto boxes = agglo::test::make_boxes(agglo::test::SetKind::random, 600, 97);
+    const agglo::ClusterTree greedy = agglo::build_boxes(agglo::BuilderKind::local, agglo::BoxMetric::area, boxes);
+    agglo::ApproximateKnobs everything;
+    everything.ploc_radius = static_cast<std::uint32_t>(boxes.size() - 1);
+    CHECK(agglo::identical(
+        agglo::build_boxes(agglo::BuilderKind::ploc, agglo::BoxMetric::area, boxes, nullptr, everything), greedy));
+    agglo::ApproximateKnobs narrow;
+    narrow.ploc_radius = 1;
+    const agglo::ClusterTree approximate =
+        agglo::build_boxes(agglo::BuilderKind::ploc, agglo::BoxMetric::area, boxes, nullptr, narrow);
+    CHECK(agglo::validate(approximate, boxes.size(), true));
+    CHECK(agglo::foreign_cluster_share(approximate, greedy) > 0.0); // radius 1 misses greedy pairs here
+
+    agglo::PointTable points;
+    points.dimension = 2;
+    points.values = {0, 0, 1, 1, 3, 2};
+    CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::ploc, agglo::Linkage::ward, points),
+                         "the ploc builder builds BVHs over boxes here: cluster points with naive, heap, local or "
+                         "parallel",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS(
+        (void)agglo::build_boxes(agglo::BuilderKind::ploc, agglo::BoxMetric::area, boxes, nullptr, {0}),
+        "PLOC radius 0: at least 1 neighbour on each side is needed", agglo::InputError);
+}
+
 TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK(agglo::parse_builder("heap") == agglo::BuilderKind::heap);
     CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
@@ -47,6 +76,15 @@ TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK(agglo::parse_linkage("centroid") == agglo::Linkage::centroid);
     CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"),
                          "unknown builder 'fast' (expected naive, heap, local or parallel)", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_bvh_builder("fast"),
+                         "unknown builder 'fast' (expected naive, heap, local or parallel, the approximate ploc, or a "
+                         "divisive baseline: binned-sah or median)",
+                         agglo::InputError);
+    CHECK(agglo::parse_bvh_builder("ploc") == agglo::BuilderKind::ploc);
+    CHECK(agglo::name_of(agglo::BuilderKind::ploc) == "ploc");
+    CHECK(agglo::is_exact(agglo::BuilderKind::parallel));
+    CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::ploc));
+    CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::binned_sah));
     CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
                          agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_linkage("single"), "unknown linkage 'single' (expected ward or centroid)",

@@ -25,7 +25,8 @@ namespace {
 
 std::string build_usage() {
     return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
-           "] [--threads N] [--metric area|volume] [--json]\n"
+           "] [--radius R] [--threads N] [--metric area|volume]\n"
+           "                   [--json]\n"
            "\n"
            "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
            "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
@@ -40,16 +41,19 @@ std::string build_usage() {
            "  ('agglo scenes fetch' downloads real meshes and levels; 'agglo scenes list' names them)\n"
            "\n"
            "Options:\n"
-           "  --builder B   naive (O(N^3), at most 5000 elements), heap, local (default) or parallel;\n"
-           "                or a divisive baseline: binned-sah (Wald 2007, 16 bins) or median (object median)\n"
+           "  --builder B   exact greedy: naive (O(N^3), at most 5000 elements), heap, local (default) or\n"
+           "                parallel; approximate: ploc (Meister and Bittner 2018); or a divisive baseline:\n"
+           "                binned-sah (Wald 2007, 16 bins) or median (object median)\n"
+           "  --radius R    ploc only: clusters searched on either side in Morton order (default 16;\n"
+           "                larger is slower and closer to the greedy tree, which N - 1 gives)\n"
            "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
            "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
            "  --json        print one JSON object on one line instead of the summary\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 4> build_options{
-    {{"--builder", "BUILDER"}, {"--threads", "N"}, {"--metric", "area|volume"}, {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 5> build_options{
+    {{"--builder", "BUILDER"}, {"--radius", "R"}, {"--threads", "N"}, {"--metric", "area|volume"}, {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
 /// Everything the report shows about one build.
@@ -58,6 +62,7 @@ struct BuildReport {
     std::size_t elements = 0;
     BuilderKind builder{};
     BoxMetric metric{};
+    ApproximateKnobs knobs;
     int threads = 1;
     double build_seconds = 0;
     double sah_cost = 0;
@@ -71,6 +76,7 @@ void print_json(const BuildReport& r) {
     json["scene"] = r.scene;
     json["elements"] = r.elements;
     json["builder"] = name_of(r.builder);
+    if (r.builder == BuilderKind::ploc) json["radius"] = r.knobs.ploc_radius;
     json["threads"] = r.threads;
     json["metric"] = name_of(r.metric);
     json["build_seconds"] = r.build_seconds;
@@ -90,7 +96,9 @@ void print_json(const BuildReport& r) {
 
 void print_summary(const BuildReport& r) {
     std::printf("scene %s: %zu triangles\n", r.scene.c_str(), r.elements);
-    std::printf("builder %s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(),
+    const std::string radius =
+        r.builder == BuilderKind::ploc ? " (radius " + std::to_string(r.knobs.ploc_radius) + ")" : "";
+    std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(), radius.c_str(),
                 std::string(name_of(r.metric)).c_str(), r.build_seconds);
     std::printf("SAH cost %.6g, max depth %zu, tree hash %s\n", r.sah_cost, r.max_depth, hex64(r.tree_hash).c_str());
     std::printf("%llu best-match queries, %llu k-d tree nodes visited\n",
@@ -113,9 +121,11 @@ int run_build(const std::vector<std::string>& args) {
     if (is_divisive(report.builder) && arguments.value("--metric"))
         throw InputError("--metric applies to the agglomerative builders; the " + std::string(name_of(report.builder)) +
                          " builder splits by box centroids");
+    report.knobs = approximate_knobs(arguments, report.builder);
     report.threads = cli::thread_count(arguments);
     ThreadArena arena(report.threads);
-    const SceneBvh built = build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats);
+    const SceneBvh built =
+        build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats, report.knobs);
     report.elements = built.boxes.size();
     report.build_seconds = built.build_seconds;
     report.sah_cost = sah_cost(built.tree, built.boxes);

@@ -64,9 +64,11 @@ Arguments parse(std::string_view command, std::span<const std::string> args, std
             throw usage_error(command,
                               "option '" + name + "' needs a non-empty value (" + std::string(spec->value_name) + ")");
     }
-    if (result.positionals.size() < positional_names.size())
+    const bool variadic = !positional_names.empty() && positional_names.back().ends_with("...");
+    const std::size_t required = positional_names.size() - (variadic ? 1 : 0);
+    if (result.positionals.size() < required)
         throw usage_error(command, "missing argument " + std::string(positional_names[result.positionals.size()]));
-    if (result.positionals.size() > positional_names.size())
+    if (!variadic && result.positionals.size() > positional_names.size())
         throw usage_error(command, "unexpected argument '" + result.positionals[positional_names.size()] + "'");
     return result;
 }
@@ -83,6 +85,26 @@ int positive_int(std::string_view option, std::string_view text, int max) {
         throw InputError("option " + std::string(option) + ": '" + std::string(text) +
                          "' is not an integer from 1 to " + std::to_string(max));
     return value;
+}
+
+std::vector<int> positive_int_list(std::string_view option, std::string_view text, int max) {
+    std::vector<int> values;
+    std::size_t begin = 0;
+    while (true) {
+        const std::size_t comma = std::min(text.find(',', begin), text.size());
+        const std::string_view item = text.substr(begin, comma - begin);
+        int value = 0;
+        const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), value);
+        if (item.empty() || error != std::errc{} || end != item.data() + item.size() || value < 1 || value > max)
+            throw InputError("option " + std::string(option) + ": '" + std::string(text) + "': '" + std::string(item) +
+                             "' is not an integer from 1 to " + std::to_string(max));
+        values.push_back(value);
+        if (comma == text.size()) break;
+        begin = comma + 1;
+    }
+    std::sort(values.begin(), values.end());
+    values.erase(std::unique(values.begin(), values.end()), values.end());
+    return values;
 }
 
 } // namespace agglo::cli

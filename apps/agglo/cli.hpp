@@ -32,7 +32,8 @@ struct Arguments {
 };
 
 /// Parses `args`, the words after the subcommand `command` ("agglo build"), against `options`,
-/// expecting exactly `positional_names.size()` positional arguments ("--" ends the options).
+/// expecting exactly `positional_names.size()` positional arguments ("--" ends the options), or
+/// any number from size() - 1 on when the last name ends in "..." ("SCENE...").
 /// Throws InputError, pointing at "COMMAND --help", for an unknown option, a missing value, a
 /// repeated option, a missing or an unexpected positional argument.
 [[nodiscard]] Arguments parse(std::string_view command, std::span<const std::string> args,
@@ -44,9 +45,16 @@ struct Arguments {
 /// `text` as an integer in [1, max], or an InputError naming the option and the bad value.
 [[nodiscard]] int positive_int(std::string_view option, std::string_view text, int max);
 
+/// `text` as a comma-separated list of integers in [1, max] ("1,2,4"), sorted, each once; an
+/// InputError naming the option, the list and the bad item otherwise.
+[[nodiscard]] std::vector<int> positive_int_list(std::string_view option, std::string_view text, int max);
+
+/// The most threads a command's arena may have (--threads).
+inline constexpr int max_threads = 1024;
+
 /// --threads N (1 to 1024; default 1): the threads of the arena a command runs in.
 [[nodiscard]] inline int thread_count(const Arguments& arguments) {
-    return positive_int("--threads", arguments.value("--threads").value_or("1"), 1024);
+    return positive_int("--threads", arguments.value("--threads").value_or("1"), max_threads);
 }
 
 } // namespace agglo::cli

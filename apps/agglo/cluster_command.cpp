@@ -8,12 +8,9 @@
 #include <agglo/runtime/build.hpp>
 
 #include <array>
-#include <cerrno>
 #include <charconv>
 #include <cstdio>
-#include <fstream>
 #include <string>
-#include <system_error>
 
 namespace agglo::app {
 
@@ -51,19 +48,6 @@ std::string linkage_line(const LinkageRow& row) {
            std::to_string(row.size) + "\n";
 }
 
-/// Writes the rows to `path`, or throws InputError naming the file and the reason.
-void write_linkage(const std::string& path, const std::vector<LinkageRow>& rows) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) {
-        const int error = errno;
-        throw InputError(path +
-                         ": cannot write: " + (error != 0 ? std::generic_category().message(error) : "unknown reason"));
-    }
-    for (const LinkageRow& row : rows) out << linkage_line(row);
-    out.close();
-    if (!out) throw InputError(path + ": write failed");
-}
-
 } // namespace
 
 int run_cluster(const std::vector<std::string>& args) {
@@ -82,7 +66,9 @@ int run_cluster(const std::vector<std::string>& args) {
     check_builder_size(builder, points.rows());
     const ClusterTree tree = cluster_points(builder, linkage, points);
     const std::vector<LinkageRow> rows = scipy_linkage(linkage, tree);
-    write_linkage(out_path, rows);
+    std::string text;
+    for (const LinkageRow& row : rows) text += linkage_line(row);
+    write_file(out_path, text);
     std::printf("%zu points in %zu dimensions: wrote %zu merges (%s linkage, %s builder) to %s\n", points.rows(),
                 points.dimension, rows.size(), std::string(name_of(linkage)).c_str(),
                 std::string(name_of(builder)).c_str(), out_path.c_str());

@@ -2,6 +2,8 @@
 // The agglo subcommands. Each takes the words after its name, prints its results on stdout
 // and reports bad input by throwing agglo::InputError (main turns it into exit code 2).
 
+#include "cli.hpp"
+
 #include <agglo/core/error.hpp>
 #include <agglo/runtime/build.hpp>
 
@@ -25,6 +27,9 @@ int run_scenes(const std::vector<std::string>& args);
 /// `agglo render SCENE ...`: ray casts a scene through a BVH, writes a PNG.
 int run_render(const std::vector<std::string>& args);
 
+/// `agglo time [SCENE...] ...`: every builder on every thread count, timed, with its error.
+int run_time(const std::vector<std::string>& args);
+
 /// `value` as 16 lower-case hex digits (tree and image hashes in reports).
 [[nodiscard]] inline std::string hex64(std::uint64_t value) {
     std::array<char, 17> text{};
@@ -42,7 +47,26 @@ inline void check_builder_size(BuilderKind builder, std::size_t elements) {
                          " elements, got " + std::to_string(elements) + ": use --builder heap or local");
 }
 
-/// The BVH builders as a usage text writes them: "naive|heap|local|parallel|binned-sah|median".
+/// Most clusters PLOC may search on either side (--radius): far beyond any useful window.
+inline constexpr int max_ploc_radius = 1 << 30;
+
+/// The approximate builders' knobs: --radius R, PLOC's search radius (default 16). Given with
+/// another builder it is an InputError, not silently ignored.
+[[nodiscard]] inline ApproximateKnobs approximate_knobs(const cli::Arguments& arguments, BuilderKind builder) {
+    ApproximateKnobs knobs;
+    if (const auto radius = arguments.value("--radius")) {
+        if (builder != BuilderKind::ploc)
+            throw InputError("--radius is the search radius of --builder ploc; the " + std::string(name_of(builder)) +
+                             " builder has none");
+        knobs.ploc_radius = static_cast<std::uint32_t>(cli::positive_int("--radius", *radius, max_ploc_radius));
+    }
+    return knobs;
+}
+
+/// Writes `text` to `path` (replacing it), or throws InputError naming the file and the reason.
+void write_file(const std::string& path, const std::string& text);
+
+/// The BVH builders as a usage text writes them: "naive|heap|local|parallel|ploc|binned-sah|median".
 [[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|"); }
 
 } // namespace agglo::app

@@ -23,6 +23,7 @@ constexpr const char* main_usage =
     "  cluster FILE     cluster the points of a CSV file, write a SciPy linkage matrix\n"
     "  render SCENE     ray cast a scene through a BVH, write a PNG, report rays per second\n"
     "  scenes fetch|list  download real scenes (Debian packages) into a cache, list them\n"
+    "  time [SCENE...]  time every builder on 1, 2 and 4 threads, with its error against the greedy tree\n"
     "\n"
     "Run 'agglo COMMAND --help' for the options of a command.\n";
 
@@ -43,8 +44,9 @@ int dispatch(const std::vector<std::string>& words) {
     if (command == "cluster") return agglo::app::run_cluster(rest);
     if (command == "render") return agglo::app::run_render(rest);
     if (command == "scenes") return agglo::app::run_scenes(rest);
+    if (command == "time") return agglo::app::run_time(rest);
     throw agglo::InputError("unknown command '" + command +
-                            "' (expected build, cluster, render or scenes; see 'agglo --help')");
+                            "' (expected build, cluster, render, scenes or time; see 'agglo --help')");
 }
 
 } // namespace

@@ -5,6 +5,7 @@
 #include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "scene_bvh.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
@@ -23,8 +24,6 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -40,8 +39,9 @@ namespace {
 
 std::string render_usage() {
     return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
-           "] [--width W] [--height H]\n"
-           "                    [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png]\n"
+           "] [--radius R] [--width W]\n"
+           "                    [--height H] [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out "
+           "FILE.png]\n"
            "                    [--progress] [--json]\n"
            "\n"
            "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
@@ -54,6 +54,7 @@ std::string render_usage() {
            "Options:\n"
            "  --builder B    the builder of the BVH (default local; naive takes at most 5000 triangles);\n"
            "                 --bvh B is the same option under its older name\n"
+           "  --radius R     ploc only: its search radius (default 16; see 'agglo build --help')\n"
            "  --width W      image width in pixels (default 320)\n"
            "  --height H     image height in pixels (default 240)\n"
            "  --spp N        eye rays per pixel, each with one shadow ray when lit (default 1;\n"
@@ -69,8 +70,9 @@ std::string render_usage() {
            "  -h, --help     print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 10> render_options{{{"--builder", "BUILDER"},
+constexpr std::array<cli::OptionSpec, 11> render_options{{{"--builder", "BUILDER"},
                                                           {"--bvh", "BUILDER"},
+                                                          {"--radius", "R"},
                                                           {"--width", "W"},
                                                           {"--height", "H"},
                                                           {"--spp", "N"},
@@ -140,17 +142,6 @@ void print_summary(const RenderReport& r) {
     if (r.out) std::printf("wrote %s\n", r.out->c_str());
 }
 
-/// A one-line bar redrawn in place on stderr: "render [#######.............]  35%".
-void draw_progress(std::size_t done, std::size_t total) {
-    constexpr std::size_t width = 40;
-    const std::size_t filled = total == 0 ? width : done * width / total;
-    std::string bar(filled, '#');
-    bar.append(width - filled, '.');
-    std::fprintf(stderr, "\rrender [%s] %3zu%%%s", bar.c_str(), total == 0 ? 100 : done * 100 / total,
-                 done == total ? "\n" : "");
-    std::fflush(stderr);
-}
-
 } // namespace
 
 int run_render(const std::vector<std::string>& args) {
@@ -164,6 +155,7 @@ int run_render(const std::vector<std::string>& args) {
     const auto builder = arguments.value("--builder"), older_name = arguments.value("--bvh");
     if (builder && older_name) throw InputError("--bvh is the older name of --builder: give one of them");
     report.builder = parse_bvh_builder(builder ? *builder : older_name.value_or("local"));
+    const ApproximateKnobs knobs = approximate_knobs(arguments, report.builder);
     report.threads = cli::thread_count(arguments);
     RenderSettings settings;
     settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
@@ -173,7 +165,7 @@ int run_render(const std::vector<std::string>& args) {
     if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
     report.out = arguments.value("--out");
     ThreadArena arena(report.threads); // the build and the render
-    const SceneBvh built = build_scene_bvh(report.scene, report.builder, BoxMetric::area, arena);
+    const SceneBvh built = build_scene_bvh(report.scene, report.builder, BoxMetric::area, arena, nullptr, knobs);
     const Scene& scene = built.scene;
     report.elements = built.boxes.size();
     report.build_seconds = built.build_seconds;
@@ -184,7 +176,8 @@ int run_render(const std::vector<std::string>& args) {
     settings.camera = camera ? *camera : view.camera;
     if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)
     settings.light = view.light;
-    if (arguments.flag("--progress") || isatty(fileno(stderr))) settings.progress = draw_progress;
+    if (arguments.flag("--progress") || stderr_is_terminal())
+        settings.progress = [](std::size_t done, std::size_t total) { draw_progress("render", done, total); };
     const auto render_start = std::chrono::steady_clock::now();
     arena.run([&] { report.image = render(bvh, settings); });
     report.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();

@@ -25,8 +25,8 @@ struct SceneBvh {
 /// Loads `spec` (generators, mesh files, Quake III levels), refuses an input too large for the
 /// builder (check_builder_size), builds in `arena` and checks the tree (validate, heights
 /// monotone: area and volume are non-decreasing and the divisive heights are box areas; a bad
-/// tree is an InternalError). Adds work counters to `stats` when not null.
+/// tree is an InternalError). Adds work counters to `stats` when not null; `knobs` set PLOC's.
 [[nodiscard]] SceneBvh build_scene_bvh(std::string_view spec, BuilderKind builder, BoxMetric metric, ThreadArena& arena,
-                                       BuildStats* stats = nullptr);
+                                       BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 
 } // namespace agglo::app

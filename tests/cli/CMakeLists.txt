@@ -55,6 +55,16 @@ agglo_cli_test(build_summary ARGS "build grid:300 --builder heap --metric volume
 agglo_cli_test(build_options_with_equals ARGS "build random:500:2 --builder=naive --metric=area --json"
   STDOUT "\"builder\":\"naive\"")
 
+agglo_cli_test(build_ploc_json ARGS "build random:3000:4 --builder ploc --radius 8 --threads 2 --json"
+  STDOUT "\"builder\":\"ploc\",\"radius\":8,\"threads\":2")
+agglo_cli_test(build_ploc_summary ARGS "build grid:400 --builder ploc"
+  STDOUT "builder ploc \\(radius 16\\), metric area: built in")
+agglo_cli_error(radius_without_ploc "build default --radius 4"
+  "--radius is the search radius of --builder ploc; the local builder has none")
+agglo_cli_error(radius_zero "build default --builder ploc --radius 0" "option --radius: '0' is not an integer from 1 to")
+agglo_cli_error(radius_text "render default --builder ploc --radius wide" "option --radius: 'wide' is not an integer from 1 to")
+agglo_cli_error(cluster_ploc "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder ploc --out '${AGGLO_CLI_OUT}/z.csv'"
+  "unknown builder 'ploc' \\(expected naive, heap, local or parallel\\)")
 agglo_cli_same_tree(random_2000_7 random:2000:7 heap,local,parallel)
 agglo_cli_same_tree(grid_500 grid:500 naive,heap,local,parallel)
 agglo_cli_same_tree(random_800_3_volume random:800:3 naive,heap,local volume)
@@ -65,6 +75,26 @@ agglo_cli_test(build.parallel_phases ARGS "build random:20000:2 --builder parall
   STDOUT "\"builder\":\"parallel\",\"threads\":4,.*\"phases\":([2-9]|[1-9][0-9]+)}")
 agglo_cli_error(bad_threads_zero "build default --builder parallel --threads 0" "option --threads: '0' is not an integer from 1 to 1024")
 agglo_cli_error(bad_threads_text "build default --threads many" "option --threads: 'many' is not an integer from 1 to 1024")
+
+# --- time --- (success also means an empty stderr: no progress bar when piped)
+agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE...\\] .*--threads.*--sweep")
+agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
+  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 25
+  OUTPUT_REGEX "^scene,elements,builder,radius,threads,oversubscribed,.*\nrandom:1500:2,1500,heap,,1,false,1,")
+agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
+  STDOUT "ploc r=128 +3 .*oversubscribed|ploc r=128 +3 "
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
+  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"builder\":\"local\",\"radius\":null,\"threads\":1,.*\"radius\":128,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
+agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
+agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
+agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
+agglo_cli_error(time_unknown_builder "time --builders local,fast" "unknown builder 'fast'")
+agglo_cli_error(time_builder_twice "time --builders local,heap,local" "option --builders: 'local' is listed twice")
+agglo_cli_error(time_naive_too_large "time --builders naive" "naive builder is O\\(N\\^3\\) and refuses more than 5000")
+agglo_cli_error(time_missing_file "time '${AGGLO_CLI_OUT}/no-such-scene.obj'" "no-such-scene.obj")
+agglo_cli_error(time_unknown_flag "time --fast" "unknown option '--fast'.*agglo time --help")
+agglo_cli_error(time_unwritable_csv "time grid:100 --csv '${AGGLO_CLI_OUT}/no-such-dir/t.csv'" "t.csv: cannot write")
 
 # --- cluster ---
 # x = 10, 0, 4, 1: Ward merges 1+3 at 1, 2+{1,3} at sqrt(49/3), 0+rest at sqrt(625/6).
@@ -147,11 +177,11 @@ agglo_cli_test(build_median_summary ARGS "build grid:500 --builder median"
 agglo_cli_error(divisive_with_metric "build default --builder median --metric volume"
   "--metric applies to the agglomerative builders; the median builder splits by box centroids")
 agglo_cli_error(bad_bvh_builder "build default --builder sweep"
-  "unknown builder 'sweep' .expected naive, heap, local or parallel, or a divisive baseline: binned-sah or median.")
+  "unknown builder 'sweep' .expected naive, heap, local or parallel, the approximate ploc, or a divisive baseline: binned-sah or median.")
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown builder 'median' .expected naive, heap, local or parallel.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")

@@ -5,6 +5,7 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/agglomerative/ploc.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/divisive/binned_sah.hpp>
@@ -25,7 +26,8 @@ namespace agglo::detail {
 /// Runs the chosen builder with dissimilarity Metric. The locally-ordered builder only exists
 /// for reducible metrics; asking for it with another one is an InputError, not a compile error.
 template <Dissimilarity Metric>
-ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::Element> elements, BuildStats* stats) {
+ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::Element> elements, BuildStats* stats,
+                        const ApproximateKnobs& knobs) {
     switch (builder) {
     case BuilderKind::naive: {
         NaiveBuilder::Config config;
@@ -52,6 +54,17 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
+        }
+    case BuilderKind::ploc:
+        // Boxes only: over points it would be one more instantiation per dimension, and the
+        // approximate point builders are their own (cluster_points refuses it first).
+        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
+            PlocBuilder::Config config;
+            config.radius = knobs.ploc_radius;
+            config.stats = stats;
+            return PlocBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the ploc builder builds BVHs over boxes only");
         }
     case BuilderKind::binned_sah:
     case BuilderKind::median:
@@ -80,7 +93,7 @@ ClusterTree cluster_fixed_dimension(BuilderKind builder, const PointTable& point
     std::vector<Point> elements(points.rows());
     for (std::size_t i = 0; i < elements.size(); ++i)
         std::copy_n(points.values.begin() + std::ptrdiff_t(i * D), D, elements[i].begin());
-    return run_builder<Policy<Point>>(builder, elements, stats);
+    return run_builder<Policy<Point>>(builder, elements, stats, {});
 }
 
 /// cluster_fixed_dimension<Policy, D> for the run-time dimension, D = 1..max_point_dimension.

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -16,23 +17,33 @@
 
 namespace agglo {
 
-/// Which builder runs. Agglomerative (exact greedy, every one gives the same tree): NaiveBuilder
-/// (O(N^3) oracle), HeapBuilder (Walter et al. Sec. 3.2), LocallyOrderedBuilder (Sec. 3.3,
-/// reducible dissimilarities only) or ParallelLocallyOrderedBuilder (the same, in the caller's
-/// oneTBB task arena). Divisive baselines, over boxes only and heuristic: BinnedSahBuilder
-/// (Wald 2007) and MedianSplitBuilder (object median), both in the caller's arena too.
-enum class BuilderKind { naive, heap, local, parallel, binned_sah, median };
+/// Which builder runs. Agglomerative and exact (the greedy tree, the same from each):
+/// NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al. Sec. 3.2), LocallyOrderedBuilder
+/// (Sec. 3.3, reducible dissimilarities only) and ParallelLocallyOrderedBuilder (the same, in
+/// the caller's oneTBB task arena). Agglomerative and approximate: PlocBuilder (Meister and
+/// Bittner 2018, knob ApproximateKnobs::ploc_radius; in the caller's arena). Divisive
+/// baselines, over boxes only and heuristic: BinnedSahBuilder (Wald 2007) and
+/// MedianSplitBuilder (object median), both in the caller's arena too.
+enum class BuilderKind { naive, heap, local, parallel, ploc, binned_sah, median };
 
 /// Every builder, agglomerative first: the order the apps list and run them in.
-inline constexpr std::array<BuilderKind, 6> all_builders{BuilderKind::naive,      BuilderKind::heap,
-                                                         BuilderKind::local,      BuilderKind::parallel,
-                                                         BuilderKind::binned_sah, BuilderKind::median};
+inline constexpr std::array<BuilderKind, 7> all_builders{
+    BuilderKind::naive, BuilderKind::heap,       BuilderKind::local, BuilderKind::parallel,
+    BuilderKind::ploc,  BuilderKind::binned_sah, BuilderKind::median};
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
 /// cannot cluster points.
 [[nodiscard]] constexpr bool is_divisive(BuilderKind kind) {
     return kind == BuilderKind::binned_sah || kind == BuilderKind::median;
 }
+
+/// True for the builders that give the exact greedy tree.
+[[nodiscard]] constexpr bool is_exact(BuilderKind kind) { return !is_divisive(kind) && kind != BuilderKind::ploc; }
+
+/// The knobs of the approximate builders; the exact and divisive builders ignore them.
+struct ApproximateKnobs {
+    std::uint32_t ploc_radius = 16; ///< PlocBuilderConfig::radius: clusters searched on either side; >= 1
+};
 
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
 enum class BoxMetric { area, volume };
@@ -45,15 +56,16 @@ inline constexpr std::size_t max_point_dimension = 16;
 
 /// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
 /// "centroid"); anything else is an InputError listing the valid names. parse_builder names the
-/// agglomerative builders only (what `agglo cluster` can run); parse_bvh_builder also accepts
-/// the divisive BVH builders "binned-sah" and "median" (what `agglo build` and `render` run).
+/// exact agglomerative builders only (what `agglo cluster` can run); parse_bvh_builder also
+/// accepts "ploc" and the divisive BVH builders "binned-sah" and "median" (what `agglo build`,
+/// `render` and `time` run).
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
 [[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
 [[nodiscard]] Linkage parse_linkage(std::string_view name);
 
-/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|binned-sah|median"),
-/// the agglomerative ones only when asked: for usage texts, from the one table parse_* read.
+/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|ploc|binned-sah|median"),
+/// the exact agglomerative ones only when asked: for usage texts, from the one table parse_* read.
 [[nodiscard]] std::string builder_names(std::string_view separator, bool agglomerative_only = false);
 
 /// The names parse_* accept, for messages and JSON output.
@@ -62,18 +74,18 @@ inline constexpr std::size_t max_point_dimension = 16;
 [[nodiscard]] std::string_view name_of(Linkage linkage);
 
 /// Builds the greedy cluster tree of `boxes` under `metric` with the chosen builder, adding
-/// work counters to `stats` when it is not null. Every agglomerative builder gives the same
-/// tree; a divisive one (is_divisive) builds its own heuristic tree, ignores `metric`, and sets
-/// each internal node's height to the surface area of its box. Throws InputError for empty or
+/// work counters to `stats` when it is not null. Every exact builder (is_exact) gives the same
+/// tree; PLOC its approximation under `knobs`; a divisive one (is_divisive) builds its own heuristic tree, ignores
+/// `metric`, and sets each internal node's height to the surface area of its box. Throws InputError for empty or
 /// invalid boxes (the message names the element).
 [[nodiscard]] ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes,
-                                      BuildStats* stats = nullptr);
+                                      BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 
 /// Clusters the rows of `points` as std::array<double, D> points, D = points.dimension chosen
 /// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
 /// range, a table whose size is not rows x dimension, no rows, a divisive builder (they build
 /// BVHs over boxes), and for centroid linkage with the locally-ordered builder (centroid
-/// linkage is not reducible, so only naive and heap are exact for it).
+/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC (boxes only).
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
                                          BuildStats* stats = nullptr);
 

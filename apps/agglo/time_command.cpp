@@ -1,0 +1,111 @@
+// `agglo time`: every builder on every thread count, timed, with the error of each against the
+// exact greedy tree, as a table, CSV and JSON.
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "progress.hpp"
+#include "timing.hpp"
+
+#include <agglo/core/error.hpp>
+#include <agglo/runtime/build.hpp>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace agglo::app {
+
+namespace {
+
+std::string time_usage() {
+    return "Usage: agglo time [SCENE...] [--threads 1,2,4] [--repeat N] [--builders LIST] [--sweep] [--rays]\n"
+           "                  [--csv FILE] [--json FILE] [--progress]\n"
+           "\n"
+           "Times every builder at every thread count on each scene (default: the embedded default room)\n"
+           "and reports, per scene, builder and thread count: the median build time of N builds with the\n"
+           "fastest and slowest, the speedup against the same builder at 1 thread, the SAH cost, the\n"
+           "error against the exact greedy tree (SAH cost excess, share of clusters not in it; 0 for the\n"
+           "exact builders), the heap bytes of a build at its peak, and the machine. A thread count above\n"
+           "the machine's cores still runs and is marked oversubscribed.\n"
+           "\n"
+           "SCENE: as for 'agglo build' (default, random:N[:SEED], grid:N, mesh files, Quake III levels,\n"
+           "subdivide:K:SCENE).\n"
+           "\n"
+           "Options:\n"
+           "  --threads LIST  comma-separated arena sizes (default 1,2,4)\n"
+           "  --repeat N      timed builds per row (default 3)\n"
+           "  --builders LIST comma-separated builders among " +
+           builder_names(", ") +
+           "\n"
+           "                  (default: all but naive)\n"
+           "  --sweep         PLOC at every radius 1, 2, 4, ... 128: error against run time\n"
+           "  --rays          also ray cast each tree: k-d nodes plus triangle tests per primary ray\n"
+           "  --csv FILE      write the rows as CSV\n"
+           "  --json FILE     write the rows and the machine as JSON\n"
+           "  --progress      draw a progress bar on stderr (default: only when stderr is a terminal)\n"
+           "  -h, --help      print this help\n";
+}
+
+constexpr std::array<cli::OptionSpec, 8> time_options{{{"--threads", "LIST"},
+                                                       {"--repeat", "N"},
+                                                       {"--builders", "LIST"},
+                                                       {"--sweep", ""},
+                                                       {"--rays", ""},
+                                                       {"--csv", "FILE"},
+                                                       {"--json", "FILE"},
+                                                       {"--progress", ""}}};
+constexpr std::array<std::string_view, 1> time_positionals{"SCENE..."};
+
+/// Most timed builds per row.
+constexpr int max_repeat = 1000;
+
+std::vector<BuilderKind> parse_builder_list(const std::string& text) {
+    std::vector<BuilderKind> builders;
+    std::size_t begin = 0;
+    while (true) {
+        const std::size_t comma = std::min(text.find(',', begin), text.size());
+        const std::string item = text.substr(begin, comma - begin);
+        if (item.empty()) throw InputError("option --builders: '" + text + "' has an empty item");
+        const BuilderKind builder = parse_bvh_builder(item);
+        if (std::find(builders.begin(), builders.end(), builder) != builders.end())
+            throw InputError("option --builders: '" + item + "' is listed twice");
+        builders.push_back(builder);
+        if (comma == text.size()) break;
+        begin = comma + 1;
+    }
+    return builders;
+}
+
+} // namespace
+
+int run_time(const std::vector<std::string>& args) {
+    const cli::Arguments arguments = cli::parse("agglo time", args, time_options, time_positionals);
+    if (arguments.help) {
+        std::fputs(time_usage().c_str(), stdout);
+        return 0;
+    }
+    TimingOptions options;
+    if (!arguments.positionals.empty()) options.scenes = arguments.positionals;
+    if (const auto threads = arguments.value("--threads"))
+        options.threads = cli::positive_int_list("--threads", *threads, cli::max_threads);
+    options.repeat = cli::positive_int("--repeat", arguments.value("--repeat").value_or("3"), max_repeat);
+    const auto builders = arguments.value("--builders");
+    options.settings = timing_settings(builders ? parse_builder_list(*builders) : default_timing_builders(),
+                                       arguments.flag("--sweep"));
+    options.rays = arguments.flag("--rays");
+    const auto csv = arguments.value("--csv"), json = arguments.value("--json");
+    // Unwritable outputs fail now, not after the timings.
+    if (csv) write_file(*csv, "");
+    if (json) write_file(*json, "");
+    if (arguments.flag("--progress") || stderr_is_terminal())
+        options.progress = [](std::size_t done, std::size_t total, const std::string& what) {
+            draw_progress("time", done, total, what);
+        };
+    const TimingResults results = run_timing(options);
+    std::fputs(timing_table(results).c_str(), stdout);
+    if (csv) write_file(*csv, timing_csv(results));
+    if (json) write_file(*json, timing_json(results));
+    return 0;
+}
+
+} // namespace agglo::app

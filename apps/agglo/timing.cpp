@@ -1,0 +1,283 @@
+#include "timing.hpp"
+
+#include "allocation_meter.hpp"
+#include "arena.hpp"
+#include "commands.hpp"
+
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/ray_bvh.hpp>
+#include <agglo/render/render.hpp>
+#include <agglo/render/sah_cost.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene/spec.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace agglo::app {
+
+namespace {
+
+/// "ploc r=16", "local": how the outputs name a setting.
+std::string setting_name(const BuilderSetting& s) {
+    std::string name(name_of(s.builder));
+    if (s.builder == BuilderKind::ploc) name += " r=" + std::to_string(s.knobs.ploc_radius);
+    return name;
+}
+
+double median_of(std::vector<double> values) {
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+/// Eye-ray cost of a tree: nodes visited plus triangle tests per primary ray, on a 64 x 48 image
+/// of the default view (the quality measure of Walter et al., Sec. 5).
+double ray_cost_of(const ClusterTree& tree, const Scene& scene, ThreadArena& arena) {
+    const RayBvh bvh(tree, scene.triangles);
+    const View view = default_view(bvh, scene.viewpoint);
+    RenderSettings settings;
+    settings.width = 64;
+    settings.height = 48;
+    settings.camera = view.camera;
+    settings.light = view.light;
+    const RenderResult image = arena.run([&] { return render(bvh, settings); });
+    return image.eye.rays == 0 ? 0.0
+                               : double(image.eye.nodes_visited + image.eye.triangle_tests) / double(image.eye.rays);
+}
+
+/// One row: `repeat` timed builds, then one more with the allocation meter (untimed).
+TimingRow time_setting(const std::string& spec, const Scene& scene, const std::vector<Box>& boxes,
+                       const ClusterTree& greedy, double greedy_cost, const BuilderSetting& setting, int threads,
+                       const TimingOptions& options, unsigned cores) {
+    TimingRow row;
+    row.scene = spec;
+    row.elements = boxes.size();
+    row.setting = setting;
+    row.threads = threads;
+    row.oversubscribed = cores != 0 && unsigned(threads) > cores;
+    ThreadArena arena(threads);
+    auto build = [&] { return build_boxes(setting.builder, BoxMetric::area, boxes, nullptr, setting.knobs); };
+    std::vector<double> seconds;
+    ClusterTree tree;
+    for (int r = 0; r < options.repeat; ++r) {
+        const auto start = std::chrono::steady_clock::now();
+        ClusterTree built = arena.run(build);
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        if (r == 0) tree = std::move(built);
+        else if (!bitwise_equal(built, tree))
+            throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + spec);
+    }
+    row.median_seconds = median_of(seconds);
+    row.min_seconds = *std::min_element(seconds.begin(), seconds.end());
+    row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
+    if (AllocationMeter::installed()) {
+        const AllocationMeter meter;
+        (void)arena.run(build);
+        row.peak_bytes = meter.peak();
+    }
+    if (const Validation check = validate(tree, boxes.size(), true); !check)
+        throw InternalError("the " + setting_name(setting) + " builder produced an invalid tree: " + check.problem);
+    row.sah_cost = sah_cost(tree, boxes);
+    row.greedy_sah_cost = greedy_cost;
+    row.sah_excess = greedy_cost > 0 ? (row.sah_cost - greedy_cost) / greedy_cost : 0.0;
+    row.foreign_share = foreign_cluster_share(tree, greedy);
+    if (is_exact(setting.builder) && (row.foreign_share != 0.0 || !identical(tree, greedy)))
+        throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + spec);
+    if (options.rays) row.ray_cost = ray_cost_of(tree, scene, arena);
+    return row;
+}
+
+std::string csv_field(const std::string& text) {
+    if (text.find_first_of(",\"\n") == std::string::npos) return text;
+    std::string quoted = "\"";
+    for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return quoted + "\"";
+}
+
+std::string number(double value, const char* format = "%.9g") {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
+}
+
+template <class T>
+std::string optional_number(const std::optional<T>& value) {
+    if (!value) return "";
+    if constexpr (std::is_integral_v<T>) return std::to_string(*value);
+    else return number(*value);
+}
+
+} // namespace
+
+MachineInfo machine_info() {
+    MachineInfo machine;
+    machine.cores = std::thread::hardware_concurrency();
+    machine.cpu = "unknown";
+    std::ifstream cpuinfo("/proc/cpuinfo");
+    for (std::string line; std::getline(cpuinfo, line);)
+        if (line.rfind("model name", 0) == 0) {
+            if (const std::size_t colon = line.find(':'); colon != std::string::npos) {
+                const std::size_t begin = line.find_first_not_of(' ', colon + 1);
+                if (begin != std::string::npos) machine.cpu = line.substr(begin);
+            }
+            break;
+        }
+    std::ifstream loadavg("/proc/loadavg");
+    if (double load = 0; loadavg >> load) machine.load_before = load;
+    return machine;
+}
+
+std::vector<BuilderKind> default_timing_builders() {
+    std::vector<BuilderKind> builders;
+    for (const BuilderKind builder : all_builders)
+        if (builder != BuilderKind::naive) builders.push_back(builder);
+    return builders;
+}
+
+std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep) {
+    std::vector<BuilderSetting> settings;
+    for (const BuilderKind builder : builders) {
+        if (builder == BuilderKind::ploc && sweep) {
+            for (const std::uint32_t radius : sweep_radii) {
+                BuilderSetting setting{builder, {}};
+                setting.knobs.ploc_radius = radius;
+                settings.push_back(setting);
+            }
+        } else {
+            settings.push_back({builder, {}});
+        }
+    }
+    return settings;
+}
+
+TimingResults run_timing(const TimingOptions& options) {
+    if (options.scenes.empty() || options.settings.empty() || options.threads.empty())
+        throw InputError("nothing to time: no scene, builder or thread count");
+    TimingResults results;
+    results.machine = machine_info();
+    results.repeat = options.repeat;
+    const int most_threads = *std::max_element(options.threads.begin(), options.threads.end());
+    const std::size_t total = options.scenes.size() * options.settings.size() * options.threads.size();
+    for (const std::string& spec : options.scenes) {
+        const Scene scene = load_scene(spec);
+        const std::vector<Box> boxes = triangle_boxes(scene.triangles);
+        for (const BuilderSetting& setting : options.settings) check_builder_size(setting.builder, boxes.size());
+        ClusterTree greedy;
+        {
+            ThreadArena arena(most_threads);
+            greedy = arena.run([&] { return build_boxes(BuilderKind::parallel, BoxMetric::area, boxes); });
+        }
+        const double greedy_cost = sah_cost(greedy, boxes);
+        for (const BuilderSetting& setting : options.settings) {
+            std::optional<double> one_thread;
+            for (const int threads : options.threads) {
+                TimingRow row = time_setting(spec, scene, boxes, greedy, greedy_cost, setting, threads, options,
+                                             results.machine.cores);
+                if (threads == 1) one_thread = row.median_seconds;
+                if (one_thread && row.median_seconds > 0) row.speedup = *one_thread / row.median_seconds;
+                results.rows.push_back(std::move(row));
+                if (options.progress)
+                    options.progress(results.rows.size(), total,
+                                     spec + " " + setting_name(setting) + " " + std::to_string(threads) + "T");
+            }
+        }
+    }
+    return results;
+}
+
+std::string timing_table(const TimingResults& results) {
+    std::ostringstream out;
+    const MachineInfo& m = results.machine;
+    out << "machine: " << m.cores << " cores, " << m.cpu;
+    if (m.load_before >= 0)
+        out << ", load average " << number(m.load_before, "%.2f") << " before the run"
+            << (m.busy() ? " (other load present: timings are noisy)" : "");
+    out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
+        << " excess: SAH cost over the exact greedy tree's; foreign: share of clusters not in it\n";
+    std::string scene;
+    char line[256];
+    for (const TimingRow& r : results.rows) {
+        if (r.scene != scene) {
+            scene = r.scene;
+            out << "\nscene " << scene << ": " << r.elements << " triangles, greedy SAH cost "
+                << number(r.greedy_sah_cost, "%.6g") << "\n";
+            std::snprintf(line, sizeof line, "  %-14s %7s %10s %10s %10s %8s %11s %9s %9s %9s%s\n", "builder",
+                          "threads", "median s", "min s", "max s", "speedup", "SAH cost", "excess", "foreign",
+                          "peak MiB", results.rows.front().ray_cost ? "  ray cost" : "");
+            out << line;
+        }
+        const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
+        const std::string peak = r.peak_bytes ? number(double(*r.peak_bytes) / (1024.0 * 1024.0), "%.1f") : "n/a";
+        const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
+        std::snprintf(line, sizeof line, "  %-14s %7d %10.4f %10.4f %10.4f %8s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
+                      setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
+                      speedup.c_str(), r.sah_cost, 100.0 * r.sah_excess, 100.0 * r.foreign_share, peak.c_str(),
+                      rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
+        out << line;
+    }
+    return out.str();
+}
+
+std::string timing_csv(const TimingResults& results) {
+    std::ostringstream out;
+    out << "scene,elements,builder,radius,threads,oversubscribed,repeat,median_seconds,min_seconds,max_seconds,"
+           "speedup,sah_cost,greedy_sah_cost,sah_excess,foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
+    const MachineInfo& m = results.machine;
+    for (const TimingRow& r : results.rows) {
+        out << csv_field(r.scene) << ',' << r.elements << ',' << name_of(r.setting.builder) << ','
+            << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
+            << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ','
+            << number(r.median_seconds) << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ','
+            << optional_number(r.speedup) << ',' << number(r.sah_cost) << ',' << number(r.greedy_sah_cost) << ','
+            << number(r.sah_excess) << ',' << number(r.foreign_share) << ',' << optional_number(r.peak_bytes) << ','
+            << optional_number(r.ray_cost) << ',' << m.cores << ',' << csv_field(m.cpu) << ','
+            << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
+    }
+    return out.str();
+}
+
+std::string timing_json(const TimingResults& results) {
+    nlohmann::ordered_json json;
+    const MachineInfo& m = results.machine;
+    json["machine"] = {{"cores", m.cores},
+                       {"cpu", m.cpu},
+                       {"load_before", m.load_before >= 0 ? nlohmann::ordered_json(m.load_before) : nullptr},
+                       {"busy", m.busy()}};
+    json["repeat"] = results.repeat;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    auto or_null = [](const auto& value) { return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(); };
+    for (const TimingRow& r : results.rows) {
+        nlohmann::ordered_json row;
+        row["scene"] = r.scene;
+        row["elements"] = r.elements;
+        row["builder"] = name_of(r.setting.builder);
+        row["radius"] = r.setting.builder == BuilderKind::ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius)
+                                                               : nlohmann::ordered_json();
+        row["threads"] = r.threads;
+        row["oversubscribed"] = r.oversubscribed;
+        row["median_seconds"] = r.median_seconds;
+        row["min_seconds"] = r.min_seconds;
+        row["max_seconds"] = r.max_seconds;
+        row["speedup"] = or_null(r.speedup);
+        row["sah_cost"] = r.sah_cost;
+        row["greedy_sah_cost"] = r.greedy_sah_cost;
+        row["sah_excess"] = r.sah_excess;
+        row["foreign_share"] = r.foreign_share;
+        row["peak_bytes"] = or_null(r.peak_bytes);
+        row["ray_cost"] = or_null(r.ray_cost);
+        rows.push_back(std::move(row));
+    }
+    json["rows"] = std::move(rows);
+    return json.dump() + "\n";
+}
+
+} // namespace agglo::app

@@ -1,0 +1,92 @@
+#pragma once
+// `agglo time`'s measurement: every builder setting at every thread count over scenes, timed,
+// with the tree's quality and its error against the exact greedy tree. Apart from the command
+// (time_command.cpp) so that the tests check the rows themselves.
+
+#include <agglo/runtime/build.hpp>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agglo::app {
+
+/// The machine the timings ran on.
+struct MachineInfo {
+    unsigned cores = 0;      ///< hardware threads the OS reports
+    std::string cpu;         ///< /proc/cpuinfo's model name, or "unknown"
+    double load_before = -1; ///< 1-minute load average before the first build; -1 if unknown
+    [[nodiscard]] bool busy() const { return load_before >= 0.5; } ///< other load was present
+};
+
+/// What this machine is: cores, CPU model, load average now.
+[[nodiscard]] MachineInfo machine_info();
+
+/// One builder with its knobs: a point of the error-against-time plane.
+struct BuilderSetting {
+    BuilderKind builder = BuilderKind::local;
+    ApproximateKnobs knobs{};
+};
+
+/// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
+inline constexpr std::array<std::uint32_t, 8> sweep_radii{1, 2, 4, 8, 16, 32, 64, 128};
+
+/// The settings of `agglo time`: `builders` at their default knobs, or with `sweep` every PLOC
+/// radius of sweep_radii in place of the one default PLOC setting.
+[[nodiscard]] std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep);
+
+/// The default builders of `agglo time`: every one but the O(N^3) naive loop.
+[[nodiscard]] std::vector<BuilderKind> default_timing_builders();
+
+/// What to time.
+struct TimingOptions {
+    std::vector<std::string> scenes{"default"}; ///< SCENE specs (load_scene)
+    std::vector<int> threads{1, 2, 4};          ///< arena sizes, ascending, each once
+    int repeat = 3;                             ///< timed builds per row; the median is reported
+    std::vector<BuilderSetting> settings;       ///< what runs, in this order
+    bool rays = false;                          ///< also ray cast each tree (ray cost per primary ray)
+    /// Called after each row with (rows done, rows in all, "scene builder threads"); empty to skip.
+    std::function<void(std::size_t, std::size_t, const std::string&)> progress;
+};
+
+/// One scene, builder setting and thread count.
+struct TimingRow {
+    std::string scene;
+    std::size_t elements = 0;
+    BuilderSetting setting;
+    int threads = 1;
+    bool oversubscribed = false; ///< more threads than the machine's cores
+    double median_seconds = 0, min_seconds = 0, max_seconds = 0;
+    std::optional<double> speedup;         ///< the same setting's median at 1 thread over this median
+    double sah_cost = 0;                   ///< sah_cost of the tree
+    double greedy_sah_cost = 0;            ///< sah_cost of the exact greedy tree of the scene
+    double sah_excess = 0;                 ///< (sah_cost - greedy_sah_cost) / greedy_sah_cost: 0 when exact
+    double foreign_share = 0;              ///< foreign_cluster_share(tree, greedy tree): 0 when exact
+    std::optional<std::size_t> peak_bytes; ///< heap bytes of one more build at its peak, if measurable
+    std::optional<double> ray_cost;        ///< k-d nodes visited plus triangle tests per primary ray (rays)
+};
+
+struct TimingResults {
+    MachineInfo machine;
+    int repeat = 0;
+    std::vector<TimingRow> rows;
+};
+
+/// Runs everything `options` asks for. The exact greedy tree of each scene comes from the
+/// parallel builder; an exact builder whose tree differs from it, a tree that fails validate(),
+/// or a build that differs from the same setting's first build is an InternalError. Throws
+/// InputError for a bad scene, an empty list, and the naive builder on more than 5000 elements.
+[[nodiscard]] TimingResults run_timing(const TimingOptions& options);
+
+/// The results as a table for people, as CSV (a header, then one line per row, the machine in
+/// every line) and as one JSON object {"machine", "repeat", "rows": [...]}, n/a values empty in
+/// CSV and null in JSON.
+[[nodiscard]] std::string timing_table(const TimingResults& results);
+[[nodiscard]] std::string timing_csv(const TimingResults& results);
+[[nodiscard]] std::string timing_json(const TimingResults& results);
+
+} // namespace agglo::app
