@@ -78,29 +78,43 @@ std::string required_value(std::string_view command, const Arguments& arguments,
     throw usage_error(command, "missing required option " + std::string(option));
 }
 
-int positive_int(std::string_view option, std::string_view text, int max) {
+namespace {
+
+/// `text` as an integer in [1, max], or nothing.
+std::optional<int> parse_positive(std::string_view text, int max) {
     int value = 0;
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (error != std::errc{} || end != text.data() + text.size() || value < 1 || value > max)
-        throw InputError("option " + std::string(option) + ": '" + std::string(text) +
-                         "' is not an integer from 1 to " + std::to_string(max));
+    if (text.empty() || error != std::errc{} || end != text.data() + text.size() || value < 1 || value > max)
+        return std::nullopt;
     return value;
+}
+
+} // namespace
+
+int positive_int(std::string_view option, std::string_view text, int max) {
+    if (const auto value = parse_positive(text, max)) return *value;
+    throw InputError("option " + std::string(option) + ": '" + std::string(text) + "' is not an integer from 1 to " +
+                     std::to_string(max));
+}
+
+std::vector<std::string_view> split_list(std::string_view text) {
+    std::vector<std::string_view> items;
+    for (std::size_t begin = 0;;) {
+        const std::size_t comma = std::min(text.find(',', begin), text.size());
+        items.push_back(text.substr(begin, comma - begin));
+        if (comma == text.size()) return items;
+        begin = comma + 1;
+    }
 }
 
 std::vector<int> positive_int_list(std::string_view option, std::string_view text, int max) {
     std::vector<int> values;
-    std::size_t begin = 0;
-    while (true) {
-        const std::size_t comma = std::min(text.find(',', begin), text.size());
-        const std::string_view item = text.substr(begin, comma - begin);
-        int value = 0;
-        const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), value);
-        if (item.empty() || error != std::errc{} || end != item.data() + item.size() || value < 1 || value > max)
+    for (const std::string_view item : split_list(text)) {
+        const auto value = parse_positive(item, max);
+        if (!value)
             throw InputError("option " + std::string(option) + ": '" + std::string(text) + "': '" + std::string(item) +
                              "' is not an integer from 1 to " + std::to_string(max));
-        values.push_back(value);
-        if (comma == text.size()) break;
-        begin = comma + 1;
+        values.push_back(*value);
     }
     std::sort(values.begin(), values.end());
     values.erase(std::unique(values.begin(), values.end()), values.end());

@@ -45,6 +45,9 @@ struct Arguments {
 /// `text` as an integer in [1, max], or an InputError naming the option and the bad value.
 [[nodiscard]] int positive_int(std::string_view option, std::string_view text, int max);
 
+/// The comma-separated items of `text`, empty ones included ("a,,b" -> a, "", b).
+[[nodiscard]] std::vector<std::string_view> split_list(std::string_view text);
+
 /// `text` as a comma-separated list of integers in [1, max] ("1,2,4"), sorted, each once; an
 /// InputError naming the option, the list and the bad item otherwise.
 [[nodiscard]] std::vector<int> positive_int_list(std::string_view option, std::string_view text, int max);

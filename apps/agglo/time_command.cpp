@@ -9,6 +9,7 @@
 #include <agglo/core/error.hpp>
 #include <agglo/runtime/build.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <string>
@@ -61,17 +62,12 @@ constexpr int max_repeat = 1000;
 
 std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
-    std::size_t begin = 0;
-    while (true) {
-        const std::size_t comma = std::min(text.find(',', begin), text.size());
-        const std::string item = text.substr(begin, comma - begin);
+    for (const std::string_view item : cli::split_list(text)) {
         if (item.empty()) throw InputError("option --builders: '" + text + "' has an empty item");
         const BuilderKind builder = parse_bvh_builder(item);
         if (std::find(builders.begin(), builders.end(), builder) != builders.end())
-            throw InputError("option --builders: '" + item + "' is listed twice");
+            throw InputError("option --builders: '" + std::string(item) + "' is listed twice");
         builders.push_back(builder);
-        if (comma == text.size()) break;
-        begin = comma + 1;
     }
     return builders;
 }

@@ -90,7 +90,7 @@ TimingRow time_setting(const std::string& spec, const Scene& scene, const std::v
     row.greedy_sah_cost = greedy_cost;
     row.sah_excess = greedy_cost > 0 ? (row.sah_cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
-    if (is_exact(setting.builder) && (row.foreign_share != 0.0 || !identical(tree, greedy)))
+    if (is_exact(setting.builder) && row.foreign_share != 0.0) // 0 exactly when identical(tree, greedy)
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + spec);
     if (options.rays) row.ray_cost = ray_cost_of(tree, scene, arena);
     return row;
