@@ -1,9 +1,9 @@
 #pragma once
 
 #include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/agglomerative/detail/morton_order.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/error.hpp>
-#include <agglo/core/morton.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/core/parallel.hpp>
 
@@ -37,33 +37,6 @@ struct PlocBuilder {
     template <Dissimilarity D>
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {});
-
-private:
-    /// The leaves sorted by (Morton code of their k-d key, element index): a strict order, so the
-    /// same for every schedule.
-    template <Dissimilarity D>
-    static std::vector<typename detail::MergeState<D>::Entry>
-    morton_ordered(std::span<const typename D::Element> elements, const parallel::Schedule& schedule) {
-        using State = detail::MergeState<D>;
-        const std::size_t n = elements.size();
-        std::vector<typename State::Entry> leaves(n);
-        parallel::for_chunks(0, n, schedule, [&](std::size_t first, std::size_t last) {
-            for (std::size_t i = first; i < last; ++i) leaves[i] = State::leaf(elements, static_cast<std::uint32_t>(i));
-        });
-        const std::vector<std::uint64_t> codes =
-            morton_codes(n, D::key_dimension, schedule,
-                         [&](std::size_t i, std::size_t axis) { return D::key(leaves[i].summary, axis); });
-        std::vector<std::uint32_t> order(n);
-        for (std::uint32_t i = 0; i < n; ++i) order[i] = i;
-        parallel::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-            return codes[a] != codes[b] ? codes[a] < codes[b] : a < b;
-        });
-        std::vector<typename State::Entry> sorted(n);
-        parallel::for_chunks(0, n, schedule, [&](std::size_t first, std::size_t last) {
-            for (std::size_t i = first; i < last; ++i) sorted[i] = leaves[order[i]];
-        });
-        return sorted;
-    }
 };
 
 // Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp
@@ -77,7 +50,7 @@ ClusterTree PlocBuilder::build(std::span<const typename D::Element> elements, D,
     State state(elements);
     const parallel::Schedule& schedule = config.schedule;
     const std::size_t n = elements.size();
-    std::vector<Entry> clusters = morton_ordered<D>(elements, schedule);
+    std::vector<Entry> clusters = detail::morton_order<D>(elements, schedule).leaves;
 
     constexpr std::uint32_t none = 0xffffffffu;
     std::vector<std::uint32_t> partner;

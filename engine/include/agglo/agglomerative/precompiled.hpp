@@ -7,6 +7,7 @@
 // is instantiated from the builder headers as before. The same code either way: the library is
 // compiled with the -ffp-contract=off it imposes on its users.
 
+#include <agglo/agglomerative/aac.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -47,7 +48,8 @@ using ConvexHullVolumeVec3 = ConvexHullVolume<glm::vec3>;
 #define AGGLO_PRECOMPILED_ANY(KIND, POLICY)                                                                            \
     AGGLO_PRECOMPILED_BUILD(KIND, NaiveBuilder, POLICY);                                                               \
     AGGLO_PRECOMPILED_BUILD(KIND, HeapBuilder, POLICY);                                                                \
-    AGGLO_PRECOMPILED_BUILD(KIND, PlocBuilder, POLICY)
+    AGGLO_PRECOMPILED_BUILD(KIND, PlocBuilder, POLICY);                                                                \
+    AGGLO_PRECOMPILED_BUILD(KIND, AacBuilder, POLICY)
 /// Those and the two that need a reducible one.
 #define AGGLO_PRECOMPILED_REDUCIBLE(KIND, POLICY)                                                                      \
     AGGLO_PRECOMPILED_ANY(KIND, POLICY);                                                                               \

@@ -142,6 +142,22 @@ void sort(It first, It last, Less less) {
 
 #endif
 
+/// parallel::invoke under `schedule`'s perturbation (none by default): f and then g first yield
+/// or sleep as the for_chunks chunks starting at `key` and `key + 1` would, so the determinism
+/// tests can reorder recursive tasks too.
+template <class F, class G>
+void invoke(const Schedule& schedule, std::size_t key, F&& f, G&& g) {
+    invoke(
+        [&] {
+            detail::perturb(schedule, key);
+            f();
+        },
+        [&] {
+            detail::perturb(schedule, key + 1);
+            g();
+        });
+}
+
 /// Deterministic reduction over [begin, end): the range is cut into fixed chunks of
 /// schedule.grain elements (a function of the range and the grain alone), body(first, last,
 /// partial) folds each chunk into its own partial, starting from `identity`, in parallel, and

@@ -1,0 +1,149 @@
+// AacBuilder: the greedy tree when one subset holds every element, a valid tree of its own below
+// that, the same bits for every thread count and schedule, and its settings refused by name.
+
+#include "builders.hpp"
+
+#include <agglo/agglomerative/aac.hpp>
+#include <agglo/agglomerative/heap.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/core/parallel.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
+#include <agglo/render/sah_cost.hpp>
+
+#include <doctest/doctest.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+using namespace agglo;
+using agglo::test::SetKind;
+
+namespace {
+
+using P3 = std::array<double, 3>;
+
+struct AacSetting {
+    std::uint32_t delta;
+    double epsilon;
+};
+
+template <class D>
+ClusterTree aac(std::span<const typename D::Element> elements, AacSetting setting, int threads = 1,
+                parallel::Schedule schedule = {}, BuildStats* stats = nullptr) {
+    AacBuilder::Config config;
+    config.delta = setting.delta;
+    config.epsilon = setting.epsilon;
+    config.schedule = schedule;
+    config.stats = stats;
+    tbb::task_arena arena(threads);
+    ClusterTree tree;
+    arena.execute([&] { tree = AacBuilder::build<D>(elements, {}, config); });
+    return tree;
+}
+
+/// One subset over everything: the greedy loop itself, for any d, heights included.
+template <class D>
+void check_one_subset_is_greedy(std::uint64_t seed_base) {
+    test::for_each_small_case<D>(40, 300, seed_base, [](std::span<const typename D::Element> elements) {
+        const ClusterTree naive = NaiveBuilder::build<D>(elements);
+        const AacSetting whole{static_cast<std::uint32_t>(elements.size() + 1), 0.1};
+        const ClusterTree tree = aac<D>(elements, whole);
+        CHECK(validate(tree, elements.size(), D::non_decreasing).problem == "");
+        CHECK(identical(tree, naive));
+        CHECK(to_linkage(tree) == to_linkage(naive));
+    });
+}
+
+template <class D>
+void check_subsets_are_deterministic(std::uint64_t seed_base) {
+    test::for_each_small_case<D>(24, 400, seed_base, [](std::span<const typename D::Element> elements) {
+        for (const AacSetting setting :
+             {AacSetting{2, 0.5}, AacSetting{4, 0.2}, AacSetting{20, 0.1}, AacSetting{9, 0}}) {
+            CAPTURE(setting.delta);
+            CAPTURE(setting.epsilon);
+            BuildStats stats;
+            const ClusterTree tree = aac<D>(elements, setting, 1, {}, &stats);
+            // Subsets can invert heights; the tree itself must be whole.
+            CHECK(validate(tree, elements.size(), false).problem == "");
+            CHECK(stats.merges == elements.size() - 1);
+            // Grain 16: subsets above 16 elements are split into tasks.
+            for (int threads : {2, 3, 8}) CHECK(bitwise_equal(aac<D>(elements, setting, threads, {16, 5}), tree));
+        }
+    });
+}
+
+} // namespace
+
+TEST_CASE("aac: one subset over every element gives the greedy tree, for any d") {
+    check_one_subset_is_greedy<SurfaceArea<>>(101);
+    check_one_subset_is_greedy<Volume<>>(102);
+    check_one_subset_is_greedy<Ward<P3>>(103);
+    check_one_subset_is_greedy<Centroid<P3>>(104);
+}
+
+TEST_CASE("aac: small subsets give valid trees, the same bits at 1, 2, 3 and 8 threads") {
+    check_subsets_are_deterministic<SurfaceArea<>>(105);
+    check_subsets_are_deterministic<Volume<double>>(106);
+    check_subsets_are_deterministic<Ward<P3>>(107);
+    check_subsets_are_deterministic<Centroid<P3>>(108);
+}
+
+TEST_CASE("aac: 10 perturbed schedules x 5 thread counts give byte-identical trees") {
+    const auto boxes = test::make_boxes(SetKind::random, 3000, 109);
+    const ClusterTree reference = aac<SurfaceArea<>>(boxes, {4, 0.2});
+    int mismatches = 0;
+    for (int threads : {1, 2, 3, 4, 8})
+        for (std::uint64_t run = 1; run <= 10; ++run)
+            mismatches += !bitwise_equal(aac<SurfaceArea<>>(boxes, {4, 0.2}, threads, {16 + 8 * (run % 5), run * 7919}),
+                                         reference);
+    CHECK(mismatches == 0);
+}
+
+TEST_CASE("aac: SAH cost near the greedy tree's at the paper's settings, fewer evaluations when fast") {
+    const auto boxes = test::make_boxes(SetKind::random, 3000, 110);
+    const ClusterTree greedy = HeapBuilder::build<SurfaceArea<>>(boxes);
+    const double greedy_cost = sah_cost(greedy, boxes);
+    BuildStats fast_stats, hq_stats;
+    const ClusterTree fast_tree = aac<SurfaceArea<>>(boxes, {4, 0.2}, 1, {}, &fast_stats);
+    const ClusterTree hq_tree = aac<SurfaceArea<>>(boxes, {20, 0.1}, 1, {}, &hq_stats);
+    const double fast = sah_cost(fast_tree, boxes), hq = sah_cost(hq_tree, boxes);
+    CAPTURE(greedy_cost);
+    CAPTURE(fast);
+    CAPTURE(hq);
+    CHECK(fast / greedy_cost < 1.15);
+    CHECK(hq / greedy_cost < 1.10);
+    CHECK(foreign_cluster_share(hq_tree, greedy) > 0.0);
+    CHECK(fast_stats.distance_evaluations < hq_stats.distance_evaluations);
+    CHECK(fast_stats.merges == 2999);
+}
+
+TEST_CASE("aac: bad settings and bad elements are refused by name") {
+    std::vector<Box> boxes = test::make_boxes(SetKind::random, 10, 111);
+    CHECK_THROWS_WITH_AS((void)aac<SurfaceArea<>>(boxes, {1, 0.1}), "AAC delta 1: at least 2 is needed", InputError);
+    CHECK_THROWS_WITH_AS((void)aac<SurfaceArea<>>(boxes, {4, 0.6}), "AAC epsilon 0.600000: must lie in [0, 0.5]",
+                         InputError);
+    CHECK_THROWS_AS((void)aac<SurfaceArea<>>(boxes, {4, -0.1}), InputError);
+    CHECK_THROWS_AS((void)aac<SurfaceArea<>>(boxes, {4, std::numeric_limits<double>::quiet_NaN()}), InputError);
+    boxes[4].lower.y = std::numeric_limits<float>::quiet_NaN();
+    CHECK_THROWS_WITH_AS((void)aac<SurfaceArea<>>(boxes, {4, 0.2}), "element 4: lower.y is NaN", InputError);
+    CHECK_THROWS_AS((void)aac<SurfaceArea<>>(std::span<const Box>{}, {4, 0.2}), InputError);
+    const std::vector<Box> one(1, boxes[0]);
+    CHECK(aac<SurfaceArea<>>(one, {4, 0.2}).nodes.size() == 1);
+}
+
+TEST_CASE("aac: equal Morton codes split in the middle, every element reached") {
+    // All boxes equal: every code is 0, so the recursion halves ranges; the tree must still hold
+    // every element once.
+    const std::vector<Box> same(777, Box{{0, 0, 0}, {1, 1, 1}});
+    for (const AacSetting setting : {AacSetting{2, 0.5}, AacSetting{4, 0.2}, AacSetting{20, 0.1}}) {
+        const ClusterTree tree = aac<SurfaceArea<>>(same, setting, 4, {8, 3});
+        CHECK(validate(tree, same.size(), false).problem == "");
+        CHECK(bitwise_equal(tree, aac<SurfaceArea<>>(same, setting)));
+    }
+}
