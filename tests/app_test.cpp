@@ -66,7 +66,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
     options.threads = {1, 2, 3};
     options.repeat = 2;
     options.settings = agglo::app::timing_settings(agglo::app::default_timing_builders(), true);
-    REQUIRE(options.settings.size() == 5 + agglo::app::sweep_radii.size());
+    REQUIRE(options.settings.size() == 5 + agglo::app::sweep_radii.size() + agglo::app::sweep_aac.size());
+    CHECK(agglo::app::timing_settings({agglo::BuilderKind::aac}, false).size() == agglo::app::aac_settings.size());
     std::size_t progress_calls = 0;
     options.progress = [&](std::size_t done, std::size_t total, const std::string&) {
         ++progress_calls;
@@ -97,15 +98,15 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
             some_approximation_missed |= row.foreign_share > 0.0;
         }
     }
-    CHECK(some_approximation_missed); // PLOC at radius 1 and the divisive trees are not greedy
+    CHECK(some_approximation_missed); // PLOC at radius 1, AAC and the divisive trees are not greedy
 
     std::istringstream csv(agglo::app::timing_csv(results));
     std::string line;
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 20 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 19);
+        // 22 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 21);
     }
     CHECK(lines == expected + 1);
 
@@ -119,5 +120,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
         CHECK(row.at("threads") == results.rows[i].threads);
         CHECK(row.at("peak_bytes").is_null());
         CHECK(row.at("radius").is_null() == (results.rows[i].setting.builder != agglo::BuilderKind::ploc));
+        const bool aac = results.rows[i].setting.builder == agglo::BuilderKind::aac;
+        CHECK(row.at("delta").is_null() == !aac);
+        if (aac) CHECK(row.at("epsilon") == results.rows[i].setting.knobs.aac_epsilon);
     }
 }

@@ -186,8 +186,8 @@ TEST_CASE("divisive: names in the front end") {
     CHECK(agglo::is_divisive(agglo::BuilderKind::median));
     CHECK_FALSE(agglo::is_divisive(agglo::BuilderKind::parallel));
     CHECK_THROWS_WITH_AS((void)agglo::parse_bvh_builder("sweep"),
-                         "unknown builder 'sweep' (expected naive, heap, local or parallel, the approximate ploc, or "
-                         "a divisive baseline: binned-sah or median)",
+                         "unknown builder 'sweep' (expected naive, heap, local or parallel, an approximate one: ploc "
+                         "or aac, or a divisive baseline: binned-sah or median)",
                          agglo::InputError);
     // Points are clustered by the agglomerative builders only.
     CHECK_THROWS_AS((void)agglo::parse_builder("median"), agglo::InputError);

@@ -201,13 +201,13 @@ TEST_CASE("golden: the divisive builders") {
 }
 
 // Lines: frontend/BUILDER/METRIC tree_hash array_hash: build_boxes, the apps' entry, on the
-// embedded default scene (the parallel builders in an arena of two threads; PLOC at its
-// default radius).
+// embedded default scene (the parallel builders in an arena of two threads; PLOC and AAC at
+// their default knobs).
 TEST_CASE("golden: the apps' build_boxes on the default scene") {
     GoldenLines lines;
     const std::vector<Box> boxes = triangle_boxes(default_scene().triangles);
     for (const BuilderKind builder : {BuilderKind::heap, BuilderKind::local, BuilderKind::parallel, BuilderKind::ploc,
-                                      BuilderKind::binned_sah, BuilderKind::median})
+                                      BuilderKind::aac, BuilderKind::binned_sah, BuilderKind::median})
         for (const BoxMetric metric : {BoxMetric::area, BoxMetric::volume}) {
             if (is_divisive(builder) && metric != BoxMetric::area) continue;
             tbb::task_arena arena(2);

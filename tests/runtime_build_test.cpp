@@ -69,6 +69,35 @@ TEST_CASE("runtime PLOC: its radius reaches the builder, a window over every clu
         "PLOC radius 0: at least 1 neighbour on each side is needed", agglo::InputError);
 }
 
+TEST_CASE("runtime AAC: its knobs reach the builder, one subset over everything gives the greedy tree") {
+    const auto boxes = agglo::test::make_boxes(agglo::test::SetKind::random, 600, 98);
+    const agglo::ClusterTree greedy = agglo::build_boxes(agglo::BuilderKind::local, agglo::BoxMetric::volume, boxes);
+    agglo::ApproximateKnobs everything;
+    everything.aac_delta = static_cast<std::uint32_t>(boxes.size() + 1);
+    CHECK(agglo::identical(
+        agglo::build_boxes(agglo::BuilderKind::aac, agglo::BoxMetric::volume, boxes, nullptr, everything), greedy));
+    agglo::ApproximateKnobs fast;
+    fast.aac_delta = 4;
+    fast.aac_epsilon = 0.2;
+    agglo::BuildStats fast_stats, default_stats;
+    const agglo::ClusterTree approximate =
+        agglo::build_boxes(agglo::BuilderKind::aac, agglo::BoxMetric::volume, boxes, &fast_stats, fast);
+    CHECK(agglo::validate(approximate, boxes.size(), false));
+    CHECK(agglo::foreign_cluster_share(approximate, greedy) > 0.0);
+    (void)agglo::build_boxes(agglo::BuilderKind::aac, agglo::BoxMetric::volume, boxes, &default_stats);
+    CHECK(fast_stats.distance_evaluations < default_stats.distance_evaluations); // the knobs arrived
+
+    const agglo::PointTable points{2, {0, 0, 1, 1, 3, 2}};
+    CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::aac, agglo::Linkage::ward, points),
+                         "the aac builder builds BVHs over boxes here: cluster points with naive, heap, local or "
+                         "parallel",
+                         agglo::InputError);
+    agglo::ApproximateKnobs bad;
+    bad.aac_epsilon = 0.75;
+    CHECK_THROWS_WITH_AS((void)agglo::build_boxes(agglo::BuilderKind::aac, agglo::BoxMetric::area, boxes, nullptr, bad),
+                         "AAC epsilon 0.750000: must lie in [0, 0.5]", agglo::InputError);
+}
+
 TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK(agglo::parse_builder("heap") == agglo::BuilderKind::heap);
     CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
@@ -77,13 +106,18 @@ TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"),
                          "unknown builder 'fast' (expected naive, heap, local or parallel)", agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_bvh_builder("fast"),
-                         "unknown builder 'fast' (expected naive, heap, local or parallel, the approximate ploc, or a "
-                         "divisive baseline: binned-sah or median)",
+                         "unknown builder 'fast' (expected naive, heap, local or parallel, an approximate one: ploc or "
+                         "aac, or a divisive baseline: binned-sah or median)",
                          agglo::InputError);
     CHECK(agglo::parse_bvh_builder("ploc") == agglo::BuilderKind::ploc);
     CHECK(agglo::name_of(agglo::BuilderKind::ploc) == "ploc");
+    CHECK(agglo::parse_bvh_builder("aac") == agglo::BuilderKind::aac);
+    CHECK(agglo::name_of(agglo::BuilderKind::aac) == "aac");
     CHECK(agglo::is_exact(agglo::BuilderKind::parallel));
     CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::ploc));
+    CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::aac));
+    CHECK(agglo::is_approximate(agglo::BuilderKind::aac));
+    CHECK_FALSE(agglo::is_approximate(agglo::BuilderKind::median));
     CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::binned_sah));
     CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
                          agglo::InputError);

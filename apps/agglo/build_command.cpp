@@ -25,8 +25,8 @@ namespace {
 
 std::string build_usage() {
     return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
-           "] [--radius R] [--threads N] [--metric area|volume]\n"
-           "                   [--json]\n"
+           "] [--radius R] [--delta D] [--epsilon E]\n"
+           "                   [--threads N] [--metric area|volume] [--json]\n"
            "\n"
            "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
            "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
@@ -42,18 +42,27 @@ std::string build_usage() {
            "\n"
            "Options:\n"
            "  --builder B   exact greedy: naive (O(N^3), at most 5000 elements), heap, local (default) or\n"
-           "                parallel; approximate: ploc (Meister and Bittner 2018); or a divisive baseline:\n"
-           "                binned-sah (Wald 2007, 16 bins) or median (object median)\n"
+           "                parallel; approximate: ploc (Meister and Bittner 2018) or aac (Gu et al. 2013);\n"
+           "                or a divisive baseline: binned-sah (Wald 2007, 16 bins) or median (object median)\n"
            "  --radius R    ploc only: clusters searched on either side in Morton order (default 16;\n"
            "                larger is slower and closer to the greedy tree, which N - 1 gives)\n"
+           "  --delta D     aac only: subsets below D triangles are merged directly, to D / 2 clusters\n"
+           "                (default 20; the paper's fast setting is 4; above N gives the greedy tree)\n"
+           "  --epsilon E   aac only: a subset of n keeps c n^(0.5 - E) clusters for the next level,\n"
+           "                0 to 0.5 (default 0.1; the paper's fast setting is 0.2; smaller is slower)\n"
            "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
            "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
            "  --json        print one JSON object on one line instead of the summary\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 5> build_options{
-    {{"--builder", "BUILDER"}, {"--radius", "R"}, {"--threads", "N"}, {"--metric", "area|volume"}, {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 7> build_options{{{"--builder", "BUILDER"},
+                                                        {"--radius", "R"},
+                                                        {"--delta", "D"},
+                                                        {"--epsilon", "E"},
+                                                        {"--threads", "N"},
+                                                        {"--metric", "area|volume"},
+                                                        {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
 /// Everything the report shows about one build.
@@ -77,6 +86,10 @@ void print_json(const BuildReport& r) {
     json["elements"] = r.elements;
     json["builder"] = name_of(r.builder);
     if (r.builder == BuilderKind::ploc) json["radius"] = r.knobs.ploc_radius;
+    if (r.builder == BuilderKind::aac) {
+        json["delta"] = r.knobs.aac_delta;
+        json["epsilon"] = r.knobs.aac_epsilon;
+    }
     json["threads"] = r.threads;
     json["metric"] = name_of(r.metric);
     json["build_seconds"] = r.build_seconds;
@@ -96,10 +109,10 @@ void print_json(const BuildReport& r) {
 
 void print_summary(const BuildReport& r) {
     std::printf("scene %s: %zu triangles\n", r.scene.c_str(), r.elements);
-    const std::string radius =
-        r.builder == BuilderKind::ploc ? " (radius " + std::to_string(r.knobs.ploc_radius) + ")" : "";
-    std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(), radius.c_str(),
-                std::string(name_of(r.metric)).c_str(), r.build_seconds);
+    const std::string knobs = knobs_text(r.builder, r.knobs);
+    const std::string knobs_note = knobs.empty() ? "" : " (" + knobs + ")";
+    std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(),
+                knobs_note.c_str(), std::string(name_of(r.metric)).c_str(), r.build_seconds);
     std::printf("SAH cost %.6g, max depth %zu, tree hash %s\n", r.sah_cost, r.max_depth, hex64(r.tree_hash).c_str());
     std::printf("%llu best-match queries, %llu k-d tree nodes visited\n",
                 static_cast<unsigned long long>(r.stats.best_match_queries),

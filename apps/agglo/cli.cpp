@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 
 namespace agglo::cli {
 
@@ -95,6 +96,18 @@ int positive_int(std::string_view option, std::string_view text, int max) {
     if (const auto value = parse_positive(text, max)) return *value;
     throw InputError("option " + std::string(option) + ": '" + std::string(text) + "' is not an integer from 1 to " +
                      std::to_string(max));
+}
+
+double number_in(std::string_view option, std::string_view text, double low, double high) {
+    double value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (text.empty() || error != std::errc{} || end != text.data() + text.size() || !(value >= low && value <= high)) {
+        char range[64];
+        std::snprintf(range, sizeof range, "%g to %g", low, high);
+        throw InputError("option " + std::string(option) + ": '" + std::string(text) + "' is not a number from " +
+                         range);
+    }
+    return value;
 }
 
 std::vector<std::string_view> split_list(std::string_view text) {

@@ -45,6 +45,9 @@ struct Arguments {
 /// `text` as an integer in [1, max], or an InputError naming the option and the bad value.
 [[nodiscard]] int positive_int(std::string_view option, std::string_view text, int max);
 
+/// `text` as a number in [low, high], or an InputError naming the option and the bad value.
+[[nodiscard]] double number_in(std::string_view option, std::string_view text, double low, double high);
+
 /// The comma-separated items of `text`, empty ones included ("a,,b" -> a, "", b).
 [[nodiscard]] std::vector<std::string_view> split_list(std::string_view text);
 

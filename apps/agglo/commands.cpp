@@ -1,10 +1,19 @@
 #include "commands.hpp"
 
 #include <cerrno>
+#include <cstdio>
 #include <fstream>
 #include <system_error>
 
 namespace agglo::app {
+
+std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs) {
+    if (builder == BuilderKind::ploc) return "r=" + std::to_string(knobs.ploc_radius);
+    if (builder != BuilderKind::aac) return "";
+    char text[64];
+    std::snprintf(text, sizeof text, "d=%u e=%g", static_cast<unsigned>(knobs.aac_delta), knobs.aac_epsilon);
+    return text;
+}
 
 void write_file(const std::string& path, const std::string& text) {
     errno = 0;

@@ -47,21 +47,41 @@ inline void check_builder_size(BuilderKind builder, std::size_t elements) {
                          " elements, got " + std::to_string(elements) + ": use --builder heap or local");
 }
 
-/// Most clusters PLOC may search on either side (--radius): far beyond any useful window.
+/// Most clusters PLOC may search on either side (--radius), and the largest AAC delta (--delta):
+/// far beyond any useful setting.
 inline constexpr int max_ploc_radius = 1 << 30;
+inline constexpr int max_aac_delta = 1 << 30;
 
-/// The approximate builders' knobs: --radius R, PLOC's search radius (default 16). Given with
-/// another builder it is an InputError, not silently ignored.
+/// The approximate builders' knobs: --radius R, PLOC's search radius (default 16); --delta D and
+/// --epsilon E, AAC's (default 20 and 0.1). Given with another builder each is an InputError, not
+/// silently ignored.
 [[nodiscard]] inline ApproximateKnobs approximate_knobs(const cli::Arguments& arguments, BuilderKind builder) {
     ApproximateKnobs knobs;
-    if (const auto radius = arguments.value("--radius")) {
-        if (builder != BuilderKind::ploc)
-            throw InputError("--radius is the search radius of --builder ploc; the " + std::string(name_of(builder)) +
+    const auto only_for = [&](std::string_view option, BuilderKind owner, std::string_view what) {
+        if (builder != owner)
+            throw InputError(std::string(option) + " is the " + std::string(what) + " of --builder " +
+                             std::string(name_of(owner)) + "; the " + std::string(name_of(builder)) +
                              " builder has none");
+    };
+    if (const auto radius = arguments.value("--radius")) {
+        only_for("--radius", BuilderKind::ploc, "search radius");
         knobs.ploc_radius = static_cast<std::uint32_t>(cli::positive_int("--radius", *radius, max_ploc_radius));
+    }
+    if (const auto delta = arguments.value("--delta")) {
+        only_for("--delta", BuilderKind::aac, "subset size");
+        knobs.aac_delta = static_cast<std::uint32_t>(cli::positive_int("--delta", *delta, max_aac_delta));
+        if (knobs.aac_delta < 2) throw InputError("option --delta: '1' is too small: AAC needs at least 2");
+    }
+    if (const auto epsilon = arguments.value("--epsilon")) {
+        only_for("--epsilon", BuilderKind::aac, "reduction exponent");
+        knobs.aac_epsilon = cli::number_in("--epsilon", *epsilon, 0.0, 0.5);
     }
     return knobs;
 }
+
+/// An approximate builder's knobs as the outputs write them ("r=16", "d=20 e=0.1"); empty for
+/// the other builders.
+[[nodiscard]] std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs);
 
 /// Writes `text` to `path` (replacing it), or throws InputError naming the file and the reason.
 void write_file(const std::string& path, const std::string& text);

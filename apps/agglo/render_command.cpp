@@ -39,10 +39,9 @@ namespace {
 
 std::string render_usage() {
     return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
-           "] [--radius R] [--width W]\n"
-           "                    [--height H] [--spp N] [--threads N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out "
-           "FILE.png]\n"
-           "                    [--progress] [--json]\n"
+           "] [--radius R] [--delta D]\n"
+           "                    [--epsilon E] [--width W] [--height H] [--spp N] [--threads N]\n"
+           "                    [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png] [--progress] [--json]\n"
            "\n"
            "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
            "watertight triangle test) with one point light and shadow rays, and reports rays per second,\n"
@@ -55,6 +54,8 @@ std::string render_usage() {
            "  --builder B    the builder of the BVH (default local; naive takes at most 5000 triangles);\n"
            "                 --bvh B is the same option under its older name\n"
            "  --radius R     ploc only: its search radius (default 16; see 'agglo build --help')\n"
+           "  --delta D, --epsilon E  aac only: its subset size and reduction exponent (default 20 and\n"
+           "                 0.1; see 'agglo build --help')\n"
            "  --width W      image width in pixels (default 320)\n"
            "  --height H     image height in pixels (default 240)\n"
            "  --spp N        eye rays per pixel, each with one shadow ray when lit (default 1;\n"
@@ -70,9 +71,11 @@ std::string render_usage() {
            "  -h, --help     print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 11> render_options{{{"--builder", "BUILDER"},
+constexpr std::array<cli::OptionSpec, 13> render_options{{{"--builder", "BUILDER"},
                                                           {"--bvh", "BUILDER"},
                                                           {"--radius", "R"},
+                                                          {"--delta", "D"},
+                                                          {"--epsilon", "E"},
                                                           {"--width", "W"},
                                                           {"--height", "H"},
                                                           {"--spp", "N"},

@@ -39,7 +39,9 @@ std::string time_usage() {
            builder_names(", ") +
            "\n"
            "                  (default: all but naive)\n"
-           "  --sweep         PLOC at every radius 1, 2, 4, ... 128: error against run time\n"
+           "  --sweep         PLOC at every radius 1, 2, 4, ... 128 and AAC from delta 2 to 80, epsilon\n"
+           "                  0.3 to 0.05: error against run time (default: PLOC r=16, AAC at the paper's\n"
+           "                  settings d=20 e=0.1 and d=4 e=0.2)\n"
            "  --rays          also ray cast each tree: k-d nodes plus triangle tests per primary ray\n"
            "  --csv FILE      write the rows as CSV\n"
            "  --json FILE     write the rows and the machine as JSON\n"

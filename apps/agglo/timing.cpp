@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <thread>
 
@@ -26,11 +27,10 @@ namespace agglo::app {
 
 namespace {
 
-/// "ploc r=16", "local": how the outputs name a setting.
+/// "ploc r=16", "aac d=20 e=0.1", "local": how the outputs name a setting.
 std::string setting_name(const BuilderSetting& s) {
-    std::string name(name_of(s.builder));
-    if (s.builder == BuilderKind::ploc) name += " r=" + std::to_string(s.knobs.ploc_radius);
-    return name;
+    const std::string knobs = knobs_text(s.builder, s.knobs);
+    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs);
 }
 
 double median_of(std::vector<double> values) {
@@ -84,7 +84,8 @@ TimingRow time_setting(const std::string& spec, const Scene& scene, const std::v
         (void)arena.run(build);
         row.peak_bytes = meter.peak();
     }
-    if (const Validation check = validate(tree, boxes.size(), true); !check)
+    // Approximate builders may invert heights; every other tree has monotone ones.
+    if (const Validation check = validate(tree, boxes.size(), !is_approximate(setting.builder)); !check)
         throw InternalError("the " + setting_name(setting) + " builder produced an invalid tree: " + check.problem);
     row.sah_cost = sah_cost(tree, boxes);
     row.greedy_sah_cost = greedy_cost;
@@ -150,6 +151,14 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
             for (const std::uint32_t radius : sweep_radii) {
                 BuilderSetting setting{builder, {}};
                 setting.knobs.ploc_radius = radius;
+                settings.push_back(setting);
+            }
+        } else if (builder == BuilderKind::aac) {
+            for (const AacSetting& aac :
+                 sweep ? std::span<const AacSetting>(sweep_aac) : std::span<const AacSetting>(aac_settings)) {
+                BuilderSetting setting{builder, {}};
+                setting.knobs.aac_delta = aac.delta;
+                setting.knobs.aac_epsilon = aac.epsilon;
                 settings.push_back(setting);
             }
         } else {
@@ -229,18 +238,21 @@ std::string timing_table(const TimingResults& results) {
 
 std::string timing_csv(const TimingResults& results) {
     std::ostringstream out;
-    out << "scene,elements,builder,radius,threads,oversubscribed,repeat,median_seconds,min_seconds,max_seconds,"
+    out << "scene,elements,builder,radius,delta,epsilon,threads,oversubscribed,repeat,median_seconds,min_seconds,"
+           "max_seconds,"
            "speedup,sah_cost,greedy_sah_cost,sah_excess,foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
         out << csv_field(r.scene) << ',' << r.elements << ',' << name_of(r.setting.builder) << ','
             << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
-            << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ','
-            << number(r.median_seconds) << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ','
-            << optional_number(r.speedup) << ',' << number(r.sah_cost) << ',' << number(r.greedy_sah_cost) << ','
-            << number(r.sah_excess) << ',' << number(r.foreign_share) << ',' << optional_number(r.peak_bytes) << ','
-            << optional_number(r.ray_cost) << ',' << m.cores << ',' << csv_field(m.cpu) << ','
-            << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
+            << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
+            << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ',' << r.threads
+            << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ',' << number(r.median_seconds)
+            << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ',' << optional_number(r.speedup) << ','
+            << number(r.sah_cost) << ',' << number(r.greedy_sah_cost) << ',' << number(r.sah_excess) << ','
+            << number(r.foreign_share) << ',' << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost)
+            << ',' << m.cores << ',' << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "")
+            << '\n';
     }
     return out.str();
 }
@@ -260,8 +272,10 @@ std::string timing_json(const TimingResults& results) {
         row["scene"] = r.scene;
         row["elements"] = r.elements;
         row["builder"] = name_of(r.setting.builder);
-        row["radius"] = r.setting.builder == BuilderKind::ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius)
-                                                               : nlohmann::ordered_json();
+        const bool ploc = r.setting.builder == BuilderKind::ploc, aac = r.setting.builder == BuilderKind::aac;
+        row["radius"] = ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius) : nlohmann::ordered_json();
+        row["delta"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_delta) : nlohmann::ordered_json();
+        row["epsilon"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json();
         row["threads"] = r.threads;
         row["oversubscribed"] = r.oversubscribed;
         row["median_seconds"] = r.median_seconds;

@@ -35,8 +35,21 @@ struct BuilderSetting {
 /// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
 inline constexpr std::array<std::uint32_t, 8> sweep_radii{1, 2, 4, 8, 16, 32, 64, 128};
 
-/// The settings of `agglo time`: `builders` at their default knobs, or with `sweep` every PLOC
-/// radius of sweep_radii in place of the one default PLOC setting.
+/// One AAC setting (AacBuilderConfig's delta and epsilon).
+struct AacSetting {
+    std::uint32_t delta;
+    double epsilon;
+};
+
+/// The AAC settings `agglo time` runs: the paper's "HQ" and "fast".
+inline constexpr std::array<AacSetting, 2> aac_settings{{{20, 0.1}, {4, 0.2}}};
+
+/// The AAC settings `--sweep` runs: both of the paper's and a range around them.
+inline constexpr std::array<AacSetting, 8> sweep_aac{
+    {{2, 0.3}, {4, 0.3}, {4, 0.2}, {8, 0.2}, {20, 0.2}, {20, 0.1}, {40, 0.1}, {80, 0.05}}};
+
+/// The settings of `agglo time`: `builders` at their default knobs, AAC at both aac_settings, or
+/// with `sweep` every PLOC radius of sweep_radii and every AAC setting of sweep_aac instead.
 [[nodiscard]] std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep);
 
 /// The default builders of `agglo time`: every one but the O(N^3) naive loop.

@@ -58,7 +58,18 @@ agglo_cli_test(build_options_with_equals ARGS "build random:500:2 --builder=naiv
 agglo_cli_test(build_ploc_json ARGS "build random:3000:4 --builder ploc --radius 8 --threads 2 --json"
   STDOUT "\"builder\":\"ploc\",\"radius\":8,\"threads\":2")
 agglo_cli_test(build_ploc_summary ARGS "build grid:400 --builder ploc"
-  STDOUT "builder ploc \\(radius 16\\), metric area: built in")
+  STDOUT "builder ploc \\(r=16\\), metric area: built in")
+agglo_cli_test(build_aac_json ARGS "build random:3000:4 --builder aac --delta 4 --epsilon 0.2 --threads 2 --json"
+  STDOUT "\"builder\":\"aac\",\"delta\":4,\"epsilon\":0.2,\"threads\":2,.*\"merges\":2999,")
+agglo_cli_test(build_aac_summary ARGS "build grid:400 --builder aac"
+  STDOUT "builder aac \\(d=20 e=0.1\\), metric area: built in")
+agglo_cli_error(delta_without_aac "build default --builder ploc --delta 4"
+  "--delta is the subset size of --builder aac; the ploc builder has none")
+agglo_cli_error(epsilon_without_aac "render default --epsilon 0.2"
+  "--epsilon is the reduction exponent of --builder aac; the local builder has none")
+agglo_cli_error(delta_one "build default --builder aac --delta 1" "option --delta: '1' is too small: AAC needs at least 2")
+agglo_cli_error(epsilon_range "build default --builder aac --epsilon 0.7" "option --epsilon: '0.7' is not a number from 0 to 0.5")
+agglo_cli_error(epsilon_text "build default --builder aac --epsilon high" "option --epsilon: 'high' is not a number from 0 to 0.5")
 agglo_cli_error(radius_without_ploc "build default --radius 4"
   "--radius is the search radius of --builder ploc; the local builder has none")
 agglo_cli_error(radius_zero "build default --builder ploc --radius 0" "option --radius: '0' is not an integer from 1 to")
@@ -80,12 +91,12 @@ agglo_cli_error(bad_threads_text "build default --threads many" "option --thread
 agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE...\\] .*--threads.*--sweep")
 agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
   STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 25
-  OUTPUT_REGEX "^scene,elements,builder,radius,threads,oversubscribed,.*\nrandom:1500:2,1500,heap,,1,false,1,")
-agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
-  STDOUT "ploc r=128 +3 .*oversubscribed|ploc r=128 +3 "
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 33
+  OUTPUT_REGEX "^scene,elements,builder,radius,delta,epsilon,threads,oversubscribed,.*\nrandom:1500:2,1500,heap,,,,1,false,1,.*\nrandom:1500:2,1500,aac,,4,0.2,2,")
+agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
+  STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
-  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"builder\":\"local\",\"radius\":null,\"threads\":1,.*\"radius\":128,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
+  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
 agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
 agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
@@ -177,11 +188,11 @@ agglo_cli_test(build_median_summary ARGS "build grid:500 --builder median"
 agglo_cli_error(divisive_with_metric "build default --builder median --metric volume"
   "--metric applies to the agglomerative builders; the median builder splits by box centroids")
 agglo_cli_error(bad_bvh_builder "build default --builder sweep"
-  "unknown builder 'sweep' .expected naive, heap, local or parallel, the approximate ploc, or a divisive baseline: binned-sah or median.")
+  "unknown builder 'sweep' .expected naive, heap, local or parallel, an approximate one: ploc or aac, or a divisive baseline: binned-sah or median.")
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown builder 'median' .expected naive, heap, local or parallel.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")

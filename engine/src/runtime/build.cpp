@@ -37,11 +37,12 @@ Enum parse_choice(std::string_view what, std::string_view name, std::span<const 
 }
 
 // Indexed by the enumerators: the one table of each kind of name.
-constexpr std::array<std::string_view, all_builders.size()> builder_table{"naive", "heap",       "local", "parallel",
-                                                                          "ploc",  "binned-sah", "median"};
-// The exact agglomerative builders, then PLOC, then the divisive baselines.
+constexpr std::array<std::string_view, all_builders.size()> builder_table{"naive", "heap", "local",      "parallel",
+                                                                          "ploc",  "aac",  "binned-sah", "median"};
+// The exact agglomerative builders, then the approximate ones, then the divisive baselines.
 constexpr std::span<const std::string_view> agglomerative_names = std::span(builder_table).first(4);
-constexpr std::span<const std::string_view> divisive_names = std::span(builder_table).subspan(5);
+constexpr std::span<const std::string_view> approximate_names = std::span(builder_table).subspan(4, 2);
+constexpr std::span<const std::string_view> divisive_names = std::span(builder_table).subspan(6);
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
@@ -60,12 +61,13 @@ BuilderKind parse_builder(std::string_view name) {
 }
 
 BuilderKind parse_bvh_builder(std::string_view name) {
-    // The message names the exact agglomerative builders as parse_builder's does, then PLOC and
-    // the divisive baselines apart, since they are different kinds of builder.
+    // The message names the exact agglomerative builders as parse_builder's does, then the
+    // approximate ones and the divisive baselines apart, since they are different kinds of builder.
     for (std::size_t i = 0; i < builder_table.size(); ++i)
         if (builder_table[i] == name) return static_cast<BuilderKind>(i);
     throw InputError("unknown builder '" + std::string(name) + "' (expected " + choice_list(agglomerative_names) +
-                     ", the approximate ploc, or a divisive baseline: " + choice_list(divisive_names) + ")");
+                     ", an approximate one: " + choice_list(approximate_names) +
+                     ", or a divisive baseline: " + choice_list(divisive_names) + ")");
 }
 BoxMetric parse_box_metric(std::string_view name) { return parse_choice<BoxMetric>("metric", name, box_metric_names); }
 Linkage parse_linkage(std::string_view name) { return parse_choice<Linkage>("linkage", name, linkage_names); }
@@ -85,8 +87,9 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
         throw InputError("the " + std::string(name_of(builder)) +
                          " builder is divisive and builds BVHs over boxes: cluster points with " +
                          choice_list(agglomerative_names));
-    if (builder == BuilderKind::ploc)
-        throw InputError("the ploc builder builds BVHs over boxes here: cluster points with " +
+    if (is_approximate(builder))
+        throw InputError("the " + std::string(name_of(builder)) +
+                         " builder builds BVHs over boxes here: cluster points with " +
                          choice_list(agglomerative_names));
     if (linkage == Linkage::centroid && (builder == BuilderKind::local || builder == BuilderKind::parallel))
         throw InputError("centroid linkage is not reducible: use --builder naive or heap");

@@ -1,6 +1,7 @@
 #pragma once
 // Internal to the engine's front end: maps a run-time BuilderKind onto the builder templates.
 
+#include <agglo/agglomerative/aac.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -56,8 +57,9 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
         }
     case BuilderKind::ploc:
-        // Boxes only: over points it would be one more instantiation per dimension, and the
-        // approximate point builders are their own (cluster_points refuses it first).
+        // PLOC and AAC over boxes only: over points each would be one more instantiation per
+        // dimension, and the approximate point builders are their own (cluster_points refuses
+        // them first).
         if constexpr (std::is_same_v<typename Metric::Element, Box>) {
             PlocBuilder::Config config;
             config.radius = knobs.ploc_radius;
@@ -65,6 +67,16 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             return PlocBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the ploc builder builds BVHs over boxes only");
+        }
+    case BuilderKind::aac:
+        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
+            AacBuilder::Config config;
+            config.delta = knobs.aac_delta;
+            config.epsilon = knobs.aac_epsilon;
+            config.stats = stats;
+            return AacBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the aac builder builds BVHs over boxes only");
         }
     case BuilderKind::binned_sah:
     case BuilderKind::median:

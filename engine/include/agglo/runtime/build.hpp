@@ -20,16 +20,17 @@ namespace agglo {
 /// Which builder runs. Agglomerative and exact (the greedy tree, the same from each):
 /// NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al. Sec. 3.2), LocallyOrderedBuilder
 /// (Sec. 3.3, reducible dissimilarities only) and ParallelLocallyOrderedBuilder (the same, in
-/// the caller's oneTBB task arena). Agglomerative and approximate: PlocBuilder (Meister and
-/// Bittner 2018, knob ApproximateKnobs::ploc_radius; in the caller's arena). Divisive
+/// the caller's oneTBB task arena). Agglomerative and approximate, in the caller's arena too:
+/// PlocBuilder (Meister and Bittner 2018, knob ApproximateKnobs::ploc_radius) and AacBuilder (Gu
+/// et al. 2013, knobs ApproximateKnobs::aac_delta and aac_epsilon). Divisive
 /// baselines, over boxes only and heuristic: BinnedSahBuilder (Wald 2007) and
 /// MedianSplitBuilder (object median), both in the caller's arena too.
-enum class BuilderKind { naive, heap, local, parallel, ploc, binned_sah, median };
+enum class BuilderKind { naive, heap, local, parallel, ploc, aac, binned_sah, median };
 
 /// Every builder, agglomerative first: the order the apps list and run them in.
-inline constexpr std::array<BuilderKind, 7> all_builders{
-    BuilderKind::naive, BuilderKind::heap,       BuilderKind::local, BuilderKind::parallel,
-    BuilderKind::ploc,  BuilderKind::binned_sah, BuilderKind::median};
+inline constexpr std::array<BuilderKind, 8> all_builders{
+    BuilderKind::naive, BuilderKind::heap, BuilderKind::local,      BuilderKind::parallel,
+    BuilderKind::ploc,  BuilderKind::aac,  BuilderKind::binned_sah, BuilderKind::median};
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
 /// cannot cluster points.
@@ -37,12 +38,19 @@ inline constexpr std::array<BuilderKind, 7> all_builders{
     return kind == BuilderKind::binned_sah || kind == BuilderKind::median;
 }
 
+/// True for the agglomerative builders that approximate the greedy tree, each under its knobs.
+[[nodiscard]] constexpr bool is_approximate(BuilderKind kind) {
+    return kind == BuilderKind::ploc || kind == BuilderKind::aac;
+}
+
 /// True for the builders that give the exact greedy tree.
-[[nodiscard]] constexpr bool is_exact(BuilderKind kind) { return !is_divisive(kind) && kind != BuilderKind::ploc; }
+[[nodiscard]] constexpr bool is_exact(BuilderKind kind) { return !is_divisive(kind) && !is_approximate(kind); }
 
 /// The knobs of the approximate builders; the exact and divisive builders ignore them.
 struct ApproximateKnobs {
     std::uint32_t ploc_radius = 16; ///< PlocBuilderConfig::radius: clusters searched on either side; >= 1
+    std::uint32_t aac_delta = 20;   ///< AacBuilderConfig::delta: size below which subsets are merged directly; >= 2
+    double aac_epsilon = 0.1;       ///< AacBuilderConfig::epsilon: exponent of the clusters kept, 0 to 0.5
 };
 
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
@@ -57,14 +65,14 @@ inline constexpr std::size_t max_point_dimension = 16;
 /// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
 /// "centroid"); anything else is an InputError listing the valid names. parse_builder names the
 /// exact agglomerative builders only (what `agglo cluster` can run); parse_bvh_builder also
-/// accepts "ploc" and the divisive BVH builders "binned-sah" and "median" (what `agglo build`,
+/// accepts "ploc", "aac" and the divisive BVH builders "binned-sah" and "median" (what `agglo build`,
 /// `render` and `time` run).
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
 [[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
 [[nodiscard]] Linkage parse_linkage(std::string_view name);
 
-/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|ploc|binned-sah|median"),
+/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|ploc|aac|binned-sah|median"),
 /// the exact agglomerative ones only when asked: for usage texts, from the one table parse_* read.
 [[nodiscard]] std::string builder_names(std::string_view separator, bool agglomerative_only = false);
 
@@ -75,7 +83,7 @@ inline constexpr std::size_t max_point_dimension = 16;
 
 /// Builds the greedy cluster tree of `boxes` under `metric` with the chosen builder, adding
 /// work counters to `stats` when it is not null. Every exact builder (is_exact) gives the same
-/// tree; PLOC its approximation under `knobs`; a divisive one (is_divisive) builds its own heuristic tree, ignores
+/// tree; PLOC and AAC approximations under `knobs`; a divisive one (is_divisive) builds its own heuristic tree, ignores
 /// `metric`, and sets each internal node's height to the surface area of its box. Throws InputError for empty or
 /// invalid boxes (the message names the element).
 [[nodiscard]] ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes,
@@ -85,7 +93,7 @@ inline constexpr std::size_t max_point_dimension = 16;
 /// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
 /// range, a table whose size is not rows x dimension, no rows, a divisive builder (they build
 /// BVHs over boxes), and for centroid linkage with the locally-ordered builder (centroid
-/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC (boxes only).
+/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC and AAC (boxes only).
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
                                          BuildStats* stats = nullptr);
 
