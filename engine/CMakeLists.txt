@@ -16,6 +16,12 @@ target_compile_features(agglo_engine PUBLIC cxx_std_20)
 # same way in every translation unit, the consumer's included (the policies are header code).
 target_compile_options(agglo_engine PUBLIC -ffp-contract=off)
 target_link_libraries(agglo_engine PUBLIC TBB::tbb glm::glm PRIVATE $<BUILD_INTERFACE:agglo_warnings>)
+# Under the sanitizers the point-dimension dispatch (every builder at each of 16 dimensions) is
+# compiled without optimisation: clang's ASan build of build_ward.cpp takes about 70 s at -O0
+# against 235 s at -O1, and the tests give it small point sets only. Same code, same checks.
+if(AGGLO_SANITIZE)
+  set_source_files_properties(src/runtime/build_ward.cpp src/runtime/build_centroid.cpp PROPERTIES COMPILE_OPTIONS -O0)
+endif()
 
 include(CMakePackageConfigHelpers)
 install(TARGETS agglo_engine EXPORT aggloTargets

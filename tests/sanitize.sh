@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds the library and its unit tests with AddressSanitizer and UndefinedBehaviorSanitizer in
 # build-asan/ and runs them; any report fails the run (-fno-sanitize-recover=all). The 10^5 and
-# 10^6-element cases are left out, and the seeded small-case loops run a quarter of their cases
-# (AGGLO_TEST_QUICK): the same code paths run, 10-20x slower here.
+# 10^6-element cases and the golden hashes are left out, and the seeded small-case loops run a
+# quarter of their cases (AGGLO_TEST_QUICK): the same code paths run, 10-20x slower here.
 #
 # Compiler and flags: clang++ at -O1 with line tables only. The sanitizers need no more for
 # exact reports (file:line stacks), and the template-heavy test files compile about 3x faster
@@ -28,4 +28,7 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 # A quarter of the seeded small cases (tests/builders.hpp, quick_run): every builder, policy and
 # set kind still runs. AGGLO_TEST_QUICK=0 bash tests/sanitize.sh runs them all.
 export AGGLO_TEST_QUICK=${AGGLO_TEST_QUICK:-1}
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]|fuzz\.regressions"
+# The golden hashes are left out too: they check the output's bits, which the README's test step
+# does; here they would re-run every builder on the 53k-triangle default scene (4 of the step's
+# 8 minutes of test time) for no memory or UB check the other cases lack.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]|fuzz\.regressions|^golden:"
