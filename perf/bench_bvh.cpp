@@ -7,7 +7,10 @@
 // builder sees the same triangles and the same machine state:
 //   - build time, median of R repetitions, of our divisive binned SAH (1 and 2 threads), the
 //     heap and locally-ordered greedy builders, the parallel locally-ordered builder (1 and 2
-//     threads), and Embree 3's rtcBuildBVH at quality LOW, MEDIUM and HIGH (1 and 2 threads);
+//     threads), the approximate PLOC (radius 16) and AAC (the paper's HQ and fast settings)
+//     builders (1 and 2 threads), and Embree 3's rtcBuildBVH at quality LOW, MEDIUM and HIGH
+//     (1 and 2 threads); the approximate builders' SAH excess and build time against Embree
+//     MEDIUM in a table of their own;
 //   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
 //   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH
 //     and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
@@ -18,8 +21,8 @@
 // measure Embree's node layout and SIMD code instead.
 //
 // Checks that fail loudly (message on stderr, exit code 1): heap, locally-ordered and parallel
-// trees must hold the same clusters (they are the same greedy tree), the parallel and binned
-// trees must be bit-identical at 1 and 2 threads, every tree must pass validate, and every
+// trees must hold the same clusters (they are the same greedy tree), the parallel, binned,
+// PLOC and AAC trees must be bit-identical at 1 and 2 threads, every tree must pass validate, and every
 // render must give the same image and the same primary hits (the tracer returns the nearest
 // hit independently of the tree).
 //
@@ -356,13 +359,14 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
 // ---------------------------------------------------------------------------------------------
 // Our builders.
 
-double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
+double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree,
+                   const agglo::ApproximateKnobs& knobs = {}) {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     tbb::task_arena arena(threads);
     double seconds = 0;
     arena.execute([&] {
         const auto start = std::chrono::steady_clock::now();
-        tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes);
+        tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes, nullptr, knobs);
         seconds = seconds_since(start);
     });
     return seconds;
@@ -379,6 +383,12 @@ enum Column : int {
     local,
     parallel_1t,
     parallel_2t,
+    ploc_1t,
+    ploc_2t,
+    aac_hq_1t,
+    aac_hq_2t,
+    aac_fast_1t,
+    aac_fast_2t,
     low_1t,
     low_2t,
     medium_1t,
@@ -388,13 +398,26 @@ enum Column : int {
     column_count
 };
 constexpr std::array<const char*, column_count> column_names{
-    "binned-sah 1T",    "binned-sah 2T",    "heap",           "local",
-    "parallel 1T",      "parallel 2T",      "embree low 1T",  "embree low 2T",
-    "embree medium 1T", "embree medium 2T", "embree high 1T", "embree high 2T"};
+    "binned-sah 1T",    "binned-sah 2T",  "heap",          "local",         "parallel 1T",
+    "parallel 2T",      "ploc r=16 1T",   "ploc r=16 2T",  "aac hq 1T",     "aac hq 2T",
+    "aac fast 1T",      "aac fast 2T",    "embree low 1T", "embree low 2T", "embree medium 1T",
+    "embree medium 2T", "embree high 1T", "embree high 2T"};
 constexpr std::array<const char*, column_count> column_keys{
-    "binned_1t",        "binned_2t",        "heap",           "local",
-    "parallel_1t",      "parallel_2t",      "embree_low_1t",  "embree_low_2t",
-    "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+    "binned_1t",        "binned_2t",      "heap",          "local",         "parallel_1t",
+    "parallel_2t",      "ploc_1t",        "ploc_2t",       "aac_hq_1t",     "aac_hq_2t",
+    "aac_fast_1t",      "aac_fast_2t",    "embree_low_1t", "embree_low_2t", "embree_medium_1t",
+    "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+
+/// The approximate columns (1T, then 2T) with their knobs: PLOC at its default radius, AAC at
+/// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings.
+struct ApproximateColumn {
+    Column one_thread;
+    BuilderKind builder;
+    agglo::ApproximateKnobs knobs;
+};
+const std::array<ApproximateColumn, 3> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
+                                                            {aac_hq_1t, BuilderKind::aac, {16, 20, 0.1}},
+                                                            {aac_fast_1t, BuilderKind::aac, {16, 4, 0.2}}}};
 
 /// The trees that are ray cast, in column order.
 enum Traced : int { traced_agglo, traced_binned, traced_medium, traced_high, traced_count };
@@ -451,6 +474,16 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             case local: seconds = agglo_build(BuilderKind::local, boxes, 1, tree); break;
             case parallel_1t: seconds = agglo_build(BuilderKind::parallel, boxes, 1, tree); break;
             case parallel_2t: seconds = agglo_build(BuilderKind::parallel, boxes, 2, tree); break;
+            case ploc_1t:
+            case ploc_2t:
+            case aac_hq_1t:
+            case aac_hq_2t:
+            case aac_fast_1t:
+            case aac_fast_2t: {
+                const ApproximateColumn& a = approximate_columns[std::size_t(c - ploc_1t) / 2];
+                seconds = agglo_build(a.builder, boxes, (c - ploc_1t) % 2 + 1, tree, a.knobs);
+                break;
+            }
             default: {
                 const int q = (c - low_1t) / 2;
                 const int threads = (c - low_1t) % 2 + 1;
@@ -466,7 +499,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             }
             times[c].push_back(seconds);
             if (rep == 0) {
-                if (const agglo::Validation v = agglo::validate(tree, boxes.size(), true); !v)
+                // Approximate trees may invert heights; every other tree has monotone ones.
+                const bool approximate = c >= ploc_1t && c < low_1t;
+                if (const agglo::Validation v = agglo::validate(tree, boxes.size(), !approximate); !v)
                     fail(spec + ": " + column_names[c] + " tree is invalid: " + v.problem);
                 first_hash[c] = agglo::tree_hash(tree);
                 first[c] = std::move(tree);
@@ -486,6 +521,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
         fail(spec + ": parallel tree differs between 1 and 2 threads");
     if (!agglo::bitwise_equal(first[binned_1t], first[binned_2t]))
         fail(spec + ": binned SAH tree differs between 1 and 2 threads");
+    for (const ApproximateColumn& a : approximate_columns)
+        if (!agglo::bitwise_equal(first[a.one_thread], first[a.one_thread + 1]))
+            fail(spec + ": " + column_names[a.one_thread] + " tree differs between 1 and 2 threads");
     for (int c = 0; c < column_count; ++c) {
         if (c == heap && options.skip_heap) continue;
         if (!r.deterministic[c] && c < low_1t) fail(spec + ": " + column_names[c] + " is not deterministic");
@@ -613,6 +651,23 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
                     ratio(r.render_ms[traced_agglo], r.render_ms[traced_binned]).c_str());
     }
 
+    std::printf("\n### Approximate builders against the exact greedy tree and Embree MEDIUM (goal: SAH excess "
+                "<= 2%% at <= 1.0x Embree MEDIUM's build time, at 1 and at 2 threads)\n\n");
+    std::printf("| scene | setting | SAH cost | excess over greedy | build / Embree MEDIUM 1T | build / Embree MEDIUM "
+                "2T | goal met |\n");
+    std::printf("|---|---|---:|---:|---:|---:|---|\n");
+    for (const SceneResult& r : results)
+        for (const ApproximateColumn& a : approximate_columns) {
+            const int c = a.one_thread;
+            const double excess = r.sah[local] > 0 ? r.sah[c] / r.sah[local] - 1.0 : 0.0;
+            const double one = r.build_ms[c] / r.build_ms[medium_1t], two = r.build_ms[c + 1] / r.build_ms[medium_2t];
+            std::string setting = column_names[c];
+            setting.resize(setting.size() - 3); // without " 1T"
+            std::printf("| %s | %s | %s | %+.2f%% | %s | %s | %s |\n", display_name(r.scene).c_str(), setting.c_str(),
+                        fixed(r.sah[c], 2).c_str(), 100.0 * excess, fixed(one, 3).c_str(), fixed(two, 3).c_str(),
+                        excess <= 0.02 && one <= 1.0 && two <= 1.0 ? "yes" : "no");
+        }
+
     std::printf(
         "\n### Ray casting with our tracer (%dx%d, %d spp, eye + shadow rays, %d threads; time median of %d)\n\n",
         o.width, o.height, o.spp, o.render_threads, o.reps);
@@ -627,10 +682,11 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
         std::printf("\n");
     }
 
-    std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel and binned SAH "
-                "bit-identical at 1 and 2 threads; every tree valid; every traced BVH gives the same image and "
-                "primary hits.\n",
-                o.skip_heap ? " (heap skipped)" : "");
+    std::printf(
+        "\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
+        "PLOC and AAC bit-identical at 1 and 2 threads; every tree valid; every traced BVH gives the same image and "
+        "primary hits.\n",
+        o.skip_heap ? " (heap skipped)" : "");
     for (const SceneResult& r : results) {
         std::printf(
             "- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "

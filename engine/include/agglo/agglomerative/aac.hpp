@@ -33,8 +33,9 @@ struct AacBuilderConfig {
 /// one greedily from the union of its halves' clusters down to f(n) = c n^(0.5 - epsilon) with
 /// c = delta^(0.5 + epsilon) / 2, the whole set down to one. Each greedy step sees its subset
 /// only, so the tree is approximate and heights may invert; at delta > N the whole set is one
-/// subset and the tree is the greedy one, for any d. O(N) distance evaluations for epsilon > 0
-/// after the O(N log N) sort. Every subset's clusters are a function of its elements alone and
+/// subset and the tree is the greedy one, for any d. About O(N) distance evaluations for
+/// epsilon > 0 (a level of subsets of n elements costs N n^(-2 epsilon)) after the O(N log N)
+/// sort. Every subset's clusters are a function of its elements alone and
 /// its merges take ids counted before any merging (the sequential recursion's order), so the
 /// tree is the same bits for every thread count and schedule; runs in the caller's task arena;
 /// reentrant.

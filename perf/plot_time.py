@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Error against build time from `agglo time --json` files: one PNG per scene.
+
+Each point is one builder setting at one thread count: x the median build time (log scale), y
+the SAH cost excess over the exact greedy tree (signed: below 0 is a cheaper tree than the
+greedy one). The settings of an approximate builder (PLOC radii, AAC delta/epsilon) are joined
+by a line in the order `agglo time --sweep` ran them; exact builders sit at 0; the divisive
+baselines are single points. Needs matplotlib (Debian: python3-matplotlib).
+
+Usage: perf/plot_time.py TIME.json... [--threads 1] [--out DIR]
+"""
+
+import argparse
+import json
+import os
+import re
+import sys
+
+
+def scene_label(spec):
+    """A file's stem or a level's map name; generators as given."""
+    name = spec.split(":maps/")[-1] if ":maps/" in spec else spec
+    name = os.path.basename(name)
+    return re.sub(r"\.(off|obj|ply|stl|gltf|glb|bsp)$", "", name)
+
+
+def setting_label(row):
+    if row["builder"] == "ploc":
+        return "ploc r=%d" % row["radius"]
+    if row["builder"] == "aac":
+        return "aac d=%d e=%g" % (row["delta"], row["epsilon"])
+    return row["builder"]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", nargs="+", help="JSON files written by agglo time --json")
+    parser.add_argument("--threads", type=int, default=1, help="thread count to plot (default 1)")
+    parser.add_argument("--out", default="perf/images", help="output directory (default perf/images)")
+    args = parser.parse_args()
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        sys.exit("plot_time.py: needs matplotlib (apt-get install python3-matplotlib)")
+
+    scenes = {}  # scene -> builder -> [(seconds, excess %, label)]
+    machine = None
+    for path in args.files:
+        with open(path) as f:
+            data = json.load(f)
+        machine = machine or data["machine"]
+        for row in data["rows"]:
+            if row["threads"] != args.threads:
+                continue
+            per_builder = scenes.setdefault(row["scene"], {})
+            per_builder.setdefault(row["builder"], []).append(
+                (row["median_seconds"], 100.0 * row["sah_excess"], setting_label(row), row["oversubscribed"])
+            )
+    if not scenes:
+        sys.exit("plot_time.py: no rows at %d threads in %s" % (args.threads, ", ".join(args.files)))
+    os.makedirs(args.out, exist_ok=True)
+    markers = {"heap": "s", "local": "s", "parallel": "s", "ploc": "o", "aac": "^", "binned-sah": "D", "median": "v"}
+    for scene, per_builder in scenes.items():
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for builder, points in per_builder.items():
+            xs = [p[0] for p in points]
+            ys = [p[1] for p in points]
+            line = "-" if builder in ("ploc", "aac") else ""
+            ax.plot(xs, ys, line, marker=markers.get(builder, "x"), label=builder)
+            if builder in ("ploc", "aac"):
+                for x, y, label, _ in points:
+                    ax.annotate(label.split(" ", 1)[1], (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        # The axis spans the approximate and exact points; a divisive one far above them (the
+        # object median on levels: +100% and more) is drawn at the top edge with its value.
+        near = [p[1] for b, points in per_builder.items() if b not in ("binned-sah", "median") for p in points]
+        low, high = min(near + [0.0]), max(near + [0.0])
+        top = high + max(2.0, 0.15 * (high - low))
+        for builder, points in per_builder.items():
+            for x, y, label, _ in points:
+                if y > top:
+                    ax.annotate("%s %+.0f%%" % (label, y), (x, top), fontsize=6, xytext=(3, -10),
+                                textcoords="offset points")
+        ax.set_ylim(low - max(1.0, 0.1 * (high - low)), top)
+        ax.axhline(0.0, color="grey", linewidth=0.5)
+        ax.set_xscale("log")
+        ax.set_xlabel("median build time, s (%d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
+        ax.set_ylabel("SAH cost over the exact greedy tree's, %")
+        ax.set_title("%s: error against build time\n%s" % (scene_label(scene), machine["cpu"]), fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        out = os.path.join(args.out, "time_%s_%dt.png" % (re.sub(r"[^A-Za-z0-9_]+", "_", scene_label(scene)), args.threads))
+        fig.savefig(out, dpi=120)
+        plt.close(fig)
+        print(out)
+
+
+if __name__ == "__main__":
+    main()
