@@ -170,6 +170,12 @@ template <class T, class Body, class Join>
     T total = identity;
     if (begin >= end) return total;
     const std::size_t grain = std::max<std::size_t>(1, schedule.grain);
+    if (end - begin <= grain) { // one chunk, folded as below but with no partials to allocate
+        T partial = identity;
+        body(begin, end, partial);
+        join(total, partial);
+        return total;
+    }
     const std::size_t chunks = (end - begin + grain - 1) / grain;
     std::vector<T> partials(chunks, identity);
     for_chunks(0, chunks, Schedule{1, schedule.perturb_seed}, [&](std::size_t first, std::size_t last) {
