@@ -122,11 +122,12 @@ private:
 
 /// Greedy merging of `clusters` down to `target`, each cluster's best match cached and
 /// re-searched only when it was one of the merged pair (the brute-force search of AAC's paper);
-/// the merges take ids first_id, first_id + 1, ...; the lower smallest element goes left.
-/// Exact greedy steps for any d: the smallest cached key is the smallest pair key. O(m^2)
-/// distance evaluations for m clusters; returns their number.
+/// the merges take ids first_id, first_id + 1, ...; the lower smallest element goes left; the
+/// clusters left end up at the front of `clusters`, in place. Exact greedy steps for any d: the
+/// smallest cached key is the smallest pair key. O(m^2) distance evaluations for m clusters;
+/// returns their number.
 template <Dissimilarity D>
-std::uint64_t merge_greedily(MergeState<D>& state, std::vector<typename MergeState<D>::Entry>& clusters,
+std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState<D>::Entry> clusters,
                              std::size_t target, std::uint32_t first_id) {
     using Key = PairKey<typename D::Scalar>;
     using Entry = typename MergeState<D>::Entry;
@@ -188,7 +189,6 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::vector<typename MergeSta
         if (size > target)
             for (const std::uint32_t i : stale) search(i);
     }
-    clusters.resize(size);
     return evaluations;
 }
 
@@ -207,16 +207,14 @@ ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, 
     detail::MortonOrder<D> order = detail::morton_order<D>(elements, config.schedule);
     const detail::AacPlan plan(order.codes, config);
     std::vector<std::uint64_t> evaluations(plan.subsets.size(), 0);
-    std::vector<Entry>& clusters = order.leaves; // a subset's kept clusters go to the front of its range
+    // A subset merges in place in its own range of `clusters` and leaves its kept clusters at
+    // the front of it, so concurrent subsets touch disjoint entries.
+    std::vector<Entry>& clusters = order.leaves;
     const std::size_t grain = std::max<std::size_t>(2, config.schedule.grain);
     const auto run = [&](const auto& self, std::uint32_t index, std::uint32_t first_id) -> void {
         const detail::AacSubset& subset = plan.subsets[index];
-        std::vector<Entry> inputs;
-        if (subset.mid == subset.last) {
-            if (subset.kept == subset.last - subset.first) return; // nothing to merge
-            inputs.assign(clusters.begin() + std::ptrdiff_t(subset.first),
-                          clusters.begin() + std::ptrdiff_t(subset.last));
-        } else {
+        std::size_t inputs = subset.last - subset.first;
+        if (subset.mid != subset.last) {
             const detail::AacSubset &lower = plan.subsets[subset.lower], &upper = plan.subsets[subset.upper];
             const auto lower_task = [&] { self(self, subset.lower, first_id); };
             const auto upper_task = [&] { self(self, subset.upper, first_id + lower.merges); };
@@ -224,14 +222,14 @@ ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, 
                 parallel::invoke(config.schedule, subset.first, lower_task, upper_task);
             else lower_task(), upper_task();
             first_id += lower.merges + upper.merges;
-            inputs.reserve(lower.kept + upper.kept);
-            inputs.insert(inputs.end(), clusters.begin() + std::ptrdiff_t(lower.first),
-                          clusters.begin() + std::ptrdiff_t(lower.first + lower.kept));
-            inputs.insert(inputs.end(), clusters.begin() + std::ptrdiff_t(upper.first),
-                          clusters.begin() + std::ptrdiff_t(upper.first + upper.kept));
+            // The upper half's clusters move down to follow the lower half's.
+            std::copy(clusters.begin() + std::ptrdiff_t(upper.first),
+                      clusters.begin() + std::ptrdiff_t(upper.first + upper.kept),
+                      clusters.begin() + std::ptrdiff_t(lower.first + lower.kept));
+            inputs = lower.kept + upper.kept;
         }
-        evaluations[index] = detail::merge_greedily<D>(state, inputs, subset.kept, first_id);
-        std::copy(inputs.begin(), inputs.end(), clusters.begin() + std::ptrdiff_t(subset.first));
+        evaluations[index] = detail::merge_greedily<D>(state, std::span<Entry>(clusters).subspan(subset.first, inputs),
+                                                       subset.kept, first_id);
     };
     run(run, 0, static_cast<std::uint32_t>(elements.size()));
     if (config.stats) {
