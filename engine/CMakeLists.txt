@@ -4,7 +4,8 @@ file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/agglomerative/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dissimilarity/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
 add_library(agglo_engine STATIC ${AGGLO_ENGINE_SOURCES})
 add_library(agglo::engine ALIAS agglo_engine)
 set_target_properties(agglo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME agglo POSITION_INDEPENDENT_CODE ON)
@@ -16,6 +17,14 @@ target_compile_features(agglo_engine PUBLIC cxx_std_20)
 # same way in every translation unit, the consumer's included (the policies are header code).
 target_compile_options(agglo_engine PUBLIC -ffp-contract=off)
 target_link_libraries(agglo_engine PUBLIC TBB::tbb glm::glm PRIVATE $<BUILD_INTERFACE:agglo_warnings>)
+# FLANN's k-means tree (spatial/flann_kmeans_tree.hpp) is header code compiled into one source
+# file: its include directory privately (its headers are not ours to keep warning-free), and
+# liblz4, which the index's virtual save and load functions reference (never called); users of
+# the library need nothing of FLANN but that system library (a plain name in the export).
+find_package(flann REQUIRED)
+get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(agglo_engine SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
+target_link_libraries(agglo_engine PRIVATE lz4)
 # Under the sanitizers the point-dimension dispatch (every builder at each of 16 dimensions) is
 # compiled without optimisation: clang's ASan build of build_ward.cpp takes about 70 s at -O0
 # against 235 s at -O1, and the tests give it small point sets only. Same code, same checks.

@@ -8,6 +8,7 @@
 // compiled with the -ffp-contract=off it imposes on its users.
 
 #include <agglo/agglomerative/aac.hpp>
+#include <agglo/agglomerative/flann_chain.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -66,6 +67,7 @@ AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::SurfaceAreaD);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::VolumeF);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::VolumeD);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::Ward3);
+AGGLO_PRECOMPILED_BUILD(extern, FlannChainBuilder, precompiled::Ward3); // needs a key-gap bound: Ward
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::Diameter3);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::ConvexHullVolume3);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::WardVec3);

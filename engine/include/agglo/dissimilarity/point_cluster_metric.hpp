@@ -75,6 +75,14 @@ struct PointClusterMetric {
         return WeightPolicy::weight(q.count, node.min_count) *
                squared_distance(q.centroid, node.centroids.nearest(q.centroid));
     }
+    /// <= distance(q, s) for every s whose centroid lies at a squared distance of at least
+    /// `squared_gap` from q's, as squared_distance or FLANN computes it: the weight at the
+    /// smallest count, 1, times the gap shrunk by both sums' rounding; 0 where the gap could be
+    /// subnormal (CONTRIBUTING.md, "FLANN's answers, certified").
+    static Scalar lower_bound_beyond(const Summary& q, double squared_gap) {
+        if (!(squared_gap >= 0x1p-900)) return 0;
+        return WeightPolicy::weight(q.count, 1.0) * (squared_gap * (1.0 - double(4 * dim + 8) * 0x1p-53));
+    }
 };
 
 } // namespace agglo

@@ -79,6 +79,9 @@ public:
     using Scalar = typename D::Scalar;
     using NodeBound = typename D::NodeBound;
     using Key = std::remove_cvref_t<decltype(D::key(std::declval<const Summary&>(), 0))>; ///< exact type of a key
+    using Metric = D;
+    /// best_match is exact (a nearest-neighbour chain needs no other check).
+    static constexpr bool exact_best_match = true;
 
     struct Entry {
         Summary summary;

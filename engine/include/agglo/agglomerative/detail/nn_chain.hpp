@@ -28,20 +28,34 @@ ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 
 /// The nearest-neighbour chain over `index` (Walter et al., RT 2008, Sec. 3.3): follow best
 /// matches until two clusters are each other's, merge them at once, go on from the rest of the
-/// chain. Chains start from `starts` in order, then from the merged clusters in creation order,
-/// which get the ids first_merged, first_merged + 1, ... A chain whose answer is not usable is
-/// parked with all its clusters, and so is any cluster whose best match is parked; parked
-/// clusters stay in the index as they are. Runs until the index holds one cluster or every
-/// cluster left is parked (true), or hooks.stopped() (false). Exact for reducible D; a chain
-/// longer than the index throws InternalError (CONTRIBUTING.md, "The chain cannot cycle").
-/// O(1) best-match queries per merge; sequential; touches only `index` and `hooks`.
-template <class D, class Hooks>
-bool follow_chains(KdTree<D>& index, std::span<const std::uint32_t> starts, std::uint32_t first_merged, Hooks&& hooks,
+/// chain. `index` is a KdTree<D> or another index with its interface (FlannIndex). Chains start
+/// from `starts` in order, then from the merged clusters in creation order, which get the ids
+/// first_merged, first_merged + 1, ... A chain whose answer is not usable is parked with all its
+/// clusters, and so is any cluster whose best match is parked; parked clusters stay in the index
+/// as they are. Runs until the index holds one cluster or every cluster left is parked (true),
+/// or hooks.stopped() (false). Exact for reducible D; a chain longer than the index throws
+/// InternalError (CONTRIBUTING.md, "The chain cannot cycle", which also says how chains end
+/// when the index's answers may be approximate: Index::exact_best_match false). O(1) best-match
+/// queries per merge; sequential; touches only `index` and `hooks`.
+template <class Index, class Hooks>
+bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uint32_t first_merged, Hooks&& hooks,
                    BuildStats* stats) {
     std::vector<std::uint8_t> parked; // sized at the first park: a builder that never parks pays nothing
     auto is_parked = [&](std::uint32_t c) { return !parked.empty() && parked[c]; };
     auto available = [&](std::uint32_t c) { return index.contains(c) && !is_parked(c); };
     std::vector<std::uint32_t> chain;
+    // Approximate answers only: which clusters the chain holds, so that an answer that leads back
+    // into it cuts the chain there instead of entering a cluster twice.
+    std::vector<std::uint8_t> in_chain;
+    if constexpr (!Index::exact_best_match) in_chain.assign(std::size_t(first_merged) + index.size(), 0);
+    auto push = [&](std::uint32_t c) {
+        chain.push_back(c);
+        if constexpr (!Index::exact_best_match) in_chain[c] = 1;
+    };
+    auto pop = [&] {
+        if constexpr (!Index::exact_best_match) in_chain[chain.back()] = 0;
+        chain.pop_back();
+    };
     std::size_t next_start = 0;
     std::uint32_t next_merged = first_merged, merged_cursor = first_merged;
     while (index.size() > 1) {
@@ -50,29 +64,44 @@ bool follow_chains(KdTree<D>& index, std::span<const std::uint32_t> starts, std:
             while (next_start < starts.size() && !available(starts[next_start])) ++next_start;
             while (next_start == starts.size() && merged_cursor < next_merged && !available(merged_cursor))
                 ++merged_cursor;
-            if (next_start < starts.size()) chain.push_back(starts[next_start]);
-            else if (merged_cursor < next_merged) chain.push_back(merged_cursor);
+            if (next_start < starts.size()) push(starts[next_start]);
+            else if (merged_cursor < next_merged) push(merged_cursor);
             else return true;
         }
         const std::uint32_t a = chain.back();
         const auto& entry = index.entry(a);
-        const auto best = index.best_match(a, entry.summary, stats);
+        auto best = index.best_match(a, entry.summary, stats);
+        if constexpr (!Index::exact_best_match) {
+            if (chain.size() >= 2) {
+                const auto& previous = index.entry(chain[chain.size() - 2]);
+                const decltype(best) back{Index::Metric::distance(entry.summary, previous.summary),
+                                          previous.min_element, previous.id};
+                if (back.better_than(best)) best = back;
+            }
+        }
         if (is_parked(best.partner) || !hooks.usable(entry, best)) {
             if (parked.empty()) parked.assign(std::size_t(next_merged) + index.size(), 0); // every id still to come
             for (std::uint32_t c : chain) parked[c] = 1;
-            chain.clear();
+            while (!chain.empty()) pop();
             continue;
         }
         if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
-            chain.pop_back();
-            chain.pop_back();
+            pop();
+            pop();
             const auto joined = hooks.merge(next_merged++, index.entry(best.partner), entry, best.d);
             index.remove(a, stats);
             index.remove(best.partner, stats);
             index.insert(joined);
             continue;
         }
-        chain.push_back(best.partner);
+        if constexpr (!Index::exact_best_match) {
+            if (in_chain[best.partner]) { // a link lower than the chain's own links led back: resume from it
+                while (chain.back() != best.partner) pop();
+                push(a);
+                continue;
+            }
+        }
+        push(best.partner);
         if (stats) ++stats->chain_steps;
         if (chain.size() > index.size())
             throw InternalError("locally-ordered chain of " + std::to_string(chain.size()) + " exceeds the " +

@@ -1,0 +1,64 @@
+#pragma once
+
+#include <agglo/agglomerative/detail/merge_state.hpp>
+#include <agglo/agglomerative/detail/nn_chain.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/pair_order.hpp>
+#include <agglo/spatial/flann_index.hpp>
+
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+namespace agglo {
+
+/// Settings of FlannChainBuilder.
+struct FlannChainBuilderConfig {
+    std::uint32_t checks = 32;    ///< points FLANN examines per best match, also the most candidates; 0: exact
+    std::uint32_t branching = 16; ///< fan-out of FLANN's k-means tree; >= 2
+    std::uint32_t seed = 1;       ///< seeds FLANN's centre choice: the same seed, the same tree
+    BuildStats* stats = nullptr;  ///< where to add work counters; null to skip
+};
+
+/// Locally-ordered clustering (Walter et al., RT 2008, Sec. 3.3: the nearest-neighbour chain of
+/// detail::follow_chains) with best matches answered approximately by FLANN's k-means tree
+/// under a budget of `checks` points per query (Muja and Lowe 2009; FlannIndex). The knob trades
+/// error for time: checks = 0 (or a budget of every cluster) answers exactly and gives the
+/// greedy tree, ties included, for reducible dissimilarities with a key-gap bound (Ward);
+/// smaller budgets merge clusters that are mutual best matches among what FLANN returned. Where
+/// it pays: many key dimensions, where the exact k-d tree opens most of its leaves. O(N)
+/// queries of O(checks) points each; sequential and deterministic (the same tree on every run
+/// and in every arena); builds may run concurrently (FlannKMeansTree).
+struct FlannChainBuilder {
+    using Config = FlannChainBuilderConfig;
+
+    template <ReducibleDissimilarity D>
+    requires KeyGapBound<D>
+    [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
+                                           const Config& config = {});
+};
+
+template <ReducibleDissimilarity D>
+requires KeyGapBound<D> ClusterTree FlannChainBuilder::build(std::span<const typename D::Element> elements, D,
+                                                             const Config& config) {
+    detail::MergeState<D> state(elements);
+    using Entry = typename FlannIndex<D>::Entry;
+    std::vector<Entry> leaves(elements.size());
+    for (std::uint32_t i = 0; i < leaves.size(); ++i) leaves[i] = state.leaf(elements, i);
+    FlannIndex<D> index(leaves, state.id_count(), {config.checks, config.branching, config.seed});
+    leaves = {};
+    std::vector<std::uint32_t> starts(elements.size());
+    std::iota(starts.begin(), starts.end(), 0u);
+    detail::follow_chains(
+        index, starts, static_cast<std::uint32_t>(elements.size()),
+        detail::ChainHooks{[] { return false; },
+                           [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
+                           [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
+                               return state.merge_into(id, partner, entry, d);
+                           }},
+        config.stats);
+    if (config.stats) config.stats->merges += elements.size() - 1;
+    return std::move(state.tree);
+}
+
+} // namespace agglo

@@ -1,0 +1,46 @@
+#pragma once
+// FLANN's hierarchical k-means tree behind a plain interface, so that FLANN's headers stay in
+// one translation unit of the engine and its users need neither them nor FLANN's flags.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace agglo::detail {
+
+/// FLANN's hierarchical k-means tree (Muja and Lowe, "Fast approximate nearest neighbors with
+/// automatic algorithm configuration", VISAPP 2009) over rows of doubles in squared Euclidean
+/// distance: k-nearest queries that examine about `checks` points (0: exact), removal, insertion.
+/// Rows are kept by pointer and must outlive the tree; row i has id i, inserted rows the next
+/// ids in order; the tree rebuilds once fewer than half the rows it holds are live.
+/// Deterministic: Gonzales centres draw FLANN's std::rand, which every step that draws (build,
+/// a leaf split on insertion) seeds from the tree's own sequence under a process-wide lock.
+/// Debian's FLANN randomized k-d trees shuffle with std::random_device, a different tree every
+/// run, so they are not used. Build O(n log n) times FLANN's k-means iterations; a query
+/// O(checks + depth); queries may not run concurrently with each other (scratch buffers) nor
+/// with mutation; distinct trees may be used concurrently.
+class FlannKMeansTree {
+public:
+    FlannKMeansTree(const double* rows, std::size_t count, std::size_t dimension, std::uint32_t branching,
+                    std::uint32_t seed);
+    ~FlannKMeansTree();
+    FlannKMeansTree(FlannKMeansTree&&) noexcept;
+    FlannKMeansTree& operator=(FlannKMeansTree&&) noexcept;
+
+    /// Adds `row` (kept by pointer) under the next id.
+    void insert(const double* row);
+    /// Removes the row with this id from every later answer.
+    void remove(std::size_t id);
+    /// Fills `ids` and `squared_distances` with the (up to) k live rows nearest to `query`, nearest
+    /// first, examining about `checks` points (0: every point, the exact answer), FLANN's
+    /// squared distances as FLANN computes them.
+    void nearest(const double* query, std::size_t k, std::uint32_t checks, std::vector<std::size_t>& ids,
+                 std::vector<double>& squared_distances) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace agglo::detail
