@@ -2,10 +2,11 @@
 """Error against build time from `agglo time --json` files: one PNG per scene.
 
 Each point is one builder setting at one thread count: x the median build time (log scale), y
-the SAH cost excess over the exact greedy tree (signed: below 0 is a cheaper tree than the
-greedy one). The settings of an approximate builder (PLOC radii, AAC delta/epsilon) are joined
-by a line in the order `agglo time --sweep` ran them; exact builders sit at 0; the divisive
-baselines are single points. Needs matplotlib (Debian: python3-matplotlib).
+the cost excess over the exact greedy tree (the SAH cost for a scene, the sum of merge heights
+for a point file; signed: below 0 is a cheaper tree than the greedy one). The settings of an
+approximate builder (PLOC radii, AAC delta/epsilon, FLANN checks) are joined by a line in the
+order `agglo time --sweep` ran them; exact builders sit at 0; the divisive baselines are single
+points. Needs matplotlib (Debian: python3-matplotlib).
 
 Usage: perf/plot_time.py TIME.json... [--threads 1] [--out DIR]
 """
@@ -21,7 +22,7 @@ def scene_label(spec):
     """A file's stem or a level's map name; generators as given."""
     name = spec.split(":maps/")[-1] if ":maps/" in spec else spec
     name = os.path.basename(name)
-    return re.sub(r"\.(off|obj|ply|stl|gltf|glb|bsp)$", "", name)
+    return re.sub(r"\.(off|obj|ply|stl|gltf|glb|bsp|csv)$", "", name)
 
 
 def setting_label(row):
@@ -29,6 +30,8 @@ def setting_label(row):
         return "ploc r=%d" % row["radius"]
     if row["builder"] == "aac":
         return "aac d=%d e=%g" % (row["delta"], row["epsilon"])
+    if row["builder"] == "flann":
+        return "flann c=%d" % row["checks"]
     return row["builder"]
 
 
@@ -47,6 +50,7 @@ def main():
         sys.exit("plot_time.py: needs matplotlib (apt-get install python3-matplotlib)")
 
     scenes = {}  # scene -> builder -> [(seconds, excess %, label)]
+    cost_kinds = {}  # scene -> "sah" or "height_sum"
     machine = None
     for path in args.files:
         with open(path) as f:
@@ -56,21 +60,22 @@ def main():
             if row["threads"] != args.threads:
                 continue
             per_builder = scenes.setdefault(row["scene"], {})
+            cost_kinds[row["scene"]] = row["cost_kind"]
             per_builder.setdefault(row["builder"], []).append(
-                (row["median_seconds"], 100.0 * row["sah_excess"], setting_label(row), row["oversubscribed"])
+                (row["median_seconds"], 100.0 * row["excess"], setting_label(row), row["oversubscribed"])
             )
     if not scenes:
         sys.exit("plot_time.py: no rows at %d threads in %s" % (args.threads, ", ".join(args.files)))
     os.makedirs(args.out, exist_ok=True)
-    markers = {"heap": "s", "local": "s", "parallel": "s", "ploc": "o", "aac": "^", "binned-sah": "D", "median": "v"}
+    markers = {"heap": "s", "local": "s", "parallel": "s", "ploc": "o", "aac": "^", "flann": "P", "binned-sah": "D", "median": "v"}
     for scene, per_builder in scenes.items():
         fig, ax = plt.subplots(figsize=(7, 4.5))
         for builder, points in per_builder.items():
             xs = [p[0] for p in points]
             ys = [p[1] for p in points]
-            line = "-" if builder in ("ploc", "aac") else ""
+            line = "-" if builder in ("ploc", "aac", "flann") else ""
             ax.plot(xs, ys, line, marker=markers.get(builder, "x"), label=builder)
-            if builder in ("ploc", "aac"):
+            if builder in ("ploc", "aac", "flann"):
                 for x, y, label, _ in points:
                     ax.annotate(label.split(" ", 1)[1], (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
         # The axis spans the approximate and exact points; a divisive one far above them (the
@@ -87,7 +92,8 @@ def main():
         ax.axhline(0.0, color="grey", linewidth=0.5)
         ax.set_xscale("log")
         ax.set_xlabel("median build time, s (%d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
-        ax.set_ylabel("SAH cost over the exact greedy tree's, %")
+        ax.set_ylabel("%s over the exact greedy tree's, %%"
+                      % ("SAH cost" if cost_kinds[scene] == "sah" else "sum of Ward merge heights"))
         ax.set_title("%s: error against build time\n%s" % (scene_label(scene), machine["cpu"]), fontsize=9)
         ax.legend(fontsize=7)
         fig.tight_layout()

@@ -5,6 +5,7 @@
 #include "agglo/timing.hpp"
 
 #include <agglo/core/error.hpp>
+#include <agglo/core/random.hpp>
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
     const agglo::Camera camera = agglo::app::parse_camera("1,2,3,0,0.5,-1,45");
@@ -62,11 +65,27 @@ TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
 
 TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact builders at error 0") {
     agglo::app::TimingOptions options;
-    options.scenes = {"random:700:5", "grid:300"};
+    // ctest runs test cases as separate processes at once: the file name holds the process id.
+    const std::string points_file =
+        (std::filesystem::temp_directory_path() / ("agglo_app_test_" + std::to_string(::getpid()) + ".csv")).string();
+    {
+        std::ofstream out(points_file);
+        agglo::SplitMix64 rng(12);
+        for (int i = 0; i < 400; ++i) out << rng.uniform() << ',' << rng.uniform() << ',' << rng.uniform() << '\n';
+    }
+    options.scenes = {"random:700:5", "grid:300", points_file};
     options.threads = {1, 2, 3};
     options.repeat = 2;
     options.settings = agglo::app::timing_settings(agglo::app::default_timing_builders(), true);
-    REQUIRE(options.settings.size() == 5 + agglo::app::sweep_radii.size() + agglo::app::sweep_aac.size());
+    REQUIRE(options.settings.size() ==
+            5 + agglo::app::sweep_radii.size() + agglo::app::sweep_aac.size() + agglo::app::sweep_checks.size());
+    // Scenes get every setting but FLANN's; the point file the exact builders' and FLANN's.
+    std::size_t box_settings = 0, point_settings = 0;
+    for (const agglo::app::BuilderSetting& setting : options.settings) {
+        box_settings += agglo::builds_boxes(setting.builder);
+        point_settings += agglo::clusters_points(setting.builder);
+    }
+    REQUIRE(point_settings == 3 + agglo::app::sweep_checks.size());
     CHECK(agglo::app::timing_settings({agglo::BuilderKind::aac}, false).size() == agglo::app::aac_settings.size());
     std::size_t progress_calls = 0;
     options.progress = [&](std::size_t done, std::size_t total, const std::string&) {
@@ -74,7 +93,7 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
         CHECK(done <= total);
     };
     const agglo::app::TimingResults results = agglo::app::run_timing(options);
-    const std::size_t expected = 2 * options.settings.size() * 3;
+    const std::size_t expected = (2 * box_settings + point_settings) * 3;
     REQUIRE(results.rows.size() == expected);
     CHECK(progress_calls == expected);
     bool some_approximation_missed = false;
@@ -88,25 +107,31 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
         REQUIRE(row.speedup);
         if (row.threads == 1) CHECK(*row.speedup == 1.0);
         CHECK_FALSE(row.peak_bytes); // the unit tests do not link the allocation hooks
-        if (agglo::is_exact(row.setting.builder)) {
-            CHECK(row.sah_excess == 0.0);
+        const bool points = row.scene == points_file;
+        CHECK(row.cost_kind == (points ? agglo::app::CostKind::height_sum : agglo::app::CostKind::sah));
+        CHECK(row.dimension == 3);
+        CHECK(row.elements == (points ? 400u : row.elements));
+        CHECK(row.cost > 0.0);
+        if (agglo::is_exact(row.setting.builder) ||
+            (row.setting.builder == agglo::BuilderKind::flann && row.setting.knobs.flann_checks == 0)) {
+            CHECK(row.excess == 0.0);
             CHECK(row.foreign_share == 0.0);
-            CHECK(row.sah_cost == row.greedy_sah_cost);
+            CHECK(row.cost == row.greedy_cost);
         } else {
             CHECK(row.foreign_share >= 0.0);
             CHECK(row.foreign_share <= 1.0);
             some_approximation_missed |= row.foreign_share > 0.0;
         }
     }
-    CHECK(some_approximation_missed); // PLOC at radius 1, AAC and the divisive trees are not greedy
+    CHECK(some_approximation_missed); // PLOC at radius 1, AAC, FLANN at 1 check and the divisive trees
 
     std::istringstream csv(agglo::app::timing_csv(results));
     std::string line;
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 22 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 21);
+        // 25 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 24);
     }
     CHECK(lines == expected + 1);
 
@@ -123,5 +148,10 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
         const bool aac = results.rows[i].setting.builder == agglo::BuilderKind::aac;
         CHECK(row.at("delta").is_null() == !aac);
         if (aac) CHECK(row.at("epsilon") == results.rows[i].setting.knobs.aac_epsilon);
+        const bool flann = results.rows[i].setting.builder == agglo::BuilderKind::flann;
+        CHECK(row.at("checks").is_null() == !flann);
+        if (flann) CHECK(row.at("checks") == results.rows[i].setting.knobs.flann_checks);
+        CHECK(row.at("cost_kind") == agglo::app::name_of(results.rows[i].cost_kind));
+        CHECK(row.at("excess") == results.rows[i].excess);
     }
 }

@@ -6,6 +6,7 @@
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/core/random.hpp>
 #include <agglo/io/csv_points.hpp>
 #include <agglo/runtime/build.hpp>
 #include <agglo/scene/generators.hpp>
@@ -61,8 +62,8 @@ TEST_CASE("runtime PLOC: its radius reaches the builder, a window over every clu
     points.dimension = 2;
     points.values = {0, 0, 1, 1, 3, 2};
     CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::ploc, agglo::Linkage::ward, points),
-                         "the ploc builder builds BVHs over boxes here: cluster points with naive, heap, local or "
-                         "parallel",
+                         "the ploc builder builds BVHs over boxes: cluster points with naive, heap, local, "
+                         "parallel or flann",
                          agglo::InputError);
     CHECK_THROWS_WITH_AS(
         (void)agglo::build_boxes(agglo::BuilderKind::ploc, agglo::BoxMetric::area, boxes, nullptr, {0}),
@@ -89,8 +90,8 @@ TEST_CASE("runtime AAC: its knobs reach the builder, one subset over everything 
 
     const agglo::PointTable points{2, {0, 0, 1, 1, 3, 2}};
     CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::aac, agglo::Linkage::ward, points),
-                         "the aac builder builds BVHs over boxes here: cluster points with naive, heap, local or "
-                         "parallel",
+                         "the aac builder builds BVHs over boxes: cluster points with naive, heap, local, "
+                         "parallel or flann",
                          agglo::InputError);
     agglo::ApproximateKnobs bad;
     bad.aac_epsilon = 0.75;
@@ -103,12 +104,30 @@ TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK(agglo::name_of(agglo::parse_builder("local")) == "local");
     CHECK(agglo::parse_box_metric("volume") == agglo::BoxMetric::volume);
     CHECK(agglo::parse_linkage("centroid") == agglo::Linkage::centroid);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("fast"),
-                         "unknown builder 'fast' (expected naive, heap, local or parallel)", agglo::InputError);
+    CHECK_THROWS_WITH_AS(
+        (void)agglo::parse_builder("fast"),
+        "unknown builder 'fast' (expected naive, heap, local or parallel, or an approximate one: flann)",
+        agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_bvh_builder("fast"),
                          "unknown builder 'fast' (expected naive, heap, local or parallel, an approximate one: ploc or "
                          "aac, or a divisive baseline: binned-sah or median)",
                          agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_any_builder("fast"),
+                         "unknown builder 'fast' (expected naive, heap, local or parallel, an approximate one: ploc, "
+                         "aac or flann, or a divisive baseline: binned-sah or median)",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_bvh_builder("flann"),
+                         "the flann builder clusters points only: use it with agglo cluster", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_builder("median"),
+                         "the median builder builds BVHs over boxes: cluster points with naive, heap, local, parallel "
+                         "or flann",
+                         agglo::InputError);
+    CHECK(agglo::parse_builder("flann") == agglo::BuilderKind::flann);
+    CHECK(agglo::parse_any_builder("median") == agglo::BuilderKind::median);
+    CHECK(agglo::is_approximate(agglo::BuilderKind::flann));
+    CHECK(agglo::clusters_points(agglo::BuilderKind::flann));
+    CHECK_FALSE(agglo::builds_boxes(agglo::BuilderKind::flann));
+    CHECK_FALSE(agglo::clusters_points(agglo::BuilderKind::ploc));
     CHECK(agglo::parse_bvh_builder("ploc") == agglo::BuilderKind::ploc);
     CHECK(agglo::name_of(agglo::BuilderKind::ploc) == "ploc");
     CHECK(agglo::parse_bvh_builder("aac") == agglo::BuilderKind::aac);
@@ -164,6 +183,35 @@ TEST_CASE("runtime cluster_points + scipy_linkage: centroid heights are centroid
         CHECK((z[1].id1 == 2 && z[1].id2 == 3 && z[1].size == 3));
         CHECK(z[1].height == 3.0);
     }
+}
+
+TEST_CASE("runtime cluster_points with flann: its budget arrives, 0 gives the exact tree in every dimension") {
+    for (const std::size_t dimension : {1u, 4u, 16u}) {
+        CAPTURE(dimension);
+        agglo::PointTable points;
+        points.dimension = dimension;
+        agglo::SplitMix64 rng(40 + dimension);
+        for (std::size_t i = 0; i < 700 * dimension; ++i) points.values.push_back(std::floor(rng.uniform() * 8.0));
+        const agglo::ClusterTree greedy =
+            agglo::cluster_points(agglo::BuilderKind::local, agglo::Linkage::ward, points);
+        agglo::ApproximateKnobs exact, one;
+        exact.flann_checks = 0;
+        one.flann_checks = 1;
+        CHECK(agglo::to_linkage(agglo::cluster_points(agglo::BuilderKind::flann, agglo::Linkage::ward, points, nullptr,
+                                                      exact)) == agglo::to_linkage(greedy));
+        agglo::BuildStats one_stats, default_stats;
+        const agglo::ClusterTree rough =
+            agglo::cluster_points(agglo::BuilderKind::flann, agglo::Linkage::ward, points, &one_stats, one);
+        CHECK(agglo::validate(rough, 700, false));
+        (void)agglo::cluster_points(agglo::BuilderKind::flann, agglo::Linkage::ward, points, &default_stats);
+        CHECK(one_stats.distance_evaluations < default_stats.distance_evaluations); // the budget arrived
+    }
+    const agglo::PointTable points = read_text("0,0\n0,1\n3,0.5\n");
+    CHECK_THROWS_WITH_AS((void)agglo::cluster_points(agglo::BuilderKind::flann, agglo::Linkage::centroid, points),
+                         "centroid linkage is not reducible: use --builder naive or heap", agglo::InputError);
+    const std::vector<agglo::Box> boxes(3, agglo::Box{});
+    CHECK_THROWS_WITH_AS((void)agglo::build_boxes(agglo::BuilderKind::flann, agglo::BoxMetric::area, boxes),
+                         "the flann builder clusters points under ward linkage only", agglo::InputError);
 }
 
 TEST_CASE("runtime cluster_points: refusals name the problem") {

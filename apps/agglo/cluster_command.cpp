@@ -17,8 +17,9 @@ namespace agglo::app {
 namespace {
 
 std::string cluster_usage() {
-    return "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder " + builder_names("|", true) +
-           "] --out Z.csv\n"
+    return "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder " +
+           builder_names("|", BuilderNames::points) +
+           "] [--checks C] --out Z.csv\n"
            "\n"
            "Clusters the points of a CSV file (one point per line, 1 to 16 comma-separated numbers,\n"
            "optional header line) and writes the linkage matrix as scipy.cluster.hierarchy.linkage\n"
@@ -28,14 +29,17 @@ std::string cluster_usage() {
            "\n"
            "Options:\n"
            "  --linkage L   ward or centroid (required)\n"
-           "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores);\n"
-           "                local and parallel refuse centroid; default local for ward, heap for centroid\n"
+           "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores),\n"
+           "                exact; or flann, approximate (FLANN's k-means tree); local, parallel and flann\n"
+           "                refuse centroid; default local for ward, heap for centroid\n"
+           "  --checks C    flann only: points FLANN examines per best-match query (default 32; 0: exact,\n"
+           "                the same tree as the exact builders)\n"
            "  --out FILE    where to write the linkage matrix (required)\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 3> cluster_options{
-    {{"--linkage", "ward|centroid"}, {"--builder", "BUILDER"}, {"--out", "FILE"}}};
+constexpr std::array<cli::OptionSpec, 4> cluster_options{
+    {{"--linkage", "ward|centroid"}, {"--builder", "BUILDER"}, {"--checks", "C"}, {"--out", "FILE"}}};
 constexpr std::array<std::string_view, 1> cluster_positionals{"POINTS.csv"};
 
 /// "id1,id2,height,size\n" with the height as printf's %.17g would print it (round-trips),
@@ -61,17 +65,20 @@ int run_cluster(const std::vector<std::string>& args) {
     const BuilderKind default_builder = linkage == Linkage::ward ? BuilderKind::local : BuilderKind::heap;
     const auto builder_name = arguments.value("--builder");
     const BuilderKind builder = builder_name ? parse_builder(*builder_name) : default_builder;
+    const ApproximateKnobs knobs = approximate_knobs(arguments, builder);
 
     const PointTable points = read_csv_points(arguments.positionals[0]);
     check_builder_size(builder, points.rows());
-    const ClusterTree tree = cluster_points(builder, linkage, points);
+    const ClusterTree tree = cluster_points(builder, linkage, points, nullptr, knobs);
     const std::vector<LinkageRow> rows = scipy_linkage(linkage, tree);
     std::string text;
     for (const LinkageRow& row : rows) text += linkage_line(row);
     write_file(out_path, text);
-    std::printf("%zu points in %zu dimensions: wrote %zu merges (%s linkage, %s builder) to %s\n", points.rows(),
+    const std::string knobs_note = knobs_text(builder, knobs);
+    std::printf("%zu points in %zu dimensions: wrote %zu merges (%s linkage, %s builder%s) to %s\n", points.rows(),
                 points.dimension, rows.size(), std::string(name_of(linkage)).c_str(),
-                std::string(name_of(builder)).c_str(), out_path.c_str());
+                std::string(name_of(builder)).c_str(), knobs_note.empty() ? "" : (" " + knobs_note).c_str(),
+                out_path.c_str());
     return 0;
 }
 

@@ -9,6 +9,7 @@ namespace agglo::app {
 
 std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs) {
     if (builder == BuilderKind::ploc) return "r=" + std::to_string(knobs.ploc_radius);
+    if (builder == BuilderKind::flann) return "c=" + std::to_string(knobs.flann_checks);
     if (builder != BuilderKind::aac) return "";
     char text[64];
     std::snprintf(text, sizeof text, "d=%u e=%g", static_cast<unsigned>(knobs.aac_delta), knobs.aac_epsilon);

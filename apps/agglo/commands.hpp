@@ -51,10 +51,12 @@ inline void check_builder_size(BuilderKind builder, std::size_t elements) {
 /// far beyond any useful setting.
 inline constexpr int max_ploc_radius = 1 << 30;
 inline constexpr int max_aac_delta = 1 << 30;
+/// Most points FLANN may examine per query (--checks).
+inline constexpr int max_flann_checks = 1 << 30;
 
 /// The approximate builders' knobs: --radius R, PLOC's search radius (default 16); --delta D and
-/// --epsilon E, AAC's (default 20 and 0.1). Given with another builder each is an InputError, not
-/// silently ignored.
+/// --epsilon E, AAC's (default 20 and 0.1); --checks C, FLANN's budget (default 32, 0: exact).
+/// Given with another builder each is an InputError, not silently ignored.
 [[nodiscard]] inline ApproximateKnobs approximate_knobs(const cli::Arguments& arguments, BuilderKind builder) {
     ApproximateKnobs knobs;
     const auto only_for = [&](std::string_view option, BuilderKind owner, std::string_view what) {
@@ -76,17 +78,22 @@ inline constexpr int max_aac_delta = 1 << 30;
         only_for("--epsilon", BuilderKind::aac, "reduction exponent");
         knobs.aac_epsilon = cli::number_in("--epsilon", *epsilon, 0.0, 0.5);
     }
+    if (const auto checks = arguments.value("--checks")) {
+        only_for("--checks", BuilderKind::flann, "search budget");
+        knobs.flann_checks =
+            *checks == "0" ? 0u : static_cast<std::uint32_t>(cli::positive_int("--checks", *checks, max_flann_checks));
+    }
     return knobs;
 }
 
-/// An approximate builder's knobs as the outputs write them ("r=16", "d=20 e=0.1"); empty for
-/// the other builders.
+/// An approximate builder's knobs as the outputs write them ("r=16", "d=20 e=0.1", "c=32"); empty
+/// for the other builders.
 [[nodiscard]] std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs);
 
 /// Writes `text` to `path` (replacing it), or throws InputError naming the file and the reason.
 void write_file(const std::string& path, const std::string& text);
 
 /// The BVH builders as a usage text writes them: "naive|heap|local|parallel|ploc|binned-sah|median".
-[[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|"); }
+[[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|", BuilderNames::boxes); }
 
 } // namespace agglo::app

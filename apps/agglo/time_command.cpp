@@ -30,7 +30,9 @@ std::string time_usage() {
            "the machine's cores still runs and is marked oversubscribed.\n"
            "\n"
            "SCENE: as for 'agglo build' (default, random:N[:SEED], grid:N, mesh files, Quake III levels,\n"
-           "subdivide:K:SCENE).\n"
+           "subdivide:K:SCENE), or a CSV point file (*.csv, as for 'agglo cluster'): its points are\n"
+           "clustered under Ward linkage by the builders that cluster points (naive, heap, local,\n"
+           "parallel, flann), the cost being the sum of the merge heights; scenes get the others.\n"
            "\n"
            "Options:\n"
            "  --threads LIST  comma-separated arena sizes (default 1,2,4)\n"
@@ -39,10 +41,12 @@ std::string time_usage() {
            builder_names(", ") +
            "\n"
            "                  (default: all but naive)\n"
-           "  --sweep         PLOC at every radius 1, 2, 4, ... 128 and AAC from delta 2 to 80, epsilon\n"
-           "                  0.3 to 0.05: error against run time (default: PLOC r=16, AAC at the paper's\n"
-           "                  settings d=20 e=0.1 and d=4 e=0.2)\n"
-           "  --rays          also ray cast each tree: k-d nodes plus triangle tests per primary ray\n"
+           "  --sweep         PLOC at every radius 1, 2, 4, ... 128, AAC from delta 2 to 80, epsilon\n"
+           "                  0.3 to 0.05, and FLANN from 1 check to 512 and exact (0): error against run\n"
+           "                  time (default: PLOC r=16, AAC at the paper's settings d=20 e=0.1 and d=4\n"
+           "                  e=0.2, FLANN c=32)\n"
+           "  --rays          also ray cast each tree of a scene: k-d nodes plus triangle tests per\n"
+           "                  primary ray\n"
            "  --csv FILE      write the rows as CSV\n"
            "  --json FILE     write the rows and the machine as JSON\n"
            "  --progress      draw a progress bar on stderr (default: only when stderr is a terminal)\n"
@@ -66,7 +70,7 @@ std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
     for (const std::string_view item : cli::split_list(text)) {
         if (item.empty()) throw InputError("option --builders: '" + text + "' has an empty item");
-        const BuilderKind builder = parse_bvh_builder(item);
+        const BuilderKind builder = parse_any_builder(item);
         if (std::find(builders.begin(), builders.end(), builder) != builders.end())
             throw InputError("option --builders: '" + std::string(item) + "' is listed twice");
         builders.push_back(builder);

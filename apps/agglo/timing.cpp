@@ -6,6 +6,7 @@
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/io/csv_points.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
@@ -16,9 +17,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <thread>
@@ -54,18 +58,31 @@ double ray_cost_of(const ClusterTree& tree, const Scene& scene, ThreadArena& are
                                : double(image.eye.nodes_visited + image.eye.triangle_tests) / double(image.eye.rays);
 }
 
+/// What a scene or a point set gives its rows: how a setting builds on it, the cost of a tree
+/// and, for scenes with --rays, the ray cost.
+struct Workload {
+    std::string spec;
+    std::size_t elements = 0;
+    std::size_t dimension = 3;
+    CostKind cost_kind = CostKind::sah;
+    std::function<bool(BuilderKind)> applies;
+    std::function<ClusterTree(const BuilderSetting&)> build;
+    std::function<double(const ClusterTree&)> cost;
+    std::function<double(const ClusterTree&, ThreadArena&)> ray_cost; ///< empty: not measured
+};
+
 /// One row: `repeat` timed builds, then one more with the allocation meter (untimed).
-TimingRow time_setting(const std::string& spec, const Scene& scene, const std::vector<Box>& boxes,
-                       const ClusterTree& greedy, double greedy_cost, const BuilderSetting& setting, int threads,
-                       const TimingOptions& options, unsigned cores) {
+TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double greedy_cost,
+                       const BuilderSetting& setting, int threads, const TimingOptions& options, unsigned cores) {
     TimingRow row;
-    row.scene = spec;
-    row.elements = boxes.size();
+    row.scene = work.spec;
+    row.elements = work.elements;
+    row.dimension = work.dimension;
     row.setting = setting;
     row.threads = threads;
     row.oversubscribed = cores != 0 && unsigned(threads) > cores;
     ThreadArena arena(threads);
-    auto build = [&] { return build_boxes(setting.builder, BoxMetric::area, boxes, nullptr, setting.knobs); };
+    auto build = [&] { return work.build(setting); };
     std::vector<double> seconds;
     ClusterTree tree;
     for (int r = 0; r < options.repeat; ++r) {
@@ -74,7 +91,7 @@ TimingRow time_setting(const std::string& spec, const Scene& scene, const std::v
         seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         if (r == 0) tree = std::move(built);
         else if (!bitwise_equal(built, tree))
-            throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + spec);
+            throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
     row.min_seconds = *std::min_element(seconds.begin(), seconds.end());
@@ -84,17 +101,35 @@ TimingRow time_setting(const std::string& spec, const Scene& scene, const std::v
         (void)arena.run(build);
         row.peak_bytes = meter.peak();
     }
-    // Approximate builders may invert heights; every other tree has monotone ones.
-    if (const Validation check = validate(tree, boxes.size(), !is_approximate(setting.builder)); !check)
+    // Approximate builders and Ward linkage (not non-decreasing) may invert heights; BVHs of the
+    // exact and divisive builders have monotone ones.
+    const bool monotone = !is_approximate(setting.builder) && work.cost_kind == CostKind::sah;
+    if (const Validation check = validate(tree, work.elements, monotone); !check)
         throw InternalError("the " + setting_name(setting) + " builder produced an invalid tree: " + check.problem);
-    row.sah_cost = sah_cost(tree, boxes);
-    row.greedy_sah_cost = greedy_cost;
-    row.sah_excess = greedy_cost > 0 ? (row.sah_cost - greedy_cost) / greedy_cost : 0.0;
+    row.cost_kind = work.cost_kind;
+    row.cost = work.cost(tree);
+    row.greedy_cost = greedy_cost;
+    row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
     if (is_exact(setting.builder) && row.foreign_share != 0.0) // 0 exactly when identical(tree, greedy)
-        throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + spec);
-    if (options.rays) row.ray_cost = ray_cost_of(tree, scene, arena);
+        throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
+    if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
     return row;
+}
+
+/// A point file: a path ending in .csv, any case.
+bool is_point_file(const std::string& spec) {
+    if (spec.size() < 4) return false;
+    std::string tail = spec.substr(spec.size() - 4);
+    std::transform(tail.begin(), tail.end(), tail.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return tail == ".csv";
+}
+
+/// Sum of the merge heights on SciPy's scale (scipy_linkage).
+double height_sum(const ClusterTree& tree) {
+    double sum = 0;
+    for (const LinkageRow& row : scipy_linkage(Linkage::ward, tree)) sum += row.height;
+    return sum;
 }
 
 std::string csv_field(const std::string& text) {
@@ -118,6 +153,8 @@ std::string optional_number(const std::optional<T>& value) {
 }
 
 } // namespace
+
+const char* name_of(CostKind kind) { return kind == CostKind::sah ? "sah" : "height_sum"; }
 
 MachineInfo machine_info() {
     MachineInfo machine;
@@ -153,6 +190,12 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
                 setting.knobs.ploc_radius = radius;
                 settings.push_back(setting);
             }
+        } else if (builder == BuilderKind::flann && sweep) {
+            for (const std::uint32_t checks : sweep_checks) {
+                BuilderSetting setting{builder, {}};
+                setting.knobs.flann_checks = checks;
+                settings.push_back(setting);
+            }
         } else if (builder == BuilderKind::aac) {
             for (const AacSetting& aac :
                  sweep ? std::span<const AacSetting>(sweep_aac) : std::span<const AacSetting>(aac_settings)) {
@@ -175,22 +218,62 @@ TimingResults run_timing(const TimingOptions& options) {
     results.machine = machine_info();
     results.repeat = options.repeat;
     const int most_threads = *std::max_element(options.threads.begin(), options.threads.end());
-    const std::size_t total = options.scenes.size() * options.settings.size() * options.threads.size();
+    std::size_t total = 0;
+    for (const std::string& spec : options.scenes)
+        for (const BuilderSetting& setting : options.settings)
+            if (is_point_file(spec) ? clusters_points(setting.builder) : builds_boxes(setting.builder))
+                total += options.threads.size();
     for (const std::string& spec : options.scenes) {
-        const Scene scene = load_scene(spec);
-        const std::vector<Box> boxes = triangle_boxes(scene.triangles);
-        for (const BuilderSetting& setting : options.settings) check_builder_size(setting.builder, boxes.size());
+        Workload work;
+        work.spec = spec;
+        std::optional<Scene> scene;
+        std::vector<Box> boxes;
+        PointTable points;
+        if (is_point_file(spec)) {
+            points = read_csv_points(spec);
+            work.elements = points.rows();
+            work.dimension = points.dimension;
+            work.cost_kind = CostKind::height_sum;
+            work.applies = clusters_points;
+            work.build = [&](const BuilderSetting& s) {
+                return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
+            };
+            work.cost = height_sum;
+        } else {
+            scene = load_scene(spec);
+            boxes = triangle_boxes(scene->triangles);
+            work.elements = boxes.size();
+            work.applies = builds_boxes;
+            work.build = [&](const BuilderSetting& s) {
+                return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
+            };
+            work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
+            work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
+                return ray_cost_of(tree, *scene, arena);
+            };
+        }
+        std::vector<BuilderSetting> settings;
+        for (const BuilderSetting& setting : options.settings)
+            if (work.applies(setting.builder)) {
+                check_builder_size(setting.builder, work.elements);
+                settings.push_back(setting);
+            }
+        if (settings.empty())
+            throw InputError(spec + ": none of the builders asked for " +
+                             (work.cost_kind == CostKind::sah ? "builds BVHs over a scene (flann clusters points)"
+                                                              : "clusters points (use naive, heap, local, parallel "
+                                                                "or flann)"));
         ClusterTree greedy;
         {
             ThreadArena arena(most_threads);
-            greedy = arena.run([&] { return build_boxes(BuilderKind::parallel, BoxMetric::area, boxes); });
+            greedy = arena.run([&] { return work.build({BuilderKind::parallel, {}}); });
         }
-        const double greedy_cost = sah_cost(greedy, boxes);
-        for (const BuilderSetting& setting : options.settings) {
+        const double greedy_cost = work.cost(greedy);
+        for (const BuilderSetting& setting : settings) {
             std::optional<double> one_thread;
             for (const int threads : options.threads) {
-                TimingRow row = time_setting(spec, scene, boxes, greedy, greedy_cost, setting, threads, options,
-                                             results.machine.cores);
+                TimingRow row =
+                    time_setting(work, greedy, greedy_cost, setting, threads, options, results.machine.cores);
                 if (threads == 1) one_thread = row.median_seconds;
                 if (one_thread && row.median_seconds > 0) row.speedup = *one_thread / row.median_seconds;
                 results.rows.push_back(std::move(row));
@@ -211,17 +294,23 @@ std::string timing_table(const TimingResults& results) {
         out << ", load average " << number(m.load_before, "%.2f") << " before the run"
             << (m.busy() ? " (other load present: timings are noisy)" : "");
     out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
-        << " excess: SAH cost over the exact greedy tree's; foreign: share of clusters not in it\n";
+        << " excess: cost over the exact greedy tree's (SAH cost; for points the sum of merge heights);"
+        << " foreign: share of clusters not in it\n";
     std::string scene;
     char line[256];
     for (const TimingRow& r : results.rows) {
         if (r.scene != scene) {
             scene = r.scene;
-            out << "\nscene " << scene << ": " << r.elements << " triangles, greedy SAH cost "
-                << number(r.greedy_sah_cost, "%.6g") << "\n";
+            if (r.cost_kind == CostKind::sah)
+                out << "\nscene " << scene << ": " << r.elements << " triangles, greedy SAH cost "
+                    << number(r.greedy_cost, "%.6g") << "\n";
+            else
+                out << "\npoints " << scene << ": " << r.elements << " in " << r.dimension
+                    << " dimensions, Ward linkage, greedy height sum " << number(r.greedy_cost, "%.6g") << "\n";
             std::snprintf(line, sizeof line, "  %-14s %7s %10s %10s %10s %8s %11s %9s %9s %9s%s\n", "builder",
-                          "threads", "median s", "min s", "max s", "speedup", "SAH cost", "excess", "foreign",
-                          "peak MiB", results.rows.front().ray_cost ? "  ray cost" : "");
+                          "threads", "median s", "min s", "max s", "speedup",
+                          r.cost_kind == CostKind::sah ? "SAH cost" : "height sum", "excess", "foreign", "peak MiB",
+                          r.ray_cost ? "  ray cost" : "");
             out << line;
         }
         const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
@@ -229,8 +318,8 @@ std::string timing_table(const TimingResults& results) {
         const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
         std::snprintf(line, sizeof line, "  %-14s %7d %10.4f %10.4f %10.4f %8s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
                       setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
-                      speedup.c_str(), r.sah_cost, 100.0 * r.sah_excess, 100.0 * r.foreign_share, peak.c_str(),
-                      rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
+                      speedup.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share, peak.c_str(), rays.c_str(),
+                      r.oversubscribed ? "  oversubscribed" : "");
         out << line;
     }
     return out.str();
@@ -238,21 +327,22 @@ std::string timing_table(const TimingResults& results) {
 
 std::string timing_csv(const TimingResults& results) {
     std::ostringstream out;
-    out << "scene,elements,builder,radius,delta,epsilon,threads,oversubscribed,repeat,median_seconds,min_seconds,"
-           "max_seconds,"
-           "speedup,sah_cost,greedy_sah_cost,sah_excess,foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
+    out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,threads,oversubscribed,repeat,"
+           "median_seconds,min_seconds,max_seconds,speedup,cost_kind,cost,greedy_cost,excess,foreign_share,peak_bytes,"
+           "ray_cost,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
-        out << csv_field(r.scene) << ',' << r.elements << ',' << name_of(r.setting.builder) << ','
+        out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
             << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
             << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
-            << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ',' << r.threads
-            << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ',' << number(r.median_seconds)
-            << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ',' << optional_number(r.speedup) << ','
-            << number(r.sah_cost) << ',' << number(r.greedy_sah_cost) << ',' << number(r.sah_excess) << ','
-            << number(r.foreign_share) << ',' << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost)
-            << ',' << m.cores << ',' << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "")
-            << '\n';
+            << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ','
+            << (r.setting.builder == BuilderKind::flann ? std::to_string(r.setting.knobs.flann_checks) : "") << ','
+            << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ','
+            << number(r.median_seconds) << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ','
+            << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
+            << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
+            << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ',' << m.cores << ','
+            << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
     }
     return out.str();
 }
@@ -271,20 +361,24 @@ std::string timing_json(const TimingResults& results) {
         nlohmann::ordered_json row;
         row["scene"] = r.scene;
         row["elements"] = r.elements;
+        row["dimension"] = r.dimension;
         row["builder"] = name_of(r.setting.builder);
         const bool ploc = r.setting.builder == BuilderKind::ploc, aac = r.setting.builder == BuilderKind::aac;
         row["radius"] = ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius) : nlohmann::ordered_json();
         row["delta"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_delta) : nlohmann::ordered_json();
         row["epsilon"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json();
+        row["checks"] = r.setting.builder == BuilderKind::flann ? nlohmann::ordered_json(r.setting.knobs.flann_checks)
+                                                                : nlohmann::ordered_json();
         row["threads"] = r.threads;
         row["oversubscribed"] = r.oversubscribed;
         row["median_seconds"] = r.median_seconds;
         row["min_seconds"] = r.min_seconds;
         row["max_seconds"] = r.max_seconds;
         row["speedup"] = or_null(r.speedup);
-        row["sah_cost"] = r.sah_cost;
-        row["greedy_sah_cost"] = r.greedy_sah_cost;
-        row["sah_excess"] = r.sah_excess;
+        row["cost_kind"] = name_of(r.cost_kind);
+        row["cost"] = r.cost;
+        row["greedy_cost"] = r.greedy_cost;
+        row["excess"] = r.excess;
         row["foreign_share"] = r.foreign_share;
         row["peak_bytes"] = or_null(r.peak_bytes);
         row["ray_cost"] = or_null(r.ray_cost);

@@ -48,8 +48,12 @@ inline constexpr std::array<AacSetting, 2> aac_settings{{{20, 0.1}, {4, 0.2}}};
 inline constexpr std::array<AacSetting, 8> sweep_aac{
     {{2, 0.3}, {4, 0.3}, {4, 0.2}, {8, 0.2}, {20, 0.2}, {20, 0.1}, {40, 0.1}, {80, 0.05}}};
 
+/// The FLANN budgets `--sweep` runs (checks per query), from one point to exact (0).
+inline constexpr std::array<std::uint32_t, 8> sweep_checks{1, 4, 16, 32, 64, 128, 512, 0};
+
 /// The settings of `agglo time`: `builders` at their default knobs, AAC at both aac_settings, or
-/// with `sweep` every PLOC radius of sweep_radii and every AAC setting of sweep_aac instead.
+/// with `sweep` every PLOC radius of sweep_radii, every AAC setting of sweep_aac and every FLANN
+/// budget of sweep_checks instead.
 [[nodiscard]] std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep);
 
 /// The default builders of `agglo time`: every one but the O(N^3) naive loop.
@@ -57,7 +61,7 @@ inline constexpr std::array<AacSetting, 8> sweep_aac{
 
 /// What to time.
 struct TimingOptions {
-    std::vector<std::string> scenes{"default"}; ///< SCENE specs (load_scene)
+    std::vector<std::string> scenes{"default"}; ///< SCENE specs (load_scene), or CSV point files (*.csv)
     std::vector<int> threads{1, 2, 4};          ///< arena sizes, ascending, each once
     int repeat = 3;                             ///< timed builds per row; the median is reported
     std::vector<BuilderSetting> settings;       ///< what runs, in this order
@@ -66,18 +70,28 @@ struct TimingOptions {
     std::function<void(std::size_t, std::size_t, const std::string&)> progress;
 };
 
-/// One scene, builder setting and thread count.
+/// What a row's cost measures: the SAH cost of a BVH over a scene's triangles, or for a point
+/// set (Ward linkage) the sum of the tree's merge heights on SciPy's scale, sqrt(2 d) (the sum of
+/// d itself is the same for every tree: the total sum of squares).
+enum class CostKind { sah, height_sum };
+
+/// "sah" or "height_sum".
+[[nodiscard]] const char* name_of(CostKind kind);
+
+/// One scene (or point set), builder setting and thread count.
 struct TimingRow {
     std::string scene;
-    std::size_t elements = 0;
+    std::size_t elements = 0;  ///< triangles, or points
+    std::size_t dimension = 3; ///< of the points; 3 for scenes
     BuilderSetting setting;
     int threads = 1;
     bool oversubscribed = false; ///< more threads than the machine's cores
     double median_seconds = 0, min_seconds = 0, max_seconds = 0;
-    std::optional<double> speedup;         ///< the same setting's median at 1 thread over this median
-    double sah_cost = 0;                   ///< sah_cost of the tree
-    double greedy_sah_cost = 0;            ///< sah_cost of the exact greedy tree of the scene
-    double sah_excess = 0;                 ///< (sah_cost - greedy_sah_cost) / greedy_sah_cost: 0 when exact
+    std::optional<double> speedup; ///< the same setting's median at 1 thread over this median
+    CostKind cost_kind = CostKind::sah;
+    double cost = 0;                       ///< the tree's cost (cost_kind)
+    double greedy_cost = 0;                ///< the same cost of the exact greedy tree of the scene
+    double excess = 0;                     ///< (cost - greedy_cost) / greedy_cost: 0 when exact
     double foreign_share = 0;              ///< foreign_cluster_share(tree, greedy tree): 0 when exact
     std::optional<std::size_t> peak_bytes; ///< heap bytes of one more build at its peak, if measurable
     std::optional<double> ray_cost;        ///< k-d nodes visited plus triangle tests per primary ray (rays)
@@ -89,10 +103,12 @@ struct TimingResults {
     std::vector<TimingRow> rows;
 };
 
-/// Runs everything `options` asks for. The exact greedy tree of each scene comes from the
-/// parallel builder; an exact builder whose tree differs from it, a tree that fails validate(),
-/// or a build that differs from the same setting's first build is an InternalError. Throws
-/// InputError for a bad scene, an empty list, and the naive builder on more than 5000 elements.
+/// Runs everything `options` asks for: on a scene the settings whose builder builds BVHs, on a
+/// point set those whose builder clusters points (Ward linkage). The exact greedy tree of each
+/// comes from the parallel builder; an exact builder whose tree differs from it, a tree that
+/// fails validate(), or a build that differs from the same setting's first build is an
+/// InternalError. Throws InputError for a bad scene or file, an empty list, a scene no setting
+/// applies to, and the naive builder on more than 5000 elements.
 [[nodiscard]] TimingResults run_timing(const TimingOptions& options);
 
 /// The results as a table for people, as CSV (a header, then one line per row, the machine in

@@ -75,7 +75,14 @@ agglo_cli_error(radius_without_ploc "build default --radius 4"
 agglo_cli_error(radius_zero "build default --builder ploc --radius 0" "option --radius: '0' is not an integer from 1 to")
 agglo_cli_error(radius_text "render default --builder ploc --radius wide" "option --radius: 'wide' is not an integer from 1 to")
 agglo_cli_error(cluster_ploc "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder ploc --out '${AGGLO_CLI_OUT}/z.csv'"
-  "unknown builder 'ploc' \\(expected naive, heap, local or parallel\\)")
+  "the ploc builder builds BVHs over boxes: cluster points with naive, heap, local, parallel or flann")
+agglo_cli_error(checks_without_flann "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --checks 4 --out '${AGGLO_CLI_OUT}/z.csv'"
+  "--checks is the search budget of --builder flann; the local builder has none")
+agglo_cli_error(checks_text "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder flann --checks many --out '${AGGLO_CLI_OUT}/z.csv'"
+  "option --checks: 'many' is not an integer from 1 to")
+agglo_cli_error(flann_centroid "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage centroid --builder flann --out '${AGGLO_CLI_OUT}/z.csv'"
+  "centroid linkage is not reducible: use --builder naive or heap")
+agglo_cli_error(build_flann "build default --builder flann" "the flann builder clusters points only: use it with agglo cluster")
 agglo_cli_same_tree(random_2000_7 random:2000:7 heap,local,parallel)
 agglo_cli_same_tree(grid_500 grid:500 naive,heap,local,parallel)
 agglo_cli_same_tree(random_800_3_volume random:800:3 naive,heap,local volume)
@@ -92,11 +99,17 @@ agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE.
 agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
   STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 33
-  OUTPUT_REGEX "^scene,elements,builder,radius,delta,epsilon,threads,oversubscribed,.*\nrandom:1500:2,1500,heap,,,,1,false,1,.*\nrandom:1500:2,1500,aac,,4,0.2,2,")
+  OUTPUT_REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,2,")
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
-  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
+  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"dimension\":3,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"checks\":null,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"checks\":null,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"checks\":null,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
+agglo_cli_test(time_points ARGS "time '${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1 --csv '${AGGLO_CLI_OUT}/time_points.csv'"
+  STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 "
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_points.csv OUTPUT_LINES 10
+  OUTPUT_REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,1,")
+agglo_cli_error(time_points_boxes_only "time '${AGGLO_CLI_DATA}/line4.csv' --builders ploc,median"
+  "line4.csv: none of the builders asked for clusters points")
 agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
 agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
@@ -112,6 +125,10 @@ agglo_cli_error(time_unwritable_csv "time grid:100 --csv '${AGGLO_CLI_OUT}/no-su
 agglo_cli_test(cluster_ward ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --out '${AGGLO_CLI_OUT}/line4_ward.csv'"
   STDOUT "^4 points in 1 dimensions: wrote 3 merges"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_ward.csv OUTPUT_LINES 3
+  OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
+agglo_cli_test(cluster_ward_flann ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder flann --checks 0 --out '${AGGLO_CLI_OUT}/line4_flann.csv'"
+  STDOUT "^4 points in 1 dimensions: wrote 3 merges .ward linkage, flann builder c=0."
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_flann.csv OUTPUT_LINES 3
   OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
 agglo_cli_test(cluster_ward_naive ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder naive --out '${AGGLO_CLI_OUT}/line4_naive.csv'"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_naive.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,")
@@ -190,7 +207,9 @@ agglo_cli_error(divisive_with_metric "build default --builder median --metric vo
 agglo_cli_error(bad_bvh_builder "build default --builder sweep"
   "unknown builder 'sweep' .expected naive, heap, local or parallel, an approximate one: ploc or aac, or a divisive baseline: binned-sah or median.")
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
-  "unknown builder 'median' .expected naive, heap, local or parallel.")
+  "the median builder builds BVHs over boxes: cluster points with naive, heap, local, parallel or flann")
+agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
+  "unknown builder 'fast' .expected naive, heap, local or parallel, or an approximate one: flann.")
 
 agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"

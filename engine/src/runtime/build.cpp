@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace agglo {
 
@@ -37,38 +38,61 @@ Enum parse_choice(std::string_view what, std::string_view name, std::span<const 
 }
 
 // Indexed by the enumerators: the one table of each kind of name.
-constexpr std::array<std::string_view, all_builders.size()> builder_table{"naive", "heap", "local",      "parallel",
-                                                                          "ploc",  "aac",  "binned-sah", "median"};
-// The exact agglomerative builders, then the approximate ones, then the divisive baselines.
-constexpr std::span<const std::string_view> agglomerative_names = std::span(builder_table).first(4);
-constexpr std::span<const std::string_view> approximate_names = std::span(builder_table).subspan(4, 2);
-constexpr std::span<const std::string_view> divisive_names = std::span(builder_table).subspan(6);
+constexpr std::array<std::string_view, all_builders.size()> builder_table{
+    "naive", "heap", "local", "parallel", "ploc", "aac", "flann", "binned-sah", "median"};
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
 
+/// Whether `which` selects `kind`.
+bool selects(BuilderNames which, BuilderKind kind) {
+    return which == BuilderNames::all || (which == BuilderNames::points ? clusters_points(kind) : builds_boxes(kind));
+}
+
+/// The names of the builders `which` selects, in table order.
+std::vector<std::string_view> names_of(BuilderNames which) {
+    std::vector<std::string_view> names;
+    for (const BuilderKind kind : all_builders)
+        if (selects(which, kind)) names.push_back(name_of(kind));
+    return names;
+}
+
+/// The kind named `name` among those `which` selects, or an InputError: a builder of the other
+/// element type says which command takes it; an unknown name lists the exact agglomerative
+/// builders, then the approximate ones and the divisive baselines apart, since they are
+/// different kinds of builder.
+BuilderKind parse_builder_among(std::string_view name, BuilderNames which) {
+    std::vector<std::string_view> exact, approximate, divisive;
+    for (const BuilderKind kind : all_builders) {
+        if (name_of(kind) == name) {
+            if (selects(which, kind)) return kind;
+            if (which == BuilderNames::points)
+                throw InputError("the " + std::string(name) + " builder builds BVHs over boxes: cluster points with " +
+                                 choice_list(names_of(BuilderNames::points)));
+            throw InputError("the " + std::string(name) + " builder clusters points only: use it with agglo cluster");
+        }
+        if (selects(which, kind))
+            (is_exact(kind) ? exact : is_approximate(kind) ? approximate : divisive).push_back(name_of(kind));
+    }
+    std::string expected = choice_list(exact);
+    if (!approximate.empty())
+        expected += std::string(divisive.empty() ? ", or" : ",") + " an approximate one: " + choice_list(approximate);
+    if (!divisive.empty()) expected += ", or a divisive baseline: " + choice_list(divisive);
+    throw InputError("unknown builder '" + std::string(name) + "' (expected " + expected + ")");
+}
+
 } // namespace
 
-std::string builder_names(std::string_view separator, bool agglomerative_only) {
-    const std::span<const std::string_view> names = agglomerative_only ? agglomerative_names : builder_table;
+std::string builder_names(std::string_view separator, BuilderNames which) {
+    const std::vector<std::string_view> names = names_of(which);
     std::string joined;
     for (std::size_t i = 0; i < names.size(); ++i)
         joined += std::string(i == 0 ? "" : separator) + std::string(names[i]);
     return joined;
 }
 
-BuilderKind parse_builder(std::string_view name) {
-    return parse_choice<BuilderKind>("builder", name, agglomerative_names);
-}
-
-BuilderKind parse_bvh_builder(std::string_view name) {
-    // The message names the exact agglomerative builders as parse_builder's does, then the
-    // approximate ones and the divisive baselines apart, since they are different kinds of builder.
-    for (std::size_t i = 0; i < builder_table.size(); ++i)
-        if (builder_table[i] == name) return static_cast<BuilderKind>(i);
-    throw InputError("unknown builder '" + std::string(name) + "' (expected " + choice_list(agglomerative_names) +
-                     ", an approximate one: " + choice_list(approximate_names) +
-                     ", or a divisive baseline: " + choice_list(divisive_names) + ")");
-}
+BuilderKind parse_any_builder(std::string_view name) { return parse_builder_among(name, BuilderNames::all); }
+BuilderKind parse_builder(std::string_view name) { return parse_builder_among(name, BuilderNames::points); }
+BuilderKind parse_bvh_builder(std::string_view name) { return parse_builder_among(name, BuilderNames::boxes); }
 BoxMetric parse_box_metric(std::string_view name) { return parse_choice<BoxMetric>("metric", name, box_metric_names); }
 Linkage parse_linkage(std::string_view name) { return parse_choice<Linkage>("linkage", name, linkage_names); }
 
@@ -82,16 +106,14 @@ ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const B
     return detail::run_builder<Volume<float>>(builder, boxes, stats, knobs);
 }
 
-ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats) {
-    if (is_divisive(builder))
-        throw InputError("the " + std::string(name_of(builder)) +
-                         " builder is divisive and builds BVHs over boxes: cluster points with " +
-                         choice_list(agglomerative_names));
-    if (is_approximate(builder))
-        throw InputError("the " + std::string(name_of(builder)) +
-                         " builder builds BVHs over boxes here: cluster points with " +
-                         choice_list(agglomerative_names));
-    if (linkage == Linkage::centroid && (builder == BuilderKind::local || builder == BuilderKind::parallel))
+ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats,
+                           const ApproximateKnobs& knobs) {
+    if (!clusters_points(builder))
+        throw InputError("the " + std::string(name_of(builder)) + " builder " +
+                         (is_divisive(builder) ? "is divisive and builds" : "builds") +
+                         " BVHs over boxes: cluster points with " + choice_list(names_of(BuilderNames::points)));
+    if (linkage == Linkage::centroid &&
+        (builder == BuilderKind::local || builder == BuilderKind::parallel || builder == BuilderKind::flann))
         throw InputError("centroid linkage is not reducible: use --builder naive or heap");
     if (points.dimension == 0 || points.dimension > max_point_dimension)
         throw InputError("points have " + std::to_string(points.dimension) + " coordinates; 1 to " +
@@ -102,8 +124,8 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
                          std::to_string(present) + " is missing (the point table holds " +
                          std::to_string(points.values.size()) + " values, not a multiple of its dimension " +
                          std::to_string(points.dimension) + ")");
-    return linkage == Linkage::ward ? detail::cluster_ward(builder, points, stats)
-                                    : detail::cluster_centroid(builder, points, stats);
+    return linkage == Linkage::ward ? detail::cluster_ward(builder, points, stats, knobs)
+                                    : detail::cluster_centroid(builder, points, stats, knobs);
 }
 
 std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree) {

@@ -4,8 +4,9 @@
 
 namespace agglo::detail {
 
-ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats) {
-    return dispatch_dimension<Ward>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats);
+ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats,
+                         const ApproximateKnobs& knobs) {
+    return dispatch_dimension<Ward>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats, knobs);
 }
 
 } // namespace agglo::detail

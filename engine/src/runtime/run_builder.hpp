@@ -2,6 +2,7 @@
 // Internal to the engine's front end: maps a run-time BuilderKind onto the builder templates.
 
 #include <agglo/agglomerative/aac.hpp>
+#include <agglo/agglomerative/flann_chain.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -78,6 +79,15 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
         } else {
             throw InputError("the aac builder builds BVHs over boxes only");
         }
+    case BuilderKind::flann:
+        if constexpr (ReducibleDissimilarity<Metric> && KeyGapBound<Metric>) {
+            FlannChainBuilder::Config config;
+            config.checks = knobs.flann_checks;
+            config.stats = stats;
+            return FlannChainBuilder::build<Metric>(elements, {}, config);
+        } else {
+            throw InputError("the flann builder clusters points under ward linkage only");
+        }
     case BuilderKind::binned_sah:
     case BuilderKind::median:
         // Divisive builders split boxes by their centroids and ignore the metric.
@@ -100,28 +110,31 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
 
 /// Copies the rows of `points` into D-dimensional points and clusters them under Policy<P>.
 template <template <class> class Policy, std::size_t D>
-ClusterTree cluster_fixed_dimension(BuilderKind builder, const PointTable& points, BuildStats* stats) {
+ClusterTree cluster_fixed_dimension(BuilderKind builder, const PointTable& points, BuildStats* stats,
+                                    const ApproximateKnobs& knobs) {
     using Point = std::array<double, D>;
     std::vector<Point> elements(points.rows());
     for (std::size_t i = 0; i < elements.size(); ++i)
         std::copy_n(points.values.begin() + std::ptrdiff_t(i * D), D, elements[i].begin());
-    return run_builder<Policy<Point>>(builder, elements, stats, {});
+    return run_builder<Policy<Point>>(builder, elements, stats, knobs);
 }
 
 /// cluster_fixed_dimension<Policy, D> for the run-time dimension, D = 1..max_point_dimension.
 template <template <class> class Policy, std::size_t... Dims>
 ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder, const PointTable& points,
-                               BuildStats* stats) {
+                               BuildStats* stats, const ApproximateKnobs& knobs) {
     ClusterTree tree;
     const bool found = ((points.dimension == Dims + 1 &&
-                         (tree = cluster_fixed_dimension<Policy, Dims + 1>(builder, points, stats), true)) ||
+                         (tree = cluster_fixed_dimension<Policy, Dims + 1>(builder, points, stats, knobs), true)) ||
                         ...);
     if (!found) throw InputError("unsupported dimension " + std::to_string(points.dimension));
     return tree;
 }
 
 /// One translation unit each (build_ward.cpp, build_centroid.cpp): 64 instantiations apiece.
-ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats);
-ClusterTree cluster_centroid(BuilderKind builder, const PointTable& points, BuildStats* stats);
+ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats,
+                         const ApproximateKnobs& knobs);
+ClusterTree cluster_centroid(BuilderKind builder, const PointTable& points, BuildStats* stats,
+                             const ApproximateKnobs& knobs);
 
 } // namespace agglo::detail

@@ -22,15 +22,16 @@ namespace agglo {
 /// (Sec. 3.3, reducible dissimilarities only) and ParallelLocallyOrderedBuilder (the same, in
 /// the caller's oneTBB task arena). Agglomerative and approximate, in the caller's arena too:
 /// PlocBuilder (Meister and Bittner 2018, knob ApproximateKnobs::ploc_radius) and AacBuilder (Gu
-/// et al. 2013, knobs ApproximateKnobs::aac_delta and aac_epsilon). Divisive
+/// et al. 2013, knobs ApproximateKnobs::aac_delta and aac_epsilon) over boxes, FlannChainBuilder
+/// (FLANN's k-means tree, knob ApproximateKnobs::flann_checks) over points, sequential. Divisive
 /// baselines, over boxes only and heuristic: BinnedSahBuilder (Wald 2007) and
 /// MedianSplitBuilder (object median), both in the caller's arena too.
-enum class BuilderKind { naive, heap, local, parallel, ploc, aac, binned_sah, median };
+enum class BuilderKind { naive, heap, local, parallel, ploc, aac, flann, binned_sah, median };
 
 /// Every builder, agglomerative first: the order the apps list and run them in.
-inline constexpr std::array<BuilderKind, 8> all_builders{
-    BuilderKind::naive, BuilderKind::heap, BuilderKind::local,      BuilderKind::parallel,
-    BuilderKind::ploc,  BuilderKind::aac,  BuilderKind::binned_sah, BuilderKind::median};
+inline constexpr std::array<BuilderKind, 9> all_builders{
+    BuilderKind::naive, BuilderKind::heap,  BuilderKind::local,      BuilderKind::parallel, BuilderKind::ploc,
+    BuilderKind::aac,   BuilderKind::flann, BuilderKind::binned_sah, BuilderKind::median};
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
 /// cannot cluster points.
@@ -40,17 +41,25 @@ inline constexpr std::array<BuilderKind, 8> all_builders{
 
 /// True for the agglomerative builders that approximate the greedy tree, each under its knobs.
 [[nodiscard]] constexpr bool is_approximate(BuilderKind kind) {
-    return kind == BuilderKind::ploc || kind == BuilderKind::aac;
+    return kind == BuilderKind::ploc || kind == BuilderKind::aac || kind == BuilderKind::flann;
 }
 
 /// True for the builders that give the exact greedy tree.
 [[nodiscard]] constexpr bool is_exact(BuilderKind kind) { return !is_divisive(kind) && !is_approximate(kind); }
 
+/// True for the builders that cluster points (cluster_points): the exact agglomerative ones and
+/// FLANN's; the others build BVHs over boxes only.
+[[nodiscard]] constexpr bool clusters_points(BuilderKind kind) { return is_exact(kind) || kind == BuilderKind::flann; }
+
+/// True for the builders that build BVHs over boxes (build_boxes): all but FLANN's.
+[[nodiscard]] constexpr bool builds_boxes(BuilderKind kind) { return kind != BuilderKind::flann; }
+
 /// The knobs of the approximate builders; the exact and divisive builders ignore them.
 struct ApproximateKnobs {
-    std::uint32_t ploc_radius = 16; ///< PlocBuilderConfig::radius: clusters searched on either side; >= 1
-    std::uint32_t aac_delta = 20;   ///< AacBuilderConfig::delta: size below which subsets are merged directly; >= 2
-    double aac_epsilon = 0.1;       ///< AacBuilderConfig::epsilon: exponent of the clusters kept, 0 to 0.5
+    std::uint32_t ploc_radius = 16;  ///< PlocBuilderConfig::radius: clusters searched on either side; >= 1
+    std::uint32_t aac_delta = 20;    ///< AacBuilderConfig::delta: size below which subsets are merged directly; >= 2
+    double aac_epsilon = 0.1;        ///< AacBuilderConfig::epsilon: exponent of the clusters kept, 0 to 0.5
+    std::uint32_t flann_checks = 32; ///< FlannChainBuilderConfig::checks: points examined per query; 0: exact
 };
 
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
@@ -64,17 +73,20 @@ inline constexpr std::size_t max_point_dimension = 16;
 
 /// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
 /// "centroid"); anything else is an InputError listing the valid names. parse_builder names the
-/// exact agglomerative builders only (what `agglo cluster` can run); parse_bvh_builder also
-/// accepts "ploc", "aac" and the divisive BVH builders "binned-sah" and "median" (what `agglo build`,
-/// `render` and `time` run).
+/// builders that cluster points (the exact agglomerative ones and "flann": what `agglo cluster`
+/// runs); parse_bvh_builder those that build BVHs, the exact ones, "ploc", "aac" and the divisive
+/// "binned-sah" and "median" (what `agglo build` and `render` run); parse_any_builder all of them
+/// (`agglo time`, which runs each on the scenes it fits).
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
 [[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
+[[nodiscard]] BuilderKind parse_any_builder(std::string_view name);
 [[nodiscard]] BoxMetric parse_box_metric(std::string_view name);
 [[nodiscard]] Linkage parse_linkage(std::string_view name);
 
-/// The names of the builders, joined by `separator` ("naive|heap|local|parallel|ploc|aac|binned-sah|median"),
-/// the exact agglomerative ones only when asked: for usage texts, from the one table parse_* read.
-[[nodiscard]] std::string builder_names(std::string_view separator, bool agglomerative_only = false);
+/// The names of the builders, joined by `separator`, as parse_* read them from one table: for
+/// usage texts.
+enum class BuilderNames { all, points, boxes };
+[[nodiscard]] std::string builder_names(std::string_view separator, BuilderNames which = BuilderNames::all);
 
 /// The names parse_* accept, for messages and JSON output.
 [[nodiscard]] std::string_view name_of(BuilderKind kind);
@@ -85,17 +97,18 @@ inline constexpr std::size_t max_point_dimension = 16;
 /// work counters to `stats` when it is not null. Every exact builder (is_exact) gives the same
 /// tree; PLOC and AAC approximations under `knobs`; a divisive one (is_divisive) builds its own heuristic tree, ignores
 /// `metric`, and sets each internal node's height to the surface area of its box. Throws InputError for empty or
-/// invalid boxes (the message names the element).
+/// invalid boxes (the message names the element), and for FLANN's builder (points only).
 [[nodiscard]] ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const Box> boxes,
                                       BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 
 /// Clusters the rows of `points` as std::array<double, D> points, D = points.dimension chosen
 /// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
 /// range, a table whose size is not rows x dimension, no rows, a divisive builder (they build
-/// BVHs over boxes), and for centroid linkage with the locally-ordered builder (centroid
-/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC and AAC (boxes only).
+/// BVHs over boxes), for centroid linkage with the locally-ordered or FLANN builders (centroid
+/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC and AAC
+/// (boxes only). FLANN's builder approximates under knobs.flann_checks.
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
-                                         BuildStats* stats = nullptr);
+                                         BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 
 /// The SciPy linkage matrix (scipy.cluster.hierarchy.linkage) of a tree from cluster_points:
 /// to_linkage with each height mapped by the linkage's linkage_height, so Ward heights are
