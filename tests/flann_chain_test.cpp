@@ -134,11 +134,11 @@ TEST_CASE("flann chain: bad settings and inputs are errors that name them") {
     const auto points = test::make_points<3>(SetKind::random, 50, 9700);
     FlannChainBuilder::Config config;
     config.branching = 1;
-    CHECK_THROWS_WITH_AS(FlannChainBuilder::build<Ward<P3>>(points, {}, config),
+    CHECK_THROWS_WITH_AS((void)FlannChainBuilder::build<Ward<P3>>(points, {}, config),
                          "FLANN k-means branching 1: at least 2 is needed", InputError);
     auto bad = points;
     bad[17][1] = std::numeric_limits<double>::quiet_NaN();
-    CHECK_THROWS_AS(FlannChainBuilder::build<Ward<P3>>(bad), InputError);
+    CHECK_THROWS_AS((void)FlannChainBuilder::build<Ward<P3>>(bad), InputError);
     // One element: a one-node tree.
     CHECK(FlannChainBuilder::build<Ward<P3>>(std::span(points).first(1)).nodes.size() == 1);
 }

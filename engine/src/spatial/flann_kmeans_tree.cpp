@@ -5,6 +5,7 @@
 #include <flann/flann.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <mutex>
 #include <string>
 
@@ -80,7 +81,9 @@ void FlannKMeansTree::remove(std::size_t id) {
 void FlannKMeansTree::nearest(const double* query, std::size_t k, std::uint32_t checks, std::vector<std::size_t>& ids,
                               std::vector<double>& squared_distances) const {
     const flann::Matrix<double> q(const_cast<double*>(query), 1, impl_->rows.cols);
-    flann::SearchParams params(checks == 0 ? flann::FLANN_CHECKS_UNLIMITED : int(checks));
+    // FLANN counts checks in an int, and its negative values mean other modes.
+    const int budget = int(std::min<std::uint32_t>(checks, std::numeric_limits<int>::max()));
+    flann::SearchParams params(checks == 0 ? flann::FLANN_CHECKS_UNLIMITED : budget);
     params.sorted = true;
     impl_->index.knnSearch(q, impl_->ids, impl_->distances, k, params);
     ids.assign(impl_->ids[0].begin(), impl_->ids[0].end());

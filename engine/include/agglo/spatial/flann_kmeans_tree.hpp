@@ -15,7 +15,8 @@ namespace agglo::detail {
 /// Rows are kept by pointer and must outlive the tree; row i has id i, inserted rows the next
 /// ids in order; the tree rebuilds once fewer than half the rows it holds are live.
 /// Deterministic: Gonzales centres draw FLANN's std::rand, which every step that draws (build,
-/// a leaf split on insertion) seeds from the tree's own sequence under a process-wide lock.
+/// a leaf split on insertion) seeds from the tree's own sequence under a process-wide lock (code
+/// outside agglo that draws std::rand on another thread meanwhile would change the tree).
 /// Debian's FLANN randomized k-d trees shuffle with std::random_device, a different tree every
 /// run, so they are not used. Build O(n log n) times FLANN's k-means iterations; a query
 /// O(checks + depth); queries may not run concurrently with each other (scratch buffers) nor
