@@ -49,15 +49,7 @@ requires KeyGapBound<D> ClusterTree FlannChainBuilder::build(std::span<const typ
     leaves = {};
     std::vector<std::uint32_t> starts(elements.size());
     std::iota(starts.begin(), starts.end(), 0u);
-    detail::follow_chains(
-        index, starts, static_cast<std::uint32_t>(elements.size()),
-        detail::ChainHooks{[] { return false; },
-                           [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
-                           [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
-                               return state.merge_into(id, partner, entry, d);
-                           }},
-        config.stats);
-    if (config.stats) config.stats->merges += elements.size() - 1;
+    detail::merge_every_chain(index, starts, state, config.stats);
     return std::move(state.tree);
 }
 

@@ -42,16 +42,7 @@ ClusterTree LocallyOrderedBuilder::build(std::span<const typename D::Element> el
         const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
         return la != lb ? la < lb : a < b;
     });
-    using Entry = typename KdTree<D>::Entry;
-    detail::follow_chains(
-        index, starts, static_cast<std::uint32_t>(elements.size()),
-        detail::ChainHooks{[] { return false; },
-                           [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
-                           [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
-                               return state.merge_into(id, partner, entry, d);
-                           }},
-        config.stats);
-    if (config.stats) config.stats->merges += elements.size() - 1;
+    detail::merge_every_chain(index, starts, state, config.stats);
     return std::move(state.tree);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The nearest-neighbour chain loop that both locally-ordered builders run.
 
+#include <agglo/agglomerative/detail/merge_state.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/pair_order.hpp>
@@ -109,6 +110,23 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
                                 " active clusters: the dissimilarity is not reducible as computed");
     }
     return true;
+}
+
+/// The sequential locally-ordered builders' whole build: follow_chains over `index`, which holds
+/// the N leaves of `state`, from `starts` until one cluster is left, every merge recorded in
+/// `state` under the ids N, N + 1, ... and counted in `stats`.
+template <class Index, class D>
+void merge_every_chain(Index& index, std::span<const std::uint32_t> starts, MergeState<D>& state, BuildStats* stats) {
+    using Entry = typename MergeState<D>::Entry;
+    const auto leaves = static_cast<std::uint32_t>(starts.size());
+    follow_chains(index, starts, leaves,
+                  ChainHooks{[] { return false; },
+                             [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
+                             [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
+                                 return state.merge_into(id, partner, entry, d);
+                             }},
+                  stats);
+    if (stats && leaves > 0) stats->merges += leaves - 1;
 }
 
 } // namespace agglo::detail
