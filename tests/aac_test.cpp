@@ -6,6 +6,7 @@
 #include <agglo/agglomerative/aac.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/naive.hpp>
+#include <agglo/core/morton.hpp>
 #include <agglo/core/parallel.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
@@ -16,6 +17,7 @@
 #include <doctest/doctest.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -85,6 +87,59 @@ TEST_CASE("aac: one subset over every element gives the greedy tree, for any d")
     check_one_subset_is_greedy<Volume<>>(102);
     check_one_subset_is_greedy<Ward<P3>>(103);
     check_one_subset_is_greedy<Centroid<P3>>(104);
+}
+
+TEST_CASE("aac: a subset above the pair matrix's size gives the greedy tree too") {
+    // delta > N: one subset of more clusters than detail::aac_matrix_clusters, searched without
+    // the matrix; the exact greedy tree is the oracle.
+    const std::size_t n = detail::aac_matrix_clusters + 200;
+    const auto boxes = test::make_boxes(SetKind::clumps, n, 111);
+    const ClusterTree greedy = HeapBuilder::build<SurfaceArea<>>(boxes);
+    BuildStats stats;
+    const ClusterTree tree = aac<SurfaceArea<>>(boxes, {static_cast<std::uint32_t>(n + 1), 0.1}, 1, {}, &stats);
+    CHECK(identical(tree, greedy));
+    CHECK(to_linkage(tree) == to_linkage(greedy));
+    CHECK(stats.distance_evaluations > n * (n - 1) / 2); // re-searches evaluate again
+}
+
+TEST_CASE("aac: the halves' pair matrices are reused, not re-evaluated") {
+    // Below the matrix size a subset evaluates the pairs across its halves (and within a half
+    // that merged nothing) and each merged cluster against the others, nothing more: counted
+    // from the plan, against every pair of every subset's inputs without the reuse.
+    const auto boxes = test::make_boxes(SetKind::random, 3000, 112);
+    BuildStats stats;
+    const ClusterTree tree = aac<SurfaceArea<>>(boxes, {20, 0.1}, 1, {}, &stats);
+    CHECK(validate(tree, boxes.size(), false).problem == "");
+    const auto codes = morton_codes(boxes.size(), 3, parallel::Schedule{}, [&](std::size_t i, std::size_t a) {
+        return SurfaceArea<>::key(SurfaceArea<>::leaf(boxes[i]), a);
+    });
+    std::vector<std::uint64_t> sorted_codes;
+    for (const CodedIndex& c : sorted_by_code(codes)) sorted_codes.push_back(c.code);
+    const detail::AacPlan plan(sorted_codes, AacBuilder::Config{});
+    const auto pairs = [](std::uint64_t k) { return k * (k - 1) / 2; };
+    const auto inputs = [&](const detail::AacSubset& s) -> std::uint64_t {
+        return s.mid == s.last ? s.last - s.first : plan.subsets[s.lower].kept + plan.subsets[s.upper].kept;
+    };
+    const auto merges_here = [&](const detail::AacSubset& s) { return inputs(s) > s.kept; };
+    std::uint64_t expected = 0, without_reuse = 0;
+    for (const detail::AacSubset& s : plan.subsets) {
+        if (!merges_here(s)) continue;
+        const std::uint64_t m = inputs(s);
+        REQUIRE(m <= detail::aac_matrix_clusters);
+        std::uint64_t initial = pairs(m);
+        if (s.mid != s.last) {
+            const detail::AacSubset &lower = plan.subsets[s.lower], &upper = plan.subsets[s.upper];
+            initial = std::uint64_t{lower.kept} * upper.kept + (merges_here(lower) ? 0 : pairs(lower.kept)) +
+                      (merges_here(upper) ? 0 : pairs(upper.kept));
+        }
+        std::uint64_t unions = 0;
+        for (std::uint64_t size = m; size > s.kept; --size) unions += size - 2;
+        expected += initial + unions;
+        without_reuse += pairs(m) + unions;
+    }
+    CAPTURE(without_reuse);
+    CHECK(stats.distance_evaluations == expected);
+    CHECK(expected < without_reuse);
 }
 
 TEST_CASE("aac: small subsets give valid trees, the same bits at 1, 2, 3 and 8 threads") {

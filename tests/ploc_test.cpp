@@ -18,6 +18,7 @@
 #include <doctest/doctest.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <numeric>
@@ -190,6 +191,44 @@ TEST_CASE("morton codes: axis order, grid over the bounding box, equal axes") {
     CHECK(std::is_sorted(line.begin(), line.end()));
     const auto flat = morton_codes(4, 2, parallel::Schedule{}, [](std::size_t, std::size_t) { return 5.0; });
     CHECK(flat == std::vector<std::uint64_t>(4, 0));
+}
+
+TEST_CASE("morton codes: the masks interleave as the bit-by-bit loop does, 1 to 8 axes") {
+    test::Rng rng(93);
+    for (std::size_t axes = 1; axes <= max_morton_axes; ++axes) {
+        const unsigned bits = static_cast<unsigned>(63 / axes);
+        for (int trial = 0; trial < 2000; ++trial) {
+            std::array<std::uint64_t, max_morton_axes> cell{};
+            for (std::size_t a = 0; a < axes; ++a)
+                cell[a] = trial == 0 ? (std::uint64_t{1} << bits) - 1 : rng.next() & ((std::uint64_t{1} << bits) - 1);
+            std::uint64_t expected = 0, code = 0;
+            for (unsigned b = bits; b-- > 0;)
+                for (std::size_t a = 0; a < axes; ++a) expected = expected << 1 | ((cell[a] >> b) & 1u);
+            for (std::size_t a = 0; a < axes; ++a) code |= spread_bits(cell[a], axes) << (axes - 1 - a);
+            CAPTURE(axes);
+            REQUIRE(code == expected);
+        }
+    }
+}
+
+TEST_CASE("sorted_by_code: the (code, index) order, ties by index, shared digits skipped") {
+    test::Rng rng(94);
+    for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{5000}}) {
+        std::vector<std::uint64_t> codes(n);
+        // Few distinct codes (ties), digits shared by all (skipped passes), and the top bit.
+        for (auto& c : codes) c = (rng.below(40) << 33) | (std::uint64_t{0x5a5} << 11) | rng.below(3);
+        if (n > 1) codes[n - 1] = ~std::uint64_t{0} >> 1;
+        const std::vector<CodedIndex> order = sorted_by_code(codes);
+        std::vector<std::uint32_t> expected(n);
+        std::iota(expected.begin(), expected.end(), 0u);
+        std::sort(expected.begin(), expected.end(),
+                  [&](std::uint32_t a, std::uint32_t b) { return codes[a] != codes[b] ? codes[a] < codes[b] : a < b; });
+        REQUIRE(order.size() == n);
+        for (std::size_t i = 0; i < n; ++i) {
+            CHECK(order[i].index == expected[i]);
+            CHECK(order[i].code == codes[expected[i]]);
+        }
+    }
 }
 
 TEST_CASE("parallel::exclusive_scan equals the sequential prefix sums for every grain") {

@@ -8,9 +8,11 @@
 #include <agglo/core/parallel.hpp>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -120,75 +122,132 @@ private:
     }
 };
 
+/// A scratch array of n values, held inline up to `Inline` of them (most AAC subsets are that
+/// small) and on the heap beyond; the values start uninitialised.
+template <class T, std::size_t Inline>
+class ScratchArray {
+public:
+    explicit ScratchArray(std::size_t n)
+            : heap_(n <= Inline ? nullptr : std::make_unique_for_overwrite<T[]>(n)),
+              data_(n <= Inline ? inline_.data() : heap_.get()) {}
+    T& operator[](std::size_t i) { return data_[i]; }
+    T* begin() { return data_; }
+
+private:
+    std::array<T, Inline> inline_;
+    std::unique_ptr<T[]> heap_;
+    T* data_;
+};
+
+/// Subsets up to this many clusters keep every pair's dissimilarity in a matrix (8 MiB of
+/// doubles at most), so re-searching a cluster whose match was merged evaluates nothing, and
+/// the pairs within a half come from the half's own matrix.
+inline constexpr std::size_t aac_matrix_clusters = 1024;
+
+/// A subset's pair dissimilarities, m x m row-major, or none (data null): the pairs within
+/// [0, split) and within [split, m) are filled in already where lower_known and upper_known
+/// say so, by the halves whose clusters they are.
+template <class Scalar>
+struct AacPairMatrix {
+    Scalar* data = nullptr;
+    std::size_t split = 0;
+    bool lower_known = false, upper_known = false;
+};
+
+/// Where a subset leaves its kept clusters' pair dissimilarities for its parent: the pair (p, q)
+/// at data[p * stride + q]; nowhere when data is null.
+template <class Scalar>
+struct AacKeptPairs {
+    Scalar* data = nullptr;
+    std::size_t stride = 0;
+};
+
 /// Greedy merging of `clusters` down to `target`, each cluster's best match cached and
-/// re-searched only when it was one of the merged pair (the brute-force search of AAC's paper);
-/// the merges take ids first_id, first_id + 1, ...; the lower smallest element goes left; the
-/// clusters left end up at the front of `clusters`, in place. Exact greedy steps for any d: the
-/// smallest cached key is the smallest pair key. O(m^2) distance evaluations for m clusters;
+/// re-searched only when it was one of the merged pair (the brute-force search of AAC's paper),
+/// from `matrix` where there is one; the merges take ids first_id, first_id + 1, ...; the lower
+/// smallest element goes left; the clusters left end up at the front of `clusters`, in place, in
+/// their original order, and their pairs in `kept` when `matrix` has them. Exact greedy steps
+/// for any d: the smallest cached key is the smallest pair key, and pair keys are distinct, so
+/// the merges do not depend on the clusters' order. O(m^2) distance evaluations for m clusters;
 /// returns their number.
 template <Dissimilarity D>
 std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState<D>::Entry> clusters,
-                             std::size_t target, std::uint32_t first_id) {
-    using Key = PairKey<typename D::Scalar>;
-    using Entry = typename MergeState<D>::Entry;
-    std::size_t size = clusters.size();
-    if (size <= target) return 0;
-    const auto key = [&](const Entry& a, const Entry& b) {
-        return Key::of(D::distance(a.summary, b.summary), a.min_element, b.min_element);
+                             std::size_t target, std::uint32_t first_id, AacPairMatrix<typename D::Scalar> matrix,
+                             AacKeptPairs<typename D::Scalar> kept) {
+    using Scalar = typename D::Scalar;
+    const std::size_t m = clusters.size();
+    if (m <= target) return 0;
+    constexpr std::size_t inline_clusters = 16;
+    Scalar* const pairs = matrix.data;
+    // A cluster's best match is ordered by (d, partner's smallest element): the pair order seen
+    // from that cluster (core/pair_order.hpp); `partner` holds the partner's place.
+    ScratchArray<Candidate<Scalar>, inline_clusters> best(m);
+    ScratchArray<std::uint32_t, inline_clusters> smallest(m), live(m), stale(m);
+    std::uint64_t evaluations = 0;
+    const auto evaluate = [&](std::size_t i, std::size_t j) {
+        ++evaluations;
+        const Scalar d = D::distance(clusters[i].summary, clusters[j].summary);
+        if (pairs) pairs[i * m + j] = pairs[j * m + i] = d;
+        return d;
     };
-    std::vector<Key> best(size);
-    std::vector<std::uint32_t> partner(size);
-    std::uint64_t evaluations = size * (size - 1) / 2;
-    for (std::size_t i = 0; i < size; ++i)
-        for (std::size_t j = i + 1; j < size; ++j) {
-            const Key k = key(clusters[i], clusters[j]);
-            if ((i == 0 && j == 1) || k < best[i]) best[i] = k, partner[i] = static_cast<std::uint32_t>(j);
-            if (i == 0 || k < best[j]) best[j] = k, partner[j] = static_cast<std::uint32_t>(i);
-        }
-    const auto search = [&](std::size_t i) {
-        bool found = false;
-        for (std::size_t j = 0; j < size; ++j) {
-            if (j == i) continue;
-            const Key k = key(clusters[i], clusters[j]);
-            if (!found || k < best[i]) best[i] = k, partner[i] = static_cast<std::uint32_t>(j);
-            found = true;
-        }
-        evaluations += size - 1;
+    const auto offer = [&](std::size_t i, Scalar d, std::size_t j) {
+        if (best[i].better_than(d, smallest[j])) return;
+        best[i] = {d, smallest[j], static_cast<std::uint32_t>(j)};
     };
-    std::vector<std::uint32_t> stale;
+    for (std::size_t i = 0; i < m; ++i) {
+        live[i] = static_cast<std::uint32_t>(i);
+        smallest[i] = clusters[i].min_element;
+        best[i] = {};
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+        const bool lower = i < matrix.split;
+        for (std::size_t j = i + 1; j < m; ++j) {
+            const bool known = lower ? j < matrix.split && matrix.lower_known : matrix.upper_known;
+            const Scalar d = known ? pairs[i * m + j] : evaluate(i, j);
+            offer(i, d, j);
+            offer(j, d, i);
+        }
+    }
+    const auto key = [&](std::uint32_t i) { return PairKey<Scalar>::of(best[i].d, smallest[i], best[i].partner_min); };
+    std::size_t size = m; // live[0, size) are the clusters' places in `clusters`
     while (size > target) {
-        std::size_t a = 0;
-        for (std::size_t i = 1; i < size; ++i)
-            if (best[i] < best[a]) a = i;
-        const std::size_t b = partner[a], keep = std::min(a, b), gone = std::max(a, b);
-        const bool a_left = clusters[a].min_element < clusters[b].min_element;
-        clusters[keep] = state.merge_into(first_id++, clusters[a_left ? a : b], clusters[a_left ? b : a], best[a].d);
+        std::size_t at = 0;
+        for (std::size_t p = 1; p < size; ++p)
+            if (key(live[p]) < key(live[at])) at = p;
+        const std::uint32_t a = live[at], b = best[a].partner;
+        const bool a_left = smallest[a] < smallest[b];
+        clusters[a] = state.merge_into(first_id++, clusters[a_left ? a : b], clusters[a_left ? b : a], best[a].d);
+        smallest[a] = std::min(smallest[a], smallest[b]);
+        *std::find(live.begin(), live.begin() + size, b) = live[size - 1];
+        --size;
         // Every other cluster against the union: its best match unless its old one was merged.
-        stale.clear();
-        bool found = false;
-        for (std::size_t i = 0; i < size; ++i) {
-            if (i == keep || i == gone) continue;
-            const Key k = key(clusters[i], clusters[keep]);
-            if (!found || k < best[keep]) best[keep] = k, partner[keep] = static_cast<std::uint32_t>(i);
-            found = true;
-            if (partner[i] == a || partner[i] == b) stale.push_back(static_cast<std::uint32_t>(i));
-            else if (k < best[i]) best[i] = k, partner[i] = static_cast<std::uint32_t>(keep);
-        }
-        evaluations += size - 2;
-        // The last cluster moves into the freed place.
-        const std::size_t last = --size;
-        if (gone != last) {
-            clusters[gone] = clusters[last];
-            best[gone] = best[last];
-            partner[gone] = partner[last];
-            for (std::size_t i = 0; i < size; ++i)
-                if (partner[i] == last) partner[i] = static_cast<std::uint32_t>(gone);
-            for (std::uint32_t& i : stale)
-                if (i == last) i = static_cast<std::uint32_t>(gone);
+        std::size_t stale_count = 0;
+        best[a] = {};
+        for (std::size_t p = 0; p < size; ++p) {
+            const std::uint32_t i = live[p];
+            if (i == a) continue;
+            const Scalar d = evaluate(i, a);
+            offer(a, d, i);
+            if (best[i].partner == a || best[i].partner == b) stale[stale_count++] = i;
+            else offer(i, d, a);
         }
         if (size > target)
-            for (const std::uint32_t i : stale) search(i);
+            for (std::size_t s = 0; s < stale_count; ++s) {
+                const std::uint32_t i = stale[s];
+                best[i] = {};
+                for (std::size_t p = 0; p < size; ++p) {
+                    const std::uint32_t j = live[p];
+                    if (j != i) offer(i, pairs ? pairs[i * m + j] : evaluate(i, j), j);
+                }
+            }
     }
+    // Ascending places move down, never onto a place still to be read.
+    std::sort(live.begin(), live.begin() + size);
+    for (std::size_t p = 0; p < size; ++p) clusters[p] = clusters[live[p]];
+    if (pairs && kept.data)
+        for (std::size_t p = 0; p < size; ++p)
+            for (std::size_t q = 0; q < size; ++q)
+                if (q != p) kept.data[p * kept.stride + q] = pairs[live[p] * m + live[q]];
     return evaluations;
 }
 
@@ -200,6 +259,7 @@ template <Dissimilarity D>
 ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, const Config& config) {
     using State = detail::MergeState<D>;
     using Entry = typename State::Entry;
+    using Scalar = typename D::Scalar;
     if (config.delta < 2) throw InputError("AAC delta " + std::to_string(config.delta) + ": at least 2 is needed");
     if (!(config.epsilon >= 0.0 && config.epsilon <= 0.5))
         throw InputError("AAC epsilon " + std::to_string(config.epsilon) + ": must lie in [0, 0.5]");
@@ -211,13 +271,25 @@ ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, 
     // the front of it, so concurrent subsets touch disjoint entries.
     std::vector<Entry>& clusters = order.leaves;
     const std::size_t grain = std::max<std::size_t>(2, config.schedule.grain);
-    const auto run = [&](const auto& self, std::uint32_t index, std::uint32_t first_id) -> void {
+    // A subset's halves leave their kept clusters' pairs in its matrix (if it has one), so it
+    // evaluates only the pairs across the halves, and returns whether it left its own in `kept`.
+    const auto run = [&](const auto& self, std::uint32_t index, std::uint32_t first_id,
+                         detail::AacKeptPairs<Scalar> kept) -> bool {
         const detail::AacSubset& subset = plan.subsets[index];
-        std::size_t inputs = subset.last - subset.first;
-        if (subset.mid != subset.last) {
+        const bool leaf = subset.mid == subset.last;
+        const std::size_t inputs =
+            leaf ? subset.last - subset.first : plan.subsets[subset.lower].kept + plan.subsets[subset.upper].kept;
+        const bool cached = inputs > subset.kept && inputs <= detail::aac_matrix_clusters;
+        detail::ScratchArray<Scalar, 256> pairs(cached ? inputs * inputs : 0);
+        detail::AacPairMatrix<Scalar> matrix{cached ? pairs.begin() : nullptr};
+        if (!leaf) {
             const detail::AacSubset &lower = plan.subsets[subset.lower], &upper = plan.subsets[subset.upper];
-            const auto lower_task = [&] { self(self, subset.lower, first_id); };
-            const auto upper_task = [&] { self(self, subset.upper, first_id + lower.merges); };
+            const detail::AacKeptPairs<Scalar> lower_kept{matrix.data, inputs},
+                upper_kept{matrix.data ? matrix.data + lower.kept * (inputs + 1) : nullptr, inputs};
+            const auto lower_task = [&] { matrix.lower_known = self(self, subset.lower, first_id, lower_kept); };
+            const auto upper_task = [&] {
+                matrix.upper_known = self(self, subset.upper, first_id + lower.merges, upper_kept);
+            };
             if (subset.last - subset.first > grain)
                 parallel::invoke(config.schedule, subset.first, lower_task, upper_task);
             else lower_task(), upper_task();
@@ -226,12 +298,13 @@ ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, 
             std::copy(clusters.begin() + std::ptrdiff_t(upper.first),
                       clusters.begin() + std::ptrdiff_t(upper.first + upper.kept),
                       clusters.begin() + std::ptrdiff_t(lower.first + lower.kept));
-            inputs = lower.kept + upper.kept;
+            matrix.split = lower.kept;
         }
         evaluations[index] = detail::merge_greedily<D>(state, std::span<Entry>(clusters).subspan(subset.first, inputs),
-                                                       subset.kept, first_id);
+                                                       subset.kept, first_id, matrix, kept);
+        return cached && kept.data;
     };
-    run(run, 0, static_cast<std::uint32_t>(elements.size()));
+    run(run, 0, static_cast<std::uint32_t>(elements.size()), {});
     if (config.stats) {
         config.stats->merges += elements.size() - 1;
         for (const std::uint64_t e : evaluations) config.stats->distance_evaluations += e;

@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <span>
+#include <utility>
 #include <vector>
 
 namespace agglo {
@@ -17,6 +19,34 @@ namespace agglo {
 /// Most axes a Morton code interleaves; further key axes are left out of the order (7 bits per
 /// axis at 8 axes).
 inline constexpr std::size_t max_morton_axes = 8;
+
+/// The low 63 / stride bits of x, bit b moved to bit b * stride (the other bits zero): shifts
+/// and masks for the strides 2 and 3 (Baert, "Morton encoding/decoding through bit
+/// interleaving", 2013), bit by bit for the others.
+[[nodiscard]] constexpr std::uint64_t spread_bits(std::uint64_t x, std::size_t stride) {
+    switch (stride) {
+    case 1: return x & ~(std::uint64_t{1} << 63);
+    case 2:
+        x &= 0x7fffffff;
+        x = (x | x << 16) & 0x0000ffff0000ffff;
+        x = (x | x << 8) & 0x00ff00ff00ff00ff;
+        x = (x | x << 4) & 0x0f0f0f0f0f0f0f0f;
+        x = (x | x << 2) & 0x3333333333333333;
+        return (x | x << 1) & 0x5555555555555555;
+    case 3:
+        x &= 0x1fffff;
+        x = (x | x << 32) & 0x001f00000000ffff;
+        x = (x | x << 16) & 0x001f0000ff0000ff;
+        x = (x | x << 8) & 0x100f00f00f00f00f;
+        x = (x | x << 4) & 0x10c30c30c30c30c3;
+        return (x | x << 2) & 0x1249249249249249;
+    default: {
+        std::uint64_t spread = 0;
+        for (std::size_t b = 0; b < 63 / stride; ++b) spread |= ((x >> b) & 1u) << (b * stride);
+        return spread;
+    }
+    }
+}
 
 /// Morton codes of n points, point i's coordinate on axis a being key(i, a) for a < axes
 /// (at most max_morton_axes are used): each axis is quantised to 63 / axes bits (21 for 3 axes) on a grid over the
@@ -67,12 +97,43 @@ template <class Key>
                 cell[a] = t > 0 ? static_cast<std::uint64_t>(std::min(t, last_cell)) : 0; // NaN-safe
             }
             std::uint64_t code = 0;
-            for (unsigned b = bits; b-- > 0;)
-                for (std::size_t a = 0; a < axes; ++a) code = code << 1 | ((cell[a] >> b) & 1u);
+            for (std::size_t a = 0; a < axes; ++a) code |= spread_bits(cell[a], axes) << (axes - 1 - a);
             codes[i] = code;
         }
     });
     return codes;
+}
+
+/// A Morton code and the index of the point it belongs to.
+struct CodedIndex {
+    std::uint64_t code;
+    std::uint32_t index;
+};
+
+/// The points ordered by (code, index): a least-significant-digit radix sort, 11 bits a pass,
+/// stable, so equal codes keep their index order; a pass in which every code has the same digit
+/// is skipped. O(n) per pass, at most 6 passes; sequential, and still faster than the parallel
+/// comparison sort it replaced at 1 and 2 threads (perf/RESULTS.md, section 0e).
+[[nodiscard]] inline std::vector<CodedIndex> sorted_by_code(std::span<const std::uint64_t> codes) {
+    constexpr unsigned digit_bits = 11, digits = (64 + digit_bits - 1) / digit_bits;
+    constexpr std::size_t buckets = std::size_t{1} << digit_bits;
+    const std::size_t n = codes.size();
+    std::vector<std::array<std::uint32_t, buckets>> count(digits);
+    for (auto& c : count) c.fill(0);
+    std::vector<CodedIndex> order(n), spare(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        order[i] = {codes[i], static_cast<std::uint32_t>(i)};
+        for (unsigned d = 0; d < digits; ++d) ++count[d][(codes[i] >> (d * digit_bits)) & (buckets - 1)];
+    }
+    for (unsigned d = 0; d < digits; ++d) {
+        std::array<std::uint32_t, buckets>& offset = count[d];
+        if (std::find(offset.begin(), offset.end(), n) != offset.end()) continue;
+        std::uint32_t sum = 0;
+        for (std::uint32_t& c : offset) sum += std::exchange(c, sum);
+        for (const CodedIndex& item : order) spare[offset[(item.code >> (d * digit_bits)) & (buckets - 1)]++] = item;
+        order.swap(spare);
+    }
+    return order;
 }
 
 } // namespace agglo

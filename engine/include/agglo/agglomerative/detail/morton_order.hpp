@@ -31,16 +31,12 @@ template <Dissimilarity D>
     const std::vector<std::uint64_t> codes =
         morton_codes(n, D::key_dimension, schedule,
                      [&](std::size_t i, std::size_t axis) { return D::key(leaves[i].summary, axis); });
-    std::vector<std::uint32_t> order(n);
-    for (std::uint32_t i = 0; i < n; ++i) order[i] = i;
-    parallel::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return codes[a] != codes[b] ? codes[a] < codes[b] : a < b;
-    });
+    const std::vector<CodedIndex> order = sorted_by_code(codes);
     MortonOrder<D> sorted{std::vector<typename State::Entry>(n), std::vector<std::uint64_t>(n)};
     parallel::for_chunks(0, n, schedule, [&](std::size_t first, std::size_t last) {
         for (std::size_t i = first; i < last; ++i) {
-            sorted.leaves[i] = leaves[order[i]];
-            sorted.codes[i] = codes[order[i]];
+            sorted.leaves[i] = leaves[order[i].index];
+            sorted.codes[i] = order[i].code;
         }
     });
     return sorted;
