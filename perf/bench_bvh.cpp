@@ -389,6 +389,10 @@ enum Column : int {
     aac_hq_2t,
     aac_fast_1t,
     aac_fast_2t,
+    aac_d8_1t,
+    aac_d8_2t,
+    aac_d20_1t,
+    aac_d20_2t,
     low_1t,
     low_2t,
     medium_1t,
@@ -397,27 +401,64 @@ enum Column : int {
     high_2t,
     column_count
 };
-constexpr std::array<const char*, column_count> column_names{
-    "binned-sah 1T",    "binned-sah 2T",  "heap",          "local",         "parallel 1T",
-    "parallel 2T",      "ploc r=16 1T",   "ploc r=16 2T",  "aac hq 1T",     "aac hq 2T",
-    "aac fast 1T",      "aac fast 2T",    "embree low 1T", "embree low 2T", "embree medium 1T",
-    "embree medium 2T", "embree high 1T", "embree high 2T"};
-constexpr std::array<const char*, column_count> column_keys{
-    "binned_1t",        "binned_2t",      "heap",          "local",         "parallel_1t",
-    "parallel_2t",      "ploc_1t",        "ploc_2t",       "aac_hq_1t",     "aac_hq_2t",
-    "aac_fast_1t",      "aac_fast_2t",    "embree_low_1t", "embree_low_2t", "embree_medium_1t",
-    "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+constexpr std::array<const char*, column_count> column_names{"binned-sah 1T",
+                                                             "binned-sah 2T",
+                                                             "heap",
+                                                             "local",
+                                                             "parallel 1T",
+                                                             "parallel 2T",
+                                                             "ploc r=16 1T",
+                                                             "ploc r=16 2T",
+                                                             "aac hq 1T",
+                                                             "aac hq 2T",
+                                                             "aac fast 1T",
+                                                             "aac fast 2T",
+                                                             "aac d=8 e=0.2 1T",
+                                                             "aac d=8 e=0.2 2T",
+                                                             "aac d=20 e=0.2 1T",
+                                                             "aac d=20 e=0.2 2T",
+                                                             "embree low 1T",
+                                                             "embree low 2T",
+                                                             "embree medium 1T",
+                                                             "embree medium 2T",
+                                                             "embree high 1T",
+                                                             "embree high 2T"};
+constexpr std::array<const char*, column_count> column_keys{"binned_1t",
+                                                            "binned_2t",
+                                                            "heap",
+                                                            "local",
+                                                            "parallel_1t",
+                                                            "parallel_2t",
+                                                            "ploc_1t",
+                                                            "ploc_2t",
+                                                            "aac_hq_1t",
+                                                            "aac_hq_2t",
+                                                            "aac_fast_1t",
+                                                            "aac_fast_2t",
+                                                            "aac_d8_e0.2_1t",
+                                                            "aac_d8_e0.2_2t",
+                                                            "aac_d20_e0.2_1t",
+                                                            "aac_d20_e0.2_2t",
+                                                            "embree_low_1t",
+                                                            "embree_low_2t",
+                                                            "embree_medium_1t",
+                                                            "embree_medium_2t",
+                                                            "embree_high_1t",
+                                                            "embree_high_2t"};
 
 /// The approximate columns (1T, then 2T) with their knobs: PLOC at its default radius, AAC at
-/// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings.
+/// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings and at two between them
+/// that the `agglo time --sweep` table of perf/RESULTS.md singles out.
 struct ApproximateColumn {
     Column one_thread;
     BuilderKind builder;
     agglo::ApproximateKnobs knobs;
 };
-const std::array<ApproximateColumn, 3> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
+const std::array<ApproximateColumn, 5> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
                                                             {aac_hq_1t, BuilderKind::aac, {16, 20, 0.1}},
-                                                            {aac_fast_1t, BuilderKind::aac, {16, 4, 0.2}}}};
+                                                            {aac_fast_1t, BuilderKind::aac, {16, 4, 0.2}},
+                                                            {aac_d8_1t, BuilderKind::aac, {16, 8, 0.2}},
+                                                            {aac_d20_1t, BuilderKind::aac, {16, 20, 0.2}}}};
 
 /// The trees that are ray cast, in column order.
 enum Traced : int { traced_agglo, traced_binned, traced_medium, traced_high, traced_count };
@@ -479,7 +520,11 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             case aac_hq_1t:
             case aac_hq_2t:
             case aac_fast_1t:
-            case aac_fast_2t: {
+            case aac_fast_2t:
+            case aac_d8_1t:
+            case aac_d8_2t:
+            case aac_d20_1t:
+            case aac_d20_2t: {
                 const ApproximateColumn& a = approximate_columns[std::size_t(c - ploc_1t) / 2];
                 seconds = agglo_build(a.builder, boxes, (c - ploc_1t) % 2 + 1, tree, a.knobs);
                 break;
