@@ -1,11 +1,16 @@
 #pragma once
-// Seeded, replayable input generators for the tests: random, integer-grid and duplicated sets.
+// Seeded, replayable input generators for the tests: random, integer-grid and duplicated sets,
+// and light sets.
 
 #include <agglo/core/box.hpp>
+#include <agglo/core/light.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/random.hpp>
 
+#include <glm/vec3.hpp>
+
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +32,54 @@ inline const char* name(SetKind k) {
     case SetKind::clumps: return "clumps";
     }
     return "?";
+}
+
+/// The kinds of light set the light-metric tests sweep: plain, clumped, and the extremes of the
+/// stability suite (intensities from 1e-20 to 1e20, half of the channels zero, one direction for
+/// every light, opposite directions, one position for every light).
+enum class LightSet { uniform, clumps, extreme_intensity, zero_intensity, same_direction, opposite, coincident };
+inline constexpr std::array<LightSet, 7> all_light_sets{
+    LightSet::uniform,        LightSet::clumps,   LightSet::extreme_intensity, LightSet::zero_intensity,
+    LightSet::same_direction, LightSet::opposite, LightSet::coincident};
+inline const char* name(LightSet k) {
+    switch (k) {
+    case LightSet::uniform: return "uniform";
+    case LightSet::clumps: return "clumps";
+    case LightSet::extreme_intensity: return "extreme_intensity";
+    case LightSet::zero_intensity: return "zero_intensity";
+    case LightSet::same_direction: return "same_direction";
+    case LightSet::opposite: return "opposite";
+    case LightSet::coincident: return "coincident";
+    }
+    return "?";
+}
+
+/// n lights of the given kind (OmniLight or OrientedLight, any channel count), positions in the
+/// unit cube (four clumps of 0.01 for `clumps`).
+template <class Light>
+std::vector<Light> make_lights(LightSet kind, std::size_t n, std::uint64_t seed) {
+    Rng rng(seed);
+    std::vector<Light> lights(n);
+    const auto unit = [&] { return glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float()); };
+    const glm::vec3 centre = unit();
+    for (std::size_t i = 0; i < n; ++i) {
+        Light& l = lights[i];
+        l.position = kind == LightSet::coincident ? centre
+                     : kind == LightSet::clumps   ? glm::vec3(float(rng.below(4))) + 0.01f * unit()
+                                                  : unit();
+        for (float& c : l.intensity) {
+            c = rng.uniform_float();
+            if (kind == LightSet::extreme_intensity) c = float(std::pow(10.0, -20.0 + 40.0 * rng.uniform()));
+            if (kind == LightSet::zero_intensity && rng.below(2) == 0) c = 0.0f;
+        }
+        if constexpr (requires { l.direction; }) {
+            l.direction = 2.0f * unit() - glm::vec3(1.0f);
+            if (l.direction == glm::vec3(0.0f)) l.direction = {0, 0, 1};
+            if (kind == LightSet::same_direction) l.direction = {0.3f, -0.2f, 0.9f};
+            if (kind == LightSet::opposite) l.direction = {0.0f, 0.0f, i % 2 ? 1.0f : -1.0f};
+        }
+    }
+    return lights;
 }
 
 /// n points of dimension D (as std::array<double, D>) of the given kind.

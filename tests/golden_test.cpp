@@ -16,6 +16,7 @@
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/convex_hull_volume.hpp>
 #include <agglo/dissimilarity/diameter.hpp>
+#include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
@@ -133,6 +134,21 @@ void add_agglomerative(GoldenLines& lines, const std::string& group, const std::
     }
 }
 
+/// Every agglomerative builder under the light metric, on every light set kind.
+template <class Light>
+void add_lights(GoldenLines& lines, const std::string& policy, std::size_t n, std::uint64_t seed) {
+    using D = LightCluster<Light>;
+    const tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 4);
+    for (const test::LightSet kind : test::all_light_sets) {
+        const auto lights = test::make_lights<Light>(kind, n, seed);
+        const std::string base = "lights/" + policy + "/" + test::name(kind) + "/" + std::to_string(n) + "/";
+        if (n <= 160) lines[base + "naive"] = tree_golden(NaiveBuilder::build<D>(lights));
+        lines[base + "heap"] = tree_golden(HeapBuilder::build<D>(lights));
+        lines[base + "local"] = tree_golden(LocallyOrderedBuilder::build<D>(lights));
+        lines[base + "parallel:4"] = tree_golden(test::parallel_build<D>(std::span<const Light>(lights), 4, 0, 6));
+    }
+}
+
 template <class Builder>
 ClusterTree divisive_tree(std::span<const Box> boxes, int threads, std::size_t grain) {
     typename Builder::Config config;
@@ -179,6 +195,16 @@ TEST_CASE("golden: every agglomerative builder x point dissimilarity") {
     add_agglomerative<Diameter<P3>>(lines, "points/", "diameter<double3>", 40, 1716);
     add_agglomerative<ConvexHullVolume<glm::vec3>>(lines, "points/", "hull<float3>", 30, 1717);
     check_golden("points/", lines);
+}
+
+// Lines: lights/POLICY/SET/N/BUILDER tree_hash array_hash.
+TEST_CASE("golden: every agglomerative builder x light metric") {
+    GoldenLines lines;
+    for (std::size_t n : {std::size_t(120), std::size_t(3000)}) {
+        add_lights<OmniLight<1>>(lines, "omni<1>", n, 1731);
+        add_lights<OrientedLight<3>>(lines, "oriented<3>", n, 1732);
+    }
+    check_golden("lights/", lines);
 }
 
 // Lines: divisive/BUILDER/SET/THREADS tree_hash array_hash, at the default grain on one

@@ -7,6 +7,7 @@
 
 #include "stability/harness.hpp"
 
+#include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/runtime/build.hpp>
 
 #include <doctest/doctest.h>
@@ -61,6 +62,23 @@ TEST_CASE("stability: stiff scales, every policy and builder equals greedy, fini
 TEST_CASE("stability: tie-only inputs, every policy and builder equals greedy, finite, deterministic") {
     sweep_all_policies("ties");
     sweep_all_policies("random");
+}
+
+TEST_CASE("stability: extreme light sets, every builder equals greedy, finite, deterministic") {
+    // Intensities from 1e-20 to 1e20, zero intensities, one direction, opposite directions (the
+    // cone over the whole sphere), coincident lights: omni monochrome and oriented RGB.
+    const auto sweep = [&]<class Light>() {
+        for (const test::LightSet kind : test::all_light_sets)
+            for (std::size_t n : {1, 2, 5, 90, 400}) {
+                const std::uint64_t seed = 4100 + n;
+                const auto lights = test::make_lights<Light>(kind, n, seed);
+                const CaseResult r = check_case<LightCluster<Light>>(std::span<const Light>(lights));
+                INFO("light set '", test::name(kind), "', N = ", n, ", seed = ", seed);
+                CHECK_MESSAGE(r.ok(), r.problems());
+            }
+    };
+    sweep.operator()<OmniLight<1>>();
+    sweep.operator()<OrientedLight<3>>();
 }
 
 TEST_CASE("stability: heap is the oracle at N = 400 on stiff and tie-only boxes and points") {

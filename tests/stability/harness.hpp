@@ -66,6 +66,17 @@ void for_each_number(const S& s, F&& f) {
     f(s.squared_diameter);
 }
 
+template <class S, class F>
+requires requires(const S& s) {
+    s.position;
+    s.intensity;
+}
+void for_each_number(const S& s, F&& f) {
+    for_each_number(s.position, f);
+    if constexpr (requires { s.direction.lower; }) for_each_number(s.direction, f);
+    f(s.intensity);
+}
+
 template <class S>
 bool finite(const S& s) {
     bool all = true;

@@ -1,0 +1,163 @@
+#pragma once
+
+#include <agglo/core/box.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/core/float.hpp>
+#include <agglo/core/light.hpp>
+#include <agglo/dissimilarity/box_extent_metric.hpp>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <type_traits>
+
+namespace agglo {
+
+namespace detail {
+
+/// alpha^2 of the light metric: the squared diagonal of a cluster's position box.
+struct SquaredDiagonal {
+    static constexpr const char* name = "light";
+    static constexpr int max_coordinate_exponent = 500; // float boxes only: never reached
+    static double of(const glm::dvec3& e) { return e.x * e.x + e.y * e.y + e.z * e.z; }
+};
+
+/// (1 - cos beta)^2 of the light metric, beta estimated from the box of a cluster's unit
+/// directions: its diagonal D bounds every chord between two of them, and a chord of 2 sin beta
+/// gives 1 - cos beta = t / (1 + sqrt(1 - t)) with t = D^2 / 4 (without the cancellation of
+/// 1 - sqrt(1 - t)); beyond t = 1 (directions more than a hemisphere apart) t itself, so that
+/// the term keeps growing. Non-decreasing in each extent, as computed.
+struct ConeSpread {
+    static constexpr const char* name = "light";
+    static constexpr int max_coordinate_exponent = 500; // float boxes only: never reached
+    static double of(const glm::dvec3& e) {
+        const double t = 0.25 * (e.x * e.x + e.y * e.y + e.z * e.z);
+        const double one_minus_cos = t <= 1.0 ? t / (1.0 + std::sqrt(1.0 - t)) : t;
+        return one_minus_cos * one_minus_cos;
+    }
+};
+
+/// What an omni light set keeps of directions: nothing.
+struct NoDirection {};
+
+} // namespace detail
+
+/// The light-cluster metric of Walter et al., "Fast Agglomerative Clustering for Rendering"
+/// (RT 2008), Sec. 5, for the light trees of Lightcuts (Walter et al., SIGGRAPH 2005):
+/// d(A, B) = I(A + B) (alpha^2 + c^2 (1 - cos beta)^2), I the summed intensity (all channels),
+/// alpha the diagonal of the union's position box, beta the half-angle of its directions
+/// (oriented lights only; omni lights keep no direction, have a 3-D key and no cone term).
+/// Positions are in units of c, the scene-size constant: the caller scales them (Walter et
+/// al. use the diagonal of a normalised scene, so c = 1 there). Summaries: position box,
+/// direction box and the intensity sum, so d is non-decreasing as computed (CONTRIBUTING.md,
+/// "Why the locally-ordered result is the greedy result") and every agglomerative builder gives
+/// the greedy tree; the k-d key is the box centre, and the direction box centre for oriented
+/// lights; the bound composes the box metrics' bounds with the smallest intensity below a node
+/// ("The k-d tree's lower bounds"). O(1) per evaluation; stateless, thread-safe.
+template <class Light>
+struct LightCluster {
+    static constexpr bool oriented = requires(const Light& light) { light.direction; };
+    static constexpr std::size_t channels = Light::channels;
+    static constexpr const char* name = "light";
+    using Element = Light;
+    using Scalar = double;
+    using Positions = BoxExtentMetric<float, detail::SquaredDiagonal>;
+    using Directions = BoxExtentMetric<float, detail::ConeSpread>;
+    using DirectionBox = std::conditional_t<oriented, Box, detail::NoDirection>;
+    using DirectionBound = std::conditional_t<oriented, typename Directions::NodeBound, detail::NoDirection>;
+
+    struct Summary {
+        Box position;
+        [[no_unique_address]] DirectionBox direction;
+        double intensity = 0; ///< the sum of every channel of every light
+    };
+    struct NodeBound {
+        typename Positions::NodeBound position;
+        [[no_unique_address]] DirectionBound direction;
+        double min_intensity = 0;
+    };
+
+    static constexpr std::size_t key_dimension = oriented ? 6 : 3;
+    static constexpr bool non_decreasing = true;
+    static constexpr bool reducible = true;
+
+    static void validate(const Light& light, std::size_t index) {
+        static constexpr const char* axis_name[3] = {"x", "y", "z"};
+        const auto finite = [&](float v, const std::string& field) {
+            if (!std::isfinite(v)) throw element_error(index, field + " is " + (std::isnan(v) ? "NaN" : "infinite"));
+        };
+        for (int k = 0; k < 3; ++k) finite(light.position[k], std::string("position.") + axis_name[k]);
+        if constexpr (oriented) {
+            for (int k = 0; k < 3; ++k) finite(light.direction[k], std::string("direction.") + axis_name[k]);
+            if (light.direction == glm::vec3(0.0f)) throw element_error(index, "direction is the zero vector");
+        }
+        for (std::size_t c = 0; c < channels; ++c) {
+            const std::string field = channels == 1   ? std::string("intensity")
+                                      : channels == 3 ? std::string("intensity.") + "rgb"[c]
+                                                      : "intensity[" + std::to_string(c) + "]";
+            finite(light.intensity[c], field);
+            if (light.intensity[c] < 0)
+                throw element_error(index, field + " = " + std::to_string(light.intensity[c]) + " is negative");
+        }
+    }
+
+    static Summary leaf(const Light& light) {
+        Summary s;
+        const glm::vec3 p(without_negative_zero(light.position.x), without_negative_zero(light.position.y),
+                          without_negative_zero(light.position.z));
+        s.position = {p, p};
+        if constexpr (oriented) {
+            const glm::dvec3 u = glm::normalize(glm::dvec3(light.direction));
+            const glm::vec3 d(without_negative_zero(float(u.x)), without_negative_zero(float(u.y)),
+                              without_negative_zero(float(u.z)));
+            s.direction = {d, d};
+        }
+        double sum = 0;
+        for (const float c : light.intensity) sum += double(c);
+        s.intensity = without_negative_zero(sum);
+        return s;
+    }
+    static Summary merge(const Summary& a, const Summary& b) {
+        Summary s;
+        s.position = box_union(a.position, b.position);
+        if constexpr (oriented) s.direction = box_union(a.direction, b.direction);
+        s.intensity = a.intensity + b.intensity;
+        return s;
+    }
+    static Scalar distance(const Summary& a, const Summary& b) {
+        double spread = Positions::distance(a.position, b.position);
+        if constexpr (oriented) spread += Directions::distance(a.direction, b.direction);
+        return (a.intensity + b.intensity) * spread;
+    }
+    static double key(const Summary& s, std::size_t axis) {
+        if constexpr (oriented)
+            if (axis >= 3) return Directions::key(s.direction, axis - 3);
+        return Positions::key(s.position, axis);
+    }
+    static NodeBound bound(const Summary& s) {
+        NodeBound b;
+        b.position = Positions::bound(s.position);
+        if constexpr (oriented) b.direction = Directions::bound(s.direction);
+        b.min_intensity = s.intensity;
+        return b;
+    }
+    static NodeBound join(const NodeBound& x, const NodeBound& y) {
+        NodeBound b;
+        b.position = Positions::join(x.position, y.position);
+        if constexpr (oriented) b.direction = Directions::join(x.direction, y.direction);
+        b.min_intensity = std::min(x.min_intensity, y.min_intensity);
+        return b;
+    }
+    /// Each term bounded below as d computes it, in the same order: the sums and the product
+    /// of non-negative values round monotonically.
+    static Scalar lower_bound(const Summary& q, const NodeBound& node) {
+        double spread = Positions::lower_bound(q.position, node.position);
+        if constexpr (oriented) spread += Directions::lower_bound(q.direction, node.direction);
+        return (q.intensity + node.min_intensity) * spread;
+    }
+};
+
+} // namespace agglo
