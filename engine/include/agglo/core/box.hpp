@@ -82,12 +82,8 @@ template <class T>
 void validate_box(const BasicBox<T>& box, std::size_t index) {
     static constexpr const char* axis_name[3] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
-        if (!std::isfinite(box.lower[k]))
-            throw element_error(index, std::string("lower.") + axis_name[k] + " is " +
-                                           (std::isnan(box.lower[k]) ? "NaN" : "infinite"));
-        if (!std::isfinite(box.upper[k]))
-            throw element_error(index, std::string("upper.") + axis_name[k] + " is " +
-                                           (std::isnan(box.upper[k]) ? "NaN" : "infinite"));
+        check_finite(box.lower[k], index, [&] { return std::string("lower.") + axis_name[k]; });
+        check_finite(box.upper[k], index, [&] { return std::string("upper.") + axis_name[k]; });
         if (box.lower[k] > box.upper[k])
             throw element_error(index, std::string("inverted box: lower.") + axis_name[k] + " = " +
                                            std::to_string(box.lower[k]) + " > upper." + axis_name[k] + " = " +

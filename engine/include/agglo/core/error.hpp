@@ -38,6 +38,15 @@ inline void check_element_count(std::size_t n) {
     return InputError("element " + std::to_string(index) + ": " + what);
 }
 
+/// Throws "element 17: FIELD is NaN" (or "is infinite") unless v is finite: the one non-finite
+/// check of every policy. field() names the field and runs only on failure, so good input
+/// builds no string.
+template <class T, class Field>
+void check_finite(T v, std::size_t index, Field&& field) {
+    if (!std::isfinite(v))
+        throw element_error(index, std::string(field()) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
+}
+
 /// "element 2: upper.y = 1e+160 is out of range for the area metric (|coordinate| must be at
 /// most 2^508 = 8.379879956214123e+152, so that every union's area is finite)": the one format
 /// of the coordinate-range checks of box and point policies. Numbers in their shortest exact

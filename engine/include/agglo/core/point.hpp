@@ -78,12 +78,8 @@ struct PointBox {
 /// Throws InputError naming `index` and the coordinate when `point` is not finite.
 template <PointType P>
 void validate_point(const P& point, std::size_t index) {
-    for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
-        const auto v = point[static_cast<decltype(0)>(k)];
-        if (!std::isfinite(v))
-            throw element_error(index,
-                                "coordinate " + std::to_string(k) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
-    }
+    for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k)
+        check_finite(point[static_cast<decltype(0)>(k)], index, [k] { return "coordinate " + std::to_string(k); });
 }
 
 /// As above, and refuses a coordinate beyond 2^max_exponent, naming the element, the coordinate

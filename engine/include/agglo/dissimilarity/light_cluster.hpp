@@ -86,21 +86,23 @@ struct LightCluster {
 
     static void validate(const Light& light, std::size_t index) {
         static constexpr const char* axis_name[3] = {"x", "y", "z"};
-        const auto finite = [&](float v, const std::string& field) {
-            if (!std::isfinite(v)) throw element_error(index, field + " is " + (std::isnan(v) ? "NaN" : "infinite"));
-        };
-        for (int k = 0; k < 3; ++k) finite(light.position[k], std::string("position.") + axis_name[k]);
+        for (int k = 0; k < 3; ++k)
+            check_finite(light.position[k], index, [&] { return std::string("position.") + axis_name[k]; });
         if constexpr (oriented) {
-            for (int k = 0; k < 3; ++k) finite(light.direction[k], std::string("direction.") + axis_name[k]);
+            for (int k = 0; k < 3; ++k)
+                check_finite(light.direction[k], index, [&] { return std::string("direction.") + axis_name[k]; });
             if (light.direction == glm::vec3(0.0f)) throw element_error(index, "direction is the zero vector");
         }
         for (std::size_t c = 0; c < channels; ++c) {
-            const std::string field = channels == 1   ? std::string("intensity")
-                                      : channels == 3 ? std::string("intensity.") + "rgb"[c]
-                                                      : "intensity[" + std::to_string(c) + "]";
-            finite(light.intensity[c], field);
+            // Named only when refused: validation runs for every light of every build.
+            const auto field = [c] {
+                return channels == 1   ? std::string("intensity")
+                       : channels == 3 ? std::string("intensity.") + "rgb"[c]
+                                       : "intensity[" + std::to_string(c) + "]";
+            };
+            check_finite(light.intensity[c], index, field);
             if (light.intensity[c] < 0)
-                throw element_error(index, field + " = " + std::to_string(light.intensity[c]) + " is negative");
+                throw element_error(index, field() + " = " + std::to_string(light.intensity[c]) + " is negative");
         }
     }
 
