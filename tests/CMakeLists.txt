@@ -10,6 +10,12 @@ add_compile_options($<$<CONFIG:Release>:-O2>)
 
 # One doctest binary for the library: every tests/*_test.cpp is part of it.
 file(GLOB AGGLO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# tests/sanitize.sh turns it off: the sanitizer run leaves the golden hashes out, so it need not
+# compile them (about a minute of its build).
+option(AGGLO_GOLDEN_TESTS "Build the golden-hash tests (golden_test.cpp)" ON)
+if(NOT AGGLO_GOLDEN_TESTS)
+  list(FILTER AGGLO_TEST_SOURCES EXCLUDE REGEX "/golden_test\\.cpp$")
+endif()
 if(NOT TARGET agglo_app)
   list(FILTER AGGLO_TEST_SOURCES EXCLUDE REGEX "/app_test\\.cpp$") # the app's helpers need the app
 endif()

@@ -52,14 +52,16 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
     const auto elements = test::make_set<D>(kind, n, seed);
     const ClusterTree reference = parallel_build<D>(elements, 1);
     REQUIRE(identical(reference, HeapBuilder::build<D>(elements)));
+    // A sanitizer run (quick_run) tries 5 schedules per thread count: the same ones, fewer.
+    const std::uint64_t schedules = test::quick_run() ? 5 : 20;
     int runs = 0, mismatches = 0;
     for (int threads : thread_counts)
-        for (std::uint64_t run = 1; run <= 20; ++run) {
+        for (std::uint64_t run = 1; run <= schedules; ++run) {
             ++runs;
             mismatches += !bitwise_equal(
                 parallel_build<D>(elements, threads, run * 7919 + std::uint64_t(threads), 1 + run % 9), reference);
         }
-    CHECK(runs == 120);
+    CHECK(runs == int(schedules) * 6);
     CHECK(mismatches == 0);
 }
 

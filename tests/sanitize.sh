@@ -19,7 +19,7 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 [[ $cxx == clang++* ]] || flags="-O1 -g1 -DNDEBUG"
 cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
-  -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON
+  -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON -DAGGLO_GOLDEN_TESTS=OFF
 # What the other CI steps cover is not built again here: the fuzz regression replays (the
 # libFuzzer targets run them under ASan and UBSan first thing, tests/fuzz/run.sh) and the
 # stability table tool (no test runs it).
@@ -30,5 +30,6 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 export AGGLO_TEST_QUICK=${AGGLO_TEST_QUICK:-1}
 # The golden hashes are left out too: they check the output's bits, which the README's test step
 # does; here they would re-run every builder on the 53k-triangle default scene (4 of the step's
-# 8 minutes of test time) for no memory or UB check the other cases lack.
+# 8 minutes of test time) for no memory or UB check the other cases lack; AGGLO_GOLDEN_TESTS=OFF
+# leaves their source out of the build as well.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]|fuzz\.regressions|^golden:"
