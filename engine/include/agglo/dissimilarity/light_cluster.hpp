@@ -54,8 +54,8 @@ struct NoDirection {};
 /// al. use the diagonal of a normalised scene, so c = 1 there). Summaries: position box,
 /// direction box and the intensity sum, so d is non-decreasing as computed (CONTRIBUTING.md,
 /// "Why the locally-ordered result is the greedy result") and every agglomerative builder gives
-/// the greedy tree; the k-d key is the box centre, and the direction box centre for oriented
-/// lights; the bound composes the box metrics' bounds with the smallest intensity below a node
+/// the greedy tree; the k-d key is the box centre, and a tenth of the direction box centre for
+/// oriented lights; the bound composes the box metrics' bounds with the smallest intensity below a node
 /// ("The k-d tree's lower bounds"). O(1) per evaluation; stateless, thread-safe.
 template <class Light>
 struct LightCluster {
@@ -134,11 +134,21 @@ struct LightCluster {
         if constexpr (oriented) spread += Directions::distance(a.direction, b.direction);
         return (a.intensity + b.intensity) * spread;
     }
-    static double key(const Summary& s, std::size_t axis) {
+    /// The paper's 6-D space (3-D for omni lights): position box centre, then direction box
+    /// centre; what the divisive middle split partitions.
+    static double split_key(const Summary& s, std::size_t axis) {
         if constexpr (oriented)
             if (axis >= 3) return Directions::key(s.direction, axis - 3);
         return Positions::key(s.position, axis);
     }
+    /// The k-d key: split_key with directions at a tenth of their length. The key only steers
+    /// the index's partition, never the tree; at full length the index splits on directions
+    /// first (they span 2 against a position span of at most 1 diagonal), and a room's few wall
+    /// normals then tie, leaving nodes whose positions span the scene.
+    static double key(const Summary& s, std::size_t axis) {
+        return axis >= 3 ? direction_key_weight * split_key(s, axis) : split_key(s, axis);
+    }
+    static constexpr double direction_key_weight = 0.1;
     static NodeBound bound(const Summary& s) {
         NodeBound b;
         b.position = Positions::bound(s.position);

@@ -25,9 +25,9 @@ inline void validate_divisive_input(std::span<const Box> boxes) {
     for (std::size_t i = 0; i < boxes.size(); ++i) validate_box(boxes[i], i);
 }
 
-/// State of one top-down build over N boxes. `order` is a permutation of the element indices;
-/// every node of the tree stands for a contiguous range of it, and splitting a node partitions
-/// its range in place.
+/// The node numbering of one top-down build over N elements. `order` is a permutation of the
+/// element indices; every node of the tree stands for a contiguous range of it, and splitting a
+/// node partitions its range in place.
 ///
 /// Node numbering, fixed by the ranges alone (so the same splits give the same arrays whatever
 /// ran them): the subtree over a range of n >= 2 elements owns the n - 1 internal ids
@@ -35,25 +35,13 @@ inline void validate_divisive_input(std::span<const Box> boxes) {
 /// subtree the next n_r - 1, and its own node the last one. The whole tree has base N, so the
 /// root is node 2N - 2, children always precede their parent, and a single element of a range
 /// is the leaf whose index is that element.
-struct TopDownState {
-    std::span<const Box> boxes;
-    std::vector<glm::vec3> centroids;
+struct TopDownNumbering {
     std::vector<std::uint32_t> order;
     ClusterTree tree;
 
-    TopDownState(std::span<const Box> input, std::size_t grain) : boxes(input) {
-        validate_divisive_input(input);
-        const std::size_t n = input.size();
-        centroids.resize(n);
-        order.resize(n);
-        tree.nodes.resize(2 * n - 1);
-        parallel::for_chunks(0, n, {grain, 0}, [&](std::size_t begin, std::size_t end) {
-            for (std::size_t i = begin; i < end; ++i) {
-                centroids[i] = 0.5f * (input[i].lower + input[i].upper);
-                order[i] = static_cast<std::uint32_t>(i); // leaf node i is element i: nothing to set
-            }
-        });
-    }
+    explicit TopDownNumbering(std::size_t n) : order(n), tree{std::vector<ClusterNode>(2 * n - 1)} {}
+
+    [[nodiscard]] std::size_t element_count() const { return order.size(); }
 
     /// Node id of the subtree over `count` elements starting at order[begin] with id base `base`.
     [[nodiscard]] NodeIndex subtree_root(std::size_t begin, std::size_t count, std::size_t base) const {
@@ -66,6 +54,22 @@ struct TopDownState {
         ClusterNode& node = tree.nodes[base + (end - begin) - 2];
         node.left = subtree_root(begin, left_count, base);
         node.right = subtree_root(middle, right_count, base + left_count - 1);
+    }
+};
+
+/// State of one top-down build over N boxes: the numbering and the boxes' centroids.
+struct TopDownState : TopDownNumbering {
+    std::span<const Box> boxes;
+    std::vector<glm::vec3> centroids;
+
+    TopDownState(std::span<const Box> input, std::size_t grain)
+            : TopDownNumbering((validate_divisive_input(input), input.size())), boxes(input), centroids(input.size()) {
+        parallel::for_chunks(0, input.size(), {grain, 0}, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i) {
+                centroids[i] = 0.5f * (input[i].lower + input[i].upper);
+                order[i] = static_cast<std::uint32_t>(i); // leaf node i is element i: nothing to set
+            }
+        });
     }
 
     /// Sets every internal node's height to the surface area of its box (the union of the boxes
@@ -86,8 +90,8 @@ struct TopDownState {
 /// Builds the subtree over order[begin, end) (id base `base`) sequentially with an explicit
 /// stack (a heuristic may produce chains as deep as N). `split(begin, end)` partitions the range
 /// in place and returns the middle, strictly inside it.
-template <class Split>
-void build_sequential(TopDownState& state, std::size_t begin, std::size_t end, std::size_t base, Split& split) {
+template <class State, class Split>
+void build_sequential(State& state, std::size_t begin, std::size_t end, std::size_t base, Split& split) {
     struct Range {
         std::size_t begin, end, base;
     };
@@ -112,8 +116,8 @@ void build_sequential(TopDownState& state, std::size_t begin, std::size_t end, s
 /// with the large one, so the recursion depth stays below log2(N / grain) even for chain-like
 /// trees. The result does not depend on the schedule: every range is split by the same function
 /// of its contents, and each node id is written by exactly one task.
-template <class Split>
-void build_parallel(TopDownState& state, std::size_t begin, std::size_t end, std::size_t base, std::size_t grain,
+template <class State, class Split>
+void build_parallel(State& state, std::size_t begin, std::size_t end, std::size_t base, std::size_t grain,
                     Split& split) {
     for (;;) {
         if (end - begin <= grain) return build_sequential(state, begin, end, base, split);
@@ -140,10 +144,11 @@ void build_parallel(TopDownState& state, std::size_t begin, std::size_t end, std
     }
 }
 
-/// Runs a whole top-down build: the driver over all elements, then the heights.
-template <class Split>
-ClusterTree build_top_down(TopDownState& state, std::size_t grain, Split& split) {
-    const std::size_t n = state.boxes.size();
+/// Runs a whole top-down build: the driver over all elements, then the heights (State is a
+/// TopDownNumbering with a set_heights()).
+template <class State, class Split>
+ClusterTree build_top_down(State& state, std::size_t grain, Split& split) {
+    const std::size_t n = state.element_count();
     if (n > 1) build_parallel(state, 0, n, n, grain == 0 ? 1 : grain, split);
     state.set_heights();
     return std::move(state.tree);
