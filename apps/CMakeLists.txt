@@ -8,6 +8,7 @@ add_library(agglo_app STATIC
   agglo/camera_argument.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
+  agglo/lightcuts_command.cpp
   agglo/progress.cpp
   agglo/render_command.cpp
   agglo/scene_bvh.cpp

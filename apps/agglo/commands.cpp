@@ -1,7 +1,12 @@
 #include "commands.hpp"
 
+// The PNG writer's implementation lives in this translation unit only.
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <system_error>
 
@@ -27,6 +32,15 @@ void write_file(const std::string& path, const std::string& text) {
     out << text;
     out.close();
     if (!out) throw InputError(path + ": write failed");
+}
+
+void write_png(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb) {
+    if (rgb.size() != std::size_t(width) * std::size_t(height) * 3)
+        throw InternalError("write_png: " + std::to_string(rgb.size()) + " bytes for a " + std::to_string(width) +
+                            " x " + std::to_string(height) + " image");
+    errno = 0;
+    if (stbi_write_png(path.c_str(), width, height, 3, rgb.data(), width * 3) == 0)
+        throw InputError(path + ": cannot write" + (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
 }
 
 } // namespace agglo::app

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,6 +30,9 @@ int run_render(const std::vector<std::string>& args);
 
 /// `agglo time [SCENE...] ...`: every builder on every thread count, timed, with its error.
 int run_time(const std::vector<std::string>& args);
+
+/// `agglo lightcuts SCENE ...`: a light set, a light tree over it and a Lightcuts render.
+int run_lightcuts(const std::vector<std::string>& args);
 
 /// `value` as 16 lower-case hex digits (tree and image hashes in reports).
 [[nodiscard]] inline std::string hex64(std::uint64_t value) {
@@ -92,6 +96,10 @@ inline constexpr int max_flann_checks = 1 << 30;
 
 /// Writes `text` to `path` (replacing it), or throws InputError naming the file and the reason.
 void write_file(const std::string& path, const std::string& text);
+
+/// Writes a width x height RGB image (3 bytes per pixel, rows top to bottom) as PNG, or throws
+/// InputError naming the file and the reason.
+void write_png(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb);
 
 /// The BVH builders as a usage text writes them: "naive|heap|local|parallel|ploc|binned-sah|median".
 [[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|", BuilderNames::boxes); }

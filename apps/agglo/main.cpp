@@ -22,6 +22,7 @@ constexpr const char* main_usage =
     "  build SCENE      build a BVH over a triangle scene (generated or a file) and report its quality\n"
     "  cluster FILE     cluster the points of a CSV file, write a SciPy linkage matrix\n"
     "  render SCENE     ray cast a scene through a BVH, write a PNG, report rays per second\n"
+    "  lightcuts SCENE  render with many lights through a light tree (Lightcuts), measure cut size and error\n"
     "  scenes fetch|list  download real scenes (Debian packages) into a cache, list them\n"
     "  time [SCENE...]  time every builder on 1, 2 and 4 threads, with its error against the greedy tree\n"
     "\n"
@@ -43,10 +44,11 @@ int dispatch(const std::vector<std::string>& words) {
     if (command == "build") return agglo::app::run_build(rest);
     if (command == "cluster") return agglo::app::run_cluster(rest);
     if (command == "render") return agglo::app::run_render(rest);
+    if (command == "lightcuts") return agglo::app::run_lightcuts(rest);
     if (command == "scenes") return agglo::app::run_scenes(rest);
     if (command == "time") return agglo::app::run_time(rest);
     throw agglo::InputError("unknown command '" + command +
-                            "' (expected build, cluster, render, scenes or time; see 'agglo --help')");
+                            "' (expected build, cluster, lightcuts, render, scenes or time; see 'agglo --help')");
 }
 
 } // namespace

@@ -20,16 +20,10 @@
 
 #include <nlohmann/json.hpp>
 
-// The PNG writer's implementation lives in this translation unit only.
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_image_write.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <optional>
 #include <string>
 
@@ -185,13 +179,7 @@ int run_render(const std::vector<std::string>& args) {
     arena.run([&] { report.image = render(bvh, settings); });
     report.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 
-    if (report.out) {
-        errno = 0;
-        if (stbi_write_png(report.out->c_str(), report.image.width, report.image.height, 3, report.image.rgb.data(),
-                           report.image.width * 3) == 0)
-            throw InputError(*report.out + ": cannot write" +
-                             (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
-    }
+    if (report.out) write_png(*report.out, report.image.width, report.image.height, report.image.rgb);
     if (arguments.flag("--json")) print_json(report);
     else print_summary(report);
     return 0;

@@ -237,6 +237,44 @@ agglo_cli_error(render_missing_scene "render --json" "missing argument SCENE")
 agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '${AGGLO_CLI_OUT}/no-such-dir/x.png'"
   "no-such-dir/x.png: cannot write: No such file or directory")
 
+# --- Lightcuts (light sets, light trees, the renderer against the reference) ---
+agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
+  STDOUT "^Usage: agglo lightcuts SCENE .--tree agglomerative.divisive3d.divisive6d.*--builder naive.heap.local.parallel.*--threshold.*--json")
+agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
+  JSON_FIELDS "scene,triangles,lights,light_kind,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
+  STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
+agglo_cli_test(lightcuts_summary ARGS "lightcuts random:500:2 --tree divisive6d --lights 300 --direct 300 --width 8 --height 6"
+  STDOUT "^scene random:500:2: 500 triangles. 300 oriented .area light and VPL. lights placed in .*\nlight tree divisive6d: built in .*\n8 x 6 x 1 spp, threshold 0.02: average cut [0-9.]+ nodes")
+agglo_cli_test(lightcuts_omni_mono ARGS "lightcuts random:500:2 --light-kind omni --mono --tree divisive3d --lights 200 --width 8 --height 6 --json"
+  STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
+add_test(NAME cli.lightcuts.same_tree
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4
+          "-DVARIANTS=--builder naive|--builder heap|--builder local|--builder parallel"
+          "-DOPTIONS=--lights 700 --direct 100 --width 8 --height 6 --reference-pixels 0 --threads 2"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
+# An omni set's compact summary (no direction box, 3-D key) gives the tree of the full one.
+add_test(NAME cli.lightcuts.omni_summaries
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4 "-DVARIANTS=--mono|--mono --full-summary"
+          "-DOPTIONS=--light-kind omni --lights 500 --width 8 --height 6 --reference-pixels 0"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
+add_test(NAME cli.lightcuts.png_size
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
+          -DPNG=${AGGLO_CLI_OUT}/lightcuts_19x11.png -DWIDTH=19 -DHEIGHT=11 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
+agglo_cli_error(lightcuts_bad_tree "lightcuts default --tree kd" "option --tree: unknown tree 'kd' .expected agglomerative, divisive3d or divisive6d.")
+agglo_cli_error(lightcuts_omni_6d "lightcuts random:100 --light-kind omni --tree divisive6d --lights 50"
+  "--tree divisive6d splits on directions too, and omni lights have none: use divisive3d")
+agglo_cli_error(lightcuts_builder_divisive "lightcuts default --tree divisive3d --builder heap"
+  "--builder picks the agglomerative builder. the divisive3d tree has none")
+agglo_cli_error(lightcuts_approximate_builder "lightcuts default --builder ploc" "option --builder: 'ploc' is not one of naive, heap, local or parallel")
+agglo_cli_error(lightcuts_naive_too_large "lightcuts default --builder naive --lights 6000" "naive builder .* refuses more than 5000 elements")
+agglo_cli_error(lightcuts_bad_threshold "lightcuts default --threshold 2" "option --threshold: '2' is not a number from 0 to 1")
+agglo_cli_error(lightcuts_direct_above_lights "lightcuts default --lights 100 --direct 200" "option --direct: 200 is more than the 100 lights")
+agglo_cli_error(lightcuts_direct_omni "lightcuts default --light-kind omni --direct 20" "--direct is the area light's share of a vpl set. omni sets have none")
+agglo_cli_test(lightcuts_open_scene ARGS "lightcuts random:200:3 --lights 600 --direct 64 --width 8 --height 6 --reference-pixels 0 --json"
+  STDERR "warning: instant radiosity placed [0-9]+ of 536 VPLs: most light paths leave the scene")
+agglo_cli_error(lightcuts_full_summary_vpl "lightcuts default --full-summary" "--full-summary compares the agglomerative tree of an omni set")
+agglo_cli_error(lightcuts_bad_kind "lightcuts default --light-kind laser" "option --light-kind: unknown kind 'laser' .expected vpl or omni.")
+
 # --- scene files (fixtures in tests/data/scenes: tetra.off 4 triangles, quad.bsp a Quake III
 # level with one quad polygon face, nan.off and truncated.bsp broken on purpose) ---
 set(AGGLO_CLI_SCENES ${CMAKE_CURRENT_SOURCE_DIR}/../data/scenes)

@@ -1,0 +1,425 @@
+// `agglo lightcuts`: a light set on a scene (an area light and instant-radiosity VPLs, or omni
+// lights), a light tree over it (agglomerative under the light metric, or divisive 3D/6D), a
+// Lightcuts render, and its error against the reference at sampled pixels.
+
+#include "arena.hpp"
+#include "camera_argument.hpp"
+#include "cli.hpp"
+#include "commands.hpp"
+#include "progress.hpp"
+#include "scene_bvh.hpp"
+
+#include <agglo/agglomerative/heap.hpp>
+#include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/dissimilarity/light_cluster.hpp>
+#include <agglo/divisive/middle_split.hpp>
+#include <agglo/render/camera.hpp>
+#include <agglo/render/light_sets.hpp>
+#include <agglo/render/light_tree.hpp>
+#include <agglo/render/lightcuts.hpp>
+#include <agglo/render/ray_bvh.hpp>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agglo::app {
+
+namespace {
+
+std::string lightcuts_usage() {
+    return "Usage: agglo lightcuts SCENE [--tree agglomerative|divisive3d|divisive6d]\n"
+           "                       [--builder naive|heap|local|parallel] [--lights N] [--direct K]\n"
+           "                       [--light-kind vpl|omni] [--mono] [--full-summary] [--c C] [--threshold T] "
+           "[--max-cut M]\n"
+           "                       [--min-distance D] [--width W] [--height H] [--spp N]\n"
+           "                       [--reference-pixels K] [--reference-out FILE.png] [--threads N] [--bvh B]\n"
+           "                       [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--seed S] [--out FILE.png]\n"
+           "                       [--progress] [--json]\n"
+           "\n"
+           "Renders SCENE with Lightcuts (Walter et al. 2005) from a light tree (Walter et al. 2008):\n"
+           "places a light set, builds the tree, cuts it per eye ray until every cut node's error bound\n"
+           "is below the threshold of the estimate, and measures the error against the sum of every light\n"
+           "at sampled pixels. Shadow rays go through a BVH of agglo's locally-ordered builder.\n"
+           "\n"
+           "SCENE: default, random:N[:SEED], grid:N, a mesh file, FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE\n"
+           "(see 'agglo build --help').\n"
+           "\n"
+           "Options:\n"
+           "  --tree T         agglomerative (the light metric, default), divisive3d (middle splits of\n"
+           "                   positions) or divisive6d (positions and directions; oriented lights only)\n"
+           "  --builder B      the agglomerative builder: naive (at most 5000 lights), heap, local\n"
+           "                   (default) or parallel; all give the same tree\n"
+           "  --lights N       lights in the set (default 20000; the paper renders about 200000)\n"
+           "  --direct K       vpl sets: how many of them sample the area light (default 1024, at most N);\n"
+           "                   the others are instant-radiosity VPLs\n"
+           "  --light-kind K   vpl (default): an area light where the point light of 'agglo render' is,\n"
+           "                   facing the scene centre, and the VPLs its light paths leave (oriented lights);\n"
+           "                   omni: omni lights uniform in the scene bounds\n"
+           "  --mono           one intensity channel (the mean of the three) instead of RGB\n"
+           "  --full-summary   omni sets: build the agglomerative tree with the oriented lights' summary\n"
+           "                   (direction box, 6-D key) to measure what leaving it out saves; same tree\n"
+           "  --c C            the light metric's scene constant, in scene diagonals (default 1): positions\n"
+           "                   are divided by C times the light set's diagonal before the tree is built\n"
+           "  --threshold T    the error ratio of the cut, 0 to 1 (default 0.02)\n"
+           "  --max-cut M      most nodes in one cut (default 1000)\n"
+           "  --min-distance D light distances clamp to at least D (default: 1% of the scene diagonal)\n"
+           "  --width W, --height H  image size (default 320 x 240)\n"
+           "  --spp N          eye rays per pixel, each with its own cut (default 1; the paper uses 16)\n"
+           "  --reference-pixels K  pixels where the reference sums every light (default 64; 0: none)\n"
+           "  --reference-out F     write the whole reference image as PNG (every pixel x every light)\n"
+           "  --threads N      worker threads of the oneTBB arena (default 1)\n"
+           "  --bvh B          the builder of the shadow rays' BVH (default local; see 'agglo render --help')\n"
+           "  --camera C       as for 'agglo render'\n"
+           "  --seed S         seed of the light set and of the representatives (default 1)\n"
+           "  --out FILE       write the Lightcuts image as PNG\n"
+           "  --progress       draw a progress bar on stderr (default: only when stderr is a terminal)\n"
+           "  --json           print one JSON object on one line instead of the summary\n"
+           "  -h, --help       print this help\n";
+}
+
+constexpr std::array<cli::OptionSpec, 23> lightcuts_options{{{"--tree", "T"},
+                                                             {"--full-summary", ""},
+                                                             {"--builder", "B"},
+                                                             {"--lights", "N"},
+                                                             {"--direct", "K"},
+                                                             {"--light-kind", "K"},
+                                                             {"--mono", ""},
+                                                             {"--c", "C"},
+                                                             {"--threshold", "T"},
+                                                             {"--max-cut", "M"},
+                                                             {"--min-distance", "D"},
+                                                             {"--width", "W"},
+                                                             {"--height", "H"},
+                                                             {"--spp", "N"},
+                                                             {"--reference-pixels", "K"},
+                                                             {"--reference-out", "FILE.png"},
+                                                             {"--threads", "N"},
+                                                             {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
+                                                             {"--seed", "S"},
+                                                             {"--out", "FILE.png"},
+                                                             {"--progress", ""},
+                                                             {"--json", ""},
+                                                             {"--bvh", "B"}}};
+constexpr std::array<std::string_view, 1> lightcuts_positionals{"SCENE"};
+
+enum class TreeKind { agglomerative, divisive3d, divisive6d };
+
+TreeKind parse_tree(std::string_view name) {
+    if (name == "agglomerative") return TreeKind::agglomerative;
+    if (name == "divisive3d") return TreeKind::divisive3d;
+    if (name == "divisive6d") return TreeKind::divisive6d;
+    throw InputError("option --tree: unknown tree '" + std::string(name) +
+                     "' (expected agglomerative, divisive3d or divisive6d)");
+}
+
+const char* name_of(TreeKind tree) {
+    switch (tree) {
+    case TreeKind::agglomerative: return "agglomerative";
+    case TreeKind::divisive3d: return "divisive3d";
+    case TreeKind::divisive6d: return "divisive6d";
+    }
+    return "?";
+}
+
+/// What the command was asked for.
+struct Request {
+    std::string scene;
+    TreeKind tree = TreeKind::agglomerative;
+    BuilderKind builder = BuilderKind::local;
+    std::size_t lights = 20000, direct = 1024;
+    bool omni = false, mono = false;
+    bool full_summary = false; ///< omni sets: build the tree with the oriented lights' summary
+    double c = 1;
+    std::uint64_t seed = 1;
+    std::size_t reference_pixels = 64;
+    std::optional<std::string> out, reference_out;
+    int threads = 1;
+};
+
+/// What the report shows.
+struct Report {
+    std::size_t triangles = 0, lights = 0;
+    double bvh_seconds = 0, lights_seconds = 0, tree_build_seconds = 0, light_tree_seconds = 0;
+    double render_seconds = 0, reference_seconds = 0;
+    std::uint64_t tree_hash = 0;
+    std::size_t bytes_per_cluster = 0, bytes_per_summary = 0;
+    LightcutsResult image;
+    std::vector<double> errors;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The lights with positions in units of c scene diagonals, from the light set's lower corner:
+/// what the light metric and the divisive keys see.
+template <class Light>
+std::vector<Light> in_scene_units(std::vector<Light> lights, double c) {
+    Box bounds = empty_box();
+    for (const Light& light : lights) bounds = box_union(bounds, Box{light.position, light.position});
+    const double diagonal = glm::length(glm::dvec3(bounds.upper) - glm::dvec3(bounds.lower));
+    const double scale = diagonal > 0 ? 1.0 / (c * diagonal) : 1.0;
+    for (Light& light : lights)
+        light.position = glm::vec3((glm::dvec3(light.position) - glm::dvec3(bounds.lower)) * scale);
+    return lights;
+}
+
+template <class Light>
+ClusterTree build_light_tree(const Request& request, std::span<const Light> scaled) {
+    if constexpr (!LightTree<Light>::oriented) {
+        if (request.full_summary) {
+            // The summary of oriented lights, every direction the same: the same tree (the
+            // cone term is 0), at the cost of the direction box and the 6-D key.
+            std::vector<OrientedLight<Light::channels>> oriented(scaled.size());
+            for (std::size_t i = 0; i < scaled.size(); ++i) {
+                oriented[i].position = scaled[i].position;
+                oriented[i].intensity = scaled[i].intensity;
+            }
+            Request compact = request;
+            compact.full_summary = false;
+            return build_light_tree<OrientedLight<Light::channels>>(compact, oriented);
+        }
+    }
+    using Metric = LightCluster<Light>;
+    if (request.tree != TreeKind::agglomerative) {
+        MiddleSplitBuilder::Config config;
+        config.key_axes = request.tree == TreeKind::divisive3d ? 3 : 0;
+        return MiddleSplitBuilder::build<Metric>(scaled, {}, config);
+    }
+    switch (request.builder) {
+    case BuilderKind::naive: return NaiveBuilder::build<Metric>(scaled);
+    case BuilderKind::heap: return HeapBuilder::build<Metric>(scaled);
+    case BuilderKind::parallel: return ParallelLocallyOrderedBuilder::build<Metric>(scaled);
+    default: return LocallyOrderedBuilder::build<Metric>(scaled);
+    }
+}
+
+template <class Light>
+void build_and_render(const Request& request, const std::vector<Light>& lights, const RayBvh& bvh,
+                      const LightcutsSettings& settings, ThreadArena& arena, Report& report) {
+    if (request.tree == TreeKind::divisive6d && !LightTree<Light>::oriented)
+        throw InputError("--tree divisive6d splits on directions too, and omni lights have none: use divisive3d");
+    report.lights = lights.size();
+    const std::vector<Light> scaled = in_scene_units(lights, request.c);
+    auto start = std::chrono::steady_clock::now();
+    const ClusterTree tree = arena.run([&] { return build_light_tree<Light>(request, scaled); });
+    report.tree_build_seconds = seconds_since(start);
+    if (const Validation check = validate(tree, lights.size(), request.tree == TreeKind::agglomerative); !check)
+        throw InternalError("the light tree is invalid: " + check.problem);
+    report.tree_hash = agglo::tree_hash(tree);
+    start = std::chrono::steady_clock::now();
+    const LightTree<Light> light_tree = make_light_tree(tree, std::span<const Light>(lights), request.seed);
+    report.light_tree_seconds = seconds_since(start);
+    report.bytes_per_cluster = sizeof(typename LightTree<Light>::Node);
+    report.bytes_per_summary = request.full_summary
+                                   ? sizeof(typename LightCluster<OrientedLight<Light::channels>>::Summary)
+                                   : sizeof(typename LightCluster<Light>::Summary);
+
+    start = std::chrono::steady_clock::now();
+    report.image = arena.run([&] { return render_lightcuts(bvh, light_tree, settings); });
+    report.render_seconds = seconds_since(start);
+
+    start = std::chrono::steady_clock::now();
+    LightcutsSettings quiet = settings;
+    quiet.progress = nullptr;
+    if (request.reference_pixels > 0) {
+        const auto pixels = sample_pixels(settings.width, settings.height, request.reference_pixels, request.seed);
+        const auto reference =
+            arena.run([&] { return reference_radiance(bvh, std::span<const Light>(lights), quiet, pixels); });
+        std::vector<glm::vec3> estimate;
+        for (const auto p : pixels) estimate.push_back(report.image.radiance[p]);
+        report.errors = relative_errors(estimate, reference);
+        std::sort(report.errors.begin(), report.errors.end());
+    }
+    report.reference_seconds = seconds_since(start);
+    if (request.reference_out) {
+        std::vector<std::uint32_t> all(std::size_t(settings.width) * std::size_t(settings.height));
+        std::iota(all.begin(), all.end(), 0u);
+        const auto reference =
+            arena.run([&] { return reference_radiance(bvh, std::span<const Light>(lights), quiet, all); });
+        // The Lightcuts image's exposure and coverage, so that the two compare pixel by pixel.
+        const auto rgb = encode_radiance(reference, report.image.coverage, report.image.exposure);
+        write_png(*request.reference_out, settings.width, settings.height, rgb);
+    }
+}
+
+double mean_of(const std::vector<double>& v) {
+    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+double percentile_99(const std::vector<double>& sorted) {
+    return sorted.empty() ? 0.0 : sorted[(sorted.size() - 1) * 99 / 100];
+}
+
+void print_json(const Request& request, const LightcutsSettings& settings, const Report& r) {
+    nlohmann::ordered_json json;
+    json["scene"] = request.scene;
+    json["triangles"] = r.triangles;
+    json["lights"] = r.lights;
+    json["light_kind"] = request.omni ? "omni" : "vpl";
+    json["channels"] = request.mono ? 1 : 3;
+    json["summary"] = request.full_summary || !request.omni ? "oriented" : "omni";
+    json["tree"] = name_of(request.tree);
+    json["builder"] = request.tree == TreeKind::agglomerative
+                          ? nlohmann::ordered_json(std::string(agglo::name_of(request.builder)))
+                          : nlohmann::ordered_json(nullptr);
+    json["c"] = request.c;
+    json["threads"] = request.threads;
+    json["width"] = settings.width;
+    json["height"] = settings.height;
+    json["spp"] = settings.samples_per_pixel;
+    json["threshold"] = settings.error_ratio;
+    json["max_cut"] = settings.max_cut;
+    json["min_distance"] = settings.min_distance;
+    json["bvh_seconds"] = r.bvh_seconds;
+    json["lights_seconds"] = r.lights_seconds;
+    json["tree_build_seconds"] = r.tree_build_seconds;
+    json["light_tree_seconds"] = r.light_tree_seconds;
+    json["bytes_per_cluster"] = r.bytes_per_cluster;
+    json["bytes_per_summary"] = r.bytes_per_summary;
+    json["tree_hash"] = hex64(r.tree_hash);
+    json["avg_cut_size"] = r.image.average_cut_size();
+    json["cuts_at_max"] = r.image.cuts_at_maximum;
+    json["shadow_rays"] = r.image.shadow.rays;
+    json["render_seconds"] = r.render_seconds;
+    json["reference_pixels"] = r.errors.size();
+    json["relative_error_mean"] = mean_of(r.errors);
+    json["relative_error_p99"] = percentile_99(r.errors);
+    json["reference_seconds"] = r.reference_seconds;
+    json["out"] = request.out ? nlohmann::ordered_json(*request.out) : nlohmann::ordered_json(nullptr);
+    std::printf("%s\n", json.dump().c_str());
+}
+
+void print_summary(const Request& request, const LightcutsSettings& settings, const Report& r) {
+    std::printf("scene %s: %zu triangles; %zu %s%s lights placed in %.3f s\n", request.scene.c_str(), r.triangles,
+                r.lights, request.omni ? "omni" : "oriented (area light and VPL)", request.mono ? " mono" : "",
+                r.lights_seconds);
+    std::printf("light tree %s%s%s: built in %.3f s (annotated in %.3f s), %zu bytes per cluster, hash %s\n",
+                name_of(request.tree), request.tree == TreeKind::agglomerative ? ", builder " : "",
+                request.tree == TreeKind::agglomerative ? std::string(agglo::name_of(request.builder)).c_str() : "",
+                r.tree_build_seconds, r.light_tree_seconds, r.bytes_per_cluster, hex64(r.tree_hash).c_str());
+    std::printf("%d x %d x %d spp, threshold %g: average cut %.1f nodes, %llu shadow rays, %.3f s\n", settings.width,
+                settings.height, settings.samples_per_pixel, double(settings.error_ratio), r.image.average_cut_size(),
+                static_cast<unsigned long long>(r.image.shadow.rays), r.render_seconds);
+    if (!r.errors.empty())
+        std::printf("relative error against every light at %zu pixels: mean %.4f, 99th percentile %.4f\n",
+                    r.errors.size(), mean_of(r.errors), percentile_99(r.errors));
+    if (request.out) std::printf("wrote %s\n", request.out->c_str());
+    if (request.reference_out) std::printf("wrote %s\n", request.reference_out->c_str());
+}
+
+} // namespace
+
+int run_lightcuts(const std::vector<std::string>& args) {
+    const cli::Arguments arguments = cli::parse("agglo lightcuts", args, lightcuts_options, lightcuts_positionals);
+    if (arguments.help) {
+        std::fputs(lightcuts_usage().c_str(), stdout);
+        return 0;
+    }
+    Request request;
+    request.scene = arguments.positionals[0];
+    request.tree = parse_tree(arguments.value("--tree").value_or("agglomerative"));
+    if (const auto builder = arguments.value("--builder")) {
+        if (request.tree != TreeKind::agglomerative)
+            throw InputError("--builder picks the agglomerative builder; the " + std::string(name_of(request.tree)) +
+                             " tree has none");
+        if (*builder != "naive" && *builder != "heap" && *builder != "local" && *builder != "parallel")
+            throw InputError("option --builder: '" + *builder + "' is not one of naive, heap, local or parallel");
+        request.builder = parse_builder(*builder);
+    }
+    request.lights = std::size_t(cli::positive_int("--lights", arguments.value("--lights").value_or("20000"), 1 << 26));
+    const std::string kind = arguments.value("--light-kind").value_or("vpl");
+    if (kind != "vpl" && kind != "omni")
+        throw InputError("option --light-kind: unknown kind '" + kind + "' (expected vpl or omni)");
+    request.omni = kind == "omni";
+    if (const auto direct = arguments.value("--direct")) {
+        if (request.omni) throw InputError("--direct is the area light's share of a vpl set; omni sets have none");
+        request.direct = std::size_t(cli::positive_int("--direct", *direct, 1 << 26));
+        if (request.direct > request.lights)
+            throw InputError("option --direct: " + *direct + " is more than the " + std::to_string(request.lights) +
+                             " lights");
+    }
+    request.direct = std::min(request.direct, request.lights);
+    request.mono = arguments.flag("--mono");
+    request.full_summary = arguments.flag("--full-summary");
+    if (request.full_summary && (!request.omni || request.tree != TreeKind::agglomerative))
+        throw InputError("--full-summary compares the agglomerative tree of an omni set with the oriented summary: "
+                         "give it with --light-kind omni and --tree agglomerative");
+    request.c = cli::number_in("--c", arguments.value("--c").value_or("1"), 1e-6, 1e6);
+    request.seed = std::uint64_t(cli::positive_int("--seed", arguments.value("--seed").value_or("1"), 1 << 30));
+    request.reference_pixels =
+        arguments.value("--reference-pixels") == "0"
+            ? 0
+            : std::size_t(cli::positive_int("--reference-pixels", arguments.value("--reference-pixels").value_or("64"),
+                                            1 << 28));
+    request.out = arguments.value("--out");
+    request.reference_out = arguments.value("--reference-out");
+    request.threads = cli::thread_count(arguments);
+    if (request.tree == TreeKind::agglomerative) check_builder_size(request.builder, request.lights);
+
+    LightcutsSettings settings;
+    settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
+    settings.height = cli::positive_int("--height", arguments.value("--height").value_or("240"), 16384);
+    settings.samples_per_pixel = cli::positive_int("--spp", arguments.value("--spp").value_or("1"), 4096);
+    settings.error_ratio = float(cli::number_in("--threshold", arguments.value("--threshold").value_or("0.02"), 0, 1));
+    settings.max_cut =
+        std::size_t(cli::positive_int("--max-cut", arguments.value("--max-cut").value_or("1000"), 1 << 28));
+    std::optional<Camera> camera;
+    if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
+
+    ThreadArena arena(request.threads);
+    Report report;
+    const SceneBvh built = build_scene_bvh(request.scene, parse_bvh_builder(arguments.value("--bvh").value_or("local")),
+                                           BoxMetric::area, arena);
+    report.triangles = built.boxes.size();
+    report.bvh_seconds = built.build_seconds;
+    const RayBvh bvh(built.tree, built.scene.triangles);
+    const View view = default_view(bvh, built.scene.viewpoint);
+    settings.camera = camera ? *camera : view.camera;
+    if (camera && built.scene.viewpoint) settings.camera.up = built.scene.viewpoint->up;
+    const float diagonal = glm::length(bvh.bounds().upper - bvh.bounds().lower);
+    settings.min_distance = float(cli::number_in(
+        "--min-distance", arguments.value("--min-distance").value_or(std::to_string(0.01 * diagonal)), 0, 1e30));
+    if (arguments.flag("--progress") || stderr_is_terminal())
+        settings.progress = [](std::size_t done, std::size_t total) { draw_progress("lightcuts", done, total); };
+
+    const auto start = std::chrono::steady_clock::now();
+    if (request.omni) {
+        const auto lights =
+            random_omni_lights(bvh.bounds(), request.lights, 1.0f / float(request.lights), request.seed);
+        report.lights_seconds = seconds_since(start);
+        if (request.mono) build_and_render(request, monochrome<OmniLight>(lights), bvh, settings, arena, report);
+        else build_and_render(request, lights, bvh, settings, arena, report);
+    } else {
+        const AreaLight light = area_light_facing(bvh.bounds(), view.light);
+        std::vector<OrientedLight<3>> lights = area_light_samples(light, request.direct, request.seed);
+        const auto vpls = instant_radiosity(bvh, light, request.lights - request.direct, request.seed);
+        if (vpls.size() < request.lights - request.direct)
+            std::fprintf(stderr,
+                         "agglo: warning: instant radiosity placed %zu of %zu VPLs: most light paths leave the "
+                         "scene (%zu lights in all)\n",
+                         vpls.size(), request.lights - request.direct, request.direct + vpls.size());
+        lights.insert(lights.end(), vpls.begin(), vpls.end());
+        report.lights_seconds = seconds_since(start);
+        if (request.mono) build_and_render(request, monochrome<OrientedLight>(lights), bvh, settings, arena, report);
+        else build_and_render(request, lights, bvh, settings, arena, report);
+    }
+    if (request.out) write_png(*request.out, report.image.width, report.image.height, report.image.rgb);
+    if (arguments.flag("--json")) print_json(request, settings, report);
+    else print_summary(request, settings, report);
+    return 0;
+}
+
+} // namespace agglo::app

@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Lightcuts studies through `agglo lightcuts --json`: tree types side by side, a sweep of the
+error threshold and of the light count, written as CSV and drawn with matplotlib.
+
+Every run is one `agglo lightcuts SCENE --tree T --json` process with the common options given
+after `--`; its JSON object becomes one CSV row (the tree, the threshold, the light count and
+every figure the app reports). The runs of one study are interleaved (tree after tree for each
+setting) so that a noisy machine hurts every tree alike.
+
+  trees     SCENE...: each tree type once per scene (the scene table)
+  threshold SCENE: each tree type at each of --thresholds (error against render time)
+  lights    SCENE: each tree type at each of --counts lights (the paper's light-count study)
+  plot      CSV: error against render time (threshold study) or cut size, build and render
+            time against the light count (lights study), one curve per tree type, as PNG
+
+Usage: perf/lightcuts_study.py threshold SCENE --agglo build/apps/agglo --csv out.csv -- --lights 20000
+       perf/lightcuts_study.py plot out.csv --out perf/images/lightcuts_threshold.png
+Needs matplotlib for `plot` (Debian: python3-matplotlib).
+"""
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+
+TREES = ["agglomerative", "divisive3d", "divisive6d"]
+
+
+def run(agglo, scene, tree, extra):
+    command = [agglo, "lightcuts", scene, "--tree", tree, "--json"] + extra
+    print("+ " + " ".join(command), file=sys.stderr, flush=True)
+    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def write_csv(path, rows):
+    fields = list(rows[0].keys())
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    print("wrote %s (%d rows)" % (path, len(rows)), file=sys.stderr)
+
+
+def study(args, extra):
+    rows = []
+    if args.study == "trees":
+        for scene in args.scenes:
+            for tree in TREES:
+                rows.append(run(args.agglo, scene, tree, extra))
+    elif args.study == "threshold":
+        for threshold in args.thresholds.split(","):
+            for tree in TREES:
+                rows.append(run(args.agglo, args.scenes[0], tree, extra + ["--threshold", threshold]))
+    else:
+        for count in args.counts.split(","):
+            for tree in TREES:
+                rows.append(run(args.agglo, args.scenes[0], tree, extra + ["--lights", count]))
+    write_csv(args.csv, rows)
+
+
+def plot(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with open(args.scenes[0]) as f:
+        rows = list(csv.DictReader(f))
+    by_tree = {}
+    for row in rows:
+        by_tree.setdefault(row["tree"], []).append(row)
+    varying = "lights" if len({r["lights"] for r in rows}) > 1 else "threshold"
+    if varying == "threshold":
+        fig, ax = plt.subplots(figsize=(6, 4.2))
+        for tree, points in by_tree.items():
+            points.sort(key=lambda r: float(r["render_seconds"]))
+            ax.plot([float(r["render_seconds"]) for r in points], [100 * float(r["relative_error_mean"]) for r in points],
+                    marker="o", label=tree)
+            for r in points:
+                ax.annotate(r["threshold"][:5], (float(r["render_seconds"]), 100 * float(r["relative_error_mean"])),
+                            fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.set_xlabel("render time (s)")
+        ax.set_ylabel("mean relative error against every light (%)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title("%s, %s lights: error threshold sweep" % (rows[0]["scene"].split("/")[-1], rows[0]["lights"]))
+    else:
+        fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+        for tree, points in by_tree.items():
+            points.sort(key=lambda r: int(r["lights"]))
+            n = [int(r["lights"]) for r in points]
+            axes[0].plot(n, [float(r["avg_cut_size"]) for r in points], marker="o", label=tree)
+            axes[1].plot(n, [float(r["tree_build_seconds"]) for r in points], marker="o", label=tree)
+            axes[2].plot(n, [float(r["render_seconds"]) for r in points], marker="o", label=tree)
+        for ax, label in zip(axes, ["average cut size", "tree build time (s)", "render time (s)"]):
+            ax.set_xlabel("lights")
+            ax.set_ylabel(label)
+            ax.set_xscale("log")
+        axes[1].set_yscale("log")
+        fig.suptitle("%s: light count study" % rows[0]["scene"].split("/")[-1])
+    for ax in fig.axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=110)
+    print("wrote " + args.out, file=sys.stderr)
+
+
+def main():
+    argv = sys.argv[1:]
+    extra = []
+    if "--" in argv:
+        extra = argv[argv.index("--") + 1:]
+        argv = argv[:argv.index("--")]
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("study", choices=["trees", "threshold", "lights", "plot"])
+    parser.add_argument("scenes", nargs="+", help="scene specs (a CSV file for plot)")
+    parser.add_argument("--agglo", default="build/apps/agglo")
+    parser.add_argument("--csv", default="lightcuts.csv")
+    parser.add_argument("--thresholds", default="0.005,0.01,0.02,0.04,0.08")
+    parser.add_argument("--counts", default="10000,25000,50000,100000,200000")
+    parser.add_argument("--out", default="lightcuts.png")
+    args = parser.parse_args(argv)
+    if args.study == "plot":
+        plot(args)
+    else:
+        study(args, extra)
+
+
+if __name__ == "__main__":
+    main()
