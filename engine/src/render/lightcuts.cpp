@@ -124,8 +124,11 @@ glm::vec3 light_with_cut(const RayBvh& bvh, const LightTree<Light>& tree, const 
         float response;     ///< the representative's unit response (visibility included)
         glm::vec3 estimate; ///< radiance of the node: response x intensity x albedo
     };
-    const auto by_bound = [](const CutNode& a, const CutNode& b) {
-        return a.bound < b.bound || (a.bound == b.bound && a.node > b.node);
+    // Ties go to the smaller representative: the nodes of a cut are disjoint clusters, so their
+    // representatives differ, and the order does not depend on the builder's numbering.
+    const auto by_bound = [&tree](const CutNode& a, const CutNode& b) {
+        return a.bound < b.bound ||
+               (a.bound == b.bound && tree.nodes[a.node].representative > tree.nodes[b.node].representative);
     };
     const glm::vec3 albedo = at.surface.albedo;
     const auto response_of = [&](std::uint32_t light) {
