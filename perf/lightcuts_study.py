@@ -79,8 +79,9 @@ def plot(args):
             ax.plot([float(r["render_seconds"]) for r in points], [100 * float(r["relative_error_mean"]) for r in points],
                     marker="o", label=tree)
             for r in points:
-                ax.annotate(r["threshold"][:5], (float(r["render_seconds"]), 100 * float(r["relative_error_mean"])),
-                            fontsize=7, xytext=(3, 3), textcoords="offset points")
+                at = (float(r["render_seconds"]), 100 * float(r["relative_error_mean"]))
+                ax.annotate("%g" % round(float(r["threshold"]), 4), at, fontsize=7, xytext=(3, 3),
+                            textcoords="offset points")
         ax.set_xlabel("render time (s)")
         ax.set_ylabel("mean relative error against every light (%)")
         ax.set_xscale("log")
