@@ -28,9 +28,8 @@ glm::vec3 light_normal(const AreaLight& light) {
 glm::vec3 cosine_direction(const glm::vec3& normal, SplitMix64& rng) {
     const float u1 = rng.uniform_float(), u2 = rng.uniform_float();
     const float r = std::sqrt(u1), phi = 2.0f * pi * u2;
-    const glm::vec3 helper = std::abs(normal.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-    const glm::vec3 t = glm::normalize(glm::cross(normal, helper)), b = glm::cross(normal, t);
-    return r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0f, 1.0f - u1)) * normal;
+    const detail::Frame frame(normal);
+    return r * std::cos(phi) * frame.x + r * std::sin(phi) * frame.y + std::sqrt(std::max(0.0f, 1.0f - u1)) * normal;
 }
 
 } // namespace

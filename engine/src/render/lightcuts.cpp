@@ -30,17 +30,15 @@ glm::vec3 colour_of(const std::array<float, Channels>& intensity) {
     else return {intensity[0], intensity[1], intensity[2]};
 }
 
-/// The most the cosine between `axis` (unit) and p - origin can be for p in `box`: the box
-/// rotated into a frame whose z is the axis (its centre and half extents projected on the
+/// The most the cosine between frame.z (unit) and p - origin can be for p in `box`: the box
+/// rotated into the frame (its centre and half extents projected on the
 /// frame's axes bound it), then z_max / |(x_min, y_min, z_max)| with x_min, y_min the smallest
 /// distances to the axis in x and y (Walter et al. 2005, Sec. 4.1). Negative boxes (z_max <= 0)
 /// give 0.
-float cosine_bound(const glm::vec3& axis, const glm::vec3& origin, const Box& box, bool reversed) {
+float cosine_bound(const detail::Frame& frame, const glm::vec3& origin, const Box& box, bool reversed) {
     glm::vec3 centre = 0.5f * (box.lower + box.upper) - origin;
     if (reversed) centre = -centre; // the vectors origin - p
     const glm::vec3 half = 0.5f * (box.upper - box.lower);
-    const glm::vec3 helper = std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-    const glm::vec3 u = glm::normalize(glm::cross(axis, helper)), v = glm::cross(axis, u);
     // A relative 2^-20 on the projected extents covers the rounding of the frame and projections.
     const auto range = [&](const glm::vec3& direction, float& lo, float& hi) {
         const float c = glm::dot(centre, direction);
@@ -49,10 +47,10 @@ float cosine_bound(const glm::vec3& axis, const glm::vec3& origin, const Box& bo
         hi = c + r;
     };
     float z_lo, z_hi, x_lo, x_hi, y_lo, y_hi;
-    range(axis, z_lo, z_hi);
+    range(frame.z, z_lo, z_hi);
     if (!(z_hi > 0)) return 0.0f;
-    range(u, x_lo, x_hi);
-    range(v, y_lo, y_hi);
+    range(frame.x, x_lo, x_hi);
+    range(frame.y, y_lo, y_hi);
     const float x = x_lo > 0 ? x_lo : (x_hi < 0 ? -x_hi : 0.0f);
     const float y = y_lo > 0 ? y_lo : (y_hi < 0 ? -y_hi : 0.0f);
     if (x == 0 && y == 0) return 1.0f;
@@ -64,6 +62,7 @@ struct ShadingPoint {
     detail::SurfacePoint surface;
     glm::vec3 shadow_origin{0.0f};
     float min_distance_squared = 0;
+    detail::Frame normal_frame; ///< every cut node's cosine bound rotates into it
 };
 
 /// Cosine and geometric terms (and the emission cosine of an oriented light, `direction` unit)
@@ -99,12 +98,12 @@ float error_bound(const typename LightTree<Light>::Node& node, const ShadingPoin
     const float closest_squared = glm::dot(gap, gap) * (1.0f - 0x1p-20f);
     const float distance_squared = std::max(closest_squared, at.min_distance_squared);
     if (!(distance_squared > 0)) return std::numeric_limits<float>::infinity();
-    float bound = inv_pi * cosine_bound(at.surface.normal, x, box, false) / distance_squared;
+    float bound = inv_pi * cosine_bound(at.normal_frame, x, box, false) / distance_squared;
     if constexpr (LightTree<Light>::oriented) {
         if (bound > 0 && node.cone.half_angle < float(std::numbers::pi)) {
             // The angle between the cone axis and x - p is at least psi; the emission angle at
             // least psi - half_angle.
-            const float cos_psi = cosine_bound(node.cone.axis, x, box, true);
+            const float cos_psi = cosine_bound(detail::Frame(node.cone.axis), x, box, true);
             const float psi = std::acos(std::clamp(cos_psi, 0.0f, 1.0f)) - 0x1p-16f;
             if (psi > node.cone.half_angle) bound *= std::max(0.0f, std::cos(psi - node.cone.half_angle));
         }
@@ -191,7 +190,8 @@ void check_settings(const LightcutsSettings& settings) {
 }
 
 ShadingPoint shading_point(const detail::SurfacePoint& surface, float offset, const LightcutsSettings& settings) {
-    return {surface, surface.point + offset * surface.normal, settings.min_distance * settings.min_distance};
+    return {surface, surface.point + offset * surface.normal, settings.min_distance * settings.min_distance,
+            detail::Frame(surface.normal)};
 }
 
 } // namespace

@@ -67,6 +67,18 @@ struct ViewFrame {
     }
 };
 
+/// An orthonormal frame whose z is the unit `axis`: x = normalize(axis x helper), y = z x x,
+/// the helper the coordinate axis least parallel to it (x unless |axis.x| >= 0.9, then y).
+struct Frame {
+    glm::vec3 x, y, z;
+
+    explicit Frame(const glm::vec3& axis) : z(axis) {
+        const glm::vec3 helper = std::abs(axis.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+        x = glm::normalize(glm::cross(axis, helper));
+        y = glm::cross(axis, x);
+    }
+};
+
 /// Where an eye ray met a surface: the point, the unit normal turned towards the viewer
 /// (surfaces are two-sided) and the diffuse albedo.
 struct SurfacePoint {
