@@ -5,7 +5,9 @@
 find_package(nlohmann_json 3 REQUIRED)
 add_library(agglo_app STATIC
   agglo/cli.cpp
+  agglo/argument_file.cpp
   agglo/camera_argument.cpp
+  agglo/light_argument.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
   agglo/lightcuts_command.cpp

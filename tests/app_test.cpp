@@ -2,12 +2,14 @@
 
 #include "agglo/camera_argument.hpp"
 #include "agglo/cli.hpp"
+#include "agglo/light_argument.hpp"
 #include "agglo/timing.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
 
 #include <doctest/doctest.h>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -26,7 +28,7 @@ TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
     CHECK(camera.vertical_fov_degrees == 45.0f);
     CHECK_THROWS_WITH_AS((void)agglo::app::parse_camera("1,2,3,0,0,0"),
                          "camera '1,2,3,0,0,0': expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found 6", agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::app::parse_camera("1,2,3,0,0,0,60,1"), doctest::Contains("found more"),
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_camera("1,2,3,0,0,0,60,1"), doctest::Contains("found 8"),
                          agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::app::parse_camera("1,2,x,0,0,0,60"),
                          "camera '1,2,x,0,0,0,60': 'x' is not a finite number", agglo::InputError);
@@ -52,6 +54,52 @@ TEST_CASE("app: --camera @FILE reads the first line that is not blank or a comme
     std::filesystem::remove(path);
     CHECK_THROWS_WITH_AS((void)agglo::app::camera_argument(at_path), doctest::Contains("cannot open"),
                          agglo::InputError);
+}
+
+TEST_CASE("app: --area-light takes squares, several in one value or a file, and names what is wrong") {
+    const glm::vec3 default_power(7.0f);
+    const agglo::AreaLight light = agglo::app::parse_area_light("1,2,3,0,0,-2,0.5", default_power);
+    CHECK(light.power == default_power);
+    CHECK(glm::distance(light.corner + 0.5f * (light.edge_u + light.edge_v), glm::vec3(1, 2, 3)) < 1e-6f);
+    CHECK(glm::distance(glm::normalize(glm::cross(light.edge_u, light.edge_v)), glm::vec3(0, 0, -1)) < 1e-6f);
+    CHECK(glm::length(light.edge_u) == doctest::Approx(0.5));
+    CHECK(agglo::app::parse_area_light("1,2,3,0,1,0,1,4", default_power).power == glm::vec3(4));
+    CHECK(agglo::app::parse_area_light("1,2,3,0,1,0,1,4,5,6", default_power).power == glm::vec3(4, 5, 6));
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_area_light("1,2,3,0,1,0,1,4,5", default_power),
+                         "area light '1,2,3,0,1,0,1,4,5': expected 7, 8 or 10 numbers "
+                         "cx,cy,cz,nx,ny,nz,side[,power|,r,g,b], found 9",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_area_light("1,2,3,0,0,0,1", default_power),
+                         doctest::Contains("the normal nx,ny,nz is zero"), agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_area_light("1,2,3,0,1,0,-1", default_power),
+                         doctest::Contains("the side must be positive"), agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_area_light("1,2,3,0,1,0,1,0", default_power),
+                         doctest::Contains("the power must not be negative and not all zero"), agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::app::parse_area_light("1,2,3,0,1,0,1,nan", default_power),
+                         doctest::Contains("'nan' is not a finite number"), agglo::InputError);
+
+    CHECK(agglo::app::area_light_argument("0,1,0,0,-1,0,1;5,1,0,0,-1,0,2,3", default_power).size() == 2);
+    CHECK_THROWS_WITH_AS((void)agglo::app::area_light_argument("0,1,0,0,-1,0,1;", default_power),
+                         "area light '': '' is not a finite number", agglo::InputError);
+
+    const std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("agglo_app_test_" + std::to_string(::getpid()) + ".lights");
+    std::string at_path(1, '@');
+    at_path += path.string();
+    std::ofstream(path) << "# two lights under a ceiling\n0, 1, 0,  0, -1, 0,  1\n\n5, 1, 0, 0, -1, 0, 2, 1, 2, 3\n";
+    const std::vector<agglo::AreaLight> lights = agglo::app::area_light_argument(at_path, default_power);
+    REQUIRE(lights.size() == 2);
+    CHECK(lights[1].power == glm::vec3(1, 2, 3));
+    std::ofstream(path) << "0,1,0,0,-1,0,1\n# bad\n0,1,0,0,-1,0\n";
+    CHECK_THROWS_WITH_AS((void)agglo::app::area_light_argument(at_path, default_power),
+                         (path.string() + ":3: area light '0,1,0,0,-1,0': expected 7, 8 or 10 numbers "
+                                          "cx,cy,cz,nx,ny,nz,side[,power|,r,g,b], found 6")
+                             .c_str(),
+                         agglo::InputError);
+    std::ofstream(path) << "# nothing\n";
+    CHECK_THROWS_WITH_AS((void)agglo::app::area_light_argument(at_path, default_power),
+                         doctest::Contains(": no area light line"), agglo::InputError);
+    std::filesystem::remove(path);
 }
 
 TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {

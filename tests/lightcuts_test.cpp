@@ -374,3 +374,54 @@ TEST_CASE("light sets: VPLs lie in the room, face into it and carry the light's 
     for (const auto& l : direct) direct_power += double(l.intensity[2]) * std::numbers::pi;
     CHECK(direct_power == doctest::Approx(room.light.power.z).epsilon(1e-4));
 }
+
+TEST_CASE("light sets: several area lights share samples and paths by power, bad ones named") {
+    const Room room;
+    const AreaLight dim = square_area_light({0.3f, 0.95f, 0.5f}, {0, -1, 0}, 0.1f, glm::vec3(1.0f));
+    const AreaLight bright = square_area_light({0.7f, 0.95f, 0.5f}, {0, -1, 0}, 0.2f, glm::vec3(3.0f));
+    CHECK(glm::length(glm::cross(dim.edge_u, dim.edge_v)) == doctest::Approx(0.01));
+    const std::vector<AreaLight> both{dim, bright};
+
+    // Samples in proportion to power (1 : 3 of 41: one each, then 10 and 29), power conserved.
+    const auto direct = area_light_samples(both, 41, 3);
+    REQUIRE(direct.size() == 41);
+    std::size_t on_dim = 0;
+    double direct_power = 0;
+    for (const auto& l : direct) {
+        on_dim += l.position.x < 0.5f;
+        CHECK(l.direction == glm::vec3(0, -1, 0));
+        direct_power += double(l.intensity[0]) * std::numbers::pi;
+    }
+    CHECK(on_dim == 11);
+    CHECK(direct_power == doctest::Approx(4.0).epsilon(1e-5));
+
+    // One light in a span is the single-light call, bit for bit.
+    CHECK(area_light_samples(std::span(&bright, 1), 20, 3)[7].position ==
+          area_light_samples(bright, 20, 3)[7].position);
+    CHECK(instant_radiosity(room.bvh, std::span(&dim, 1), 200, 4)[150].position ==
+          instant_radiosity(room.bvh, dim, 200, 4)[150].position);
+
+    // Paths leave each light in proportion to its power, each path carrying the total power.
+    const auto vpls = instant_radiosity(room.bvh, both, 4000, 9);
+    REQUIRE(vpls.size() == 4000);
+    double power = 0;
+    for (const auto& vpl : vpls) power += double(vpl.intensity[1]) * std::numbers::pi;
+    CHECK(power > 0.45 * 4.0);
+    CHECK(power < 3.0 * 4.0);
+
+    AreaLight flat = dim;
+    flat.edge_v = glm::vec3(0);
+    CHECK_THROWS_WITH_AS((void)area_light_samples(std::vector<AreaLight>{dim, flat}, 10),
+                         "area light 1: its edges span no area", InputError);
+    AreaLight negative = bright;
+    negative.power.y = -1;
+    CHECK_THROWS_WITH_AS((void)instant_radiosity(room.bvh, std::vector<AreaLight>{negative}, 10),
+                         doctest::Contains("area light 0: power (3.000000, -1.000000, 3.000000) must be finite"),
+                         InputError);
+    CHECK_THROWS_WITH_AS((void)area_light_samples(both, 1), doctest::Contains("1 samples cannot cover 2 lights"),
+                         InputError);
+    CHECK_THROWS_WITH_AS((void)area_light_samples(std::span<const AreaLight>{}, 4), "area lights: none given",
+                         InputError);
+    CHECK_THROWS_WITH_AS((void)square_area_light({0, 0, 0}, {0, 0, 0}, 1, glm::vec3(1)),
+                         "area light: its normal is zero or not finite", InputError);
+}

@@ -6,6 +6,7 @@
 #include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "light_argument.hpp"
 #include "progress.hpp"
 #include "scene_bvh.hpp"
 
@@ -42,8 +43,8 @@ namespace {
 std::string lightcuts_usage() {
     return "Usage: agglo lightcuts SCENE [--tree agglomerative|divisive3d|divisive6d]\n"
            "                       [--builder naive|heap|local|parallel] [--lights N] [--direct K]\n"
-           "                       [--light-kind vpl|omni] [--mono] [--full-summary] [--c C] [--threshold T] "
-           "[--max-cut M]\n"
+           "                       [--light-kind vpl|omni] [--area-light L|@FILE] [--mono] [--full-summary]\n"
+           "                       [--c C] [--threshold T] [--max-cut M]\n"
            "                       [--min-distance D] [--width W] [--height H] [--spp N]\n"
            "                       [--reference-pixels K] [--reference-out FILE.png] [--threads N] [--bvh B]\n"
            "                       [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--seed S] [--out FILE.png]\n"
@@ -68,6 +69,11 @@ std::string lightcuts_usage() {
            "  --light-kind K   vpl (default): an area light where the point light of 'agglo render' is,\n"
            "                   facing the scene centre, and the VPLs its light paths leave (oriented lights);\n"
            "                   omni: omni lights uniform in the scene bounds\n"
+           "  --area-light L   vpl sets: the primary lights instead of the default one, each a square\n"
+           "                   cx,cy,cz,nx,ny,nz,side[,power|,r,g,b] (centre, normal it emits along, side,\n"
+           "                   flux per channel; default flux: the scene diagonal squared), several\n"
+           "                   separated by ';', or @FILE with one per line ('#' comments allowed); the\n"
+           "                   --direct samples and the light paths are shared in proportion to power\n"
            "  --mono           one intensity channel (the mean of the three) instead of RGB\n"
            "  --full-summary   omni sets: build the agglomerative tree with the oriented lights' summary\n"
            "                   (direction box, 6-D key) to measure what leaving it out saves; same tree\n"
@@ -90,7 +96,8 @@ std::string lightcuts_usage() {
            "  -h, --help       print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 23> lightcuts_options{{{"--tree", "T"},
+constexpr std::array<cli::OptionSpec, 24> lightcuts_options{{{"--tree", "T"},
+                                                             {"--area-light", "L"},
                                                              {"--full-summary", ""},
                                                              {"--builder", "B"},
                                                              {"--lights", "N"},
@@ -141,7 +148,8 @@ struct Request {
     BuilderKind builder = BuilderKind::local;
     std::size_t lights = 20000, direct = 1024;
     bool omni = false, mono = false;
-    bool full_summary = false; ///< omni sets: build the tree with the oriented lights' summary
+    std::optional<std::string> area_lights; ///< --area-light's value: the primary lights of a vpl set
+    bool full_summary = false;              ///< omni sets: build the tree with the oriented lights' summary
     double c = 1;
     std::uint64_t seed = 1;
     std::size_t reference_pixels = 64;
@@ -151,7 +159,7 @@ struct Request {
 
 /// What the report shows.
 struct Report {
-    std::size_t triangles = 0, lights = 0;
+    std::size_t triangles = 0, lights = 0, area_lights = 0;
     double bvh_seconds = 0, lights_seconds = 0, tree_build_seconds = 0, light_tree_seconds = 0;
     double render_seconds = 0, reference_seconds = 0;
     std::uint64_t tree_hash = 0;
@@ -269,6 +277,7 @@ void print_json(const Request& request, const LightcutsSettings& settings, const
     json["triangles"] = r.triangles;
     json["lights"] = r.lights;
     json["light_kind"] = request.omni ? "omni" : "vpl";
+    json["area_lights"] = r.area_lights;
     json["channels"] = request.mono ? 1 : 3;
     json["summary"] = request.full_summary || !request.omni ? "oriented" : "omni";
     json["tree"] = name_of(request.tree);
@@ -303,9 +312,11 @@ void print_json(const Request& request, const LightcutsSettings& settings, const
 }
 
 void print_summary(const Request& request, const LightcutsSettings& settings, const Report& r) {
-    std::printf("scene %s: %zu triangles; %zu %s%s lights placed in %.3f s\n", request.scene.c_str(), r.triangles,
+    std::printf("scene %s: %zu triangles; %zu %s%s lights placed in %.3f s", request.scene.c_str(), r.triangles,
                 r.lights, request.omni ? "omni" : "oriented (area light and VPL)", request.mono ? " mono" : "",
                 r.lights_seconds);
+    if (r.area_lights > 0) std::printf(" from %zu area light%s", r.area_lights, r.area_lights == 1 ? "" : "s");
+    std::printf("\n");
     std::printf("light tree %s%s%s: built in %.3f s (annotated in %.3f s), %zu bytes per cluster, hash %s\n",
                 name_of(request.tree), request.tree == TreeKind::agglomerative ? ", builder " : "",
                 request.tree == TreeKind::agglomerative ? std::string(agglo::name_of(request.builder)).c_str() : "",
@@ -352,6 +363,9 @@ int run_lightcuts(const std::vector<std::string>& args) {
                              " lights");
     }
     request.direct = std::min(request.direct, request.lights);
+    request.area_lights = arguments.value("--area-light");
+    if (request.area_lights && request.omni)
+        throw InputError("--area-light gives the primary lights of a vpl set; omni sets have none");
     request.mono = arguments.flag("--mono");
     request.full_summary = arguments.flag("--full-summary");
     if (request.full_summary && (!request.omni || request.tree != TreeKind::agglomerative))
@@ -403,9 +417,15 @@ int run_lightcuts(const std::vector<std::string>& args) {
         if (request.mono) build_and_render(request, monochrome<OmniLight>(lights), bvh, settings, arena, report);
         else build_and_render(request, lights, bvh, settings, arena, report);
     } else {
-        const AreaLight light = area_light_facing(bvh.bounds(), view.light);
-        std::vector<OrientedLight<3>> lights = area_light_samples(light, request.direct, request.seed);
-        const auto vpls = instant_radiosity(bvh, light, request.lights - request.direct, request.seed);
+        const std::vector<AreaLight> primary =
+            request.area_lights ? area_light_argument(*request.area_lights, glm::vec3(diagonal * diagonal))
+                                : std::vector<AreaLight>{area_light_facing(bvh.bounds(), view.light)};
+        report.area_lights = primary.size();
+        if (request.direct < primary.size())
+            throw InputError("option --direct: " + std::to_string(request.direct) + " samples cannot cover the " +
+                             std::to_string(primary.size()) + " area lights (at least one each)");
+        std::vector<OrientedLight<3>> lights = area_light_samples(primary, request.direct, request.seed);
+        const auto vpls = instant_radiosity(bvh, primary, request.lights - request.direct, request.seed);
         if (vpls.size() < request.lights - request.direct)
             std::fprintf(stderr,
                          "agglo: warning: instant radiosity placed %zu of %zu VPLs: most light paths leave the "

@@ -241,12 +241,12 @@ agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '
 agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
   STDOUT "^Usage: agglo lightcuts SCENE .--tree agglomerative.divisive3d.divisive6d.*--builder naive.heap.local.parallel.*--threshold.*--json")
 agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
-  JSON_FIELDS "scene,triangles,lights,light_kind,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
-  STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
+  JSON_FIELDS "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
+  STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
 agglo_cli_test(lightcuts_summary ARGS "lightcuts random:500:2 --tree divisive6d --lights 300 --direct 300 --width 8 --height 6"
   STDOUT "^scene random:500:2: 500 triangles. 300 oriented .area light and VPL. lights placed in .*\nlight tree divisive6d: built in .*\n8 x 6 x 1 spp, threshold 0.02: average cut [0-9.]+ nodes")
 agglo_cli_test(lightcuts_omni_mono ARGS "lightcuts random:500:2 --light-kind omni --mono --tree divisive3d --lights 200 --width 8 --height 6 --json"
-  STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
+  STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"area_lights\":0,\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
 add_test(NAME cli.lightcuts.same_tree
   COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4
           "-DVARIANTS=--builder naive|--builder heap|--builder local|--builder parallel"
@@ -273,6 +273,19 @@ agglo_cli_error(lightcuts_direct_omni "lightcuts default --light-kind omni --dir
 agglo_cli_test(lightcuts_open_scene ARGS "lightcuts random:200:3 --lights 600 --direct 64 --width 8 --height 6 --reference-pixels 0 --json"
   STDERR "warning: instant radiosity placed [0-9]+ of 536 VPLs: most light paths leave the scene")
 agglo_cli_error(lightcuts_full_summary_vpl "lightcuts default --full-summary" "--full-summary compares the agglomerative tree of an omni set")
+# Primary lights from a light file (tests/data/lights), and their errors.
+set(AGGLO_CLI_LIGHTS ${CMAKE_CURRENT_SOURCE_DIR}/../data/lights)
+agglo_cli_test(lightcuts_area_light_file
+  ARGS "lightcuts random:800:4 --lights 700 --direct 100 --width 8 --height 6 --area-light @${AGGLO_CLI_LIGHTS}/two_squares.lights"
+  STDOUT "^scene random:800:4: 800 triangles. 700 oriented .area light and VPL. lights placed in [0-9.]+ s from 2 area lights\n")
+agglo_cli_error(lightcuts_area_light_omni "lightcuts default --light-kind omni --area-light 0,1,0,0,-1,0,1"
+  "--area-light gives the primary lights of a vpl set. omni sets have none")
+agglo_cli_error(lightcuts_area_light_bad "lightcuts default --area-light 0,1,0,0,-1,0"
+  "area light '0,1,0,0,-1,0': expected 7, 8 or 10 numbers cx,cy,cz,nx,ny,nz,side.,power.,r,g,b., found 6")
+agglo_cli_error(lightcuts_area_light_missing "lightcuts default --area-light @${AGGLO_CLI_LIGHTS}/none.lights"
+  "none.lights: cannot open")
+agglo_cli_error(lightcuts_area_light_direct "lightcuts default --direct 1 --area-light @${AGGLO_CLI_LIGHTS}/two_squares.lights"
+  "option --direct: 1 samples cannot cover the 2 area lights .at least one each.")
 agglo_cli_error(lightcuts_bad_kind "lightcuts default --light-kind laser" "option --light-kind: unknown kind 'laser' .expected vpl or omni.")
 
 # --- scene files (fixtures in tests/data/scenes: tetra.off 4 triangles, quad.bsp a Quake III
