@@ -4,6 +4,7 @@
 #include "agglo/cli.hpp"
 #include "agglo/light_argument.hpp"
 #include "agglo/timing.hpp"
+#include "temp_folder.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
@@ -18,8 +19,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
     const agglo::Camera camera = agglo::app::parse_camera("1,2,3,0,0.5,-1,45");
@@ -39,7 +38,8 @@ TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
 }
 
 TEST_CASE("app: --camera @FILE reads the first line that is not blank or a comment") {
-    const std::filesystem::path path = std::filesystem::temp_directory_path() / "agglo_app_test.camera";
+    const agglo::test::TempFolder folder{"agglo_app_test"};
+    const std::filesystem::path path = folder.path / "view.camera";
     std::string at_path(1, '@');
     at_path += path.string();
     std::ofstream(path) << "# a camera\n\n 1, 2, 3, 0, 0, 0, 50  # eye, target, fov\n";
@@ -82,8 +82,8 @@ TEST_CASE("app: --area-light takes squares, several in one value or a file, and 
     CHECK_THROWS_WITH_AS((void)agglo::app::area_light_argument("0,1,0,0,-1,0,1;", default_power),
                          "area light '': '' is not a finite number", agglo::InputError);
 
-    const std::filesystem::path path =
-        std::filesystem::temp_directory_path() / ("agglo_app_test_" + std::to_string(::getpid()) + ".lights");
+    const agglo::test::TempFolder folder{"agglo_app_test"};
+    const std::filesystem::path path = folder.path / "rig.lights";
     std::string at_path(1, '@');
     at_path += path.string();
     std::ofstream(path) << "# two lights under a ceiling\n0, 1, 0,  0, -1, 0,  1\n\n5, 1, 0, 0, -1, 0, 2, 1, 2, 3\n";
@@ -99,7 +99,6 @@ TEST_CASE("app: --area-light takes squares, several in one value or a file, and 
     std::ofstream(path) << "# nothing\n";
     CHECK_THROWS_WITH_AS((void)agglo::app::area_light_argument(at_path, default_power),
                          doctest::Contains(": no area light line"), agglo::InputError);
-    std::filesystem::remove(path);
 }
 
 TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
@@ -113,9 +112,8 @@ TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
 
 TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact builders at error 0") {
     agglo::app::TimingOptions options;
-    // ctest runs test cases as separate processes at once: the file name holds the process id.
-    const std::string points_file =
-        (std::filesystem::temp_directory_path() / ("agglo_app_test_" + std::to_string(::getpid()) + ".csv")).string();
+    const agglo::test::TempFolder folder{"agglo_app_test"};
+    const std::string points_file = (folder.path / "points.csv").string();
     {
         std::ofstream out(points_file);
         agglo::SplitMix64 rng(12);

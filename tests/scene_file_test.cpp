@@ -3,6 +3,7 @@
 // spec, subdivision, and the InputError of each kind of bad input.
 
 #include "input_error.hpp"
+#include "temp_folder.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/io/bsp.hpp>
@@ -27,36 +28,13 @@
 #include <set>
 #include <string>
 #include <tuple>
-#include <unistd.h>
 #include <vector>
 
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of its own for this process's files, removed at the end of the test case.
-struct TempFolder {
-    fs::path path = fs::temp_directory_path() / ("agglo_scene_file_test_" + std::to_string(::getpid()));
-    TempFolder() {
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempFolder() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    TempFolder(const TempFolder&) = delete;
-    TempFolder& operator=(const TempFolder&) = delete;
-    fs::path write(const std::string& name, const std::string& content) const {
-        std::ofstream(path / name, std::ios::binary) << content;
-        return path / name;
-    }
-    fs::path write(const std::string& name, const std::vector<std::uint8_t>& content) const {
-        std::ofstream(path / name, std::ios::binary)
-            .write(reinterpret_cast<const char*>(content.data()), std::streamsize(content.size()));
-        return path / name;
-    }
-};
+using agglo::test::TempFolder;
 
 using Vertex = std::tuple<float, float, float>;
 
@@ -222,7 +200,7 @@ const std::set<Vertex> tetrahedron{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
 } // namespace
 
 TEST_CASE("scene files: OBJ, PLY, OFF, STL, glTF and GLB load with their triangles and coordinates") {
-    const TempFolder folder;
+    const TempFolder folder{"agglo_scene_file_test"};
     const std::string tetra_faces = "0 1 2\n0 1 3\n0 2 3\n1 2 3\n";
 
     const agglo::Scene off =
@@ -283,7 +261,7 @@ TEST_CASE("scene files: OBJ, PLY, OFF, STL, glTF and GLB load with their triangl
 }
 
 TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the problem") {
-    const TempFolder folder;
+    const TempFolder folder{"agglo_scene_file_test"};
     const fs::path nan_off = folder.write("nan.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
     CHECK(contains(input_error([&] { return agglo::load_scene_file(nan_off); }), "nan.off:4: "));
     CHECK(contains(input_error([&] { return agglo::load_scene_file(nan_off); }), "vertex 1: y is NaN"));
@@ -416,7 +394,7 @@ TEST_CASE("scene files: a synthetic Quake III level with polygon, mesh and Bezie
           std::size_t(4 * agglo::bezier_patch_level * agglo::bezier_patch_level));
 
     // The same level as a bare .bsp file, through the SCENE spec.
-    const TempFolder folder;
+    const TempFolder folder{"agglo_scene_file_test"};
     const fs::path file = folder.write("sample.bsp", level.bytes());
     CHECK(agglo::load_scene(file.string()).triangles.size() == sample_level_triangles);
 }
@@ -481,7 +459,7 @@ TEST_CASE("scene files: bad Quake III levels are InputErrors naming lump, face a
 }
 
 TEST_CASE("scene files: a .pk3 with two levels gives the one asked for") {
-    const TempFolder folder;
+    const TempFolder folder{"agglo_scene_file_test"};
     BspLevel small;
     small.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
     small.meshverts = {0, 1, 2};
