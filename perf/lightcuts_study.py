@@ -12,15 +12,20 @@ setting) so that a noisy machine hurts every tree alike.
   lights    SCENE: each tree type at each of --counts lights (the paper's light-count study)
   plot      CSV: error against render time (threshold study) or cut size, build and render
             time against the light count (lights study), one curve per tree type, as PNG
+  equal-error CSV: from a threshold study, the agglomerative tree's cut size and render time
+            at each divisive point's error (log-log interpolation along the agglomerative
+            curve), as ratios: the paper's comparison "at the same error", a Markdown table
 
 Usage: perf/lightcuts_study.py threshold SCENE --agglo build/apps/agglo --csv out.csv -- --lights 20000
        perf/lightcuts_study.py plot out.csv --out perf/images/lightcuts_threshold.png
+       perf/lightcuts_study.py equal-error out.csv
 Needs matplotlib for `plot` (Debian: python3-matplotlib).
 """
 
 import argparse
 import csv
 import json
+import math
 import subprocess
 import sys
 
@@ -109,6 +114,42 @@ def plot(args):
     print("wrote " + args.out, file=sys.stderr)
 
 
+def along(points, error, field):
+    """`field` of the curve `points` (sorted by error) at `error`, interpolated in log-log
+    between the two points around it; None outside the curve."""
+    for lo, hi in zip(points, points[1:]):
+        e0, e1 = float(lo["relative_error_mean"]), float(hi["relative_error_mean"])
+        if e0 <= error <= e1 and e0 > 0 and e1 > e0:
+            t = (math.log(error) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp((1 - t) * math.log(float(lo[field])) + t * math.log(float(hi[field])))
+    return None
+
+
+def equal_error(args):
+    with open(args.scenes[0]) as f:
+        rows = list(csv.DictReader(f))
+    by_tree = {}
+    for row in rows:
+        by_tree.setdefault(row["tree"], []).append(row)
+    # Errors are noisy at a few hundred pixels: the curve is the points in error order, and a
+    # non-monotone stretch only narrows where it is interpolated.
+    agglomerative = sorted(by_tree.pop("agglomerative"), key=lambda r: float(r["relative_error_mean"]))
+    print("| tree | threshold | its error | its cut | agglomerative cut at that error | cut ratio "
+          "| its render (s) | agglomerative render at that error (s) | render ratio |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for tree, points in sorted(by_tree.items()):
+        for r in sorted(points, key=lambda r: float(r["threshold"])):
+            error, cut, render = float(r["relative_error_mean"]), float(r["avg_cut_size"]), float(r["render_seconds"])
+            agg_cut, agg_render = along(agglomerative, error, "avg_cut_size"), along(agglomerative, error, "render_seconds")
+            if agg_cut is None:
+                print("| %s | %g | %.2f%% | %.1f | outside the agglomerative curve | | %.2f | | |"
+                      % (tree, float(r["threshold"]), 100 * error, cut, render))
+                continue
+            print("| %s | %g | %.2f%% | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f |"
+                  % (tree, float(r["threshold"]), 100 * error, cut, agg_cut, agg_cut / cut, render, agg_render,
+                     agg_render / render))
+
+
 def main():
     argv = sys.argv[1:]
     extra = []
@@ -116,7 +157,7 @@ def main():
         extra = argv[argv.index("--") + 1:]
         argv = argv[:argv.index("--")]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=["trees", "threshold", "lights", "plot"])
+    parser.add_argument("study", choices=["trees", "threshold", "lights", "plot", "equal-error"])
     parser.add_argument("scenes", nargs="+", help="scene specs (a CSV file for plot)")
     parser.add_argument("--agglo", default="build/apps/agglo")
     parser.add_argument("--csv", default="lightcuts.csv")
@@ -126,6 +167,8 @@ def main():
     args = parser.parse_args(argv)
     if args.study == "plot":
         plot(args)
+    elif args.study == "equal-error":
+        equal_error(args)
     else:
         study(args, extra)
 
