@@ -162,16 +162,20 @@ public:
 
     /// Best partner of the cluster `query_id` with summary `query` among the other clusters in
     /// the tree, in the strict pair order; not found() when the tree holds no other cluster.
+    /// `first_guess`, another cluster in the tree (or null), is the first candidate: a close one
+    /// prunes from the root on, and any gives the same answer (CONTRIBUTING.md, "The k-d tree").
     /// Flattened (everything it calls inlined, the policy's distance and lower_bound included):
     /// in a translation unit that also holds the parallel builders, GCC's inline-unit-growth
     /// limit would otherwise leave them out of line.
     [[nodiscard]] [[gnu::flatten]] Candidate<Scalar> best_match(std::uint32_t query_id, const Summary& query,
-                                                                BuildStats* stats = nullptr) const {
+                                                                BuildStats* stats = nullptr,
+                                                                const Entry* first_guess = nullptr) const {
         // The result set of the search: the best candidate so far, improved leaf by leaf.
         struct BestMatch {
             const KdTree& tree;
             const Summary& query;
             std::uint32_t query_id;
+            std::uint32_t guess_id; ///< evaluated before the search: not again
             Candidate<Scalar> best{};
             std::uint64_t evaluations = 0;
 
@@ -184,14 +188,18 @@ public:
             }
             void scan(std::span<const Entry> entries) {
                 for (const Entry& e : entries) {
-                    if (e.id == query_id) continue;
+                    if (e.id == query_id || e.id == guess_id) continue;
                     ++evaluations;
                     const Candidate<Scalar> c{D::distance(query, e.summary), e.min_element, e.id};
                     if (c.better_than(best)) best = c;
                 }
             }
-        } results{*this, query, query_id};
+        } results{*this, query, query_id, first_guess ? first_guess->id : query_id};
         if (nodes_.empty() || nodes_[0].live == 0) return results.best;
+        if (first_guess && first_guess->id != query_id) {
+            ++results.evaluations;
+            results.best = {D::distance(query, first_guess->summary), first_guess->min_element, first_guess->id};
+        }
         const std::uint64_t visited = search(nodes_, query, results);
         if (stats) {
             ++stats->best_match_queries;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace agglo::detail {
@@ -44,17 +45,20 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
     std::vector<std::uint8_t> parked; // sized at the first park: a builder that never parks pays nothing
     auto is_parked = [&](std::uint32_t c) { return !parked.empty() && parked[c]; };
     auto available = [&](std::uint32_t c) { return index.contains(c) && !is_parked(c); };
-    std::vector<std::uint32_t> chain;
+    // The chain holds its clusters' entries, so that neither the query at its top nor the link
+    // back to the one below looks them up in the index again.
+    using Entry = std::remove_cvref_t<decltype(index.entry(std::uint32_t{}))>;
+    std::vector<Entry> chain;
     // Approximate answers only: which clusters the chain holds, so that an answer that leads back
     // into it cuts the chain there instead of entering a cluster twice.
     std::vector<std::uint8_t> in_chain;
     if constexpr (!Index::exact_best_match) in_chain.assign(std::size_t(first_merged) + index.size(), 0);
     auto push = [&](std::uint32_t c) {
-        chain.push_back(c);
+        chain.push_back(index.entry(c));
         if constexpr (!Index::exact_best_match) in_chain[c] = 1;
     };
     auto pop = [&] {
-        if constexpr (!Index::exact_best_match) in_chain[chain.back()] = 0;
+        if constexpr (!Index::exact_best_match) in_chain[chain.back().id] = 0;
         chain.pop_back();
     };
     std::size_t next_start = 0;
@@ -69,36 +73,44 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
             else if (merged_cursor < next_merged) push(merged_cursor);
             else return true;
         }
-        const std::uint32_t a = chain.back();
-        const auto& entry = index.entry(a);
-        auto best = index.best_match(a, entry.summary, stats);
+        const Entry& entry = chain.back();
+        const std::uint32_t a = entry.id;
+        const Entry* const below = chain.size() >= 2 ? &chain[chain.size() - 2] : nullptr;
+        // The link back to the cluster below bounds the search from its root on (and is the
+        // answer whenever the two merge next).
+        auto best = [&] {
+            if constexpr (Index::exact_best_match) return index.best_match(a, entry.summary, stats, below);
+            else return index.best_match(a, entry.summary, stats);
+        }();
         if constexpr (!Index::exact_best_match) {
-            if (chain.size() >= 2) {
-                const auto& previous = index.entry(chain[chain.size() - 2]);
-                const decltype(best) back{Index::Metric::distance(entry.summary, previous.summary),
-                                          previous.min_element, previous.id};
+            if (below) {
+                const decltype(best) back{Index::Metric::distance(entry.summary, below->summary), below->min_element,
+                                          below->id};
                 if (back.better_than(best)) best = back;
             }
         }
         if (is_parked(best.partner) || !hooks.usable(entry, best)) {
             if (parked.empty()) parked.assign(std::size_t(next_merged) + index.size(), 0); // every id still to come
-            for (std::uint32_t c : chain) parked[c] = 1;
+            for (const Entry& c : chain) parked[c.id] = 1;
             while (!chain.empty()) pop();
             continue;
         }
-        if (chain.size() >= 2 && best.partner == chain[chain.size() - 2]) {
+        if (below && best.partner == below->id) {
+            const auto joined = hooks.merge(next_merged++, *below, entry, best.d);
+            const std::uint32_t partner = best.partner;
             pop();
             pop();
-            const auto joined = hooks.merge(next_merged++, index.entry(best.partner), entry, best.d);
             index.remove(a, stats);
-            index.remove(best.partner, stats);
+            index.remove(partner, stats);
             index.insert(joined);
             continue;
         }
         if constexpr (!Index::exact_best_match) {
             if (in_chain[best.partner]) { // a link lower than the chain's own links led back: resume from it
-                while (chain.back() != best.partner) pop();
-                push(a);
+                const Entry top = entry;
+                while (chain.back().id != best.partner) pop();
+                chain.push_back(top);
+                in_chain[top.id] = 1;
                 continue;
             }
         }
