@@ -160,14 +160,24 @@ void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& l
             f.add(label + ": wrong min_element stored for id " + std::to_string(e.id));
     });
     if (listed != c.live.size()) f.add(label + ": for_each lists " + std::to_string(listed) + " entries");
+    std::size_t i = 0;
     for (std::uint32_t id : c.live) {
-        const auto got = tree.best_match(id, c.summary[id]);
         const auto want = c.brute_best(id, c.summary[id]);
-        ++f.checked;
-        if (got.d != want.d || got.partner_min != want.partner_min || got.partner != want.partner ||
-            got.found() != want.found())
-            f.add(label + ": query id " + std::to_string(id) + " (min_element " + std::to_string(c.min_elem[id]) +
-                  "): got " + show(got) + ", brute force " + show(want));
+        const auto check = [&](const Candidate<typename D::Scalar>& got, const std::string& how) {
+            ++f.checked;
+            if (got.d != want.d || got.partner_min != want.partner_min || got.partner != want.partner ||
+                got.found() != want.found())
+                f.add(label + ": query id " + std::to_string(id) + " (min_element " + std::to_string(c.min_elem[id]) +
+                      ")" + how + ": got " + show(got) + ", brute force " + show(want));
+        };
+        check(tree.best_match(id, c.summary[id]), "");
+        // A first guess never changes the answer: a far one (some other live cluster), the
+        // answer itself, and the query (ignored).
+        const std::uint32_t other = c.live[(i++ * 7919 + 1) % c.live.size()];
+        check(tree.best_match(id, c.summary[id], nullptr, &tree.entry(other)),
+              " with first guess " + std::to_string(other));
+        if (want.found())
+            check(tree.best_match(id, c.summary[id], nullptr, &tree.entry(want.partner)), " guessing the answer");
     }
 }
 
