@@ -12,13 +12,15 @@ setting) so that a noisy machine hurts every tree alike.
   lights    SCENE: each tree type at each of --counts lights (the paper's light-count study)
   plot      CSV: error against render time (threshold study) or cut size, build and render
             time against the light count (lights study), one curve per tree type, as PNG
-  equal-error CSV: from a threshold study, the agglomerative tree's cut size and render time
+  equal-error CSV...: from a threshold study, the agglomerative tree's cut size and render time
             at each divisive point's error (log-log interpolation along the agglomerative
-            curve), as ratios: the paper's comparison "at the same error", a Markdown table
+            curve), as ratios: the paper's comparison "at the same error", a Markdown table.
+            Several CSVs (the same sweep with other --seed values: other light sets and
+            representatives) are averaged per tree and threshold first
 
 Usage: perf/lightcuts_study.py threshold SCENE --agglo build/apps/agglo --csv out.csv -- --lights 20000
        perf/lightcuts_study.py plot out.csv --out perf/images/lightcuts_threshold.png
-       perf/lightcuts_study.py equal-error out.csv
+       perf/lightcuts_study.py equal-error out.csv [seed2.csv ...]
 Needs matplotlib for `plot` (Debian: python3-matplotlib).
 """
 
@@ -125,9 +127,24 @@ def along(points, error, field):
     return None
 
 
+def averaged(paths):
+    """The rows of every CSV, averaged per (tree, threshold) over the files."""
+    groups = {}
+    for path in paths:
+        with open(path) as f:
+            for row in csv.DictReader(f):
+                groups.setdefault((row["tree"], row["threshold"]), []).append(row)
+    rows = []
+    for (tree, threshold), group in groups.items():
+        row = {"tree": tree, "threshold": threshold}
+        for field in ("relative_error_mean", "avg_cut_size", "render_seconds"):
+            row[field] = sum(float(r[field]) for r in group) / len(group)
+        rows.append(row)
+    return rows
+
+
 def equal_error(args):
-    with open(args.scenes[0]) as f:
-        rows = list(csv.DictReader(f))
+    rows = averaged(args.scenes)
     by_tree = {}
     for row in rows:
         by_tree.setdefault(row["tree"], []).append(row)
