@@ -133,6 +133,8 @@ std::vector<OrientedLight<3>> area_light_samples(std::span<const AreaLight> ligh
 std::vector<OrientedLight<3>> instant_radiosity(const RayBvh& bvh, std::span<const AreaLight> lights, std::size_t count,
                                                 std::uint64_t seed, int max_bounces) {
     const std::vector<double> weights = light_weights(lights);
+    std::vector<glm::vec3> normals;
+    for (std::size_t k = 0; k < lights.size(); ++k) normals.push_back(light_normal(lights[k], k));
     std::vector<double> cumulative(weights.size());
     std::partial_sum(weights.begin(), weights.end(), cumulative.begin());
     const double total = cumulative.back();
@@ -154,7 +156,7 @@ std::vector<OrientedLight<3>> instant_radiosity(const RayBvh& bvh, std::span<con
             k = std::min(k, lights.size() - 1);
         }
         const AreaLight& light = lights[k];
-        const glm::vec3 normal = light_normal(light, k);
+        const glm::vec3& normal = normals[k];
         const float s = rng.uniform_float(), t = rng.uniform_float();
         Ray ray{light.corner + s * light.edge_u + t * light.edge_v + offset * normal, cosine_direction(normal, rng)};
         // The power over the probability of the pick; divided by the path count at the end.
