@@ -140,8 +140,12 @@ TEST_CASE("runtime names: builder, metric and linkage parse and print back") {
     CHECK_FALSE(agglo::is_exact(agglo::BuilderKind::binned_sah));
     CHECK_THROWS_WITH_AS((void)agglo::parse_box_metric("sah"), "unknown metric 'sah' (expected area or volume)",
                          agglo::InputError);
-    CHECK_THROWS_WITH_AS((void)agglo::parse_linkage("single"), "unknown linkage 'single' (expected ward or centroid)",
-                         agglo::InputError);
+    CHECK(agglo::parse_linkage("single") == agglo::Linkage::single);
+    CHECK(agglo::name_of(agglo::parse_linkage("median")) == "median");
+    CHECK_THROWS_WITH_AS(
+        (void)agglo::parse_linkage("upgma"),
+        "unknown linkage 'upgma' (expected ward, centroid, single, complete, average, weighted or median)",
+        agglo::InputError);
 }
 
 TEST_CASE("runtime cluster_points + scipy_linkage: Ward on 4 points of a line, by hand") {

@@ -4,34 +4,40 @@
 #include "commands.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
 #include <agglo/runtime/build.hpp>
+#include <agglo/runtime/linkage.hpp>
 
 #include <array>
 #include <charconv>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace agglo::app {
 
 namespace {
 
 std::string cluster_usage() {
-    return "Usage: agglo cluster POINTS.csv --linkage ward|centroid [--builder " +
+    return "Usage: agglo cluster POINTS.csv --linkage METHOD [--builder auto|matrix|" +
            builder_names("|", BuilderNames::points) +
            "] [--checks C] --out Z.csv\n"
            "\n"
-           "Clusters the points of a CSV file (one point per line, 1 to 16 comma-separated numbers,\n"
-           "optional header line) and writes the linkage matrix as scipy.cluster.hierarchy.linkage\n"
-           "does: one line 'id1,id2,height,size' per merge, ids below N are points, N+i the cluster\n"
-           "of line i; Ward heights are sqrt(2 * increase of the sum of squares), centroid heights the\n"
-           "distance between the centroids.\n"
+           "Clusters the points of a CSV file (one point per line, 1 to 64 comma-separated numbers,\n"
+           "optional header line) under Euclidean distances and writes the linkage matrix as\n"
+           "scipy.cluster.hierarchy.linkage does: one line 'id1,id2,height,size' per merge, ids below N\n"
+           "are points, N+i the cluster of line i, heights on SciPy's scale (Ward: sqrt(2 * increase of\n"
+           "the sum of squares); centroid and median: the distance between the cluster centres).\n"
            "\n"
            "Options:\n"
-           "  --linkage L   ward or centroid (required)\n"
-           "  --builder B   naive (O(N^3), at most 5000 points), heap, local or parallel (all cores),\n"
-           "                exact; or flann, approximate (FLANN's k-means tree); local, parallel and flann\n"
-           "                refuse centroid; default local for ward, heap for centroid\n"
+           "  --linkage L   single, complete, average, weighted, centroid, median or ward (required)\n"
+           "  --builder B   auto (default): the fastest exact algorithm (k-d tree builders for ward and\n"
+           "                centroid up to 16 coordinates, Prim's tree for single, else matrix);\n"
+           "                matrix: SciPy's own algorithms on the distance matrix, its rows bit for bit\n"
+           "                (O(N^2) memory); for ward and centroid one point builder: naive (O(N^3), at\n"
+           "                most 5000 points), heap, local or parallel (all cores), exact; or flann,\n"
+           "                approximate (FLANN's k-means tree); local, parallel and flann refuse centroid\n"
            "  --checks C    flann only: points FLANN examines per best-match query (default 32; 0: exact,\n"
            "                the same tree as the exact builders)\n"
            "  --out FILE    where to write the linkage matrix (required)\n"
@@ -39,7 +45,7 @@ std::string cluster_usage() {
 }
 
 constexpr std::array<cli::OptionSpec, 4> cluster_options{
-    {{"--linkage", "ward|centroid"}, {"--builder", "BUILDER"}, {"--checks", "C"}, {"--out", "FILE"}}};
+    {{"--linkage", "METHOD"}, {"--builder", "BUILDER"}, {"--checks", "C"}, {"--out", "FILE"}}};
 constexpr std::array<std::string_view, 1> cluster_positionals{"POINTS.csv"};
 
 /// "id1,id2,height,size\n" with the height as printf's %.17g would print it (round-trips),
@@ -62,23 +68,29 @@ int run_cluster(const std::vector<std::string>& args) {
     }
     const Linkage linkage = parse_linkage(cli::required_value("agglo cluster", arguments, "--linkage"));
     const std::string out_path = cli::required_value("agglo cluster", arguments, "--out");
-    const BuilderKind default_builder = linkage == Linkage::ward ? BuilderKind::local : BuilderKind::heap;
-    const auto builder_name = arguments.value("--builder");
-    const BuilderKind builder = builder_name ? parse_builder(*builder_name) : default_builder;
-    const ApproximateKnobs knobs = approximate_knobs(arguments, builder);
-
+    const std::string builder_name = arguments.value("--builder").value_or("auto");
+    // Every option is checked before the file is read.
+    const bool point_builder = builder_name != "auto" && builder_name != "matrix";
+    const BuilderKind builder = point_builder ? parse_builder(builder_name) : BuilderKind::local;
+    const ApproximateKnobs knobs = point_builder ? approximate_knobs(arguments, builder) : ApproximateKnobs{};
+    if (!point_builder && arguments.value("--checks"))
+        throw InputError("--checks is the search budget of --builder flann; the " + builder_name + " builder has none");
     const PointTable points = read_csv_points(arguments.positionals[0]);
-    check_builder_size(builder, points.rows());
-    const ClusterTree tree = cluster_points(builder, linkage, points, nullptr, knobs);
-    const std::vector<LinkageRow> rows = scipy_linkage(linkage, tree);
+    std::vector<LinkageRow> rows;
+    std::string knobs_note;
+    if (point_builder) {
+        check_builder_size(builder, points.rows());
+        rows = scipy_linkage(linkage, cluster_points(builder, linkage, points, nullptr, knobs));
+        if (const std::string text = knobs_text(builder, knobs); !text.empty()) knobs_note = " " + text;
+    } else {
+        rows = agglo::linkage(linkage, points, parse_linkage_builder(builder_name));
+    }
     std::string text;
     for (const LinkageRow& row : rows) text += linkage_line(row);
     write_file(out_path, text);
-    const std::string knobs_note = knobs_text(builder, knobs);
     std::printf("%zu points in %zu dimensions: wrote %zu merges (%s linkage, %s builder%s) to %s\n", points.rows(),
-                points.dimension, rows.size(), std::string(name_of(linkage)).c_str(),
-                std::string(name_of(builder)).c_str(), knobs_note.empty() ? "" : (" " + knobs_note).c_str(),
-                out_path.c_str());
+                points.dimension, rows.size(), std::string(name_of(linkage)).c_str(), builder_name.c_str(),
+                knobs_note.c_str(), out_path.c_str());
     return 0;
 }
 

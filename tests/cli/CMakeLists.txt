@@ -77,7 +77,7 @@ agglo_cli_error(radius_text "render default --builder ploc --radius wide" "optio
 agglo_cli_error(cluster_ploc "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder ploc --out '${AGGLO_CLI_OUT}/z.csv'"
   "the ploc builder builds BVHs over boxes: cluster points with naive, heap, local, parallel or flann")
 agglo_cli_error(checks_without_flann "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --checks 4 --out '${AGGLO_CLI_OUT}/z.csv'"
-  "--checks is the search budget of --builder flann; the local builder has none")
+  "--checks is the search budget of --builder flann; the auto builder has none")
 agglo_cli_error(checks_text "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder flann --checks many --out '${AGGLO_CLI_OUT}/z.csv'"
   "option --checks: 'many' is not an integer from 1 to")
 agglo_cli_error(flann_centroid "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage centroid --builder flann --out '${AGGLO_CLI_OUT}/z.csv'"
@@ -132,6 +132,18 @@ agglo_cli_test(cluster_ward_flann ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --
   OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
 agglo_cli_test(cluster_ward_naive ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder naive --out '${AGGLO_CLI_OUT}/line4_naive.csv'"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_naive.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,")
+# x = 10, 0, 4, 1 under the matrix methods: 1+3 at 1; then average: 2+{1,3} at (4+3)/2,
+# 0+rest at (10+9+6)/3; complete: 4, 10; single: 3, 6.
+agglo_cli_test(cluster_average ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage average --out '${AGGLO_CLI_OUT}/line4_average.csv'"
+  STDOUT "wrote 3 merges .average linkage, auto builder."
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_average.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,3[.]5,3\n0,5,8[.]3333333333333339,4\n$")
+agglo_cli_test(cluster_complete ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage complete --out '${AGGLO_CLI_OUT}/line4_complete.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_complete.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,4,3\n0,5,10,4\n$")
+agglo_cli_test(cluster_single ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage single --out '${AGGLO_CLI_OUT}/line4_single.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_single.csv OUTPUT_LINES 3 OUTPUT_REGEX "^1,3,1,2\n2,4,3,3\n0,5,6,4\n$")
+agglo_cli_test(cluster_ward_matrix ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder matrix --out '${AGGLO_CLI_OUT}/line4_ward_matrix.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_ward_matrix.csv OUTPUT_LINES 3
+  OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
 agglo_cli_test(cluster_centroid_crlf ARGS "cluster '${AGGLO_CLI_DATA}/triangle_crlf.csv' --linkage centroid --out '${AGGLO_CLI_OUT}/triangle.csv'"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/triangle.csv OUTPUT_LINES 2 OUTPUT_REGEX "^0,1,1,2\n2,3,3,3\n$")
 
@@ -154,7 +166,10 @@ agglo_cli_error(bad_metric "build default --metric sah" "unknown metric 'sah'")
 agglo_cli_error(naive_too_large "build random:6000 --builder naive" "naive builder .* refuses more than 5000 elements, got 6000")
 agglo_cli_error(missing_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --out '${AGGLO_CLI_OUT}/z.csv'" "missing required option --linkage")
 agglo_cli_error(missing_out "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward" "missing required option --out")
-agglo_cli_error(bad_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage single --out '${AGGLO_CLI_OUT}/z.csv'" "unknown linkage 'single'")
+agglo_cli_error(bad_linkage "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage upgma --out '${AGGLO_CLI_OUT}/z.csv'"
+  "unknown linkage 'upgma' .expected ward, centroid, single, complete, average, weighted or median.")
+agglo_cli_error(single_heap "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage single --builder heap --out '${AGGLO_CLI_OUT}/z.csv'"
+  "single linkage has no point builder")
 agglo_cli_error(centroid_local "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage centroid --builder local --out '${AGGLO_CLI_OUT}/z.csv'"
   "centroid linkage is not reducible: use --builder naive or heap")
 agglo_cli_error(unreadable_file "cluster '${AGGLO_CLI_OUT}/no-such-points.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"

@@ -1,17 +1,20 @@
-// ThreadSanitizer check of ParallelLocallyOrderedBuilder. Built by tests/race/run.sh with
-// -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke,
-// sort) runs on plain std::thread workers that TSan fully sees. Each case builds one input with
-// the sequential LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker
-// threads, without and with a perturbed schedule; every parallel tree must be identical() to the
-// sequential one and bit-for-bit equal to the first parallel tree of that case. Many small parts
-// make every phase run many part tasks concurrently, each reading the others' frozen entries. Exit code 0: all trees
-// agree (TSan reports, if any, are printed by TSan itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
+// ThreadSanitizer check of ParallelLocallyOrderedBuilder and the matrix linkage builders. Built by tests/race/run.sh
+// with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke, sort) runs on
+// plain std::thread workers that TSan fully sees. Each case builds one input with the sequential LocallyOrderedBuilder
+// and then with the parallel builder at 2, 3 and 4 worker threads, without and with a perturbed schedule; every
+// parallel tree must be identical() to the sequential one and bit-for-bit equal to the first parallel tree of that
+// case. Many small parts make every phase run many part tasks concurrently, each reading the others' frozen entries.
+// Exit code 0: all trees agree (TSan reports, if any, are printed by TSan itself and turned into a failure by run.sh /
+// TSAN_OPTIONS exitcode).
 //
 // Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
 
 #include "../generators.hpp"
 
 #include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/matrix_generic.hpp>
+#include <agglo/agglomerative/matrix_mst.hpp>
+#include <agglo/agglomerative/matrix_nn_chain.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/parallel.hpp>
@@ -109,6 +112,36 @@ void run_case(const Case& c) {
     std::fflush(stdout);
 }
 
+/// The matrix linkage builders, whose scans and updates split into chunks of 16 clusters here:
+/// the same node arrays at 2, 3 and 4 workers, perturbed or not, as at 1.
+void run_matrix_cases() {
+    for (const SetKind kind : {SetKind::random, SetKind::integer_grid}) {
+        PointTable points{3, {}};
+        for (const P3& p : test::make_points<3>(kind, 300, 5))
+            points.values.insert(points.values.end(), p.begin(), p.end());
+        const CondensedMatrix m = euclidean_distances(points);
+        const auto build_all = [&](std::uint64_t perturb_seed) {
+            const MatrixBuilderConfig config{{16, perturb_seed}};
+            return std::vector<ClusterTree>{MatrixMstBuilder::build_euclidean(points, config),
+                                            MatrixNnChainBuilder::build(m, lance_williams::Average{}, config),
+                                            MatrixGenericBuilder::build(m, lance_williams::Centroid{}, config)};
+        };
+        parallel::std_thread_count() = 1;
+        const std::vector<ClusterTree> reference = build_all(0);
+        for (unsigned threads : {2u, 3u, 4u})
+            for (const std::uint64_t perturb_seed : {std::uint64_t{0}, std::uint64_t{threads}}) {
+                parallel::std_thread_count() = threads;
+                const std::vector<ClusterTree> trees = build_all(perturb_seed);
+                ++runs;
+                for (std::size_t i = 0; i < trees.size(); ++i)
+                    if (!bitwise_equal(trees[i], reference[i]))
+                        fail(std::string("matrix builder ") + std::to_string(i) + " " + test::name(kind) +
+                             " threads=" + std::to_string(threads) + ": node arrays differ from one thread");
+            }
+        std::printf("race_check: %-70s ok\n", (std::string("matrix builders ") + test::name(kind) + " n=300").c_str());
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -130,6 +163,7 @@ int main(int argc, char** argv) {
         {"volume", SetKind::duplicates, 6000, 11, 9, 16, 0.9, false},
         {"surface_area", SetKind::random, 20000, 10, 0, 16, 0.5, false},
     };
+    run_matrix_cases();
     for (const Case& c : cases) {
         if (quick && c.n > 2000) continue;
         const std::string metric = c.metric;

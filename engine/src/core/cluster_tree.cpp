@@ -249,4 +249,19 @@ std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const doub
     return rows;
 }
 
+std::vector<LinkageRow> node_order_linkage(const ClusterTree& tree) {
+    std::vector<LinkageRow> rows;
+    if (tree.nodes.size() < 2) return rows;
+    const std::size_t n = tree.element_count();
+    const std::vector<std::uint32_t> size = cluster_sizes(tree);
+    rows.reserve(n - 1);
+    for (std::size_t i = n; i < tree.nodes.size(); ++i) {
+        const ClusterNode& node = tree.nodes[i];
+        if (node.left >= i || node.right >= i)
+            throw std::invalid_argument("node_order_linkage: node " + std::to_string(i) + " comes before a child");
+        rows.push_back({std::min(node.left, node.right), std::max(node.left, node.right), node.height, size[i]});
+    }
+    return rows;
+}
+
 } // namespace agglo

@@ -4,6 +4,7 @@
 
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/median.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
@@ -41,7 +42,8 @@ Enum parse_choice(std::string_view what, std::string_view name, std::span<const 
 constexpr std::array<std::string_view, all_builders.size()> builder_table{
     "naive", "heap", "local", "parallel", "ploc", "aac", "flann", "binned-sah", "median"};
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
-constexpr std::array<std::string_view, 2> linkage_names{"ward", "centroid"};
+constexpr std::array<std::string_view, 7> linkage_names{"ward",    "centroid", "single", "complete",
+                                                        "average", "weighted", "median"};
 
 /// Whether `which` selects `kind`.
 bool selects(BuilderNames which, BuilderKind kind) {
@@ -112,9 +114,12 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
         throw InputError("the " + std::string(name_of(builder)) + " builder " +
                          (is_divisive(builder) ? "is divisive and builds" : "builds") +
                          " BVHs over boxes: cluster points with " + choice_list(names_of(BuilderNames::points)));
-    if (linkage == Linkage::centroid &&
+    if (!has_point_policy(linkage))
+        throw InputError(std::string(name_of(linkage)) +
+                         " linkage has no point builder: it runs on the distance matrix (agglo::linkage)");
+    if (linkage != Linkage::ward &&
         (builder == BuilderKind::local || builder == BuilderKind::parallel || builder == BuilderKind::flann))
-        throw InputError("centroid linkage is not reducible: use --builder naive or heap");
+        throw InputError(std::string(name_of(linkage)) + " linkage is not reducible: use --builder naive or heap");
     if (points.dimension == 0 || points.dimension > max_point_dimension)
         throw InputError("points have " + std::to_string(points.dimension) + " coordinates; 1 to " +
                          std::to_string(max_point_dimension) + " are supported");
@@ -124,15 +129,19 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
                          std::to_string(present) + " is missing (the point table holds " +
                          std::to_string(points.values.size()) + " values, not a multiple of its dimension " +
                          std::to_string(points.dimension) + ")");
-    return linkage == Linkage::ward ? detail::cluster_ward(builder, points, stats, knobs)
-                                    : detail::cluster_centroid(builder, points, stats, knobs);
+    if (linkage == Linkage::ward) return detail::cluster_ward(builder, points, stats, knobs);
+    if (linkage == Linkage::centroid) return detail::cluster_centroid(builder, points, stats, knobs);
+    return detail::cluster_median(builder, points, stats, knobs);
 }
 
 std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree) {
+    if (!has_point_policy(linkage))
+        throw InputError(std::string(name_of(linkage)) + " linkage has no point builder whose heights to map");
     // linkage_height does not depend on the point type; any instantiation gives the mapping.
     using AnyPoint = std::array<double, 1>;
-    auto height_of =
-        linkage == Linkage::ward ? &agglo::linkage_height<Ward<AnyPoint>> : &agglo::linkage_height<Centroid<AnyPoint>>;
+    auto height_of = linkage == Linkage::ward       ? &agglo::linkage_height<Ward<AnyPoint>>
+                     : linkage == Linkage::centroid ? &agglo::linkage_height<Centroid<AnyPoint>>
+                                                    : &agglo::linkage_height<Median<AnyPoint>>;
     std::vector<double> heights(tree.nodes.size(), 0.0);
     for (std::size_t i = 0; i < tree.nodes.size(); ++i)
         if (!tree.nodes[i].is_leaf()) heights[i] = height_of(tree.nodes[i].height);

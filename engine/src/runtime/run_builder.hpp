@@ -131,10 +131,13 @@ ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder
     return tree;
 }
 
-/// One translation unit each (build_ward.cpp, build_centroid.cpp): 64 instantiations apiece.
+/// One translation unit each (build_ward.cpp, build_centroid.cpp, build_median.cpp): 16
+/// dimensions times the builders each policy accepts.
 ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats,
                          const ApproximateKnobs& knobs);
 ClusterTree cluster_centroid(BuilderKind builder, const PointTable& points, BuildStats* stats,
                              const ApproximateKnobs& knobs);
+ClusterTree cluster_median(BuilderKind builder, const PointTable& points, BuildStats* stats,
+                           const ApproximateKnobs& knobs);
 
 } // namespace agglo::detail

@@ -85,6 +85,11 @@ struct LinkageRow {
 /// node's height (indexed by node) -- used to map an internal dissimilarity to SciPy's scale.
 [[nodiscard]] std::vector<LinkageRow> to_linkage(const ClusterTree& tree, std::span<const double> heights = {});
 
+/// SciPy's linkage rows in the tree's own node order: row i is node N + i, with id1 < id2; for
+/// trees whose builder numbers nodes in SciPy's row order (the matrix builders). Throws
+/// std::invalid_argument when a node comes before one of its children.
+[[nodiscard]] std::vector<LinkageRow> node_order_linkage(const ClusterTree& tree);
+
 /// Smallest element index below each node (indexed by node). O(N).
 [[nodiscard]] std::vector<NodeIndex> smallest_elements(const ClusterTree& tree);
 

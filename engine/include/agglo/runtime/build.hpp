@@ -65,17 +65,25 @@ struct ApproximateKnobs {
 /// The BVH dissimilarity over boxes: SurfaceArea<float> or Volume<float> of the union box.
 enum class BoxMetric { area, volume };
 
-/// The point linkage: Ward<P> (reducible) or Centroid<P> (not reducible: naive or heap only).
-enum class Linkage { ward, centroid };
+/// The linkage methods of scipy.cluster.hierarchy.linkage. Ward, centroid and median have
+/// point policies (Ward<P>, reducible; Centroid<P> and Median<P>, not reducible: naive or heap
+/// only) that cluster_points runs; every method runs on the matrix builders through linkage()
+/// (runtime/linkage.hpp).
+enum class Linkage { ward, centroid, single, complete, average, weighted, median };
+
+/// True for the linkages with a point policy (Ward, centroid, median): cluster_points runs them.
+[[nodiscard]] constexpr bool has_point_policy(Linkage linkage) {
+    return linkage == Linkage::ward || linkage == Linkage::centroid || linkage == Linkage::median;
+}
 
 /// Most point dimensions cluster_points accepts (each dimension is its own instantiation).
 inline constexpr std::size_t max_point_dimension = 16;
 
 /// Parse the names the apps accept ("naive", "heap", "local", "parallel"; "area", "volume"; "ward",
-/// "centroid"); anything else is an InputError listing the valid names. parse_builder names the
-/// builders that cluster points (the exact agglomerative ones and "flann": what `agglo cluster`
-/// runs); parse_bvh_builder those that build BVHs, the exact ones, "ploc", "aac" and the divisive
-/// "binned-sah" and "median" (what `agglo build` and `render` run); parse_any_builder all of them
+/// "centroid", "single", "complete", "average", "weighted", "median"); anything else is an InputError listing the valid
+/// names. parse_builder names the builders that cluster points (the exact agglomerative ones and "flann": what `agglo
+/// cluster` runs); parse_bvh_builder those that build BVHs, the exact ones, "ploc", "aac" and the divisive "binned-sah"
+/// and "median" (what `agglo build` and `render` run); parse_any_builder all of them
 /// (`agglo time`, which runs each on the scenes it fits).
 [[nodiscard]] BuilderKind parse_builder(std::string_view name);
 [[nodiscard]] BuilderKind parse_bvh_builder(std::string_view name);
@@ -104,9 +112,9 @@ enum class BuilderNames { all, points, boxes };
 /// Clusters the rows of `points` as std::array<double, D> points, D = points.dimension chosen
 /// at run time among 1..max_point_dimension. Throws InputError for a dimension outside that
 /// range, a table whose size is not rows x dimension, no rows, a divisive builder (they build
-/// BVHs over boxes), for centroid linkage with the locally-ordered or FLANN builders (centroid
-/// linkage is not reducible, so only naive and heap are exact for it), and for PLOC and AAC
-/// (boxes only). FLANN's builder approximates under knobs.flann_checks.
+/// BVHs over boxes), a linkage without a point policy (linkage() runs those), for centroid and median linkage with the
+/// locally-ordered or FLANN builders (centroid linkage is not reducible, so only naive and heap are exact for it), and
+/// for PLOC and AAC (boxes only). FLANN's builder approximates under knobs.flann_checks.
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
                                          BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 

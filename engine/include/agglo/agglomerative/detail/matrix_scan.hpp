@@ -1,0 +1,217 @@
+#pragma once
+// Shared pieces of the matrix linkage builders (agglomerative/matrix_*.hpp): the list of
+// active clusters, the first-index minimum scan, and the tree from SciPy-ordered merges.
+
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/condensed_matrix.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/core/parallel.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <new>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+namespace agglo {
+
+/// Settings of the matrix linkage builders (MatrixMstBuilder, MatrixNnChainBuilder,
+/// MatrixGenericBuilder).
+struct MatrixBuilderConfig {
+    parallel::Schedule schedule{4096}; ///< clusters per task in each scan and update; larger scans split
+    BuildStats* stats = nullptr;       ///< where to add work counters; null to skip
+};
+
+namespace detail {
+
+inline constexpr std::uint32_t no_cluster = std::numeric_limits<std::uint32_t>::max();
+
+/// The clusters still active, in increasing index order (the order SciPy scans them in, which
+/// decides ties). Removal marks a slot dead; the list is compacted, keeping the order, once
+/// half of it is dead, so a scan costs O(active) amortised.
+class ActiveList {
+public:
+    explicit ActiveList(std::size_t n) : ids_(n), slot_(n), alive_(n, 1) {
+        std::iota(ids_.begin(), ids_.end(), 0u);
+        std::iota(slot_.begin(), slot_.end(), 0u);
+    }
+
+    [[nodiscard]] std::size_t slots() const { return ids_.size(); }
+    /// Cluster in slot p, or no_cluster once removed.
+    [[nodiscard]] std::uint32_t at(std::size_t p) const { return ids_[p]; }
+    [[nodiscard]] bool alive(std::uint32_t id) const { return alive_[id] != 0; }
+    /// The slot of an alive cluster: the clusters above it are in the slots after it.
+    [[nodiscard]] std::size_t slot_of(std::uint32_t id) const { return slot_[id]; }
+    [[nodiscard]] std::uint32_t first() const {
+        for (const std::uint32_t id : ids_)
+            if (id != no_cluster) return id;
+        return no_cluster;
+    }
+    void remove(std::uint32_t id) {
+        alive_[id] = 0;
+        ids_[slot_[id]] = no_cluster;
+        if (++dead_ * 2 <= ids_.size()) return;
+        std::size_t kept = 0;
+        for (const std::uint32_t alive_id : ids_) {
+            if (alive_id == no_cluster) continue;
+            slot_[alive_id] = static_cast<std::uint32_t>(kept);
+            ids_[kept++] = alive_id;
+        }
+        ids_.resize(kept);
+        dead_ = 0;
+    }
+
+private:
+    std::vector<std::uint32_t> ids_;  // increasing, with no_cluster holes
+    std::vector<std::uint32_t> slot_; // where each alive id is in ids_
+    std::vector<std::uint8_t> alive_;
+    std::size_t dead_ = 0;
+};
+
+/// A candidate of a minimum scan: the smallest value seen and the cluster holding it.
+struct ScanBest {
+    double value = std::numeric_limits<double>::infinity();
+    std::uint32_t id = no_cluster;
+};
+
+/// The first active cluster i (in index order) with value(i) < the running minimum, starting
+/// from `start`: SciPy's strict-less scan, so ties go to `start`, then to the lowest index.
+/// `value(i)` returns no_value to skip i. Chunks of the active list in parallel, joined in chunk
+/// order, so the answer is the sequential one for every thread count.
+/// Only the slots from `first_slot` on are scanned.
+template <class Value>
+[[nodiscard]] ScanBest scan_minimum(const ActiveList& active, const parallel::Schedule& schedule, ScanBest start,
+                                    Value&& value, std::size_t first_slot = 0) {
+    return parallel::reduce(
+        first_slot, active.slots(), schedule, start,
+        [&](std::size_t first, std::size_t last, ScanBest& best) {
+            for (std::size_t p = first; p < last; ++p) {
+                const std::uint32_t i = active.at(p);
+                if (i == no_cluster) continue;
+                const double v = value(i);
+                if (v < best.value) best = {v, i};
+            }
+        },
+        [](ScanBest& total, const ScanBest& partial) {
+            if (partial.value < total.value) total = partial;
+        });
+}
+
+/// body(i) for every active cluster, chunks in parallel (each i written by one task only).
+template <class Body>
+void for_active(const ActiveList& active, const parallel::Schedule& schedule, Body&& body) {
+    parallel::for_chunks(0, active.slots(), schedule, [&](std::size_t first, std::size_t last) {
+        for (std::size_t p = first; p < last; ++p)
+            if (const std::uint32_t i = active.at(p); i != no_cluster) body(i);
+    });
+}
+
+/// The dissimilarities of a condensed matrix copied into a full symmetric n x n matrix, rows
+/// contiguous: a cluster's nearest-neighbour scan reads its row in order instead of a column
+/// of the triangle (one cache line per entry), at twice the condensed memory. The buffer is
+/// left uninitialised until filled (no zeroing pass over n^2 entries).
+class SymmetricRows {
+public:
+    SymmetricRows(CondensedView matrix, const parallel::Schedule& schedule)
+            : n_(matrix.observations), values_(allocate(n_ * n_)) {
+        const parallel::Schedule rows{16, schedule.perturb_seed};
+        parallel::for_chunks(0, n_, rows, [&](std::size_t first, std::size_t last) {
+            for (std::size_t i = first; i < last; ++i) {
+                values_[i * n_ + i] = 0;
+                if (i + 1 < n_) {
+                    const double* source = matrix.values.data() + condensed_index(n_, i, i + 1);
+                    std::copy(source, source + (n_ - 1 - i), &values_[i * n_ + i + 1]);
+                }
+            }
+        });
+        // The lower triangle from the upper one, in tiles so that both stay in cache.
+        constexpr std::size_t tile = 64;
+        parallel::for_chunks(0, (n_ + tile - 1) / tile, parallel::Schedule{1, schedule.perturb_seed},
+                             [&](std::size_t first, std::size_t last) {
+                                 for (std::size_t ti = first; ti < last; ++ti)
+                                     for (std::size_t tj = 0; tj <= ti; ++tj)
+                                         for (std::size_t i = ti * tile; i < std::min(n_, (ti + 1) * tile); ++i)
+                                             for (std::size_t j = tj * tile; j < std::min(i, (tj + 1) * tile); ++j)
+                                                 values_[i * n_ + j] = values_[j * n_ + i];
+                             });
+    }
+    [[nodiscard]] const double* row(std::size_t i) const { return &values_[i * n_]; }
+    [[nodiscard]] double operator()(std::size_t i, std::size_t j) const { return values_[i * n_ + j]; }
+    void set(std::size_t i, std::size_t j, double v) { values_[i * n_ + j] = values_[j * n_ + i] = v; }
+
+private:
+    struct Free {
+        void operator()(double* p) const { std::free(p); }
+    };
+    /// Uninitialised, 2 MiB-aligned and, on Linux, backed by transparent huge pages where the
+    /// kernel offers them on request: a fresh n^2 buffer otherwise costs a page fault per 4 KiB.
+    static std::unique_ptr<double[], Free> allocate(std::size_t count) {
+        constexpr std::size_t huge_page = std::size_t(1) << 21;
+        const std::size_t bytes = (count * sizeof(double) + huge_page - 1) / huge_page * huge_page;
+        auto* p = static_cast<double*>(std::aligned_alloc(huge_page, bytes));
+        if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+        (void)madvise(p, bytes, MADV_HUGEPAGE); // a hint: without it the buffer works the same
+#endif
+        return std::unique_ptr<double[], Free>(p);
+    }
+    std::size_t n_;
+    std::unique_ptr<double[], Free> values_;
+};
+
+/// One merge as a nearest-neighbour chain or Prim's algorithm records it: clusters (or
+/// observations) x and y, at `height`.
+struct MatrixMerge {
+    std::uint32_t x = 0;
+    std::uint32_t y = 0;
+    double height = 0;
+};
+
+/// The tree of merges given in any order whose heights make a valid dendrogram: stably sorted
+/// by height, then each merge joins the clusters holding x and y (SciPy's label(); union-find),
+/// the smaller id first. Node n + k is the k-th merge after the sort: the row order SciPy
+/// returns. O(n log n).
+[[nodiscard]] inline ClusterTree tree_of_sorted_merges(std::size_t n, std::vector<MatrixMerge> merges) {
+    std::stable_sort(merges.begin(), merges.end(),
+                     [](const MatrixMerge& a, const MatrixMerge& b) { return a.height < b.height; });
+    ClusterTree tree;
+    tree.nodes.resize(2 * n - 1);
+    std::vector<NodeIndex> parent(2 * n - 1);
+    std::iota(parent.begin(), parent.end(), NodeIndex{0});
+    auto find = [&](NodeIndex v) {
+        NodeIndex root = v;
+        while (parent[root] != root) root = parent[root];
+        while (parent[v] != root) v = std::exchange(parent[v], root);
+        return root;
+    };
+    for (std::size_t k = 0; k < merges.size(); ++k) {
+        const NodeIndex a = find(merges[k].x), b = find(merges[k].y);
+        if (a == b) throw InternalError("matrix linkage: a merge joins a cluster with itself");
+        const auto node = static_cast<NodeIndex>(n + k);
+        tree.nodes[node] = {std::min(a, b), std::max(a, b), merges[k].height};
+        parent[a] = parent[b] = node;
+    }
+    return tree;
+}
+
+/// Throws InputError when a Lance-Williams update left no finite candidate (a NaN or an
+/// overflow from dissimilarities that are not Euclidean where the method needs them).
+inline void check_candidate(const ScanBest& best, const char* method) {
+    if (best.id == no_cluster)
+        throw InputError(std::string(method) +
+                         " linkage: every remaining dissimilarity is NaN or infinite (the input distances are not "
+                         "Euclidean, or too large, for this method)");
+}
+
+} // namespace detail
+} // namespace agglo

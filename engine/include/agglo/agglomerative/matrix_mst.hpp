@@ -1,0 +1,72 @@
+#pragma once
+
+#include <agglo/agglomerative/detail/matrix_scan.hpp>
+#include <agglo/core/build_stats.hpp>
+#include <agglo/core/point_table.hpp>
+
+#include <cmath>
+#include <vector>
+
+namespace agglo {
+
+/// Single linkage through a minimum spanning tree (Prim's algorithm from observation 0; the
+/// dendrogram is the tree's edges stably sorted by length; Muellner 2011, Fig. 6, as SciPy's
+/// and fastcluster's single linkage). Exact: the greedy single-linkage tree, with SciPy's ties
+/// (the first observation of the smallest distance in index order), so its rows equal
+/// scipy.cluster.hierarchy.linkage(method="single") bit for bit (CONTRIBUTING.md, "SciPy's linkage, tie for tie").
+/// O(n^2) distance reads, O(n) extra memory; from points it computes each distance as pdist does, when needed, in O(n
+/// D) memory. Each step's scan runs in parallel in the caller's task arena, the same answer for every thread count;
+/// reentrant.
+struct MatrixMstBuilder {
+    using Config = MatrixBuilderConfig;
+
+    /// From the condensed matrix of at least 2 observations (validate_condensed first).
+    [[nodiscard]] static ClusterTree build(CondensedView matrix, const Config& config = {}) {
+        return prim(matrix.observations, config, [&](std::uint32_t x, std::uint32_t i) { return matrix(x, i); });
+    }
+
+    /// From the rows of `points` (at least 2, finite) under the Euclidean distance.
+    [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, const Config& config = {}) {
+        const std::size_t dim = points.dimension;
+        return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
+            const double* a = &points.values[std::size_t(x) * dim];
+            const double* b = &points.values[std::size_t(i) * dim];
+            double sum = 0;
+            for (std::size_t k = 0; k < dim; ++k) {
+                const double delta = a[k] - b[k];
+                sum += delta * delta;
+            }
+            return std::sqrt(sum);
+        });
+    }
+
+private:
+    template <class Distance>
+    static ClusterTree prim(std::size_t n, const Config& config, Distance&& distance) {
+        check_element_count(n);
+        if (n == 1) return ClusterTree{{ClusterNode{}}};
+        std::vector<double> reach(n, std::numeric_limits<double>::infinity()); // to the tree so far
+        detail::ActiveList outside(n);
+        std::vector<detail::MatrixMerge> edges;
+        edges.reserve(n - 1);
+        std::uint32_t x = 0;
+        for (std::size_t k = 0; k + 1 < n; ++k) {
+            outside.remove(x);
+            const detail::ScanBest next = detail::scan_minimum(outside, config.schedule, {}, [&](std::uint32_t i) {
+                const double d = distance(x, i);
+                if (reach[i] > d) reach[i] = d;
+                return reach[i];
+            });
+            detail::check_candidate(next, "single");
+            edges.push_back({x, next.id, next.value});
+            x = next.id;
+        }
+        if (config.stats) {
+            config.stats->distance_evaluations += condensed_size(n);
+            config.stats->merges += n - 1;
+        }
+        return detail::tree_of_sorted_merges(n, std::move(edges));
+    }
+};
+
+} // namespace agglo

@@ -1,0 +1,55 @@
+#pragma once
+// scipy.cluster.hierarchy.linkage for every method, chosen at run time: what the Python module
+// and `agglo cluster` call.
+
+#include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/condensed_matrix.hpp>
+#include <agglo/core/point_table.hpp>
+#include <agglo/runtime/build.hpp>
+
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace agglo {
+
+/// Which algorithm linkage() runs. Every choice is exact: where the greedy merge is unique
+/// (no tied dissimilarities) all give SciPy's clusters, with heights equal to rounding.
+enum class LinkageAlgorithm {
+    /// The fastest exact one: for Ward, centroid and median on 1 to 16 coordinates the k-d tree
+    /// builders (the parallel locally-ordered builder for Ward, the heap builder for the others);
+    /// for single linkage on points Boruvka's tree over a k-d tree up to 16 coordinates, Prim's
+    /// with distances computed on the fly above (both O(n) memory); otherwise `matrix`. The k-d
+    /// builders and Boruvka break exact ties by agglo's orders, not SciPy's.
+    automatic,
+    /// SciPy's own algorithms (Prim, nearest-neighbour chains, the generic algorithm) on the
+    /// condensed matrix, with SciPy's arithmetic and ties: its rows bit for bit. O(n^2) memory.
+    matrix,
+    /// One of the point builders of cluster_points (`LinkageOptions::point_builder`): Ward,
+    /// centroid and median only.
+    points,
+};
+
+/// How linkage() runs; every field has the default the Python module and the CLI use.
+struct LinkageOptions {
+    LinkageAlgorithm algorithm = LinkageAlgorithm::automatic; ///< which algorithm (above)
+    BuilderKind point_builder = BuilderKind::local;           ///< for LinkageAlgorithm::points only
+};
+
+/// Parses "auto", "matrix" or a point builder's name (naive, heap, local, parallel, flann) into
+/// options; InputError listing the names otherwise.
+[[nodiscard]] LinkageOptions parse_linkage_builder(std::string_view name);
+
+/// The linkage matrix of the rows of `points` (Euclidean distances), as
+/// scipy.cluster.hierarchy.linkage(points, method) returns it: N-1 rows (id1 < id2, height,
+/// size), ids below N observations, N+i the cluster of row i. Runs in the caller's task arena.
+/// InputError for fewer than 2 rows, a non-finite coordinate, a table that is not rows x
+/// dimension, distances that overflow, or an algorithm that does not fit the method.
+[[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, const PointTable& points,
+                                              const LinkageOptions& options = {});
+
+/// The same from a condensed dissimilarity matrix (pdist's layout; validate_condensed runs
+/// first), always on the matrix builders, which only read it.
+[[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, CondensedView distances);
+
+} // namespace agglo

@@ -1,0 +1,310 @@
+// The matrix linkage builders (Prim, nearest-neighbour chains, the generic algorithm) against
+// the naive O(n^3) greedy loop over the same matrix, against the k-d Ward builder, and across
+// thread counts.
+
+#include "generators.hpp"
+
+#include <agglo/agglomerative/boruvka_mst.hpp>
+#include <agglo/agglomerative/matrix_generic.hpp>
+#include <agglo/agglomerative/matrix_mst.hpp>
+#include <agglo/agglomerative/matrix_nn_chain.hpp>
+#include <agglo/core/error.hpp>
+#include <agglo/runtime/linkage.hpp>
+
+#include <doctest/doctest.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using agglo::ClusterTree;
+using agglo::CondensedMatrix;
+namespace lw = agglo::lance_williams;
+
+template <std::size_t D>
+agglo::PointTable table_of(const std::vector<std::array<double, D>>& points) {
+    agglo::PointTable table{D, {}};
+    for (const auto& p : points) table.values.insert(table.values.end(), p.begin(), p.end());
+    return table;
+}
+
+/// The greedy loop itself: every pair of active clusters, the smallest merged (lowest indices
+/// on ties), its row updated by U. O(n^3); the oracle of the matrix builders.
+template <lw::Update U>
+ClusterTree naive_matrix_greedy(const CondensedMatrix& m) {
+    const std::size_t n = m.observations;
+    std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = 0; j < n; ++j)
+            if (i != j) d[i][j] = m(i, j);
+    std::vector<std::int64_t> size(n, 1);
+    std::vector<agglo::NodeIndex> node(n);
+    for (std::size_t i = 0; i < n; ++i) node[i] = agglo::NodeIndex(i);
+    ClusterTree tree;
+    tree.nodes.resize(2 * n - 1);
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+        std::size_t x = 0, y = 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i + 1; j < n; ++j)
+                if (size[i] && size[j] && d[i][j] < best) best = d[i][j], x = i, y = j;
+        tree.nodes[n + k] = {node[x], node[y], best};
+        for (std::size_t i = 0; i < n; ++i)
+            if (size[i] && i != x && i != y)
+                d[i][y] = d[y][i] = U::update(d[i][x], d[i][y], best, size[x], size[y], size[i]);
+        size[y] += size[x];
+        size[x] = 0;
+        node[y] = agglo::NodeIndex(n + k);
+    }
+    return tree;
+}
+
+/// Height of each cluster (as its sorted element list).
+std::map<std::vector<std::uint32_t>, double> heights_by_cluster(const ClusterTree& tree) {
+    const std::size_t n = tree.element_count();
+    std::vector<std::vector<std::uint32_t>> members(tree.nodes.size());
+    std::map<std::vector<std::uint32_t>, double> out;
+    for (std::size_t i = 0; i < tree.nodes.size(); ++i) {
+        if (i < n) {
+            members[i] = {std::uint32_t(i)};
+            continue;
+        }
+        const agglo::ClusterNode& c = tree.nodes[i];
+        members[i] = members[c.left];
+        members[i].insert(members[i].end(), members[c.right].begin(), members[c.right].end());
+        std::sort(members[i].begin(), members[i].end());
+        out[members[i]] = c.height;
+    }
+    return out;
+}
+
+void check_same_clusters(const ClusterTree& tree, const ClusterTree& oracle, double relative) {
+    REQUIRE(agglo::identical(tree, oracle));
+    const auto mine = heights_by_cluster(tree), theirs = heights_by_cluster(oracle);
+    for (const auto& [cluster, height] : theirs) CHECK(mine.at(cluster) == doctest::Approx(height).epsilon(relative));
+}
+
+template <lw::Update U, class Build>
+void check_against_naive(Build&& build, bool monotone) {
+    for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+        const std::size_t n = 2 + seed * 9;
+        const CondensedMatrix m =
+            agglo::euclidean_distances(table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, n, seed)));
+        CAPTURE(U::name);
+        CAPTURE(seed);
+        const ClusterTree tree = build(m);
+        REQUIRE(agglo::validate(tree, n, monotone));
+        check_same_clusters(tree, naive_matrix_greedy<U>(m), 1e-12);
+    }
+}
+
+} // namespace
+
+TEST_CASE("matrix builders: the naive greedy tree for every method, random points") {
+    const auto mst = [](const CondensedMatrix& m) { return agglo::MatrixMstBuilder::build(m); };
+    check_against_naive<lw::Single>(mst, true);
+    const auto chain = [](auto update) {
+        return [update](const CondensedMatrix& m) { return agglo::MatrixNnChainBuilder::build(m, update); };
+    };
+    check_against_naive<lw::Complete>(chain(lw::Complete{}), true);
+    check_against_naive<lw::Average>(chain(lw::Average{}), true);
+    check_against_naive<lw::Weighted>(chain(lw::Weighted{}), true);
+    check_against_naive<lw::Ward>(chain(lw::Ward{}), true);
+    const auto generic = [](auto update) {
+        return [update](const CondensedMatrix& m) { return agglo::MatrixGenericBuilder::build(m, update); };
+    };
+    check_against_naive<lw::Centroid>(generic(lw::Centroid{}), false);
+    check_against_naive<lw::Median>(generic(lw::Median{}), false);
+    // The generic algorithm is exact for reducible updates too.
+    check_against_naive<lw::Average>(generic(lw::Average{}), true);
+}
+
+TEST_CASE("matrix builders: Ward on the matrix gives the k-d Ward builder's clusters") {
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+        const agglo::PointTable points =
+            table_of(agglo::test::make_points<4>(agglo::test::SetKind::clumps, 150 + seed * 20, seed));
+        const ClusterTree matrix = agglo::MatrixNnChainBuilder::build(agglo::euclidean_distances(points), lw::Ward{});
+        const ClusterTree kd = agglo::cluster_points(agglo::BuilderKind::local, agglo::Linkage::ward, points);
+        REQUIRE(agglo::identical(matrix, kd));
+        const std::vector<agglo::LinkageRow> from_matrix = agglo::node_order_linkage(matrix);
+        const std::vector<agglo::LinkageRow> from_kd = agglo::scipy_linkage(agglo::Linkage::ward, kd);
+        REQUIRE(from_matrix.size() == from_kd.size());
+        double worst = 0;
+        for (std::size_t i = 0; i < from_kd.size(); ++i)
+            worst = std::max(worst, std::abs(from_matrix[i].height - from_kd[i].height) / from_kd[i].height);
+        CHECK(worst < 1e-10); // the Lance-Williams form and the centroid form round apart
+    }
+}
+
+TEST_CASE("matrix builders: Prim from points is Prim from the matrix, bit for bit") {
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        const agglo::PointTable points = table_of(agglo::test::make_points<3>(kind, 300, 7));
+        CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(points),
+                                   agglo::MatrixMstBuilder::build(agglo::euclidean_distances(points))));
+    }
+}
+
+TEST_CASE("matrix builders: the same bits for 1, 2 and 4 threads, scans split into small chunks") {
+    const agglo::PointTable points = table_of(agglo::test::make_points<2>(agglo::test::SetKind::integer_grid, 400, 3));
+    const CondensedMatrix m = agglo::euclidean_distances(points);
+    for (const std::size_t grain : {std::size_t(7), std::size_t(4096)}) {
+        const agglo::MatrixBuilderConfig config{{grain, grain == 7 ? 11u : 0u}};
+        const auto run = [&](int threads) {
+            tbb::task_arena arena(threads);
+            return arena.execute([&] {
+                return std::vector<ClusterTree>{agglo::MatrixMstBuilder::build(m, config),
+                                                agglo::MatrixMstBuilder::build_euclidean(points, config),
+                                                agglo::MatrixNnChainBuilder::build(m, lw::Complete{}, config),
+                                                agglo::MatrixNnChainBuilder::build(m, lw::Ward{}, config),
+                                                agglo::MatrixGenericBuilder::build(m, lw::Median{}, config)};
+            });
+        };
+        const std::vector<ClusterTree> one = run(1);
+        for (const int threads : {2, 4}) {
+            const std::vector<ClusterTree> many = run(threads);
+            for (std::size_t i = 0; i < one.size(); ++i) CHECK(agglo::bitwise_equal(many[i], one[i]));
+        }
+    }
+}
+
+TEST_CASE("matrix builders: one and two observations") {
+    const CondensedMatrix two{2, {3.5}};
+    for (const ClusterTree& tree :
+         {agglo::MatrixMstBuilder::build(two), agglo::MatrixNnChainBuilder::build(two, lw::Average{}),
+          agglo::MatrixGenericBuilder::build(two, lw::Centroid{})}) {
+        REQUIRE(tree.nodes.size() == 3);
+        CHECK(tree.nodes[2].left == 0);
+        CHECK(tree.nodes[2].right == 1);
+        CHECK(tree.nodes[2].height == 3.5);
+    }
+    CHECK(agglo::MatrixNnChainBuilder::build(CondensedMatrix{1, {}}, lw::Ward{}).nodes.size() == 1);
+}
+
+TEST_CASE("linkage: bad condensed matrices and point tables are named") {
+    CHECK(agglo::observations_of_condensed(10) == 5);
+    CHECK(agglo::observations_of_condensed(1) == 2);
+    CHECK_THROWS_WITH_AS((void)agglo::observations_of_condensed(5),
+                         "condensed distance matrix of length 5: the length must be n (n - 1) / 2 for some n >= 2 "
+                         "observations",
+                         agglo::InputError);
+    CHECK_THROWS_AS((void)agglo::observations_of_condensed(0), agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::average, CondensedMatrix{4, {1, 2, 3, 4, -0.5, 6}}),
+                         "condensed distance matrix entry 4 (observations 1 and 3) is negative: distances must be "
+                         "finite and non-negative",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::single, agglo::PointTable{2, {0, 0, 1, NAN}}),
+                         "element 1: coordinate 1 is NaN", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::ward, agglo::PointTable{3, {0, 0, 1}}),
+                         "at least 2 observations are needed, got 1", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::average, agglo::PointTable{2, {0, 0, 1, 1}},
+                                              agglo::parse_linkage_builder("heap")),
+                         "average linkage has no point builder: use the matrix builders", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::median, agglo::PointTable{2, {0, 0, 1, 1}},
+                                              agglo::parse_linkage_builder("local")),
+                         "median linkage is not reducible: use --builder naive or heap", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::parse_linkage_builder("kd"),
+                         "unknown linkage builder 'kd' (expected auto, matrix or a point builder: naive, heap, local, "
+                         "parallel, flann)",
+                         agglo::InputError);
+}
+
+TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matrix builders") {
+    agglo::test::Rng rng(9);
+    agglo::PointTable wide{40, {}};
+    for (int i = 0; i < 60 * 40; ++i) wide.values.push_back(rng.uniform());
+    for (const agglo::Linkage method : {agglo::Linkage::ward, agglo::Linkage::single, agglo::Linkage::average,
+                                        agglo::Linkage::centroid, agglo::Linkage::median}) {
+        CAPTURE(agglo::name_of(method));
+        const auto automatic = agglo::linkage(method, wide);
+        CHECK(automatic == agglo::linkage(method, wide, {agglo::LinkageAlgorithm::matrix}));
+        CHECK(automatic.size() == 59);
+    }
+    const agglo::PointTable narrow = table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, 200, 4));
+    const auto kd = agglo::linkage(agglo::Linkage::ward, narrow);
+    const auto matrix = agglo::linkage(agglo::Linkage::ward, narrow, {agglo::LinkageAlgorithm::matrix});
+    REQUIRE(kd.size() == matrix.size());
+    for (std::size_t i = 0; i < kd.size(); ++i) {
+        CHECK(kd[i].id1 == matrix[i].id1);
+        CHECK(kd[i].id2 == matrix[i].id2);
+        CHECK(kd[i].height == doctest::Approx(matrix[i].height).epsilon(1e-12));
+    }
+}
+
+namespace {
+
+/// For every distinct height, the partition of the elements after all merges up to it, each
+/// element named by the smallest element of its cluster: what single linkage fixes even when
+/// lengths tie (every minimum spanning tree has the same partitions).
+std::vector<std::vector<std::uint32_t>> partitions_by_height(const ClusterTree& tree) {
+    const std::size_t n = tree.element_count();
+    std::vector<const agglo::ClusterNode*> internal;
+    for (std::size_t i = n; i < tree.nodes.size(); ++i) internal.push_back(&tree.nodes[i]);
+    std::vector<std::uint32_t> parent(tree.nodes.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::uint32_t(i);
+    const auto find = [&](std::uint32_t v) {
+        while (parent[v] != v) v = parent[v];
+        return v;
+    };
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::size_t k = 0; k < internal.size(); ++k) {
+        const std::uint32_t node = std::uint32_t(n + k);
+        parent[internal[k]->left] = parent[internal[k]->right] = node;
+        if (k + 1 < internal.size() && internal[k + 1]->height == internal[k]->height) continue;
+        std::vector<std::uint32_t> smallest(tree.nodes.size(), std::uint32_t(-1)), label(n);
+        for (std::uint32_t e = 0; e < n; ++e) smallest[find(e)] = std::min(smallest[find(e)], e);
+        for (std::uint32_t e = 0; e < n; ++e) label[e] = smallest[find(e)];
+        out.push_back(label);
+    }
+    return out;
+}
+
+template <std::size_t D>
+void check_boruvka_against_prim(agglo::test::SetKind kind, std::size_t n, std::uint64_t seed) {
+    const agglo::PointTable points = table_of(agglo::test::make_points<D>(kind, n, seed));
+    const ClusterTree boruvka = agglo::BoruvkaMstBuilder::build(points, {2});
+    const ClusterTree prim = agglo::MatrixMstBuilder::build_euclidean(points);
+    CAPTURE(agglo::test::name(kind));
+    CAPTURE(D);
+    CAPTURE(n);
+    REQUIRE(agglo::validate(boruvka, n));
+    if (kind == agglo::test::SetKind::random) CHECK(agglo::bitwise_equal(boruvka, prim));
+    for (std::size_t i = n; i < prim.nodes.size(); ++i) CHECK(boruvka.nodes[i].height == prim.nodes[i].height);
+    CHECK(partitions_by_height(boruvka) == partitions_by_height(prim));
+}
+
+} // namespace
+
+TEST_CASE("boruvka: Prim's tree where no lengths tie, its partitions where they do") {
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            check_boruvka_against_prim<1>(kind, 50 * seed, seed);
+            check_boruvka_against_prim<2>(kind, 300 * seed, seed);
+            check_boruvka_against_prim<3>(kind, 400, seed);
+            check_boruvka_against_prim<7>(kind, 250, seed);
+            check_boruvka_against_prim<20>(kind, 120, seed);
+        }
+    }
+    for (const std::size_t n : {std::size_t(1), std::size_t(2), std::size_t(3)})
+        check_boruvka_against_prim<2>(agglo::test::SetKind::random, n, 4);
+    const agglo::PointTable same{2, std::vector<double>(2 * 40, 3.0)}; // one point forty times
+    const ClusterTree copies = agglo::BoruvkaMstBuilder::build(same);
+    REQUIRE(agglo::validate(copies, 40));
+    CHECK(copies.nodes.back().height == 0.0);
+}
+
+TEST_CASE("boruvka: the same bits for 1, 2 and 4 threads and perturbed schedules") {
+    const agglo::PointTable points = table_of(agglo::test::make_points<3>(agglo::test::SetKind::integer_grid, 3000, 8));
+    const ClusterTree one = agglo::BoruvkaMstBuilder::build(points);
+    for (const int threads : {1, 2, 4})
+        for (const std::uint64_t perturb : {std::uint64_t{0}, std::uint64_t{17}}) {
+            tbb::task_arena arena(threads);
+            const ClusterTree many = arena.execute([&] {
+                return agglo::BoruvkaMstBuilder::build(points, {4, agglo::parallel::Schedule{7, perturb}});
+            });
+            CHECK(agglo::bitwise_equal(many, one));
+        }
+}
