@@ -48,5 +48,14 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
   add_subdirectory(stability)
 endif()
+# The Python module against SciPy (pytest), and its install into a prefix.
+if(TARGET agglo_python)
+  add_test(NAME python.linkage COMMAND ${AGGLO_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+    ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.linkage PROPERTIES ENVIRONMENT "PYTHONPATH=${AGGLO_PYTHON_PATH}" TIMEOUT 900)
+  add_test(NAME python.install COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+    -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_prefix -DPYTHON=${AGGLO_PYTHON_EXECUTABLE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/python/install_test.cmake)
+endif()
 # Every CONTRIBUTING.md heading that code or documents cite exists.
 add_test(NAME docs.references COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_references.cmake)

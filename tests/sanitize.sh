@@ -19,7 +19,7 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 [[ $cxx == clang++* ]] || flags="-O1 -g1 -DNDEBUG"
 cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
-  -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_WERROR=ON -DAGGLO_GOLDEN_TESTS=OFF
+  -DAGGLO_SANITIZE=address,undefined -DAGGLO_BUILD_PERF=OFF -DAGGLO_BUILD_PYTHON=OFF -DAGGLO_WERROR=ON -DAGGLO_GOLDEN_TESTS=OFF
 # What the other CI steps cover is not built again here: the fuzz regression replays (the
 # libFuzzer targets run them under ASan and UBSan first thing, tests/fuzz/run.sh) and the
 # stability table tool (no test runs it).

@@ -1,0 +1,178 @@
+"""agglo.linkage against scipy.cluster.hierarchy.linkage: every method, random sets of 2 to 500
+points in 1 to 40 dimensions (continuous, integer grids, duplicates, condensed input)."""
+
+import numpy as np
+import pytest
+import scipy.cluster.hierarchy as sch
+import scipy.spatial.distance as ssd
+
+import agglo
+
+METHODS = agglo.METHODS
+SETS_PER_METHOD = 105
+KINDS = ("normal", "grid", "duplicates", "condensed", "clustered")
+
+
+def random_set(seed):
+    """(kind, data): the data is an (N, D) array, or a condensed vector for kind 'condensed'."""
+    rng = np.random.default_rng(seed)
+    kind = KINDS[seed % len(KINDS)]
+    n = int(rng.integers(2, 501)) if seed % 3 else int(rng.integers(2, 40))
+    d = int(rng.integers(1, 41)) if seed % 4 == 0 else int(rng.integers(1, 9))
+    if kind == "grid":
+        x = rng.integers(0, 4, size=(n, d)).astype(float)
+    elif kind == "duplicates":
+        base = rng.standard_normal((max(1, n // 4), d))
+        x = base[rng.integers(0, len(base), size=n)]
+    elif kind == "clustered":
+        centres = rng.standard_normal((5, d)) * 10
+        x = centres[rng.integers(0, 5, size=n)] + rng.standard_normal((n, d)) * 0.5
+    else:
+        x = rng.standard_normal((n, d)) * rng.uniform(0.01, 100)
+    if kind == "condensed":
+        return kind, ssd.pdist(x)
+    return kind, x
+
+
+def clusters(z):
+    """The clusters of a linkage matrix as element sets, with their heights."""
+    n = len(z) + 1
+    members = [frozenset([i]) for i in range(n)]
+    out = {}
+    for a, b, h, size in z:
+        c = members[int(a)] | members[int(b)]
+        assert len(c) == size
+        members.append(c)
+        out[c] = h
+    return out
+
+
+def same_clusters(z, reference):
+    mine, theirs = clusters(z), clusters(reference)
+    assert mine.keys() == theirs.keys()
+    for c, h in theirs.items():
+        assert mine[c] == pytest.approx(h, rel=1e-9, abs=1e-12)
+
+
+def same_partitions(z, reference):
+    """Single linkage with tied lengths: the same heights, and at every height the same flat
+    clusters (which every minimum spanning tree shares)."""
+    assert np.array_equal(np.sort(z[:, 2]), np.sort(reference[:, 2]))
+    for h in np.unique(reference[:, 2]):
+        mine = sch.fcluster(z, h, "distance")
+        theirs = sch.fcluster(reference, h, "distance")
+        # The same partition whatever the cluster numbers: each pairs with exactly one.
+        assert len(set(zip(mine, theirs))) == len(set(mine)) == len(set(theirs))
+
+
+def greedy_replay(x, z, method):
+    """Each row of z merges a pair of active clusters whose Ward, centroid or median distance is
+    the smallest (to 1e-9) at that point: z is a greedy tree, whichever of tied pairs it took."""
+    n = len(x)
+    rep = {i: x[i].astype(float) for i in range(n)}  # centroid, or the median linkage's midpoint
+    sizes = {i: 1 for i in range(n)}
+    for k, (a, b, h, _) in enumerate(z):
+        ids = list(rep)
+        c = np.array([rep[i] for i in ids])
+        s = np.array([sizes[i] for i in ids], dtype=float)
+        sq = ((c[:, None, :] - c[None, :, :]) ** 2).sum(-1)
+        if method == "ward":
+            d = np.sqrt(2 * s[:, None] * s[None, :] / (s[:, None] + s[None, :]) * sq)
+        else:
+            d = np.sqrt(sq)
+        np.fill_diagonal(d, np.inf)
+        ia, ib = ids.index(int(a)), ids.index(int(b))
+        assert d[ia, ib] == pytest.approx(h, rel=1e-9, abs=1e-9)
+        assert d[ia, ib] <= d.min() * (1 + 1e-9) + 1e-9
+        na, nb = sizes.pop(int(a)), sizes.pop(int(b))
+        ra, rb = rep.pop(int(a)), rep.pop(int(b))
+        rep[n + k] = (ra + rb) / 2 if method == "median" else (na * ra + nb * rb) / (na + nb)
+        sizes[n + k] = na + nb
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_matrix_builder_is_scipy_bit_for_bit(method):
+    for seed in range(SETS_PER_METHOD):
+        _, data = random_set(seed)
+        reference = sch.linkage(data, method)
+        z = agglo.linkage(data, method, builder="matrix")
+        assert z.shape == reference.shape
+        assert np.array_equal(z, reference), (method, seed)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_default_builder_gives_scipy_clusters(method):
+    for seed in range(SETS_PER_METHOD):
+        kind, data = random_set(seed)
+        reference = sch.linkage(data, method)
+        z = agglo.linkage(data, method)
+        assert sch.is_valid_linkage(z)
+        tied = kind in ("grid", "duplicates")
+        on_points = data.ndim == 2 and data.shape[1] <= 16
+        if not tied or not on_points or method not in ("ward", "centroid", "median", "single"):
+            same_clusters(z, reference)
+        elif method == "single":
+            same_partitions(z, reference)
+        elif len(data) <= 150:
+            greedy_replay(data, z, method)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_same_bytes_for_every_thread_count(method):
+    for seed in (3, 7, 11, 26):
+        _, data = random_set(seed)
+        one = agglo.linkage(data, method, threads=1)
+        for threads in (2, 4):
+            assert agglo.linkage(data, method, threads=threads).tobytes() == one.tobytes()
+
+
+def test_large_scans_split_across_threads_give_the_same_bytes():
+    x = np.random.default_rng(5).integers(0, 6, size=(9000, 2)).astype(float)
+    for method in ("single", "average", "median"):
+        one = agglo.linkage(x, method, threads=1, builder="matrix")
+        assert agglo.linkage(x, method, threads=2, builder="matrix").tobytes() == one.tobytes()
+        if method == "average":
+            assert np.array_equal(one, sch.linkage(x, method))
+
+
+def test_scipy_takes_the_result_unchanged():
+    x = np.random.default_rng(1).standard_normal((60, 3))
+    z = agglo.linkage(x, "ward")
+    labels = sch.fcluster(z, 4, "maxclust")
+    assert sorted(set(labels)) == [1, 2, 3, 4]
+    assert np.array_equal(labels, sch.fcluster(sch.linkage(x, "ward"), 4, "maxclust"))
+    c, _ = sch.cophenet(z, ssd.pdist(x))
+    assert c == pytest.approx(sch.cophenet(sch.linkage(x, "ward"), ssd.pdist(x))[0], rel=1e-12)
+    assert len(sch.dendrogram(z, no_plot=True)["leaves"]) == 60
+
+
+def test_point_builders_agree():
+    x = np.random.default_rng(2).standard_normal((300, 5))
+    reference = agglo.linkage(x, "ward", builder="naive")
+    for builder in ("heap", "local", "parallel", "matrix"):
+        same_clusters(agglo.linkage(x, "ward", builder=builder), reference)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: agglo.linkage(np.zeros((4, 2)), "upgma"), "Invalid method: upgma"),
+        (lambda: agglo.linkage(np.zeros(5), "single"), "length 5"),
+        (lambda: agglo.linkage(np.zeros((2, 2, 2)), "single"), "must be 1 or 2 dimensional"),
+        (lambda: agglo.linkage(np.array([[0.0, 1.0], [np.nan, 2.0]]), "ward"), "observation 1, coordinate 0 is NaN"),
+        (lambda: agglo.linkage(np.array([1.0, np.inf, 2.0]), "average"), "entry 1 is infinite"),
+        (lambda: agglo.linkage(np.array([1.0, -1.0, 2.0]), "average"), "observations 0 and 2) is negative"),
+        (lambda: agglo.linkage(np.zeros((1, 3)), "ward"), "at least 2 observations"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "ward", metric="cityblock"), "requires the distance metric to be Euclidean"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "average", metric="cityblock"), "pass scipy.spatial.distance.pdist"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "single", builder="heap"), "single linkage has no point builder"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "ward", builder="kd"), "unknown linkage builder 'kd'"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "ward", threads=0), "threads must be at least 1"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "centroid", builder="local"), "not reducible"),
+        (lambda: agglo.linkage(np.array([[1e300], [-1e300], [0.0]]), "ward", builder="matrix"), "is infinite"),
+    ],
+)
+def test_bad_input_raises_value_error(call, message):
+    with pytest.raises(ValueError) as error:
+        call()
+    assert message in str(error.value)
