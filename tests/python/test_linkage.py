@@ -169,7 +169,8 @@ def test_point_builders_agree():
         (lambda: agglo.linkage(np.zeros((5, 2)), "ward", builder="kd"), "unknown linkage builder 'kd'"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "ward", threads=0), "threads must be at least 1"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "centroid", builder="local"), "not reducible"),
-        (lambda: agglo.linkage(np.array([[1e300], [-1e300], [0.0]]), "ward", builder="matrix"), "is infinite"),
+        (lambda: agglo.linkage(np.array([[1e300], [-1e300], [0.0]]), "ward", builder="matrix"), "0 and 1 overflows"),
+        (lambda: agglo.linkage(np.array([[1e300], [-1e300], [0.0]]), "single"), "overflows"),
     ],
 )
 def test_bad_input_raises_value_error(call, message):

@@ -48,15 +48,7 @@ CondensedMatrix euclidean_distances(const PointTable& points) {
         for (std::size_t i = first; i < last; ++i) {
             const double* x = &points.values[i * dim];
             double* out = &matrix.values[condensed_index(n, i, i + 1)];
-            for (std::size_t j = i + 1; j < n; ++j) {
-                const double* y = &points.values[j * dim];
-                double sum = 0;
-                for (std::size_t k = 0; k < dim; ++k) {
-                    const double delta = x[k] - y[k];
-                    sum += delta * delta;
-                }
-                *out++ = std::sqrt(sum);
-            }
+            for (std::size_t j = i + 1; j < n; ++j) *out++ = pdist_euclidean(x, &points.values[j * dim], dim);
         }
     });
     return matrix;

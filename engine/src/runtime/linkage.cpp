@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #ifndef AGGLO_PARALLEL_STD_THREADS
 #include <tbb/task_arena.h>
@@ -18,18 +19,38 @@ namespace agglo {
 namespace {
 
 /// The matrix builder SciPy runs for `method`: Prim for single, chains for the reducible
-/// updates, the generic algorithm for centroid and median.
-ClusterTree build_matrix(Linkage method, CondensedView distances) {
+/// updates, the generic algorithm for centroid and median. `input` is a CondensedView, or a
+/// PointTable whose Euclidean distances the builders compute themselves (no condensed copy).
+template <class Input>
+ClusterTree build_matrix(Linkage method, const Input& input) {
+    const auto chain = [&](auto update) {
+        if constexpr (std::is_same_v<Input, PointTable>) return MatrixNnChainBuilder::build_euclidean(input, update);
+        else return MatrixNnChainBuilder::build(input, update);
+    };
+    const auto generic = [&](auto update) {
+        if constexpr (std::is_same_v<Input, PointTable>) return MatrixGenericBuilder::build_euclidean(input, update);
+        else return MatrixGenericBuilder::build(input, update);
+    };
     switch (method) {
-    case Linkage::single: return MatrixMstBuilder::build(distances);
-    case Linkage::complete: return MatrixNnChainBuilder::build(distances, lance_williams::Complete{});
-    case Linkage::average: return MatrixNnChainBuilder::build(distances, lance_williams::Average{});
-    case Linkage::weighted: return MatrixNnChainBuilder::build(distances, lance_williams::Weighted{});
-    case Linkage::ward: return MatrixNnChainBuilder::build(distances, lance_williams::Ward{});
-    case Linkage::centroid: return MatrixGenericBuilder::build(distances, lance_williams::Centroid{});
-    case Linkage::median: return MatrixGenericBuilder::build(distances, lance_williams::Median{});
+    case Linkage::single:
+        if constexpr (std::is_same_v<Input, PointTable>) return MatrixMstBuilder::build_euclidean(input);
+        else return MatrixMstBuilder::build(input);
+    case Linkage::complete: return chain(lance_williams::Complete{});
+    case Linkage::average: return chain(lance_williams::Average{});
+    case Linkage::weighted: return chain(lance_williams::Weighted{});
+    case Linkage::ward: return chain(lance_williams::Ward{});
+    case Linkage::centroid: return generic(lance_williams::Centroid{});
+    case Linkage::median: return generic(lance_williams::Median{});
     }
     throw InternalError("linkage: unknown method");
+}
+
+/// Throws unless every height is finite (a distance overflowed on the way).
+void check_heights(const std::vector<LinkageRow>& rows, Linkage method) {
+    for (const LinkageRow& row : rows)
+        if (!std::isfinite(row.height))
+            throw InputError(std::string(name_of(method)) +
+                             " linkage: a distance between observations overflows (coordinates too large)");
 }
 
 void check_table(const PointTable& points) {
@@ -52,6 +73,12 @@ bool parallel_arena() {
 #else
     return tbb::this_task_arena::max_concurrency() > 1;
 #endif
+}
+
+/// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
+/// dimension, Prim with n (perf/RESULTS.md, section 0h, measured the crossover).
+bool boruvka_pays(const PointTable& points) {
+    return points.dimension <= 4 || (points.dimension <= 8 && points.rows() >= (std::size_t(1) << 15));
 }
 
 } // namespace
@@ -78,13 +105,9 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
                                    : parallel_arena()      ? BuilderKind::parallel
                                                            : BuilderKind::local;
         } else if (method == Linkage::single) {
-            const std::vector<LinkageRow> rows =
-                node_order_linkage(points.dimension <= max_point_dimension ? BoruvkaMstBuilder::build(points)
-                                                                           : MatrixMstBuilder::build_euclidean(points));
-            for (const LinkageRow& row : rows)
-                if (!std::isfinite(row.height))
-                    throw InputError(
-                        "single linkage: a distance between observations overflows (coordinates too large)");
+            const std::vector<LinkageRow> rows = node_order_linkage(
+                boruvka_pays(points) ? BoruvkaMstBuilder::build(points) : MatrixMstBuilder::build_euclidean(points));
+            check_heights(rows, method);
             return rows;
         } else {
             chosen.algorithm = LinkageAlgorithm::matrix;
@@ -95,9 +118,9 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
             throw InputError(std::string(name_of(method)) + " linkage has no point builder: use the matrix builders");
         return scipy_linkage(method, cluster_points(chosen.point_builder, method, points));
     }
-    const CondensedMatrix distances = euclidean_distances(points);
-    validate_condensed(distances.values, distances.observations);
-    return node_order_linkage(build_matrix(method, distances));
+    const std::vector<LinkageRow> rows = node_order_linkage(build_matrix(method, points));
+    check_heights(rows, method);
+    return rows;
 }
 
 std::vector<LinkageRow> linkage(Linkage method, CondensedView distances) {

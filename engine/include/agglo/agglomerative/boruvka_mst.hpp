@@ -100,17 +100,7 @@ private:
     std::vector<double> bounds_; // per node: lower corner, then upper corner
 };
 
-/// pdist's Euclidean distance: the squared differences summed in coordinate order, then sqrt.
-inline double euclidean(const double* a, const double* b, std::size_t dim) {
-    double sum = 0;
-    for (std::size_t k = 0; k < dim; ++k) {
-        const double delta = a[k] - b[k];
-        sum += delta * delta;
-    }
-    return std::sqrt(sum);
-}
-
-/// sqrt of the squared gap from p to the box, summed as euclidean() sums: for every point q in
+/// sqrt of the squared gap from p to the box, summed as pdist_euclidean sums: for every point q in
 /// the box each rounded |q_k - p_k| is at least the rounded gap, so this is <= euclidean(p, q).
 inline double box_distance(const double* p, const double* lo, const double* hi, std::size_t dim) {
     double sum = 0;
@@ -150,7 +140,9 @@ inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Conf
     std::vector<std::uint32_t> component(n); // root of each point, frozen for a round
     std::vector<std::uint32_t> node_component(nodes.size());
     std::vector<std::atomic<std::uint64_t>> bound(n); // per component: bits of its best length so far
-    std::vector<detail::MstEdge> best(n), edges;
+    // found[p]: p's shortest edge out of its component in the last round; where its far end is
+    // still outside, it is the first candidate of p's next search.
+    std::vector<detail::MstEdge> best(n), found(n), edges;
     edges.reserve(n - 1);
     std::uint64_t searches = 0, visits = 0;
     std::size_t components = n;
@@ -177,7 +169,6 @@ inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Conf
         }
         // Each point's shortest edge out of its component, points in k-d order so that a
         // task's points share components and bounds.
-        std::vector<detail::MstEdge> found(n);
         std::atomic<std::uint64_t> round_visits{0};
         parallel::for_chunks(0, n, config.schedule, [&](std::size_t first, std::size_t last) {
             std::vector<std::uint32_t> stack;
@@ -187,6 +178,8 @@ inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Conf
                 const std::uint32_t c = component[p];
                 const double* x = tree.point(p);
                 detail::MstEdge mine;
+                if (const detail::MstEdge& last = found[p]; last.lo != detail::no_cluster)
+                    if (component[last.lo == p ? last.hi : last.lo] != c) mine = last;
                 stack.assign(1, 0u);
                 while (!stack.empty()) {
                     const std::uint32_t v = stack.back();
@@ -201,7 +194,7 @@ inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Conf
                         for (std::uint32_t j = node.begin; j < node.end; ++j) {
                             const std::uint32_t q = tree.order()[j];
                             if (component[q] == c) continue;
-                            const detail::MstEdge e{detail::euclidean(x, tree.point(q), dim), std::min(p, q),
+                            const detail::MstEdge e{pdist_euclidean(x, tree.point(q), dim), std::min(p, q),
                                                     std::max(p, q)};
                             if (e < mine) mine = e;
                         }

@@ -29,14 +29,7 @@ struct MatrixMstBuilder {
     [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, const Config& config = {}) {
         const std::size_t dim = points.dimension;
         return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
-            const double* a = &points.values[std::size_t(x) * dim];
-            const double* b = &points.values[std::size_t(i) * dim];
-            double sum = 0;
-            for (std::size_t k = 0; k < dim; ++k) {
-                const double delta = a[k] - b[k];
-                sum += delta * delta;
-            }
-            return std::sqrt(sum);
+            return pdist_euclidean(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
         });
     }
 

@@ -2,6 +2,7 @@
 
 #include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
+#include <agglo/core/point_table.hpp>
 #include <agglo/dissimilarity/lance_williams.hpp>
 
 #include <vector>
@@ -20,13 +21,28 @@ namespace agglo {
 struct MatrixNnChainBuilder {
     using Config = MatrixBuilderConfig;
 
+    /// From a condensed matrix of at least 1 observation (validate_condensed first).
     template <lance_williams::Update U>
     [[nodiscard]] static ClusterTree build(CondensedView matrix, U = {}, const Config& config = {}) {
         static_assert(U::reducible, "nearest-neighbour chains are exact for reducible linkages only");
-        const std::size_t n = matrix.observations;
-        check_element_count(n);
-        if (n == 1) return ClusterTree{{ClusterNode{}}};
-        detail::SymmetricRows d(matrix, config.schedule);
+        check_element_count(matrix.observations);
+        if (matrix.observations == 1) return ClusterTree{{ClusterNode{}}};
+        return run<U>(detail::SymmetricRows(matrix, config.schedule), matrix.observations, config);
+    }
+
+    /// From the rows of `points` (at least 1, finite) under the Euclidean distance, each
+    /// computed once as pdist does, straight into the square.
+    template <lance_williams::Update U>
+    [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, U = {}, const Config& config = {}) {
+        static_assert(U::reducible, "nearest-neighbour chains are exact for reducible linkages only");
+        check_element_count(points.rows());
+        if (points.rows() == 1) return ClusterTree{{ClusterNode{}}};
+        return run<U>(detail::SymmetricRows(points, config.schedule), points.rows(), config);
+    }
+
+private:
+    template <lance_williams::Update U>
+    static ClusterTree run(detail::SymmetricRows d, std::size_t n, const Config& config) {
         std::vector<std::int64_t> size(n, 1);
         detail::ActiveList active(n);
         std::vector<std::uint32_t> chain;

@@ -4,6 +4,7 @@
 
 #include <agglo/core/point_table.hpp>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -23,6 +24,18 @@ namespace agglo {
         j = t;
     }
     return n * i - i * (i + 1) / 2 + (j - i - 1);
+}
+
+/// The Euclidean distance of two points of `dim` coordinates as pdist computes it: the squared
+/// differences summed in coordinate order, then sqrt; the one definition the matrix builders,
+/// Boruvka's tree and euclidean_distances share, so that all give pdist's bits.
+[[nodiscard]] inline double pdist_euclidean(const double* a, const double* b, std::size_t dim) {
+    double sum = 0;
+    for (std::size_t k = 0; k < dim; ++k) {
+        const double delta = a[k] - b[k];
+        sum += delta * delta;
+    }
+    return std::sqrt(sum);
 }
 
 /// A view of the n (n - 1) / 2 pairwise dissimilarities of n observations in pdist's order:
@@ -56,9 +69,8 @@ struct CondensedMatrix {
 /// negative: the input check of the matrix builders.
 void validate_condensed(std::span<const double> values, std::size_t observations);
 
-/// Euclidean distances between the rows of `points`, each sqrt((x0-y0)^2 + (x1-y1)^2 + ...)
-/// summed in coordinate order, so every entry is bit for bit what pdist(X, "euclidean")
-/// computes. Rows in parallel in the caller's task arena; O(n^2 D) time, n (n - 1) / 2 doubles.
+/// Euclidean distances between the rows of `points` (pdist_euclidean), bit for bit what
+/// pdist(X, "euclidean") computes. Rows in parallel in the caller's task arena; O(n^2 D) time, n (n - 1) / 2 doubles.
 /// InputError for fewer than 2 rows or a non-finite coordinate (named by row and column).
 [[nodiscard]] CondensedMatrix euclidean_distances(const PointTable& points);
 

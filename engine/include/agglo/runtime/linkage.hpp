@@ -18,8 +18,9 @@ namespace agglo {
 enum class LinkageAlgorithm {
     /// The fastest exact one: for Ward, centroid and median on 1 to 16 coordinates the k-d tree
     /// builders (the parallel locally-ordered builder for Ward, the heap builder for the others);
-    /// for single linkage on points Boruvka's tree over a k-d tree up to 16 coordinates, Prim's
-    /// with distances computed on the fly above (both O(n) memory); otherwise `matrix`. The k-d
+    /// for single linkage on points Boruvka's tree over a k-d tree up to 4 coordinates (8 from
+    /// 32768 points on), Prim's with distances computed on the fly above (both O(n) memory);
+    /// otherwise `matrix`. The k-d
     /// builders and Boruvka break exact ties by agglo's orders, not SciPy's.
     automatic,
     /// SciPy's own algorithms (Prim, nearest-neighbour chains, the generic algorithm) on the

@@ -9,6 +9,7 @@
 #include <agglo/core/parallel.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
@@ -122,19 +123,46 @@ void for_active(const ActiveList& active, const parallel::Schedule& schedule, Bo
 /// left uninitialised until filled (no zeroing pass over n^2 entries).
 class SymmetricRows {
 public:
+    /// From a condensed matrix: each row of the triangle copied to the right of the diagonal.
     SymmetricRows(CondensedView matrix, const parallel::Schedule& schedule)
-            : n_(matrix.observations), values_(allocate(n_ * n_)) {
-        const parallel::Schedule rows{16, schedule.perturb_seed};
-        parallel::for_chunks(0, n_, rows, [&](std::size_t first, std::size_t last) {
-            for (std::size_t i = first; i < last; ++i) {
-                values_[i * n_ + i] = 0;
-                if (i + 1 < n_) {
-                    const double* source = matrix.values.data() + condensed_index(n_, i, i + 1);
-                    std::copy(source, source + (n_ - 1 - i), &values_[i * n_ + i + 1]);
-                }
-            }
-        });
-        // The lower triangle from the upper one, in tiles so that both stay in cache.
+            : SymmetricRows(matrix.observations, schedule, [&](std::size_t i, double* right) {
+                  const double* source = matrix.values.data() + condensed_index(matrix.observations, i, i + 1);
+                  std::copy(source, source + (matrix.observations - 1 - i), right);
+              }) {}
+
+    /// Euclidean distances between the rows of `points`, each computed once as pdist does (no
+    /// condensed matrix in between). InputError naming the first pair whose distance overflows.
+    SymmetricRows(const PointTable& points, const parallel::Schedule& schedule)
+            : SymmetricRows(points.rows(), schedule, [&](std::size_t i, double* right) {
+                  const std::size_t dim = points.dimension;
+                  const double* x = &points.values[i * dim];
+                  for (std::size_t j = i + 1; j < points.rows(); ++j)
+                      right[j - i - 1] = pdist_euclidean(x, &points.values[j * dim], dim);
+              }) {
+        for (std::size_t i = 0; i < n_; ++i)
+            for (std::size_t j = i + 1; j < n_; ++j)
+                if (!std::isfinite(values_[i * n_ + j]))
+                    throw InputError("the distance between observations " + std::to_string(i) + " and " +
+                                     std::to_string(j) + " overflows (coordinates too large)");
+    }
+
+    [[nodiscard]] const double* row(std::size_t i) const { return &values_[i * n_]; }
+    [[nodiscard]] double operator()(std::size_t i, std::size_t j) const { return values_[i * n_ + j]; }
+    void set(std::size_t i, std::size_t j, double v) { values_[i * n_ + j] = values_[j * n_ + i] = v; }
+
+private:
+    /// fill_right(i, p) writes d(i, j) for j > i at p[j - i - 1]; rows in parallel, then the
+    /// lower triangle from the upper one, in tiles so that both stay in cache.
+    template <class FillRight>
+    SymmetricRows(std::size_t n, const parallel::Schedule& schedule, FillRight&& fill_right)
+            : n_(n), values_(allocate(n * n)) {
+        parallel::for_chunks(0, n_, parallel::Schedule{16, schedule.perturb_seed},
+                             [&](std::size_t first, std::size_t last) {
+                                 for (std::size_t i = first; i < last; ++i) {
+                                     values_[i * n_ + i] = 0;
+                                     if (i + 1 < n_) fill_right(i, &values_[i * n_ + i + 1]);
+                                 }
+                             });
         constexpr std::size_t tile = 64;
         parallel::for_chunks(0, (n_ + tile - 1) / tile, parallel::Schedule{1, schedule.perturb_seed},
                              [&](std::size_t first, std::size_t last) {
@@ -145,11 +173,7 @@ public:
                                                  values_[i * n_ + j] = values_[j * n_ + i];
                              });
     }
-    [[nodiscard]] const double* row(std::size_t i) const { return &values_[i * n_]; }
-    [[nodiscard]] double operator()(std::size_t i, std::size_t j) const { return values_[i * n_ + j]; }
-    void set(std::size_t i, std::size_t j, double v) { values_[i * n_ + j] = values_[j * n_ + i] = v; }
 
-private:
     struct Free {
         void operator()(double* p) const { std::free(p); }
     };
