@@ -123,12 +123,7 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
     if (points.dimension == 0 || points.dimension > max_point_dimension)
         throw InputError("points have " + std::to_string(points.dimension) + " coordinates; 1 to " +
                          std::to_string(max_point_dimension) + " are supported");
-    if (const std::size_t present = points.values.size() % points.dimension; present != 0)
-        // Only the last row can be short: rows are consecutive runs of `dimension` values.
-        throw InputError("element " + std::to_string(points.values.size() / points.dimension) + ": coordinate " +
-                         std::to_string(present) + " is missing (the point table holds " +
-                         std::to_string(points.values.size()) + " values, not a multiple of its dimension " +
-                         std::to_string(points.dimension) + ")");
+    check_shape(points);
     if (linkage == Linkage::ward) return detail::cluster_ward(builder, points, stats, knobs);
     if (linkage == Linkage::centroid) return detail::cluster_centroid(builder, points, stats, knobs);
     return detail::cluster_median(builder, points, stats, knobs);

@@ -54,12 +54,7 @@ void check_heights(const std::vector<LinkageRow>& rows, Linkage method) {
 }
 
 void check_table(const PointTable& points) {
-    if (points.dimension == 0) throw InputError("points have 0 coordinates; at least 1 is needed");
-    if (const std::size_t present = points.values.size() % points.dimension; present != 0)
-        throw InputError("element " + std::to_string(points.values.size() / points.dimension) + ": coordinate " +
-                         std::to_string(present) + " is missing (the point table holds " +
-                         std::to_string(points.values.size()) + " values, not a multiple of its dimension " +
-                         std::to_string(points.dimension) + ")");
+    check_shape(points);
     if (points.rows() < 2) throw InputError("at least 2 observations are needed, got " + std::to_string(points.rows()));
     for (std::size_t k = 0; k < points.values.size(); ++k)
         check_finite(points.values[k], k / points.dimension,
