@@ -10,6 +10,9 @@ target_link_libraries(agglo_bench_parallel PRIVATE agglo::engine benchmark::benc
 add_executable(agglo_peak_memory peak_memory.cpp)
 target_link_libraries(agglo_peak_memory PRIVATE agglo::engine agglo_warnings)
 
+add_executable(agglo_single_linkage single_linkage.cpp)
+target_link_libraries(agglo_single_linkage PRIVATE agglo::engine agglo_warnings)
+
 # Side-by-side BVH table: Embree 3 is the peer, a perf/-only dependency, so this one
 # program is built only where it is installed (Debian: libembree-dev).
 find_package(embree 3 QUIET)

@@ -1,0 +1,52 @@
+// Boruvka's tree against Prim's for single linkage: `agglo_single_linkage N [MAX_D]` times both
+// builders on the same N standard normal points (Box-Muller over SplitMix64, seed D) for D = 2
+// to MAX_D (default 10) in a 2-thread arena, once each, and prints the seconds, the k-d nodes
+// per Boruvka search and whether the two trees are bit-identical. The measurement behind the
+// dimension at which runtime/linkage.cpp switches from one to the other (perf/RESULTS.md, 0h).
+
+#include <agglo/agglomerative/boruvka_mst.hpp>
+#include <agglo/agglomerative/matrix_mst.hpp>
+#include <agglo/core/random.hpp>
+
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <utility>
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: agglo_single_linkage N [MAX_D]\n");
+        return 2;
+    }
+    const std::size_t n = std::strtoul(argv[1], nullptr, 10);
+    const int max_d = argc > 2 ? std::atoi(argv[2]) : 10;
+    tbb::task_arena arena(2);
+    for (int d = 2; d <= max_d; ++d) {
+        agglo::SplitMix64 rng(static_cast<std::uint64_t>(d));
+        agglo::PointTable points{static_cast<std::size_t>(d), {}};
+        for (std::size_t i = 0; i < n * static_cast<std::size_t>(d); ++i) {
+            const double u1 = rng.uniform() + 1e-300, u2 = rng.uniform();
+            points.values.push_back(std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2));
+        }
+        const auto timed = [&](auto&& build) {
+            const auto start = std::chrono::steady_clock::now();
+            agglo::ClusterTree tree = arena.execute(build);
+            return std::pair{std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                             std::move(tree)};
+        };
+        agglo::BuildStats stats;
+        agglo::BoruvkaMstBuilder::Config config;
+        config.stats = &stats;
+        const auto [boruvka_s, boruvka] = timed([&] { return agglo::BoruvkaMstBuilder::build(points, config); });
+        const auto [prim_s, prim] = timed([&] { return agglo::MatrixMstBuilder::build_euclidean(points); });
+        std::printf("N=%zu D=%d boruvka %.3f s (%.1f k-d nodes per search) prim %.3f s identical=%s\n", n, d, boruvka_s,
+                    double(stats.nodes_visited) / double(stats.best_match_queries), prim_s,
+                    agglo::bitwise_equal(boruvka, prim) ? "yes" : "no");
+        std::fflush(stdout);
+    }
+    return 0;
+}
