@@ -94,7 +94,7 @@ struct MatrixGenericBuilder {
     [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, U = {}, const Config& config = {}) {
         check_element_count(points.rows());
         if (points.rows() == 1) return ClusterTree{{ClusterNode{}}};
-        return run<U>(detail::SymmetricRows(points, config.schedule), points.rows(), config);
+        return run<U>(detail::SymmetricRows::euclidean(points, config.schedule), points.rows(), config);
     }
 
 private:

@@ -37,7 +37,7 @@ struct MatrixNnChainBuilder {
         static_assert(U::reducible, "nearest-neighbour chains are exact for reducible linkages only");
         check_element_count(points.rows());
         if (points.rows() == 1) return ClusterTree{{ClusterNode{}}};
-        return run<U>(detail::SymmetricRows(points, config.schedule), points.rows(), config);
+        return run<U>(detail::SymmetricRows::euclidean(points, config.schedule), points.rows(), config);
     }
 
 private:

@@ -9,6 +9,7 @@
 #include <agglo/core/parallel.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -131,19 +132,27 @@ public:
               }) {}
 
     /// Euclidean distances between the rows of `points`, each computed once as pdist does (no
-    /// condensed matrix in between). InputError naming the first pair whose distance overflows.
-    SymmetricRows(const PointTable& points, const parallel::Schedule& schedule)
-            : SymmetricRows(points.rows(), schedule, [&](std::size_t i, double* right) {
-                  const std::size_t dim = points.dimension;
-                  const double* x = &points.values[i * dim];
-                  for (std::size_t j = i + 1; j < points.rows(); ++j)
-                      right[j - i - 1] = pdist_euclidean(x, &points.values[j * dim], dim);
-              }) {
-        for (std::size_t i = 0; i < n_; ++i)
-            for (std::size_t j = i + 1; j < n_; ++j)
-                if (!std::isfinite(values_[i * n_ + j]))
+    /// condensed matrix in between). InputError naming the first pair whose distance overflows,
+    /// found from the first row the parallel fill saw one in.
+    static SymmetricRows euclidean(const PointTable& points, const parallel::Schedule& schedule) {
+        const std::size_t n = points.rows(), dim = points.dimension;
+        std::atomic<std::size_t> first_overflow{n};
+        SymmetricRows rows(n, schedule, [&](std::size_t i, double* right) {
+            const double* x = &points.values[i * dim];
+            bool finite = true;
+            for (std::size_t j = i + 1; j < n; ++j) {
+                right[j - i - 1] = pdist_euclidean(x, &points.values[j * dim], dim);
+                finite &= std::isfinite(right[j - i - 1]);
+            }
+            for (std::size_t seen = first_overflow.load(); !finite && i < seen;)
+                if (first_overflow.compare_exchange_weak(seen, i)) break;
+        });
+        if (const std::size_t i = first_overflow.load(); i < n)
+            for (std::size_t j = i + 1; j < n; ++j)
+                if (!std::isfinite(rows(i, j)))
                     throw InputError("the distance between observations " + std::to_string(i) + " and " +
                                      std::to_string(j) + " overflows (coordinates too large)");
+        return rows;
     }
 
     [[nodiscard]] const double* row(std::size_t i) const { return &values_[i * n_]; }
