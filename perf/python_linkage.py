@@ -36,8 +36,9 @@ VECTOR_METHODS = ("single", "centroid", "median", "ward")
 
 def agglo_on_points(method, d):
     """agglo's automatic choice needs no matrix for single linkage (Boruvka or Prim on the
-    points) and for Ward, centroid and median up to 16 coordinates (the k-d builders)."""
-    return method == "single" or (method in ("ward", "centroid", "median") and d <= 16)
+    points) and, beyond 16384 points or up to 48 coordinates, for Ward, centroid and median (the
+    k-d builders up to 16 coordinates, the centroid builder above)."""
+    return method in VECTOR_METHODS
 
 
 def fits(library, method, n, d, args):

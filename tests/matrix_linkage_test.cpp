@@ -207,8 +207,8 @@ TEST_CASE("linkage: bad condensed matrices and point tables are named") {
                                               agglo::parse_linkage_builder("local")),
                          "median linkage is not reducible: use --builder naive or heap", agglo::InputError);
     CHECK_THROWS_WITH_AS((void)agglo::parse_linkage_builder("kd"),
-                         "unknown linkage builder 'kd' (expected auto, matrix or a point builder: naive, heap, local, "
-                         "parallel, flann)",
+                         "unknown linkage builder 'kd' (expected auto, matrix, vector or a point builder: naive, heap, "
+                         "local, parallel, flann)",
                          agglo::InputError);
 }
 
@@ -220,7 +220,10 @@ TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matr
                                         agglo::Linkage::centroid, agglo::Linkage::median}) {
         CAPTURE(agglo::name_of(method));
         const auto automatic = agglo::linkage(method, wide);
-        CHECK(automatic == agglo::linkage(method, wide, {agglo::LinkageAlgorithm::matrix}));
+        // Up to 48 coordinates the point policies run on their centroids, the others on the matrix.
+        const agglo::LinkageAlgorithm expected =
+            agglo::has_point_policy(method) ? agglo::LinkageAlgorithm::vectors : agglo::LinkageAlgorithm::matrix;
+        CHECK(automatic == agglo::linkage(method, wide, {expected}));
         CHECK(automatic.size() == 59);
     }
     const agglo::PointTable narrow = table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, 200, 4));

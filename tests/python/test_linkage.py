@@ -108,7 +108,7 @@ def test_default_builder_gives_scipy_clusters(method):
         z = agglo.linkage(data, method)
         assert sch.is_valid_linkage(z)
         tied = kind in ("grid", "duplicates")
-        on_points = data.ndim == 2 and data.shape[1] <= 16
+        on_points = data.ndim == 2  # the k-d and centroid builders' ties, not SciPy's
         if not tied or not on_points or method not in ("ward", "centroid", "median", "single"):
             same_clusters(z, reference)
         elif method == "single":
@@ -149,7 +149,7 @@ def test_scipy_takes_the_result_unchanged():
 def test_point_builders_agree():
     x = np.random.default_rng(2).standard_normal((300, 5))
     reference = agglo.linkage(x, "ward", builder="naive")
-    for builder in ("heap", "local", "parallel", "matrix"):
+    for builder in ("heap", "local", "parallel", "matrix", "vector"):
         same_clusters(agglo.linkage(x, "ward", builder=builder), reference)
 
 

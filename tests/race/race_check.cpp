@@ -1,4 +1,4 @@
-// ThreadSanitizer check of ParallelLocallyOrderedBuilder and the matrix linkage builders. Built by tests/race/run.sh
+// ThreadSanitizer check of ParallelLocallyOrderedBuilder and the linkage builders. Built by tests/race/run.sh
 // with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke, sort) runs on
 // plain std::thread workers that TSan fully sees. Each case builds one input with the sequential LocallyOrderedBuilder
 // and then with the parallel builder at 2, 3 and 4 worker threads, without and with a perturbed schedule; every
@@ -11,6 +11,7 @@
 
 #include "../generators.hpp"
 
+#include <agglo/agglomerative/centroid_linkage.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/matrix_generic.hpp>
 #include <agglo/agglomerative/matrix_mst.hpp>
@@ -18,6 +19,7 @@
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/parallel.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
@@ -112,7 +114,8 @@ void run_case(const Case& c) {
     std::fflush(stdout);
 }
 
-/// The matrix linkage builders, whose scans and updates split into chunks of 16 clusters here:
+/// The matrix linkage builders and the centroid builder, whose scans and updates split into
+/// chunks of 16 clusters here:
 /// the same node arrays at 2, 3 and 4 workers, perturbed or not, as at 1.
 void run_matrix_cases() {
     for (const SetKind kind : {SetKind::random, SetKind::integer_grid}) {
@@ -124,7 +127,9 @@ void run_matrix_cases() {
             const MatrixBuilderConfig config{{16, perturb_seed}};
             return std::vector<ClusterTree>{MatrixMstBuilder::build_euclidean(points, config),
                                             MatrixNnChainBuilder::build(m, lance_williams::Average{}, config),
-                                            MatrixGenericBuilder::build(m, lance_williams::Centroid{}, config)};
+                                            MatrixGenericBuilder::build(m, lance_williams::Centroid{}, config),
+                                            CentroidLinkageBuilder::build<Ward>(points, config),
+                                            CentroidLinkageBuilder::build<Centroid>(points, config)};
         };
         parallel::std_thread_count() = 1;
         const std::vector<ClusterTree> reference = build_all(0);

@@ -31,8 +31,10 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     threads: threads of the oneTBB arena the build runs in (all cores when None); the result is
     the same bytes for every count. The GIL is released while it builds.
     builder: None or "auto" (the fastest exact algorithm), "matrix" (SciPy's algorithms: its
-    rows bit for bit), or one of agglo's point builders for ward and centroid ("naive", "heap",
-    "local", "parallel"; "flann" is approximate).
+    rows bit for bit), "vector" (ward, centroid and median from the clusters' centroids in any
+    dimension, O(N D) memory), or one of agglo's k-d point builders for ward, centroid and
+    median on up to 16 coordinates ("naive", "heap", "local", "parallel"; "flann" is
+    approximate).
 
     Returns the (N-1) x 4 linkage matrix: ids below N are observations, N+i the cluster of row
     i; then the merge height and the size of the new cluster. Raises ValueError for an unknown

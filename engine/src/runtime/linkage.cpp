@@ -1,10 +1,14 @@
 #include <agglo/runtime/linkage.hpp>
 
 #include <agglo/agglomerative/boruvka_mst.hpp>
+#include <agglo/agglomerative/centroid_linkage.hpp>
 #include <agglo/agglomerative/matrix_generic.hpp>
 #include <agglo/agglomerative/matrix_mst.hpp>
 #include <agglo/agglomerative/matrix_nn_chain.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/median.hpp>
+#include <agglo/dissimilarity/ward.hpp>
 
 #include <cmath>
 #include <string>
@@ -45,6 +49,18 @@ ClusterTree build_matrix(Linkage method, const Input& input) {
     throw InternalError("linkage: unknown method");
 }
 
+/// CentroidLinkageBuilder for a method with a point policy.
+ClusterTree build_vectors(Linkage method, const PointTable& points) {
+    switch (method) {
+    case Linkage::ward: return CentroidLinkageBuilder::build<Ward>(points);
+    case Linkage::centroid: return CentroidLinkageBuilder::build<Centroid>(points);
+    case Linkage::median: return CentroidLinkageBuilder::build<Median>(points);
+    default:
+        throw InputError(std::string(name_of(method)) +
+                         " linkage has no vector builder (it needs the distance matrix): use the matrix builders");
+    }
+}
+
 /// Throws unless every height is finite (a distance overflowed on the way).
 void check_heights(const std::vector<LinkageRow>& rows, Linkage method) {
     for (const LinkageRow& row : rows)
@@ -70,6 +86,12 @@ bool parallel_arena() {
 #endif
 }
 
+/// Whether the centroid builder beats the matrix ones above max_point_dimension: its n^2 D work
+/// per scan pass outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48
+/// coordinates on, but past 16384 points the square alone needs 2 GiB (perf/RESULTS.md,
+/// section 0h, measured the crossover).
+bool vectors_pay(const PointTable& points) { return points.dimension <= 48 || points.rows() > 16384; }
+
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
 /// dimension, Prim with n (perf/RESULTS.md, section 0h, measured the crossover).
 bool boruvka_pays(const PointTable& points) {
@@ -81,12 +103,13 @@ bool boruvka_pays(const PointTable& points) {
 LinkageOptions parse_linkage_builder(std::string_view name) {
     if (name == "auto") return {LinkageAlgorithm::automatic};
     if (name == "matrix") return {LinkageAlgorithm::matrix};
+    if (name == "vector") return {LinkageAlgorithm::vectors};
     try {
         return {LinkageAlgorithm::points, parse_builder(name)};
     } catch (const InputError&) {
-        throw InputError("unknown linkage builder '" + std::string(name) +
-                         "' (expected auto, matrix or a point builder: " + builder_names(", ", BuilderNames::points) +
-                         ")");
+        throw InputError(
+            "unknown linkage builder '" + std::string(name) +
+            "' (expected auto, matrix, vector or a point builder: " + builder_names(", ", BuilderNames::points) + ")");
     }
 }
 
@@ -99,6 +122,8 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
             chosen.point_builder = method != Linkage::ward ? BuilderKind::heap
                                    : parallel_arena()      ? BuilderKind::parallel
                                                            : BuilderKind::local;
+        } else if (has_point_policy(method) && vectors_pay(points)) {
+            chosen.algorithm = LinkageAlgorithm::vectors;
         } else if (method == Linkage::single) {
             const std::vector<LinkageRow> rows = node_order_linkage(
                 boruvka_pays(points) ? BoruvkaMstBuilder::build(points) : MatrixMstBuilder::build_euclidean(points));
@@ -108,6 +133,7 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
             chosen.algorithm = LinkageAlgorithm::matrix;
         }
     }
+    if (chosen.algorithm == LinkageAlgorithm::vectors) return scipy_linkage(method, build_vectors(method, points));
     if (chosen.algorithm == LinkageAlgorithm::points) {
         if (!has_point_policy(method))
             throw InputError(std::string(name_of(method)) + " linkage has no point builder: use the matrix builders");

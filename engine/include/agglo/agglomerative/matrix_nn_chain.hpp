@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/agglomerative/detail/linkage_core.hpp>
 #include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/point_table.hpp>
@@ -43,48 +44,8 @@ struct MatrixNnChainBuilder {
 private:
     template <lance_williams::Update U>
     static ClusterTree run(detail::SymmetricRows d, std::size_t n, const Config& config) {
-        std::vector<std::int64_t> size(n, 1);
-        detail::ActiveList active(n);
-        std::vector<std::uint32_t> chain;
-        std::vector<detail::MatrixMerge> merges;
-        merges.reserve(n - 1);
-        std::uint64_t steps = 0;
-        for (std::size_t k = 0; k + 1 < n; ++k) {
-            if (chain.empty()) chain.push_back(active.first());
-            std::uint32_t x = 0;
-            detail::ScanBest best;
-            for (;;) {
-                x = chain.back();
-                const std::uint32_t previous = chain.size() > 1 ? chain[chain.size() - 2] : detail::no_cluster;
-                detail::ScanBest start;
-                if (previous != detail::no_cluster) start = {d(x, previous), previous};
-                const double* row = d.row(x);
-                best = detail::scan_minimum(active, config.schedule, start, [&](std::uint32_t i) {
-                    return i == x ? std::numeric_limits<double>::infinity() : row[i];
-                });
-                detail::check_candidate(best, U::name);
-                ++steps;
-                if (best.id == previous) break;
-                chain.push_back(best.id);
-            }
-            chain.resize(chain.size() - 2);
-            const std::uint32_t lo = std::min(x, best.id), hi = std::max(x, best.id);
-            merges.push_back({lo, hi, best.value});
-            const std::int64_t n_lo = size[lo], n_hi = size[hi];
-            size[lo] = 0;
-            size[hi] = n_lo + n_hi;
-            active.remove(lo);
-            const double d_merged = best.value;
-            const double *row_lo = d.row(lo), *row_hi = d.row(hi);
-            detail::for_active(active, config.schedule, [&](std::uint32_t i) {
-                if (i != hi) d.set(hi, i, U::update(row_lo[i], row_hi[i], d_merged, n_lo, n_hi, size[i]));
-            });
-        }
-        if (config.stats) {
-            config.stats->chain_steps += steps;
-            config.stats->merges += n - 1;
-        }
-        return detail::tree_of_sorted_merges(n, std::move(merges));
+        detail::LanceWilliamsRows<U> store(std::move(d), n, config.schedule);
+        return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, config));
     }
 };
 

@@ -39,16 +39,33 @@ concept PointType = requires(const P& p) {
     {p[0]};
 };
 
-/// Squared Euclidean distance, summed over the axes in order (one evaluation order for a metric
-/// and its k-d bound).
-template <std::size_t D>
-[[nodiscard]] double squared_distance(const std::array<double, D>& a, const std::array<double, D>& b) {
+/// Squared Euclidean distance of two `dim`-coordinate vectors, summed over the axes in order
+/// (one evaluation order for a metric, its k-d bound and its run-time-dimension builders).
+[[nodiscard]] inline double squared_distance(const double* a, const double* b, std::size_t dim) {
     double sum = 0;
-    for (std::size_t k = 0; k < D; ++k) {
+    for (std::size_t k = 0; k < dim; ++k) {
         const double diff = a[k] - b[k];
         sum += diff * diff;
     }
     return sum;
+}
+
+/// squared_distance(a, b[j], dim) into out[j] for j < Lanes, bit for bit, the lanes' sums
+/// interleaved: independent additions in flight instead of one chain of dependent ones.
+template <std::size_t Lanes>
+void squared_distances(const double* a, const double* const (&b)[Lanes], std::size_t dim, double (&out)[Lanes]) {
+    double sum[Lanes] = {};
+    for (std::size_t k = 0; k < dim; ++k)
+        for (std::size_t j = 0; j < Lanes; ++j) {
+            const double diff = a[k] - b[j][k];
+            sum[j] += diff * diff;
+        }
+    for (std::size_t j = 0; j < Lanes; ++j) out[j] = sum[j];
+}
+
+template <std::size_t D>
+[[nodiscard]] double squared_distance(const std::array<double, D>& a, const std::array<double, D>& b) {
+    return squared_distance(a.data(), b.data(), D);
 }
 
 /// The box of a set of D-dimensional points, as a k-d node bounds point keys; exact (min/max).
@@ -82,18 +99,25 @@ void validate_point(const P& point, std::size_t index) {
         check_finite(point[static_cast<decltype(0)>(k)], index, [k] { return "coordinate " + std::to_string(k); });
 }
 
-/// As above, and refuses a coordinate beyond 2^max_exponent, naming the element, the coordinate
-/// and the metric: each point metric picks the exponent under which its d of any two clusters
-/// of such points is finite (CONTRIBUTING.md, "Overflow").
+/// Throws InputError naming `index` and the coordinate when one of the `dim` coordinates at p is
+/// not finite or lies beyond 2^max_exponent, naming the metric too: each point metric picks the
+/// exponent under which its d of any two clusters of such points is finite (CONTRIBUTING.md,
+/// "Overflow").
+inline void validate_point(const double* p, std::size_t dim, std::size_t index, int max_exponent, const char* metric) {
+    for (std::size_t k = 0; k < dim; ++k) check_finite(p[k], index, [k] { return "coordinate " + std::to_string(k); });
+    const double limit = std::ldexp(1.0, max_exponent);
+    for (std::size_t k = 0; k < dim; ++k)
+        if (std::fabs(p[k]) > limit)
+            throw coordinate_range_error(index, "coordinate " + std::to_string(k), p[k], max_exponent, metric, "d");
+}
+
+/// The same for a point of a fixed dimension.
 template <PointType P>
 void validate_point(const P& point, std::size_t index, int max_exponent, const char* metric) {
-    validate_point(point, index);
-    const double limit = std::ldexp(1.0, max_exponent);
-    for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k) {
-        const double v = static_cast<double>(point[static_cast<decltype(0)>(k)]);
-        if (std::fabs(v) > limit)
-            throw coordinate_range_error(index, "coordinate " + std::to_string(k), v, max_exponent, metric, "d");
-    }
+    std::array<double, PointTraits<P>::dimension> coordinates;
+    for (std::size_t k = 0; k < coordinates.size(); ++k)
+        coordinates[k] = static_cast<double>(point[static_cast<decltype(0)>(k)]);
+    validate_point(coordinates.data(), coordinates.size(), index, max_exponent, metric);
 }
 
 } // namespace agglo

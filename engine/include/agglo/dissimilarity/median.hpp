@@ -14,23 +14,13 @@ namespace agglo {
 /// PointClusterMetric's with weight 1. O(D) per evaluation; stateless, thread-safe.
 template <PointType P>
 struct Median : PointClusterMetric<P, Median<P>> {
-    using Base = PointClusterMetric<P, Median<P>>;
-    using typename Base::Summary;
     static constexpr bool non_decreasing = false;
     static constexpr bool reducible = false;
     static constexpr const char* name = "median";
     static double weight(double, double) { return 1.0; }
     static double linkage_height(double d) { return std::sqrt(d); }
-    /// Counts and sums add as in every point summary; the representative is the midpoint.
-    static Summary merge(const Summary& a, const Summary& b) {
-        Summary s;
-        s.count = a.count + b.count;
-        for (std::size_t k = 0; k < Base::dim; ++k) {
-            s.sum[k] = a.sum[k] + b.sum[k];
-            s.centroid[k] = without_negative_zero(0.5 * (a.centroid[k] + b.centroid[k]));
-        }
-        return s;
-    }
+    /// The midpoint of the parts' representatives, whatever their sizes.
+    static double merged_coordinate(double, double, double a, double b) { return without_negative_zero(0.5 * (a + b)); }
 };
 
 } // namespace agglo

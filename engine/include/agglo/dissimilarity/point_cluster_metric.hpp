@@ -38,8 +38,9 @@ struct PointClusterMetric {
     static constexpr std::size_t key_dimension = dim;
 
     /// |coordinate| <= 2^480 keeps every squared centroid gap, weighted, finite (core/point.hpp).
+    static constexpr int max_exponent = 480;
     static void validate(const Element& point, std::size_t index) {
-        validate_point(point, index, 480, WeightPolicy::name);
+        validate_point(point, index, max_exponent, WeightPolicy::name);
     }
     static Summary leaf(const Element& point) {
         Summary s;
@@ -58,10 +59,15 @@ struct PointClusterMetric {
         s.count = a.count + b.count;
         for (std::size_t k = 0; k < dim; ++k) {
             s.sum[k] = a.sum[k] + b.sum[k];
-            const auto [lo, hi] = std::minmax(a.centroid[k], b.centroid[k]);
-            s.centroid[k] = std::clamp(without_negative_zero(s.sum[k] / s.count), lo, hi);
+            s.centroid[k] = WeightPolicy::merged_coordinate(s.sum[k], s.count, a.centroid[k], b.centroid[k]);
         }
         return s;
+    }
+    /// One coordinate of the merged representative from the merged sum and count and the parts'
+    /// representatives a and b (the clamped centroid; median linkage replaces it).
+    static double merged_coordinate(double sum, double count, double a, double b) {
+        const auto [lo, hi] = std::minmax(a, b);
+        return std::clamp(without_negative_zero(sum / count), lo, hi);
     }
     static Scalar distance(const Summary& a, const Summary& b) {
         return WeightPolicy::weight(a.count, b.count) * squared_distance(a.centroid, b.centroid);

@@ -16,12 +16,13 @@ namespace agglo {
 /// Which algorithm linkage() runs. Every choice is exact: where the greedy merge is unique
 /// (no tied dissimilarities) all give SciPy's clusters, with heights equal to rounding.
 enum class LinkageAlgorithm {
-    /// The fastest exact one: for Ward, centroid and median on 1 to 16 coordinates the k-d tree
-    /// builders (the parallel locally-ordered builder for Ward, the heap builder for the others);
-    /// for single linkage on points Boruvka's tree over a k-d tree up to 4 coordinates (8 from
-    /// 32768 points on), Prim's with distances computed on the fly above (both O(n) memory);
-    /// otherwise `matrix`. The k-d
-    /// builders and Boruvka break exact ties by agglo's orders, not SciPy's.
+    /// The fastest exact one. For Ward, centroid and median: the k-d tree builders on 1 to 16
+    /// coordinates (the parallel locally-ordered builder for Ward, the heap builder for the
+    /// others), `vectors` above that up to 48 coordinates or from 16385 points on, else `matrix`.
+    /// For single linkage on points: Boruvka's tree over a k-d tree up to 4 coordinates (8 from
+    /// 32768 points on), Prim's with distances computed on the fly above (both O(n) memory).
+    /// Otherwise `matrix`. The k-d builders, `vectors` and Boruvka break exact ties by agglo's
+    /// orders, not SciPy's.
     automatic,
     /// SciPy's own algorithms (Prim, nearest-neighbour chains, the generic algorithm) on the
     /// condensed matrix, with SciPy's arithmetic and ties: its rows bit for bit. O(n^2) memory.
@@ -29,6 +30,9 @@ enum class LinkageAlgorithm {
     /// One of the point builders of cluster_points (`LinkageOptions::point_builder`): Ward,
     /// centroid and median only.
     points,
+    /// CentroidLinkageBuilder: Ward, centroid and median from the clusters' centroids, any
+    /// dimension, O(n D) memory, agglo's ties.
+    vectors,
 };
 
 /// How linkage() runs; every field has the default the Python module and the CLI use.
@@ -37,8 +41,8 @@ struct LinkageOptions {
     BuilderKind point_builder = BuilderKind::local;           ///< for LinkageAlgorithm::points only
 };
 
-/// Parses "auto", "matrix" or a point builder's name (naive, heap, local, parallel, flann) into
-/// options; InputError listing the names otherwise.
+/// Parses "auto", "matrix", "vector" or a point builder's name (naive, heap, local, parallel,
+/// flann) into options; InputError listing the names otherwise.
 [[nodiscard]] LinkageOptions parse_linkage_builder(std::string_view name);
 
 /// The linkage matrix of the rows of `points` (Euclidean distances), as

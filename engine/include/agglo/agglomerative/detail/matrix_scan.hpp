@@ -7,6 +7,7 @@
 #include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>
+#include <agglo/dissimilarity/lance_williams.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -86,23 +87,62 @@ struct ScanBest {
     std::uint32_t id = no_cluster;
 };
 
+/// A value function that also evaluates `batch` clusters at once (value(ids, out)), faster than
+/// one at a time and with the same values.
+template <class Value>
+concept BatchValue = requires(const Value& value, const std::uint32_t* ids, double* out) {
+    Value::batch;
+    value(ids, out);
+};
+
+/// value(i) for the active clusters in slots [first, last) but `excluded`, in slot order, handed
+/// to take(ids, values, count): `batch` at a time through the batch form where Value has one.
+template <class Value, class Take>
+void evaluate_active(const ActiveList& active, std::size_t first, std::size_t last, std::uint32_t excluded,
+                     const Value& value, Take&& take) {
+    if constexpr (BatchValue<Value>) {
+        std::uint32_t ids[Value::batch];
+        double values[Value::batch];
+        std::size_t held = 0;
+        for (std::size_t p = first; p < last; ++p) {
+            const std::uint32_t i = active.at(p);
+            if (i == no_cluster || i == excluded) continue;
+            ids[held++] = i;
+            if (held == Value::batch) {
+                value(ids, values);
+                take(ids, values, held);
+                held = 0;
+            }
+        }
+        for (std::size_t j = 0; j < held; ++j) values[j] = value(ids[j]);
+        take(ids, values, held);
+    } else {
+        for (std::size_t p = first; p < last; ++p) {
+            const std::uint32_t i = active.at(p);
+            if (i == no_cluster || i == excluded) continue;
+            const double v = value(i);
+            take(&i, &v, 1);
+        }
+    }
+}
+
 /// The first active cluster i (in index order) with value(i) < the running minimum, starting
 /// from `start`: SciPy's strict-less scan, so ties go to `start`, then to the lowest index.
-/// `value(i)` returns no_value to skip i. Chunks of the active list in parallel, joined in chunk
-/// order, so the answer is the sequential one for every thread count.
-/// Only the slots from `first_slot` on are scanned.
+/// Only the slots from `first_slot` on are scanned, and `excluded` is skipped. Chunks of the
+/// active list in parallel, joined in chunk order, so the answer is the sequential one for
+/// every thread count.
 template <class Value>
 [[nodiscard]] ScanBest scan_minimum(const ActiveList& active, const parallel::Schedule& schedule, ScanBest start,
-                                    Value&& value, std::size_t first_slot = 0) {
+                                    const Value& value, std::size_t first_slot = 0,
+                                    std::uint32_t excluded = no_cluster) {
     return parallel::reduce(
         first_slot, active.slots(), schedule, start,
         [&](std::size_t first, std::size_t last, ScanBest& best) {
-            for (std::size_t p = first; p < last; ++p) {
-                const std::uint32_t i = active.at(p);
-                if (i == no_cluster) continue;
-                const double v = value(i);
-                if (v < best.value) best = {v, i};
-            }
+            evaluate_active(active, first, last, excluded, value,
+                            [&](const std::uint32_t* ids, const double* values, std::size_t count) {
+                                for (std::size_t j = 0; j < count; ++j)
+                                    if (values[j] < best.value) best = {values[j], ids[j]};
+                            });
         },
         [](ScanBest& total, const ScanBest& partial) {
             if (partial.value < total.value) total = partial;
@@ -200,6 +240,37 @@ private:
     }
     std::size_t n_;
     std::unique_ptr<double[], Free> values_;
+};
+
+/// The matrix as a store of detail/linkage_core.hpp: a merge rewrites the kept cluster's row
+/// and column by the Lance-Williams update U, in parallel over the active clusters.
+template <lance_williams::Update U>
+class LanceWilliamsRows {
+public:
+    LanceWilliamsRows(SymmetricRows rows, std::size_t n, const parallel::Schedule& schedule)
+            : d_(std::move(rows)), size_(n, 1), schedule_(schedule) {}
+
+    [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const { return d_(i, j); }
+    [[nodiscard]] auto from(std::uint32_t x) const {
+        return [row = d_.row(x)](std::uint32_t i) { return row[i]; };
+    }
+    void merge(std::uint32_t removed, std::uint32_t kept, double d_merged, const ActiveList& active) {
+        const std::int64_t n_removed = size_[removed], n_kept = size_[kept];
+        size_[removed] = 0;
+        size_[kept] = n_removed + n_kept;
+        const double *row_removed = d_.row(removed), *row_kept = d_.row(kept);
+        for_active(active, schedule_, [&](std::uint32_t i) {
+            if (i != kept)
+                d_.set(kept, i, U::update(row_removed[i], row_kept[i], d_merged, n_removed, n_kept, size_[i]));
+        });
+    }
+    [[nodiscard]] const double* distances_to(std::uint32_t kept, const ActiveList&) const { return d_.row(kept); }
+    [[nodiscard]] static const char* name() { return U::name; }
+
+private:
+    SymmetricRows d_;
+    std::vector<std::int64_t> size_;
+    parallel::Schedule schedule_;
 };
 
 /// One merge as a nearest-neighbour chain or Prim's algorithm records it: clusters (or
