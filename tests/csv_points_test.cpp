@@ -65,12 +65,16 @@ TEST_CASE("csv points: every error names file, line and column") {
     // Hexadecimal is not a decimal number: this line 1 is text, hence a header.
     CHECK(read_text("0x10,1\n2,3\n").values == std::vector<double>{2, 3});
 
+    // Any number of columns: a line's length is the only bound.
     std::string wide;
-    for (int i = 0; i < 65; ++i) wide += (i ? ",1" : "1");
-    CHECK(csv_error(wide + "\n") == "points.csv:1: more than 64 columns (at most 64 are supported)");
-    std::string widest_allowed;
-    for (int i = 0; i < 64; ++i) widest_allowed += (i ? ",1" : "1");
-    CHECK(read_text(widest_allowed).dimension == 64);
+    for (int i = 0; i < 1000; ++i) wide += (i ? ",1" : "0");
+    const agglo::PointTable table = read_text(wide + "\n" + wide + "\n");
+    CHECK(table.dimension == 1000);
+    CHECK(table.rows() == 2);
+    CHECK(table.values[0] == 0);
+    CHECK(table.values[1000] == 0);
+    CHECK(table.values[1999] == 1);
+    CHECK(csv_error(wide + "\n" + wide.substr(2) + "\n") == "points.csv:2: expected 1000 columns, found 999");
 }
 
 TEST_CASE("csv points: a file that cannot be opened is named") {

@@ -20,24 +20,27 @@ namespace agglo::app {
 namespace {
 
 std::string cluster_usage() {
-    return "Usage: agglo cluster POINTS.csv --linkage METHOD [--builder auto|matrix|" +
+    return "Usage: agglo cluster POINTS.csv --linkage METHOD [--builder auto|matrix|vector|" +
            builder_names("|", BuilderNames::points) +
            "] [--checks C] --out Z.csv\n"
            "\n"
-           "Clusters the points of a CSV file (one point per line, 1 to 64 comma-separated numbers,\n"
-           "optional header line) under Euclidean distances and writes the linkage matrix as\n"
+           "Clusters the points of a CSV file (one point per line, any number of comma-separated\n"
+           "numbers, optional header line) under Euclidean distances and writes the linkage matrix as\n"
            "scipy.cluster.hierarchy.linkage does: one line 'id1,id2,height,size' per merge, ids below N\n"
            "are points, N+i the cluster of line i, heights on SciPy's scale (Ward: sqrt(2 * increase of\n"
            "the sum of squares); centroid and median: the distance between the cluster centres).\n"
            "\n"
            "Options:\n"
            "  --linkage L   single, complete, average, weighted, centroid, median or ward (required)\n"
-           "  --builder B   auto (default): the fastest exact algorithm (k-d tree builders for ward and\n"
-           "                centroid up to 16 coordinates, Prim's tree for single, else matrix);\n"
+           "  --builder B   auto (default): the fastest exact algorithm (for ward, centroid and median the\n"
+           "                k-d tree builders up to 16 coordinates, then vector up to 48 or from 16385\n"
+           "                points on, else matrix; Boruvka's or Prim's tree for single; else matrix);\n"
            "                matrix: SciPy's own algorithms on the distance matrix, its rows bit for bit\n"
-           "                (O(N^2) memory); for ward and centroid one point builder: naive (O(N^3), at\n"
-           "                most 5000 points), heap, local or parallel (all cores), exact; or flann,\n"
-           "                approximate (FLANN's k-means tree); local, parallel and flann refuse centroid\n"
+           "                (O(N^2) memory); vector: ward, centroid and median from the clusters'\n"
+           "                centroids, any dimension, O(N D) memory; for ward, centroid and median up to\n"
+           "                16 coordinates one k-d point builder: naive (O(N^3), at most 5000 points),\n"
+           "                heap, local or parallel (all cores), exact; or flann, approximate (FLANN's\n"
+           "                k-means tree); local, parallel and flann refuse centroid and median\n"
            "  --checks C    flann only: points FLANN examines per best-match query (default 32; 0: exact,\n"
            "                the same tree as the exact builders)\n"
            "  --out FILE    where to write the linkage matrix (required)\n"

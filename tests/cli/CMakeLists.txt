@@ -144,6 +144,10 @@ agglo_cli_test(cluster_single ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --link
 agglo_cli_test(cluster_ward_matrix ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder matrix --out '${AGGLO_CLI_OUT}/line4_ward_matrix.csv'"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/line4_ward_matrix.csv OUTPUT_LINES 3
   OUTPUT_REGEX "^1,3,1,2\n2,4,4[.]04145188432738[0-9]*,3\n0,5,10[.]206207261596[0-9]*,4\n$")
+# Two points 100 coordinates apart by 1 each: distance 10, whatever the method (any dimension).
+agglo_cli_test(cluster_wide ARGS "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage median --out '${AGGLO_CLI_OUT}/wide.csv'"
+  STDOUT "^2 points in 100 dimensions: wrote 1 merges"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/wide.csv OUTPUT_LINES 1 OUTPUT_REGEX "^0,1,10,2\n$")
 agglo_cli_test(cluster_centroid_crlf ARGS "cluster '${AGGLO_CLI_DATA}/triangle_crlf.csv' --linkage centroid --out '${AGGLO_CLI_OUT}/triangle.csv'"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/triangle.csv OUTPUT_LINES 2 OUTPUT_REGEX "^0,1,1,2\n2,3,3,3\n$")
 
@@ -183,8 +187,6 @@ agglo_cli_error(csv_nan "cluster '${AGGLO_CLI_DATA}/nan.csv' --linkage ward --ou
   "nan.csv:2:1: 'nan' is NaN, coordinates must be finite")
 agglo_cli_error(csv_empty "cluster '${AGGLO_CLI_DATA}/empty.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
   "empty.csv: empty file")
-agglo_cli_error(csv_too_wide "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage ward --out '${AGGLO_CLI_OUT}/z.csv'"
-  "wide.csv:1: more than 64 columns")
 # The reader's limits and line-level errors, each naming the line. Files too large or too odd to
 # keep in data/ are written here at configure time: a 70000-byte line (limit 65536) as line 2,
 # and a NUL byte inside a field. The coordinate-count limit (2^28) needs a 2 GiB file, so it is

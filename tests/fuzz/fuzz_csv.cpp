@@ -66,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const std::exception& e) {
         fail(std::string("not an InputError: ") + e.what());
     }
-    if (table.dimension == 0 || table.dimension > agglo::max_csv_columns) fail("bad dimension");
+    if (table.dimension == 0 || table.dimension > agglo::CsvLimits{}.max_line_bytes + 1) fail("bad dimension");
     if (table.values.empty() || table.values.size() % table.dimension != 0) fail("bad table size");
     for (double v : table.values)
         if (!std::isfinite(v)) fail("non-finite value accepted");

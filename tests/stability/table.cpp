@@ -194,7 +194,7 @@ int main() {
     const std::string long_line = std::string(2'000'000, '1');
     std::string many_columns;
     for (int i = 0; i < 100; ++i) many_columns += "1,";
-    many_columns += "1\n";
+    many_columns += "1\n" + many_columns.substr(2); // 101 columns, then 100
     for (const std::string& text :
          {std::string("x,y\n1,2\n3\n"), std::string("1,2\n3,4,5\n"), std::string("1,2\n3,"), std::string("1,nan\n"),
           std::string("1,2\ninf,3\n"), std::string("1,2\n3,abc\n"), std::string("1,2\n3,4x\n"),

@@ -2,13 +2,13 @@
 
 #include <agglo/core/error.hpp>
 
-#include <array>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 namespace agglo {
 
@@ -18,9 +18,10 @@ namespace {
 /// elsewhere every kind is an error.
 enum class FieldProblem { none, empty, not_a_number, out_of_range, not_finite };
 
-/// The fields of one line, parsed; fixed capacity so a hostile line cannot make us allocate.
+/// The fields of one line, parsed; at most one value per byte of a line, so a hostile line
+/// allocates no more than max_line_bytes doubles.
 struct ParsedRow {
-    std::array<double, max_csv_columns> values{};
+    std::vector<double> values;
     std::size_t columns = 0;
     std::size_t bad_column = 0; ///< 1-based column of the first bad field, 0 when all are good
     FieldProblem problem = FieldProblem::none;
@@ -90,21 +91,23 @@ std::string location(const std::string& name, std::size_t line = 0, std::size_t 
     return where + ": ";
 }
 
-/// Splits `line` at commas and parses each field. Throws when the row is wider than
-/// max_csv_columns; the first bad field is recorded, not thrown, so that line 1 can still turn
-/// out to be a header.
-ParsedRow parse_row(std::string_view line, const std::string& name, std::size_t line_number) {
-    ParsedRow row;
+/// Splits `line` at commas and parses each field into `row` (its buffer reused from line to
+/// line); the first bad field is recorded, not thrown, so that line 1 can still turn out to be
+/// a header.
+void parse_row(std::string_view line, ParsedRow& row) {
+    row.values.clear();
+    row.columns = 0;
+    row.bad_column = 0;
+    row.problem = FieldProblem::none;
+    row.has_non_number = false;
     std::size_t start = 0;
     for (;;) {
         const std::size_t comma = line.find(',', start);
         const std::string_view field =
             trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start));
-        if (row.columns == max_csv_columns)
-            throw InputError(location(name, line_number) + "more than " + std::to_string(max_csv_columns) +
-                             " columns (at most " + std::to_string(max_csv_columns) + " are supported)");
-        double& value = row.values[row.columns];
+        double value = 0;
         const FieldProblem problem = parse_field(field, value);
+        row.values.push_back(value);
         ++row.columns;
         row.has_non_number |= problem == FieldProblem::not_a_number;
         if (problem != FieldProblem::none && row.bad_column == 0) {
@@ -115,7 +118,6 @@ ParsedRow parse_row(std::string_view line, const std::string& name, std::size_t 
         if (comma == std::string_view::npos) break;
         start = comma + 1;
     }
-    return row;
 }
 
 /// What read_line found.
@@ -147,6 +149,7 @@ PointTable read_csv_points(std::istream& input, const std::string& name, const C
     std::size_t first_blank_line = 0; // 0: no blank line seen since the last row
     bool header_seen = false;
     std::string_view text;
+    ParsedRow row;
     for (;;) {
         const LineRead read = read_line(input, buffer, text);
         if (read == LineRead::end) break;
@@ -163,7 +166,7 @@ PointTable read_csv_points(std::istream& input, const std::string& name, const C
         if (first_blank_line != 0)
             throw InputError(location(name, first_blank_line) +
                              "blank line inside the data (blank lines may only end the file)");
-        const ParsedRow row = parse_row(text, name, line_number);
+        parse_row(text, row);
         if (line_number == 1 && row.has_non_number) {
             header_seen = true; // line 1 with a field that is not a number: column names
             table.dimension = row.columns;

@@ -11,9 +11,6 @@
 
 namespace agglo {
 
-/// Most columns a point file may have; wider rows are rejected as they are read.
-inline constexpr std::size_t max_csv_columns = 64;
-
 /// Limits of the reader, so that a hostile or corrupt file fails with a message instead of an
 /// absurd allocation: a line is read into a buffer of at most `max_line_bytes` (it is never
 /// held whole), and the table grows to at most `max_values` coordinates (8 bytes each).
@@ -26,7 +23,7 @@ struct CsvLimits {
 /// and CRLF line ends are accepted, parsed with std::from_chars, so no locale applies). Line 1
 /// is a header, and skipped, when one of its fields is not a number; a header fixes the column
 /// count. Blank lines may only end the file. Every row must have the same number of columns,
-/// at most max_csv_columns. Throws InputError as "NAME:LINE:COLUMN: problem" (or "NAME:LINE:"
+/// any number (a line's length bounds it). Throws InputError as "NAME:LINE:COLUMN: problem" (or "NAME:LINE:"
 /// for whole-row problems, "NAME:" for the file): a field that is not a number, NaN or
 /// infinity, a value out of double range, an empty field, a wrong column count, a blank line
 /// inside the data, no data rows, a read error, a line longer than limits.max_line_bytes, more
