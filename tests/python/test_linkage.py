@@ -146,6 +146,16 @@ def test_scipy_takes_the_result_unchanged():
     assert len(sch.dendrogram(z, no_plot=True)["leaves"]) == 60
 
 
+def test_optimal_ordering_is_scipys():
+    for seed, method in ((1, "ward"), (2, "average"), (3, "single"), (4, "centroid")):
+        x = np.random.default_rng(seed).standard_normal((80, 4))
+        reference = sch.linkage(x, method, optimal_ordering=True)
+        assert np.array_equal(agglo.linkage(x, method, optimal_ordering=True, builder="matrix"), reference)
+        z = agglo.linkage(x, method, optimal_ordering=True)
+        assert np.array_equal(sch.leaves_list(z), sch.leaves_list(reference))
+        assert np.array_equal(agglo.linkage(ssd.pdist(x), method, optimal_ordering=True), reference)
+
+
 def test_point_builders_agree():
     x = np.random.default_rng(2).standard_normal((300, 5))
     reference = agglo.linkage(x, "ward", builder="naive")

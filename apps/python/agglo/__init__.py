@@ -28,6 +28,8 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     array of N observations in D dimensions (any D >= 1), clustered under `metric`, which must
     be "euclidean" (pass pdist(X, metric) for other metrics).
     method: single, complete, average, weighted, centroid, median or ward.
+    optimal_ordering: as in SciPy, the rows are then reordered by SciPy's own
+    scipy.cluster.hierarchy.optimal_leaf_ordering (SciPy's cost: O(N^2) memory, O(N^3) time).
     threads: threads of the oneTBB arena the build runs in (all cores when None); the result is
     the same bytes for every count. The GIL is released while it builds.
     builder: None or "auto" (the fastest exact algorithm), "matrix" (SciPy's algorithms: its
@@ -43,9 +45,17 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     """
     if method not in METHODS:
         raise ValueError("Invalid method: {0}".format(method))
-    if optimal_ordering:
-        raise ValueError("optimal_ordering is not supported: apply scipy.cluster.hierarchy.optimal_leaf_ordering to the result")
     y = _np.asarray(y, order="C", dtype=_np.float64)
+    z = _linkage(y, method, metric, threads, builder)
+    if optimal_ordering:
+        # What SciPy's linkage does with the flag, downstream of the tree: its own function.
+        from scipy.cluster.hierarchy import optimal_leaf_ordering
+        z = optimal_leaf_ordering(z, y)
+    return z
+
+
+def _linkage(y, method, metric, threads, builder):
+    """The linkage matrix of y, checked as SciPy checks it."""
     if y.ndim == 1:
         if builder not in (None, "auto", "matrix"):
             raise ValueError("builder {0!r} clusters observation vectors, not a condensed distance matrix".format(builder))
