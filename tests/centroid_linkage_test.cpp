@@ -144,6 +144,16 @@ TEST_CASE("centroid linkage: one observation, bad coordinates named") {
                          agglo::InputError);
 }
 
+TEST_CASE("linkage: above 48 coordinates the automatic choice is the matrix for Ward only") {
+    agglo::test::Rng rng(4);
+    agglo::PointTable wide{60, {}};
+    for (int i = 0; i < 50 * 60; ++i) wide.values.push_back(rng.uniform());
+    CHECK(agglo::linkage(agglo::Linkage::ward, wide) ==
+          agglo::linkage(agglo::Linkage::ward, wide, {agglo::LinkageAlgorithm::matrix}));
+    for (const agglo::Linkage method : {agglo::Linkage::centroid, agglo::Linkage::median})
+        CHECK(agglo::linkage(method, wide) == agglo::linkage(method, wide, {agglo::LinkageAlgorithm::vectors}));
+}
+
 TEST_CASE("linkage: the vector builder gives the matrix builders' clusters in 40 dimensions") {
     agglo::test::Rng rng(9);
     agglo::PointTable wide{40, {}};

@@ -86,11 +86,14 @@ bool parallel_arena() {
 #endif
 }
 
-/// Whether the centroid builder beats the matrix ones above max_point_dimension: its n^2 D work
-/// per scan pass outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48
-/// coordinates on, but past 16384 points the square alone needs 2 GiB (perf/RESULTS.md,
-/// section 0h, measured the crossover).
-bool vectors_pay(const PointTable& points) { return points.dimension <= 48 || points.rows() > 16384; }
+/// Whether the centroid builder beats the matrix ones above max_point_dimension. For centroid
+/// and median always: one scan per merge. Ward's chains scan 2 to 3 times per merge, n D each,
+/// which outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48 coordinates on,
+/// but past 16384 points the square alone needs 2 GiB (perf/RESULTS.md, section 0i, measured
+/// the crossover).
+bool vectors_pay(Linkage method, const PointTable& points) {
+    return method != Linkage::ward || points.dimension <= 48 || points.rows() > 16384;
+}
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
 /// dimension, Prim with n (perf/RESULTS.md, section 0h, measured the crossover).
@@ -122,7 +125,7 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
             chosen.point_builder = method != Linkage::ward ? BuilderKind::heap
                                    : parallel_arena()      ? BuilderKind::parallel
                                                            : BuilderKind::local;
-        } else if (has_point_policy(method) && vectors_pay(points)) {
+        } else if (has_point_policy(method) && vectors_pay(method, points)) {
             chosen.algorithm = LinkageAlgorithm::vectors;
         } else if (method == Linkage::single) {
             const std::vector<LinkageRow> rows = node_order_linkage(

@@ -7,8 +7,10 @@
 #include <agglo/core/point_table.hpp>
 #include <agglo/dissimilarity/point_cluster_metric.hpp>
 
+#include <algorithm>
 #include <array>
 #include <limits>
+#include <numeric>
 #include <type_traits>
 #include <vector>
 
@@ -16,88 +18,104 @@ namespace agglo {
 
 namespace detail {
 
-/// The clusters' summaries as a store of detail/linkage_core.hpp, for a point policy at a
-/// dimension known only at run time: coordinate sums, representatives (the clamped centroid, or
-/// the median linkage's midpoint) and counts, 2 n D + n doubles. d is computed on demand with
-/// the policy's own steps (Rule: the policy at any dimension; only its per-coordinate rules
-/// are used), so it equals the fixed-dimension policy's d bit for bit.
+/// The clusters' summaries for a point policy at a dimension known only at run time: coordinate
+/// sums, representatives (the clamped centroid, or the median linkage's midpoint) and counts,
+/// 2 n D + n doubles, one row per active cluster (a merged cluster reuses a part's row).
+/// Cluster ids may go up to 2n - 2 (merge_as). A store of detail/linkage_core.hpp's chain
+/// loop. d is computed on demand with the policy's own steps (Rule: the policy at any
+/// dimension; only its per-coordinate rules are used), so it equals the fixed-dimension
+/// policy's d bit for bit.
 template <class Rule>
 class CentroidRows {
 public:
     /// InputError naming the observation and coordinate that is not finite or beyond the
     /// policy's range.
-    CentroidRows(const PointTable& points, const parallel::Schedule& schedule)
-            : schedule_(schedule), dim_(points.dimension), sum_(points.values.size()),
-              representative_(points.values.size()), count_(points.rows(), 1.0) {
+    explicit CentroidRows(const PointTable& points)
+            : dim_(points.dimension), sum_(points.values.size()), representative_(points.values.size()),
+              count_(points.rows(), 1.0), row_of_(2 * points.rows()) {
         for (std::size_t i = 0; i < points.rows(); ++i)
             validate_point(&points.values[i * dim_], dim_, i, Rule::max_exponent, Rule::name);
         for (std::size_t k = 0; k < sum_.size(); ++k)
             sum_[k] = representative_[k] = without_negative_zero(points.values[k]);
+        std::iota(row_of_.begin(), row_of_.begin() + std::ptrdiff_t(points.rows()), 0u);
     }
 
     [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const {
-        return Rule::weight(count_[i], count_[j]) *
-               squared_distance(&representative_[i * dim_], &representative_[j * dim_], dim_);
+        const std::size_t a = row_of_[i], b = row_of_[j];
+        return Rule::weight(count_[a], count_[b]) *
+               squared_distance(&representative_[a * dim_], &representative_[b * dim_], dim_);
     }
-    /// d(x, i) for scans, four clusters at a time where it can (detail::BatchValue).
+    /// d(x, i) for scans, eight clusters at a time where it can (detail::BatchValue). A batch
+    /// stops once every lane's d over the coordinates so far reaches the bound: the rest of a
+    /// sum of squares cannot lower it (CONTRIBUTING.md, "SciPy's linkage, tie for tie").
     struct From {
         static constexpr std::size_t batch = 8;
+        static constexpr std::size_t coordinates_per_check = 8;
         const CentroidRows* rows;
         std::uint32_t x;
         double operator()(std::uint32_t i) const { return (*rows)(x, i); }
-        void operator()(const std::uint32_t* ids, double* out) const {
+        void operator()(const std::uint32_t* ids, double* out, double bound) const {
+            const std::size_t dim = rows->dim_, row_x = rows->row_of_[x];
             const double* b[batch];
-            double squared[batch];
-            for (std::size_t j = 0; j < batch; ++j) b[j] = &rows->representative_[ids[j] * rows->dim_];
-            squared_distances(&rows->representative_[x * rows->dim_], b, rows->dim_, squared);
-            for (std::size_t j = 0; j < batch; ++j)
-                out[j] = Rule::weight(rows->count_[x], rows->count_[ids[j]]) * squared[j];
+            double weight[batch];
+            double sum[batch] = {};
+            for (std::size_t j = 0; j < batch; ++j) {
+                const std::size_t row = rows->row_of_[ids[j]];
+                b[j] = &rows->representative_[row * dim];
+                weight[j] = Rule::weight(rows->count_[row_x], rows->count_[row]);
+            }
+            const double* a = &rows->representative_[row_x * dim];
+            for (std::size_t first = 0; first < dim; first += coordinates_per_check) {
+                add_squared_distances(a, b, first, std::min(dim, first + coordinates_per_check), sum);
+                bool below = false;
+                for (std::size_t j = 0; j < batch; ++j) below |= weight[j] * sum[j] < bound;
+                if (!below) break;
+            }
+            for (std::size_t j = 0; j < batch; ++j) out[j] = weight[j] * sum[j];
         }
     };
     [[nodiscard]] From from(std::uint32_t x) const { return {this, x}; }
-    void merge(std::uint32_t removed, std::uint32_t kept, double, const ActiveList&) {
-        const double count = count_[removed] + count_[kept];
-        double *sum = &sum_[kept * dim_], *rep = &representative_[kept * dim_];
-        const double *sum_removed = &sum_[removed * dim_], *rep_removed = &representative_[removed * dim_];
+
+    /// Cluster `kept` becomes the union of `removed` and itself (the chain loop's merge).
+    void merge(std::uint32_t removed, std::uint32_t kept, double, const ActiveList&) { merge_as(removed, kept, kept); }
+    /// Cluster `merged` (new, or one of the two) becomes the union of a and b, in b's row.
+    void merge_as(std::uint32_t a, std::uint32_t b, std::uint32_t merged) {
+        const std::size_t row_a = row_of_[a], row_b = row_of_[b];
+        const double count = count_[row_a] + count_[row_b];
+        double *sum = &sum_[row_b * dim_], *rep = &representative_[row_b * dim_];
+        const double *sum_a = &sum_[row_a * dim_], *rep_a = &representative_[row_a * dim_];
         for (std::size_t k = 0; k < dim_; ++k) {
-            sum[k] += sum_removed[k];
-            rep[k] = Rule::merged_coordinate(sum[k], count, rep_removed[k], rep[k]);
+            sum[k] += sum_a[k];
+            rep[k] = Rule::merged_coordinate(sum[k], count, rep_a[k], rep[k]);
         }
-        count_[kept] = count;
-        count_[removed] = 0;
-    }
-    /// The distances from `kept` to the active clusters below it, computed in parallel.
-    [[nodiscard]] const double* distances_to(std::uint32_t kept, const ActiveList& active) {
-        to_kept_.resize(count_.size());
-        parallel::for_chunks(0, active.slot_of(kept), schedule_, [&](std::size_t first, std::size_t last) {
-            evaluate_active(active, first, last, no_cluster, from(kept),
-                            [&](const std::uint32_t* ids, const double* values, std::size_t count) {
-                                for (std::size_t j = 0; j < count; ++j) to_kept_[ids[j]] = values[j];
-                            });
-        });
-        return to_kept_.data();
+        count_[row_b] = count;
+        count_[row_a] = 0;
+        row_of_[merged] = static_cast<std::uint32_t>(row_b);
     }
     [[nodiscard]] static const char* name() { return Rule::name; }
 
 private:
-    parallel::Schedule schedule_;
     std::size_t dim_;
     std::vector<double> sum_;
     std::vector<double> representative_;
     std::vector<double> count_;
-    std::vector<double> to_kept_;
+    std::vector<std::uint32_t> row_of_;
 };
 
 } // namespace detail
 
 /// Ward, centroid and median linkage on observation vectors of any dimension from the clusters'
-/// summaries alone, with no distance matrix (Muellner 2011, as fastcluster's linkage_vector):
-/// nearest-neighbour chains for reducible policies (Ward), the generic algorithm for the others.
-/// Exact: the greedy tree of the policy's own d (Ward<P>, Centroid<P>, Median<P>, computed with
-/// their steps, so on tie-free input it is the naive builder's tree bit for bit); ties go to the
-/// chain's previous link, then to the lowest index. O(n^2 D) time for chains and typically for
-/// the generic algorithm (O(n^3 D) at worst); O(n D) memory. Each scan runs in parallel in the
-/// caller's task arena, the same answer for every thread count; reentrant.
+/// summaries alone, with no distance matrix (Muellner 2011, as fastcluster's linkage_vector).
+/// Ward, reducible: nearest-neighbour chains (detail/linkage_core.hpp). Centroid and median:
+/// the generic algorithm with new ids (fastcluster's "alternative" scheme), each cluster
+/// keeping its nearest neighbour among the lower ids in a heap; a merged cluster takes the next
+/// id, above all, so no other cluster's candidate changes value, and only candidates whose
+/// neighbour was merged are re-scanned, when they reach the top. Exact: the greedy tree of the
+/// policy's own d (Ward<P>, Centroid<P>, Median<P>, computed with their steps, so on tie-free
+/// input it is the naive builder's tree bit for bit); ties by a fixed order (scans: the first
+/// lowest id). O(n^2 D) time for chains and typically for the generic algorithm (O(n^3 D) at
+/// worst); O(n D) memory. Each scan runs in parallel in the caller's task arena, the same
+/// answer for every thread count; reentrant.
 struct CentroidLinkageBuilder {
     using Config = MatrixBuilderConfig;
 
@@ -111,11 +129,71 @@ struct CentroidLinkageBuilder {
         check_shape(points);
         const std::size_t n = points.rows();
         check_element_count(n);
-        detail::CentroidRows<Rule> store(points, config.schedule);
+        detail::CentroidRows<Rule> store(points);
         if (n == 1) return ClusterTree{{ClusterNode{}}};
         if constexpr (Rule::reducible)
             return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, config));
-        else return detail::generic_tree(store, n, config);
+        else return generic_with_new_ids(store, n, config);
+    }
+
+private:
+    template <class Store>
+    static ClusterTree generic_with_new_ids(Store& d, std::size_t n, const Config& config) {
+        const std::size_t ids = 2 * n - 1;
+        detail::ActiveList active(n, ids);
+        std::vector<std::uint32_t> neighbor(ids, detail::no_cluster);
+        std::vector<double> min_dist(ids, std::numeric_limits<double>::infinity());
+        // Each observation's nearest lower one, the rows in parallel, each scan on one thread.
+        parallel::for_chunks(
+            1, n, parallel::Schedule{16, config.schedule.perturb_seed}, [&](std::size_t first, std::size_t last) {
+                for (std::size_t x = first; x < last; ++x) {
+                    detail::ScanBest best;
+                    detail::scan_slots(active, 0, x, detail::no_cluster, d.from(std::uint32_t(x)), best);
+                    neighbor[x] = best.id;
+                    min_dist[x] = best.value;
+                }
+            });
+        detail::KeyedMinHeap heap(min_dist);
+        const auto nearest_below = [&](std::uint32_t x) {
+            const detail::ScanBest best =
+                detail::scan_minimum(active, config.schedule, {}, d.from(x), 0, x, active.slot_of(x));
+            neighbor[x] = best.id;
+            min_dist[x] = best.value;
+            heap.change_value(x, best.value);
+        };
+        ClusterTree tree;
+        tree.nodes.resize(ids);
+        std::uint64_t rescans = 0;
+        const double infinity = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k + 1 < n; ++k) {
+            std::uint32_t x = heap.min_key();
+            for (std::size_t attempt = 0; neighbor[x] == detail::no_cluster || !active.alive(neighbor[x]); ++attempt) {
+                if (attempt == ids) detail::check_candidate({}, d.name());
+                nearest_below(x);
+                ++rescans;
+                x = heap.min_key();
+            }
+            const std::uint32_t y = neighbor[x];
+            const double dist = heap.min_value();
+            if (!(dist < infinity)) detail::check_candidate({}, d.name());
+            const auto merged = static_cast<std::uint32_t>(n + k);
+            tree.nodes[merged] = {std::min(x, y), std::max(x, y), dist};
+            heap.change_value(x, infinity);
+            heap.change_value(y, infinity);
+            d.merge_as(x, y, merged);
+            active.remove(x);
+            active.remove(y);
+            active.append(merged);
+            if (k + 2 < n) {
+                nearest_below(merged);
+                ++rescans;
+            }
+        }
+        if (config.stats) {
+            config.stats->best_match_queries += rescans;
+            config.stats->merges += n - 1;
+        }
+        return tree;
     }
 };
 

@@ -50,17 +50,18 @@ concept PointType = requires(const P& p) {
     return sum;
 }
 
-/// squared_distance(a, b[j], dim) into out[j] for j < Lanes, bit for bit, the lanes' sums
-/// interleaved: independent additions in flight instead of one chain of dependent ones.
+/// Continues squared_distance(a, b[j], .) over the coordinates [first, last) in sum[j] for
+/// j < Lanes, in the same order, so sums started at 0 and run over [0, dim) in pieces equal
+/// squared_distance bit for bit. The lanes interleave: independent additions in flight instead
+/// of one chain of dependent ones.
 template <std::size_t Lanes>
-void squared_distances(const double* a, const double* const (&b)[Lanes], std::size_t dim, double (&out)[Lanes]) {
-    double sum[Lanes] = {};
-    for (std::size_t k = 0; k < dim; ++k)
+void add_squared_distances(const double* a, const double* const (&b)[Lanes], std::size_t first, std::size_t last,
+                           double (&sum)[Lanes]) {
+    for (std::size_t k = first; k < last; ++k)
         for (std::size_t j = 0; j < Lanes; ++j) {
             const double diff = a[k] - b[j][k];
             sum[j] += diff * diff;
         }
-    for (std::size_t j = 0; j < Lanes; ++j) out[j] = sum[j];
 }
 
 template <std::size_t D>

@@ -18,7 +18,8 @@ namespace agglo {
 enum class LinkageAlgorithm {
     /// The fastest exact one. For Ward, centroid and median: the k-d tree builders on 1 to 16
     /// coordinates (the parallel locally-ordered builder for Ward, the heap builder for the
-    /// others), `vectors` above that up to 48 coordinates or from 16385 points on, else `matrix`.
+    /// others), `vectors` above that (for Ward up to 48 coordinates or from 16385 points on,
+    /// else `matrix`).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 4 coordinates (8 from
     /// 32768 points on), Prim's with distances computed on the fly above (both O(n) memory).
     /// Otherwise `matrix`. The k-d builders, `vectors` and Boruvka break exact ties by agglo's

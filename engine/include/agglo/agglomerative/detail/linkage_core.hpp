@@ -1,12 +1,12 @@
 #pragma once
-// Muellner's two linkage algorithms (2011, Figs. 3 and 5) over a dissimilarity store, so that
-// the matrix builders (matrix_nn_chain.hpp, matrix_generic.hpp: the matrix and a Lance-Williams
-// update) and the centroid builder (centroid_linkage.hpp: the clusters' centroids, no matrix)
-// run the same steps, ties and merge slots included. A store provides:
+// Muellner's two linkage algorithms (2011, Figs. 3 and 5) over a dissimilarity store: the
+// matrix with a Lance-Williams update (matrix_nn_chain.hpp, matrix_generic.hpp) or, for the
+// chains, the clusters' centroids (centroid_linkage.hpp), so that both run the same steps, ties
+// and merge slots included. A store provides:
 //   double operator()(i, j) const           d of two active clusters
 //   auto from(x) const                       a callable i -> d(x, i), for scans (detail::BatchValue: faster)
 //   void merge(removed, kept, d, active)     kept becomes the union; called after active.remove(removed)
-//   const double* distances_to(kept, active) d(kept, z) at [z] for every active z below kept
+//   const double* distances_to(kept, active) d(kept, z) at [z] for every active z below kept (generic only)
 //   const char* name() const                 the method, for errors
 
 #include <agglo/agglomerative/detail/matrix_scan.hpp>

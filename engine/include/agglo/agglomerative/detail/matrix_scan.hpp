@@ -44,9 +44,18 @@ inline constexpr std::uint32_t no_cluster = std::numeric_limits<std::uint32_t>::
 /// half of it is dead, so a scan costs O(active) amortised.
 class ActiveList {
 public:
-    explicit ActiveList(std::size_t n) : ids_(n), slot_(n), alive_(n, 1) {
+    /// Clusters 0..n-1, room for ids below `capacity` (appended ones).
+    explicit ActiveList(std::size_t n, std::size_t capacity = 0)
+            : ids_(n), slot_(std::max(n, capacity)), alive_(std::max(n, capacity), 0) {
         std::iota(ids_.begin(), ids_.end(), 0u);
-        std::iota(slot_.begin(), slot_.end(), 0u);
+        std::iota(slot_.begin(), slot_.begin() + std::ptrdiff_t(n), 0u);
+        std::fill(alive_.begin(), alive_.begin() + std::ptrdiff_t(n), std::uint8_t{1});
+    }
+    /// Adds `id`, above every id present and below the capacity.
+    void append(std::uint32_t id) {
+        slot_[id] = static_cast<std::uint32_t>(ids_.size());
+        alive_[id] = 1;
+        ids_.push_back(id);
     }
 
     [[nodiscard]] std::size_t slots() const { return ids_.size(); }
@@ -87,19 +96,21 @@ struct ScanBest {
     std::uint32_t id = no_cluster;
 };
 
-/// A value function that also evaluates `batch` clusters at once (value(ids, out)), faster than
-/// one at a time and with the same values.
+/// A value function that also evaluates `batch` clusters at once, faster than one at a time:
+/// value(ids, out, bound) sets out[j] to value(ids[j]) where that is below `bound`, and to a
+/// number >= bound (which may be the value) where it is not.
 template <class Value>
-concept BatchValue = requires(const Value& value, const std::uint32_t* ids, double* out) {
+concept BatchValue = requires(const Value& value, const std::uint32_t* ids, double* out, double bound) {
     Value::batch;
-    value(ids, out);
+    value(ids, out, bound);
 };
 
 /// value(i) for the active clusters in slots [first, last) but `excluded`, in slot order, handed
-/// to take(ids, values, count): `batch` at a time through the batch form where Value has one.
-template <class Value, class Take>
+/// to take(ids, values, count): `batch` at a time through the batch form where Value has one,
+/// exact below bound() (read before each batch), at least bound() otherwise.
+template <class Value, class Bound, class Take>
 void evaluate_active(const ActiveList& active, std::size_t first, std::size_t last, std::uint32_t excluded,
-                     const Value& value, Take&& take) {
+                     const Value& value, Bound&& bound, Take&& take) {
     if constexpr (BatchValue<Value>) {
         std::uint32_t ids[Value::batch];
         double values[Value::batch];
@@ -109,7 +120,7 @@ void evaluate_active(const ActiveList& active, std::size_t first, std::size_t la
             if (i == no_cluster || i == excluded) continue;
             ids[held++] = i;
             if (held == Value::batch) {
-                value(ids, values);
+                value(ids, values, bound());
                 take(ids, values, held);
                 held = 0;
             }
@@ -126,23 +137,33 @@ void evaluate_active(const ActiveList& active, std::size_t first, std::size_t la
     }
 }
 
+/// Lowers `best` to the first active cluster i in slots [first, last) but `excluded` with
+/// value(i) < best.value, in slot order, on this thread.
+template <class Value>
+void scan_slots(const ActiveList& active, std::size_t first, std::size_t last, std::uint32_t excluded,
+                const Value& value, ScanBest& best) {
+    // Values at or above the best so far cannot replace it: the batch may skip them.
+    evaluate_active(
+        active, first, last, excluded, value, [&] { return best.value; },
+        [&](const std::uint32_t* ids, const double* values, std::size_t count) {
+            for (std::size_t j = 0; j < count; ++j)
+                if (values[j] < best.value) best = {values[j], ids[j]};
+        });
+}
+
 /// The first active cluster i (in index order) with value(i) < the running minimum, starting
 /// from `start`: SciPy's strict-less scan, so ties go to `start`, then to the lowest index.
-/// Only the slots from `first_slot` on are scanned, and `excluded` is skipped. Chunks of the
-/// active list in parallel, joined in chunk order, so the answer is the sequential one for
+/// Only the slots in [first_slot, last_slot) are scanned, and `excluded` is skipped. Chunks of
+/// the active list in parallel, joined in chunk order, so the answer is the sequential one for
 /// every thread count.
 template <class Value>
 [[nodiscard]] ScanBest scan_minimum(const ActiveList& active, const parallel::Schedule& schedule, ScanBest start,
-                                    const Value& value, std::size_t first_slot = 0,
-                                    std::uint32_t excluded = no_cluster) {
+                                    const Value& value, std::size_t first_slot = 0, std::uint32_t excluded = no_cluster,
+                                    std::size_t last_slot = std::numeric_limits<std::size_t>::max()) {
     return parallel::reduce(
-        first_slot, active.slots(), schedule, start,
+        first_slot, std::min(last_slot, active.slots()), schedule, start,
         [&](std::size_t first, std::size_t last, ScanBest& best) {
-            evaluate_active(active, first, last, excluded, value,
-                            [&](const std::uint32_t* ids, const double* values, std::size_t count) {
-                                for (std::size_t j = 0; j < count; ++j)
-                                    if (values[j] < best.value) best = {values[j], ids[j]};
-                            });
+            scan_slots(active, first, last, excluded, value, best);
         },
         [](ScanBest& total, const ScanBest& partial) {
             if (partial.value < total.value) total = partial;
