@@ -11,8 +11,8 @@ centroid, median, ward: O(N) memory, O(N^2) time, skipped above --fastcluster-ma
 linkage (the O(N^2) matrix) otherwise; SciPy always computes pdist first. A library is skipped
 where the call would need the condensed matrix of more than --matrix-max points (N^2/2 doubles:
 1.6 GB at 20,000), and SciPy above --scipy-max points.
-Every agglo result is checked against fastcluster's (same clusters, heights to 1e-9) before it is
-timed. Prints one table row per (method, N, D): seconds per call and the ratios. --memory
+Every agglo result is checked against fastcluster's (same clusters, heights to 1e-9); the check
+reads the last timed call's result (the same bytes every call), so a call runs --repeat times. Prints one table row per (method, N, D): seconds per call and the ratios. --memory
 instead runs each library's call once in a fresh process and prints the growth of its peak
 resident memory over the input's (ru_maxrss), in MiB.
 """
@@ -142,10 +142,9 @@ def main():
                 if fits("fastcluster", method, n, d, args):
                     t_fast, z_fast = timed(fast_call, args.repeat)
                 if fits("agglo", method, n, d, args):
-                    z = agglo.linkage(x, method, threads=args.threads)
+                    t_agglo, z = timed(lambda: agglo.linkage(x, method, threads=args.threads), args.repeat)
                     if z_fast is not None:
                         check_same(z, z_fast, f"{method} N={n} D={d}")
-                    t_agglo, _ = timed(lambda: agglo.linkage(x, method, threads=args.threads), args.repeat)
                 if fits("scipy", method, n, d, args):
                     t_scipy, _ = timed(lambda: sch.linkage(x, method), args.repeat)
                 fmt = lambda t: "-" if t is None else f"{t:.4f}"
