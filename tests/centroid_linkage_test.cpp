@@ -23,13 +23,6 @@ namespace {
 using agglo::ClusterTree;
 using agglo::test::SetKind;
 
-template <std::size_t D>
-agglo::PointTable table_of(const std::vector<std::array<double, D>>& points) {
-    agglo::PointTable table{D, {}};
-    for (const auto& p : points) table.values.insert(table.values.end(), p.begin(), p.end());
-    return table;
-}
-
 /// Where no two candidate merges tie (random coordinates), the greedy tree is unique and both
 /// compute d with the policy's steps: the same clusters with the same heights, bit for bit.
 template <template <class> class Policy, std::size_t D>
@@ -37,7 +30,7 @@ void check_against_naive(SetKind kind) {
     for (std::uint64_t seed = 1; seed <= 8; ++seed) {
         const std::size_t n = 2 + seed * 23;
         const auto points = agglo::test::make_points<D>(kind, n, seed);
-        const ClusterTree tree = agglo::CentroidLinkageBuilder::build<Policy>(table_of(points));
+        const ClusterTree tree = agglo::CentroidLinkageBuilder::build<Policy>(agglo::test::table_of(points));
         using Metric = Policy<std::array<double, D>>;
         const ClusterTree naive = agglo::NaiveBuilder::build<Metric>(points);
         CAPTURE(Metric::name);
@@ -99,7 +92,7 @@ TEST_CASE("centroid linkage: a greedy tree on grids and duplicates") {
             const auto points = agglo::test::make_points<3>(kind, 40 + seed * 15, seed);
             CAPTURE(agglo::test::name(kind));
             CAPTURE(seed);
-            const agglo::PointTable table = table_of(points);
+            const agglo::PointTable table = agglo::test::table_of(points);
             check_greedy_replay<agglo::Ward>(points, agglo::CentroidLinkageBuilder::build<agglo::Ward>(table));
             check_greedy_replay<agglo::Centroid>(points, agglo::CentroidLinkageBuilder::build<agglo::Centroid>(table));
             check_greedy_replay<agglo::Median>(points, agglo::CentroidLinkageBuilder::build<agglo::Median>(table));
@@ -109,7 +102,7 @@ TEST_CASE("centroid linkage: a greedy tree on grids and duplicates") {
 
 TEST_CASE("centroid linkage: the same bits for 1, 2 and 4 threads, scans split into small chunks") {
     const agglo::PointTable points =
-        table_of(agglo::test::make_points<20>(SetKind::duplicates, 700, 3)); // ties: the rule must hold
+        agglo::test::table_of(agglo::test::make_points<20>(SetKind::duplicates, 700, 3)); // ties: the rule must hold
     agglo::CentroidLinkageBuilder::Config config;
     config.schedule = agglo::parallel::Schedule{16};
     const auto run = [&](int threads) {

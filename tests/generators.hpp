@@ -5,6 +5,7 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/light.hpp>
 #include <agglo/core/point.hpp>
+#include <agglo/core/point_table.hpp>
 #include <agglo/core/random.hpp>
 
 #include <glm/vec3.hpp>
@@ -110,6 +111,14 @@ std::vector<std::array<double, D>> make_points(SetKind kind, std::size_t n, std:
         }
     }
     return points;
+}
+
+/// The points as the run-time-dimension table the linkage builders take.
+template <std::size_t D>
+agglo::PointTable table_of(const std::vector<std::array<double, D>>& points) {
+    agglo::PointTable table{D, {}};
+    for (const auto& p : points) table.values.insert(table.values.end(), p.begin(), p.end());
+    return table;
 }
 
 /// n boxes of the given kind; the grid kind has integer corners and zero-size boxes among them.

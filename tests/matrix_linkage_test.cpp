@@ -25,13 +25,6 @@ using agglo::ClusterTree;
 using agglo::CondensedMatrix;
 namespace lw = agglo::lance_williams;
 
-template <std::size_t D>
-agglo::PointTable table_of(const std::vector<std::array<double, D>>& points) {
-    agglo::PointTable table{D, {}};
-    for (const auto& p : points) table.values.insert(table.values.end(), p.begin(), p.end());
-    return table;
-}
-
 /// The greedy loop itself: every pair of active clusters, the smallest merged (lowest indices
 /// on ties), its row updated by U. O(n^3); the oracle of the matrix builders.
 template <lw::Update U>
@@ -92,8 +85,8 @@ template <lw::Update U, class Build>
 void check_against_naive(Build&& build, bool monotone) {
     for (std::uint64_t seed = 1; seed <= 12; ++seed) {
         const std::size_t n = 2 + seed * 9;
-        const CondensedMatrix m =
-            agglo::euclidean_distances(table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, n, seed)));
+        const CondensedMatrix m = agglo::euclidean_distances(
+            agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, n, seed)));
         CAPTURE(U::name);
         CAPTURE(seed);
         const ClusterTree tree = build(m);
@@ -126,7 +119,7 @@ TEST_CASE("matrix builders: the naive greedy tree for every method, random point
 TEST_CASE("matrix builders: Ward on the matrix gives the k-d Ward builder's clusters") {
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
         const agglo::PointTable points =
-            table_of(agglo::test::make_points<4>(agglo::test::SetKind::clumps, 150 + seed * 20, seed));
+            agglo::test::table_of(agglo::test::make_points<4>(agglo::test::SetKind::clumps, 150 + seed * 20, seed));
         const ClusterTree matrix = agglo::MatrixNnChainBuilder::build(agglo::euclidean_distances(points), lw::Ward{});
         const ClusterTree kd = agglo::cluster_points(agglo::BuilderKind::local, agglo::Linkage::ward, points);
         REQUIRE(agglo::identical(matrix, kd));
@@ -142,14 +135,15 @@ TEST_CASE("matrix builders: Ward on the matrix gives the k-d Ward builder's clus
 
 TEST_CASE("matrix builders: Prim from points is Prim from the matrix, bit for bit") {
     for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
-        const agglo::PointTable points = table_of(agglo::test::make_points<3>(kind, 300, 7));
+        const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<3>(kind, 300, 7));
         CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(points),
                                    agglo::MatrixMstBuilder::build(agglo::euclidean_distances(points))));
     }
 }
 
 TEST_CASE("matrix builders: the same bits for 1, 2 and 4 threads, scans split into small chunks") {
-    const agglo::PointTable points = table_of(agglo::test::make_points<2>(agglo::test::SetKind::integer_grid, 400, 3));
+    const agglo::PointTable points =
+        agglo::test::table_of(agglo::test::make_points<2>(agglo::test::SetKind::integer_grid, 400, 3));
     const CondensedMatrix m = agglo::euclidean_distances(points);
     for (const std::size_t grain : {std::size_t(7), std::size_t(4096)}) {
         const agglo::MatrixBuilderConfig config{{grain, grain == 7 ? 11u : 0u}};
@@ -226,7 +220,8 @@ TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matr
         CHECK(automatic == agglo::linkage(method, wide, {expected}));
         CHECK(automatic.size() == 59);
     }
-    const agglo::PointTable narrow = table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, 200, 4));
+    const agglo::PointTable narrow =
+        agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, 200, 4));
     const auto kd = agglo::linkage(agglo::Linkage::ward, narrow);
     const auto matrix = agglo::linkage(agglo::Linkage::ward, narrow, {agglo::LinkageAlgorithm::matrix});
     REQUIRE(kd.size() == matrix.size());
@@ -267,7 +262,7 @@ std::vector<std::vector<std::uint32_t>> partitions_by_height(const ClusterTree& 
 
 template <std::size_t D>
 void check_boruvka_against_prim(agglo::test::SetKind kind, std::size_t n, std::uint64_t seed) {
-    const agglo::PointTable points = table_of(agglo::test::make_points<D>(kind, n, seed));
+    const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<D>(kind, n, seed));
     const ClusterTree boruvka = agglo::BoruvkaMstBuilder::build(points, {2});
     const ClusterTree prim = agglo::MatrixMstBuilder::build_euclidean(points);
     CAPTURE(agglo::test::name(kind));
@@ -300,7 +295,8 @@ TEST_CASE("boruvka: Prim's tree where no lengths tie, its partitions where they 
 }
 
 TEST_CASE("boruvka: the same bits for 1, 2 and 4 threads and perturbed schedules") {
-    const agglo::PointTable points = table_of(agglo::test::make_points<3>(agglo::test::SetKind::integer_grid, 3000, 8));
+    const agglo::PointTable points =
+        agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::integer_grid, 3000, 8));
     const ClusterTree one = agglo::BoruvkaMstBuilder::build(points);
     for (const int threads : {1, 2, 4})
         for (const std::uint64_t perturb : {std::uint64_t{0}, std::uint64_t{17}}) {

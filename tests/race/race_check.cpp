@@ -119,9 +119,7 @@ void run_case(const Case& c) {
 /// the same node arrays at 2, 3 and 4 workers, perturbed or not, as at 1.
 void run_matrix_cases() {
     for (const SetKind kind : {SetKind::random, SetKind::integer_grid}) {
-        PointTable points{3, {}};
-        for (const P3& p : test::make_points<3>(kind, 300, 5))
-            points.values.insert(points.values.end(), p.begin(), p.end());
+        const PointTable points = test::table_of(test::make_points<3>(kind, 300, 5));
         const CondensedMatrix m = euclidean_distances(points);
         const auto build_all = [&](std::uint64_t perturb_seed) {
             const MatrixBuilderConfig config{{16, perturb_seed}};
