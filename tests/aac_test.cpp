@@ -80,7 +80,75 @@ void check_subsets_are_deterministic(std::uint64_t seed_base) {
     });
 }
 
+/// AAC's recursion written plainly, the oracle of the builder's cached matrices and best
+/// matches: the builder's Morton order and plan, each subset's clusters merged by the naive
+/// greedy step (every pair, the smallest pair key), ids in the plan's order.
+template <class D>
+ClusterTree reference_aac(std::span<const typename D::Element> elements, AacSetting setting) {
+    using State = detail::MergeState<D>;
+    using Entry = typename State::Entry;
+    AacBuilder::Config config;
+    config.delta = setting.delta;
+    config.epsilon = setting.epsilon;
+    State state(elements);
+    const detail::MortonOrder<D> order = detail::morton_order<D>(elements, config.schedule);
+    const detail::AacPlan plan(order.codes, config);
+    const auto run = [&](const auto& self, std::uint32_t index, std::uint32_t first_id) -> std::vector<Entry> {
+        const detail::AacSubset& subset = plan.subsets[index];
+        std::vector<Entry> clusters;
+        if (subset.mid == subset.last) {
+            clusters.assign(order.leaves.begin() + std::ptrdiff_t(subset.first),
+                            order.leaves.begin() + std::ptrdiff_t(subset.last));
+        } else {
+            clusters = self(self, subset.lower, first_id);
+            const std::vector<Entry> upper = self(self, subset.upper, first_id + plan.subsets[subset.lower].merges);
+            clusters.insert(clusters.end(), upper.begin(), upper.end());
+            first_id += plan.subsets[subset.lower].merges + plan.subsets[subset.upper].merges;
+        }
+        while (clusters.size() > subset.kept) {
+            std::size_t best_p = 0, best_q = 1;
+            auto best_key = PairKey<typename D::Scalar>::of(D::distance(clusters[0].summary, clusters[1].summary),
+                                                            clusters[0].min_element, clusters[1].min_element);
+            for (std::size_t p = 0; p < clusters.size(); ++p)
+                for (std::size_t q = p + 1; q < clusters.size(); ++q) {
+                    const auto key =
+                        PairKey<typename D::Scalar>::of(D::distance(clusters[p].summary, clusters[q].summary),
+                                                        clusters[p].min_element, clusters[q].min_element);
+                    if (key < best_key) best_key = key, best_p = p, best_q = q;
+                }
+            const bool p_left = clusters[best_p].min_element < clusters[best_q].min_element;
+            clusters[best_p] = state.merge_into(first_id++, clusters[p_left ? best_p : best_q],
+                                                clusters[p_left ? best_q : best_p], best_key.d);
+            clusters.erase(clusters.begin() + std::ptrdiff_t(best_q));
+        }
+        return clusters;
+    };
+    run(run, 0, static_cast<std::uint32_t>(elements.size()));
+    return std::move(state.tree);
+}
+
+template <class D>
+void check_subsets_match_the_reference(std::uint64_t seed_base) {
+    test::for_each_small_case<D>(24, 400, seed_base, [](std::span<const typename D::Element> elements) {
+        for (const AacSetting setting :
+             {AacSetting{2, 0.5}, AacSetting{4, 0.2}, AacSetting{8, 0.2}, AacSetting{20, 0.1}, AacSetting{9, 0}}) {
+            CAPTURE(setting.delta);
+            CAPTURE(setting.epsilon);
+            CHECK(bitwise_equal(aac<D>(elements, setting), reference_aac<D>(elements, setting)));
+        }
+    });
+}
+
 } // namespace
+
+TEST_CASE("aac: every subset's merges are its naive greedy merges, ids in the plan's order") {
+    // The cached pair matrices, the halves' best matches handed up and the scans over merged
+    // places must not change one merge: the plain recursion is the oracle.
+    check_subsets_match_the_reference<SurfaceArea<>>(121);
+    check_subsets_match_the_reference<Volume<double>>(122);
+    check_subsets_match_the_reference<Ward<P3>>(123);
+    check_subsets_match_the_reference<Centroid<P3>>(124);
+}
 
 TEST_CASE("aac: one subset over every element gives the greedy tree, for any d") {
     check_one_subset_is_greedy<SurfaceArea<>>(101);

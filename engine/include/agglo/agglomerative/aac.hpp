@@ -8,13 +8,16 @@
 #include <agglo/core/parallel.hpp>
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <new>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace agglo {
@@ -123,19 +126,23 @@ private:
 };
 
 /// A scratch array of n values, held inline up to `Inline` of them (most AAC subsets are that
-/// small) and on the heap beyond; the values start uninitialised.
+/// small) and on the heap beyond; the values start uninitialised, even where T has default
+/// member initialisers (a byte array implicitly creates them), so a small subset pays nothing
+/// for the inline room it leaves unused.
 template <class T, std::size_t Inline>
 class ScratchArray {
+    static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+
 public:
     explicit ScratchArray(std::size_t n)
-            : heap_(n <= Inline ? nullptr : std::make_unique_for_overwrite<T[]>(n)),
-              data_(n <= Inline ? inline_.data() : heap_.get()) {}
+            : heap_(n <= Inline ? nullptr : std::make_unique_for_overwrite<std::byte[]>(n * sizeof(T))),
+              data_(std::launder(reinterpret_cast<T*>(n <= Inline ? inline_ : heap_.get()))) {}
     T& operator[](std::size_t i) { return data_[i]; }
     T* begin() { return data_; }
 
 private:
-    std::array<T, Inline> inline_;
-    std::unique_ptr<T[]> heap_;
+    alignas(T) std::byte inline_[Inline * sizeof(T)];
+    std::unique_ptr<std::byte[]> heap_;
     T* data_;
 };
 
@@ -150,6 +157,7 @@ inline constexpr std::size_t aac_matrix_clusters = 1024;
 template <class Scalar>
 struct AacPairMatrix {
     Scalar* data = nullptr;
+    Candidate<Scalar>* best = nullptr; ///< each cluster's best match within its half, where known
     std::size_t split = 0;
     bool lower_known = false, upper_known = false;
 };
@@ -160,16 +168,18 @@ template <class Scalar>
 struct AacKeptPairs {
     Scalar* data = nullptr;
     std::size_t stride = 0;
+    Candidate<Scalar>* best = nullptr; ///< where the kept clusters' best matches among them go
+    std::uint32_t first = 0;           ///< the parent's place of the first kept cluster
 };
 
 /// Greedy merging of `clusters` down to `target`, each cluster's best match cached and
 /// re-searched only when it was one of the merged pair (the brute-force search of AAC's paper),
 /// from `matrix` where there is one; the merges take ids first_id, first_id + 1, ...; the lower
 /// smallest element goes left; the clusters left end up at the front of `clusters`, in place, in
-/// their original order, and their pairs in `kept` when `matrix` has them. Exact greedy steps
-/// for any d: the smallest cached key is the smallest pair key, and pair keys are distinct, so
-/// the merges do not depend on the clusters' order. O(m^2) distance evaluations for m clusters;
-/// returns their number.
+/// their original order, and their pairs and best matches among them in `kept` when `matrix`
+/// has them. Exact greedy steps for any d: the smallest cached key is the smallest pair key, and
+/// pair keys are distinct, so the merges depend neither on the clusters' order nor on the order
+/// of a scan. O(m^2) distance evaluations for m clusters; returns their number.
 template <Dissimilarity D>
 std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState<D>::Entry> clusters,
                              std::size_t target, std::uint32_t first_id, AacPairMatrix<typename D::Scalar> matrix,
@@ -177,7 +187,7 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
     using Scalar = typename D::Scalar;
     const std::size_t m = clusters.size();
     if (m <= target) return 0;
-    constexpr std::size_t inline_clusters = 16;
+    constexpr std::size_t inline_clusters = 32;
     Scalar* const pairs = matrix.data;
     // A cluster's best match is ordered by (d, partner's smallest element): the pair order seen
     // from that cluster (core/pair_order.hpp); `partner` holds the partner's place.
@@ -199,46 +209,96 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
         smallest[i] = clusters[i].min_element;
         best[i] = {};
     }
-    for (std::size_t i = 0; i < m; ++i) {
-        const bool lower = i < matrix.split;
-        for (std::size_t j = i + 1; j < m; ++j) {
-            const bool known = lower ? j < matrix.split && matrix.lower_known : matrix.upper_known;
-            const Scalar d = known ? pairs[i * m + j] : evaluate(i, j);
-            offer(i, d, j);
-            offer(j, d, i);
+    // With a matrix a best match is a scan of a row, the minimum held in registers, rather than
+    // an offer to both clusters of every pair (scattered stores, branches hard to predict).
+    const auto row_best = [&](std::size_t i, std::size_t from, std::size_t to, Candidate<Scalar> found) {
+        const Scalar* const row = pairs + i * m;
+        for (std::size_t j = from; j < to; ++j)
+            if (!found.better_than(row[j], smallest[j])) found = {row[j], smallest[j], static_cast<std::uint32_t>(j)};
+        return found;
+    };
+    if (!pairs) {
+        for (std::size_t i = 0; i < m; ++i)
+            for (std::size_t j = i + 1; j < m; ++j) {
+                const Scalar d = evaluate(i, j);
+                offer(i, d, j);
+                offer(j, d, i);
+            }
+    } else {
+        // The pairs within a half that its child did not leave, then the pairs across the halves
+        // row by row, each lower cluster's best match taken on the way; a half's own best matches
+        // come from its child where it left them.
+        const std::size_t split = matrix.split;
+        const bool lower_known = matrix.lower_known && matrix.best, upper_known = matrix.upper_known && matrix.best;
+        for (std::size_t i = 0; i < m; ++i)
+            for (std::size_t j = i + 1; j < (i < split ? split : m); ++j)
+                if (!(i < split ? lower_known : upper_known)) evaluate(i, j);
+        for (std::size_t i = 0; i < split; ++i) {
+            Candidate<Scalar> found = lower_known ? matrix.best[i] : row_best(i, i + 1, split, row_best(i, 0, i, {}));
+            for (std::size_t j = split; j < m; ++j) {
+                const Scalar d = evaluate(i, j);
+                if (!found.better_than(d, smallest[j])) found = {d, smallest[j], static_cast<std::uint32_t>(j)};
+            }
+            best[i] = found;
         }
+        for (std::size_t i = split; i < m; ++i)
+            best[i] =
+                row_best(i, 0, split, upper_known ? matrix.best[i] : row_best(i, i + 1, m, row_best(i, split, i, {})));
     }
     const auto key = [&](std::uint32_t i) { return PairKey<Scalar>::of(best[i].d, smallest[i], best[i].partner_min); };
     std::size_t size = m; // live[0, size) are the clusters' places in `clusters`
     while (size > target) {
-        std::size_t at = 0;
-        for (std::size_t p = 1; p < size; ++p)
-            if (key(live[p]) < key(live[at])) at = p;
-        const std::uint32_t a = live[at], b = best[a].partner;
+        // d first, the whole key only on a tie in d. With a matrix the scan runs over every place
+        // in order, a merged-away one never the smallest (below).
+        std::uint32_t a = live[0];
+        Scalar a_d = best[a].d;
+        const std::size_t places = pairs ? m : size;
+        for (std::size_t p = 0; p < places; ++p) {
+            const std::uint32_t i = pairs ? static_cast<std::uint32_t>(p) : live[p];
+            const Scalar d = best[i].d;
+            if (d < a_d || (d == a_d && key(i) < key(a))) a = i, a_d = d;
+        }
+        const std::uint32_t b = best[a].partner;
         const bool a_left = smallest[a] < smallest[b];
         clusters[a] = state.merge_into(first_id++, clusters[a_left ? a : b], clusters[a_left ? b : a], best[a].d);
         smallest[a] = std::min(smallest[a], smallest[b]);
         *std::find(live.begin(), live.begin() + size, b) = live[size - 1];
         --size;
+        // b's place from now on: key (+inf, none, none) and d = +inf to every cluster, so that the
+        // scans of whole rows and of every place pass over it.
+        best[b] = {};
+        smallest[b] = std::numeric_limits<std::uint32_t>::max();
+        if (pairs) pairs[a * m + b] = std::numeric_limits<Scalar>::infinity();
         // Every other cluster against the union: its best match unless its old one was merged.
         std::size_t stale_count = 0;
-        best[a] = {};
+        Candidate<Scalar> found_a;
         for (std::size_t p = 0; p < size; ++p) {
             const std::uint32_t i = live[p];
             if (i == a) continue;
             const Scalar d = evaluate(i, a);
-            offer(a, d, i);
+            if (pairs) pairs[i * m + b] = std::numeric_limits<Scalar>::infinity();
+            if (!found_a.better_than(d, smallest[i])) found_a = {d, smallest[i], i};
             if (best[i].partner == a || best[i].partner == b) stale[stale_count++] = i;
             else offer(i, d, a);
         }
-        if (size > target)
+        best[a] = found_a;
+        // The parent takes the kept clusters' best matches among them too.
+        if (size > target || (pairs && kept.best))
             for (std::size_t s = 0; s < stale_count; ++s) {
                 const std::uint32_t i = stale[s];
-                best[i] = {};
+                if (pairs) {
+                    best[i] = size > 1 ? row_best(i, i + 1, m, row_best(i, 0, i, {})) : Candidate<Scalar>{};
+                    continue;
+                }
+                Candidate<Scalar> found;
                 for (std::size_t p = 0; p < size; ++p) {
                     const std::uint32_t j = live[p];
-                    if (j != i) offer(i, pairs ? pairs[i * m + j] : evaluate(i, j), j);
+                    if (j != i) {
+                        const Scalar d = evaluate(i, j);
+                        if (!found.better_than(d, smallest[j])) found = {d, smallest[j], j};
+                    }
                 }
+                best[i] = found;
             }
     }
     // Ascending places move down, never onto a place still to be read.
@@ -248,6 +308,16 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
         for (std::size_t p = 0; p < size; ++p)
             for (std::size_t q = 0; q < size; ++q)
                 if (q != p) kept.data[p * kept.stride + q] = pairs[live[p] * m + live[q]];
+    if (pairs && kept.best) {
+        std::uint32_t* const place = stale.begin(); // a cluster's place among the kept
+        for (std::size_t p = 0; p < size; ++p) place[live[p]] = static_cast<std::uint32_t>(p);
+        for (std::size_t p = 0; p < size; ++p) {
+            const Candidate<Scalar>& found = best[live[p]];
+            kept.best[p] = found.found()
+                               ? Candidate<Scalar>{found.d, found.partner_min, place[found.partner] + kept.first}
+                               : Candidate<Scalar>{};
+        }
+    }
     return evaluations;
 }
 
@@ -280,12 +350,14 @@ ClusterTree AacBuilder::build(std::span<const typename D::Element> elements, D, 
         const std::size_t inputs =
             leaf ? subset.last - subset.first : plan.subsets[subset.lower].kept + plan.subsets[subset.upper].kept;
         const bool cached = inputs > subset.kept && inputs <= detail::aac_matrix_clusters;
-        detail::ScratchArray<Scalar, 256> pairs(cached ? inputs * inputs : 0);
-        detail::AacPairMatrix<Scalar> matrix{cached ? pairs.begin() : nullptr};
+        detail::ScratchArray<Scalar, 1024> pairs(cached ? inputs * inputs : 0);
+        detail::ScratchArray<Candidate<Scalar>, 32> halves_best(cached ? inputs : 0);
+        detail::AacPairMatrix<Scalar> matrix{cached ? pairs.begin() : nullptr, cached ? halves_best.begin() : nullptr};
         if (!leaf) {
             const detail::AacSubset &lower = plan.subsets[subset.lower], &upper = plan.subsets[subset.upper];
-            const detail::AacKeptPairs<Scalar> lower_kept{matrix.data, inputs},
-                upper_kept{matrix.data ? matrix.data + lower.kept * (inputs + 1) : nullptr, inputs};
+            const detail::AacKeptPairs<Scalar> lower_kept{matrix.data, inputs, matrix.best, 0},
+                upper_kept{matrix.data ? matrix.data + lower.kept * (inputs + 1) : nullptr, inputs,
+                           matrix.best ? matrix.best + lower.kept : nullptr, lower.kept};
             const auto lower_task = [&] { matrix.lower_known = self(self, subset.lower, first_id, lower_kept); };
             const auto upper_task = [&] {
                 matrix.upper_known = self(self, subset.upper, first_id + lower.merges, upper_kept);
