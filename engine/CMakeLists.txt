@@ -3,7 +3,7 @@ include(GNUInstallDirs) # before INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
 file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/agglomerative/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dissimilarity/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/optimize/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
 add_library(agglo_engine STATIC ${AGGLO_ENGINE_SOURCES})

@@ -6,6 +6,7 @@
 #include "scene_bvh.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/build.hpp>
 #include <agglo/scene/scene.hpp>
@@ -26,7 +27,7 @@ namespace {
 std::string build_usage() {
     return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
            "] [--radius R] [--delta D] [--epsilon E]\n"
-           "                   [--threads N] [--metric area|volume] [--json]\n"
+           "                   [--threads N] [--metric area|volume] [--optimize R] [--json]\n"
            "\n"
            "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
            "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
@@ -52,16 +53,19 @@ std::string build_usage() {
            "                0 to 0.5 (default 0.1; the paper's fast setting is 0.2; smaller is slower)\n"
            "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
            "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
+           "  --optimize R  then R rounds of reinsertion (Bittner et al. 2013) over the tree: subtrees moved\n"
+           "                where the SAH cost falls; the result is 'greedy + pass', not the greedy tree\n"
            "  --json        print one JSON object on one line instead of the summary\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 7> build_options{{{"--builder", "BUILDER"},
+constexpr std::array<cli::OptionSpec, 8> build_options{{{"--builder", "BUILDER"},
                                                         {"--radius", "R"},
                                                         {"--delta", "D"},
                                                         {"--epsilon", "E"},
                                                         {"--threads", "N"},
                                                         {"--metric", "area|volume"},
+                                                        {"--optimize", "R"},
                                                         {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
@@ -78,6 +82,10 @@ struct BuildReport {
     std::uint64_t tree_hash = 0;
     std::size_t max_depth = 0;
     BuildStats stats;
+    std::uint32_t optimize_rounds = 0; ///< 0: no reinsertion pass
+    double optimize_seconds = 0;
+    double sah_cost_before_pass = 0;
+    ReinsertionStats pass;
 };
 
 void print_json(const BuildReport& r) {
@@ -104,6 +112,13 @@ void print_json(const BuildReport& r) {
     json["heap_pops"] = r.stats.heap_pops;
     json["rebuilds"] = r.stats.rebuilds;
     json["phases"] = r.stats.phases;
+    if (r.optimize_rounds > 0) {
+        json["optimize_rounds"] = r.optimize_rounds;
+        json["optimize_seconds"] = r.optimize_seconds;
+        json["sah_cost_before_pass"] = r.sah_cost_before_pass;
+        json["pass_rounds_run"] = r.pass.rounds;
+        json["pass_moves_applied"] = r.pass.moves_applied;
+    }
     std::printf("%s\n", json.dump().c_str());
 }
 
@@ -113,6 +128,10 @@ void print_summary(const BuildReport& r) {
     const std::string knobs_note = knobs.empty() ? "" : " (" + knobs + ")";
     std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(),
                 knobs_note.c_str(), std::string(name_of(r.metric)).c_str(), r.build_seconds);
+    if (r.optimize_rounds > 0)
+        std::printf("reinsertion, %u rounds (%u run, %llu moves) in %.3f s: SAH cost %.6g -> %.6g\n", r.optimize_rounds,
+                    r.pass.rounds, static_cast<unsigned long long>(r.pass.moves_applied), r.optimize_seconds,
+                    r.sah_cost_before_pass, r.sah_cost);
     std::printf("SAH cost %.6g, max depth %zu, tree hash %s\n", r.sah_cost, r.max_depth, hex64(r.tree_hash).c_str());
     std::printf("%llu best-match queries, %llu k-d tree nodes visited\n",
                 static_cast<unsigned long long>(r.stats.best_match_queries),
@@ -136,12 +155,23 @@ int run_build(const std::vector<std::string>& args) {
                          " builder splits by box centroids");
     report.knobs = approximate_knobs(arguments, report.builder);
     report.threads = cli::thread_count(arguments);
+    if (const auto rounds = arguments.value("--optimize"))
+        report.optimize_rounds = static_cast<std::uint32_t>(cli::positive_int("--optimize", *rounds, 1 << 20));
     ThreadArena arena(report.threads);
-    const SceneBvh built =
-        build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats, report.knobs);
+    SceneBvh built = build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats, report.knobs);
     report.elements = built.boxes.size();
     report.build_seconds = built.build_seconds;
     report.sah_cost = sah_cost(built.tree, built.boxes);
+    if (report.optimize_rounds > 0) {
+        report.sah_cost_before_pass = report.sah_cost;
+        ReinsertionConfig config;
+        config.rounds = report.optimize_rounds;
+        config.stats = &report.pass;
+        const auto start = std::chrono::steady_clock::now();
+        arena.run([&] { built.tree = ReinsertionOptimizer::optimize(built.tree, built.boxes, config); });
+        report.optimize_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        report.sah_cost = sah_cost(built.tree, built.boxes);
+    }
     report.tree_hash = tree_hash(built.tree);
     report.max_depth = max_depth(built.tree);
     if (arguments.flag("--json")) print_json(report);

@@ -63,6 +63,11 @@ agglo_cli_test(build_aac_json ARGS "build random:3000:4 --builder aac --delta 4 
   STDOUT "\"builder\":\"aac\",\"delta\":4,\"epsilon\":0.2,\"threads\":2,.*\"merges\":2999,")
 agglo_cli_test(build_aac_summary ARGS "build grid:400 --builder aac"
   STDOUT "builder aac \\(d=20 e=0.1\\), metric area: built in")
+agglo_cli_test(build_optimize_summary ARGS "build random:3000:4 --builder median --optimize 4 --threads 2"
+  STDOUT "builder median, metric area: built in [^\n]*\nreinsertion, 4 rounds \\([1-4] run, [1-9][0-9]* moves\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\n")
+agglo_cli_test(build_optimize_json ARGS "build grid:400 --optimize 2 --json"
+  STDOUT "\"builder\":\"local\",.*\"optimize_rounds\":2,\"optimize_seconds\":[0-9.e-]+,\"sah_cost_before_pass\":")
+agglo_cli_error(optimize_zero "build default --optimize 0" "option --optimize")
 agglo_cli_error(delta_without_aac "build default --builder ploc --delta 4"
   "--delta is the subset size of --builder aac; the ploc builder has none")
 agglo_cli_error(epsilon_without_aac "render default --epsilon 0.2"

@@ -1,0 +1,111 @@
+// ReinsertionOptimizer: never a higher SAH cost, every element once, cheaper where a tree is
+// poor, the same bits for every thread count, and bad input refused by name.
+
+#include "builders.hpp"
+
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/divisive/binned_sah.hpp>
+#include <agglo/divisive/median_split.hpp>
+#include <agglo/optimize/reinsertion.hpp>
+#include <agglo/render/sah_cost.hpp>
+
+#include <doctest/doctest.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+using namespace agglo;
+using agglo::test::SetKind;
+
+namespace {
+
+ClusterTree optimized(const ClusterTree& tree, std::span<const Box> boxes, ReinsertionConfig config = {},
+                      int threads = 1) {
+    tbb::task_arena arena(threads);
+    ClusterTree out;
+    arena.execute([&] { out = ReinsertionOptimizer::optimize(tree, boxes, config); });
+    return out;
+}
+
+/// The trees the pass is meant for: the greedy tree and the two divisive ones.
+std::vector<ClusterTree> input_trees(std::span<const Box> boxes) {
+    return {LocallyOrderedBuilder::build<SurfaceArea<>>(boxes), BinnedSahBuilder::build(boxes),
+            MedianSplitBuilder::build(boxes)};
+}
+
+} // namespace
+
+TEST_CASE("reinsertion: never a higher SAH cost, every element exactly once") {
+    test::for_each_small_case<SurfaceArea<>>(24, 400, 131, [](std::span<const Box> boxes) {
+        for (const ClusterTree& tree : input_trees(boxes)) {
+            ReinsertionStats stats;
+            ReinsertionConfig config;
+            config.stats = &stats;
+            const ClusterTree out = optimized(tree, boxes, config);
+            CHECK(validate(out, boxes.size(), false).problem == "");
+            CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
+            CHECK(stats.cost_after <= stats.cost_before);
+            CHECK(stats.moves_applied <= stats.moves_proposed);
+        }
+    });
+}
+
+TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree stays put") {
+    const auto boxes = test::make_boxes(SetKind::random, 3000, 132);
+    const ClusterTree median = MedianSplitBuilder::build(boxes);
+    const double before = sah_cost(median, boxes);
+    ReinsertionConfig one, eight;
+    one.rounds = 1;
+    ReinsertionStats stats;
+    eight.stats = &stats;
+    const double after_one = sah_cost(optimized(median, boxes, one), boxes);
+    const double after_eight = sah_cost(optimized(median, boxes, eight), boxes);
+    CAPTURE(before);
+    CAPTURE(after_one);
+    CAPTURE(after_eight);
+    CHECK(after_one < before);
+    CHECK(after_eight < after_one);
+    CHECK(stats.moves_applied > 0);
+    CHECK(stats.cost_after < stats.cost_before);
+    // Zero rounds: the same clusters, renumbered.
+    ReinsertionConfig none;
+    none.rounds = 0;
+    CHECK(identical(optimized(median, boxes, none), median));
+    // Two elements: one tree only.
+    const std::vector<Box> two(boxes.begin(), boxes.begin() + 2);
+    CHECK(identical(optimized(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
+}
+
+TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {
+    const auto boxes = test::make_boxes(SetKind::clumps, 2000, 133);
+    for (const ClusterTree& tree : input_trees(boxes)) {
+        ReinsertionConfig config;
+        config.candidate_share = 0.2;
+        const ClusterTree reference = optimized(tree, boxes, config);
+        for (int threads : {2, 3, 8})
+            for (std::uint64_t run = 1; run <= 3; ++run) {
+                config.schedule = {1 + 7 * run, run * 7919};
+                CHECK(bitwise_equal(optimized(tree, boxes, config, threads), reference));
+            }
+    }
+}
+
+TEST_CASE("reinsertion: bad trees, boxes and settings are refused by name") {
+    auto boxes = test::make_boxes(SetKind::random, 10, 134);
+    const ClusterTree tree = BinnedSahBuilder::build(boxes);
+    CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, std::span<const Box>(boxes).first(9)),
+                         doctest::Contains("reinsertion: not a tree over the 9 elements"), InputError);
+    ClusterTree cycle = tree;
+    cycle.nodes.back().left = cycle.root();
+    CHECK_THROWS_AS((void)ReinsertionOptimizer::optimize(cycle, boxes), InputError);
+    ReinsertionConfig config;
+    config.candidate_share = 0.0;
+    CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, boxes, config),
+                         "reinsertion: candidate_share 0.000000 must lie in (0, 1]", InputError);
+    boxes[3].upper.z = std::numeric_limits<float>::infinity();
+    CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, boxes), "element 3: upper.z is infinite",
+                         InputError);
+    CHECK_THROWS_AS((void)ReinsertionOptimizer::optimize(ClusterTree{}, std::span<const Box>{}), InputError);
+}
