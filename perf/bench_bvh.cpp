@@ -11,9 +11,12 @@
 //     builders (1 and 2 threads), and Embree 3's rtcBuildBVH at quality LOW, MEDIUM and HIGH
 //     (1 and 2 threads); the approximate builders' SAH excess and build time against Embree
 //     MEDIUM in a table of their own;
+//   - the reinsertion pass (optimize/reinsertion.hpp, 8 rounds) over the locally-ordered tree,
+//     its own time at 1 and 2 threads apart from the build's, its SAH cost and ray time against
+//     Embree MEDIUM's (the goal of issue 18), named "greedy + pass", never the greedy tree;
 //   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
-//   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH
-//     and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
+//   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH,
+//     greedy + pass and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
 //     tests per ray.
 // Why: the question is whether exact greedy clustering gives better BVHs than the divisive
 // heuristics users run today (Embree is the peer), at what build cost. Tracing every tree with
@@ -37,6 +40,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
+#include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
@@ -372,6 +376,23 @@ double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads,
     return seconds;
 }
 
+/// Rounds of the reinsertion pass in the "greedy + pass" columns.
+constexpr std::uint32_t pass_rounds = 8;
+
+double agglo_pass(const ClusterTree& input, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    double seconds = 0;
+    agglo::ReinsertionConfig config;
+    config.rounds = pass_rounds;
+    arena.execute([&] {
+        const auto start = std::chrono::steady_clock::now();
+        tree = agglo::ReinsertionOptimizer::optimize(input, boxes, config);
+        seconds = seconds_since(start);
+    });
+    return seconds;
+}
+
 // ---------------------------------------------------------------------------------------------
 // One scene.
 
@@ -393,6 +414,8 @@ enum Column : int {
     aac_d8_2t,
     aac_d20_1t,
     aac_d20_2t,
+    pass_1t, ///< the pass alone, over the locally-ordered tree
+    pass_2t,
     low_1t,
     low_2t,
     medium_1t,
@@ -417,34 +440,20 @@ constexpr std::array<const char*, column_count> column_names{"binned-sah 1T",
                                                              "aac d=8 e=0.2 2T",
                                                              "aac d=20 e=0.2 1T",
                                                              "aac d=20 e=0.2 2T",
+                                                             "pass 8 on local 1T",
+                                                             "pass 8 on local 2T",
                                                              "embree low 1T",
                                                              "embree low 2T",
                                                              "embree medium 1T",
                                                              "embree medium 2T",
                                                              "embree high 1T",
                                                              "embree high 2T"};
-constexpr std::array<const char*, column_count> column_keys{"binned_1t",
-                                                            "binned_2t",
-                                                            "heap",
-                                                            "local",
-                                                            "parallel_1t",
-                                                            "parallel_2t",
-                                                            "ploc_1t",
-                                                            "ploc_2t",
-                                                            "aac_hq_1t",
-                                                            "aac_hq_2t",
-                                                            "aac_fast_1t",
-                                                            "aac_fast_2t",
-                                                            "aac_d8_e0.2_1t",
-                                                            "aac_d8_e0.2_2t",
-                                                            "aac_d20_e0.2_1t",
-                                                            "aac_d20_e0.2_2t",
-                                                            "embree_low_1t",
-                                                            "embree_low_2t",
-                                                            "embree_medium_1t",
-                                                            "embree_medium_2t",
-                                                            "embree_high_1t",
-                                                            "embree_high_2t"};
+constexpr std::array<const char*, column_count> column_keys{
+    "binned_1t",        "binned_2t",        "heap",           "local",          "parallel_1t",
+    "parallel_2t",      "ploc_1t",          "ploc_2t",        "aac_hq_1t",      "aac_hq_2t",
+    "aac_fast_1t",      "aac_fast_2t",      "aac_d8_e0.2_1t", "aac_d8_e0.2_2t", "aac_d20_e0.2_1t",
+    "aac_d20_e0.2_2t",  "pass8_local_1t",   "pass8_local_2t", "embree_low_1t",  "embree_low_2t",
+    "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
 
 /// The approximate columns (1T, then 2T) with their knobs: PLOC at its default radius, AAC at
 /// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings and at two between them
@@ -461,9 +470,9 @@ const std::array<ApproximateColumn, 5> approximate_columns{{{ploc_1t, BuilderKin
                                                             {aac_d20_1t, BuilderKind::aac, {16, 20, 0.2}}}};
 
 /// The trees that are ray cast, in column order.
-enum Traced : int { traced_agglo, traced_binned, traced_medium, traced_high, traced_count };
-constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "embree_medium",
-                                                            "embree_high"};
+enum Traced : int { traced_agglo, traced_binned, traced_pass, traced_medium, traced_high, traced_count };
+constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "greedy_pass8",
+                                                            "embree_medium", "embree_high"};
 
 struct SceneResult {
     std::string scene;
@@ -529,6 +538,8 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
                 seconds = agglo_build(a.builder, boxes, (c - ploc_1t) % 2 + 1, tree, a.knobs);
                 break;
             }
+            case pass_1t:
+            case pass_2t: seconds = agglo_pass(first[local], boxes, c - pass_1t + 1, tree); break;
             default: {
                 const int q = (c - low_1t) / 2;
                 const int threads = (c - low_1t) % 2 + 1;
@@ -566,6 +577,10 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
         fail(spec + ": parallel tree differs between 1 and 2 threads");
     if (!agglo::bitwise_equal(first[binned_1t], first[binned_2t]))
         fail(spec + ": binned SAH tree differs between 1 and 2 threads");
+    if (!agglo::bitwise_equal(first[pass_1t], first[pass_2t]))
+        fail(spec + ": the reinsertion pass differs between 1 and 2 threads");
+    if (agglo::sah_cost(first[pass_1t], boxes) > agglo::sah_cost(first[local], boxes))
+        fail(spec + ": the reinsertion pass raised the SAH cost");
     for (const ApproximateColumn& a : approximate_columns)
         if (!agglo::bitwise_equal(first[a.one_thread], first[a.one_thread + 1]))
             fail(spec + ": " + column_names[a.one_thread] + " tree differs between 1 and 2 threads");
@@ -582,11 +597,11 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     // Only the traced trees are needed from here on; at millions of triangles the others are
     // hundreds of MB that the four RayBvh copies below would otherwise sit on top of.
     for (int c = 0; c < column_count; ++c)
-        if (c != local && c != binned_1t && c != medium_2t && c != high_2t) first[c] = ClusterTree{};
+        if (c != local && c != binned_1t && c != pass_1t && c != medium_2t && c != high_2t) first[c] = ClusterTree{};
 
     // Ray casting: the same tracer through four trees.
-    const std::array<const ClusterTree*, traced_count> traced{&first[local], &first[binned_1t], &first[medium_2t],
-                                                              &first[high_2t]};
+    const std::array<const ClusterTree*, traced_count> traced{&first[local], &first[binned_1t], &first[pass_1t],
+                                                              &first[medium_2t], &first[high_2t]};
     std::vector<agglo::RayBvh> bvhs;
     bvhs.reserve(traced_count);
     for (const ClusterTree* tree : traced) bvhs.emplace_back(*tree, scene.triangles);
@@ -716,9 +731,11 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
     std::printf(
         "\n### Ray casting with our tracer (%dx%d, %d spp, eye + shadow rays, %d threads; time median of %d)\n\n",
         o.width, o.height, o.spp, o.render_threads, o.reps);
-    std::printf("| scene | rays | ms agglo | ms binned | ms Embree MED | ms Embree HIGH | nodes/ray agglo | binned | "
-                "Embree MED | Embree HIGH | tri tests/ray agglo | binned | Embree MED | Embree HIGH |\n");
-    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf(
+        "| scene | rays | ms agglo | ms binned | ms greedy + pass | ms Embree MED | ms Embree HIGH | nodes/ray "
+        "agglo | binned | greedy + pass | Embree MED | Embree HIGH | tri tests/ray agglo | binned | greedy + pass "
+        "| Embree MED | Embree HIGH |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const SceneResult& r : results) {
         std::printf("| %s | %s |", display_name(r.scene).c_str(), with_commas(r.rays).c_str());
         for (double ms : r.render_ms) std::printf(" %s |", fixed(ms, 1).c_str());
@@ -727,11 +744,30 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
         std::printf("\n");
     }
 
+    std::printf("\n### Greedy + reinsertion pass (%u rounds) against Embree MEDIUM (goal of issue 18: SAH cost <= "
+                "0.92x and ray time <= 0.95x Embree MEDIUM's)\n\n",
+                pass_rounds);
     std::printf(
-        "\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
-        "PLOC and AAC bit-identical at 1 and 2 threads; every tree valid; every traced BVH gives the same image and "
-        "primary hits.\n",
-        o.skip_heap ? " (heap skipped)" : "");
+        "| scene | greedy SAH | greedy + pass SAH | Embree MEDIUM SAH | SAH / MEDIUM | ray ms / MEDIUM | local build "
+        "+ pass 1T / MEDIUM 1T | parallel 2T + pass 2T / MEDIUM 2T | pass ms 1T / 2T | goal met |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    for (const SceneResult& r : results) {
+        const double sah = r.sah[pass_1t] / r.sah[medium_2t];
+        const double ray = r.render_ms[traced_pass] / r.render_ms[traced_medium];
+        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s |\n", display_name(r.scene).c_str(),
+                    fixed(r.sah[local], 2).c_str(), fixed(r.sah[pass_1t], 2).c_str(),
+                    fixed(r.sah[medium_2t], 2).c_str(), fixed(sah, 3).c_str(), fixed(ray, 3).c_str(),
+                    ratio(r.build_ms[local] + r.build_ms[pass_1t], r.build_ms[medium_1t]).c_str(),
+                    ratio(r.build_ms[parallel_2t] + r.build_ms[pass_2t], r.build_ms[medium_2t]).c_str(),
+                    fixed(r.build_ms[pass_1t], 1).c_str(), fixed(r.build_ms[pass_2t], 1).c_str(),
+                    sah <= 0.92 && ray <= 0.95 ? "yes" : "no");
+    }
+
+    std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
+                "PLOC, AAC and the pass bit-identical at 1 and 2 threads; the pass never raises the SAH cost; every "
+                "tree valid; every traced BVH gives the same image and "
+                "primary hits.\n",
+                o.skip_heap ? " (heap skipped)" : "");
     for (const SceneResult& r : results) {
         std::printf(
             "- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "
