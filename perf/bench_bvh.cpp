@@ -412,6 +412,8 @@ enum Column : int {
     aac_fast_2t,
     aac_d8_1t,
     aac_d8_2t,
+    aac_d18_1t,
+    aac_d18_2t,
     aac_d20_1t,
     aac_d20_2t,
     pass_1t, ///< the pass alone, over the locally-ordered tree
@@ -438,6 +440,8 @@ constexpr std::array<const char*, column_count> column_names{"binned-sah 1T",
                                                              "aac fast 2T",
                                                              "aac d=8 e=0.2 1T",
                                                              "aac d=8 e=0.2 2T",
+                                                             "aac d=18 e=0.2 1T",
+                                                             "aac d=18 e=0.2 2T",
                                                              "aac d=20 e=0.2 1T",
                                                              "aac d=20 e=0.2 2T",
                                                              "pass 8 on local 1T",
@@ -448,25 +452,29 @@ constexpr std::array<const char*, column_count> column_names{"binned-sah 1T",
                                                              "embree medium 2T",
                                                              "embree high 1T",
                                                              "embree high 2T"};
-constexpr std::array<const char*, column_count> column_keys{
-    "binned_1t",        "binned_2t",        "heap",           "local",          "parallel_1t",
-    "parallel_2t",      "ploc_1t",          "ploc_2t",        "aac_hq_1t",      "aac_hq_2t",
-    "aac_fast_1t",      "aac_fast_2t",      "aac_d8_e0.2_1t", "aac_d8_e0.2_2t", "aac_d20_e0.2_1t",
-    "aac_d20_e0.2_2t",  "pass8_local_1t",   "pass8_local_2t", "embree_low_1t",  "embree_low_2t",
-    "embree_medium_1t", "embree_medium_2t", "embree_high_1t", "embree_high_2t"};
+constexpr std::array<const char*, column_count> column_keys{"binned_1t",       "binned_2t",        "heap",
+                                                            "local",           "parallel_1t",      "parallel_2t",
+                                                            "ploc_1t",         "ploc_2t",          "aac_hq_1t",
+                                                            "aac_hq_2t",       "aac_fast_1t",      "aac_fast_2t",
+                                                            "aac_d8_e0.2_1t",  "aac_d8_e0.2_2t",   "aac_d18_e0.2_1t",
+                                                            "aac_d18_e0.2_2t", "aac_d20_e0.2_1t",  "aac_d20_e0.2_2t",
+                                                            "pass8_local_1t",  "pass8_local_2t",   "embree_low_1t",
+                                                            "embree_low_2t",   "embree_medium_1t", "embree_medium_2t",
+                                                            "embree_high_1t",  "embree_high_2t"};
 
 /// The approximate columns (1T, then 2T) with their knobs: PLOC at its default radius, AAC at
-/// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings and at two between them
-/// that the `agglo time --sweep` table of perf/RESULTS.md singles out.
+/// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings and at three between them
+/// that the sweeps of perf/RESULTS.md single out (delta 8, 18 and 20 at epsilon 0.2).
 struct ApproximateColumn {
     Column one_thread;
     BuilderKind builder;
     agglo::ApproximateKnobs knobs;
 };
-const std::array<ApproximateColumn, 5> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
+const std::array<ApproximateColumn, 6> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
                                                             {aac_hq_1t, BuilderKind::aac, {16, 20, 0.1}},
                                                             {aac_fast_1t, BuilderKind::aac, {16, 4, 0.2}},
                                                             {aac_d8_1t, BuilderKind::aac, {16, 8, 0.2}},
+                                                            {aac_d18_1t, BuilderKind::aac, {16, 18, 0.2}},
                                                             {aac_d20_1t, BuilderKind::aac, {16, 20, 0.2}}}};
 
 /// The trees that are ray cast, in column order.
@@ -532,6 +540,8 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             case aac_fast_2t:
             case aac_d8_1t:
             case aac_d8_2t:
+            case aac_d18_1t:
+            case aac_d18_2t:
             case aac_d20_1t:
             case aac_d20_2t: {
                 const ApproximateColumn& a = approximate_columns[std::size_t(c - ploc_1t) / 2];
