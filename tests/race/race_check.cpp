@@ -1,11 +1,11 @@
-// ThreadSanitizer check of ParallelLocallyOrderedBuilder and the linkage builders. Built by tests/race/run.sh
-// with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke, sort) runs on
-// plain std::thread workers that TSan fully sees. Each case builds one input with the sequential LocallyOrderedBuilder
-// and then with the parallel builder at 2, 3 and 4 worker threads, without and with a perturbed schedule; every
-// parallel tree must be identical() to the sequential one and bit-for-bit equal to the first parallel tree of that
-// case. Many small parts make every phase run many part tasks concurrently, each reading the others' frozen entries.
-// Exit code 0: all trees agree (TSan reports, if any, are printed by TSan itself and turned into a failure by run.sh /
-// TSAN_OPTIONS exitcode).
+// ThreadSanitizer check of ParallelLocallyOrderedBuilder, the linkage builders and the reinsertion pass. Built by
+// tests/race/run.sh with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke,
+// sort) runs on plain std::thread workers that TSan fully sees. Each case builds one input with the sequential
+// LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker threads, without and with a perturbed
+// schedule; every parallel tree must be identical() to the sequential one and bit-for-bit equal to the first parallel
+// tree of that case. Many small parts make every phase run many part tasks concurrently, each reading the others'
+// frozen entries. Exit code 0: all trees agree (TSan reports, if any, are printed by TSan itself and turned into a
+// failure by run.sh / TSAN_OPTIONS exitcode).
 //
 // Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
 
@@ -23,6 +23,7 @@
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
+#include <agglo/optimize/reinsertion.hpp>
 
 #ifndef AGGLO_PARALLEL_STD_THREADS
 #error "race_check must be built with -DAGGLO_PARALLEL_STD_THREADS (TSan cannot see into TBB)"
@@ -145,6 +146,33 @@ void run_matrix_cases() {
     }
 }
 
+/// The reinsertion pass, whose searches of a round read one frozen tree from every worker: the
+/// same node arrays at 2, 3 and 4 workers, perturbed or not, as at 1.
+void run_pass_cases() {
+    for (const SetKind kind : {SetKind::random, SetKind::clumps}) {
+        const std::vector<Box> boxes = test::make_boxes(kind, 1500, 12);
+        const ClusterTree greedy = LocallyOrderedBuilder::build<SurfaceArea<>>(boxes);
+        const auto pass = [&](std::uint64_t perturb_seed) {
+            ReinsertionConfig config;
+            config.rounds = 3;
+            config.schedule = {16, perturb_seed};
+            return ReinsertionOptimizer::optimize(greedy, boxes, config);
+        };
+        parallel::std_thread_count() = 1;
+        const ClusterTree reference = pass(0);
+        for (unsigned threads : {2u, 3u, 4u})
+            for (const std::uint64_t perturb_seed : {std::uint64_t{0}, std::uint64_t{threads}}) {
+                parallel::std_thread_count() = threads;
+                ++runs;
+                if (!bitwise_equal(pass(perturb_seed), reference))
+                    fail(std::string("reinsertion ") + test::name(kind) + " threads=" + std::to_string(threads) +
+                         ": node arrays differ from one thread");
+            }
+        std::printf("race_check: %-70s ok\n",
+                    (std::string("reinsertion pass ") + test::name(kind) + " n=1500").c_str());
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -167,6 +195,7 @@ int main(int argc, char** argv) {
         {"surface_area", SetKind::random, 20000, 10, 0, 16, 0.5, false},
     };
     run_matrix_cases();
+    run_pass_cases();
     for (const Case& c : cases) {
         if (quick && c.n > 2000) continue;
         const std::string metric = c.metric;
