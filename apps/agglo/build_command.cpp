@@ -4,6 +4,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "scene_bvh.hpp"
+#include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/optimize/reinsertion.hpp>
@@ -169,7 +170,7 @@ int run_build(const std::vector<std::string>& args) {
         config.stats = &report.pass;
         const auto start = std::chrono::steady_clock::now();
         arena.run([&] { built.tree = ReinsertionOptimizer::optimize(built.tree, built.boxes, config); });
-        report.optimize_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        report.optimize_seconds = seconds_since(start);
         report.sah_cost = sah_cost(built.tree, built.boxes);
     }
     report.tree_hash = tree_hash(built.tree);

@@ -9,6 +9,7 @@
 #include "light_argument.hpp"
 #include "progress.hpp"
 #include "scene_bvh.hpp"
+#include "stopwatch.hpp"
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
@@ -167,10 +168,6 @@ struct Report {
     LightcutsResult image;
     std::vector<double> errors;
 };
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// The lights with positions in units of c scene diagonals, from the light set's lower corner:
 /// what the light metric and the divisive keys see.

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "scene_bvh.hpp"
+#include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
@@ -177,7 +178,7 @@ int run_render(const std::vector<std::string>& args) {
         settings.progress = [](std::size_t done, std::size_t total) { draw_progress("render", done, total); };
     const auto render_start = std::chrono::steady_clock::now();
     arena.run([&] { report.image = render(bvh, settings); });
-    report.render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+    report.render_seconds = seconds_since(render_start);
 
     if (report.out) write_png(*report.out, report.image.width, report.image.height, report.image.rgb);
     if (arguments.flag("--json")) print_json(report);

@@ -1,6 +1,7 @@
 #include "scene_bvh.hpp"
 
 #include "commands.hpp"
+#include "stopwatch.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/scene/spec.hpp>
@@ -18,7 +19,7 @@ SceneBvh build_scene_bvh(std::string_view spec, BuilderKind builder, BoxMetric m
     check_builder_size(builder, result.boxes.size());
     const auto start = std::chrono::steady_clock::now();
     arena.run([&] { result.tree = build_boxes(builder, metric, result.boxes, stats, knobs); });
-    result.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.build_seconds = seconds_since(start);
     if (const Validation check = validate(result.tree, result.boxes.size(), true); !check)
         throw InternalError("the " + std::string(name_of(builder)) +
                             " builder produced an invalid tree: " + check.problem);

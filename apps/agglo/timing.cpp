@@ -3,6 +3,7 @@
 #include "allocation_meter.hpp"
 #include "arena.hpp"
 #include "commands.hpp"
+#include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
@@ -88,7 +89,7 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     for (int r = 0; r < options.repeat; ++r) {
         const auto start = std::chrono::steady_clock::now();
         ClusterTree built = arena.run(build);
-        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        seconds.push_back(seconds_since(start));
         if (r == 0) tree = std::move(built);
         else if (!bitwise_equal(built, tree))
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
