@@ -363,34 +363,34 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
 // ---------------------------------------------------------------------------------------------
 // Our builders.
 
-double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree,
-                   const agglo::ApproximateKnobs& knobs = {}) {
+/// Runs f() in an arena of `threads` threads (TBB's global limit matching) and returns the
+/// seconds f took.
+template <class F>
+double timed_in_arena(int threads, F&& f) {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     tbb::task_arena arena(threads);
     double seconds = 0;
     arena.execute([&] {
         const auto start = std::chrono::steady_clock::now();
-        tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes, nullptr, knobs);
+        f();
         seconds = seconds_since(start);
     });
     return seconds;
+}
+
+double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree,
+                   const agglo::ApproximateKnobs& knobs = {}) {
+    return timed_in_arena(threads,
+                          [&] { tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes, nullptr, knobs); });
 }
 
 /// Rounds of the reinsertion pass in the "greedy + pass" columns.
 constexpr std::uint32_t pass_rounds = 8;
 
 double agglo_pass(const ClusterTree& input, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-    tbb::task_arena arena(threads);
-    double seconds = 0;
     agglo::ReinsertionConfig config;
     config.rounds = pass_rounds;
-    arena.execute([&] {
-        const auto start = std::chrono::steady_clock::now();
-        tree = agglo::ReinsertionOptimizer::optimize(input, boxes, config);
-        seconds = seconds_since(start);
-    });
-    return seconds;
+    return timed_in_arena(threads, [&] { tree = agglo::ReinsertionOptimizer::optimize(input, boxes, config); });
 }
 
 // ---------------------------------------------------------------------------------------------
