@@ -17,6 +17,7 @@
 #include <doctest/doctest.h>
 
 #include <string>
+#include <vector>
 
 using namespace agglo;
 using agglo::test::SetKind;
@@ -34,8 +35,9 @@ concept LocallyOrderedAccepts = requires(std::span<const typename D::Element> s)
 &&requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
 
 /// Heights can be checked for monotonicity exactly where d is non-decreasing as computed. Ward
-/// is reducible only in exact arithmetic: its rounded heights can invert by an ulp (seen on
-/// integer grids), so its trees are validated without the height order.
+/// is reducible only in exact arithmetic: where d comes from rounded centroids its heights can
+/// invert by an ulp, so its trees are validated without the height order (on integer sums d
+/// is the exact value rounded, and the test below checks the order there).
 template <class D>
 constexpr bool monotone = D::non_decreasing;
 
@@ -78,6 +80,7 @@ static_assert(LocallyOrderedAccepts<Ward<P3>>);
 static_assert(LocallyOrderedAccepts<Diameter<P3>>);
 static_assert(LocallyOrderedAccepts<ConvexHullVolume<P3>>);
 static_assert(!LocallyOrderedAccepts<Centroid<P3>>, "centroid linkage is not reducible");
+static_assert(sizeof(Centroid<P3>::Summary) == 7 * sizeof(double), "only Ward's summaries carry the integer flag");
 
 TEST_CASE("surface area: heap, locally-ordered and parallel equal the naive greedy tree") {
     check_against_naive<SurfaceArea<float>>(200, 400, 11);
@@ -104,4 +107,58 @@ TEST_CASE("diameter: heap, locally-ordered and parallel equal the naive greedy t
 }
 TEST_CASE("convex hull volume: heap, locally-ordered and parallel equal the naive greedy tree (sets of 2 to 40)") {
     check_against_naive<ConvexHullVolume<P3>>(200, 40, 20);
+}
+
+namespace {
+
+/// `sets` point sets of 3 to max_n points with coordinates 0..largest (three-way ties at
+/// non-zero d are common): every exact builder that accepts Ward gives the naive tree, bit for
+/// bit in the clusters and heights, and the parallel one the same for 1 to 4 threads.
+template <class P>
+void ward_on_small_integers(int sets, std::uint64_t seed, int largest, int max_n) {
+    using D = Ward<P>;
+    test::Rng rng(seed);
+    for (int s = 0; s < sets; ++s) {
+        std::vector<P> points(std::size_t(rng.integer(3, max_n)));
+        for (P& p : points)
+            for (std::size_t k = 0; k < PointTraits<P>::dimension; ++k)
+                p[static_cast<decltype(0)>(k)] = static_cast<typename PointTraits<P>::Scalar>(rng.integer(0, largest));
+        CAPTURE(s);
+        const ClusterTree naive = NaiveBuilder::build<D>(points);
+        CHECK(validate(naive, points.size(), true).problem == "");
+        CHECK(identical(HeapBuilder::build<D>(points), naive));
+        CHECK(identical(LocallyOrderedBuilder::build<D>(points), naive));
+        const ClusterTree one = test::parallel_build<D>(points, 1, 0, 3);
+        CHECK(identical(one, naive));
+        for (int threads : {2, 3, 4}) CHECK(bitwise_equal(test::parallel_build<D>(points, threads, 0, 3), one));
+    }
+}
+
+} // namespace
+
+TEST_CASE("ward on small integers: a three-way tie at d = 2 stays a tie (found by fuzz_engine)") {
+    // (1,2,3) against {(1,2,5), (2,3,4), (2,3,4)}: exactly 2, as are (1,2,3)-(2,3,4) and
+    // (1,2,5)-{(2,3,4) x 2}; from the rounded centroid (5/3, 8/3, 13/3) d was 2 - 4.4e-16.
+    using D = Ward<glm::vec3>;
+    const D::Summary merged = D::merge(D::leaf({1, 2, 5}), D::merge(D::leaf({2, 3, 4}), D::leaf({2, 3, 4})));
+    CHECK(D::distance(D::leaf({1, 2, 3}), merged) == 2.0);
+    CHECK(D::distance(merged, D::leaf({1, 2, 3})) == 2.0);
+    CHECK(D::distance(D::leaf({1, 2, 3}), D::leaf({1, 2, 4})) == 0.5);
+    CHECK(D::distance(D::leaf({0.5f, 0, 0}), D::leaf({0, 0, 0})) == 0.125); // not integers: from the centroids
+    const std::vector<glm::vec3> points{{0, 1, 2}, {3, 4, 5}, {6, 7, 0}, {1, 2, 5}, {0, 5, 6},
+                                        {7, 0, 1}, {2, 3, 4}, {5, 6, 7}, {0, 1, 2}, {3, 4, 5},
+                                        {6, 7, 0}, {1, 2, 3}, {4, 5, 6}, {7, 0, 1}, {2, 3, 4}};
+    const ClusterTree naive = NaiveBuilder::build<D>(points);
+    CHECK(identical(LocallyOrderedBuilder::build<D>(points), naive));
+    for (int threads : {1, 2, 3, 4}) CHECK(identical(test::parallel_build<D>(points, threads, 0, 3), naive));
+}
+
+TEST_CASE("ward on small integers: every exact builder gives the naive tree, any thread count") {
+    // With d from rounded centroids, one set of each of the first three runs left the greedy
+    // tree (measured before the fix: CONTRIBUTING.md, "Ward on integer coordinates: one rounding").
+    const int sets = test::quick_run() ? 75 : 300;
+    ward_on_small_integers<P3>(sets, 21, 4, 160);
+    ward_on_small_integers<glm::vec3>(sets, 22, 3, 160);
+    ward_on_small_integers<P5>(sets, 24, 3, 160);
+    ward_on_small_integers<P2>(sets, 23, 7, 48);
 }

@@ -305,8 +305,8 @@ std::vector<double> flann_nearest(const std::vector<Pt<Dim>>& data, const std::v
     return nearest;
 }
 
-template <std::size_t Dim>
-Pt<Dim> centroid_of(const agglo::PointCluster<Dim>& s) {
+template <std::size_t Dim, bool TracksIntegers>
+Pt<Dim> centroid_of(const agglo::PointCluster<Dim, TracksIntegers>& s) {
     return s.centroid;
 }
 

@@ -390,14 +390,21 @@ TEST_CASE("floating-point rules: d(A, B) == d(B, A) bitwise on stiff values, eve
 TEST_CASE("floating-point rules: the k-d bound path and the distance path round alike (no FMA contraction)") {
     // A node holding one cluster: its bound must be d itself, bit for bit, for the metrics whose
     // bound uses d's formula on the member's own values (a contracted a*b+c on one path only
-    // would show up here as a one-ulp difference).
+    // would show up here as a one-ulp difference). Ward's queries with integer sums have a
+    // shrunk bound (d may come from the sums): there only bound <= d.
     auto exact_on_singletons = []<class D>(const std::string& where, const auto& s) {
         INFO(where);
+        const auto shrunk = [](const typename D::Summary& q) {
+            if constexpr (requires { q.integer_sums == true; }) return bool(q.integer_sums);
+            return false;
+        };
         for (std::size_t i = 0; i < s.size(); ++i)
             for (std::size_t j = 0; j < s.size(); ++j) {
                 const auto d = D::distance(s[i], s[j]);
                 const auto b = D::lower_bound(s[i], D::bound(s[j]));
                 if constexpr (std::is_same_v<D, Diameter<P3>> || std::is_same_v<D, ConvexHullVolume<P3>>) {
+                    if (!(b <= d)) FAIL_CHECK("bound ", b, " > d ", d, " at ", i, ",", j);
+                } else if (shrunk(s[i])) {
                     if (!(b <= d)) FAIL_CHECK("bound ", b, " > d ", d, " at ", i, ",", j);
                 } else if (bits<D>(b) != bits<D>(d)) {
                     FAIL_CHECK("bound ", b, " != d ", d, " at ", i, ",", j);

@@ -45,8 +45,8 @@ template <class T, class F>
 void for_each_number(const BasicBox<T>& b, F&& f) {
     for (int k = 0; k < 3; ++k) f(double(b.lower[k])), f(double(b.upper[k]));
 }
-template <std::size_t N, class F>
-void for_each_number(const PointCluster<N>& s, F&& f) {
+template <std::size_t N, bool I, class F>
+void for_each_number(const PointCluster<N, I>& s, F&& f) {
     for (std::size_t k = 0; k < N; ++k) f(s.sum[k]), f(s.centroid[k]);
     f(s.count);
 }

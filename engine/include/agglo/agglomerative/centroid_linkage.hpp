@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <type_traits>
@@ -23,8 +24,8 @@ namespace detail {
 /// 2 n D + n doubles, one row per active cluster (a merged cluster reuses a part's row).
 /// Cluster ids may go up to 2n - 2 (merge_as). A store of detail/linkage_core.hpp's chain
 /// loop. d is computed on demand with the policy's own steps (Rule: the policy at any
-/// dimension; only its per-coordinate rules are used), so it equals the fixed-dimension
-/// policy's d bit for bit.
+/// dimension; only its per-coordinate rules and its distance from sums are used), so it equals
+/// the fixed-dimension policy's d bit for bit.
 template <class Rule>
 class CentroidRows {
 public:
@@ -38,10 +39,15 @@ public:
         for (std::size_t k = 0; k < sum_.size(); ++k)
             sum_[k] = representative_[k] = without_negative_zero(points.values[k]);
         std::iota(row_of_.begin(), row_of_.begin() + std::ptrdiff_t(points.rows()), 0u);
+        if constexpr (Rule::exact_on_integers) {
+            integer_sums_.resize(points.rows());
+            for (std::size_t r = 0; r < points.rows(); ++r) integer_sums_[r] = row_of_integers(r);
+        }
     }
 
     [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const {
         const std::size_t a = row_of_[i], b = row_of_[j];
+        if (double d; from_sums(a, b, d)) return d;
         return Rule::weight(count_[a], count_[b]) *
                squared_distance(&representative_[a * dim_], &representative_[b * dim_], dim_);
     }
@@ -72,6 +78,8 @@ public:
                 if (!below) break;
             }
             for (std::size_t j = 0; j < batch; ++j) out[j] = weight[j] * sum[j];
+            if (Rule::exact_on_integers && rows->integer_sums_[row_x])
+                for (std::size_t j = 0; j < batch; ++j) (void)rows->from_sums(row_x, rows->row_of_[ids[j]], out[j]);
         }
     };
     [[nodiscard]] From from(std::uint32_t x) const { return {this, x}; }
@@ -90,16 +98,33 @@ public:
         }
         count_[row_b] = count;
         count_[row_a] = 0;
+        if constexpr (Rule::exact_on_integers)
+            integer_sums_[row_b] = integer_sums_[row_a] && integer_sums_[row_b] && row_of_integers(row_b);
         row_of_[merged] = static_cast<std::uint32_t>(row_b);
     }
     [[nodiscard]] static const char* name() { return Rule::name; }
 
 private:
+    /// The policy's d from the integer sums of rows a and b, where it has that path and it applies.
+    bool from_sums(std::size_t a, std::size_t b, double& d) const {
+        if constexpr (Rule::exact_on_integers)
+            return integer_sums_[a] && integer_sums_[b] &&
+                   Rule::distance_from_integer_sums(&sum_[a * dim_], count_[a], &sum_[b * dim_], count_[b], dim_, d);
+        return false;
+    }
+    /// Whether row r's sums are all integers below 2^52 (PointCluster::integer_sums per row).
+    bool row_of_integers(std::size_t r) const {
+        const double* sum = &sum_[r * dim_];
+        return std::all_of(sum, sum + dim_, [](double x) { return std::fabs(x) < 0x1p52; }) &&
+               std::all_of(sum, sum + dim_, is_small_integer);
+    }
+
     std::size_t dim_;
     std::vector<double> sum_;
     std::vector<double> representative_;
     std::vector<double> count_;
     std::vector<std::uint32_t> row_of_;
+    std::vector<unsigned char> integer_sums_; // empty unless Rule::exact_on_integers
 };
 
 } // namespace detail
@@ -124,7 +149,7 @@ struct CentroidLinkageBuilder {
     template <template <class> class Policy>
     [[nodiscard]] static ClusterTree build(const PointTable& points, const Config& config = {}) {
         using Rule = Policy<std::array<double, 1>>;
-        static_assert(std::is_base_of_v<PointClusterMetric<std::array<double, 1>, Rule>, Rule>,
+        static_assert(std::is_base_of_v<PointClusterMetric<std::array<double, 1>, Rule, Rule::exact_on_integers>, Rule>,
                       "the centroid linkage builder takes a policy of centroids or midpoints");
         check_shape(points);
         const std::size_t n = points.rows();

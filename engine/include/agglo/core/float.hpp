@@ -1,7 +1,9 @@
 #pragma once
 // Floating-point rules every policy shares (CONTRIBUTING.md, "Floating-point rules").
 
+#include <cmath>
 #include <concepts>
+#include <cstdint>
 
 namespace agglo {
 
@@ -12,6 +14,12 @@ namespace agglo {
 template <std::floating_point T>
 [[nodiscard]] constexpr T without_negative_zero(T x) {
     return x + T(0);
+}
+
+/// x is an integer below 2^52 in magnitude: then it and its products and sums with other such
+/// numbers, while they stay below 2^53, are exact in double (NaN and infinities are not).
+[[nodiscard]] inline bool is_small_integer(double x) {
+    return std::fabs(x) < 0x1p52 && static_cast<double>(static_cast<std::int64_t>(x)) == x;
 }
 
 } // namespace agglo
