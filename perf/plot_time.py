@@ -61,9 +61,12 @@ def main():
                 continue
             per_builder = scenes.setdefault(row["scene"], {})
             cost_kinds[row["scene"]] = row["cost_kind"]
-            per_builder.setdefault(row["builder"], []).append(
-                (row["median_seconds"], 100.0 * row["excess"], setting_label(row), row["oversubscribed"])
-            )
+            # A reinsertion pass (agglo time --optimize) is its own curve, at build plus pass time.
+            passed = row.get("pass_rounds") or 0
+            key = row["builder"] + (" + pass" if passed else "")
+            seconds = row["median_seconds"] + (row.get("pass_median_seconds") or 0.0)
+            label = setting_label(row) + (" + pass %d" % passed if passed else "")
+            per_builder.setdefault(key, []).append((seconds, 100.0 * row["excess"], label, row["oversubscribed"]))
     if not scenes:
         sys.exit("plot_time.py: no rows at %d threads in %s" % (args.threads, ", ".join(args.files)))
     os.makedirs(args.out, exist_ok=True)
@@ -74,7 +77,8 @@ def main():
             xs = [p[0] for p in points]
             ys = [p[1] for p in points]
             line = "-" if builder in ("ploc", "aac", "flann") else ""
-            ax.plot(xs, ys, line, marker=markers.get(builder, "x"), label=builder)
+            ax.plot(xs, ys, line, marker=markers.get(builder.split(" ")[0], "x"), label=builder,
+                    fillstyle="none" if builder.endswith("+ pass") else "full")
             if builder in ("ploc", "aac", "flann"):
                 for x, y, label, _ in points:
                     ax.annotate(label.split(" ", 1)[1], (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
@@ -91,7 +95,7 @@ def main():
         ax.set_ylim(low - max(1.0, 0.1 * (high - low)), top)
         ax.axhline(0.0, color="grey", linewidth=0.5)
         ax.set_xscale("log")
-        ax.set_xlabel("median build time, s (%d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
+        ax.set_xlabel("median build time (plus pass), s (%d thread%s)" % (args.threads, "" if args.threads == 1 else "s"))
         ax.set_ylabel("%s over the exact greedy tree's, %%"
                       % ("SAH cost" if cost_kinds[scene] == "sah" else "sum of Ward merge heights"))
         ax.set_title("%s: error against build time\n%s" % (scene_label(scene), machine["cpu"]), fontsize=9)

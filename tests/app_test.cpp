@@ -101,6 +101,57 @@ TEST_CASE("app: --area-light takes squares, several in one value or a file, and 
                          doctest::Contains(": no area light line"), agglo::InputError);
 }
 
+TEST_CASE("app: agglo time --optimize: a pass row after each BVH setting, never above its build") {
+    agglo::app::TimingOptions options;
+    options.scenes = {"random:900:4", "default"};
+    options.threads = {1, 2};
+    options.repeat = 2;
+    options.settings = agglo::app::timing_settings(
+        {agglo::BuilderKind::local, agglo::BuilderKind::binned_sah, agglo::BuilderKind::aac, agglo::BuilderKind::flann},
+        false, {2, 8});
+    // local, binned and both AAC settings each followed by its 2- and 8-round copies; FLANN only
+    // clusters points, so it gets none (and no scene row).
+    REQUIRE(options.settings.size() == 4 * 3 + 1);
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    REQUIRE(results.rows.size() == 2 * 4 * 3 * 2);
+    std::size_t pass_rows = 0;
+    for (std::size_t i = 0; i < results.rows.size(); ++i) {
+        const agglo::app::TimingRow& row = results.rows[i];
+        CAPTURE(row.scene);
+        CAPTURE(agglo::name_of(row.setting.builder));
+        CAPTURE(row.setting.pass_rounds);
+        CAPTURE(row.threads);
+        if (row.setting.pass_rounds == 0) {
+            CHECK_FALSE(row.pass_median_seconds);
+            continue;
+        }
+        ++pass_rows;
+        REQUIRE(row.pass_median_seconds);
+        CHECK(*row.pass_median_seconds >= 0.0);
+        // The rows run setting by setting, each at every thread count: the plain build is one
+        // (2 rounds) or two (8 rounds) settings back.
+        const std::size_t back = (row.setting.pass_rounds == 2 ? 1 : 2) * options.threads.size();
+        REQUIRE(i >= back);
+        const agglo::app::TimingRow& plain = results.rows[i - back];
+        REQUIRE(plain.setting.pass_rounds == 0);
+        CHECK(plain.setting.builder == row.setting.builder);
+        CHECK(plain.threads == row.threads);
+        CHECK(row.cost <= plain.cost);
+        CHECK(row.greedy_cost == plain.greedy_cost);
+        if (agglo::is_exact(row.setting.builder)) CHECK(row.excess <= 0.0);
+    }
+    CHECK(pass_rows == 2 * 4 * 2 * 2);
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    for (std::size_t i = 0; i < results.rows.size(); ++i) {
+        const nlohmann::json& row = json.at("rows")[i];
+        CHECK(row.at("pass_rounds") == results.rows[i].setting.pass_rounds);
+        CHECK(row.at("pass_median_seconds").is_null() == (results.rows[i].setting.pass_rounds == 0));
+    }
+    const std::string table = agglo::app::timing_table(results);
+    CHECK(table.find("local + pass 8") != std::string::npos);
+    CHECK(table.find("pass s") != std::string::npos);
+}
+
 TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
     CHECK(agglo::cli::positive_int_list("--threads", "4,1,2,2", 1024) == std::vector<int>{1, 2, 4});
     CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "1,,2", 1024),
@@ -176,8 +227,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 25 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 24);
+        // 27 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 26);
     }
     CHECK(lines == expected + 1);
 

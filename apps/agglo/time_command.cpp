@@ -20,7 +20,7 @@ namespace {
 
 std::string time_usage() {
     return "Usage: agglo time [SCENE...] [--threads 1,2,4] [--repeat N] [--builders LIST] [--sweep] [--rays]\n"
-           "                  [--csv FILE] [--json FILE] [--progress]\n"
+           "                  [--optimize LIST] [--csv FILE] [--json FILE] [--progress]\n"
            "\n"
            "Times every builder at every thread count on each scene (default: the embedded default room)\n"
            "and reports, per scene, builder and thread count: the median build time of N builds with the\n"
@@ -47,17 +47,21 @@ std::string time_usage() {
            "                  e=0.2, FLANN c=32)\n"
            "  --rays          also ray cast each tree of a scene: k-d nodes plus triangle tests per\n"
            "                  primary ray\n"
+           "  --optimize LIST after each BVH setting, the same build followed by a reinsertion pass of R\n"
+           "                  rounds, for each R of the comma-separated list (as 'agglo build --optimize'):\n"
+           "                  rows 'BUILDER + pass R', the pass timed apart from the build\n"
            "  --csv FILE      write the rows as CSV\n"
            "  --json FILE     write the rows and the machine as JSON\n"
            "  --progress      draw a progress bar on stderr (default: only when stderr is a terminal)\n"
            "  -h, --help      print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 8> time_options{{{"--threads", "LIST"},
+constexpr std::array<cli::OptionSpec, 9> time_options{{{"--threads", "LIST"},
                                                        {"--repeat", "N"},
                                                        {"--builders", "LIST"},
                                                        {"--sweep", ""},
                                                        {"--rays", ""},
+                                                       {"--optimize", "LIST"},
                                                        {"--csv", "FILE"},
                                                        {"--json", "FILE"},
                                                        {"--progress", ""}}};
@@ -65,6 +69,8 @@ constexpr std::array<std::string_view, 1> time_positionals{"SCENE..."};
 
 /// Most timed builds per row.
 constexpr int max_repeat = 1000;
+/// Most reinsertion rounds per pass (as agglo build --optimize).
+constexpr int max_pass_rounds = 1 << 20;
 
 std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
@@ -92,8 +98,11 @@ int run_time(const std::vector<std::string>& args) {
         options.threads = cli::positive_int_list("--threads", *threads, cli::max_threads);
     options.repeat = cli::positive_int("--repeat", arguments.value("--repeat").value_or("3"), max_repeat);
     const auto builders = arguments.value("--builders");
+    std::vector<int> pass_rounds;
+    if (const auto rounds = arguments.value("--optimize"))
+        pass_rounds = cli::positive_int_list("--optimize", *rounds, max_pass_rounds);
     options.settings = timing_settings(builders ? parse_builder_list(*builders) : default_timing_builders(),
-                                       arguments.flag("--sweep"));
+                                       arguments.flag("--sweep"), pass_rounds);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");
     // Unwritable outputs fail now, not after the timings.

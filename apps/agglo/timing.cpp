@@ -8,6 +8,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
+#include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
@@ -32,10 +33,11 @@ namespace agglo::app {
 
 namespace {
 
-/// "ploc r=16", "aac d=20 e=0.1", "local": how the outputs name a setting.
+/// "ploc r=16", "aac d=20 e=0.1", "local", "local + pass 8": how the outputs name a setting.
 std::string setting_name(const BuilderSetting& s) {
     const std::string knobs = knobs_text(s.builder, s.knobs);
-    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs);
+    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
+           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "");
 }
 
 double median_of(std::vector<double> values) {
@@ -66,8 +68,9 @@ struct Workload {
     std::size_t elements = 0;
     std::size_t dimension = 3;
     CostKind cost_kind = CostKind::sah;
-    std::function<bool(BuilderKind)> applies;
+    std::function<bool(const BuilderSetting&)> applies;
     std::function<ClusterTree(const BuilderSetting&)> build;
+    std::function<ClusterTree(const ClusterTree&, std::uint32_t rounds)> pass; ///< empty for point sets
     std::function<double(const ClusterTree&)> cost;
     std::function<double(const ClusterTree&, ThreadArena&)> ray_cost; ///< empty: not measured
 };
@@ -84,17 +87,24 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.oversubscribed = cores != 0 && unsigned(threads) > cores;
     ThreadArena arena(threads);
     auto build = [&] { return work.build(setting); };
-    std::vector<double> seconds;
-    ClusterTree tree;
+    std::vector<double> seconds, pass_seconds;
+    ClusterTree tree, unpassed;
     for (int r = 0; r < options.repeat; ++r) {
         const auto start = std::chrono::steady_clock::now();
         ClusterTree built = arena.run(build);
         seconds.push_back(seconds_since(start));
+        if (setting.pass_rounds > 0) {
+            if (r == 0) unpassed = built;
+            const auto pass_start = std::chrono::steady_clock::now();
+            built = arena.run([&] { return work.pass(built, setting.pass_rounds); });
+            pass_seconds.push_back(seconds_since(pass_start));
+        }
         if (r == 0) tree = std::move(built);
         else if (!bitwise_equal(built, tree))
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
+    if (!pass_seconds.empty()) row.pass_median_seconds = median_of(pass_seconds);
     row.min_seconds = *std::min_element(seconds.begin(), seconds.end());
     row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
     if (AllocationMeter::installed()) {
@@ -112,8 +122,12 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.greedy_cost = greedy_cost;
     row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
-    if (is_exact(setting.builder) && row.foreign_share != 0.0) // 0 exactly when identical(tree, greedy)
+    const ClusterTree& built = setting.pass_rounds > 0 ? unpassed : tree;
+    if (is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0 exactly when identical
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
+    if (setting.pass_rounds > 0 && row.cost > work.cost(built))
+        throw InternalError("the reinsertion pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
+                            work.spec);
     if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
     return row;
 }
@@ -182,7 +196,8 @@ std::vector<BuilderKind> default_timing_builders() {
     return builders;
 }
 
-std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep) {
+std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep,
+                                            const std::vector<int>& pass_rounds) {
     std::vector<BuilderSetting> settings;
     for (const BuilderKind builder : builders) {
         if (builder == BuilderKind::ploc && sweep) {
@@ -209,7 +224,18 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
             settings.push_back({builder, {}});
         }
     }
-    return settings;
+    if (pass_rounds.empty()) return settings;
+    std::vector<BuilderSetting> with_passes;
+    for (const BuilderSetting& setting : settings) {
+        with_passes.push_back(setting);
+        if (builds_boxes(setting.builder))
+            for (const int rounds : pass_rounds) {
+                BuilderSetting passed = setting;
+                passed.pass_rounds = static_cast<std::uint32_t>(rounds);
+                with_passes.push_back(passed);
+            }
+    }
+    return with_passes;
 }
 
 TimingResults run_timing(const TimingOptions& options) {
@@ -222,7 +248,8 @@ TimingResults run_timing(const TimingOptions& options) {
     std::size_t total = 0;
     for (const std::string& spec : options.scenes)
         for (const BuilderSetting& setting : options.settings)
-            if (is_point_file(spec) ? clusters_points(setting.builder) : builds_boxes(setting.builder))
+            if (is_point_file(spec) ? clusters_points(setting.builder) && setting.pass_rounds == 0
+                                    : builds_boxes(setting.builder))
                 total += options.threads.size();
     for (const std::string& spec : options.scenes) {
         Workload work;
@@ -235,7 +262,7 @@ TimingResults run_timing(const TimingOptions& options) {
             work.elements = points.rows();
             work.dimension = points.dimension;
             work.cost_kind = CostKind::height_sum;
-            work.applies = clusters_points;
+            work.applies = [](const BuilderSetting& s) { return clusters_points(s.builder) && s.pass_rounds == 0; };
             work.build = [&](const BuilderSetting& s) {
                 return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
             };
@@ -244,18 +271,23 @@ TimingResults run_timing(const TimingOptions& options) {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.applies = builds_boxes;
+            work.applies = [](const BuilderSetting& s) { return builds_boxes(s.builder); };
             work.build = [&](const BuilderSetting& s) {
                 return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
             };
             work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
+            work.pass = [&](const ClusterTree& tree, std::uint32_t rounds) {
+                ReinsertionConfig config;
+                config.rounds = rounds;
+                return ReinsertionOptimizer::optimize(tree, boxes, config);
+            };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
                 return ray_cost_of(tree, *scene, arena);
             };
         }
         std::vector<BuilderSetting> settings;
         for (const BuilderSetting& setting : options.settings)
-            if (work.applies(setting.builder)) {
+            if (work.applies(setting)) {
                 check_builder_size(setting.builder, work.elements);
                 settings.push_back(setting);
             }
@@ -294,9 +326,12 @@ std::string timing_table(const TimingResults& results) {
     if (m.load_before >= 0)
         out << ", load average " << number(m.load_before, "%.2f") << " before the run"
             << (m.busy() ? " (other load present: timings are noisy)" : "");
+    const bool passes = std::any_of(results.rows.begin(), results.rows.end(),
+                                    [](const TimingRow& r) { return r.pass_median_seconds.has_value(); });
     out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
         << " excess: cost over the exact greedy tree's (SAH cost; for points the sum of merge heights);"
-        << " foreign: share of clusters not in it\n";
+        << " foreign: share of clusters not in it"
+        << (passes ? "; pass s: median of the reinsertion pass after the build, not in the build's times" : "") << "\n";
     std::string scene;
     char line[256];
     for (const TimingRow& r : results.rows) {
@@ -308,8 +343,8 @@ std::string timing_table(const TimingResults& results) {
             else
                 out << "\npoints " << scene << ": " << r.elements << " in " << r.dimension
                     << " dimensions, Ward linkage, greedy height sum " << number(r.greedy_cost, "%.6g") << "\n";
-            std::snprintf(line, sizeof line, "  %-14s %7s %10s %10s %10s %8s %11s %9s %9s %9s%s\n", "builder",
-                          "threads", "median s", "min s", "max s", "speedup",
+            std::snprintf(line, sizeof line, "  %-22s %7s %10s %10s %10s %8s%s %11s %9s %9s %9s%s\n", "builder",
+                          "threads", "median s", "min s", "max s", "speedup", passes ? "     pass s" : "",
                           r.cost_kind == CostKind::sah ? "SAH cost" : "height sum", "excess", "foreign", "peak MiB",
                           r.ray_cost ? "  ray cost" : "");
             out << line;
@@ -317,10 +352,12 @@ std::string timing_table(const TimingResults& results) {
         const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
         const std::string peak = r.peak_bytes ? number(double(*r.peak_bytes) / (1024.0 * 1024.0), "%.1f") : "n/a";
         const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
-        std::snprintf(line, sizeof line, "  %-14s %7d %10.4f %10.4f %10.4f %8s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
+        const std::string pass =
+            !passes ? "" : " " + (r.pass_median_seconds ? number(*r.pass_median_seconds, "%10.4f") : "         -");
+        std::snprintf(line, sizeof line, "  %-22s %7d %10.4f %10.4f %10.4f %8s%s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
                       setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
-                      speedup.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share, peak.c_str(), rays.c_str(),
-                      r.oversubscribed ? "  oversubscribed" : "");
+                      speedup.c_str(), pass.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share, peak.c_str(),
+                      rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
         out << line;
     }
     return out.str();
@@ -328,9 +365,9 @@ std::string timing_table(const TimingResults& results) {
 
 std::string timing_csv(const TimingResults& results) {
     std::ostringstream out;
-    out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,threads,oversubscribed,repeat,"
-           "median_seconds,min_seconds,max_seconds,speedup,cost_kind,cost,greedy_cost,excess,foreign_share,peak_bytes,"
-           "ray_cost,cores,cpu,load_before\n";
+    out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,threads,oversubscribed,repeat,"
+           "median_seconds,min_seconds,max_seconds,pass_median_seconds,speedup,cost_kind,cost,greedy_cost,excess,"
+           "foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
         out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
@@ -338,8 +375,9 @@ std::string timing_csv(const TimingResults& results) {
             << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
             << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ','
             << (r.setting.builder == BuilderKind::flann ? std::to_string(r.setting.knobs.flann_checks) : "") << ','
-            << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ','
-            << number(r.median_seconds) << ',' << number(r.min_seconds) << ',' << number(r.max_seconds) << ','
+            << r.setting.pass_rounds << ',' << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ','
+            << results.repeat << ',' << number(r.median_seconds) << ',' << number(r.min_seconds) << ','
+            << number(r.max_seconds) << ',' << optional_number(r.pass_median_seconds) << ','
             << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
             << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
             << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ',' << m.cores << ','
@@ -370,11 +408,13 @@ std::string timing_json(const TimingResults& results) {
         row["epsilon"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json();
         row["checks"] = r.setting.builder == BuilderKind::flann ? nlohmann::ordered_json(r.setting.knobs.flann_checks)
                                                                 : nlohmann::ordered_json();
+        row["pass_rounds"] = r.setting.pass_rounds;
         row["threads"] = r.threads;
         row["oversubscribed"] = r.oversubscribed;
         row["median_seconds"] = r.median_seconds;
         row["min_seconds"] = r.min_seconds;
         row["max_seconds"] = r.max_seconds;
+        row["pass_median_seconds"] = or_null(r.pass_median_seconds);
         row["speedup"] = or_null(r.speedup);
         row["cost_kind"] = name_of(r.cost_kind);
         row["cost"] = r.cost;

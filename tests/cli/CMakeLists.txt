@@ -104,19 +104,22 @@ agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE.
 agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
   STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 33
-  OUTPUT_REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,2,")
+  OUTPUT_REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,2,")
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
-  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"dimension\":3,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"checks\":null,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"checks\":null,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"checks\":null,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
+  OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"dimension\":3,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"checks\":null,\"pass_rounds\":0,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
 agglo_cli_test(time_points ARGS "time '${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1 --csv '${AGGLO_CLI_OUT}/time_points.csv'"
   STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time_points.csv OUTPUT_LINES 10
-  OUTPUT_REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,1,")
+  OUTPUT_REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,0,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,0,1,")
 agglo_cli_error(time_points_boxes_only "time '${AGGLO_CLI_DATA}/line4.csv' --builders ploc,median"
   "line4.csv: none of the builders asked for clusters points")
 agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
 agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
+agglo_cli_error(time_optimize_zero "time --optimize 2,0" "option --optimize: '2,0': '0' is not an integer from 1 to 1048576")
+agglo_cli_test(time_optimize ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4 --csv '${AGGLO_CLI_OUT}/time_optimize.csv'"
+  STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " OUTPUT_FILE ${AGGLO_CLI_OUT}/time_optimize.csv OUTPUT_LINES 5)
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
 agglo_cli_error(time_unknown_builder "time --builders local,fast" "unknown builder 'fast'")
 agglo_cli_error(time_builder_twice "time --builders local,heap,local" "option --builders: 'local' is listed twice")
