@@ -140,6 +140,11 @@ bool is_point_file(const std::string& spec) {
     return tail == ".csv";
 }
 
+/// Whether a setting runs on a point file (Ward linkage, no pass) or on a scene (BVHs).
+bool applies(bool point_file, const BuilderSetting& s) {
+    return point_file ? clusters_points(s.builder) && s.pass_rounds == 0 : builds_boxes(s.builder);
+}
+
 /// Sum of the merge heights on SciPy's scale (scipy_linkage).
 double height_sum(const ClusterTree& tree) {
     double sum = 0;
@@ -248,9 +253,7 @@ TimingResults run_timing(const TimingOptions& options) {
     std::size_t total = 0;
     for (const std::string& spec : options.scenes)
         for (const BuilderSetting& setting : options.settings)
-            if (is_point_file(spec) ? clusters_points(setting.builder) && setting.pass_rounds == 0
-                                    : builds_boxes(setting.builder))
-                total += options.threads.size();
+            if (applies(is_point_file(spec), setting)) total += options.threads.size();
     for (const std::string& spec : options.scenes) {
         Workload work;
         work.spec = spec;
@@ -262,7 +265,7 @@ TimingResults run_timing(const TimingOptions& options) {
             work.elements = points.rows();
             work.dimension = points.dimension;
             work.cost_kind = CostKind::height_sum;
-            work.applies = [](const BuilderSetting& s) { return clusters_points(s.builder) && s.pass_rounds == 0; };
+            work.applies = [](const BuilderSetting& s) { return applies(true, s); };
             work.build = [&](const BuilderSetting& s) {
                 return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
             };
@@ -271,7 +274,7 @@ TimingResults run_timing(const TimingOptions& options) {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.applies = [](const BuilderSetting& s) { return builds_boxes(s.builder); };
+            work.applies = [](const BuilderSetting& s) { return applies(false, s); };
             work.build = [&](const BuilderSetting& s) {
                 return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
             };

@@ -115,8 +115,7 @@ private:
     /// Whether row r's sums are all integers below 2^52 (PointCluster::integer_sums per row).
     bool row_of_integers(std::size_t r) const {
         const double* sum = &sum_[r * dim_];
-        return std::all_of(sum, sum + dim_, [](double x) { return std::fabs(x) < 0x1p52; }) &&
-               std::all_of(sum, sum + dim_, is_small_integer);
+        return std::all_of(sum, sum + dim_, is_small_integer);
     }
 
     std::size_t dim_;
