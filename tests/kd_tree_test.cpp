@@ -122,10 +122,16 @@ struct Clusters {
         }
         return best;
     }
-    /// Merges two live clusters as a builder would: remove both from the tree, insert the union.
-    std::uint32_t merge(KdTree<D>& tree, std::uint32_t a, std::uint32_t b, agglo::BuildStats* stats) {
-        tree.remove(a, stats);
-        tree.remove(b, stats);
+    /// Merges two live clusters as a builder would: remove both from the tree (one call or two,
+    /// which must give the same tree), insert the union.
+    std::uint32_t merge(KdTree<D>& tree, std::uint32_t a, std::uint32_t b, agglo::BuildStats* stats,
+                        bool as_pair = true) {
+        if (as_pair) {
+            tree.remove_pair(a, b, stats);
+        } else {
+            tree.remove(a, stats);
+            tree.remove(b, stats);
+        }
         const auto id = static_cast<std::uint32_t>(summary.size());
         summary.push_back(D::merge(summary[a], summary[b]));
         min_elem.push_back(std::min(min_elem[a], min_elem[b]));
@@ -160,6 +166,11 @@ void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& l
             f.add(label + ": wrong min_element stored for id " + std::to_string(e.id));
     });
     if (listed != c.live.size()) f.add(label + ": for_each lists " + std::to_string(listed) + " entries");
+    try {
+        tree.validate(); // the refits that stop early left every node as a full refit would
+    } catch (const agglo::InternalError& e) {
+        f.add(label + ": " + e.what());
+    }
     std::size_t i = 0;
     for (std::uint32_t id : c.live) {
         const auto want = c.brute_best(id, c.summary[id]);
@@ -782,6 +793,59 @@ TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds
                          "Ward dim 5, " + tag, f);
         }
     });
+    report(f);
+}
+
+/// Runs the same merges on two trees, one removing each pair in one call, the other in two:
+/// after every merge both must list the same entries in the same order and pass validate().
+template <class D>
+void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
+                         const std::string& label, Failures& f) {
+    const std::size_t n = leaves.size();
+    agglo::test::Rng rng(seed);
+    Clusters<D> one(leaves, shuffled_keys(n, rng), 2 * n - 1), two = one;
+    KdTree<D> paired(2 * n - 1, config), single(2 * n - 1, config);
+    paired.build(one.live_entries());
+    single.build(two.live_entries());
+    agglo::BuildStats paired_stats, single_stats;
+    while (one.live.size() > 1) {
+        const std::uint32_t a = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
+        // Mostly a's best match (usually in its leaf), sometimes any other cluster.
+        std::uint32_t b = one.brute_best(a, one.summary[a]).partner;
+        if (rng.below(4) == 0) do
+                b = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
+            while (b == a);
+        one.merge(paired, a, b, &paired_stats, true);
+        two.merge(single, a, b, &single_stats, false);
+        std::vector<std::uint32_t> order_paired, order_single;
+        paired.for_each([&](const auto& e) { order_paired.push_back(e.id); });
+        single.for_each([&](const auto& e) { order_single.push_back(e.id); });
+        ++f.checked;
+        if (order_paired != order_single || paired_stats.rebuilds != single_stats.rebuilds) {
+            f.add(label + ": remove_pair and two removes differ at " + std::to_string(one.live.size()) + " live");
+            return;
+        }
+        try {
+            paired.validate();
+        } catch (const agglo::InternalError& e) {
+            f.add(label + ": " + e.what());
+            return;
+        }
+    }
+}
+
+TEST_CASE("kd_tree: remove_pair leaves the tree that two removes leave") {
+    Failures f;
+    for (std::uint32_t leaf : leaf_sizes) {
+        agglo::test::Rng rng(90 + leaf);
+        for (Layout layout : {Layout::uniform, Layout::grid}) {
+            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
+            same_as_two_removes<agglo::SurfaceArea<float>>(make_boxes<float>(700, layout, rng), {leaf, 0.5}, 11,
+                                                           "SurfaceArea<float>, " + tag, f);
+            same_as_two_removes<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(500, layout, rng)),
+                                                    {leaf, 0.8}, 12, "Ward dim 3, " + tag, f);
+        }
+    }
     report(f);
 }
 

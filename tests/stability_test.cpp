@@ -7,14 +7,20 @@
 
 #include "stability/harness.hpp"
 
+#include <agglo/core/float.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/runtime/build.hpp>
 
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iterator>
+#include <limits>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 using namespace agglo;
 using namespace agglo::stability;
@@ -385,6 +391,54 @@ TEST_CASE("floating-point rules: d(A, B) == d(B, A) bitwise on stiff values, eve
             }
     });
     CHECK(pairs > 20000);
+}
+
+TEST_CASE("floating-point rules: a policy's widen(b, s) is join(b, bound(s)) bit for bit, stiff values") {
+    std::size_t folds = 0;
+    over_case_summaries(15, [&]<class D>(const std::string& where, const auto& s) {
+        if constexpr (requires(typename D::NodeBound & b) { D::widen(b, s[0]); }) {
+            INFO(where);
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                auto widened = D::bound(s[i]), joined = widened;
+                for (std::size_t j = 0; j < s.size(); ++j) {
+                    const std::size_t k = (i + 7 * j) % s.size(); // every member, in another order per start
+                    D::widen(widened, s[k]);
+                    joined = D::join(joined, D::bound(s[k]));
+                    ++folds;
+                    if (std::memcmp(&widened, &joined, sizeof widened) != 0)
+                        FAIL_CHECK("widen and join differ after folding ", j + 1, " summaries from ", i);
+                }
+            }
+        }
+    });
+    CHECK(folds > 1000);
+}
+
+TEST_CASE("floating-point rules: rounded_down<float>(v) is the largest float <= v") {
+    const double edges[] = {0.0,
+                            std::ldexp(1.0, -160),
+                            std::ldexp(1.0, -149),
+                            std::ldexp(1.5, -149),
+                            std::ldexp(1.0, -126) * (1 - 0x1p-40),
+                            1.0,
+                            1.0 + 0x1p-30,
+                            1.0 - 0x1p-60,
+                            3.0e38,
+                            double(std::numeric_limits<float>::max())};
+    std::vector<double> values(std::begin(edges), std::end(edges));
+    test::Rng rng(12345);
+    for (int i = 0; i < 20000; ++i) {
+        const std::uint64_t r = rng.next();
+        values.push_back(std::ldexp(double(r >> 11) * 0x1p-53, int(r % 250) - 150));
+    }
+    for (const double v : values) {
+        float want = static_cast<float>(v);
+        if (double(want) > v) want = std::nextafter(want, 0.0f);
+        const float got = rounded_down<float>(v);
+        if (std::memcmp(&got, &want, sizeof got) != 0) FAIL_CHECK("rounded_down(", v, ") = ", got, ", want ", want);
+        CHECK(double(got) <= v);
+    }
+    CHECK(rounded_down<double>(0.1) == 0.1);
 }
 
 TEST_CASE("floating-point rules: the k-d bound path and the distance path round alike (no FMA contraction)") {

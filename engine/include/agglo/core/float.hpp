@@ -1,6 +1,7 @@
 #pragma once
 // Floating-point rules every policy shares (CONTRIBUTING.md, "Floating-point rules").
 
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -20,6 +21,20 @@ template <std::floating_point T>
 /// numbers, while they stay below 2^53, are exact in double (NaN and infinities are not).
 [[nodiscard]] inline bool is_small_integer(double x) {
     return std::fabs(x) < 0x1p52 && static_cast<double>(static_cast<std::int64_t>(x)) == x;
+}
+
+/// The largest T not above v, for 0 <= v <= the largest finite T: converted, then stepped
+/// one ulp down when the conversion rounded up (the bits of a positive float, less one, are
+/// the next float towards zero). Branch-free: k-d refits call it once per entry.
+template <std::floating_point T>
+[[nodiscard]] inline T rounded_down(double v) {
+    const T t = static_cast<T>(v);
+    if constexpr (sizeof(T) == sizeof(double)) {
+        return t; // a double is its own conversion
+    } else {
+        static_assert(sizeof(T) == sizeof(std::uint32_t));
+        return std::bit_cast<T>(std::bit_cast<std::uint32_t>(t) - std::uint32_t(double(t) > v));
+    }
 }
 
 } // namespace agglo

@@ -35,6 +35,8 @@ struct BoxExtentMetric {
         Vec min_upper;
         Vec max_lower;
         Vec min_extent; ///< rounded down from the members' double extents
+        /// Lets the k-d tree stop a refit where a bound stops changing (faces are never -0).
+        [[nodiscard]] friend bool operator==(const NodeBound&, const NodeBound&) = default;
     };
     static constexpr std::size_t key_dimension = 3;
     static constexpr bool non_decreasing = true;
@@ -76,6 +78,9 @@ struct BoxExtentMetric {
     /// extent times a zero one (NaN) counts as +inf, which keeps the measure monotone in each
     /// extent and keeps NaN out of every comparison.
     static Scalar saturated(const Extent& extent) {
+        // Every coordinate of T within the limit (float's): every measure is finite.
+        if constexpr (std::numeric_limits<T>::max_exponent <= Measure::max_coordinate_exponent)
+            return Measure::of(extent);
         const Scalar m = Measure::of(extent);
         return m == m ? m : std::numeric_limits<Scalar>::infinity();
     }
@@ -87,17 +92,24 @@ struct BoxExtentMetric {
         const auto k = static_cast<glm::length_t>(axis);
         return static_cast<T>((double(box.lower[k]) + double(box.upper[k])) * 0.5);
     }
-    static NodeBound bound(const Summary& box) {
+    static NodeBound bound(const Summary& box) { return {box.upper, box.lower, rounded_down_extent(box)}; }
+    /// The box's double extent, each axis rounded down to T.
+    static Vec rounded_down_extent(const Summary& box) {
         const Extent e = extent(box.lower, box.upper);
         Vec down;
-        for (glm::length_t k = 0; k < 3; ++k) {
-            // Clamped first: converting a double beyond T's range is undefined behaviour.
-            const double v = std::min(e[k], double(std::numeric_limits<T>::max()));
-            T t = static_cast<T>(v);
-            if (double(t) > v) t = std::nextafter(t, T(0)); // v >= 0: towards zero is down
-            down[k] = t;
-        }
-        return {box.upper, box.lower, down};
+        // Clamped first: converting a double beyond T's range is undefined behaviour.
+        for (glm::length_t k = 0; k < 3; ++k)
+            down[k] = rounded_down<T>(std::min(e[k], double(std::numeric_limits<T>::max())));
+        return down;
+    }
+    /// join(b, bound(box)) in place, rounding an extent only where it is a new smallest: a
+    /// double is below a T exactly when its rounding down is.
+    static void widen(NodeBound& b, const Summary& box) {
+        b.min_upper = glm::min(b.min_upper, box.upper);
+        b.max_lower = glm::max(b.max_lower, box.lower);
+        const Extent e = extent(box.lower, box.upper);
+        for (glm::length_t k = 0; k < 3; ++k)
+            if (e[k] < double(b.min_extent[k])) b.min_extent[k] = rounded_down<T>(e[k]);
     }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
         return {glm::min(x.min_upper, y.min_upper), glm::max(x.max_lower, y.max_lower),

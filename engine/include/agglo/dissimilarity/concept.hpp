@@ -16,7 +16,8 @@ namespace agglo {
 ///   leaf(e), merge(a,b) summary of one element, of the union of two clusters
 ///   distance(a, b)      d(A, B); one function, exactly symmetric in floating point
 ///   key(a, axis)        coordinate of the cluster's k-d tree key
-///   bound(a)            NodeBound of a single cluster; join(x, y) of a union of nodes
+///   bound(a)            NodeBound of a single cluster; join(x, y) of a union of nodes;
+///                       optionally widen(nb, a): nb = join(nb, bound(a)), the same bits, faster
 ///   lower_bound(q, nb)  a value <= distance(q, s) for every summary s folded into nb, as
 ///                       computed in floating point (same formula, monotone rounding)
 ///   non_decreasing      d(A, B) <= d(A, B + C) for all clusters, as computed

@@ -83,6 +83,10 @@ public:
         --live_count_;
         tree_->remove(id);
     }
+    void remove_pair(std::uint32_t a, std::uint32_t b, BuildStats* stats = nullptr) {
+        remove(a, stats);
+        remove(b, stats);
+    }
 
     /// The best match of `query` (cluster `query_id`, skipped) among the held clusters, in the
     /// strict pair order: exact when checks is 0, else the best of at most `checks` candidates.

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -29,11 +30,12 @@ struct KeyRange {
     std::array<double, dims> upper = filled(-std::numeric_limits<double>::infinity());
 
     void add(const typename D::Summary& summary) {
-        for (std::size_t k = 0; k < dims; ++k) {
-            const double v = double(D::key(summary, k));
-            lower[k] = std::min(lower[k], v);
-            upper[k] = std::max(upper[k], v);
-        }
+        for (std::size_t k = 0; k < dims; ++k) add(k, double(D::key(summary, k)));
+    }
+    /// A cluster given by its keys, computed before.
+    template <class Key>
+    void add(const std::array<Key, dims>& keys) {
+        for (std::size_t k = 0; k < dims; ++k) add(k, double(keys[k]));
     }
     void join(const KeyRange& other) {
         for (std::size_t k = 0; k < dims; ++k) {
@@ -49,6 +51,10 @@ struct KeyRange {
     }
 
 private:
+    void add(std::size_t k, double v) {
+        lower[k] = std::min(lower[k], v);
+        upper[k] = std::max(upper[k], v);
+    }
     static std::array<double, dims> filled(double v) {
         std::array<double, dims> a;
         a.fill(v);
@@ -104,7 +110,7 @@ public:
         nodes_.assign(pool_.empty() ? 0 : subtree_nodes(pool_.size()), Node{});
         leaves_.assign((nodes_.size() + 1) / 2, Leaf{});
         if (pool_.empty()) return;
-        build_node({0, pool_.size(), 0, 0, no_node_index}, schedule);
+        build_subtree({0, pool_.size(), 0, 0, no_node_index}, schedule);
     }
 
     [[nodiscard]] std::size_t size() const { return live_; }
@@ -132,12 +138,15 @@ public:
             build({entry});
             return;
         }
+        const NodeBound bound = D::bound(entry.summary);
+        std::array<double, dims> keys;
+        for (std::size_t k = 0; k < dims; ++k) keys[k] = double(D::key(entry.summary, k));
         std::uint32_t n = 0;
         for (;;) {
             Node& node = nodes_[n];
-            widen(node, entry);
+            widen(node, bound, entry.min_element);
             if (node.is_leaf) break;
-            n = child_for(node, n, entry.summary);
+            n = keys[node.axis] < double(node.split) ? n + 1 : node.leaf_or_right;
         }
         leaf_of_[entry.id] = nodes_[n].leaf_or_right;
         push(leaves_[nodes_[n].leaf_or_right], entry);
@@ -146,18 +155,29 @@ public:
 
     /// Removes a cluster that is in the tree; rebuilds when the tree has shrunk enough.
     void remove(std::uint32_t id, BuildStats* stats = nullptr) {
-        const std::uint32_t leaf_index = leaf_of_[id];
-        if (leaf_index == no_leaf) throw InternalError("k-d tree: removing a cluster it does not hold");
-        Leaf& leaf = leaves_[leaf_index];
-        erase(leaf, id);
+        const std::uint32_t leaf_index = checked_leaf(id);
+        erase(leaves_[leaf_index], id);
         leaf_of_[id] = no_leaf;
         --live_;
-        refit_leaf(leaf.node);
-        for (std::uint32_t n = nodes_[leaf.node].parent; n != no_node_index; n = nodes_[n].parent) refit_internal(n);
-        if (live_ > 0 && double(live_) < config_.rebuild_fraction * double(built_size_)) {
-            if (stats) ++stats->rebuilds;
-            rebuild();
+        refit_path(leaves_[leaf_index].node, 1);
+        rebuild_if_shrunk(stats);
+    }
+
+    /// remove(a) then remove(b), with the same result; two clusters of one leaf (the usual
+    /// merge) refit that leaf and its path once.
+    void remove_pair(std::uint32_t a, std::uint32_t b, BuildStats* stats = nullptr) {
+        const std::uint32_t leaf_index = checked_leaf(a);
+        if (leaf_of_[b] != leaf_index || shrunk(live_ - 1)) {
+            remove(a, stats);
+            remove(b, stats);
+            return;
         }
+        erase(leaves_[leaf_index], a);
+        erase(leaves_[leaf_index], b);
+        leaf_of_[a] = leaf_of_[b] = no_leaf;
+        live_ -= 2;
+        refit_path(leaves_[leaf_index].node, 2);
+        rebuild_if_shrunk(stats);
     }
 
     /// Best partner of the cluster `query_id` with summary `query` among the other clusters in
@@ -219,6 +239,45 @@ public:
 
     [[nodiscard]] Bounds bounds() const;
 
+    /// Checks what the incremental updates keep: every node's live count, smallest element and
+    /// (where NodeBound has ==) bound equal a refit from scratch, and the leaf map; throws
+    /// InternalError naming the first node that differs. O(n); for tests.
+    void validate() const {
+        auto fail = [](std::size_t n, const char* what) {
+            throw InternalError("k-d tree: node " + std::to_string(n) + ": " + what + " differs from a refit");
+        };
+        for (std::size_t n = nodes_.size(); n-- > 0;) {
+            Node fresh = nodes_[n];
+            fresh.live = 0;
+            if (fresh.is_leaf) {
+                const Leaf& leaf = leaves_[fresh.leaf_or_right];
+                for (const Entry& e : pooled(leaf)) widen(fresh, e);
+                for (const Entry& e : leaf.overflow) widen(fresh, e);
+                for (const Entry& e : pooled(leaf))
+                    if (leaf_of_[e.id] != fresh.leaf_or_right) fail(n, "the leaf map");
+                for (const Entry& e : leaf.overflow)
+                    if (leaf_of_[e.id] != fresh.leaf_or_right) fail(n, "the leaf map");
+            } else {
+                const Node& l = nodes_[n + 1];
+                const Node& r = nodes_[fresh.leaf_or_right];
+                fresh.live = l.live + r.live;
+                if (l.live > 0 || r.live > 0) {
+                    const Node& only = l.live > 0 ? l : r;
+                    fresh.bound = l.live > 0 && r.live > 0 ? D::join(l.bound, r.bound) : only.bound;
+                    fresh.min_element =
+                        l.live > 0 && r.live > 0 ? std::min(l.min_element, r.min_element) : only.min_element;
+                }
+            }
+            const Node& node = nodes_[n];
+            if (node.live != fresh.live) fail(n, "the live count");
+            if (node.live == 0) continue;
+            if (node.min_element != fresh.min_element) fail(n, "the smallest element");
+            if constexpr (std::equality_comparable<NodeBound>)
+                if (!(node.bound == fresh.bound)) fail(n, "the bound");
+        }
+        if (!nodes_.empty() && nodes_[0].live != live_) fail(0, "the size");
+    }
+
     /// Calls f(entry) for every live entry, in leaf order.
     template <class F>
     void for_each(F&& f) const {
@@ -247,7 +306,7 @@ private:
     static constexpr std::size_t parallel_build_cutoff = 4096; ///< smaller subtrees build in one task
 
     /// Nodes are stored in pre-order: an internal node's left child is the next node.
-    struct Node {
+    struct alignas(64) Node {
         NodeBound bound{};
         Key split{}; ///< keys below go left
         std::uint32_t min_element = 0;
@@ -295,28 +354,82 @@ private:
         leaf.overflow.pop_back();
     }
 
-    [[nodiscard]] std::uint32_t child_for(const Node& node, std::uint32_t n, const Summary& summary) const {
-        return double(D::key(summary, node.axis)) < double(node.split) ? n + 1 : node.leaf_or_right;
-    }
-
-    static void widen(Node& node, const Entry& e) {
-        node.bound = node.live > 0 ? D::join(node.bound, D::bound(e.summary)) : D::bound(e.summary);
-        node.min_element = node.live > 0 ? std::min(node.min_element, e.min_element) : e.min_element;
+    static void widen(Node& node, const NodeBound& bound, std::uint32_t min_element) {
+        node.bound = node.live > 0 ? D::join(node.bound, bound) : bound;
+        node.min_element = node.live > 0 ? std::min(node.min_element, min_element) : min_element;
         ++node.live;
     }
 
-    void refit_leaf(std::uint32_t n) {
+    [[nodiscard]] std::uint32_t checked_leaf(std::uint32_t id) const {
+        if (id >= leaf_of_.size() || leaf_of_[id] == no_leaf)
+            throw InternalError("k-d tree: removing a cluster it does not hold");
+        return leaf_of_[id];
+    }
+
+    /// Refits leaf node `leaf_node` and its ancestors after `removed` entries left it. Above the
+    /// first node whose bound and smallest element stay as they were, and which stays live,
+    /// only the counts change.
+    void refit_path(std::uint32_t leaf_node, std::uint32_t removed) {
+        bool changing = refit_leaf(leaf_node);
+        for (std::uint32_t n = nodes_[leaf_node].parent; n != no_node_index; n = nodes_[n].parent) {
+            if (changing) changing = refit_internal(n);
+            else nodes_[n].live -= removed;
+        }
+    }
+
+    [[nodiscard]] bool shrunk(std::size_t live) const {
+        return live > 0 && double(live) < config_.rebuild_fraction * double(built_size_);
+    }
+
+    void rebuild_if_shrunk(BuildStats* stats) {
+        if (!shrunk(live_)) return;
+        if (stats) ++stats->rebuilds;
+        rebuild();
+    }
+
+    /// widen by one entry; through the policy's own D::widen(bound, summary) where it has one.
+    static void widen(Node& node, const Entry& e) {
+        if constexpr (requires(NodeBound & b) { D::widen(b, e.summary); }) {
+            if (node.live > 0) {
+                D::widen(node.bound, e.summary);
+                node.min_element = std::min(node.min_element, e.min_element);
+                ++node.live;
+                return;
+            }
+        }
+        widen(node, D::bound(e.summary), e.min_element);
+    }
+
+    /// Whether a refit may have changed what the node's parent reads: its bound, its smallest
+    /// element, or whether it is live. Without an equality on NodeBound, always.
+    [[nodiscard]] static bool refit_changed(const Node& node, const NodeBound& old_bound, std::uint32_t old_min,
+                                            bool was_live) {
+        if constexpr (std::equality_comparable<NodeBound>)
+            return was_live != (node.live > 0) || node.min_element != old_min || !(node.bound == old_bound);
+        else return true;
+    }
+
+    /// Refits a leaf node from its entries; whether that changed it (refit_changed).
+    bool refit_leaf(std::uint32_t n) {
         Node& node = nodes_[n];
+        const NodeBound old_bound = node.bound;
+        const std::uint32_t old_min = node.min_element;
+        const bool was_live = node.live > 0;
         node.live = 0;
         const Leaf& leaf = leaves_[node.leaf_or_right];
         for (const Entry& e : pooled(leaf)) widen(node, e);
         for (const Entry& e : leaf.overflow) widen(node, e);
+        return refit_changed(node, old_bound, old_min, was_live);
     }
 
-    void refit_internal(std::uint32_t n) {
+    /// Refits an internal node from its children; whether that changed it (refit_changed).
+    bool refit_internal(std::uint32_t n) {
         Node& node = nodes_[n];
         const Node& l = nodes_[n + 1];
         const Node& r = nodes_[node.leaf_or_right];
+        const NodeBound old_bound = node.bound;
+        const std::uint32_t old_min = node.min_element;
+        const bool was_live = node.live > 0;
         node.live = l.live + r.live;
         if (l.live > 0 && r.live > 0) {
             node.bound = D::join(l.bound, r.bound);
@@ -326,6 +439,7 @@ private:
             node.bound = only.bound;
             node.min_element = only.min_element;
         }
+        return refit_changed(node, old_bound, old_min, was_live);
     }
 
     /// Rebuilds over the entries still mapped to a leaf, compacting the pool in place: leaves
@@ -375,46 +489,140 @@ private:
         std::uint32_t node, leaf, parent;
     };
 
-    void build_node(const Placement& at, const parallel::Schedule* schedule) {
-        std::vector<Entry>& entries = pool_;
-        Node& node = nodes_[at.node];
-        node.parent = at.parent;
+    static constexpr std::size_t dims = D::key_dimension;
+    /// An entry's keys and its pool slot: what the median cuts of a small subtree move.
+    struct KeyedSlot {
+        std::array<Key, dims> key;
+        std::uint32_t slot;
+    };
+    /// Subtrees up to this many entries cut on keys computed once (a transient copy of at most
+    /// this many KeyedSlots per task); larger ones compute keys as they compare, in the pool.
+    static constexpr std::size_t keyed_subtree_limit = std::size_t(1) << 14;
+
+    /// Builds the subtree at `at` over pool_[at.begin, at.end).
+    void build_subtree(const Placement& at, const parallel::Schedule* schedule) {
         const std::size_t count = at.end - at.begin;
-        if (count <= config_.leaf_size) {
-            node.is_leaf = true;
-            node.leaf_or_right = at.leaf;
-            Leaf& leaf = leaves_[at.leaf];
-            leaf.node = at.node;
-            leaf.begin = static_cast<std::uint32_t>(at.begin);
-            leaf.count = leaf.capacity = static_cast<std::uint32_t>(count);
-            for (const Entry& e : pooled(leaf)) leaf_of_[e.id] = at.leaf;
-            refit_leaf(at.node);
+        if (count <= keyed_subtree_limit) {
+            build_keyed_subtree(at);
             return;
         }
-        KeyRange<D> range;
-        for (std::size_t i = at.begin; i < at.end; ++i) range.add(entries[i].summary);
-        const std::size_t axis = range.widest_axis();
-        const std::size_t mid = at.begin + count / 2;
-        auto key_less = [axis](const Entry& a, const Entry& b) {
-            const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));
-            return ka < kb || (ka == kb && a.id < b.id);
+        auto key_less = [](std::size_t axis) {
+            return [axis](const Entry& a, const Entry& b) {
+                const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));
+                return ka < kb || (ka == kb && a.id < b.id);
+            };
         };
-        std::nth_element(entries.begin() + std::ptrdiff_t(at.begin), entries.begin() + std::ptrdiff_t(mid),
-                         entries.begin() + std::ptrdiff_t(at.end), key_less);
+        const auto [left, right] = cut_node(
+            at, std::span<Entry>(pool_), [](const Entry& e) -> const Summary& { return e.summary; }, key_less,
+            [](const Entry& e, std::size_t axis) { return D::key(e.summary, axis); });
+        if (schedule && count > parallel_build_cutoff)
+            parallel::invoke([&] { build_subtree(left, schedule); }, [&] { build_subtree(right, schedule); });
+        else {
+            build_subtree(left, schedule);
+            build_subtree(right, schedule);
+        }
+        (void)refit_internal(at.node);
+    }
+
+    /// The whole subtree at `at` in one task: cut on the keys alone (node fields and leaf
+    /// ranges), then the entries moved once, then refitted bottom-up (pre-order: children after
+    /// their parent).
+    void build_keyed_subtree(const Placement& at) {
+        const std::size_t base = at.begin, count = at.end - at.begin;
+        std::vector<KeyedSlot> keyed(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            for (std::size_t k = 0; k < dims; ++k) keyed[i].key[k] = D::key(pool_[base + i].summary, k);
+            keyed[i].slot = static_cast<std::uint32_t>(base + i);
+        }
+        cut_keyed(at, keyed, base);
+        reorder_pool(keyed, base);
+        for (std::size_t n = at.node + subtree_nodes(count); n-- > at.node;) {
+            if (nodes_[n].is_leaf) {
+                const Leaf& leaf = leaves_[nodes_[n].leaf_or_right];
+                for (const Entry& e : pooled(leaf)) leaf_of_[e.id] = nodes_[n].leaf_or_right;
+                (void)refit_leaf(static_cast<std::uint32_t>(n));
+            } else {
+                (void)refit_internal(static_cast<std::uint32_t>(n));
+            }
+        }
+    }
+
+    /// keyed[i] is pool position base + i's record.
+    void cut_keyed(const Placement& at, std::span<KeyedSlot> keyed, std::size_t base) {
+        if (at.end - at.begin <= config_.leaf_size) {
+            make_leaf(at);
+            return;
+        }
+        auto key_less = [this](std::size_t axis) {
+            return [this, axis](const KeyedSlot& a, const KeyedSlot& b) {
+                const double ka = double(a.key[axis]), kb = double(b.key[axis]);
+                return ka < kb || (ka == kb && pool_[a.slot].id < pool_[b.slot].id);
+            };
+        };
+        const Placement shifted{at.begin - base, at.end - base, at.node, at.leaf, at.parent};
+        auto [left, right] = cut_node(
+            shifted, keyed, [](const KeyedSlot& k) -> const std::array<Key, dims>& { return k.key; }, key_less,
+            [](const KeyedSlot& k, std::size_t axis) { return k.key[axis]; });
+        for (Placement* child : {&left, &right}) {
+            child->begin += base;
+            child->end += base;
+        }
+        cut_keyed(left, keyed, base);
+        cut_keyed(right, keyed, base);
+    }
+
+    void make_leaf(const Placement& at) {
+        Node& node = nodes_[at.node];
+        node.parent = at.parent;
+        node.is_leaf = true;
+        node.leaf_or_right = at.leaf;
+        Leaf& leaf = leaves_[at.leaf];
+        leaf.node = at.node;
+        leaf.begin = static_cast<std::uint32_t>(at.begin);
+        leaf.count = leaf.capacity = static_cast<std::uint32_t>(at.end - at.begin);
+    }
+
+    /// The median cut of one internal node over records[at.begin, at.end) on the widest key
+    /// axis (keys_of(record) is what KeyRange adds), ties by cluster id (key_less(axis)), so the
+    /// cut is the same for every input order; returns the children's placements.
+    template <class Record, class KeysOf, class KeyLess, class KeyOf>
+    std::pair<Placement, Placement> cut_node(const Placement& at, std::span<Record> records, KeysOf keys_of,
+                                             KeyLess key_less, KeyOf key_of) {
+        Node& node = nodes_[at.node];
+        node.parent = at.parent;
+        KeyRange<D> range;
+        for (std::size_t i = at.begin; i < at.end; ++i) range.add(keys_of(records[i]));
+        const std::size_t axis = range.widest_axis();
+        const std::size_t mid = at.begin + (at.end - at.begin) / 2;
+        std::nth_element(records.begin() + std::ptrdiff_t(at.begin), records.begin() + std::ptrdiff_t(mid),
+                         records.begin() + std::ptrdiff_t(at.end), key_less(axis));
         node.axis = static_cast<std::uint8_t>(axis);
-        node.split = D::key(entries[mid].summary, axis);
+        node.split = key_of(records[mid], axis);
         const std::size_t left_nodes = subtree_nodes(mid - at.begin);
         node.leaf_or_right = static_cast<std::uint32_t>(at.node + 1 + left_nodes);
-        const Placement left{at.begin, mid, at.node + 1, at.leaf, at.node};
-        const Placement right{mid, at.end, node.leaf_or_right,
-                              static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2), at.node};
-        if (schedule && count > parallel_build_cutoff)
-            parallel::invoke([&] { build_node(left, schedule); }, [&] { build_node(right, schedule); });
-        else {
-            build_node(left, schedule);
-            build_node(right, schedule);
+        return {Placement{at.begin, mid, at.node + 1, at.leaf, at.node},
+                Placement{mid, at.end, node.leaf_or_right, static_cast<std::uint32_t>(at.leaf + (left_nodes + 1) / 2),
+                          at.node}};
+    }
+
+    /// Puts pool_[base, base + keyed.size()) in the order keyed names, following the
+    /// permutation's cycles in place (no second pool).
+    void reorder_pool(std::span<KeyedSlot> keyed, std::size_t base) {
+        for (std::size_t i = 0; i < keyed.size(); ++i) {
+            if (keyed[i].slot == base + i) continue;
+            Entry first = pool_[base + i];
+            std::size_t j = i;
+            for (;;) {
+                const std::size_t from = keyed[j].slot - base;
+                keyed[j].slot = static_cast<std::uint32_t>(base + j);
+                if (from == i) {
+                    pool_[base + j] = first;
+                    break;
+                }
+                pool_[base + j] = pool_[base + from];
+                j = from;
+            }
         }
-        refit_internal(at.node);
     }
 
     KdTreeConfig config_;
@@ -471,31 +679,45 @@ template <class R>
         std::uint32_t node;
         Scalar bound;
     };
+    auto beats = [&](const Pending& p) {
+        return Candidate<Scalar>{p.bound, nodes[p.node].min_element}.better_than(r.to_beat());
+    };
     // Depth is bounded by the median build (log2 n levels) and inserts never deepen it.
-    std::array<Pending, 2 * max_depth + 2> stack;
+    std::array<Pending, max_depth + 1> stack;
     std::size_t top = 0;
-    stack[top++] = {0, D::lower_bound(query, nodes[0].bound)};
+    // A node that does not beat r.to_beat() now never will (it only gets harder to beat): the
+    // nearer child is tested at once and searched without a push, the farther one when popped.
+    Pending current{0, D::lower_bound(query, nodes[0].bound)};
+    if (!beats(current)) return 0;
     std::uint64_t visited = 0;
-    while (top > 0 && !r.done()) {
-        const Pending p = stack[--top];
-        const Node& node = nodes[p.node];
-        if (!Candidate<Scalar>{p.bound, node.min_element}.better_than(r.to_beat())) continue;
+    for (;;) {
         ++visited;
+        const Node& node = nodes[current.node];
+        bool descend = false;
         if (node.is_leaf) {
             r.leaf(node.leaf_or_right);
-            continue;
+            if (r.done()) break;
+        } else {
+            const std::uint32_t left = current.node + 1, right = node.leaf_or_right;
+            const bool left_live = nodes[left].live > 0, right_live = nodes[right].live > 0;
+            Pending near{left, Scalar{}}, far{right, Scalar{}};
+            if (left_live) near.bound = D::lower_bound(query, nodes[left].bound);
+            if (right_live) far.bound = D::lower_bound(query, nodes[right].bound);
+            if (!left_live) near = far;
+            else if (right_live && Candidate<Scalar>{far.bound, nodes[right].min_element}.better_than(
+                                       near.bound, nodes[left].min_element))
+                std::swap(near, far);
+            // A live node has a live child; far is no better than near, so it beats only if near does.
+            if (beats(near)) {
+                if (left_live && right_live) stack[top++] = far;
+                current = near;
+                descend = true;
+            }
         }
-        const std::uint32_t left = p.node + 1, right = node.leaf_or_right;
-        Pending near{left, Scalar{}}, far{right, Scalar{}};
-        const bool left_live = nodes[left].live > 0, right_live = nodes[right].live > 0;
-        if (left_live) near.bound = D::lower_bound(query, nodes[left].bound);
-        if (right_live) far.bound = D::lower_bound(query, nodes[right].bound);
-        if (!left_live) near = far;
-        else if (right_live && Candidate<Scalar>{far.bound, nodes[right].min_element}.better_than(
-                                   near.bound, nodes[left].min_element))
-            std::swap(near, far);
-        if (left_live && right_live) stack[top++] = far;
-        if (left_live || right_live) stack[top++] = near;
+        if (descend) continue;
+        while (top > 0 && !beats(stack[top - 1])) --top;
+        if (top == 0) break;
+        current = stack[--top];
     }
     return visited;
 }

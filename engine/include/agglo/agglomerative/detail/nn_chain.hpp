@@ -100,8 +100,7 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
             const std::uint32_t partner = best.partner;
             pop();
             pop();
-            index.remove(a, stats);
-            index.remove(partner, stats);
+            index.remove_pair(a, partner, stats);
             index.insert(joined);
             continue;
         }
