@@ -65,7 +65,7 @@ private:
 /// Tuning of the k-d tree; every builder that searches one forwards these.
 struct KdTreeConfig {
     std::uint32_t leaf_size = 16;  ///< entries per leaf at (re)build time
-    double rebuild_fraction = 0.5; ///< rebuild once live entries drop below this share of the last build
+    double rebuild_fraction = 0.2; ///< rebuild once live entries drop below this share of the last build
 };
 
 /// A dynamic k-d tree over the keys of active clusters, after Walter et al. (RT 2008, Sec. 3.1):
