@@ -6,11 +6,7 @@ set -euo pipefail
 before=$1 after=$2 rounds=${3:-6}
 here=$(cd "$(dirname "$0")" && pwd) root=$(git -C "$here" rev-parse --show-toplevel)
 work=$(mktemp -d)
-for rev in "$before" "$after"; do
-    mkdir -p "$work/$rev" && git -C "$root" archive "$rev" engine/include | tar -x -C "$work/$rev"
-    g++ -std=c++20 -O3 -DNDEBUG -ffp-contract=off -I "$work/$rev/engine/include" "$here/ab_bench.cpp" \
-        -o "$work/$rev/bench" -ltbb
-done
+"$root/perf/ab_compile.sh" "$here/ab_bench.cpp" "$work" "$before" "$after"
 for ((i = 0; i < rounds; ++i)); do
     for rev in "$before" "$after"; do echo "$rev $("$work/$rev/bench")"; done
 done | tee "$work/rounds.txt"
