@@ -512,9 +512,11 @@ private:
                 return ka < kb || (ka == kb && a.id < b.id);
             };
         };
-        const auto [left, right] = cut_node(
+        // Not a structured binding: clang before 16 cannot capture one in the lambdas below.
+        const std::pair<Placement, Placement> children = cut_node(
             at, std::span<Entry>(pool_), [](const Entry& e) -> const Summary& { return e.summary; }, key_less,
             [](const Entry& e, std::size_t axis) { return D::key(e.summary, axis); });
+        const Placement &left = children.first, &right = children.second;
         if (schedule && count > parallel_build_cutoff)
             parallel::invoke([&] { build_subtree(left, schedule); }, [&] { build_subtree(right, schedule); });
         else {
