@@ -3,7 +3,8 @@
 // exactly) and FLANN's exact single k-d tree (KDTreeSingleIndex, L2<double>) on point keys,
 // where only the nearest distance is compared (FLANN picks one of several tied neighbours
 // arbitrarily). Also: exhaustive checks that every policy's lower_bound(q, node) is <= the
-// computed distance(q, x) for every member x of a node, on stiff inputs.
+// computed distance(q, x) for every member x of a node, on stiff inputs; and after every batch
+// of merges, that the incremental refits left each node as a refit from scratch (validate()).
 
 #include "generators.hpp"
 
@@ -812,9 +813,11 @@ void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeC
         const std::uint32_t a = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
         // Mostly a's best match (usually in its leaf), sometimes any other cluster.
         std::uint32_t b = one.brute_best(a, one.summary[a]).partner;
-        if (rng.below(4) == 0) do
+        if (rng.below(4) == 0) {
+            do {
                 b = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
-            while (b == a);
+            } while (b == a);
+        }
         one.merge(paired, a, b, &paired_stats, true);
         two.merge(single, a, b, &single_stats, false);
         std::vector<std::uint32_t> order_paired, order_single;
