@@ -68,7 +68,6 @@ struct Workload {
     std::size_t elements = 0;
     std::size_t dimension = 3;
     CostKind cost_kind = CostKind::sah;
-    std::function<bool(const BuilderSetting&)> applies;
     std::function<ClusterTree(const BuilderSetting&)> build;
     std::function<ClusterTree(const ClusterTree&, std::uint32_t rounds)> pass; ///< empty for point sets
     std::function<double(const ClusterTree&)> cost;
@@ -260,12 +259,12 @@ TimingResults run_timing(const TimingOptions& options) {
         std::optional<Scene> scene;
         std::vector<Box> boxes;
         PointTable points;
-        if (is_point_file(spec)) {
+        const bool point_file = is_point_file(spec);
+        if (point_file) {
             points = read_csv_points(spec);
             work.elements = points.rows();
             work.dimension = points.dimension;
             work.cost_kind = CostKind::height_sum;
-            work.applies = [](const BuilderSetting& s) { return applies(true, s); };
             work.build = [&](const BuilderSetting& s) {
                 return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
             };
@@ -274,7 +273,6 @@ TimingResults run_timing(const TimingOptions& options) {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.applies = [](const BuilderSetting& s) { return applies(false, s); };
             work.build = [&](const BuilderSetting& s) {
                 return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
             };
@@ -290,7 +288,7 @@ TimingResults run_timing(const TimingOptions& options) {
         }
         std::vector<BuilderSetting> settings;
         for (const BuilderSetting& setting : options.settings)
-            if (work.applies(setting)) {
+            if (applies(point_file, setting)) {
                 check_builder_size(setting.builder, work.elements);
                 settings.push_back(setting);
             }

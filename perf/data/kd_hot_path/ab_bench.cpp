@@ -8,6 +8,7 @@
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/hash.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <oneapi/tbb/task_arena.h>
 
@@ -22,12 +23,11 @@
 
 using D = agglo::SurfaceArea<float>;
 
-// FNV-1a over the node arrays: enough to see that two commits give the same tree.
+// The project's hash over the node arrays' bytes: enough to see that two commits give the same
+// tree (tree_hash, the canonical one, is in the library, which this program does not link).
 static std::uint64_t nodes_hash(const agglo::ClusterTree& tree) {
-    std::uint64_t h = 1469598103934665603ull;
-    const auto* bytes = reinterpret_cast<const unsigned char*>(tree.nodes.data());
-    for (std::size_t i = 0; i < tree.nodes.size() * sizeof(tree.nodes[0]); ++i) h = (h ^ bytes[i]) * 1099511628211ull;
-    return h;
+    const auto* bytes = reinterpret_cast<const std::uint8_t*>(tree.nodes.data());
+    return agglo::Fnv1a64().add_bytes({bytes, tree.nodes.size() * sizeof(tree.nodes[0])}).value();
 }
 
 template <class Build>

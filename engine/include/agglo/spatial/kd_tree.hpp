@@ -248,25 +248,15 @@ public:
         };
         for (std::size_t n = nodes_.size(); n-- > 0;) {
             Node fresh = nodes_[n];
-            fresh.live = 0;
             if (fresh.is_leaf) {
+                fold_leaf(fresh);
                 const Leaf& leaf = leaves_[fresh.leaf_or_right];
-                for (const Entry& e : pooled(leaf)) widen(fresh, e);
-                for (const Entry& e : leaf.overflow) widen(fresh, e);
                 for (const Entry& e : pooled(leaf))
                     if (leaf_of_[e.id] != fresh.leaf_or_right) fail(n, "the leaf map");
                 for (const Entry& e : leaf.overflow)
                     if (leaf_of_[e.id] != fresh.leaf_or_right) fail(n, "the leaf map");
             } else {
-                const Node& l = nodes_[n + 1];
-                const Node& r = nodes_[fresh.leaf_or_right];
-                fresh.live = l.live + r.live;
-                if (l.live > 0 || r.live > 0) {
-                    const Node& only = l.live > 0 ? l : r;
-                    fresh.bound = l.live > 0 && r.live > 0 ? D::join(l.bound, r.bound) : only.bound;
-                    fresh.min_element =
-                        l.live > 0 && r.live > 0 ? std::min(l.min_element, r.min_element) : only.min_element;
-                }
+                fold_children(fresh, n);
             }
             const Node& node = nodes_[n];
             if (node.live != fresh.live) fail(n, "the live count");
@@ -370,9 +360,9 @@ private:
     /// first node whose bound and smallest element stay as they were, and which stays live,
     /// only the counts change.
     void refit_path(std::uint32_t leaf_node, std::uint32_t removed) {
-        bool changing = refit_leaf(leaf_node);
+        bool changing = refit(leaf_node);
         for (std::uint32_t n = nodes_[leaf_node].parent; n != no_node_index; n = nodes_[n].parent) {
-            if (changing) changing = refit_internal(n);
+            if (changing) changing = refit(n);
             else nodes_[n].live -= removed;
         }
     }
@@ -409,27 +399,19 @@ private:
         else return true;
     }
 
-    /// Refits a leaf node from its entries; whether that changed it (refit_changed).
-    bool refit_leaf(std::uint32_t n) {
-        Node& node = nodes_[n];
-        const NodeBound old_bound = node.bound;
-        const std::uint32_t old_min = node.min_element;
-        const bool was_live = node.live > 0;
+    /// A leaf node's live count, bound and smallest element from its entries.
+    void fold_leaf(Node& node) const {
         node.live = 0;
         const Leaf& leaf = leaves_[node.leaf_or_right];
         for (const Entry& e : pooled(leaf)) widen(node, e);
         for (const Entry& e : leaf.overflow) widen(node, e);
-        return refit_changed(node, old_bound, old_min, was_live);
     }
 
-    /// Refits an internal node from its children; whether that changed it (refit_changed).
-    bool refit_internal(std::uint32_t n) {
-        Node& node = nodes_[n];
+    /// Internal node n's live count, bound and smallest element from its children's, into
+    /// `node` (n's own or a copy); a dead node keeps its last bound, which nothing reads.
+    void fold_children(Node& node, std::size_t n) const {
         const Node& l = nodes_[n + 1];
         const Node& r = nodes_[node.leaf_or_right];
-        const NodeBound old_bound = node.bound;
-        const std::uint32_t old_min = node.min_element;
-        const bool was_live = node.live > 0;
         node.live = l.live + r.live;
         if (l.live > 0 && r.live > 0) {
             node.bound = D::join(l.bound, r.bound);
@@ -439,6 +421,16 @@ private:
             node.bound = only.bound;
             node.min_element = only.min_element;
         }
+    }
+
+    /// Refits node n from its entries or children; whether that changed it (refit_changed).
+    bool refit(std::uint32_t n) {
+        Node& node = nodes_[n];
+        const NodeBound old_bound = node.bound;
+        const std::uint32_t old_min = node.min_element;
+        const bool was_live = node.live > 0;
+        if (node.is_leaf) fold_leaf(node);
+        else fold_children(node, n);
         return refit_changed(node, old_bound, old_min, was_live);
     }
 
@@ -523,7 +515,7 @@ private:
             build_subtree(left, schedule);
             build_subtree(right, schedule);
         }
-        (void)refit_internal(at.node);
+        (void)refit(at.node);
     }
 
     /// The whole subtree at `at` in one task: cut on the keys alone (node fields and leaf
@@ -539,13 +531,10 @@ private:
         cut_keyed(at, keyed, base);
         reorder_pool(keyed, base);
         for (std::size_t n = at.node + subtree_nodes(count); n-- > at.node;) {
-            if (nodes_[n].is_leaf) {
-                const Leaf& leaf = leaves_[nodes_[n].leaf_or_right];
-                for (const Entry& e : pooled(leaf)) leaf_of_[e.id] = nodes_[n].leaf_or_right;
-                (void)refit_leaf(static_cast<std::uint32_t>(n));
-            } else {
-                (void)refit_internal(static_cast<std::uint32_t>(n));
-            }
+            if (nodes_[n].is_leaf)
+                for (const Entry& e : pooled(leaves_[nodes_[n].leaf_or_right]))
+                    leaf_of_[e.id] = nodes_[n].leaf_or_right;
+            (void)refit(static_cast<std::uint32_t>(n));
         }
     }
 
