@@ -287,8 +287,9 @@ private:
     /// two children the one with the better pair is searched first, so under ties (equal
     /// bounds) the smaller element is, which then prunes the other. Returns the nodes visited.
     /// Always inlined into its caller, so that the result set's candidate stays in registers.
-    template <class R>
-    [[gnu::always_inline]] static std::uint64_t search(const std::vector<Node>& nodes, const Summary& query, R& r);
+    /// `Nodes`: the live tree's Node or the frozen copy's SearchNode, which hold the same fields.
+    template <class R, class Nodes>
+    [[gnu::always_inline]] static std::uint64_t search(const std::vector<Nodes>& nodes, const Summary& query, R& r);
 
     static constexpr std::uint32_t no_leaf = 0xffffffffu;
     static constexpr std::uint32_t no_node_index = 0xffffffffu;
@@ -304,6 +305,16 @@ private:
         std::uint32_t parent = no_node_index;
         std::uint32_t leaf_or_right = no_leaf; ///< index into leaves_ for a leaf, else the right child
         std::uint8_t axis = 0;
+        bool is_leaf = false;
+    };
+    /// What search() reads of a node, and all a frozen copy (Bounds) keeps of one: without the
+    /// fields only updates read (split, axis, parent) and the cache-line padding, the parallel
+    /// builder's frozen copies of its parts' nodes take less memory.
+    struct SearchNode {
+        NodeBound bound{};
+        std::uint32_t min_element = 0;
+        std::uint32_t live = 0;
+        std::uint32_t leaf_or_right = no_leaf;
         bool is_leaf = false;
     };
     struct Leaf {
@@ -657,13 +668,13 @@ public:
 
 private:
     friend class KdTree;
-    std::vector<Node> nodes_;
+    std::vector<SearchNode> nodes_;
     std::vector<std::uint32_t> first_; ///< per leaf, the for_each position of its first entry; one more at the end
 };
 
 template <Dissimilarity D>
-template <class R>
-[[gnu::always_inline]] inline std::uint64_t KdTree<D>::search(const std::vector<Node>& nodes, const Summary& query,
+template <class R, class Nodes>
+[[gnu::always_inline]] inline std::uint64_t KdTree<D>::search(const std::vector<Nodes>& nodes, const Summary& query,
                                                               R& r) {
     if (nodes.empty() || nodes[0].live == 0) return 0;
     struct Pending {
@@ -683,7 +694,7 @@ template <class R>
     std::uint64_t visited = 0;
     for (;;) {
         ++visited;
-        const Node& node = nodes[current.node];
+        const Nodes& node = nodes[current.node];
         bool descend = false;
         if (node.is_leaf) {
             r.leaf(node.leaf_or_right);
@@ -716,7 +727,8 @@ template <class R>
 template <Dissimilarity D>
 typename KdTree<D>::Bounds KdTree<D>::bounds() const {
     Bounds frozen;
-    frozen.nodes_ = nodes_;
+    frozen.nodes_.reserve(nodes_.size());
+    for (const Node& n : nodes_) frozen.nodes_.push_back({n.bound, n.min_element, n.live, n.leaf_or_right, n.is_leaf});
     frozen.first_.resize(leaves_.size() + 1);
     std::uint32_t position = 0;
     for (std::size_t i = 0; i < leaves_.size(); ++i) {
