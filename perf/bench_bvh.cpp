@@ -15,6 +15,9 @@
 //     its own time at 1 and 2 threads apart from the build's, its SAH cost and ray time against
 //     Embree MEDIUM's (the goal of issue 18), named "greedy + pass", never the greedy tree;
 //   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
+//   - the SAH leaf collapse (render/leaf_collapse.hpp, up to 8 triangles per leaf) of the greedy
+//     and the Embree MEDIUM tree: its cost, leaf count and time, and ray casting through both, in
+//     a table of its own (every other table has one triangle per leaf);
 //   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH,
 //     greedy + pass and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
 //     tests per ray.
@@ -42,6 +45,7 @@
 #include <agglo/core/hash.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
@@ -478,9 +482,21 @@ const std::array<ApproximateColumn, 6> approximate_columns{{{ploc_1t, BuilderKin
                                                             {aac_d20_1t, BuilderKind::aac, {16, 20, 0.2}}}};
 
 /// The trees that are ray cast, in column order.
-enum Traced : int { traced_agglo, traced_binned, traced_pass, traced_medium, traced_high, traced_count };
-constexpr std::array<const char*, traced_count> traced_keys{"agglomerative", "binned_sah", "greedy_pass8",
-                                                            "embree_medium", "embree_high"};
+enum Traced : int {
+    traced_agglo,
+    traced_binned,
+    traced_pass,
+    traced_medium,
+    traced_high,
+    traced_agglo_leaves,
+    traced_medium_leaves,
+    traced_count
+};
+constexpr std::array<const char*, traced_count> traced_keys{
+    "agglomerative",           "binned_sah", "greedy_pass8", "embree_medium", "embree_high", "greedy_sah_leaves",
+    "embree_medium_sah_leaves"};
+/// The two trees whose leaves are also collapsed (render/leaf_collapse.hpp, default settings).
+enum Collapsed : int { collapsed_greedy, collapsed_medium, collapsed_count };
 
 struct SceneResult {
     std::string scene;
@@ -496,6 +512,9 @@ struct SceneResult {
     std::array<double, traced_count> render_ms{};
     std::array<double, traced_count> nodes_per_ray{};
     std::array<double, traced_count> tests_per_ray{};
+    std::array<double, collapsed_count> collapsed_sah{};   ///< collapse_leaves's cost
+    std::array<std::size_t, collapsed_count> leaf_count{}; ///< leaves after the collapse
+    std::array<double, collapsed_count> collapse_ms{};     ///< collapse_leaves alone, median of R
     std::uint64_t rays = 0;
     std::uint64_t image_hash = 0;
 };
@@ -609,12 +628,35 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     for (int c = 0; c < column_count; ++c)
         if (c != local && c != binned_1t && c != pass_1t && c != medium_2t && c != high_2t) first[c] = ClusterTree{};
 
-    // Ray casting: the same tracer through four trees.
-    const std::array<const ClusterTree*, traced_count> traced{&first[local], &first[binned_1t], &first[pass_1t],
-                                                              &first[medium_2t], &first[high_2t]};
+    // The SAH leaf collapse of the greedy and the Embree MEDIUM tree, timed alone.
+    std::array<agglo::LeafCollapse, collapsed_count> collapse;
+    for (int k = 0; k < collapsed_count; ++k) {
+        const ClusterTree& tree = first[k == collapsed_greedy ? local : medium_2t];
+        std::vector<double> seconds;
+        for (int rep = 0; rep < options.reps; ++rep) {
+            const auto start = std::chrono::steady_clock::now();
+            collapse[std::size_t(k)] = agglo::collapse_leaves(tree, boxes);
+            seconds.push_back(seconds_since(start));
+        }
+        if (collapse[std::size_t(k)].cost > agglo::sah_cost(tree, boxes) * (1 + 1e-12))
+            fail(spec + ": the leaf collapse raised the SAH cost");
+        r.collapse_ms[k] = 1e3 * median(seconds);
+        r.collapsed_sah[k] = collapse[std::size_t(k)].cost;
+        r.leaf_count[k] = collapse[std::size_t(k)].leaf_count;
+    }
+
+    // Ray casting: the same tracer through every traced tree.
+    const std::array<const ClusterTree*, traced_count> traced{&first[local],     &first[binned_1t], &first[pass_1t],
+                                                              &first[medium_2t], &first[high_2t],   &first[local],
+                                                              &first[medium_2t]};
     std::vector<agglo::RayBvh> bvhs;
     bvhs.reserve(traced_count);
-    for (const ClusterTree* tree : traced) bvhs.emplace_back(*tree, scene.triangles);
+    for (int t = 0; t < traced_count; ++t) {
+        if (t == traced_agglo_leaves || t == traced_medium_leaves)
+            bvhs.emplace_back(*traced[std::size_t(t)], scene.triangles,
+                              collapse[t == traced_agglo_leaves ? collapsed_greedy : collapsed_medium]);
+        else bvhs.emplace_back(*traced[std::size_t(t)], scene.triangles);
+    }
     agglo::RenderSettings settings;
     settings.width = options.width;
     settings.height = options.height;
@@ -748,10 +790,34 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const SceneResult& r : results) {
         std::printf("| %s | %s |", display_name(r.scene).c_str(), with_commas(r.rays).c_str());
-        for (double ms : r.render_ms) std::printf(" %s |", fixed(ms, 1).c_str());
-        for (double v : r.nodes_per_ray) std::printf(" %s |", fixed(v, 2).c_str());
-        for (double v : r.tests_per_ray) std::printf(" %s |", fixed(v, 2).c_str());
+        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.render_ms[t], 1).c_str());
+        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.nodes_per_ray[t], 2).c_str());
+        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.tests_per_ray[t], 2).c_str());
         std::printf("\n");
+    }
+
+    std::printf("\n### SAH leaf collapse (render/leaf_collapse.hpp: up to 8 triangles per leaf, traversal 0.5, "
+                "intersection 1), apart from the one-triangle-per-leaf tables\n\n");
+    std::printf("| scene | greedy SAH, 1 / leaf | greedy + leaves SAH | Embree MEDIUM SAH, 1 / leaf | MEDIUM + leaves "
+                "SAH | leaves / triangles greedy, MEDIUM | ray ms greedy + leaves | MEDIUM + leaves | ratio | "
+                "nodes/ray greedy + leaves, MEDIUM + leaves | tri tests/ray | collapse ms greedy, MEDIUM |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const SceneResult& r : results) {
+        const double n = double(r.triangles);
+        std::printf(
+            "| %s | %s | %s | %s | %s | %s, %s | %s | %s | %s | %s, %s | %s, %s | %s, %s |\n",
+            display_name(r.scene).c_str(), fixed(r.sah[local], 2).c_str(),
+            fixed(r.collapsed_sah[collapsed_greedy], 2).c_str(), fixed(r.sah[medium_2t], 2).c_str(),
+            fixed(r.collapsed_sah[collapsed_medium], 2).c_str(),
+            fixed(double(r.leaf_count[collapsed_greedy]) / n, 3).c_str(),
+            fixed(double(r.leaf_count[collapsed_medium]) / n, 3).c_str(),
+            fixed(r.render_ms[traced_agglo_leaves], 1).c_str(), fixed(r.render_ms[traced_medium_leaves], 1).c_str(),
+            ratio(r.render_ms[traced_agglo_leaves], r.render_ms[traced_medium_leaves]).c_str(),
+            fixed(r.nodes_per_ray[traced_agglo_leaves], 2).c_str(),
+            fixed(r.nodes_per_ray[traced_medium_leaves], 2).c_str(),
+            fixed(r.tests_per_ray[traced_agglo_leaves], 2).c_str(),
+            fixed(r.tests_per_ray[traced_medium_leaves], 2).c_str(), fixed(r.collapse_ms[collapsed_greedy], 2).c_str(),
+            fixed(r.collapse_ms[collapsed_medium], 2).c_str());
     }
 
     std::printf("\n### Greedy + reinsertion pass (%u rounds) against Embree MEDIUM (goal of issue 18: SAH cost <= "
@@ -809,6 +875,9 @@ std::string json_line(const SceneResult& r, const Options& o) {
     for (int t = 0; t < traced_count; ++t)
         render[traced_keys[t]] = {
             {"ms", r.render_ms[t]}, {"nodes_per_ray", r.nodes_per_ray[t]}, {"tests_per_ray", r.tests_per_ray[t]}};
+    for (int k = 0; k < collapsed_count; ++k)
+        json["leaf_collapse"][k == collapsed_greedy ? "greedy" : "embree_medium"] = {
+            {"sah", r.collapsed_sah[k]}, {"leaves", r.leaf_count[k]}, {"ms", r.collapse_ms[k]}};
     char hash[32];
     std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(r.image_hash));
     json["image_hash"] = hash;

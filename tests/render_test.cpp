@@ -3,6 +3,7 @@
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/render/camera.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/triangle_test.hpp>
@@ -163,6 +164,50 @@ TEST_CASE("render: a chain-shaped tree deeper than the traversal's inline stack"
     agglo::TraversalCounters counters;
     for (const Ray& ray : random_rays(300, 9, scene))
         REQUIRE(same_hit(bvh.closest_hit(ray, counters), agglo::closest_hit_brute_force(scene.triangles, ray)));
+}
+
+TEST_CASE("render: leaves of several triangles find brute force's closest hit and the same image") {
+    const agglo::Scene scene = test_scene(1500, 22);
+    const std::vector<agglo::Box> boxes = agglo::triangle_boxes(scene.triangles);
+    const std::vector<Ray> rays = random_rays(1000, 5, scene);
+    agglo::RenderSettings settings;
+    settings.width = 32;
+    settings.height = 24;
+    for (const BuilderKind builder : {BuilderKind::local, BuilderKind::binned_sah}) {
+        CAPTURE(std::string(agglo::name_of(builder)));
+        const agglo::ClusterTree tree = tree_of(builder, scene);
+        const agglo::RayBvh single(tree, scene.triangles);
+        settings.camera = agglo::default_camera(single.bounds());
+        settings.light = agglo::default_light(single.bounds());
+        const agglo::RenderResult reference = agglo::render(single, settings);
+        // sah_cost's constants, and a costlier traversal that collapses more.
+        for (const double traversal : {0.5, 2.0}) {
+            CAPTURE(traversal);
+            const agglo::LeafCollapse leaves = agglo::collapse_leaves(tree, boxes, {8, traversal, 1.0});
+            REQUIRE(leaves.leaf_count < scene.triangles.size()); // some leaf holds several
+            const agglo::RayBvh bvh(tree, scene.triangles, leaves);
+            CHECK(bvh.node_count() == 2 * leaves.leaf_count - 1);
+            agglo::TraversalCounters counters;
+            for (std::size_t r = 0; r < rays.size(); ++r) {
+                CAPTURE(r);
+                const RayHit expected = agglo::closest_hit_brute_force(scene.triangles, rays[r]);
+                REQUIRE(same_hit(bvh.closest_hit(rays[r], counters), expected));
+                REQUIRE(bvh.any_hit(rays[r], counters) == expected.found());
+            }
+            const agglo::RenderResult image = agglo::render(bvh, settings);
+            CHECK(agglo::image_hash(image) == agglo::image_hash(reference));
+            REQUIRE(image.primary_hits.size() == reference.primary_hits.size());
+            for (std::size_t p = 0; p < image.primary_hits.size(); ++p)
+                REQUIRE(same_hit(image.primary_hits[p], reference.primary_hits[p]));
+            // Fewer nodes to visit, more triangles tested per visit.
+            CHECK(image.eye.nodes_visited < reference.eye.nodes_visited);
+            CHECK(image.eye.triangle_tests >= reference.eye.triangle_tests);
+        }
+    }
+    agglo::LeafCollapse wrong = agglo::collapse_leaves(tree_of(BuilderKind::local, scene), boxes);
+    wrong.leaf_root.pop_back();
+    CHECK_THROWS_WITH_AS(agglo::RayBvh(tree_of(BuilderKind::local, scene), scene.triangles, wrong),
+                         doctest::Contains("the leaf collapse has"), agglo::InputError);
 }
 
 TEST_CASE("render: every BVH and every thread count give the same image") {

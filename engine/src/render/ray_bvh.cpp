@@ -58,7 +58,9 @@ struct SlabRay {
 
 } // namespace
 
-RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
+RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles) : RayBvh(tree, triangles, {}) {}
+
+RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse& leaves)
         : triangles_(triangles.begin(), triangles.end()) {
     const std::size_t n = triangles.size();
     if (n == 0) throw InputError("ray caster: the scene has no triangles");
@@ -69,6 +71,10 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
         for (const glm::vec3& p : {triangles[i].a, triangles[i].b, triangles[i].c})
             if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
                 throw element_error(i, "triangle has a non-finite vertex");
+    const bool collapsed = !leaves.leaf_root.empty();
+    if (collapsed && leaves.leaf_root.size() != tree.nodes.size())
+        throw InputError("ray caster: the leaf collapse has " + std::to_string(leaves.leaf_root.size()) +
+                         " node flags, the tree " + std::to_string(tree.nodes.size()) + " nodes");
 
     // Pre-order flattening with an explicit stack (trees may be as deep as N): the left child is
     // emitted right after its parent, the right child's index is patched in when it is emitted.
@@ -90,6 +96,24 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
             nodes_.push_back({agglo::bounds(t), p.cluster_node, 1});
             continue;
         }
+        if (collapsed && leaves.leaf_root[p.cluster_node]) {
+            Node leaf{empty_box(), std::uint32_t(leaf_triangles_.size()), 0};
+            std::vector<NodeIndex> below{p.cluster_node};
+            while (!below.empty()) {
+                const NodeIndex i = below.back();
+                below.pop_back();
+                if (i < n) {
+                    leaf_triangles_.push_back(i);
+                    leaf.box = box_union(leaf.box, agglo::bounds(triangles_[i]));
+                    ++leaf.triangles;
+                } else {
+                    below.push_back(tree.nodes[i].right);
+                    below.push_back(tree.nodes[i].left);
+                }
+            }
+            nodes_.push_back(leaf);
+            continue;
+        }
         nodes_.push_back({});
         const ClusterNode& node = tree.nodes[p.cluster_node];
         pending.push_back({node.right, index, p.depth + 1});
@@ -97,7 +121,8 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
     }
     // Children follow their parent, so one backward sweep forms every box bottom-up.
     for (std::size_t i = nodes_.size(); i-- > 0;)
-        if (!nodes_[i].is_leaf) nodes_[i].box = box_union(nodes_[i + 1].box, nodes_[nodes_[i].right_or_triangle].box);
+        if (nodes_[i].triangles == 0)
+            nodes_[i].box = box_union(nodes_[i + 1].box, nodes_[nodes_[i].right_or_triangle].box);
 }
 
 template <bool AnyHit, class Stack>
@@ -115,14 +140,18 @@ RayHit RayBvh::traverse(const Ray& ray, TraversalCounters& counters, Stack& stac
     for (;;) {
         const Node& current = nodes_[node];
         bool descended = false;
-        if (current.is_leaf) {
-            ++counters.triangle_tests;
-            // Once a hit is known, admit an equal t too: the smaller index wins the tie.
-            clipped.t_max = best.found() ? std::nextafter(best.t, infinity) : ray.t_max;
-            const float t = watertight_hit(clipped, sheared, triangles_[current.right_or_triangle]);
-            if (t != infinity && improves(t, current.right_or_triangle, best)) {
-                best = {current.right_or_triangle, t};
-                if constexpr (AnyHit) return best;
+        if (current.triangles > 0) {
+            for (std::uint32_t k = 0; k < current.triangles; ++k) {
+                const std::uint32_t triangle =
+                    current.triangles == 1 ? current.right_or_triangle : leaf_triangles_[current.right_or_triangle + k];
+                ++counters.triangle_tests;
+                // Once a hit is known, admit an equal t too: the smaller index wins the tie.
+                clipped.t_max = best.found() ? std::nextafter(best.t, infinity) : ray.t_max;
+                const float t = watertight_hit(clipped, sheared, triangles_[triangle]);
+                if (t != infinity && improves(t, triangle, best)) {
+                    best = {triangle, t};
+                    if constexpr (AnyHit) return best;
+                }
             }
         } else {
             const std::uint32_t left = node + 1, right = current.right_or_triangle;

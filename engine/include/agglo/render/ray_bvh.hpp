@@ -4,6 +4,7 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/triangle.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray.hpp>
 
 #include <cstddef>
@@ -15,7 +16,9 @@ namespace agglo {
 
 /// A BVH laid out for traversal, built from any ClusterTree over triangles (leaf i is triangle
 /// i): nodes in depth-first order, the left child right after its parent, each node's box the
-/// union of its triangles' bounds (computed bottom-up in float, exact). 32 bytes per node.
+/// union of its triangles' bounds (computed bottom-up in float, exact). 32 bytes per node. A
+/// leaf holds one triangle, or, given a LeafCollapse (render/leaf_collapse.hpp), the triangles
+/// of a collapsed subtree, tested one after the other.
 ///
 /// closest_hit visits the nearer child first and skips a subtree whose box starts beyond the
 /// best hit so far; any_hit (shadow rays) stops at the first hit. Box tests use the slab method
@@ -29,6 +32,9 @@ public:
     /// Throws InputError when `tree` is not a valid cluster tree over `triangles` or a vertex
     /// is not finite (naming the triangle).
     RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles);
+    /// With the leaves of `leaves` (collapse_leaves over the same tree); also throws InputError
+    /// when it does not fit the tree.
+    RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse& leaves);
 
     [[nodiscard]] RayHit closest_hit(const Ray& ray, TraversalCounters& counters) const;
     /// True when some triangle is hit in (ray.t_min, ray.t_max).
@@ -41,8 +47,10 @@ public:
 private:
     struct Node {
         Box box;
-        std::uint32_t right_or_triangle = 0; ///< internal: index of the right child; leaf: triangle
-        std::uint32_t is_leaf = 0;
+        /// internal: index of the right child; leaf of one triangle: the triangle; of several:
+        /// the first of them in leaf_triangles_
+        std::uint32_t right_or_triangle = 0;
+        std::uint32_t triangles = 0; ///< in the leaf; 0 for an internal node
     };
     template <bool AnyHit, class Stack>
     RayHit traverse(const Ray& ray, TraversalCounters& counters, Stack& stack) const;
@@ -51,6 +59,7 @@ private:
 
     std::vector<Node> nodes_;
     std::vector<Triangle> triangles_;
+    std::vector<std::uint32_t> leaf_triangles_; ///< the triangles of the leaves of several, leaf by leaf
     std::size_t max_depth_ = 0;
 };
 
