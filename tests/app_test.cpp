@@ -152,6 +152,48 @@ TEST_CASE("app: agglo time --optimize: a pass row after each BVH setting, never 
     CHECK(table.find("pass s") != std::string::npos);
 }
 
+TEST_CASE("app: agglo time --hybrid: rows named as the hybrid top, each pass after it never above it") {
+    agglo::app::TimingOptions options;
+    options.scenes = {"random:900:4"};
+    options.threads = {1, 2};
+    options.repeat = 1;
+    options.settings =
+        agglo::app::timing_settings({agglo::BuilderKind::local, agglo::BuilderKind::flann}, false, {2}, {8, 64});
+    // local, its pass, then per size the hybrid and the hybrid with the pass; FLANN alone.
+    REQUIRE(options.settings.size() == 2 + 2 * 2 + 1);
+    CHECK(options.settings[2].hybrid_size == 8);
+    CHECK(options.settings[2].pass_rounds == 0);
+    CHECK(options.settings[3].hybrid_size == 8);
+    CHECK(options.settings[3].pass_rounds == 2);
+    CHECK(options.settings[4].hybrid_size == 64);
+    CHECK(options.settings[6].hybrid_size == 0);
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    REQUIRE(results.rows.size() == 6 * 2);
+    for (std::size_t i = 0; i < results.rows.size(); ++i) {
+        const agglo::app::TimingRow& row = results.rows[i];
+        CAPTURE(i);
+        CHECK(row.hybrid_median_seconds.has_value() == (row.setting.hybrid_size > 0));
+        CHECK(row.greedy_cost == results.rows[0].greedy_cost);
+        // A hybrid row with a pass comes one setting (two rows) after the same hybrid without.
+        if (row.setting.hybrid_size > 0 && row.setting.pass_rounds > 0) {
+            const agglo::app::TimingRow& hybrid = results.rows[i - 2];
+            REQUIRE(hybrid.setting.hybrid_size == row.setting.hybrid_size);
+            REQUIRE(hybrid.setting.pass_rounds == 0);
+            CHECK(row.cost <= hybrid.cost);
+        }
+    }
+    const std::string table = agglo::app::timing_table(results);
+    CHECK(table.find("local + hybrid top S=8 ") != std::string::npos);
+    CHECK(table.find("local + hybrid top S=64 + pass 2 ") != std::string::npos);
+    CHECK(table.find("hybrid s") != std::string::npos);
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    for (std::size_t i = 0; i < results.rows.size(); ++i) {
+        const nlohmann::json& row = json.at("rows")[i];
+        CHECK(row.at("hybrid_cluster_size") == results.rows[i].setting.hybrid_size);
+        CHECK(row.at("hybrid_median_seconds").is_null() == (results.rows[i].setting.hybrid_size == 0));
+    }
+}
+
 TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
     CHECK(agglo::cli::positive_int_list("--threads", "4,1,2,2", 1024) == std::vector<int>{1, 2, 4});
     CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "1,,2", 1024),
@@ -227,8 +269,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 27 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 26);
+        // 29 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 28);
     }
     CHECK(lines == expected + 1);
 

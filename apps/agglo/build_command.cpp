@@ -7,6 +7,7 @@
 #include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/optimize/hybrid_top.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/build.hpp>
@@ -28,7 +29,8 @@ namespace {
 std::string build_usage() {
     return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
            "] [--radius R] [--delta D] [--epsilon E]\n"
-           "                   [--threads N] [--metric area|volume] [--optimize R] [--json]\n"
+           "                   [--threads N] [--metric area|volume] [--hybrid S] [--hybrid-weight W]\n"
+           "                   [--hybrid-binned] [--optimize R] [--json]\n"
            "\n"
            "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
            "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
@@ -54,20 +56,30 @@ std::string build_usage() {
            "                0 to 0.5 (default 0.1; the paper's fast setting is 0.2; smaller is slower)\n"
            "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
            "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
-           "  --optimize R  then R rounds of reinsertion (Bittner et al. 2013) over the tree: subtrees moved\n"
-           "                where the SAH cost falls; the result is 'greedy + pass', not the greedy tree\n"
+           "  --hybrid S    then a hybrid top: the tree's largest clusters of at most S triangles kept, the\n"
+           "                levels above them rebuilt top-down by a full SAH sweep; the result is\n"
+           "                'greedy + hybrid top', not the greedy tree\n"
+           "  --hybrid-weight W  --hybrid only: a kept cluster's weight in the top's SAH: unit (1, default),\n"
+           "                cost (its own subtree's SAH cost) or elements (its triangle count)\n"
+           "  --hybrid-binned  --hybrid only: Wald's binned SAH (16 bins) instead of the full sweep\n"
+           "  --optimize R  then (after any --hybrid) R rounds of reinsertion (Bittner et al. 2013) over\n"
+           "                the tree: subtrees moved where the SAH cost falls; the result is 'greedy + pass',\n"
+           "                not the greedy tree\n"
            "  --json        print one JSON object on one line instead of the summary\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 8> build_options{{{"--builder", "BUILDER"},
-                                                        {"--radius", "R"},
-                                                        {"--delta", "D"},
-                                                        {"--epsilon", "E"},
-                                                        {"--threads", "N"},
-                                                        {"--metric", "area|volume"},
-                                                        {"--optimize", "R"},
-                                                        {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 11> build_options{{{"--builder", "BUILDER"},
+                                                         {"--radius", "R"},
+                                                         {"--delta", "D"},
+                                                         {"--epsilon", "E"},
+                                                         {"--threads", "N"},
+                                                         {"--metric", "area|volume"},
+                                                         {"--hybrid", "S"},
+                                                         {"--hybrid-weight", "unit|cost|elements"},
+                                                         {"--hybrid-binned", ""},
+                                                         {"--optimize", "R"},
+                                                         {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
 /// Everything the report shows about one build.
@@ -83,11 +95,21 @@ struct BuildReport {
     std::uint64_t tree_hash = 0;
     std::size_t max_depth = 0;
     BuildStats stats;
+    std::size_t hybrid_size = 0; ///< the hybrid top's cluster_size; 0: no hybrid top
+    HybridTopWeight hybrid_weight = HybridTopWeight::unit;
+    bool hybrid_binned = false;
+    double hybrid_seconds = 0;
+    double sah_cost_before_hybrid = 0;
+    HybridTopStats hybrid;
     std::uint32_t optimize_rounds = 0; ///< 0: no reinsertion pass
     double optimize_seconds = 0;
     double sah_cost_before_pass = 0;
     ReinsertionStats pass;
 };
+
+const char* hybrid_weight_name(HybridTopWeight weight) {
+    return weight == HybridTopWeight::unit ? "unit" : weight == HybridTopWeight::elements ? "elements" : "cost";
+}
 
 void print_json(const BuildReport& r) {
     nlohmann::ordered_json json;
@@ -113,6 +135,14 @@ void print_json(const BuildReport& r) {
     json["heap_pops"] = r.stats.heap_pops;
     json["rebuilds"] = r.stats.rebuilds;
     json["phases"] = r.stats.phases;
+    if (r.hybrid_size > 0) {
+        json["hybrid_cluster_size"] = r.hybrid_size;
+        json["hybrid_weight"] = hybrid_weight_name(r.hybrid_weight);
+        json["hybrid_binned"] = r.hybrid_binned;
+        json["hybrid_seconds"] = r.hybrid_seconds;
+        json["hybrid_clusters"] = r.hybrid.clusters;
+        json["sah_cost_before_hybrid"] = r.sah_cost_before_hybrid;
+    }
     if (r.optimize_rounds > 0) {
         json["optimize_rounds"] = r.optimize_rounds;
         json["optimize_seconds"] = r.optimize_seconds;
@@ -129,6 +159,11 @@ void print_summary(const BuildReport& r) {
     const std::string knobs_note = knobs.empty() ? "" : " (" + knobs + ")";
     std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(r.builder)).c_str(),
                 knobs_note.c_str(), std::string(name_of(r.metric)).c_str(), r.build_seconds);
+    if (r.hybrid_size > 0)
+        std::printf("hybrid top, S = %zu (%zu clusters, %s weights, %s) in %.3f s: SAH cost %.6g -> %.6g\n",
+                    r.hybrid_size, r.hybrid.clusters, hybrid_weight_name(r.hybrid_weight),
+                    r.hybrid_binned ? "16 bins" : "full sweep", r.hybrid_seconds, r.sah_cost_before_hybrid,
+                    r.optimize_rounds > 0 ? r.sah_cost_before_pass : r.sah_cost);
     if (r.optimize_rounds > 0)
         std::printf("reinsertion, %u rounds (%u run, %llu moves) in %.3f s: SAH cost %.6g -> %.6g\n", r.optimize_rounds,
                     r.pass.rounds, static_cast<unsigned long long>(r.pass.moves_applied), r.optimize_seconds,
@@ -158,11 +193,35 @@ int run_build(const std::vector<std::string>& args) {
     report.threads = cli::thread_count(arguments);
     if (const auto rounds = arguments.value("--optimize"))
         report.optimize_rounds = static_cast<std::uint32_t>(cli::positive_int("--optimize", *rounds, 1 << 20));
+    if (const auto size = arguments.value("--hybrid"))
+        report.hybrid_size = static_cast<std::size_t>(cli::positive_int("--hybrid", *size, 1 << 30));
+    if (const auto weight = arguments.value("--hybrid-weight")) {
+        if (*weight == "elements") report.hybrid_weight = HybridTopWeight::elements;
+        else if (*weight == "cost") report.hybrid_weight = HybridTopWeight::subtree_cost;
+        else if (*weight != "unit")
+            throw InputError("option --hybrid-weight: '" + *weight + "' is not unit, cost or elements");
+    }
+    report.hybrid_binned = arguments.flag("--hybrid-binned");
+    if (report.hybrid_size == 0 && (arguments.value("--hybrid-weight") || report.hybrid_binned))
+        throw InputError(std::string(arguments.value("--hybrid-weight") ? "--hybrid-weight" : "--hybrid-binned") +
+                         " applies to --hybrid S, which is not given");
     ThreadArena arena(report.threads);
     SceneBvh built = build_scene_bvh(report.scene, report.builder, report.metric, arena, &report.stats, report.knobs);
     report.elements = built.boxes.size();
     report.build_seconds = built.build_seconds;
     report.sah_cost = sah_cost(built.tree, built.boxes);
+    if (report.hybrid_size > 0) {
+        report.sah_cost_before_hybrid = report.sah_cost;
+        HybridTopConfig config;
+        config.cluster_size = report.hybrid_size;
+        config.weight = report.hybrid_weight;
+        config.bins = report.hybrid_binned ? 16 : 0;
+        config.stats = &report.hybrid;
+        const auto start = std::chrono::steady_clock::now();
+        arena.run([&] { built.tree = HybridTopBuilder::build(built.tree, built.boxes, config); });
+        report.hybrid_seconds = seconds_since(start);
+        report.sah_cost = sah_cost(built.tree, built.boxes);
+    }
     if (report.optimize_rounds > 0) {
         report.sah_cost_before_pass = report.sah_cost;
         ReinsertionConfig config;

@@ -20,7 +20,7 @@ namespace {
 
 std::string time_usage() {
     return "Usage: agglo time [SCENE...] [--threads 1,2,4] [--repeat N] [--builders LIST] [--sweep] [--rays]\n"
-           "                  [--optimize LIST] [--csv FILE] [--json FILE] [--progress]\n"
+           "                  [--optimize LIST] [--hybrid LIST] [--csv FILE] [--json FILE] [--progress]\n"
            "\n"
            "Times every builder at every thread count on each scene (default: the embedded default room)\n"
            "and reports, per scene, builder and thread count: the median build time of N builds with the\n"
@@ -50,27 +50,34 @@ std::string time_usage() {
            "  --optimize LIST after each BVH setting, the same build followed by a reinsertion pass of R\n"
            "                  rounds, for each R of the comma-separated list (as 'agglo build --optimize'):\n"
            "                  rows 'BUILDER + pass R', the pass timed apart from the build\n"
+           "  --hybrid LIST   after each BVH setting (and its passes), the same build followed by a hybrid\n"
+           "                  top over its clusters of at most S triangles, for each S of the list (as 'agglo\n"
+           "                  build --hybrid'), then by each pass: rows 'BUILDER + hybrid top S=S [+ pass R]',\n"
+           "                  the hybrid top timed apart from the build and the pass\n"
            "  --csv FILE      write the rows as CSV\n"
            "  --json FILE     write the rows and the machine as JSON\n"
            "  --progress      draw a progress bar on stderr (default: only when stderr is a terminal)\n"
            "  -h, --help      print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 9> time_options{{{"--threads", "LIST"},
-                                                       {"--repeat", "N"},
-                                                       {"--builders", "LIST"},
-                                                       {"--sweep", ""},
-                                                       {"--rays", ""},
-                                                       {"--optimize", "LIST"},
-                                                       {"--csv", "FILE"},
-                                                       {"--json", "FILE"},
-                                                       {"--progress", ""}}};
+constexpr std::array<cli::OptionSpec, 10> time_options{{{"--threads", "LIST"},
+                                                        {"--repeat", "N"},
+                                                        {"--builders", "LIST"},
+                                                        {"--sweep", ""},
+                                                        {"--rays", ""},
+                                                        {"--optimize", "LIST"},
+                                                        {"--hybrid", "LIST"},
+                                                        {"--csv", "FILE"},
+                                                        {"--json", "FILE"},
+                                                        {"--progress", ""}}};
 constexpr std::array<std::string_view, 1> time_positionals{"SCENE..."};
 
 /// Most timed builds per row.
 constexpr int max_repeat = 1000;
 /// Most reinsertion rounds per pass (as agglo build --optimize).
 constexpr int max_pass_rounds = 1 << 20;
+/// Largest kept cluster of a hybrid top (as agglo build --hybrid).
+constexpr int max_hybrid_size = 1 << 30;
 
 std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
@@ -101,8 +108,11 @@ int run_time(const std::vector<std::string>& args) {
     std::vector<int> pass_rounds;
     if (const auto rounds = arguments.value("--optimize"))
         pass_rounds = cli::positive_int_list("--optimize", *rounds, max_pass_rounds);
+    std::vector<int> hybrid_sizes;
+    if (const auto sizes = arguments.value("--hybrid"))
+        hybrid_sizes = cli::positive_int_list("--hybrid", *sizes, max_hybrid_size);
     options.settings = timing_settings(builders ? parse_builder_list(*builders) : default_timing_builders(),
-                                       arguments.flag("--sweep"), pass_rounds);
+                                       arguments.flag("--sweep"), pass_rounds, hybrid_sizes);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");
     // Unwritable outputs fail now, not after the timings.

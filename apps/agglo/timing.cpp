@@ -8,6 +8,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
+#include <agglo/optimize/hybrid_top.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
@@ -33,10 +34,12 @@ namespace agglo::app {
 
 namespace {
 
-/// "ploc r=16", "aac d=20 e=0.1", "local", "local + pass 8": how the outputs name a setting.
+/// "ploc r=16", "aac d=20 e=0.1", "local", "local + pass 8", "local + hybrid top S=128 + pass 8":
+/// how the outputs name a setting.
 std::string setting_name(const BuilderSetting& s) {
     const std::string knobs = knobs_text(s.builder, s.knobs);
     return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
+           (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
            (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "");
 }
 
@@ -70,6 +73,7 @@ struct Workload {
     CostKind cost_kind = CostKind::sah;
     std::function<ClusterTree(const BuilderSetting&)> build;
     std::function<ClusterTree(const ClusterTree&, std::uint32_t rounds)> pass; ///< empty for point sets
+    std::function<ClusterTree(const ClusterTree&, std::uint32_t size)> hybrid; ///< empty for point sets
     std::function<double(const ClusterTree&)> cost;
     std::function<double(const ClusterTree&, ThreadArena&)> ray_cost; ///< empty: not measured
 };
@@ -86,14 +90,20 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.oversubscribed = cores != 0 && unsigned(threads) > cores;
     ThreadArena arena(threads);
     auto build = [&] { return work.build(setting); };
-    std::vector<double> seconds, pass_seconds;
-    ClusterTree tree, unpassed;
+    std::vector<double> seconds, hybrid_seconds, pass_seconds;
+    ClusterTree tree, unpassed, before_pass;
     for (int r = 0; r < options.repeat; ++r) {
         const auto start = std::chrono::steady_clock::now();
         ClusterTree built = arena.run(build);
         seconds.push_back(seconds_since(start));
+        if (r == 0 && (setting.hybrid_size > 0 || setting.pass_rounds > 0)) unpassed = built;
+        if (setting.hybrid_size > 0) {
+            const auto hybrid_start = std::chrono::steady_clock::now();
+            built = arena.run([&] { return work.hybrid(built, setting.hybrid_size); });
+            hybrid_seconds.push_back(seconds_since(hybrid_start));
+        }
         if (setting.pass_rounds > 0) {
-            if (r == 0) unpassed = built;
+            if (r == 0) before_pass = built;
             const auto pass_start = std::chrono::steady_clock::now();
             built = arena.run([&] { return work.pass(built, setting.pass_rounds); });
             pass_seconds.push_back(seconds_since(pass_start));
@@ -103,6 +113,7 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
+    if (!hybrid_seconds.empty()) row.hybrid_median_seconds = median_of(hybrid_seconds);
     if (!pass_seconds.empty()) row.pass_median_seconds = median_of(pass_seconds);
     row.min_seconds = *std::min_element(seconds.begin(), seconds.end());
     row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
@@ -121,10 +132,10 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.greedy_cost = greedy_cost;
     row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
-    const ClusterTree& built = setting.pass_rounds > 0 ? unpassed : tree;
+    const ClusterTree& built = setting.pass_rounds > 0 || setting.hybrid_size > 0 ? unpassed : tree;
     if (is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0 exactly when identical
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
-    if (setting.pass_rounds > 0 && row.cost > work.cost(built))
+    if (setting.pass_rounds > 0 && row.cost > work.cost(before_pass))
         throw InternalError("the reinsertion pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
                             work.spec);
     if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
@@ -139,9 +150,10 @@ bool is_point_file(const std::string& spec) {
     return tail == ".csv";
 }
 
-/// Whether a setting runs on a point file (Ward linkage, no pass) or on a scene (BVHs).
+/// Whether a setting runs on a point file (Ward linkage, no pass, no hybrid top) or on a scene (BVHs).
 bool applies(bool point_file, const BuilderSetting& s) {
-    return point_file ? clusters_points(s.builder) && s.pass_rounds == 0 : builds_boxes(s.builder);
+    return point_file ? clusters_points(s.builder) && s.pass_rounds == 0 && s.hybrid_size == 0
+                      : builds_boxes(s.builder);
 }
 
 /// Sum of the merge heights on SciPy's scale (scipy_linkage).
@@ -201,7 +213,7 @@ std::vector<BuilderKind> default_timing_builders() {
 }
 
 std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep,
-                                            const std::vector<int>& pass_rounds) {
+                                            const std::vector<int>& pass_rounds, const std::vector<int>& hybrid_sizes) {
     std::vector<BuilderSetting> settings;
     for (const BuilderKind builder : builders) {
         if (builder == BuilderKind::ploc && sweep) {
@@ -228,16 +240,27 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
             settings.push_back({builder, {}});
         }
     }
-    if (pass_rounds.empty()) return settings;
+    if (pass_rounds.empty() && hybrid_sizes.empty()) return settings;
     std::vector<BuilderSetting> with_passes;
-    for (const BuilderSetting& setting : settings) {
+    auto push_with_passes = [&](const BuilderSetting& setting) {
         with_passes.push_back(setting);
-        if (builds_boxes(setting.builder))
-            for (const int rounds : pass_rounds) {
-                BuilderSetting passed = setting;
-                passed.pass_rounds = static_cast<std::uint32_t>(rounds);
-                with_passes.push_back(passed);
-            }
+        for (const int rounds : pass_rounds) {
+            BuilderSetting passed = setting;
+            passed.pass_rounds = static_cast<std::uint32_t>(rounds);
+            with_passes.push_back(passed);
+        }
+    };
+    for (const BuilderSetting& setting : settings) {
+        if (!builds_boxes(setting.builder)) {
+            with_passes.push_back(setting);
+            continue;
+        }
+        push_with_passes(setting);
+        for (const int size : hybrid_sizes) {
+            BuilderSetting hybrid = setting;
+            hybrid.hybrid_size = static_cast<std::uint32_t>(size);
+            push_with_passes(hybrid);
+        }
     }
     return with_passes;
 }
@@ -281,6 +304,11 @@ TimingResults run_timing(const TimingOptions& options) {
                 ReinsertionConfig config;
                 config.rounds = rounds;
                 return ReinsertionOptimizer::optimize(tree, boxes, config);
+            };
+            work.hybrid = [&](const ClusterTree& tree, std::uint32_t size) {
+                HybridTopConfig config;
+                config.cluster_size = size;
+                return HybridTopBuilder::build(tree, boxes, config);
             };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
                 return ray_cost_of(tree, *scene, arena);
@@ -329,9 +357,12 @@ std::string timing_table(const TimingResults& results) {
             << (m.busy() ? " (other load present: timings are noisy)" : "");
     const bool passes = std::any_of(results.rows.begin(), results.rows.end(),
                                     [](const TimingRow& r) { return r.pass_median_seconds.has_value(); });
+    const bool hybrids = std::any_of(results.rows.begin(), results.rows.end(),
+                                     [](const TimingRow& r) { return r.hybrid_median_seconds.has_value(); });
     out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
         << " excess: cost over the exact greedy tree's (SAH cost; for points the sum of merge heights);"
         << " foreign: share of clusters not in it"
+        << (hybrids ? "; hybrid s: median of the hybrid top after the build, not in the build's times" : "")
         << (passes ? "; pass s: median of the reinsertion pass after the build, not in the build's times" : "") << "\n";
     std::string scene;
     char line[256];
@@ -344,21 +375,23 @@ std::string timing_table(const TimingResults& results) {
             else
                 out << "\npoints " << scene << ": " << r.elements << " in " << r.dimension
                     << " dimensions, Ward linkage, greedy height sum " << number(r.greedy_cost, "%.6g") << "\n";
-            std::snprintf(line, sizeof line, "  %-22s %7s %10s %10s %10s %8s%s %11s %9s %9s %9s%s\n", "builder",
-                          "threads", "median s", "min s", "max s", "speedup", passes ? "     pass s" : "",
-                          r.cost_kind == CostKind::sah ? "SAH cost" : "height sum", "excess", "foreign", "peak MiB",
-                          r.ray_cost ? "  ray cost" : "");
+            std::snprintf(line, sizeof line, "  %-22s %7s %10s %10s %10s %8s%s%s %11s %9s %9s %9s%s\n", "builder",
+                          "threads", "median s", "min s", "max s", "speedup", hybrids ? "   hybrid s" : "",
+                          passes ? "     pass s" : "", r.cost_kind == CostKind::sah ? "SAH cost" : "height sum",
+                          "excess", "foreign", "peak MiB", r.ray_cost ? "  ray cost" : "");
             out << line;
         }
         const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
         const std::string peak = r.peak_bytes ? number(double(*r.peak_bytes) / (1024.0 * 1024.0), "%.1f") : "n/a";
         const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
+        const std::string hybrid =
+            !hybrids ? "" : " " + (r.hybrid_median_seconds ? number(*r.hybrid_median_seconds, "%10.4f") : "         -");
         const std::string pass =
             !passes ? "" : " " + (r.pass_median_seconds ? number(*r.pass_median_seconds, "%10.4f") : "         -");
-        std::snprintf(line, sizeof line, "  %-22s %7d %10.4f %10.4f %10.4f %8s%s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
+        std::snprintf(line, sizeof line, "  %-22s %7d %10.4f %10.4f %10.4f %8s%s%s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
                       setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
-                      speedup.c_str(), pass.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share, peak.c_str(),
-                      rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
+                      speedup.c_str(), hybrid.c_str(), pass.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share,
+                      peak.c_str(), rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
         out << line;
     }
     return out.str();
@@ -367,7 +400,8 @@ std::string timing_table(const TimingResults& results) {
 std::string timing_csv(const TimingResults& results) {
     std::ostringstream out;
     out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,threads,oversubscribed,repeat,"
-           "median_seconds,min_seconds,max_seconds,pass_median_seconds,speedup,cost_kind,cost,greedy_cost,excess,"
+           "median_seconds,min_seconds,max_seconds,pass_median_seconds,hybrid_cluster_size,hybrid_median_seconds,"
+           "speedup,cost_kind,cost,greedy_cost,excess,"
            "foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
@@ -378,11 +412,12 @@ std::string timing_csv(const TimingResults& results) {
             << (r.setting.builder == BuilderKind::flann ? std::to_string(r.setting.knobs.flann_checks) : "") << ','
             << r.setting.pass_rounds << ',' << r.threads << ',' << (r.oversubscribed ? "true" : "false") << ','
             << results.repeat << ',' << number(r.median_seconds) << ',' << number(r.min_seconds) << ','
-            << number(r.max_seconds) << ',' << optional_number(r.pass_median_seconds) << ','
-            << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
-            << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
-            << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ',' << m.cores << ','
-            << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
+            << number(r.max_seconds) << ',' << optional_number(r.pass_median_seconds) << ',' << r.setting.hybrid_size
+            << ',' << optional_number(r.hybrid_median_seconds) << ',' << optional_number(r.speedup) << ','
+            << name_of(r.cost_kind) << ',' << number(r.cost) << ',' << number(r.greedy_cost) << ',' << number(r.excess)
+            << ',' << number(r.foreign_share) << ',' << optional_number(r.peak_bytes) << ','
+            << optional_number(r.ray_cost) << ',' << m.cores << ',' << csv_field(m.cpu) << ','
+            << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
     }
     return out.str();
 }
@@ -416,6 +451,8 @@ std::string timing_json(const TimingResults& results) {
         row["min_seconds"] = r.min_seconds;
         row["max_seconds"] = r.max_seconds;
         row["pass_median_seconds"] = or_null(r.pass_median_seconds);
+        row["hybrid_cluster_size"] = r.setting.hybrid_size;
+        row["hybrid_median_seconds"] = or_null(r.hybrid_median_seconds);
         row["speedup"] = or_null(r.speedup);
         row["cost_kind"] = name_of(r.cost_kind);
         row["cost"] = r.cost;

@@ -30,7 +30,8 @@ struct MachineInfo {
 struct BuilderSetting {
     BuilderKind builder = BuilderKind::local;
     ApproximateKnobs knobs{};
-    std::uint32_t pass_rounds = 0; ///< then this many rounds of reinsertion over the BVH; 0: none
+    std::uint32_t hybrid_size = 0; ///< then a hybrid top over the BVH's clusters of at most this many; 0: none
+    std::uint32_t pass_rounds = 0; ///< then (after any hybrid top) this many rounds of reinsertion; 0: none
 };
 
 /// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
@@ -55,9 +56,11 @@ inline constexpr std::array<std::uint32_t, 8> sweep_checks{1, 4, 16, 32, 64, 128
 /// The settings of `agglo time`: `builders` at their default knobs, AAC at both aac_settings, or
 /// with `sweep` every PLOC radius of sweep_radii, every AAC setting of sweep_aac and every FLANN
 /// budget of sweep_checks instead; each setting of a builder that builds BVHs followed by one
-/// copy per entry of `pass_rounds` with that reinsertion pass after it.
+/// copy per entry of `pass_rounds` with that reinsertion pass after it, then one per entry of
+/// `hybrid_sizes` with that hybrid top after it, each followed by its copies with every pass.
 [[nodiscard]] std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep,
-                                                          const std::vector<int>& pass_rounds = {});
+                                                          const std::vector<int>& pass_rounds = {},
+                                                          const std::vector<int>& hybrid_sizes = {});
 
 /// The default builders of `agglo time`: every one but the O(N^3) naive loop.
 [[nodiscard]] std::vector<BuilderKind> default_timing_builders();
@@ -90,6 +93,7 @@ struct TimingRow {
     int threads = 1;
     bool oversubscribed = false;                                 ///< more threads than the machine's cores
     double median_seconds = 0, min_seconds = 0, max_seconds = 0; ///< of the build, without the pass
+    std::optional<double> hybrid_median_seconds;                 ///< the hybrid top after it (hybrid_size > 0)
     std::optional<double> pass_median_seconds;                   ///< the reinsertion pass after it (pass_rounds > 0)
     std::optional<double> speedup; ///< the same setting's median at 1 thread over this median
     CostKind cost_kind = CostKind::sah;
@@ -108,9 +112,9 @@ struct TimingResults {
 };
 
 /// Runs everything `options` asks for: on a scene the settings whose builder builds BVHs, on a
-/// point set those whose builder clusters points (Ward linkage) and have no pass. The exact
-/// greedy tree of each comes from the parallel builder; an exact builder whose tree (before any
-/// pass) differs from it, a pass that raises the SAH cost, a tree that
+/// point set those whose builder clusters points (Ward linkage) and have no pass or hybrid top.
+/// The exact greedy tree of each comes from the parallel builder; an exact builder whose tree
+/// (before any hybrid top or pass) differs from it, a pass that raises the SAH cost, a tree that
 /// fails validate(), or a build that differs from the same setting's first build is an
 /// InternalError. Throws InputError for a bad scene or file, an empty list, a scene no setting
 /// applies to, and the naive builder on more than 5000 elements.

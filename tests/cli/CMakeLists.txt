@@ -68,6 +68,13 @@ agglo_cli_test(build_optimize_summary ARGS "build random:3000:4 --builder median
 agglo_cli_test(build_optimize_json ARGS "build grid:400 --optimize 2 --json"
   STDOUT "\"builder\":\"local\",.*\"optimize_rounds\":2,\"optimize_seconds\":[0-9.e-]+,\"sah_cost_before_pass\":")
 agglo_cli_error(optimize_zero "build default --optimize 0" "option --optimize")
+agglo_cli_test(build_hybrid_summary ARGS "build random:3000:4 --hybrid 32 --optimize 2 --threads 2"
+  STDOUT "builder local, metric area: built in [^\n]*\nhybrid top, S = 32 \\([1-9][0-9]* clusters, unit weights, full sweep\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\nreinsertion, 2 rounds \\([1-2] run, [0-9]+ moves\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\n")
+agglo_cli_test(build_hybrid_json ARGS "build grid:400 --builder median --hybrid 8 --hybrid-weight elements --hybrid-binned --json"
+  STDOUT "\"builder\":\"median\",.*\"hybrid_cluster_size\":8,\"hybrid_weight\":\"elements\",\"hybrid_binned\":true,\"hybrid_seconds\":[0-9.e-]+,\"hybrid_clusters\":[1-9][0-9]*,\"sah_cost_before_hybrid\":")
+agglo_cli_error(hybrid_zero "build default --hybrid 0" "option --hybrid: '0' is not an integer from 1 to")
+agglo_cli_error(hybrid_weight_alone "build grid:100 --hybrid-weight elements" "--hybrid-weight applies to --hybrid S, which is not given")
+agglo_cli_error(hybrid_weight_bad "build grid:100 --hybrid 4 --hybrid-weight area" "option --hybrid-weight: 'area' is not unit, cost or elements")
 agglo_cli_error(delta_without_aac "build default --builder ploc --delta 4"
   "--delta is the subset size of --builder aac; the ploc builder has none")
 agglo_cli_error(epsilon_without_aac "render default --epsilon 0.2"
@@ -120,6 +127,11 @@ agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0'
 agglo_cli_error(time_optimize_zero "time --optimize 2,0" "option --optimize: '2,0': '0' is not an integer from 1 to 1048576")
 agglo_cli_test(time_optimize ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4 --csv '${AGGLO_CLI_OUT}/time_optimize.csv'"
   STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " OUTPUT_FILE ${AGGLO_CLI_OUT}/time_optimize.csv OUTPUT_LINES 5)
+agglo_cli_test(time_hybrid ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --hybrid 8 --optimize 2 --csv '${AGGLO_CLI_OUT}/time_hybrid.csv'"
+  STDOUT "local \\+ hybrid top S=8 .*local \\+ hybrid top S=8 \\+ pass 2 .*binned-sah \\+ hybrid top S=8 "
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_hybrid.csv OUTPUT_LINES 9
+  OUTPUT_REGEX "\ngrid:300,300,3,local,,,,,2,1,false,1,[^,]*,[^,]*,[^,]*,[^,]*,8,[0-9.e-]+,")
+agglo_cli_error(time_hybrid_zero "time --hybrid 0" "option --hybrid: '0': '0' is not an integer from 1 to 1073741824")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
 agglo_cli_error(time_unknown_builder "time --builders local,fast" "unknown builder 'fast'")
 agglo_cli_error(time_builder_twice "time --builders local,heap,local" "option --builders: 'local' is listed twice")
