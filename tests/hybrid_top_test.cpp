@@ -97,6 +97,19 @@ void check_hybrid(const ClusterTree& input, const ClusterTree& out, std::span<co
     CHECK(kept == clusters);
 }
 
+/// The same tree with its internal nodes but the root numbered in reverse: parents before
+/// children.
+ClusterTree renumbered_backwards(const ClusterTree& tree) {
+    const std::size_t n = tree.element_count(), root = tree.root();
+    auto id = [&](NodeIndex v) { return v < n || v == root ? v : NodeIndex(n + root - 1 - v); };
+    ClusterTree out = tree;
+    for (std::size_t v = n; v < tree.nodes.size(); ++v) {
+        const ClusterNode& node = tree.nodes[v];
+        out.nodes[id(NodeIndex(v))] = {id(node.left), id(node.right), node.height};
+    }
+    return out;
+}
+
 } // namespace
 
 TEST_CASE("hybrid top: the greedy clusters of at most S elements are kept, shape and all") {
@@ -123,14 +136,20 @@ TEST_CASE("hybrid top: the greedy clusters of at most S elements are kept, shape
     });
 }
 
-TEST_CASE("hybrid top: any builder's tree, the parallel greedy one included, stays valid") {
+TEST_CASE("hybrid top: any builder's tree and numbering, the parallel greedy one included") {
     const auto boxes = test::make_boxes(SetKind::duplicates, 3000, 182);
     const ClusterTree greedy = test::parallel_build<SurfaceArea<>>(std::span<const Box>(boxes), 2);
     REQUIRE(identical(greedy, LocallyOrderedBuilder::build<SurfaceArea<>>(boxes)));
     for (const ClusterTree& tree : {greedy, MedianSplitBuilder::build(boxes), BinnedSahBuilder::build(boxes)}) {
         HybridTopConfig config;
         config.cluster_size = 16;
-        check_hybrid(tree, hybrid(tree, boxes, config), boxes, 16);
+        const ClusterTree out = hybrid(tree, boxes, config);
+        check_hybrid(tree, out, boxes, 16);
+        // Parents before children: the same clusters, so the same output bit for bit.
+        const ClusterTree backwards = renumbered_backwards(tree);
+        REQUIRE(validate(backwards, boxes.size()).problem == "");
+        REQUIRE(identical(backwards, tree));
+        CHECK(bitwise_equal(hybrid(backwards, boxes, config), out));
     }
 }
 

@@ -160,42 +160,55 @@ std::size_t split_sweep(TopState& state, std::size_t begin, std::size_t end, std
 }
 
 /// The input tree measured once, children before parents: each node's box, element count,
-/// smallest element and SAH terms (half the internal areas plus the leaves' areas) below it.
+/// smallest element and, when `with_terms`, SAH terms (half the internal areas plus the leaves'
+/// areas) below it.
 struct Measured {
     std::vector<Box> box;
-    std::vector<std::size_t> size;
+    std::vector<std::uint32_t> size;
     std::vector<NodeIndex> smallest;
-    std::vector<double> terms;
-    double internal_area = 0.0; ///< sum of the internal nodes' surface areas, in post-order
+    std::vector<double> terms;  ///< empty unless asked for
+    double internal_area = 0.0; ///< sum of the internal nodes' surface areas, children first
 };
 
-Measured measure(const ClusterTree& tree, std::span<const Box> elements) {
+Measured measure(const ClusterTree& tree, std::span<const Box> elements, bool with_terms) {
     const std::size_t nodes = tree.nodes.size();
-    Measured m{std::vector<Box>(nodes), std::vector<std::size_t>(nodes, 1), std::vector<NodeIndex>(nodes),
-               std::vector<double>(nodes, 0.0)};
+    Measured m{std::vector<Box>(nodes), std::vector<std::uint32_t>(nodes, 1), std::vector<NodeIndex>(nodes),
+               std::vector<double>(with_terms ? nodes : 0, 0.0)};
+    for (NodeIndex v = 0; v < elements.size(); ++v) {
+        m.box[v] = elements[v];
+        m.smallest[v] = v;
+        if (with_terms) m.terms[v] = surface_area(elements[v]);
+    }
+    auto combine = [&](NodeIndex v) {
+        const ClusterNode& node = tree.nodes[v];
+        m.box[v] = box_union(m.box[node.left], m.box[node.right]);
+        m.size[v] = m.size[node.left] + m.size[node.right];
+        m.smallest[v] = std::min(m.smallest[node.left], m.smallest[node.right]);
+        const double area = surface_area(m.box[v]);
+        if (with_terms) m.terms[v] = 0.5 * area + m.terms[node.left] + m.terms[node.right];
+        m.internal_area += area;
+    };
+    // Every builder numbers children before parents: then one sweep in memory order does it.
+    bool children_first = true;
+    for (std::size_t v = elements.size(); v < nodes && children_first; ++v)
+        children_first = tree.nodes[v].left < v && tree.nodes[v].right < v;
+    if (children_first) {
+        for (auto v = static_cast<NodeIndex>(elements.size()); v < nodes; ++v) combine(v);
+        return m;
+    }
     std::vector<std::pair<NodeIndex, bool>> stack{{tree.root(), false}};
     while (!stack.empty()) {
         const auto [v, children_done] = stack.back();
         stack.pop_back();
         const ClusterNode& node = tree.nodes[v];
-        if (node.is_leaf()) {
-            m.box[v] = elements[v];
-            m.smallest[v] = v;
-            m.terms[v] = surface_area(elements[v]);
+        if (node.is_leaf()) continue;
+        if (children_done) {
+            combine(v);
             continue;
         }
-        if (!children_done) {
-            stack.push_back({v, true});
-            stack.push_back({node.right, false});
-            stack.push_back({node.left, false});
-            continue;
-        }
-        m.box[v] = box_union(m.box[node.left], m.box[node.right]);
-        m.size[v] = m.size[node.left] + m.size[node.right];
-        m.smallest[v] = std::min(m.smallest[node.left], m.smallest[node.right]);
-        const double area = surface_area(m.box[v]);
-        m.terms[v] = 0.5 * area + m.terms[node.left] + m.terms[node.right];
-        m.internal_area += area;
+        stack.push_back({v, true});
+        stack.push_back({node.right, false});
+        stack.push_back({node.left, false});
     }
     return m;
 }
@@ -224,7 +237,7 @@ ClusterTree HybridTopBuilder::build(const ClusterTree& tree, std::span<const Box
         throw InputError("hybrid top: bins " + std::to_string(config.bins) + " must be 0 (a full sweep) or 2 to " +
                          std::to_string(max_bins));
     const std::size_t n = elements.size(), grain = std::max<std::size_t>(1, config.grain);
-    const Measured m = measure(tree, elements);
+    const Measured m = measure(tree, elements, config.weight == HybridTopWeight::subtree_cost);
 
     // The cut: from the root down, the first node on each path with at most cluster_size elements.
     std::vector<NodeIndex> roots;
@@ -263,8 +276,6 @@ ClusterTree HybridTopBuilder::build(const ClusterTree& tree, std::span<const Box
     // the input has it. A frame is a top node (K <= id < 2K - 1) or an input node.
     ClusterTree out;
     out.nodes.resize(tree.nodes.size());
-    std::vector<Box> out_box(tree.nodes.size());
-    std::copy(elements.begin(), elements.end(), out_box.begin());
     struct Frame {
         NodeIndex node;
         bool top, children_done;
@@ -273,14 +284,18 @@ ClusterTree HybridTopBuilder::build(const ClusterTree& tree, std::span<const Box
         return top_child < k ? Frame{roots[top_child], false, false} : Frame{top_child, true, false};
     };
     std::vector<Frame> stack{k > 1 ? Frame{static_cast<NodeIndex>(2 * k - 2), true, false} : child_frame(0)};
-    std::vector<NodeIndex> done; // ids of the finished subtrees, left below right
+    struct Done {
+        NodeIndex id;
+        Box box;
+    };
+    std::vector<Done> done; // the finished subtrees, left below right
     auto next = static_cast<NodeIndex>(n);
     double internal_area = 0.0;
     while (!stack.empty()) {
         const Frame f = stack.back();
         stack.pop_back();
         if (!f.top && tree.nodes[f.node].is_leaf()) {
-            done.push_back(f.node);
+            done.push_back({f.node, elements[f.node]});
             continue;
         }
         if (!f.children_done) {
@@ -294,19 +309,18 @@ ClusterTree HybridTopBuilder::build(const ClusterTree& tree, std::span<const Box
             }
             continue;
         }
-        const NodeIndex right = done.back();
+        const Done right = done.back();
         done.pop_back();
-        const NodeIndex left = done.back();
+        const Done left = done.back();
         const NodeIndex id = next++;
-        done.back() = id;
-        out_box[id] = box_union(out_box[left], out_box[right]);
-        out.nodes[id] = {left, right, surface_area(out_box[id])};
+        done.back() = {id, box_union(left.box, right.box)};
+        out.nodes[id] = {left.id, right.id, surface_area(done.back().box)};
         internal_area += out.nodes[id].height;
     }
     if (config.stats) {
         HybridTopStats stats;
         stats.clusters = k;
-        for (const NodeIndex v : roots) stats.largest = std::max(stats.largest, m.size[v]);
+        for (const NodeIndex v : roots) stats.largest = std::max<std::size_t>(stats.largest, m.size[v]);
         stats.cost_before = m.internal_area;
         stats.cost_after = internal_area;
         *config.stats = stats;
