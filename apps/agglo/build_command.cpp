@@ -56,7 +56,7 @@ std::string build_usage() {
            "                0 to 0.5 (default 0.1; the paper's fast setting is 0.2; smaller is slower)\n"
            "  --threads N   worker threads of the oneTBB arena the build runs in (default 1)\n"
            "  --metric M    area (surface area, default) or volume of the union box (agglomerative builders)\n"
-           "  --hybrid S    then a hybrid top: the tree's largest clusters of at most S triangles kept, the\n"
+           "  --hybrid S    then a hybrid top: the tree's maximal subtrees of at most S triangles kept, the\n"
            "                levels above them rebuilt top-down by a full SAH sweep; the result is\n"
            "                'greedy + hybrid top', not the greedy tree\n"
            "  --hybrid-weight W  --hybrid only: a kept cluster's weight in the top's SAH: unit (1, default),\n"
