@@ -15,6 +15,9 @@
 //     its own time at 1 and 2 threads apart from the build's, its SAH cost and ray time against
 //     Embree MEDIUM's (the goal of issue 18), named "greedy + pass", never the greedy tree;
 //   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
+//   - the hybrid top (optimize/hybrid_top.hpp, S = 8) over the locally-ordered tree, and the pass
+//     over that, each timed alone at 1 and 2 threads, SAH cost and ray time against Embree
+//     MEDIUM's, named "greedy + hybrid", never the greedy tree;
 //   - the SAH leaf collapse (render/leaf_collapse.hpp, up to 8 triangles per leaf) of the greedy
 //     and the Embree MEDIUM tree: its cost, leaf count and time, and ray casting through both, in
 //     a table of its own (every other table has one triangle per leaf);
@@ -43,6 +46,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
+#include <agglo/optimize/hybrid_top.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/leaf_collapse.hpp>
@@ -397,6 +401,15 @@ double agglo_pass(const ClusterTree& input, const std::vector<Box>& boxes, int t
     return timed_in_arena(threads, [&] { tree = agglo::ReinsertionOptimizer::optimize(input, boxes, config); });
 }
 
+/// The kept cluster size of the "hybrid" columns (optimize/hybrid_top.hpp, its other defaults).
+constexpr std::size_t hybrid_cluster_size = 8;
+
+double agglo_hybrid(const ClusterTree& input, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
+    agglo::HybridTopConfig config;
+    config.cluster_size = hybrid_cluster_size;
+    return timed_in_arena(threads, [&] { tree = agglo::HybridTopBuilder::build(input, boxes, config); });
+}
+
 // ---------------------------------------------------------------------------------------------
 // One scene.
 
@@ -422,6 +435,10 @@ enum Column : int {
     aac_d20_2t,
     pass_1t, ///< the pass alone, over the locally-ordered tree
     pass_2t,
+    hybrid_1t, ///< the hybrid top alone (S = 8), over the locally-ordered tree
+    hybrid_2t,
+    hybrid_pass_1t, ///< the pass alone, over the hybrid tree
+    hybrid_pass_2t,
     low_1t,
     low_2t,
     medium_1t,
@@ -450,21 +467,46 @@ constexpr std::array<const char*, column_count> column_names{"binned-sah 1T",
                                                              "aac d=20 e=0.2 2T",
                                                              "pass 8 on local 1T",
                                                              "pass 8 on local 2T",
+                                                             "hybrid 8 on local 1T",
+                                                             "hybrid 8 on local 2T",
+                                                             "pass 8 on hybrid 1T",
+                                                             "pass 8 on hybrid 2T",
                                                              "embree low 1T",
                                                              "embree low 2T",
                                                              "embree medium 1T",
                                                              "embree medium 2T",
                                                              "embree high 1T",
                                                              "embree high 2T"};
-constexpr std::array<const char*, column_count> column_keys{"binned_1t",       "binned_2t",        "heap",
-                                                            "local",           "parallel_1t",      "parallel_2t",
-                                                            "ploc_1t",         "ploc_2t",          "aac_hq_1t",
-                                                            "aac_hq_2t",       "aac_fast_1t",      "aac_fast_2t",
-                                                            "aac_d8_e0.2_1t",  "aac_d8_e0.2_2t",   "aac_d18_e0.2_1t",
-                                                            "aac_d18_e0.2_2t", "aac_d20_e0.2_1t",  "aac_d20_e0.2_2t",
-                                                            "pass8_local_1t",  "pass8_local_2t",   "embree_low_1t",
-                                                            "embree_low_2t",   "embree_medium_1t", "embree_medium_2t",
-                                                            "embree_high_1t",  "embree_high_2t"};
+constexpr std::array<const char*, column_count> column_keys{"binned_1t",
+                                                            "binned_2t",
+                                                            "heap",
+                                                            "local",
+                                                            "parallel_1t",
+                                                            "parallel_2t",
+                                                            "ploc_1t",
+                                                            "ploc_2t",
+                                                            "aac_hq_1t",
+                                                            "aac_hq_2t",
+                                                            "aac_fast_1t",
+                                                            "aac_fast_2t",
+                                                            "aac_d8_e0.2_1t",
+                                                            "aac_d8_e0.2_2t",
+                                                            "aac_d18_e0.2_1t",
+                                                            "aac_d18_e0.2_2t",
+                                                            "aac_d20_e0.2_1t",
+                                                            "aac_d20_e0.2_2t",
+                                                            "pass8_local_1t",
+                                                            "pass8_local_2t",
+                                                            "hybrid8_local_1t",
+                                                            "hybrid8_local_2t",
+                                                            "pass8_hybrid_1t",
+                                                            "pass8_hybrid_2t",
+                                                            "embree_low_1t",
+                                                            "embree_low_2t",
+                                                            "embree_medium_1t",
+                                                            "embree_medium_2t",
+                                                            "embree_high_1t",
+                                                            "embree_high_2t"};
 
 /// The approximate columns (1T, then 2T) with their knobs: PLOC at its default radius, AAC at
 /// the paper's HQ (delta 20, epsilon 0.1) and fast (4, 0.2) settings and at three between them
@@ -488,13 +530,15 @@ enum Traced : int {
     traced_pass,
     traced_medium,
     traced_high,
+    traced_hybrid,
+    traced_hybrid_pass,
     traced_agglo_leaves,
     traced_medium_leaves,
     traced_count
 };
 constexpr std::array<const char*, traced_count> traced_keys{
-    "agglomerative",           "binned_sah", "greedy_pass8", "embree_medium", "embree_high", "greedy_sah_leaves",
-    "embree_medium_sah_leaves"};
+    "agglomerative",  "binned_sah",           "greedy_pass8",      "embree_medium",           "embree_high",
+    "greedy_hybrid8", "greedy_hybrid8_pass8", "greedy_sah_leaves", "embree_medium_sah_leaves"};
 /// The two trees whose leaves are also collapsed (render/leaf_collapse.hpp, default settings).
 enum Collapsed : int { collapsed_greedy, collapsed_medium, collapsed_count };
 
@@ -569,6 +613,10 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
             }
             case pass_1t:
             case pass_2t: seconds = agglo_pass(first[local], boxes, c - pass_1t + 1, tree); break;
+            case hybrid_1t:
+            case hybrid_2t: seconds = agglo_hybrid(first[local], boxes, c - hybrid_1t + 1, tree); break;
+            case hybrid_pass_1t:
+            case hybrid_pass_2t: seconds = agglo_pass(first[hybrid_1t], boxes, c - hybrid_pass_1t + 1, tree); break;
             default: {
                 const int q = (c - low_1t) / 2;
                 const int threads = (c - low_1t) % 2 + 1;
@@ -610,6 +658,10 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
         fail(spec + ": the reinsertion pass differs between 1 and 2 threads");
     if (agglo::sah_cost(first[pass_1t], boxes) > agglo::sah_cost(first[local], boxes))
         fail(spec + ": the reinsertion pass raised the SAH cost");
+    if (!agglo::bitwise_equal(first[hybrid_1t], first[hybrid_2t]))
+        fail(spec + ": the hybrid top differs between 1 and 2 threads");
+    if (!agglo::bitwise_equal(first[hybrid_pass_1t], first[hybrid_pass_2t]))
+        fail(spec + ": the pass over the hybrid differs between 1 and 2 threads");
     for (const ApproximateColumn& a : approximate_columns)
         if (!agglo::bitwise_equal(first[a.one_thread], first[a.one_thread + 1]))
             fail(spec + ": " + column_names[a.one_thread] + " tree differs between 1 and 2 threads");
@@ -626,7 +678,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     // Only the traced trees are needed from here on; at millions of triangles the others are
     // hundreds of MB that the four RayBvh copies below would otherwise sit on top of.
     for (int c = 0; c < column_count; ++c)
-        if (c != local && c != binned_1t && c != pass_1t && c != medium_2t && c != high_2t) first[c] = ClusterTree{};
+        if (c != local && c != binned_1t && c != pass_1t && c != hybrid_1t && c != hybrid_pass_1t && c != medium_2t &&
+            c != high_2t)
+            first[c] = ClusterTree{};
 
     // The SAH leaf collapse of the greedy and the Embree MEDIUM tree, timed alone.
     std::array<agglo::LeafCollapse, collapsed_count> collapse;
@@ -646,9 +700,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     }
 
     // Ray casting: the same tracer through every traced tree.
-    const std::array<const ClusterTree*, traced_count> traced{&first[local],     &first[binned_1t], &first[pass_1t],
-                                                              &first[medium_2t], &first[high_2t],   &first[local],
-                                                              &first[medium_2t]};
+    const std::array<const ClusterTree*, traced_count> traced{
+        &first[local],     &first[binned_1t],      &first[pass_1t], &first[medium_2t], &first[high_2t],
+        &first[hybrid_1t], &first[hybrid_pass_1t], &first[local],   &first[medium_2t]};
     std::vector<agglo::RayBvh> bvhs;
     bvhs.reserve(traced_count);
     for (int t = 0; t < traced_count; ++t) {
@@ -790,9 +844,9 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const SceneResult& r : results) {
         std::printf("| %s | %s |", display_name(r.scene).c_str(), with_commas(r.rays).c_str());
-        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.render_ms[t], 1).c_str());
-        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.nodes_per_ray[t], 2).c_str());
-        for (int t = 0; t < traced_agglo_leaves; ++t) std::printf(" %s |", fixed(r.tests_per_ray[t], 2).c_str());
+        for (int t = 0; t < traced_hybrid; ++t) std::printf(" %s |", fixed(r.render_ms[t], 1).c_str());
+        for (int t = 0; t < traced_hybrid; ++t) std::printf(" %s |", fixed(r.nodes_per_ray[t], 2).c_str());
+        for (int t = 0; t < traced_hybrid; ++t) std::printf(" %s |", fixed(r.tests_per_ray[t], 2).c_str());
         std::printf("\n");
     }
 
@@ -839,9 +893,32 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
                     sah <= 0.92 && ray <= 0.95 ? "yes" : "no");
     }
 
+    std::printf("\n### Greedy + hybrid top (S = %zu, optimize/hybrid_top.hpp), then + pass %u, against Embree "
+                "MEDIUM (the same goal)\n\n",
+                hybrid_cluster_size, pass_rounds);
+    std::printf("| scene | greedy SAH | hybrid SAH | hybrid + pass SAH | hybrid / MEDIUM SAH | hybrid + pass / MEDIUM "
+                "SAH | hybrid ray ms / MEDIUM | hybrid + pass ray ms / MEDIUM | local + hybrid + pass 1T / MEDIUM 1T | "
+                "parallel 2T + hybrid 2T + pass 2T / MEDIUM 2T | hybrid ms 1T / 2T | goal met (hybrid + pass) |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    for (const SceneResult& r : results) {
+        const double sah = r.sah[hybrid_pass_1t] / r.sah[medium_2t];
+        const double ray = r.render_ms[traced_hybrid_pass] / r.render_ms[traced_medium];
+        std::printf(
+            "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s |\n", display_name(r.scene).c_str(),
+            fixed(r.sah[local], 2).c_str(), fixed(r.sah[hybrid_1t], 2).c_str(), fixed(r.sah[hybrid_pass_1t], 2).c_str(),
+            ratio(r.sah[hybrid_1t], r.sah[medium_2t]).c_str(), fixed(sah, 3).c_str(),
+            ratio(r.render_ms[traced_hybrid], r.render_ms[traced_medium]).c_str(), fixed(ray, 3).c_str(),
+            ratio(r.build_ms[local] + r.build_ms[hybrid_1t] + r.build_ms[hybrid_pass_1t], r.build_ms[medium_1t])
+                .c_str(),
+            ratio(r.build_ms[parallel_2t] + r.build_ms[hybrid_2t] + r.build_ms[hybrid_pass_2t], r.build_ms[medium_2t])
+                .c_str(),
+            fixed(r.build_ms[hybrid_1t], 1).c_str(), fixed(r.build_ms[hybrid_2t], 1).c_str(),
+            sah <= 0.92 && ray <= 0.95 ? "yes" : "no");
+    }
+
     std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
-                "PLOC, AAC and the pass bit-identical at 1 and 2 threads; the pass never raises the SAH cost; every "
-                "tree valid; every traced BVH gives the same image and "
+                "PLOC, AAC, the pass and the hybrid bit-identical at 1 and 2 threads; the pass never raises the SAH "
+                "cost; every tree valid; every traced BVH gives the same image and "
                 "primary hits.\n",
                 o.skip_heap ? " (heap skipped)" : "");
     for (const SceneResult& r : results) {
