@@ -9,6 +9,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/optimize/hybrid_top.hpp>
 #include <agglo/optimize/reinsertion.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/build.hpp>
 #include <agglo/scene/scene.hpp>
@@ -30,7 +31,7 @@ std::string build_usage() {
     return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
            "] [--radius R] [--delta D] [--epsilon E]\n"
            "                   [--threads N] [--metric area|volume] [--hybrid S] [--hybrid-weight W]\n"
-           "                   [--hybrid-binned] [--optimize R] [--json]\n"
+           "                   [--hybrid-binned] [--optimize R] [--leaves N] [--json]\n"
            "\n"
            "Builds the greedy cluster tree (a BVH) over the bounding boxes of a scene's triangles, or a\n"
            "divisive baseline BVH, checks it and reports its SAH cost, shape and the work done.\n"
@@ -65,11 +66,13 @@ std::string build_usage() {
            "  --optimize R  then (after any --hybrid) R rounds of reinsertion (Bittner et al. 2013) over\n"
            "                the tree: subtrees moved where the SAH cost falls; the result is 'greedy + pass',\n"
            "                not the greedy tree\n"
+           "  --leaves N    then report the SAH leaf collapse of the final tree: subtrees of up to N triangles\n"
+           "                made one leaf where the SAH says so (the tree is unchanged; agglo render draws it)\n"
            "  --json        print one JSON object on one line instead of the summary\n"
            "  -h, --help    print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 11> build_options{{{"--builder", "BUILDER"},
+constexpr std::array<cli::OptionSpec, 12> build_options{{{"--builder", "BUILDER"},
                                                          {"--radius", "R"},
                                                          {"--delta", "D"},
                                                          {"--epsilon", "E"},
@@ -79,6 +82,7 @@ constexpr std::array<cli::OptionSpec, 11> build_options{{{"--builder", "BUILDER"
                                                          {"--hybrid-weight", "unit|cost|elements"},
                                                          {"--hybrid-binned", ""},
                                                          {"--optimize", "R"},
+                                                         {"--leaves", "N"},
                                                          {"--json", ""}}};
 constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
@@ -105,6 +109,9 @@ struct BuildReport {
     double optimize_seconds = 0;
     double sah_cost_before_pass = 0;
     ReinsertionStats pass;
+    std::uint32_t max_leaf_size = 0; ///< 0: no leaf collapse reported
+    LeafCollapse leaves;
+    double collapse_seconds = 0;
 };
 
 const char* hybrid_weight_name(HybridTopWeight weight) {
@@ -150,6 +157,12 @@ void print_json(const BuildReport& r) {
         json["pass_rounds_run"] = r.pass.rounds;
         json["pass_moves_applied"] = r.pass.moves_applied;
     }
+    if (r.max_leaf_size > 0) {
+        json["max_leaf_size"] = r.max_leaf_size;
+        json["leaves"] = r.leaves.leaf_count;
+        json["sah_cost_with_leaves"] = r.leaves.cost;
+        json["collapse_seconds"] = r.collapse_seconds;
+    }
     std::printf("%s\n", json.dump().c_str());
 }
 
@@ -169,6 +182,9 @@ void print_summary(const BuildReport& r) {
                     r.pass.rounds, static_cast<unsigned long long>(r.pass.moves_applied), r.optimize_seconds,
                     r.sah_cost_before_pass, r.sah_cost);
     std::printf("SAH cost %.6g, max depth %zu, tree hash %s\n", r.sah_cost, r.max_depth, hex64(r.tree_hash).c_str());
+    if (r.max_leaf_size > 0)
+        std::printf("SAH leaf collapse, up to %u per leaf, in %.3f s: %zu leaves, SAH cost %.6g\n", r.max_leaf_size,
+                    r.collapse_seconds, r.leaves.leaf_count, r.leaves.cost);
     std::printf("%llu best-match queries, %llu k-d tree nodes visited\n",
                 static_cast<unsigned long long>(r.stats.best_match_queries),
                 static_cast<unsigned long long>(r.stats.nodes_visited));
@@ -202,6 +218,8 @@ int run_build(const std::vector<std::string>& args) {
             throw InputError("option --hybrid-weight: '" + *weight + "' is not unit, cost or elements");
     }
     report.hybrid_binned = arguments.flag("--hybrid-binned");
+    if (const auto most = arguments.value("--leaves"))
+        report.max_leaf_size = static_cast<std::uint32_t>(cli::positive_int("--leaves", *most, 1 << 20));
     if (report.hybrid_size == 0 && (arguments.value("--hybrid-weight") || report.hybrid_binned))
         throw InputError(std::string(arguments.value("--hybrid-weight") ? "--hybrid-weight" : "--hybrid-binned") +
                          " applies to --hybrid S, which is not given");
@@ -231,6 +249,13 @@ int run_build(const std::vector<std::string>& args) {
         arena.run([&] { built.tree = ReinsertionOptimizer::optimize(built.tree, built.boxes, config); });
         report.optimize_seconds = seconds_since(start);
         report.sah_cost = sah_cost(built.tree, built.boxes);
+    }
+    if (report.max_leaf_size > 0) {
+        LeafCollapseConfig config;
+        config.max_leaf_size = report.max_leaf_size;
+        const auto start = std::chrono::steady_clock::now();
+        report.leaves = collapse_leaves(built.tree, built.boxes, config);
+        report.collapse_seconds = seconds_since(start);
     }
     report.tree_hash = tree_hash(built.tree);
     report.max_depth = max_depth(built.tree);

@@ -12,6 +12,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/render/camera.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
@@ -36,7 +37,8 @@ std::string render_usage() {
     return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
            "] [--radius R] [--delta D]\n"
            "                    [--epsilon E] [--width W] [--height H] [--spp N] [--threads N]\n"
-           "                    [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--out FILE.png] [--progress] [--json]\n"
+           "                    [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--leaves N] [--out FILE.png] [--progress]\n"
+           "                    [--json]\n"
            "\n"
            "Builds a BVH over a scene's triangles, ray casts it (closest hit, nearer child first, the\n"
            "watertight triangle test) with one point light and shadow rays, and reports rays per second,\n"
@@ -60,13 +62,15 @@ std::string render_usage() {
            "                 holding them on its first line that is not blank or a # comment (default: just\n"
            "                 inside a top corner of the scene bounds for a closed scene, outside on the same\n"
            "                 diagonal for an object; looking at the centre, 60 degrees)\n"
+           "  --leaves N     leaves of up to N triangles where the SAH says so (render/leaf_collapse.hpp) instead\n"
+           "                 of one per leaf (default 1); the image is the same\n"
            "  --out FILE     write the image as PNG (default: no file)\n"
            "  --progress     draw a progress bar on stderr (default: only when stderr is a terminal)\n"
            "  --json         print one JSON object on one line instead of the summary\n"
            "  -h, --help     print this help\n";
 }
 
-constexpr std::array<cli::OptionSpec, 13> render_options{{{"--builder", "BUILDER"},
+constexpr std::array<cli::OptionSpec, 14> render_options{{{"--builder", "BUILDER"},
                                                           {"--bvh", "BUILDER"},
                                                           {"--radius", "R"},
                                                           {"--delta", "D"},
@@ -76,6 +80,7 @@ constexpr std::array<cli::OptionSpec, 13> render_options{{{"--builder", "BUILDER
                                                           {"--spp", "N"},
                                                           {"--threads", "N"},
                                                           {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
+                                                          {"--leaves", "N"},
                                                           {"--out", "FILE.png"},
                                                           {"--progress", ""},
                                                           {"--json", ""}}};
@@ -89,6 +94,9 @@ struct RenderReport {
     int threads = 1;
     double build_seconds = 0;
     double sah_cost = 0;
+    std::uint32_t max_leaf_size = 1; ///< 1: one triangle per leaf, no collapse
+    std::size_t leaves = 0;          ///< leaves of the traced BVH
+    double sah_cost_with_leaves = 0; ///< collapse_leaves's cost when max_leaf_size > 1
     double render_seconds = 0;
     RenderResult image;
     std::optional<std::string> out;
@@ -110,6 +118,9 @@ void print_json(const RenderReport& r) {
     json["spp"] = eye.rays / std::uint64_t(r.image.width) / std::uint64_t(r.image.height);
     json["build_seconds"] = r.build_seconds;
     json["sah_cost"] = r.sah_cost;
+    json["max_leaf_size"] = r.max_leaf_size;
+    json["leaves"] = r.leaves;
+    if (r.max_leaf_size > 1) json["sah_cost_with_leaves"] = r.sah_cost_with_leaves;
     json["render_seconds"] = r.render_seconds;
     json["eye_rays"] = eye.rays;
     json["shadow_rays"] = shadow.rays;
@@ -131,6 +142,9 @@ void print_summary(const RenderReport& r) {
     const std::uint64_t rays = eye.rays + shadow.rays;
     std::printf("scene %s: %zu triangles, %s BVH built in %.3f s, SAH cost %.6g\n", r.scene.c_str(), r.elements,
                 std::string(name_of(r.builder)).c_str(), r.build_seconds, r.sah_cost);
+    if (r.max_leaf_size > 1)
+        std::printf("SAH leaf collapse, up to %u per leaf: %zu leaves, SAH cost %.6g\n", r.max_leaf_size, r.leaves,
+                    r.sah_cost_with_leaves);
     std::printf("%d x %d: %llu eye + %llu shadow rays in %.3f s, %.3g rays/s\n", r.image.width, r.image.height,
                 static_cast<unsigned long long>(eye.rays), static_cast<unsigned long long>(shadow.rays),
                 r.render_seconds, r.render_seconds > 0 ? double(rays) / r.render_seconds : 0.0);
@@ -162,6 +176,8 @@ int run_render(const std::vector<std::string>& args) {
     std::optional<Camera> camera;
     if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
     report.out = arguments.value("--out");
+    if (const auto most = arguments.value("--leaves"))
+        report.max_leaf_size = static_cast<std::uint32_t>(cli::positive_int("--leaves", *most, 1 << 20));
     ThreadArena arena(report.threads); // the build and the render
     const SceneBvh built = build_scene_bvh(report.scene, report.builder, BoxMetric::area, arena, nullptr, knobs);
     const Scene& scene = built.scene;
@@ -169,7 +185,15 @@ int run_render(const std::vector<std::string>& args) {
     report.build_seconds = built.build_seconds;
     report.sah_cost = sah_cost(built.tree, built.boxes);
 
-    const RayBvh bvh(built.tree, scene.triangles);
+    LeafCollapse leaves;
+    if (report.max_leaf_size > 1) {
+        LeafCollapseConfig config;
+        config.max_leaf_size = report.max_leaf_size;
+        leaves = collapse_leaves(built.tree, built.boxes, config);
+        report.sah_cost_with_leaves = leaves.cost;
+    }
+    report.leaves = report.max_leaf_size > 1 ? leaves.leaf_count : built.boxes.size();
+    const RayBvh bvh(built.tree, scene.triangles, leaves);
     const View view = default_view(bvh, scene.viewpoint);
     settings.camera = camera ? *camera : view.camera;
     if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)

@@ -72,6 +72,11 @@ agglo_cli_test(build_hybrid_summary ARGS "build random:3000:4 --hybrid 32 --opti
   STDOUT "builder local, metric area: built in [^\n]*\nhybrid top, S = 32 \\([1-9][0-9]* clusters, unit weights, full sweep\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\nreinsertion, 2 rounds \\([1-2] run, [0-9]+ moves\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\n")
 agglo_cli_test(build_hybrid_json ARGS "build grid:400 --builder median --hybrid 8 --hybrid-weight elements --hybrid-binned --json"
   STDOUT "\"builder\":\"median\",.*\"hybrid_cluster_size\":8,\"hybrid_weight\":\"elements\",\"hybrid_binned\":true,\"hybrid_seconds\":[0-9.e-]+,\"hybrid_clusters\":[1-9][0-9]*,\"sah_cost_before_hybrid\":")
+agglo_cli_test(build_leaves_summary ARGS "build grid:400 --leaves 4"
+  STDOUT "SAH cost ([0-9.]+), max depth [0-9]+, tree hash [0-9a-f]+\nSAH leaf collapse, up to 4 per leaf, in [0-9.]+ s: [1-9][0-9]* leaves, SAH cost [0-9.]+\n")
+agglo_cli_test(build_leaves_json ARGS "build random:3000:4 --builder binned-sah --leaves 8 --json"
+  STDOUT "\"max_leaf_size\":8,\"leaves\":[1-9][0-9]*,\"sah_cost_with_leaves\":[0-9.e+-]+,\"collapse_seconds\":")
+agglo_cli_error(leaves_zero "build default --leaves 0" "option --leaves: '0' is not an integer from 1 to")
 agglo_cli_error(hybrid_zero "build default --hybrid 0" "option --hybrid: '0' is not an integer from 1 to")
 agglo_cli_error(hybrid_weight_alone "build grid:100 --hybrid-weight elements" "--hybrid-weight applies to --hybrid S, which is not given")
 agglo_cli_error(hybrid_weight_bad "build grid:100 --hybrid 4 --hybrid-weight area" "option --hybrid-weight: 'area' is not unit, cost or elements")
@@ -263,6 +268,11 @@ add_test(NAME cli.render.png_default_size
 add_test(NAME cli.render.same_image
   COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=naive,heap,local,parallel,binned-sah,median
           "-DOPTIONS=--width 48 --height 32 --spp 2 --threads 2" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+add_test(NAME cli.render.same_image_with_leaves
+  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=local,binned-sah
+          "-DOPTIONS=--width 48 --height 32 --spp 2 --leaves 8" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+agglo_cli_test(render_leaves_json ARGS "render grid:400 --leaves 4 --width 8 --height 6 --json"
+  STDOUT "\"max_leaf_size\":4,\"leaves\":[1-9][0-9]*,\"sah_cost_with_leaves\":")
 agglo_cli_error(render_bad_width "render random:100 --width 0" "option --width: '0' is not an integer from 1 to 16384")
 agglo_cli_error(render_bad_spp "render random:100 --spp lots" "option --spp: 'lots' is not an integer from 1 to 4096")
 agglo_cli_error(render_bad_camera "render random:100 --camera 1,2,3" "camera '1,2,3': expected 7 numbers ex,ey,ez,tx,ty,tz,fov, found 3")
