@@ -210,6 +210,93 @@ TEST_CASE("render: leaves of several triangles find brute force's closest hit an
                          doctest::Contains("the leaf collapse has"), agglo::InputError);
 }
 
+TEST_CASE("render: split_bounds holds each side's part of the triangle, and no more than its box") {
+    agglo::test::Rng rng(31);
+    for (int trial = 0; trial < 2000; ++trial) {
+        const agglo::Triangle t{random_point(rng, -2, 2), random_point(rng, -2, 2), random_point(rng, -2, 2)};
+        const agglo::Box whole = agglo::bounds(t);
+        const int axis = int(rng.below(3));
+        const float position = whole.lower[axis] + float(rng.uniform()) * (whole.upper[axis] - whole.lower[axis]);
+        const auto [left, right] = agglo::split_bounds(t, whole, axis, position);
+        CAPTURE(trial);
+        for (const agglo::Box& side : {left, right}) {
+            if (side.lower.x > side.upper.x) continue; // empty
+            CHECK(glm::all(glm::greaterThanEqual(side.lower, whole.lower)));
+            CHECK(glm::all(glm::lessThanEqual(side.upper, whole.upper)));
+        }
+        CHECK(left.upper[axis] <= position);
+        CHECK(right.lower[axis] >= position);
+        // Points of the triangle, and its vertices: each in the box of its side.
+        for (int k = 0; k < 40; ++k) {
+            double u = rng.uniform(), v = rng.uniform();
+            if (u + v > 1) u = 1 - u, v = 1 - v;
+            const glm::dvec3 exact = k < 3 ? glm::dvec3(k == 0   ? t.a
+                                                        : k == 1 ? t.b
+                                                                 : t.c)
+                                           : glm::dvec3(t.a) + u * (glm::dvec3(t.b) - glm::dvec3(t.a)) +
+                                                 v * (glm::dvec3(t.c) - glm::dvec3(t.a));
+            // Rounding is monotone: a point inside a box of floats rounds to one inside it.
+            const glm::vec3 p(exact);
+            auto inside = [&p](const agglo::Box& box) {
+                return glm::all(glm::lessThanEqual(box.lower, p)) && glm::all(glm::lessThanEqual(p, box.upper));
+            };
+            if (exact[axis] <= double(position)) CHECK(inside(left));
+            if (exact[axis] >= double(position)) CHECK(inside(right));
+        }
+    }
+    // A plane beside the triangle: one side is empty.
+    const agglo::Triangle t{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const auto [left, right] = agglo::split_bounds(t, agglo::bounds(t), 0, 2.0f);
+    CHECK(left.lower == agglo::bounds(t).lower);
+    CHECK(right.lower.x > right.upper.x);
+}
+
+TEST_CASE("render: a BVH over split references finds brute force's closest hit and the same image") {
+    const agglo::Scene scene = test_scene(800, 23);
+    // Each triangle split once at the middle of its box's longest axis, as a spatial-split
+    // builder would: the copies keep the triangles' order.
+    std::vector<agglo::Triangle> copies;
+    std::vector<agglo::Box> pieces;
+    std::vector<std::uint32_t> source;
+    for (std::uint32_t i = 0; i < scene.triangles.size(); ++i) {
+        const agglo::Box whole = agglo::bounds(scene.triangles[i]);
+        const int axis = int(agglo::longest_axis(whole));
+        const float middle = 0.5f * (whole.lower[axis] + whole.upper[axis]);
+        const auto [left, right] = agglo::split_bounds(scene.triangles[i], whole, axis, middle);
+        for (const agglo::Box& piece : {left, right}) {
+            if (piece.lower.x > piece.upper.x) continue;
+            copies.push_back(scene.triangles[i]);
+            pieces.push_back(piece);
+            source.push_back(i);
+        }
+    }
+    REQUIRE(copies.size() > scene.triangles.size());
+    const agglo::ClusterTree tree = agglo::build_boxes(BuilderKind::local, agglo::BoxMetric::area, pieces);
+    const agglo::RayBvh bvh(tree, copies, pieces);
+    agglo::TraversalCounters counters;
+    for (const Ray& ray : random_rays(1000, 6, scene)) {
+        const RayHit expected = agglo::closest_hit_brute_force(scene.triangles, ray);
+        RayHit got = bvh.closest_hit(ray, counters);
+        if (got.found()) got.triangle = source[got.triangle];
+        REQUIRE(same_hit(got, expected));
+        REQUIRE(bvh.any_hit(ray, counters) == expected.found());
+    }
+    agglo::RenderSettings settings;
+    settings.width = 32;
+    settings.height = 24;
+    const agglo::RayBvh single(tree_of(BuilderKind::local, scene), scene.triangles);
+    settings.camera = agglo::default_camera(single.bounds());
+    settings.light = agglo::default_light(single.bounds());
+    CHECK(agglo::image_hash(agglo::render(bvh, settings)) == agglo::image_hash(agglo::render(single, settings)));
+    // Boxes that do not fit.
+    std::vector<agglo::Box> outside = pieces;
+    outside[5].upper.x += 1.0f;
+    CHECK_THROWS_WITH_AS(agglo::RayBvh(tree, copies, outside), "element 5: leaf box reaches outside its triangle's box",
+                         agglo::InputError);
+    CHECK_THROWS_WITH_AS(agglo::RayBvh(tree, copies, std::span(pieces).first(3)), doctest::Contains("3 leaf boxes for"),
+                         agglo::InputError);
+}
+
 TEST_CASE("render: every BVH and every thread count give the same image") {
     const agglo::Scene scene = test_scene(250, 3);
     agglo::RenderSettings settings;

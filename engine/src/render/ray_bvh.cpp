@@ -2,6 +2,8 @@
 
 #include "watertight.hpp"
 
+#include <glm/vector_relational.hpp>
+
 #include <agglo/core/error.hpp>
 
 #include <algorithm>
@@ -58,9 +60,17 @@ struct SlabRay {
 
 } // namespace
 
-RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles) : RayBvh(tree, triangles, {}) {}
+RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles)
+        : RayBvh(tree, triangles, nullptr, nullptr) {}
 
 RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse& leaves)
+        : RayBvh(tree, triangles, &leaves, nullptr) {}
+
+RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, std::span<const Box> leaf_boxes)
+        : RayBvh(tree, triangles, nullptr, &leaf_boxes) {}
+
+RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse* leaves,
+               const std::span<const Box>* leaf_boxes)
         : triangles_(triangles.begin(), triangles.end()) {
     const std::size_t n = triangles.size();
     if (n == 0) throw InputError("ray caster: the scene has no triangles");
@@ -71,10 +81,22 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, con
         for (const glm::vec3& p : {triangles[i].a, triangles[i].b, triangles[i].c})
             if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
                 throw element_error(i, "triangle has a non-finite vertex");
-    const bool collapsed = !leaves.leaf_root.empty();
-    if (collapsed && leaves.leaf_root.size() != tree.nodes.size())
-        throw InputError("ray caster: the leaf collapse has " + std::to_string(leaves.leaf_root.size()) +
+    const bool collapsed = leaves && !leaves->leaf_root.empty();
+    if (collapsed && leaves->leaf_root.size() != tree.nodes.size())
+        throw InputError("ray caster: the leaf collapse has " + std::to_string(leaves->leaf_root.size()) +
                          " node flags, the tree " + std::to_string(tree.nodes.size()) + " nodes");
+    if (leaf_boxes && leaf_boxes->size() != n)
+        throw InputError("ray caster: " + std::to_string(leaf_boxes->size()) + " leaf boxes for " + std::to_string(n) +
+                         " triangles");
+    const bool own_boxes = leaf_boxes != nullptr;
+    if (own_boxes)
+        for (std::size_t i = 0; i < n; ++i) {
+            const Box& box = (*leaf_boxes)[i];
+            validate_box(box, i);
+            const Box whole = agglo::bounds(triangles[i]);
+            if (glm::any(glm::lessThan(box.lower, whole.lower)) || glm::any(glm::greaterThan(box.upper, whole.upper)))
+                throw element_error(i, "leaf box reaches outside its triangle's box");
+        }
 
     // Pre-order flattening with an explicit stack (trees may be as deep as N): the left child is
     // emitted right after its parent, the right child's index is patched in when it is emitted.
@@ -92,11 +114,11 @@ RayBvh::RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, con
         if (p.parent != no_triangle) nodes_[p.parent].right_or_triangle = index;
         max_depth_ = std::max(max_depth_, p.depth);
         if (p.cluster_node < n) { // node i < N is the leaf of element i
-            const Triangle& t = triangles_[p.cluster_node];
-            nodes_.push_back({agglo::bounds(t), p.cluster_node, 1});
+            const Box box = own_boxes ? (*leaf_boxes)[p.cluster_node] : agglo::bounds(triangles_[p.cluster_node]);
+            nodes_.push_back({box, p.cluster_node, 1});
             continue;
         }
-        if (collapsed && leaves.leaf_root[p.cluster_node]) {
+        if (collapsed && leaves->leaf_root[p.cluster_node]) {
             Node leaf{empty_box(), std::uint32_t(leaf_triangles_.size()), 0};
             std::vector<NodeIndex> below{p.cluster_node};
             while (!below.empty()) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 
 namespace agglo {
 
@@ -35,6 +36,18 @@ template <std::floating_point T>
         static_assert(sizeof(T) == sizeof(std::uint32_t));
         return std::bit_cast<T>(std::bit_cast<std::uint32_t>(t) - std::uint32_t(double(t) > v));
     }
+}
+
+/// The largest float not above v and the smallest not below it, for any finite double v within
+/// float's range: the ends of an interval that must hold v, such as a box around a point
+/// computed in double.
+[[nodiscard]] inline float float_below(double v) {
+    const float f = static_cast<float>(v);
+    return double(f) > v ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+[[nodiscard]] inline float float_above(double v) {
+    const float f = static_cast<float>(v);
+    return double(f) < v ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
 }
 
 } // namespace agglo

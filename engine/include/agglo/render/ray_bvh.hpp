@@ -35,6 +35,13 @@ public:
     /// With the leaves of `leaves` (collapse_leaves over the same tree); also throws InputError
     /// when it does not fit the tree.
     RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse& leaves);
+    /// A BVH over references, as spatial-split builders make them: element i is the piece of
+    /// triangles[i] (a triangle may come several times) inside leaf_boxes[i], which is what its
+    /// leaf's box is then. Every point of a triangle must lie in the box of one of its copies;
+    /// copies of different triangles keep their order, so ties go as over the triangles
+    /// themselves. Also throws InputError when a box is not finite or reaches outside its
+    /// triangle's box.
+    RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, std::span<const Box> leaf_boxes);
 
     [[nodiscard]] RayHit closest_hit(const Ray& ray, TraversalCounters& counters) const;
     /// True when some triangle is hit in (ray.t_min, ray.t_max).
@@ -52,6 +59,8 @@ private:
         std::uint32_t right_or_triangle = 0;
         std::uint32_t triangles = 0; ///< in the leaf; 0 for an internal node
     };
+    RayBvh(const ClusterTree& tree, std::span<const Triangle> triangles, const LeafCollapse* leaves,
+           const std::span<const Box>* leaf_boxes);
     template <bool AnyHit, class Stack>
     RayHit traverse(const Ray& ray, TraversalCounters& counters, Stack& stack) const;
     template <bool AnyHit>
