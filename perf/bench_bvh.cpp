@@ -18,6 +18,9 @@
 //   - the hybrid top (optimize/hybrid_top.hpp, S = 8) over the locally-ordered tree, and the pass
 //     over that, each timed alone at 1 and 2 threads, SAH cost and ray time against Embree
 //     MEDIUM's, named "greedy + hybrid", never the greedy tree;
+//   - Embree HIGH with spatial splits (splitPrimitive clipping each triangle, agglo::split_bounds),
+//     the strongest divisive reference: its leaves are pieces of triangles (references), so its
+//     SAH cost is over the pieces and it is traced as a BVH over references; in a table of its own;
 //   - the SAH leaf collapse (render/leaf_collapse.hpp, up to 8 triangles per leaf) of the greedy
 //     and the Embree MEDIUM tree: its cost, leaf count and time, and ray casting through both, in
 //     a table of its own (every other table has one triangle per leaf);
@@ -46,6 +49,7 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
+#include <agglo/core/triangle.hpp>
 #include <agglo/optimize/hybrid_top.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/render/camera.hpp>
@@ -59,6 +63,7 @@
 
 #include <embree3/rtcore.h>
 #include <embree3/rtcore_builder.h>
+#include <glm/vector_relational.hpp>
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -77,6 +82,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -121,6 +127,7 @@ struct EmbreeNode {
     EmbreeNode* child[2] = {nullptr, nullptr};
     std::array<float, 6> bounds[2] = {};
     std::uint32_t prim = 0;
+    std::array<float, 6> prim_bounds = {}; ///< a leaf's primitive as createLeaf got it (a piece, after splits)
     bool leaf = false;
 };
 
@@ -129,7 +136,22 @@ struct EmbreeNode {
 struct EmbreeBuildState {
     std::atomic<bool> bad_shape{false};
     std::atomic<int> max_thread_index{0};
+    const std::vector<agglo::Triangle>* triangles = nullptr; ///< what splitPrimitive clips; null: no splits
 };
+
+/// Embree's splitPrimitive: the primitive's piece of its triangle, clipped at the plane
+/// (agglo::split_bounds), so HIGH quality makes spatial splits.
+void embree_split_primitive(const RTCBuildPrimitive* prim, unsigned int dimension, float position,
+                            RTCBounds* left_bounds, RTCBounds* right_bounds, void* user) {
+    const auto* state = static_cast<const EmbreeBuildState*>(user);
+    const Box piece{{prim->lower_x, prim->lower_y, prim->lower_z}, {prim->upper_x, prim->upper_y, prim->upper_z}};
+    const auto [left, right] = agglo::split_bounds((*state->triangles)[prim->primID], piece, int(dimension), position);
+    for (const auto& [out, box] : {std::pair{left_bounds, left}, std::pair{right_bounds, right}}) {
+        *out = {};
+        out->lower_x = box.lower.x, out->lower_y = box.lower.y, out->lower_z = box.lower.z;
+        out->upper_x = box.upper.x, out->upper_y = box.upper.y, out->upper_z = box.upper.z;
+    }
+}
 
 void* embree_create_node(RTCThreadLocalAllocator alloc, unsigned int child_count, void* user) {
     auto* state = static_cast<EmbreeBuildState*>(user);
@@ -162,6 +184,8 @@ void* embree_create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive*
     auto* leaf = new (memory) EmbreeNode{};
     leaf->leaf = true;
     leaf->prim = prims[0].primID;
+    leaf->prim_bounds = {prims[0].lower_x, prims[0].lower_y, prims[0].lower_z,
+                         prims[0].upper_x, prims[0].upper_y, prims[0].upper_z};
     return leaf;
 }
 
@@ -176,6 +200,45 @@ struct BoxKeyHash {
         return std::size_t(h.value());
     }
 };
+
+/// The ClusterTree of Embree's node graph whose leaf `prim` fields name elements 0..boxes.size()-1:
+/// internal nodes numbered in post-order (children before parents, root last), each height the
+/// surface area of its box.
+void number_post_order(const EmbreeNode* root, const std::vector<Box>& boxes, ClusterTree& tree) {
+    const std::size_t n = boxes.size();
+    struct Frame {
+        const EmbreeNode* node;
+        int next_child;
+        NodeIndex ids[2];
+        Box box;
+    };
+    std::vector<Frame> frames{{root, 0, {agglo::no_node, agglo::no_node}, {}}};
+    NodeIndex next_id = NodeIndex(n);
+    while (!frames.empty()) {
+        Frame& top = frames.back();
+        if (top.next_child < 2) {
+            const EmbreeNode* child = top.node->child[top.next_child];
+            if (child->leaf) {
+                top.ids[top.next_child] = child->prim;
+                const Box& b = boxes[child->prim];
+                top.box = top.next_child == 0 ? b : agglo::box_union(top.box, b);
+                ++top.next_child;
+            } else {
+                frames.push_back({child, 0, {agglo::no_node, agglo::no_node}, {}});
+            }
+            continue;
+        }
+        const NodeIndex id = next_id++;
+        tree.nodes[id] = {top.ids[0], top.ids[1], surface_area(top.box)};
+        const Box box = top.box;
+        frames.pop_back();
+        if (frames.empty()) break;
+        Frame& parent = frames.back();
+        parent.ids[parent.next_child] = id;
+        parent.box = parent.next_child == 0 ? box : agglo::box_union(parent.box, box);
+        ++parent.next_child;
+    }
+}
 
 /// Converts Embree's node graph to a ClusterTree: leaf i = triangle i, internal nodes numbered
 /// in post-order (children before parents, root last), each internal height the surface area of
@@ -245,39 +308,7 @@ ClusterTree to_cluster_tree(const EmbreeNode* root, const std::vector<Box>& boxe
         if (seen[leaf->prim]) fail("Embree tree holds primitive " + std::to_string(leaf->prim) + " twice");
         seen[leaf->prim] = 1;
     }
-    // Pass 2: post-order numbering with boxes computed bottom-up.
-    struct Frame {
-        const EmbreeNode* node;
-        int next_child;
-        NodeIndex ids[2];
-        Box box;
-    };
-    std::vector<Frame> frames{{root, 0, {agglo::no_node, agglo::no_node}, {}}};
-    NodeIndex next_id = NodeIndex(n);
-    while (!frames.empty()) {
-        Frame& top = frames.back();
-        if (top.next_child < 2) {
-            const EmbreeNode* child = top.node->child[top.next_child];
-            if (child->leaf) {
-                top.ids[top.next_child] = child->prim;
-                const Box& b = boxes[child->prim];
-                top.box = top.next_child == 0 ? b : agglo::box_union(top.box, b);
-                ++top.next_child;
-            } else {
-                frames.push_back({child, 0, {agglo::no_node, agglo::no_node}, {}});
-            }
-            continue;
-        }
-        const NodeIndex id = next_id++;
-        tree.nodes[id] = {top.ids[0], top.ids[1], surface_area(top.box)};
-        const Box box = top.box;
-        frames.pop_back();
-        if (frames.empty()) break;
-        Frame& parent = frames.back();
-        parent.ids[parent.next_child] = id;
-        parent.box = parent.next_child == 0 ? box : agglo::box_union(parent.box, box);
-        ++parent.next_child;
-    }
+    number_post_order(root, boxes, tree);
     return tree;
 }
 
@@ -285,11 +316,61 @@ const char* quality_name(RTCBuildQuality q) {
     return q == RTC_BUILD_QUALITY_LOW ? "low" : q == RTC_BUILD_QUALITY_MEDIUM ? "medium" : "high";
 }
 
+/// A BVH over references (pieces of triangles), as spatial splits leave it: element j is the
+/// piece pieces[j] of triangle source[j]; the references are in triangle order.
+struct ReferenceTree {
+    ClusterTree tree;
+    std::vector<Box> pieces;
+    std::vector<std::uint32_t> source;
+};
+
+/// Embree's graph with spatial splits to a ReferenceTree: every leaf one reference, its piece the
+/// box createLeaf got, which must lie inside its triangle's box.
+ReferenceTree to_reference_tree(EmbreeNode* root, const std::vector<Box>& boxes) {
+    if (root->leaf) fail("Embree returned a single leaf for " + std::to_string(boxes.size()) + " primitives");
+    std::vector<EmbreeNode*> leaves;
+    std::vector<EmbreeNode*> stack{root};
+    while (!stack.empty()) {
+        EmbreeNode* node = stack.back();
+        stack.pop_back();
+        if (node->leaf) {
+            leaves.push_back(node);
+            continue;
+        }
+        for (EmbreeNode* child : node->child) {
+            if (!child) fail("Embree node without a child");
+            stack.push_back(child);
+        }
+    }
+    std::stable_sort(leaves.begin(), leaves.end(),
+                     [](const EmbreeNode* a, const EmbreeNode* b) { return a->prim < b->prim; });
+    ReferenceTree r;
+    std::vector<std::uint8_t> seen(boxes.size(), 0);
+    for (std::size_t j = 0; j < leaves.size(); ++j) {
+        const auto& b = leaves[j]->prim_bounds;
+        const Box piece{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
+        const std::uint32_t triangle = leaves[j]->prim;
+        if (triangle >= boxes.size()) fail("Embree leaf names primitive " + std::to_string(triangle));
+        const Box& whole = boxes[triangle];
+        if (glm::any(glm::lessThan(piece.lower, whole.lower)) || glm::any(glm::greaterThan(piece.upper, whole.upper)))
+            fail("Embree leaf piece outside its triangle's box");
+        seen[triangle] = 1;
+        r.pieces.push_back(piece);
+        r.source.push_back(triangle);
+        leaves[j]->prim = std::uint32_t(j);
+    }
+    if (std::find(seen.begin(), seen.end(), 0) != seen.end()) fail("Embree tree with spatial splits lost a triangle");
+    r.tree.nodes.resize(2 * leaves.size() - 1);
+    number_post_order(root, r.pieces, r.tree);
+    return r;
+}
+
 struct EmbreeResult {
     double seconds = 0;
     ClusterTree tree;
     std::size_t relabelled = 0;
     int threads_seen = 0;
+    ReferenceTree references; ///< with spatial splits, instead of tree
 };
 
 void embree_error(void* user, RTCError code, const char* message) {
@@ -297,8 +378,10 @@ void embree_error(void* user, RTCError code, const char* message) {
     if (text->empty()) *text = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
-/// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as many.
-EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads) {
+/// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as many; given the
+/// triangles, at HIGH quality with spatial splits (room for twice as many references).
+EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
+                          const std::vector<agglo::Triangle>* split_triangles = nullptr) {
     // The device is made and released per build: Embree's "threads=N" (TBB tasking) installs a
     // process-wide tbb::global_control while the device lives, and a live 1-thread device would
     // cap every later 2-thread run, ours included.
@@ -309,12 +392,13 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
     rtcSetDeviceErrorFunction(device, embree_error, &error);
     RTCBVH bvh = rtcNewBVH(device);
 
-    std::vector<RTCBuildPrimitive> prims(boxes.size());
+    std::vector<RTCBuildPrimitive> prims(split_triangles ? 2 * boxes.size() : boxes.size());
     for (std::size_t i = 0; i < boxes.size(); ++i) {
         const Box& b = boxes[i];
         prims[i] = {b.lower.x, b.lower.y, b.lower.z, 0u, b.upper.x, b.upper.y, b.upper.z, std::uint32_t(i)};
     }
     EmbreeBuildState state;
+    state.triangles = split_triangles;
     RTCBuildArguments args = rtcDefaultBuildArguments();
     args.buildQuality = quality;
     args.maxBranchingFactor = 2;
@@ -331,16 +415,16 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
     args.intersectionCost = 1.0f;
     args.bvh = bvh;
     args.primitives = prims.data();
-    args.primitiveCount = prims.size();
-    // No splitPrimitive callback and no spare capacity: Embree 3.13's HIGH then runs the same
-    // binned SAH builder as MEDIUM (spatial splits need both), and it must, because a split
-    // triangle would sit in two leaves, which no ClusterTree (leaf i = element i) can express.
+    args.primitiveCount = boxes.size();
+    // Without a splitPrimitive callback and spare capacity Embree 3.13's HIGH runs the same
+    // binned SAH builder as MEDIUM (spatial splits need both). With them a triangle may sit in
+    // several leaves, so the result is a ReferenceTree, not a ClusterTree over the triangles.
     args.primitiveArrayCapacity = prims.size();
     args.createNode = embree_create_node;
     args.setNodeChildren = embree_set_children;
     args.setNodeBounds = embree_set_bounds;
     args.createLeaf = embree_create_leaf;
-    args.splitPrimitive = nullptr;
+    args.splitPrimitive = split_triangles ? embree_split_primitive : nullptr;
     args.buildProgress = nullptr;
     args.userPtr = &state;
 
@@ -362,7 +446,8 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
     }
     if (state.bad_shape) fail("Embree built a node of more than 2 children or a leaf of more than 1 primitive");
     result.threads_seen = state.max_thread_index.load() + 1;
-    result.tree = to_cluster_tree(static_cast<const EmbreeNode*>(root), boxes, result.relabelled);
+    if (split_triangles) result.references = to_reference_tree(static_cast<EmbreeNode*>(root), boxes);
+    else result.tree = to_cluster_tree(static_cast<const EmbreeNode*>(root), boxes, result.relabelled);
     rtcReleaseBVH(bvh); // frees the nodes (rtcThreadLocalAlloc memory)
     rtcReleaseDevice(device);
     return result;
@@ -534,11 +619,14 @@ enum Traced : int {
     traced_hybrid_pass,
     traced_agglo_leaves,
     traced_medium_leaves,
+    traced_spatial,
     traced_count
 };
 constexpr std::array<const char*, traced_count> traced_keys{
-    "agglomerative",  "binned_sah",           "greedy_pass8",      "embree_medium",           "embree_high",
-    "greedy_hybrid8", "greedy_hybrid8_pass8", "greedy_sah_leaves", "embree_medium_sah_leaves"};
+    "agglomerative",        "binned_sah",        "greedy_pass8",
+    "embree_medium",        "embree_high",       "greedy_hybrid8",
+    "greedy_hybrid8_pass8", "greedy_sah_leaves", "embree_medium_sah_leaves",
+    "embree_high_spatial"};
 /// The two trees whose leaves are also collapsed (render/leaf_collapse.hpp, default settings).
 enum Collapsed : int { collapsed_greedy, collapsed_medium, collapsed_count };
 
@@ -559,6 +647,10 @@ struct SceneResult {
     std::array<double, collapsed_count> collapsed_sah{};   ///< collapse_leaves's cost
     std::array<std::size_t, collapsed_count> leaf_count{}; ///< leaves after the collapse
     std::array<double, collapsed_count> collapse_ms{};     ///< collapse_leaves alone, median of R
+    std::array<double, 2> spatial_ms{};                    ///< Embree HIGH with spatial splits, 1T and 2T, median
+    double spatial_sah = 0;                                ///< sah_cost over its references
+    std::size_t spatial_references = 0;
+    bool spatial_1t_2t_same = true; ///< same references and tree at 1 and 2 threads
     std::uint64_t rays = 0;
     std::uint64_t image_hash = 0;
 };
@@ -583,6 +675,8 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     std::array<std::uint64_t, column_count> first_hash{};
     r.deterministic.fill(true);
     r.threads_seen.fill(0);
+    std::array<std::vector<double>, 2> spatial_times;
+    ReferenceTree spatial;
     for (int rep = 0; rep < options.reps; ++rep) {
         for (int c = 0; c < column_count; ++c) {
             if (c == heap && options.skip_heap) continue;
@@ -642,9 +736,24 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
                 r.deterministic[c] = false;
             }
         }
+        // Embree HIGH with spatial splits, in the same repetition: its tree is over references.
+        for (int threads : {1, 2}) {
+            EmbreeResult e = embree_build(boxes, RTC_BUILD_QUALITY_HIGH, threads, &scene.triangles);
+            spatial_times[std::size_t(threads - 1)].push_back(e.seconds);
+            if (rep > 0) continue;
+            if (const agglo::Validation v = agglo::validate(e.references.tree, e.references.pieces.size()); !v)
+                fail(spec + ": Embree's tree with spatial splits is invalid: " + v.problem);
+            if (threads == 1) spatial = std::move(e.references);
+            else
+                r.spatial_1t_2t_same = agglo::tree_hash(e.references.tree) == agglo::tree_hash(spatial.tree) &&
+                                       e.references.source == spatial.source;
+        }
         std::fprintf(stderr, "[%s] build repetition %d/%d done\n", spec.c_str(), rep + 1, options.reps);
     }
     for (int c = 0; c < column_count; ++c) r.build_ms[c] = times[c].empty() ? -1.0 : 1e3 * median(times[c]);
+    for (std::size_t t = 0; t < 2; ++t) r.spatial_ms[t] = 1e3 * median(spatial_times[t]);
+    r.spatial_sah = agglo::sah_cost(spatial.tree, spatial.pieces);
+    r.spatial_references = spatial.pieces.size();
 
     // The greedy builders compute one tree; ours are deterministic for any thread count.
     if (!options.skip_heap && !agglo::identical(first[heap], first[local]))
@@ -705,8 +814,11 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
         &first[hybrid_1t], &first[hybrid_pass_1t], &first[local],   &first[medium_2t]};
     std::vector<agglo::RayBvh> bvhs;
     bvhs.reserve(traced_count);
+    std::vector<agglo::Triangle> copies; // one per reference of the tree with spatial splits
+    for (const std::uint32_t triangle : spatial.source) copies.push_back(scene.triangles[triangle]);
     for (int t = 0; t < traced_count; ++t) {
-        if (t == traced_agglo_leaves || t == traced_medium_leaves)
+        if (t == traced_spatial) bvhs.emplace_back(spatial.tree, copies, spatial.pieces);
+        else if (t == traced_agglo_leaves || t == traced_medium_leaves)
             bvhs.emplace_back(*traced[std::size_t(t)], scene.triangles,
                               collapse[t == traced_agglo_leaves ? collapsed_greedy : collapsed_medium]);
         else bvhs.emplace_back(*traced[std::size_t(t)], scene.triangles);
@@ -733,6 +845,9 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
                     render_times[t].push_back(seconds_since(start));
                 });
                 if (rep > 0) continue;
+                if (t == traced_spatial) // hits name references: back to their triangles
+                    for (agglo::RayHit& hit : image.primary_hits)
+                        if (hit.found()) hit.triangle = spatial.source[hit.triangle];
                 const std::uint64_t hash = agglo::image_hash(image);
                 if (t == 0) {
                     r.image_hash = hash;
@@ -916,6 +1031,27 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
             sah <= 0.92 && ray <= 0.95 ? "yes" : "no");
     }
 
+    std::printf(
+        "\n### Embree HIGH with spatial splits (splitPrimitive: agglo::split_bounds clips the triangle; room for "
+        "2x references), the strongest divisive reference: its leaves hold pieces of triangles\n\n");
+    std::printf("| scene | references / triangles | SAH cost (over the pieces) | / Embree MEDIUM SAH | greedy + pass / "
+                "spatial SAH | hybrid + pass / spatial SAH | ray ms | / MEDIUM ray | greedy + pass / spatial ray | "
+                "hybrid + pass / spatial ray | build ms 1T / 2T | / MEDIUM 1T, 2T | same at 1T and 2T |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    for (const SceneResult& r : results) {
+        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s, %s | %s |\n",
+                    display_name(r.scene).c_str(), fixed(double(r.spatial_references) / double(r.triangles), 3).c_str(),
+                    fixed(r.spatial_sah, 2).c_str(), ratio(r.spatial_sah, r.sah[medium_2t]).c_str(),
+                    ratio(r.sah[pass_1t], r.spatial_sah).c_str(), ratio(r.sah[hybrid_pass_1t], r.spatial_sah).c_str(),
+                    fixed(r.render_ms[traced_spatial], 1).c_str(),
+                    ratio(r.render_ms[traced_spatial], r.render_ms[traced_medium]).c_str(),
+                    ratio(r.render_ms[traced_pass], r.render_ms[traced_spatial]).c_str(),
+                    ratio(r.render_ms[traced_hybrid_pass], r.render_ms[traced_spatial]).c_str(),
+                    fixed(r.spatial_ms[0], 1).c_str(), fixed(r.spatial_ms[1], 1).c_str(),
+                    ratio(r.spatial_ms[0], r.build_ms[medium_1t]).c_str(),
+                    ratio(r.spatial_ms[1], r.build_ms[medium_2t]).c_str(), r.spatial_1t_2t_same ? "yes" : "no");
+    }
+
     std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
                 "PLOC, AAC, the pass and the hybrid bit-identical at 1 and 2 threads; the pass never raises the SAH "
                 "cost; every tree valid; every traced BVH gives the same image and "
@@ -961,6 +1097,11 @@ std::string json_line(const SceneResult& r, const Options& o) {
     json["embree_low_relabelled"] = r.low_relabelled;
     json["embree_1t_2t_same"] = r.embree_1t_2t_same;
     json["embree_high_equals_medium"] = r.high_equals_medium;
+    json["embree_high_spatial"] = {{"build_ms_1t", r.spatial_ms[0]},
+                                   {"build_ms_2t", r.spatial_ms[1]},
+                                   {"sah", r.spatial_sah},
+                                   {"references", r.spatial_references},
+                                   {"same_at_1t_2t", r.spatial_1t_2t_same}};
     return json.dump();
 }
 
