@@ -123,22 +123,23 @@ Validation validate(const ClusterTree& tree, std::size_t element_count, bool mon
     std::vector<std::uint32_t> parents(count, 0);
     for (std::size_t i = 0; i < count; ++i) {
         const ClusterNode& node = tree.nodes[i];
-        const std::string where = "node " + std::to_string(i) + ": ";
+        // The message is made only for a problem: validate runs over every tree a builder returns.
+        auto at = [i](const std::string& what) { return Validation{"node " + std::to_string(i) + ": " + what}; };
         if (!std::isfinite(node.height) || node.height < 0)
-            return {where + "height " + std::to_string(node.height) + " is not finite and >= 0"};
+            return at("height " + std::to_string(node.height) + " is not finite and >= 0");
         if (node.is_leaf()) {
-            if (node.right != no_node) return {where + "leaf with a right child"};
-            if (i >= n) return {where + "leaf beyond the first " + std::to_string(n) + " nodes"};
+            if (node.right != no_node) return at("leaf with a right child");
+            if (i >= n) return at("leaf beyond the first " + std::to_string(n) + " nodes");
             continue;
         }
-        if (node.right == no_node) return {where + "internal node with one child"};
-        if (i < n) return {where + "internal node among the leaves (nodes below " + std::to_string(n) + ")"};
+        if (node.right == no_node) return at("internal node with one child");
+        if (i < n) return at("internal node among the leaves (nodes below " + std::to_string(n) + ")");
         for (NodeIndex child : {node.left, node.right}) {
-            if (child >= count) return {where + "child index out of range"};
-            if (child == i) return {where + "node is its own child"};
+            if (child >= count) return at("child index out of range");
+            if (child == i) return at("node is its own child");
             if (++parents[child] > 1) return {"node " + std::to_string(child) + " has two parents"};
             if (monotone_heights && tree.nodes[child].height > node.height)
-                return {where + "height below that of child " + std::to_string(child)};
+                return at("height below that of child " + std::to_string(child));
         }
     }
     const NodeIndex root = tree.root();
