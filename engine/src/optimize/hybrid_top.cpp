@@ -39,26 +39,11 @@ struct Bin {
 /// contents (fixed reduction chunks), whatever ran it.
 std::size_t split_binned(TopState& state, std::size_t begin, std::size_t end, std::size_t grain,
                          std::size_t bin_count) {
-    const auto& centroids = state.centroids;
     const auto& order = state.order;
-    const Box bounds = parallel::reduce(
-        begin, end, {grain, 0}, empty_box(),
-        [&](std::size_t first, std::size_t last, Box& partial) {
-            for (std::size_t i = first; i < last; ++i)
-                partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
-        },
-        [](Box& total, const Box& partial) { total = box_union(total, partial); });
-    const glm::vec3 extent = bounds.upper - bounds.lower;
-    const auto axis = static_cast<glm::length_t>(longest_axis(bounds));
     const std::size_t halfway = begin + (end - begin) / 2;
-    if (!(extent[axis] > 0)) return halfway;
-
-    const float lower = bounds.lower[axis];
-    const float scale = float(bin_count) * (1.0f - 0x1.0p-20f) / extent[axis];
-    auto bin_of = [&](std::uint32_t item) {
-        const float position = (centroids[item][axis] - lower) * scale;
-        return std::min<std::size_t>(bin_count - 1, position > 0 ? std::size_t(position) : 0);
-    };
+    const auto binning = detail::CentroidBins::fit(state.centroids, state.order, begin, end, grain, bin_count);
+    if (!binning) return halfway;
+    auto bin_of = [&](std::uint32_t item) { return binning->bin_of(state.centroids[item]); };
     const std::vector<Bin> bins = parallel::reduce(
         begin, end, {grain, 0}, std::vector<Bin>(bin_count),
         [&](std::size_t first, std::size_t last, std::vector<Bin>& partial) {

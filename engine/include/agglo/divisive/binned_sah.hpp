@@ -56,29 +56,12 @@ private:
     using Bins = std::array<Bin, bin_count>;
 
     static std::size_t split_range(detail::TopDownState& state, std::size_t begin, std::size_t end, std::size_t grain) {
-        const auto& centroids = state.centroids;
         const auto& order = state.order;
-        // Centroid bounds of the range.
-        const Box bounds = parallel::reduce(
-            begin, end, {grain, 0}, empty_box(),
-            [&](std::size_t first, std::size_t last, Box& partial) {
-                for (std::size_t i = first; i < last; ++i)
-                    partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
-            },
-            [](Box& total, const Box& partial) { total = box_union(total, partial); });
-        const glm::vec3 extent = bounds.upper - bounds.lower;
-        const auto axis = static_cast<glm::length_t>(longest_axis(bounds));
         const std::size_t halfway = begin + (end - begin) / 2;
-        if (!(extent[axis] > 0)) return halfway; // all centroids coincide: halve in element order
-
-        // Bin index of a centroid: floor(bin_count * (c - lower) / extent), scaled by 1 - 2^-20
-        // so the largest centroid lands in the last bin, clamped against any rounding.
-        const float lower = bounds.lower[axis];
-        const float scale = float(bin_count) * (1.0f - 0x1.0p-20f) / extent[axis];
-        auto bin_of = [&](std::uint32_t element) {
-            const float position = (centroids[element][axis] - lower) * scale;
-            return std::min<std::size_t>(bin_count - 1, position > 0 ? std::size_t(position) : 0);
-        };
+        const auto binning = detail::CentroidBins::fit(state.centroids, state.order, begin, end, grain, bin_count);
+        // All centroids coincide along the axis: halve in element order.
+        if (!binning) return halfway;
+        auto bin_of = [&](std::uint32_t element) { return binning->bin_of(state.centroids[element]); };
         const Bins bins = parallel::reduce(
             begin, end, {grain, 0}, Bins{},
             [&](std::size_t first, std::size_t last, Bins& partial) {

@@ -1,6 +1,7 @@
 #pragma once
 // What the divisive (top-down) builders share: input checks, the node numbering of a top-down
-// build, the sequential and parallel drivers, and the bottom-up pass that sets node heights.
+// build, the sequential and parallel drivers, the bottom-up pass that sets node heights, and the
+// centroid bins of a binned SAH split.
 
 #include <agglo/core/box.hpp>
 #include <agglo/core/cluster_tree.hpp>
@@ -11,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -84,6 +86,43 @@ struct TopDownState : TopDownNumbering {
             node_box[i] = box_union(node_box[node.left], node_box[node.right]);
             node.height = surface_area(node_box[i]);
         }
+    }
+};
+
+/// The bins of a binned SAH split (Wald, RT 2007) of order[begin, end): `count` equal bins
+/// along the longest axis of the range's centroid bounds. Shared by BinnedSahBuilder and the
+/// hybrid top, so that both bin alike. O(1) per centroid; const, thread-safe.
+struct CentroidBins {
+    glm::length_t axis = 0;
+    float lower = 0.0f;
+    float scale = 0.0f;
+    std::size_t count = 0;
+
+    /// floor(count * (c - lower) / extent), scaled by 1 - 2^-20 so the largest centroid lands in
+    /// the last bin, clamped against any rounding.
+    [[nodiscard]] std::size_t bin_of(const glm::vec3& centroid) const {
+        const float position = (centroid[axis] - lower) * scale;
+        return std::min<std::size_t>(count - 1, position > 0 ? std::size_t(position) : 0);
+    }
+
+    /// The bins of order[begin, end) of `centroids`, the bounds by parallel::reduce in chunks of
+    /// `grain` (exact: min and max); none when every centroid lies on one plane across the
+    /// longest axis (nothing to bin). Kept const by the callers, so that their binning loops
+    /// need not reload it after every store.
+    [[nodiscard]] static std::optional<CentroidBins> fit(std::span<const glm::vec3> centroids,
+                                                         std::span<const std::uint32_t> order, std::size_t begin,
+                                                         std::size_t end, std::size_t grain, std::size_t bins) {
+        const Box bounds = parallel::reduce(
+            begin, end, {grain, 0}, empty_box(),
+            [&](std::size_t first, std::size_t last, Box& partial) {
+                for (std::size_t i = first; i < last; ++i)
+                    partial = box_union(partial, Box{centroids[order[i]], centroids[order[i]]});
+            },
+            [](Box& total, const Box& partial) { total = box_union(total, partial); });
+        const glm::vec3 extent = bounds.upper - bounds.lower;
+        const auto axis = static_cast<glm::length_t>(longest_axis(bounds));
+        if (!(extent[axis] > 0)) return std::nullopt;
+        return CentroidBins{axis, bounds.lower[axis], float(bins) * (1.0f - 0x1.0p-20f) / extent[axis], bins};
     }
 };
 
