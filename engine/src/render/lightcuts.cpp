@@ -92,7 +92,8 @@ template <class Light>
 float error_bound(const typename LightTree<Light>::Node& node, const ShadingPoint& at) {
     const Box& box = node.position;
     const glm::vec3& x = at.surface.point;
-    const glm::vec3 below = glm::max(box.lower - x, glm::vec3(0.0f)), above = glm::max(x - box.upper, glm::vec3(0.0f));
+    const glm::vec3 below = max_per_axis(box.lower - x, glm::vec3(0.0f)),
+                    above = max_per_axis(x - box.upper, glm::vec3(0.0f));
     const glm::vec3 gap = below + above;
     // Shrunk by 2^-20 for the rounding of the gap, so that the bound stays above every member.
     const float closest_squared = glm::dot(gap, gap) * (1.0f - 0x1p-20f);

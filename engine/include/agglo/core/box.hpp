@@ -26,10 +26,33 @@ struct BasicBox {
     [[nodiscard]] friend bool operator==(const BasicBox&, const BasicBox&) = default;
 };
 
+/// Per-axis pick(a.x, b.x), ... of two 3-vectors, spelled out per component: glm's operator[]
+/// is a switch on the index, which a loop GCC does not unroll keeps.
+template <class T, glm::qualifier Q, class Pick>
+[[nodiscard]] [[gnu::always_inline]] inline glm::vec<3, T, Q> per_axis(const glm::vec<3, T, Q>& a,
+                                                                       const glm::vec<3, T, Q>& b, Pick pick) {
+    return {pick(a.x, b.x), pick(a.y, b.y), pick(a.z, b.z)};
+}
+
+/// Per-axis minimum and maximum of two 3-vectors, by std::min's and std::max's rule (glm::min's
+/// and glm::max's too), always inlined: GCC leaves glm's generic per-component call out of line
+/// in large functions, a call per vector in the k-d search. On values, not std::min's
+/// references, which GCC compiled to branches in the binning loops.
+template <class T, glm::qualifier Q>
+[[nodiscard]] [[gnu::always_inline]] inline glm::vec<3, T, Q> min_per_axis(const glm::vec<3, T, Q>& a,
+                                                                           const glm::vec<3, T, Q>& b) {
+    return per_axis(a, b, [](T x, T y) { return y < x ? y : x; });
+}
+template <class T, glm::qualifier Q>
+[[nodiscard]] [[gnu::always_inline]] inline glm::vec<3, T, Q> max_per_axis(const glm::vec<3, T, Q>& a,
+                                                                           const glm::vec<3, T, Q>& b) {
+    return per_axis(a, b, [](T x, T y) { return x < y ? y : x; });
+}
+
 /// Smallest box holding both; exact in floating point (only min and max).
 template <class T>
 [[nodiscard]] BasicBox<T> box_union(const BasicBox<T>& a, const BasicBox<T>& b) {
-    return {glm::min(a.lower, b.lower), glm::max(a.upper, b.upper)};
+    return {min_per_axis(a.lower, b.lower), max_per_axis(a.upper, b.upper)};
 }
 
 /// The box every union with a real box replaces: lower = +max, upper = -max.

@@ -21,7 +21,7 @@ struct Triangle {
 
 /// The smallest box holding the triangle; exact (min and max only).
 [[nodiscard]] inline Box bounds(const Triangle& t) {
-    return {glm::min(glm::min(t.a, t.b), t.c), glm::max(glm::max(t.a, t.b), t.c)};
+    return {min_per_axis(min_per_axis(t.a, t.b), t.c), max_per_axis(max_per_axis(t.a, t.b), t.c)};
 }
 
 /// The boxes of the parts of `t` on either side of the plane where coordinate `axis` equals
@@ -53,8 +53,8 @@ struct Triangle {
         }
     }
     auto clipped = [&within](Box box) {
-        box.lower = glm::max(box.lower, within.lower);
-        box.upper = glm::min(box.upper, within.upper);
+        box.lower = max_per_axis(box.lower, within.lower);
+        box.upper = min_per_axis(box.upper, within.upper);
         for (glm::length_t i = 0; i < 3; ++i)
             if (!(box.lower[i] <= box.upper[i])) return empty_box();
         return box;

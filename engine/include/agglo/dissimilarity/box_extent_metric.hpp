@@ -105,19 +105,19 @@ struct BoxExtentMetric {
     /// join(b, bound(box)) in place, rounding an extent only where it is a new smallest: a
     /// double is below a T exactly when its rounding down is.
     static void widen(NodeBound& b, const Summary& box) {
-        b.min_upper = glm::min(b.min_upper, box.upper);
-        b.max_lower = glm::max(b.max_lower, box.lower);
+        b.min_upper = min_per_axis(b.min_upper, box.upper);
+        b.max_lower = max_per_axis(b.max_lower, box.lower);
         const Extent e = extent(box.lower, box.upper);
         for (glm::length_t k = 0; k < 3; ++k)
             if (e[k] < double(b.min_extent[k])) b.min_extent[k] = rounded_down<T>(e[k]);
     }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
-        return {glm::min(x.min_upper, y.min_upper), glm::max(x.max_lower, y.max_lower),
-                glm::min(x.min_extent, y.min_extent)};
+        return {min_per_axis(x.min_upper, y.min_upper), max_per_axis(x.max_lower, y.max_lower),
+                min_per_axis(x.min_extent, y.min_extent)};
     }
     static Scalar lower_bound(const Summary& q, const NodeBound& node) {
-        const Extent spread = extent(glm::min(q.lower, node.max_lower), glm::max(q.upper, node.min_upper));
-        return saturated(glm::max(spread, Extent(node.min_extent)));
+        const Extent spread = extent(min_per_axis(q.lower, node.max_lower), max_per_axis(q.upper, node.min_upper));
+        return saturated(max_per_axis(spread, Extent(node.min_extent)));
     }
 };
 

@@ -33,8 +33,8 @@ struct MedianSplitBuilder {
         auto split = [&state](std::size_t begin, std::size_t end) {
             glm::vec3 lower = state.centroids[state.order[begin]], upper = lower;
             for (std::size_t i = begin + 1; i < end; ++i) {
-                lower = glm::min(lower, state.centroids[state.order[i]]);
-                upper = glm::max(upper, state.centroids[state.order[i]]);
+                lower = min_per_axis(lower, state.centroids[state.order[i]]);
+                upper = max_per_axis(upper, state.centroids[state.order[i]]);
             }
             const auto axis = static_cast<glm::length_t>(longest_axis(Box{lower, upper}));
             const std::size_t middle = begin + (end - begin) / 2;
