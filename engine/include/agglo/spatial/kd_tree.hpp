@@ -184,6 +184,7 @@ public:
     /// the tree, in the strict pair order; not found() when the tree holds no other cluster.
     /// `first_guess`, another cluster in the tree (or null), is the first candidate: a close one
     /// prunes from the root on, and any gives the same answer (CONTRIBUTING.md, "The k-d tree").
+    /// A query cluster in the tree is searched from its own leaf up (search_up).
     /// Flattened (everything it calls inlined, the policy's distance and lower_bound included):
     /// in a translation unit that also holds the parallel builders, GCC's inline-unit-growth
     /// limit would otherwise leave them out of line.
@@ -220,7 +221,8 @@ public:
             ++results.evaluations;
             results.best = {D::distance(query, first_guess->summary), first_guess->min_element, first_guess->id};
         }
-        const std::uint64_t visited = search(nodes_, query, results);
+        const std::uint64_t visited = contains(query_id) ? search_up(leaves_[leaf_of_[query_id]].node, query, results)
+                                                         : search(nodes_, query, results);
         if (stats) {
             ++stats->best_match_queries;
             stats->nodes_visited += visited;
@@ -290,6 +292,25 @@ private:
     /// `Nodes`: the live tree's Node or the frozen copy's SearchNode, which hold the same fields.
     template <class R, class Nodes>
     [[gnu::always_inline]] static std::uint64_t search(const std::vector<Nodes>& nodes, const Summary& query, R& r);
+    /// The same search from the leaf node `leaf_node` up: that leaf first, then each ancestor's
+    /// other child by the same rule, so that the path from the root costs one bound per level
+    /// instead of two. Any visiting order gives the same answer (the minimum of a strict order).
+    template <class R>
+    [[gnu::always_inline]] std::uint64_t search_up(std::uint32_t leaf_node, const Summary& query, R& r) const;
+
+    /// A node to search and its lower bound.
+    struct Pending {
+        std::uint32_t node;
+        Scalar bound;
+    };
+    template <class Nodes, class R>
+    [[gnu::always_inline]] static bool beats(const std::vector<Nodes>& nodes, const Pending& p, const R& r) {
+        return Candidate<Scalar>{p.bound, nodes[p.node].min_element}.better_than(r.to_beat());
+    }
+    /// search() below `current`, a node that beats r.to_beat(); returns the nodes visited.
+    template <class R, class Nodes>
+    [[gnu::always_inline]] static std::uint64_t descend(const std::vector<Nodes>& nodes, const Summary& query, R& r,
+                                                        Pending current);
 
     static constexpr std::uint32_t no_leaf = 0xffffffffu;
     static constexpr std::uint32_t no_node_index = 0xffffffffu;
@@ -677,25 +698,41 @@ template <class R, class Nodes>
 [[gnu::always_inline]] inline std::uint64_t KdTree<D>::search(const std::vector<Nodes>& nodes, const Summary& query,
                                                               R& r) {
     if (nodes.empty() || nodes[0].live == 0) return 0;
-    struct Pending {
-        std::uint32_t node;
-        Scalar bound;
-    };
-    auto beats = [&](const Pending& p) {
-        return Candidate<Scalar>{p.bound, nodes[p.node].min_element}.better_than(r.to_beat());
-    };
+    const Pending root{0, D::lower_bound(query, nodes[0].bound)};
+    return beats(nodes, root, r) ? descend(nodes, query, r, root) : 0;
+}
+
+template <Dissimilarity D>
+template <class R>
+[[gnu::always_inline]] inline std::uint64_t KdTree<D>::search_up(std::uint32_t leaf_node, const Summary& query,
+                                                                 R& r) const {
+    std::uint64_t visited = 1;
+    r.leaf(nodes_[leaf_node].leaf_or_right);
+    for (std::uint32_t child = leaf_node, n = nodes_[leaf_node].parent; n != no_node_index && !r.done();
+         child = n, n = nodes_[n].parent) {
+        ++visited;
+        const std::uint32_t sibling = child == n + 1 ? nodes_[n].leaf_or_right : n + 1;
+        if (nodes_[sibling].live == 0) continue;
+        const Pending p{sibling, D::lower_bound(query, nodes_[sibling].bound)};
+        if (beats(nodes_, p, r)) visited += descend(nodes_, query, r, p);
+    }
+    return visited;
+}
+
+template <Dissimilarity D>
+template <class R, class Nodes>
+[[gnu::always_inline]] inline std::uint64_t KdTree<D>::descend(const std::vector<Nodes>& nodes, const Summary& query,
+                                                               R& r, Pending current) {
     // Depth is bounded by the median build (log2 n levels) and inserts never deepen it.
     std::array<Pending, max_depth + 1> stack;
     std::size_t top = 0;
     // A node that does not beat r.to_beat() now never will (it only gets harder to beat): the
     // nearer child is tested at once and searched without a push, the farther one when popped.
-    Pending current{0, D::lower_bound(query, nodes[0].bound)};
-    if (!beats(current)) return 0;
     std::uint64_t visited = 0;
     for (;;) {
         ++visited;
         const Nodes& node = nodes[current.node];
-        bool descend = false;
+        bool go_down = false;
         if (node.is_leaf) {
             r.leaf(node.leaf_or_right);
             if (r.done()) break;
@@ -710,14 +747,14 @@ template <class R, class Nodes>
                                        near.bound, nodes[left].min_element))
                 std::swap(near, far);
             // A live node has a live child; far is no better than near, so it beats only if near does.
-            if (beats(near)) {
+            if (beats(nodes, near, r)) {
                 if (left_live && right_live) stack[top++] = far;
                 current = near;
-                descend = true;
+                go_down = true;
             }
         }
-        if (descend) continue;
-        while (top > 0 && !beats(stack[top - 1])) --top;
+        if (go_down) continue;
+        while (top > 0 && !beats(nodes, stack[top - 1], r)) --top;
         if (top == 0) break;
         current = stack[--top];
     }
