@@ -58,6 +58,7 @@ void bm_build(benchmark::State& state, std::size_t n_arg) {
     state.counters["evals_per_query"] = double(stats.distance_evaluations) / queries;
     state.counters["heap_pops_per_elem"] = double(stats.heap_pops) / (n * builds);
     state.counters["chain_steps_per_elem"] = double(stats.chain_steps) / (n * builds);
+    state.counters["merge_decided_per_elem"] = double(stats.merge_decided) / (n * builds);
     state.counters["rebuilds"] = double(stats.rebuilds) / builds;
 }
 

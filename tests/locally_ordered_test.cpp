@@ -1,10 +1,12 @@
-// The locally-ordered builder at scale: the heap builder's tree on 10^5 elements, and the work
-// its nearest-neighbour chains do.
+// The locally-ordered builder at scale: the heap builder's tree on 10^5 elements, the work its
+// nearest-neighbour chains do, and the answers its merges decide.
 
 #include "generators.hpp"
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/agglomerative/naive.hpp>
+#include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
@@ -13,6 +15,7 @@
 #include <agglo/dissimilarity/ward.hpp>
 
 #include <doctest/doctest.h>
+#include <tbb/task_arena.h>
 
 #include <array>
 
@@ -54,8 +57,39 @@ TEST_CASE("work counters: locally-ordered needs a few best-match queries per ele
     config.stats = &stats;
     const ClusterTree tree = LocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config);
     CHECK(stats.merges == boxes.size() - 1);
-    // Each merge ends a chain link; every query either extends a chain or merges.
-    CHECK(stats.best_match_queries == stats.chain_steps + stats.merges);
+    // Each merge ends a chain link; every answer, a query's or one a merge decided, either
+    // extends a chain or merges.
+    CHECK(stats.best_match_queries + stats.merge_decided == stats.chain_steps + stats.merges);
     CHECK(stats.best_match_queries < 5 * boxes.size());
     CHECK(stats.rebuilds > 0);
+}
+
+// Copies of one box merge into that box, so the cluster below them in the chain keeps its d and
+// takes the merged cluster without a query (CONTRIBUTING.md, "Answers a merge decides").
+TEST_CASE("answers a merge decides: taken on duplicated boxes, the trees unchanged") {
+    const auto boxes = test::make_boxes(SetKind::duplicates, 30000, 9);
+    const ClusterTree reference = HeapBuilder::build<SurfaceArea<>>(boxes);
+    BuildStats local_stats;
+    LocallyOrderedBuilder::Config config;
+    config.stats = &local_stats;
+    CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, config), reference));
+    CHECK(local_stats.merge_decided > 0);
+    CHECK(local_stats.best_match_queries + local_stats.merge_decided == local_stats.chain_steps + local_stats.merges);
+    for (int threads : {1, 2, 3}) {
+        INFO("threads = ", threads);
+        BuildStats stats;
+        ParallelLocallyOrderedBuilder::Config parallel_config;
+        parallel_config.stats = &stats;
+        tbb::task_arena arena(threads);
+        const ClusterTree tree = arena.execute(
+            [&] { return ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes, {}, parallel_config); });
+        CHECK(identical(tree, reference));
+        CHECK(stats.merge_decided > 0);
+    }
+    const auto small = test::make_boxes(SetKind::duplicates, 60, 10);
+    BuildStats small_stats;
+    config.stats = &small_stats;
+    CHECK(identical(LocallyOrderedBuilder::build<SurfaceArea<>>(small, {}, config),
+                    NaiveBuilder::build<SurfaceArea<>>(small)));
+    CHECK(small_stats.merge_decided > 0);
 }

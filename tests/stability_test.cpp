@@ -522,7 +522,7 @@ TEST_CASE("floating-point rules: the locally-ordered chain cannot cycle on ties 
                 config.index.leaf_size = 2;
                 const ClusterTree tree = LocallyOrderedBuilder::build<D>(elements, {}, config);
                 CHECK(stats.chain_steps <= 2 * n);
-                CHECK(stats.best_match_queries == stats.chain_steps + stats.merges);
+                CHECK(stats.best_match_queries + stats.merge_decided == stats.chain_steps + stats.merges);
                 CHECK(identical(tree, n <= 64 ? NaiveBuilder::build<D>(elements) : HeapBuilder::build<D>(elements)));
             };
             run.template operator()<SurfaceArea<float>>();

@@ -139,6 +139,7 @@ void print_json(const BuildReport& r) {
     json["nodes_visited"] = r.stats.nodes_visited;
     json["distance_evaluations"] = r.stats.distance_evaluations;
     json["chain_steps"] = r.stats.chain_steps;
+    json["merge_decided"] = r.stats.merge_decided;
     json["heap_pops"] = r.stats.heap_pops;
     json["rebuilds"] = r.stats.rebuilds;
     json["phases"] = r.stats.phases;

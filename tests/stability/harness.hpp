@@ -197,7 +197,8 @@ inline std::string check_work(const std::string& builder, const BuildStats& s, s
         return "distance evaluations " + std::to_string(s.distance_evaluations) + " exceed 2N per query";
     if (builder == "local") {
         if (s.chain_steps > 2 * N) return "chain steps " + std::to_string(s.chain_steps) + " exceed 2N";
-        if (s.best_match_queries != s.chain_steps + s.merges) return "queries != chain steps + merges";
+        if (s.best_match_queries + s.merge_decided != s.chain_steps + s.merges)
+            return "queries + merge-decided answers != chain steps + merges";
     } else if (builder == "heap") {
         if (s.heap_pops > s.best_match_queries) return "more heap pops than queries";
     } else if (s.phases > 3 * std::uint64_t(std::bit_width(N)) + 8) {

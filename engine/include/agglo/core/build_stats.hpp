@@ -12,6 +12,7 @@ struct BuildStats {
     std::uint64_t nodes_visited = 0;        ///< k-d tree nodes opened by those searches
     std::uint64_t distance_evaluations = 0; ///< calls of d(A, B)
     std::uint64_t chain_steps = 0;          ///< pushes onto a nearest-neighbour chain
+    std::uint64_t merge_decided = 0;        ///< chain answers a merge decided without a query
     std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
     std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
     std::uint64_t phases = 0;               ///< phases of the parallel builder (cut, chains, gather)
@@ -23,6 +24,7 @@ struct BuildStats {
         nodes_visited += o.nodes_visited;
         distance_evaluations += o.distance_evaluations;
         chain_steps += o.chain_steps;
+        merge_decided += o.merge_decided;
         heap_pops += o.heap_pops;
         rebuilds += o.rebuilds;
         phases += o.phases;

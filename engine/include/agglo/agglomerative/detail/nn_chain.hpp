@@ -8,9 +8,11 @@
 #include <agglo/spatial/kd_tree.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace agglo::detail {
@@ -49,6 +51,12 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
     // back to the one below looks them up in the index again.
     using Entry = std::remove_cvref_t<decltype(index.entry(std::uint32_t{}))>;
     std::vector<Entry> chain;
+    // Exact answers only: link_d[i] is d(chain[i], chain[i + 1]), the answer that pushed
+    // chain[i + 1]; after a merge of the two clusters above chain[i], it may decide chain[i]'s
+    // next answer without a query.
+    using Scalar = typename Index::Metric::Scalar;
+    std::vector<Scalar> link_d;
+    std::optional<Candidate<Scalar>> known; // the answer for the chain's top, found without a query
     // Approximate answers only: which clusters the chain holds, so that an answer that leads back
     // into it cuts the chain there instead of entering a cluster twice.
     std::vector<std::uint8_t> in_chain;
@@ -79,8 +87,12 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
         // The link back to the cluster below bounds the search from its root on (and is the
         // answer whenever the two merge next).
         auto best = [&] {
-            if constexpr (Index::exact_best_match) return index.best_match(a, entry.summary, stats, below);
-            else return index.best_match(a, entry.summary, stats);
+            if constexpr (Index::exact_best_match) {
+                if (known) return *std::exchange(known, std::nullopt);
+                return index.best_match(a, entry.summary, stats, below);
+            } else {
+                return index.best_match(a, entry.summary, stats);
+            }
         }();
         if constexpr (!Index::exact_best_match) {
             if (below) {
@@ -102,6 +114,17 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
             pop();
             index.remove_pair(a, partner, stats);
             index.insert(joined);
+            if constexpr (Index::exact_best_match) {
+                // The new top's best match was `partner`, part of `joined` now; when `joined` is
+                // no farther, it is the new answer (CONTRIBUTING.md, "Answers a merge decides").
+                if (!chain.empty()) {
+                    const Scalar d = Index::Metric::distance(chain.back().summary, joined.summary);
+                    if (d == link_d[chain.size() - 1]) {
+                        known = Candidate<Scalar>{d, joined.min_element, joined.id};
+                        if (stats) ++stats->merge_decided;
+                    }
+                }
+            }
             continue;
         }
         if constexpr (!Index::exact_best_match) {
@@ -112,6 +135,10 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
                 in_chain[top.id] = 1;
                 continue;
             }
+        }
+        if constexpr (Index::exact_best_match) {
+            link_d.resize(chain.size());
+            link_d.back() = best.d;
         }
         push(best.partner);
         if (stats) ++stats->chain_steps;
