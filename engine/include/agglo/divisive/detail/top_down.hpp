@@ -107,8 +107,7 @@ struct CentroidBins {
 
     /// The bins of order[begin, end) of `centroids`, the bounds by parallel::reduce in chunks of
     /// `grain` (exact: min and max); none when every centroid lies on one plane across the
-    /// longest axis (nothing to bin). Kept const by the callers, so that their binning loops
-    /// need not reload it after every store.
+    /// longest axis (nothing to bin).
     [[nodiscard]] static std::optional<CentroidBins> fit(std::span<const glm::vec3> centroids,
                                                          std::span<const std::uint32_t> order, std::size_t begin,
                                                          std::size_t end, std::size_t grain, std::size_t bins) {
