@@ -6,6 +6,7 @@
 #include <concepts>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace agglo {
 
@@ -36,6 +37,24 @@ template <std::floating_point T>
         static_assert(sizeof(T) == sizeof(std::uint32_t));
         return std::bit_cast<T>(std::bit_cast<std::uint32_t>(t) - std::uint32_t(double(t) > v));
     }
+}
+
+/// The unsigned integer of x's width whose order is x's order, for x not NaN: a negative x's bits
+/// inverted, a positive x's sign bit set, -0.0 mapped as +0.0 (they compare equal). Compared as
+/// integers, two keys need no floating-point branch; from_ordered_bits inverts it.
+template <std::floating_point T>
+[[nodiscard]] constexpr auto ordered_bits(T x) {
+    using Bits = std::conditional_t<sizeof(T) == sizeof(std::uint32_t), std::uint32_t, std::uint64_t>;
+    static_assert(sizeof(T) == sizeof(Bits), "float or double");
+    constexpr Bits sign = Bits(1) << (8 * sizeof(Bits) - 1);
+    const Bits bits = std::bit_cast<Bits>(without_negative_zero(x));
+    return bits & sign ? Bits(~bits) : Bits(bits | sign);
+}
+template <std::floating_point T, std::unsigned_integral Bits>
+[[nodiscard]] constexpr T from_ordered_bits(Bits ordered) {
+    static_assert(sizeof(T) == sizeof(Bits));
+    constexpr Bits sign = Bits(1) << (8 * sizeof(Bits) - 1);
+    return std::bit_cast<T>(ordered & sign ? Bits(ordered & ~sign) : Bits(~ordered));
 }
 
 /// The largest float not above v and the smallest not below it, for any finite double v within

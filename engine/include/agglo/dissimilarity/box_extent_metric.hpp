@@ -102,14 +102,15 @@ struct BoxExtentMetric {
             down[k] = rounded_down<T>(std::min(e[k], double(std::numeric_limits<T>::max())));
         return down;
     }
-    /// join(b, bound(box)) in place, rounding an extent only where it is a new smallest: a
-    /// double is below a T exactly when its rounding down is.
+    /// join(b, bound(box)) in place, without a branch (refits fold a leaf's entries through it):
+    /// a double below a T is within T's range, and below it exactly when its rounding down is.
     static void widen(NodeBound& b, const Summary& box) {
         b.min_upper = min_per_axis(b.min_upper, box.upper);
         b.max_lower = max_per_axis(b.max_lower, box.lower);
-        const Extent e = extent(box.lower, box.upper);
-        for (glm::length_t k = 0; k < 3; ++k)
-            if (e[k] < double(b.min_extent[k])) b.min_extent[k] = rounded_down<T>(e[k]);
+        const Extent e = min_per_axis(extent(box.lower, box.upper), Extent(double(std::numeric_limits<T>::max())));
+        Vec down;
+        for (glm::length_t k = 0; k < 3; ++k) down[k] = rounded_down<T>(e[k]);
+        b.min_extent = min_per_axis(b.min_extent, down);
     }
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
         return {min_per_axis(x.min_upper, y.min_upper), max_per_axis(x.max_lower, y.max_lower),

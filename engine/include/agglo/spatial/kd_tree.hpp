@@ -4,8 +4,10 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/core/float.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/core/parallel.hpp>
+#include <agglo/core/select.hpp>
 #include <agglo/dissimilarity/concept.hpp>
 
 #include <algorithm>
@@ -514,14 +516,24 @@ private:
     };
 
     static constexpr std::size_t dims = D::key_dimension;
-    /// An entry's keys and its pool slot: what the median cuts of a small subtree move.
+    using OrderedKey = decltype(ordered_bits(Key{}));
+    /// An entry's keys (ordered_bits), its cluster id (the tie key) and its pool slot: what the
+    /// median cuts of a small subtree move, compared as integers.
     struct KeyedSlot {
-        std::array<Key, dims> key;
+        std::array<OrderedKey, dims> key;
+        std::uint32_t id;
         std::uint32_t slot;
     };
+    /// (ka, ida) before (kb, idb), lexicographically: the order of the median cuts; one integer
+    /// compare for 32-bit keys.
+    [[nodiscard]] static bool key_then_id_less(OrderedKey ka, std::uint32_t ida, OrderedKey kb, std::uint32_t idb) {
+        if constexpr (sizeof(OrderedKey) == sizeof(std::uint32_t))
+            return (std::uint64_t(ka) << 32 | ida) < (std::uint64_t(kb) << 32 | idb);
+        else return ka < kb || (ka == kb && ida < idb);
+    }
     /// Subtrees up to this many entries cut on keys computed once (a transient copy of at most
     /// this many KeyedSlots per task); larger ones compute keys as they compare, in the pool.
-    static constexpr std::size_t keyed_subtree_limit = std::size_t(1) << 14;
+    static constexpr std::size_t keyed_subtree_limit = std::size_t(1) << 15;
 
     /// Builds the subtree at `at` over pool_[at.begin, at.end).
     void build_subtree(const Placement& at, const parallel::Schedule* schedule) {
@@ -530,16 +542,21 @@ private:
             build_keyed_subtree(at);
             return;
         }
+        auto widest_axis = [this](std::size_t begin, std::size_t end) {
+            KeyRange<D> range;
+            for (std::size_t i = begin; i < end; ++i) range.add(pool_[i].summary);
+            return range.widest_axis();
+        };
         auto key_less = [](std::size_t axis) {
             return [axis](const Entry& a, const Entry& b) {
-                const double ka = double(D::key(a.summary, axis)), kb = double(D::key(b.summary, axis));
-                return ka < kb || (ka == kb && a.id < b.id);
+                return key_then_id_less(ordered_bits(D::key(a.summary, axis)), a.id,
+                                        ordered_bits(D::key(b.summary, axis)), b.id);
             };
         };
         // Not a structured binding: clang before 16 cannot capture one in the lambdas below.
-        const std::pair<Placement, Placement> children = cut_node(
-            at, std::span<Entry>(pool_), [](const Entry& e) -> const Summary& { return e.summary; }, key_less,
-            [](const Entry& e, std::size_t axis) { return D::key(e.summary, axis); });
+        const std::pair<Placement, Placement> children =
+            cut_node(at, std::span<Entry>(pool_), widest_axis, key_less,
+                     [](const Entry& e, std::size_t axis) { return D::key(e.summary, axis); });
         const Placement &left = children.first, &right = children.second;
         if (schedule && count > parallel_build_cutoff)
             parallel::invoke([&] { build_subtree(left, schedule); }, [&] { build_subtree(right, schedule); });
@@ -557,7 +574,9 @@ private:
         const std::size_t base = at.begin, count = at.end - at.begin;
         std::vector<KeyedSlot> keyed(count);
         for (std::size_t i = 0; i < count; ++i) {
-            for (std::size_t k = 0; k < dims; ++k) keyed[i].key[k] = D::key(pool_[base + i].summary, k);
+            const Entry& e = pool_[base + i];
+            for (std::size_t k = 0; k < dims; ++k) keyed[i].key[k] = ordered_bits(D::key(e.summary, k));
+            keyed[i].id = e.id;
             keyed[i].slot = static_cast<std::uint32_t>(base + i);
         }
         cut_keyed(at, keyed, base);
@@ -576,16 +595,35 @@ private:
             make_leaf(at);
             return;
         }
-        auto key_less = [this](std::size_t axis) {
-            return [this, axis](const KeyedSlot& a, const KeyedSlot& b) {
-                const double ka = double(a.key[axis]), kb = double(b.key[axis]);
-                return ka < kb || (ka == kb && pool_[a.slot].id < pool_[b.slot].id);
+        // The range in ordered bits, whose min and max are the keys' (exact either way).
+        auto widest_axis = [keyed](std::size_t begin, std::size_t end) {
+            std::array<OrderedKey, dims> lowest, highest;
+            lowest.fill(std::numeric_limits<OrderedKey>::max());
+            highest.fill(0);
+            for (std::size_t i = begin; i < end; ++i)
+                for (std::size_t k = 0; k < dims; ++k) {
+                    lowest[k] = std::min(lowest[k], keyed[i].key[k]);
+                    highest[k] = std::max(highest[k], keyed[i].key[k]);
+                }
+            std::array<Key, dims> lower, upper;
+            for (std::size_t k = 0; k < dims; ++k) {
+                lower[k] = from_ordered_bits<Key>(lowest[k]);
+                upper[k] = from_ordered_bits<Key>(highest[k]);
+            }
+            KeyRange<D> range;
+            range.add(lower);
+            range.add(upper);
+            return range.widest_axis();
+        };
+        auto key_less = [](std::size_t axis) {
+            return [axis](const KeyedSlot& a, const KeyedSlot& b) {
+                return key_then_id_less(a.key[axis], a.id, b.key[axis], b.id);
             };
         };
         const Placement shifted{at.begin - base, at.end - base, at.node, at.leaf, at.parent};
-        auto [left, right] = cut_node(
-            shifted, keyed, [](const KeyedSlot& k) -> const std::array<Key, dims>& { return k.key; }, key_less,
-            [](const KeyedSlot& k, std::size_t axis) { return k.key[axis]; });
+        auto [left, right] = cut_node(shifted, keyed, widest_axis, key_less, [](const KeyedSlot& k, std::size_t axis) {
+            return from_ordered_bits<Key>(k.key[axis]);
+        });
         for (Placement* child : {&left, &right}) {
             child->begin += base;
             child->end += base;
@@ -606,19 +644,16 @@ private:
     }
 
     /// The median cut of one internal node over records[at.begin, at.end) on the widest key
-    /// axis (keys_of(record) is what KeyRange adds), ties by cluster id (key_less(axis)), so the
+    /// axis (widest_axis(begin, end), by KeyRange), ties by cluster id (key_less(axis)), so the
     /// cut is the same for every input order; returns the children's placements.
-    template <class Record, class KeysOf, class KeyLess, class KeyOf>
-    std::pair<Placement, Placement> cut_node(const Placement& at, std::span<Record> records, KeysOf keys_of,
+    template <class Record, class WidestAxis, class KeyLess, class KeyOf>
+    std::pair<Placement, Placement> cut_node(const Placement& at, std::span<Record> records, WidestAxis widest_axis,
                                              KeyLess key_less, KeyOf key_of) {
         Node& node = nodes_[at.node];
         node.parent = at.parent;
-        KeyRange<D> range;
-        for (std::size_t i = at.begin; i < at.end; ++i) range.add(keys_of(records[i]));
-        const std::size_t axis = range.widest_axis();
+        const std::size_t axis = widest_axis(at.begin, at.end);
         const std::size_t mid = at.begin + (at.end - at.begin) / 2;
-        std::nth_element(records.begin() + std::ptrdiff_t(at.begin), records.begin() + std::ptrdiff_t(mid),
-                         records.begin() + std::ptrdiff_t(at.end), key_less(axis));
+        select_nth(records.data() + at.begin, records.data() + mid, records.data() + at.end, key_less(axis));
         node.axis = static_cast<std::uint8_t>(axis);
         node.split = key_of(records[mid], axis);
         const std::size_t left_nodes = subtree_nodes(mid - at.begin);
