@@ -36,12 +36,16 @@ ClusterTree LocallyOrderedBuilder::build(std::span<const typename D::Element> el
     // Chains start from the leaves in k-d leaf order (neighbours one after another, for
     // cache locality), then from the merged clusters in creation order. Any start order
     // gives the same tree; this one is deterministic.
-    std::vector<std::uint32_t> starts(elements.size());
-    for (std::uint32_t i = 0; i < starts.size(); ++i) starts[i] = i;
-    std::sort(starts.begin(), starts.end(), [&](std::uint32_t a, std::uint32_t b) {
-        const std::uint32_t la = index.leaf_of(a), lb = index.leaf_of(b);
-        return la != lb ? la < lb : a < b;
-    });
+    // Leaf by leaf as the tree lists them, by id within a leaf: O(N), no sort of all N.
+    std::vector<std::uint32_t> starts;
+    starts.reserve(elements.size());
+    index.for_each([&](const auto& entry) { starts.push_back(entry.id); });
+    for (auto run = starts.begin(); run != starts.end();) {
+        const std::uint32_t leaf = index.leaf_of(*run);
+        const auto end = std::find_if(run, starts.end(), [&](std::uint32_t id) { return index.leaf_of(id) != leaf; });
+        std::sort(run, end);
+        run = end;
+    }
     detail::merge_every_chain(index, starts, state, config.stats);
     return std::move(state.tree);
 }
