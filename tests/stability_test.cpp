@@ -393,20 +393,23 @@ TEST_CASE("floating-point rules: d(A, B) == d(B, A) bitwise on stiff values, eve
     CHECK(pairs > 20000);
 }
 
-TEST_CASE("floating-point rules: a policy's widen(b, s) is join(b, bound(s)) bit for bit, stiff values") {
+TEST_CASE("floating-point rules: a policy's Fold gives the join of bound(s) bit for bit, stiff values") {
     std::size_t folds = 0;
     over_case_summaries(15, [&]<class D>(const std::string& where, const auto& s) {
-        if constexpr (requires(typename D::NodeBound & b) { D::widen(b, s[0]); }) {
+        if constexpr (requires { typename D::Fold; }) {
             INFO(where);
             for (std::size_t i = 0; i < s.size(); ++i) {
-                auto widened = D::bound(s[i]), joined = widened;
+                typename D::Fold fold;
+                auto joined = D::bound(s[i]);
+                fold.add(s[i]);
                 for (std::size_t j = 0; j < s.size(); ++j) {
                     const std::size_t k = (i + 7 * j) % s.size(); // every member, in another order per start
-                    D::widen(widened, s[k]);
+                    fold.add(s[k]);
                     joined = D::join(joined, D::bound(s[k]));
                     ++folds;
-                    if (std::memcmp(&widened, &joined, sizeof widened) != 0)
-                        FAIL_CHECK("widen and join differ after folding ", j + 1, " summaries from ", i);
+                    const auto folded = fold.bound();
+                    if (std::memcmp(&folded, &joined, sizeof folded) != 0)
+                        FAIL_CHECK("Fold and join differ after folding ", j + 2, " summaries from ", i);
                 }
             }
         }

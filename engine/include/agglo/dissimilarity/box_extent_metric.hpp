@@ -102,16 +102,26 @@ struct BoxExtentMetric {
             down[k] = rounded_down<T>(std::min(e[k], double(std::numeric_limits<T>::max())));
         return down;
     }
-    /// join(b, bound(box)) in place, without a branch (refits fold a leaf's entries through it):
-    /// a double below a T is within T's range, and below it exactly when its rounding down is.
-    static void widen(NodeBound& b, const Summary& box) {
-        b.min_upper = min_per_axis(b.min_upper, box.upper);
-        b.max_lower = max_per_axis(b.max_lower, box.lower);
-        const Extent e = min_per_axis(extent(box.lower, box.upper), Extent(double(std::numeric_limits<T>::max())));
-        Vec down;
-        for (glm::length_t k = 0; k < 3; ++k) down[k] = rounded_down<T>(e[k]);
-        b.min_extent = min_per_axis(b.min_extent, down);
-    }
+    /// bound() of several boxes joined, as a k-d leaf refit folds its members: the smallest
+    /// extent kept in double and rounded down once, the same T as rounding each one down, since
+    /// rounding down is monotone. O(1) per box, no branch.
+    struct Fold {
+        Vec min_upper = Vec(std::numeric_limits<T>::infinity());
+        Vec max_lower = Vec(-std::numeric_limits<T>::infinity());
+        Extent min_extent = Extent(std::numeric_limits<double>::infinity());
+        void add(const Summary& box) {
+            min_upper = min_per_axis(min_upper, box.upper);
+            max_lower = max_per_axis(max_lower, box.lower);
+            min_extent = min_per_axis(min_extent, extent(box.lower, box.upper));
+        }
+        /// For at least one box added.
+        [[nodiscard]] NodeBound bound() const {
+            Vec down;
+            for (glm::length_t k = 0; k < 3; ++k)
+                down[k] = rounded_down<T>(std::min(min_extent[k], double(std::numeric_limits<T>::max())));
+            return {min_upper, max_lower, down};
+        }
+    };
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
         return {min_per_axis(x.min_upper, y.min_upper), max_per_axis(x.max_lower, y.max_lower),
                 min_per_axis(x.min_extent, y.min_extent)};

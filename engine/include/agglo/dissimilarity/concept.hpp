@@ -17,7 +17,8 @@ namespace agglo {
 ///   distance(a, b)      d(A, B); one function, exactly symmetric in floating point
 ///   key(a, axis)        coordinate of the cluster's k-d tree key
 ///   bound(a)            NodeBound of a single cluster; join(x, y) of a union of nodes;
-///                       optionally widen(nb, a): nb = join(nb, bound(a)), the same bits, faster
+///                       optionally Fold: f.add(a) for each of several summaries, then
+///                       f.bound() == their bounds joined, the same bits, faster (a k-d leaf refit)
 ///   lower_bound(q, nb)  a value <= distance(q, s) for every summary s folded into nb, as
 ///                       computed in floating point (same formula, monotone rounding)
 ///   non_decreasing      d(A, B) <= d(A, B + C) for all clusters, as computed

@@ -411,19 +411,6 @@ private:
         rebuild();
     }
 
-    /// widen by one entry; through the policy's own D::widen(bound, summary) where it has one.
-    static void widen(Node& node, const Entry& e) {
-        if constexpr (requires(NodeBound & b) { D::widen(b, e.summary); }) {
-            if (node.live > 0) {
-                D::widen(node.bound, e.summary);
-                node.min_element = std::min(node.min_element, e.min_element);
-                ++node.live;
-                return;
-            }
-        }
-        widen(node, D::bound(e.summary), e.min_element);
-    }
-
     /// Whether a refit may have changed what the node's parent reads: its bound, its smallest
     /// element, or whether it is live. Without an equality on NodeBound, always.
     [[nodiscard]] static bool refit_changed(const Node& node, const NodeBound& old_bound, std::uint32_t old_min,
@@ -434,11 +421,27 @@ private:
     }
 
     /// A leaf node's live count, bound and smallest element from its entries.
+    /// Through the policy's D::Fold where it has one; a dead node keeps its last bound.
     void fold_leaf(Node& node) const {
         node.live = 0;
         const Leaf& leaf = leaves_[node.leaf_or_right];
-        for (const Entry& e : pooled(leaf)) widen(node, e);
-        for (const Entry& e : leaf.overflow) widen(node, e);
+        if constexpr (requires { typename D::Fold; }) {
+            typename D::Fold fold;
+            std::uint32_t min_element = std::numeric_limits<std::uint32_t>::max();
+            auto add = [&](const Entry& e) {
+                fold.add(e.summary);
+                min_element = std::min(min_element, e.min_element);
+                ++node.live;
+            };
+            for (const Entry& e : pooled(leaf)) add(e);
+            for (const Entry& e : leaf.overflow) add(e);
+            if (node.live == 0) return;
+            node.bound = fold.bound();
+            node.min_element = min_element;
+        } else {
+            for (const Entry& e : pooled(leaf)) widen(node, D::bound(e.summary), e.min_element);
+            for (const Entry& e : leaf.overflow) widen(node, D::bound(e.summary), e.min_element);
+        }
     }
 
     /// Internal node n's live count, bound and smallest element from its children's, into
