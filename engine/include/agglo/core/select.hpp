@@ -1,5 +1,5 @@
 #pragma once
-// Selection of the n-th element, for the median cuts of the k-d tree and the parallel builder.
+// Selection of the n-th element, for the median cuts of the k-d tree.
 
 #include <algorithm>
 #include <bit>

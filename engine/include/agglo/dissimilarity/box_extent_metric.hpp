@@ -92,10 +92,11 @@ struct BoxExtentMetric {
         const auto k = static_cast<glm::length_t>(axis);
         return static_cast<T>((double(box.lower[k]) + double(box.upper[k])) * 0.5);
     }
-    static NodeBound bound(const Summary& box) { return {box.upper, box.lower, rounded_down_extent(box)}; }
-    /// The box's double extent, each axis rounded down to T.
-    static Vec rounded_down_extent(const Summary& box) {
-        const Extent e = extent(box.lower, box.upper);
+    static NodeBound bound(const Summary& box) {
+        return {box.upper, box.lower, rounded_down_extent(extent(box.lower, box.upper))};
+    }
+    /// A double extent, each axis rounded down to T.
+    static Vec rounded_down_extent(const Extent& e) {
         Vec down;
         // Clamped first: converting a double beyond T's range is undefined behaviour.
         for (glm::length_t k = 0; k < 3; ++k)
@@ -115,12 +116,7 @@ struct BoxExtentMetric {
             min_extent = min_per_axis(min_extent, extent(box.lower, box.upper));
         }
         /// For at least one box added.
-        [[nodiscard]] NodeBound bound() const {
-            Vec down;
-            for (glm::length_t k = 0; k < 3; ++k)
-                down[k] = rounded_down<T>(std::min(min_extent[k], double(std::numeric_limits<T>::max())));
-            return {min_upper, max_lower, down};
-        }
+        [[nodiscard]] NodeBound bound() const { return {min_upper, max_lower, rounded_down_extent(min_extent)}; }
     };
     static NodeBound join(const NodeBound& x, const NodeBound& y) {
         return {min_per_axis(x.min_upper, y.min_upper), max_per_axis(x.max_lower, y.max_lower),

@@ -420,8 +420,8 @@ private:
         else return true;
     }
 
-    /// A leaf node's live count, bound and smallest element from its entries.
-    /// Through the policy's D::Fold where it has one; a dead node keeps its last bound.
+    /// A leaf node's live count, bound and smallest element from its entries, through the
+    /// policy's D::Fold where it has one; a dead node keeps its last bound.
     void fold_leaf(Node& node) const {
         node.live = 0;
         const Leaf& leaf = leaves_[node.leaf_or_right];
