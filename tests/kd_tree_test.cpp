@@ -128,22 +128,28 @@ struct Clusters {
         }
         return best;
     }
-    /// Merges two live clusters as a builder would: remove both from the tree (one call or two,
-    /// which must give the same tree), insert the union.
+    /// How a merge updates the tree: replace_pair (as the builders do), or remove_pair or two
+    /// removes (which must give the same tree), then insert.
+    enum class Update { replace, remove_pair, two_removes };
+    /// Merges two live clusters as a builder would; returns the union's id.
     std::uint32_t merge(KdTree<D>& tree, std::uint32_t a, std::uint32_t b, agglo::BuildStats* stats,
-                        bool as_pair = true) {
-        if (as_pair) {
-            tree.remove_pair(a, b, stats);
-        } else {
-            tree.remove(a, stats);
-            tree.remove(b, stats);
-        }
+                        Update update = Update::replace) {
         const auto id = static_cast<std::uint32_t>(summary.size());
         summary.push_back(D::merge(summary[a], summary[b]));
         min_elem.push_back(std::min(min_elem[a], min_elem[b]));
         kill(a);
         kill(b);
         add_live(id);
+        if (update == Update::replace) {
+            tree.replace_pair(a, b, entry(id), stats);
+            return id;
+        }
+        if (update == Update::remove_pair) {
+            tree.remove_pair(a, b, stats);
+        } else {
+            tree.remove(a, stats);
+            tree.remove(b, stats);
+        }
         tree.insert(entry(id));
         return id;
     }
@@ -154,6 +160,18 @@ std::string show(const Candidate<Scalar>& c) {
     std::ostringstream os;
     os << "{d=" << show(c.d) << ", partner_min=" << c.partner_min << ", partner=" << c.partner << "}";
     return os.str();
+}
+
+/// validate() of `tree`, a failure in f if it throws; whether it passed.
+template <class D>
+bool validated(const KdTree<D>& tree, const std::string& label, Failures& f) {
+    try {
+        tree.validate();
+        return true;
+    } catch (const agglo::InternalError& e) {
+        f.add(label + ": " + e.what());
+        return false;
+    }
 }
 
 /// Every live cluster's best match from the tree must equal brute force exactly; also checks the
@@ -172,11 +190,7 @@ void check_all(const KdTree<D>& tree, const Clusters<D>& c, const std::string& l
             f.add(label + ": wrong min_element stored for id " + std::to_string(e.id));
     });
     if (listed != c.live.size()) f.add(label + ": for_each lists " + std::to_string(listed) + " entries");
-    try {
-        tree.validate(); // the refits that stop early left every node as a full refit would
-    } catch (const agglo::InternalError& e) {
-        f.add(label + ": " + e.what());
-    }
+    (void)validated(tree, label, f); // the refits that stop early left every node as a full refit would
     std::size_t i = 0;
     for (std::uint32_t id : c.live) {
         const auto want = c.brute_best(id, c.summary[id]);
@@ -403,10 +417,13 @@ void static_boxes_case(Layout layout, std::size_t n, std::uint64_t seed, const s
 // after each batch; the automatic rebuild happens on the way.
 
 /// Half the merges join a random cluster with its brute-force best match (as a builder would),
-/// half join two random clusters (stress for the eager removal and bound refits).
+/// half join two random clusters (stress for the eager removal and bound refits, and for a
+/// union placed in a leaf far from the one its key names); replace_pair updates the tree, or
+/// remove_pair and insert when `update` says so.
 template <class D, class CheckExtra>
 agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std::uint64_t seed, KdTreeConfig config,
-                            const std::string& label, Failures& f, CheckExtra&& check_extra) {
+                            const std::string& label, Failures& f, CheckExtra&& check_extra,
+                            typename Clusters<D>::Update update = Clusters<D>::Update::replace) {
     const std::size_t n = leaves.size();
     agglo::test::Rng rng(seed);
     Clusters<D> c(leaves, shuffled_keys(n, rng), 2 * n - 1);
@@ -429,7 +446,7 @@ agglo::BuildStats merge_run(const std::vector<typename D::Summary>& leaves, std:
                 do b = c.live[pick(rng)];
                 while (b == a);
             }
-            c.merge(tree, a, b, &stats);
+            c.merge(tree, a, b, &stats, update);
         }
         const std::string at = label + ", after batch " + std::to_string(++batch_no) + " (" +
                                std::to_string(c.live.size()) + " live, " + std::to_string(stats.rebuilds) +
@@ -802,44 +819,103 @@ TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds
     report(f);
 }
 
-/// Runs the same merges on two trees, one removing each pair in one call, the other in two:
-/// after every merge both must list the same entries in the same order and pass validate().
-template <class D>
-void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
-                         const std::string& label, Failures& f) {
+/// Runs the same merges on two copies of the clusters, each with its own tree, updated the
+/// `first` and the `second` way: each merge joins a random cluster with its brute-force best
+/// match (usually in its leaf) or, one time in `any_one_in`, with any other cluster. After every
+/// merge, check(merges, one, first_tree, first_stats, two, second_tree, second_stats) may report
+/// a difference; it returns false to stop.
+template <class D, class Check>
+void twin_merges(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, agglo::test::Rng& rng,
+                 typename Clusters<D>::Update first, typename Clusters<D>::Update second, std::uint32_t any_one_in,
+                 Check&& check) {
     const std::size_t n = leaves.size();
-    agglo::test::Rng rng(seed);
     Clusters<D> one(leaves, shuffled_keys(n, rng), 2 * n - 1), two = one;
-    KdTree<D> paired(2 * n - 1, config), single(2 * n - 1, config);
-    paired.build(one.live_entries());
-    single.build(two.live_entries());
-    agglo::BuildStats paired_stats, single_stats;
-    while (one.live.size() > 1) {
+    KdTree<D> first_tree(2 * n - 1, config), second_tree(2 * n - 1, config);
+    first_tree.build(one.live_entries());
+    second_tree.build(two.live_entries());
+    agglo::BuildStats first_stats, second_stats;
+    for (std::size_t merges = 0; one.live.size() > 1; ++merges) {
         const std::uint32_t a = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
-        // Mostly a's best match (usually in its leaf), sometimes any other cluster.
         std::uint32_t b = one.brute_best(a, one.summary[a]).partner;
-        if (rng.below(4) == 0) {
+        if (rng.below(any_one_in) == 0) {
             do {
                 b = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
             } while (b == a);
         }
-        one.merge(paired, a, b, &paired_stats, true);
-        two.merge(single, a, b, &single_stats, false);
-        std::vector<std::uint32_t> order_paired, order_single;
-        paired.for_each([&](const auto& e) { order_paired.push_back(e.id); });
-        single.for_each([&](const auto& e) { order_single.push_back(e.id); });
-        ++f.checked;
-        if (order_paired != order_single || paired_stats.rebuilds != single_stats.rebuilds) {
-            f.add(label + ": remove_pair and two removes differ at " + std::to_string(one.live.size()) + " live");
-            return;
-        }
-        try {
-            paired.validate();
-        } catch (const agglo::InternalError& e) {
-            f.add(label + ": " + e.what());
-            return;
+        one.merge(first_tree, a, b, &first_stats, first);
+        two.merge(second_tree, a, b, &second_stats, second);
+        if (!check(merges, one, first_tree, first_stats, two, second_tree, second_stats)) return;
+    }
+}
+
+/// The same merges with one remove_pair and with two removes: after every merge both trees must
+/// list the same entries in the same order and pass validate().
+template <class D>
+void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
+                         const std::string& label, Failures& f) {
+    using Update = typename Clusters<D>::Update;
+    agglo::test::Rng rng(seed);
+    twin_merges<D>(
+        leaves, config, rng, Update::remove_pair, Update::two_removes, 4,
+        [&](std::size_t, const Clusters<D>& one, const KdTree<D>& paired, const agglo::BuildStats& paired_stats,
+            const Clusters<D>&, const KdTree<D>& single, const agglo::BuildStats& single_stats) {
+            std::vector<std::uint32_t> order_paired, order_single;
+            paired.for_each([&](const auto& e) { order_paired.push_back(e.id); });
+            single.for_each([&](const auto& e) { order_single.push_back(e.id); });
+            ++f.checked;
+            if (order_paired != order_single || paired_stats.rebuilds != single_stats.rebuilds) {
+                f.add(label + ": remove_pair and two removes differ at " + std::to_string(one.live.size()) + " live");
+                return false;
+            }
+            return validated(paired, label, f);
+        });
+}
+
+/// The same merges with replace_pair (the union in a's leaf) and with remove_pair and insert
+/// (the union where its key leads): every 7 merges the first tree must pass validate() and both
+/// give every live cluster the same answer, with and without a first guess.
+template <class D>
+void replace_answers_as_insert(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
+                               const std::string& label, Failures& f) {
+    using Update = typename Clusters<D>::Update;
+    agglo::test::Rng rng(seed);
+    twin_merges<D>(
+        leaves, config, rng, Update::replace, Update::remove_pair, 3,
+        [&](std::size_t merges, const Clusters<D>& one, const KdTree<D>& replaced, const agglo::BuildStats&,
+            const Clusters<D>& two, const KdTree<D>& inserted, const agglo::BuildStats&) {
+            if (merges % 7 != 0 && one.live.size() > 1) return true;
+            if (!validated(replaced, label, f)) return false;
+            for (std::uint32_t id : one.live) {
+                const auto guess = one.entry(one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)]);
+                for (const auto* g : {static_cast<const typename KdTree<D>::Entry*>(nullptr), &guess}) {
+                    const auto got = replaced.best_match(id, one.summary[id], nullptr, g);
+                    const auto want = inserted.best_match(id, two.summary[id], nullptr, g);
+                    ++f.checked;
+                    if (got.d != want.d || got.partner != want.partner || got.partner_min != want.partner_min) {
+                        f.add(label + ": query id " + std::to_string(id) + " at " + std::to_string(one.live.size()) +
+                              " live: replace_pair gives " + show(got) + ", remove_pair and insert " + show(want));
+                        return false;
+                    }
+                }
+            }
+            return true;
+        });
+}
+
+TEST_CASE("kd_tree: replace_pair gives the answers of remove_pair and insert") {
+    Failures f;
+    for (std::uint32_t leaf : leaf_sizes) {
+        agglo::test::Rng rng(190 + leaf);
+        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
+            replace_answers_as_insert<agglo::SurfaceArea<float>>(make_boxes<float>(500, layout, rng), {leaf, 0.5}, 13,
+                                                                 "SurfaceArea<float>, " + tag, f);
+            replace_answers_as_insert<agglo::Ward<Pt<3>>>(
+                leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(400, layout, rng)), {leaf, 0.8}, 14, "Ward dim 3, " + tag,
+                f);
         }
     }
+    report(f);
 }
 
 TEST_CASE("kd_tree: remove_pair leaves the tree that two removes leave") {

@@ -58,8 +58,7 @@ ClusterTree HeapBuilder::build(std::span<const typename D::Element> elements, D,
             continue;
         }
         const auto merged = state.merge(index.entry(top.cluster), index.entry(top.partner), top.key.d);
-        index.remove_pair(top.cluster, top.partner, config.stats);
-        index.insert(merged);
+        index.replace_pair(top.cluster, top.partner, merged, config.stats);
         push_best(merged.id);
     }
     if (state.next_id != state.id_count())

@@ -87,6 +87,11 @@ public:
         remove(a, stats);
         remove(b, stats);
     }
+    /// A merge: remove_pair(a, b), then insert(joined).
+    void replace_pair(std::uint32_t a, std::uint32_t b, const Entry& joined, BuildStats* stats = nullptr) {
+        remove_pair(a, b, stats);
+        insert(joined);
+    }
 
     /// The best match of `query` (cluster `query_id`, skipped) among the held clusters, in the
     /// strict pair order: exact when checks is 0, else the best of at most `checks` candidates.

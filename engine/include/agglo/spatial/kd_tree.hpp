@@ -77,9 +77,10 @@ struct KdTreeConfig {
 /// the bounds are exact in floating point, so the answer equals a brute-force scan, ties
 /// included. Deletion is eager (cluster -> leaf map, leaf compacted, bounds refitted), and the
 /// tree rebuilds once it has shrunk below rebuild_fraction of its size (CONTRIBUTING.md, "The
-/// k-d tree"). Build O(n log n); insert and remove O(depth + leaf); a query typically visits
-/// O(log n) nodes. Const queries may run concurrently; mutation may not, but build() given a
-/// parallel::Schedule parallelises internally in the caller's arena, with the same result.
+/// k-d tree"). Build O(n log n); insert, remove and replace_pair O(depth + leaf); a query
+/// typically visits O(log n) nodes. Const queries may run concurrently; mutation may not, but
+/// build() given a parallel::Schedule parallelises internally in the caller's arena, with the
+/// same result.
 template <Dissimilarity D>
 class KdTree {
 public:
@@ -179,6 +180,24 @@ public:
         leaf_of_[a] = leaf_of_[b] = no_leaf;
         live_ -= 2;
         refit_path(leaves_[leaf_index].node, 2);
+        rebuild_if_shrunk(stats);
+    }
+
+    /// A merge: remove_pair(a, b) then insert(joined), with the same answers to every query
+    /// after. `joined` takes a's place in a's leaf instead of going down from the root to the
+    /// leaf its key names: a search needs only that each node bounds the entries below it
+    /// (CONTRIBUTING.md, "The k-d tree"), so one refit from the leaves up does the whole update.
+    void replace_pair(std::uint32_t a, std::uint32_t b, const Entry& joined, BuildStats* stats = nullptr) {
+        const std::uint32_t leaf_a = checked_leaf(a), leaf_b = checked_leaf(b);
+        Leaf& leaf = leaves_[leaf_a];
+        entry_slot(leaf, a) = joined;
+        leaf_of_[a] = no_leaf;
+        leaf_of_[joined.id] = leaf_a;
+        erase(leaves_[leaf_b], b);
+        leaf_of_[b] = no_leaf;
+        --live_;
+        refit_path(leaves_[leaf_b].node, 1);
+        if (leaf_b != leaf_a) refit_path(leaf.node, 0);
         rebuild_if_shrunk(stats);
     }
 
@@ -357,6 +376,16 @@ private:
         else leaf.overflow.push_back(entry);
     }
 
+    /// The slot of cluster `id` in `leaf`, owned or overflow.
+    Entry& entry_slot(Leaf& leaf, std::uint32_t id) {
+        Entry* const slots = pool_.data() + leaf.begin;
+        for (std::uint32_t i = 0; i < leaf.count; ++i)
+            if (slots[i].id == id) return slots[i];
+        for (Entry& e : leaf.overflow)
+            if (e.id == id) return e;
+        throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+    }
+
     /// Removes cluster `id` from `leaf`, keeping the owned slots filled first.
     void erase(Leaf& leaf, std::uint32_t id) {
         Entry* const slots = pool_.data() + leaf.begin;
@@ -390,12 +419,13 @@ private:
         return leaf_of_[id];
     }
 
-    /// Refits leaf node `leaf_node` and its ancestors after `removed` entries left it. Above the
-    /// first node whose bound and smallest element stay as they were, and which stays live,
-    /// only the counts change.
+    /// Refits leaf node `leaf_node` and its ancestors after `removed` entries left it (0: an
+    /// entry changed in place). Above the first node whose bound and smallest element stay as
+    /// they were, and which stays live, only the counts change.
     void refit_path(std::uint32_t leaf_node, std::uint32_t removed) {
         bool changing = refit(leaf_node);
-        for (std::uint32_t n = nodes_[leaf_node].parent; n != no_node_index; n = nodes_[n].parent) {
+        for (std::uint32_t n = nodes_[leaf_node].parent; n != no_node_index && (changing || removed > 0);
+             n = nodes_[n].parent) {
             if (changing) changing = refit(n);
             else nodes_[n].live -= removed;
         }

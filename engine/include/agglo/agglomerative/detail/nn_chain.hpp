@@ -112,8 +112,7 @@ bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uin
             const std::uint32_t partner = best.partner;
             pop();
             pop();
-            index.remove_pair(a, partner, stats);
-            index.insert(joined);
+            index.replace_pair(a, partner, joined, stats);
             if constexpr (Index::exact_best_match) {
                 // The new top's best match was `partner`, part of `joined` now; when `joined` is
                 // no farther, it is the new answer (CONTRIBUTING.md, "Answers a merge decides").
