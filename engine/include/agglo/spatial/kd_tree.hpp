@@ -127,12 +127,7 @@ public:
     /// The entry of cluster `id`, which must be in the tree: O(leaf size).
     [[nodiscard]] const Entry& entry(std::uint32_t id) const {
         if (!contains(id)) throw InternalError("k-d tree: no entry for cluster " + std::to_string(id));
-        const Leaf& leaf = leaves_[leaf_of_[id]];
-        for (const Entry& e : pooled(leaf))
-            if (e.id == id) return e;
-        for (const Entry& e : leaf.overflow)
-            if (e.id == id) return e;
-        throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+        return entry_slot(leaves_[leaf_of_[id]], id);
     }
 
     /// Adds a cluster. Its id must not be in the tree.
@@ -377,13 +372,15 @@ private:
     }
 
     /// The slot of cluster `id` in `leaf`, owned or overflow.
-    Entry& entry_slot(Leaf& leaf, std::uint32_t id) {
-        Entry* const slots = pool_.data() + leaf.begin;
-        for (std::uint32_t i = 0; i < leaf.count; ++i)
-            if (slots[i].id == id) return slots[i];
-        for (Entry& e : leaf.overflow)
+    [[nodiscard]] const Entry& entry_slot(const Leaf& leaf, std::uint32_t id) const {
+        for (const Entry& e : pooled(leaf))
+            if (e.id == id) return e;
+        for (const Entry& e : leaf.overflow)
             if (e.id == id) return e;
         throw InternalError("k-d tree: leaf map out of date for cluster " + std::to_string(id));
+    }
+    Entry& entry_slot(Leaf& leaf, std::uint32_t id) {
+        return const_cast<Entry&>(std::as_const(*this).entry_slot(leaf, id));
     }
 
     /// Removes cluster `id` from `leaf`, keeping the owned slots filled first.
