@@ -918,6 +918,91 @@ TEST_CASE("kd_tree: replace_pair gives the answers of remove_pair and insert") {
     report(f);
 }
 
+/// A tree built over `leaves` (tie keys shuffled) and a twin renumbered by number_in_leaf_order:
+/// the twin must name its entries 0..n-1 in for_each order, each in the leaf it had, by old id
+/// within a leaf, as the callback reports; pass validate(); give every cluster the original's
+/// answer under the renaming; and merge on from there.
+template <class D>
+void numbered_in_leaf_order(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, agglo::test::Rng& rng,
+                            const std::string& label, Failures& f) {
+    const Clusters<D> c(leaves, shuffled_keys(leaves.size(), rng), 2 * leaves.size());
+    KdTree<D> original(2 * leaves.size(), config), renamed(2 * leaves.size(), config);
+    original.build(c.live_entries());
+    renamed.build(c.live_entries());
+    std::vector<std::uint32_t> old_id; // by new id
+    renamed.number_in_leaf_order([&](std::uint32_t id, std::uint32_t old) {
+        if (id != old_id.size()) f.add(label + ": new id " + std::to_string(id) + " out of turn");
+        old_id.push_back(old);
+    });
+    std::vector<std::uint32_t> new_id(leaves.size(), ~0u);
+    for (std::uint32_t id = 0; id < old_id.size(); ++id)
+        if (old_id[id] < new_id.size()) new_id[old_id[id]] = id;
+    ++f.checked;
+    if (old_id.size() != leaves.size() || std::count(new_id.begin(), new_id.end(), ~0u) != 0) {
+        f.add(label + ": the renaming is not a permutation");
+        return;
+    }
+    std::uint32_t position = 0;
+    renamed.for_each([&](const auto& e) {
+        const std::uint32_t old = old_id[position];
+        const bool same_leaf_in_order =
+            renamed.leaf_of(position) == original.leaf_of(old) &&
+            (position == 0 || renamed.leaf_of(position - 1) != renamed.leaf_of(position) || old_id[position - 1] < old);
+        if (e.id != position || e.min_element != c.min_elem[old] || !same_leaf_in_order)
+            f.add(label + ": entry " + std::to_string(position) + " is cluster " + std::to_string(e.id) +
+                  ", from cluster " + std::to_string(old));
+        ++position;
+    });
+    if (position != leaves.size() || !validated(renamed, label, f)) return;
+    for (std::uint32_t id = 0; id < leaves.size(); ++id) {
+        const auto want = original.best_match(id, c.summary[id]);
+        const auto got = renamed.best_match(new_id[id], c.summary[id]);
+        ++f.checked;
+        if (got.d != want.d || got.partner != new_id[want.partner] || got.partner_min != want.partner_min)
+            f.add(label + ": cluster " + std::to_string(id) + " renamed gives " + show(got) + ", before " + show(want));
+    }
+    // Merging goes on under the new ids: every answer still that of a brute-force scan.
+    Clusters<D> after(std::vector<typename D::Summary>(leaves.size()), std::vector<std::uint32_t>(leaves.size()),
+                      2 * leaves.size());
+    for (std::uint32_t id = 0; id < leaves.size(); ++id) {
+        after.summary[new_id[id]] = c.summary[id];
+        after.min_elem[new_id[id]] = c.min_elem[id];
+    }
+    while (after.live.size() > 1) {
+        const std::uint32_t a = after.live[0];
+        const auto want = after.brute_best(a, after.summary[a]);
+        const auto got = renamed.best_match(a, after.summary[a]);
+        ++f.checked;
+        if (got.d != want.d || got.partner != want.partner) {
+            f.add(label + ": after renaming, cluster " + std::to_string(a) + " gets " + show(got) + ", brute force " +
+                  show(want));
+            return;
+        }
+        after.merge(renamed, a, got.partner, nullptr);
+    }
+    validated(renamed, label, f);
+}
+
+TEST_CASE("kd_tree: number_in_leaf_order renames the clusters, the answers stay") {
+    Failures f;
+    for (std::uint32_t leaf : leaf_sizes) {
+        agglo::test::Rng rng(230 + leaf);
+        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
+            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
+            numbered_in_leaf_order<agglo::SurfaceArea<float>>(make_boxes<float>(300, layout, rng), {leaf, 0.5}, rng,
+                                                              "SurfaceArea<float>, " + tag, f);
+            numbered_in_leaf_order<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(300, layout, rng)),
+                                                       {leaf, 0.8}, rng, "Ward dim 3, " + tag, f);
+        }
+    }
+    report(f);
+    // Only a tree that holds exactly the ids 0..size()-1 can be renamed.
+    using D = agglo::SurfaceArea<float>;
+    KdTree<D> tree(8);
+    tree.build({{D::leaf({{0, 0, 0}, {1, 1, 1}}), 0, 0}, {D::leaf({{2, 0, 0}, {3, 1, 1}}), 5, 1}});
+    CHECK_THROWS_AS(tree.number_in_leaf_order([](std::uint32_t, std::uint32_t) {}), agglo::InternalError);
+}
+
 TEST_CASE("kd_tree: remove_pair leaves the tree that two removes leave") {
     Failures f;
     for (std::uint32_t leaf : leaf_sizes) {

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <limits>
 #include <mutex>
+#include <ranges>
 #include <string>
 #include <vector>
 
@@ -67,16 +68,15 @@ private:
     };
 
     /// One spatial part of a phase: the clusters order[begin, begin + size). They have local
-    /// ids: 0..size-1 for those it starts with (source_of gives their position in the phase),
-    /// size.. for the merges it makes, whose records go to merges[scratch..] (a range no other
-    /// part writes) with local child ids until gather() renames and packs them. Cache-line
-    /// aligned: a part's task writes its own tree while the others read its frozen fields.
+    /// ids: 0..size-1 for those it starts with, numbered in its k-d tree's leaf order, in which
+    /// the chains start (order[begin + id] is their position in the phase), and size.. for the
+    /// merges it makes, whose records go to merges[scratch..] (a range no other part writes)
+    /// with local child ids until gather() renames and packs them. Cache-line aligned: a part's
+    /// task writes its own tree while the others read its frozen fields.
     template <class D>
     struct alignas(64) Part {
         KdTree<D> index;
         typename KdTree<D>::Bounds frozen; ///< the index's bounds at the start of the phase
-        std::vector<std::uint32_t> source_of;
-        std::vector<std::uint32_t> starts; ///< chain starts: the local ids in k-d leaf order
         std::size_t begin = 0;
         std::uint32_t size = 0;
         std::uint32_t merges = 0;
@@ -139,28 +139,25 @@ private:
         std::size_t scratch = phase.made;
         for (std::size_t p = 0; p < count; ++p) {
             const auto size = static_cast<std::uint32_t>(bounds[p + 1] - bounds[p]);
-            parts.push_back(
-                {KdTree<D>(2 * std::size_t(size) - 1, config.index), {}, {}, {}, bounds[p], size, 0, scratch});
+            parts.push_back({KdTree<D>(2 * std::size_t(size) - 1, config.index), {}, bounds[p], size, 0, scratch});
             scratch += size - 1;
         }
         parallel::for_chunks(0, count, parallel::Schedule{1, schedule.perturb_seed}, [&](std::size_t b, std::size_t e) {
             for (std::size_t p = b; p < e; ++p) {
                 Part<D>& part = parts[p];
+                const auto first = order.begin() + std::ptrdiff_t(part.begin);
+                // Only while the part is cut: once its clusters are numbered in leaf order,
+                // order[begin + id] names them.
+                std::vector<std::uint32_t> source_of(first, first + part.size);
                 std::vector<Entry> local(part.size);
-                part.source_of.assign(order.begin() + std::ptrdiff_t(part.begin),
-                                      order.begin() + std::ptrdiff_t(part.begin + part.size));
                 for (std::uint32_t i = 0; i < part.size; ++i) {
-                    local[i] = phase.entry(part.source_of[i]);
+                    local[i] = phase.entry(source_of[i]);
                     local[i].id = i;
                 }
                 // A lone part has the whole arena to itself: build its tree in parallel then.
                 part.index.build(std::move(local), count == 1 ? &schedule : nullptr);
-                part.starts.reserve(part.size);
-                std::size_t position = part.begin;
-                part.index.for_each([&](const Entry& entry) {
-                    part.starts.push_back(entry.id);
-                    order[position++] = part.source_of[entry.id];
-                });
+                part.index.number_in_leaf_order(
+                    [&](std::uint32_t id, std::uint32_t old) { first[std::ptrdiff_t(id)] = source_of[old]; });
                 if (count > 1) part.frozen = part.index.bounds();
             }
         });
@@ -193,7 +190,7 @@ private:
         };
         std::uint32_t merges = 0; // counted here, stored once: the other parts read this Part
         const bool finished = detail::follow_chains(
-            part.index, part.starts, size,
+            part.index, std::views::iota(std::uint32_t{0}, size), size,
             detail::ChainHooks{
                 [&] { return !alone && stop.load(std::memory_order_relaxed); },
                 [&](const Entry& entry, const Candidate<typename D::Scalar>& best) {
@@ -224,7 +221,7 @@ private:
         }
         auto global = [&](std::size_t p, NodeIndex local) {
             const Part<D>& part = parts[p];
-            return local < part.size ? phase.id(part.source_of[local])
+            return local < part.size ? phase.id(phase.order[part.begin + local])
                                      : static_cast<NodeIndex>(n + first_merge[p] + (local - part.size));
         };
         // In place, in part order: a record only moves down, and never over one not yet read.
@@ -244,7 +241,7 @@ private:
                     parts[p].index.for_each([&](const auto& entry) {
                         left[out++] = {entry.summary, global(p, entry.id), entry.min_element};
                     });
-                    parts[p] = Part<D>{KdTree<D>(0), {}, {}, {}, 0, 0, 0, 0}; // memory back before the next cut
+                    parts[p] = Part<D>{KdTree<D>(0), {}, 0, 0, 0, 0}; // memory back before the next cut
                 }
             });
         phase.entries = std::move(left);

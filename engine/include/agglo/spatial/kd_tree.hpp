@@ -116,6 +116,35 @@ public:
         build_subtree({0, pool_.size(), 0, 0, no_node_index}, schedule);
     }
 
+    /// Renames the clusters 0, 1, ... leaf by leaf in for_each order, by old id within a leaf,
+    /// and calls renamed(new id, old id) for each, so that a caller can name its clusters by
+    /// position in the leaf order, where neighbours sit together. The tree must hold exactly the
+    /// ids 0..size()-1, as after a build over them; its shape and every answer stay. O(n).
+    template <class Renamed>
+    void number_in_leaf_order(Renamed&& renamed) {
+        for_each([&](const Entry& e) {
+            if (e.id >= live_)
+                throw InternalError("k-d tree: cluster " + std::to_string(e.id) + " of " + std::to_string(live_) +
+                                    ": numbering in leaf order needs the ids 0..size()-1");
+        });
+        // Distinct ids below size() are a permutation of them: every old map slot is overwritten.
+        std::uint32_t next = 0;
+        auto by_id = [](const Entry& a, const Entry& b) { return a.id < b.id; };
+        for (std::uint32_t l = 0; l < leaves_.size(); ++l) {
+            auto rename = [&](std::span<Entry> entries) {
+                std::sort(entries.begin(), entries.end(), by_id);
+                for (Entry& e : entries) {
+                    renamed(next, e.id);
+                    e.id = next;
+                    leaf_of_[next++] = l;
+                }
+            };
+            Leaf& leaf = leaves_[l];
+            rename({pool_.data() + leaf.begin, leaf.count});
+            rename(leaf.overflow);
+        }
+    }
+
     [[nodiscard]] std::size_t size() const { return live_; }
 
     /// Leaf holding cluster `id` (leaves are numbered in the build's spatial pre-order, so

@@ -40,10 +40,10 @@ ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 /// or hooks.stopped() (false). Exact for reducible D; a chain longer than the index throws
 /// InternalError (CONTRIBUTING.md, "The chain cannot cycle", which also says how chains end
 /// when the index's answers may be approximate: Index::exact_best_match false). O(1) best-match
-/// queries per merge; sequential; touches only `index` and `hooks`.
-template <class Index, class Hooks>
-bool follow_chains(Index& index, std::span<const std::uint32_t> starts, std::uint32_t first_merged, Hooks&& hooks,
-                   BuildStats* stats) {
+/// queries per merge; sequential; touches only `index` and `hooks`. `starts`: a random-access
+/// range of cluster ids (a span, or an iota over clusters numbered in leaf order).
+template <class Index, class Starts, class Hooks>
+bool follow_chains(Index& index, const Starts& starts, std::uint32_t first_merged, Hooks&& hooks, BuildStats* stats) {
     std::vector<std::uint8_t> parked; // sized at the first park: a builder that never parks pays nothing
     auto is_parked = [&](std::uint32_t c) { return !parked.empty() && parked[c]; };
     auto available = [&](std::uint32_t c) { return index.contains(c) && !is_parked(c); };
