@@ -6,7 +6,8 @@
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 
-#include <algorithm>
+#include <cstdint>
+#include <ranges>
 #include <vector>
 
 namespace agglo {
@@ -33,20 +34,14 @@ ClusterTree LocallyOrderedBuilder::build(std::span<const typename D::Element> el
     detail::MergeState<D> state(elements);
     KdTree<D> index = state.leaf_index(elements, config.index);
 
-    // Chains start from the leaves in k-d leaf order (neighbours one after another, for
-    // cache locality), then from the merged clusters in creation order. Any start order
-    // gives the same tree; this one is deterministic.
-    // Leaf by leaf as the tree lists them, by id within a leaf: O(N), no sort of all N.
-    std::vector<std::uint32_t> starts;
-    starts.reserve(elements.size());
-    index.for_each([&](const auto& entry) { starts.push_back(entry.id); });
-    for (auto run = starts.begin(); run != starts.end();) {
-        const std::uint32_t leaf = index.leaf_of(*run);
-        const auto end = std::find_if(run, starts.end(), [&](std::uint32_t id) { return index.leaf_of(id) != leaf; });
-        std::sort(run, end);
-        run = end;
-    }
-    detail::merge_every_chain(index, starts, state, config.stats);
+    // The index numbers the leaves in its leaf order, by element within a leaf, and the chains
+    // start from them in that order, then from the merged clusters in creation order. Any start
+    // order gives the same tree; this one is deterministic, and neighbours, with neighbouring
+    // ids, find their entries in the index's per-id map together. The records name elements.
+    const auto n = static_cast<std::uint32_t>(elements.size());
+    std::vector<std::uint32_t> element_of(n);
+    index.number_in_leaf_order([&](std::uint32_t id, std::uint32_t element) { element_of[id] = element; });
+    detail::merge_every_chain(index, std::views::iota(std::uint32_t{0}, n), state, config.stats, element_of);
     return std::move(state.tree);
 }
 

@@ -151,16 +151,21 @@ bool follow_chains(Index& index, const Starts& starts, std::uint32_t first_merge
 
 /// The sequential locally-ordered builders' whole build: follow_chains over `index`, which holds
 /// the N leaves of `state`, from `starts` until one cluster is left, every merge recorded in
-/// `state` under the ids N, N + 1, ... and counted in `stats`.
-template <class Index, class D>
-void merge_every_chain(Index& index, std::span<const std::uint32_t> starts, MergeState<D>& state, BuildStats* stats) {
+/// `state` under the ids N, N + 1, ... and counted in `stats`. `element_of`, where not empty,
+/// names the element of each leaf id of the index (KdTree::number_in_leaf_order), which the
+/// records then name; empty: leaf id i is element i.
+template <class Index, class Starts, class D>
+void merge_every_chain(Index& index, const Starts& starts, MergeState<D>& state, BuildStats* stats,
+                       std::span<const std::uint32_t> element_of = {}) {
     using Entry = typename MergeState<D>::Entry;
     const auto leaves = static_cast<std::uint32_t>(starts.size());
+    auto node = [&](std::uint32_t id) { return id < leaves && !element_of.empty() ? element_of[id] : id; };
     follow_chains(index, starts, leaves,
                   ChainHooks{[] { return false; },
                              [](const Entry&, const Candidate<typename D::Scalar>&) { return true; },
                              [&](std::uint32_t id, const Entry& partner, const Entry& entry, typename D::Scalar d) {
-                                 return state.merge_into(id, partner, entry, d);
+                                 state.record(id, node(partner.id), node(entry.id), d);
+                                 return MergeState<D>::joined(partner, entry, id);
                              }},
                   stats);
     if (stats && leaves > 0) stats->merges += leaves - 1;
