@@ -21,9 +21,11 @@ void validate_elements(std::span<const typename D::Element> elements) {
 }
 
 /// The tree under construction. Cluster ids are output node indices: 0..N-1 are the leaves,
-/// N.. the merges in creation order. A cluster travels as a k-d tree Entry (summary, id,
-/// smallest element index: the tie key); the k-d tree builders keep the active clusters' entries
-/// only in their index, so no summary is stored for clusters that were merged away.
+/// N.. the merges in creation order (the locally-ordered builder names its leaves in k-d leaf
+/// order inside its index and records them as elements: detail::merge_every_chain). A cluster
+/// travels as a k-d tree Entry (summary, id, smallest element index: the tie key); the k-d
+/// tree builders keep the active clusters' entries only in their index, so no summary is
+/// stored for clusters that were merged away.
 template <Dissimilarity D>
 struct MergeState {
     using Scalar = typename D::Scalar;
