@@ -7,7 +7,6 @@
 #include <agglo/core/pair_order.hpp>
 
 #include <cstdint>
-#include <ranges>
 #include <vector>
 
 namespace agglo {
@@ -41,7 +40,7 @@ ClusterTree LocallyOrderedBuilder::build(std::span<const typename D::Element> el
     const auto n = static_cast<std::uint32_t>(elements.size());
     std::vector<std::uint32_t> element_of(n);
     index.number_in_leaf_order([&](std::uint32_t id, std::uint32_t element) { element_of[id] = element; });
-    detail::merge_every_chain(index, std::views::iota(std::uint32_t{0}, n), state, config.stats, element_of);
+    detail::merge_every_chain(index, detail::FirstIds{n}, state, config.stats, element_of);
     return std::move(state.tree);
 }
 

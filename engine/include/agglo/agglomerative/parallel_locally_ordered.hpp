@@ -12,7 +12,6 @@
 #include <atomic>
 #include <limits>
 #include <mutex>
-#include <ranges>
 #include <string>
 #include <vector>
 
@@ -190,7 +189,7 @@ private:
         };
         std::uint32_t merges = 0; // counted here, stored once: the other parts read this Part
         const bool finished = detail::follow_chains(
-            part.index, std::views::iota(std::uint32_t{0}, size), size,
+            part.index, detail::FirstIds{size}, size,
             detail::ChainHooks{
                 [&] { return !alone && stop.load(std::memory_order_relaxed); },
                 [&](const Entry& entry, const Candidate<typename D::Scalar>& best) {

@@ -17,6 +17,15 @@
 
 namespace agglo::detail {
 
+/// The chain starts 0, 1, ..., count - 1, for clusters numbered in k-d leaf order
+/// (KdTree::number_in_leaf_order): the range follow_chains reads, without a table. (Clang 14
+/// rejects std::views::iota's const operator[] over libstdc++ 12.)
+struct FirstIds {
+    std::uint32_t count;
+    [[nodiscard]] std::size_t size() const { return count; }
+    [[nodiscard]] std::uint32_t operator[](std::size_t i) const { return static_cast<std::uint32_t>(i); }
+};
+
 /// What a caller of follow_chains decides: `stopped()`, checked before every step, ends the
 /// loop early; `usable(entry, best)` false means the answer must wait (the chain is parked);
 /// `merge(id, partner, entry, d)` records the merge and returns the joined cluster under `id`.
@@ -40,8 +49,8 @@ ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 /// or hooks.stopped() (false). Exact for reducible D; a chain longer than the index throws
 /// InternalError (CONTRIBUTING.md, "The chain cannot cycle", which also says how chains end
 /// when the index's answers may be approximate: Index::exact_best_match false). O(1) best-match
-/// queries per merge; sequential; touches only `index` and `hooks`. `starts`: a random-access
-/// range of cluster ids (a span, or an iota over clusters numbered in leaf order).
+/// queries per merge; sequential; touches only `index` and `hooks`. `starts`: cluster ids by
+/// size() and operator[] (a span, or FirstIds).
 template <class Index, class Starts, class Hooks>
 bool follow_chains(Index& index, const Starts& starts, std::uint32_t first_merged, Hooks&& hooks, BuildStats* stats) {
     std::vector<std::uint8_t> parked; // sized at the first park: a builder that never parks pays nothing
