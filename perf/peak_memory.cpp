@@ -7,8 +7,9 @@
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/box.hpp>
-#include <agglo/core/random.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
+
+#include "peak_boxes.hpp"
 
 #include <sys/resource.h>
 #include <tbb/global_control.h>
@@ -27,13 +28,7 @@ int main(int argc, char** argv) {
     const std::size_t n = std::stoul(argv[1]);
     const int threads = std::stoi(argv[2]);
     const bool sequential = argc > 3 && std::string(argv[3]) == "sequential";
-    std::vector<agglo::Box> boxes(n);
-    agglo::SplitMix64 random(1);
-    auto next = [&] { return random.uniform_float(); };
-    for (agglo::Box& b : boxes) {
-        for (int k = 0; k < 3; ++k) b.lower[k] = next();
-        for (int k = 0; k < 3; ++k) b.upper[k] = b.lower[k] + 0.005f * next();
-    }
+    const std::vector<agglo::Box> boxes = peak_memory_boxes(n);
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     tbb::task_arena arena(threads);
     agglo::ClusterTree tree;

@@ -12,12 +12,12 @@
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <oneapi/tbb/task_arena.h>
 
+#include "boxes_file.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -50,11 +50,7 @@ int main(int argc, char** argv) {
     const bool heap = std::getenv("HEAP") != nullptr;
     tbb::task_arena two(2);
     for (int i = 1; i < argc; ++i) {
-        std::ifstream in(argv[i], std::ios::binary);
-        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        std::vector<agglo::Box> boxes(bytes.size() / sizeof(agglo::Box));
-        std::copy(bytes.begin(), bytes.begin() + std::ptrdiff_t(boxes.size() * sizeof(agglo::Box)),
-                  reinterpret_cast<char*>(boxes.data()));
+        const std::vector<agglo::Box> boxes = read_boxes(argv[i]);
         const std::span<const agglo::Box> elements(boxes);
         std::printf("%s", argv[i]);
         agglo::KdBuilderConfig config;

@@ -4,21 +4,16 @@
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
-#include <chrono>
+
+#include "../kd_hot_path/boxes_file.hpp"
+
 #include <cstdio>
-#include <fstream>
-#include <iterator>
-#include <string>
 #include <vector>
 using D = agglo::SurfaceArea<float>;
 
 int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
-        std::ifstream in(argv[i], std::ios::binary);
-        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        std::vector<agglo::Box> boxes(bytes.size() / sizeof(agglo::Box));
-        std::copy(bytes.begin(), bytes.begin() + std::ptrdiff_t(boxes.size() * sizeof(agglo::Box)),
-                  reinterpret_cast<char*>(boxes.data()));
+        const std::vector<agglo::Box> boxes = read_boxes(argv[i]);
         for (const bool heap : {false, true}) {
             agglo::BuildStats stats;
             agglo::KdBuilderConfig config;

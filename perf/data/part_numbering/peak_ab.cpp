@@ -4,8 +4,9 @@
 // a 2-thread arena, input included, in bytes per element.
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/box.hpp>
-#include <agglo/core/random.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
+
+#include "../../peak_boxes.hpp"
 
 #include <sys/resource.h>
 #include <tbb/global_control.h>
@@ -16,13 +17,7 @@
 
 int main() {
     const std::size_t n = 1000000;
-    std::vector<agglo::Box> boxes(n);
-    agglo::SplitMix64 random(1);
-    auto next = [&] { return random.uniform_float(); };
-    for (agglo::Box& b : boxes) {
-        for (int k = 0; k < 3; ++k) b.lower[k] = next();
-        for (int k = 0; k < 3; ++k) b.upper[k] = b.lower[k] + 0.005f * next();
-    }
+    const std::vector<agglo::Box> boxes = peak_memory_boxes(n);
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
     tbb::task_arena arena(2);
     agglo::ClusterTree tree;
