@@ -258,14 +258,21 @@ ClusterTree ParallelLocallyOrderedBuilder::build(std::span<const typename D::Ele
     const std::size_t n = elements.size();
     const std::size_t threads = parallel::concurrency();
     std::size_t part_count = config.parts ? config.parts : threads <= 1 ? 1 : config.parts_per_thread * threads;
-    Phase<D> phase{elements, {}, {}, std::vector<ClusterNode>(n - 1), 0};
+    Phase<D> phase{elements, {}, {}, {}, 0};
     std::size_t active = n;
     std::mutex stats_mutex;
     for (std::uint64_t phase_index = 1; active > 1; ++phase_index) {
         const std::size_t most = std::max<std::size_t>(1, active / std::max<std::size_t>(1, config.min_part_clusters));
         part_count = std::min(part_count, most);
         const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
-        std::vector<Part<D>> parts = cut(phase, active, part_count, config, schedule);
+        std::vector<Part<D>> parts;
+        auto cut_parts = [&] { parts = cut(phase, active, part_count, config, schedule); };
+        // Zeroing the merge records is serial and page-faults (perf/RESULTS.md 0u): beside the
+        // first cut, whose top median cut is serial too, and which does not touch them.
+        if (phase_index == 1)
+            parallel::invoke(
+                schedule, 0, [&] { phase.merges.resize(n - 1); }, cut_parts);
+        else cut_parts();
         // Once fewer parts are left running than there are threads, the phase ends: a
         // thread would idle, and the next phase's cut shares the rest out again. The parts
         // stopped then keep every merge they made, which were all exact.

@@ -18,7 +18,7 @@ namespace agglo::detail {
 /// holding the smaller element first: the arrays then depend only on the set of clusters and
 /// their heights (CONTRIBUTING.md, "Why the arrays cannot depend on the schedule", which also
 /// says why each node is ranked by the largest key in its subtree). O(N log N), the sort
-/// parallel in the caller's task arena.
+/// parallel in the caller's task arena, and the output allocated beside the ranking.
 inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> merges,
                                         const parallel::Schedule& schedule) {
     ClusterTree tree;
@@ -34,29 +34,40 @@ inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> 
         [[nodiscard]] auto key() const { return std::tie(height, lo, hi, size); }
     };
     // Indexed by merge while the ranks are computed (children come first), then sorted.
-    std::vector<Rank> rank(n - 1);
-    auto smallest = [&](NodeIndex i) { return i < n ? i : rank[i - n].lo; };
-    auto size = [&](NodeIndex i) { return i < n ? 1u : rank[i - n].size; };
-    for (std::size_t k = 0; k < merges.size(); ++k) {
-        ClusterNode& node = merges[k];
-        if (smallest(node.right) < smallest(node.left)) std::swap(node.left, node.right);
-        Rank r{node.height, smallest(node.left), smallest(node.right), size(node.left) + size(node.right),
-               static_cast<NodeIndex>(k)};
-        for (NodeIndex child : {node.left, node.right}) {
-            if (child < n) continue;
-            const Rank& c = rank[child - n];
-            if (std::tie(r.height, r.lo, r.hi) < std::tie(c.height, c.lo, c.hi))
-                std::tie(r.height, r.lo, r.hi) = std::tie(c.height, c.lo, c.hi);
+    std::vector<Rank> rank;
+    auto rank_and_sort = [&] {
+        rank.resize(n - 1);
+        auto smallest = [&](NodeIndex i) { return i < n ? i : rank[i - n].lo; };
+        auto size = [&](NodeIndex i) { return i < n ? 1u : rank[i - n].size; };
+        for (std::size_t k = 0; k < merges.size(); ++k) {
+            ClusterNode& node = merges[k];
+            if (smallest(node.right) < smallest(node.left)) std::swap(node.left, node.right);
+            Rank r{node.height, smallest(node.left), smallest(node.right), size(node.left) + size(node.right),
+                   static_cast<NodeIndex>(k)};
+            for (NodeIndex child : {node.left, node.right}) {
+                if (child < n) continue;
+                const Rank& c = rank[child - n];
+                if (std::tie(r.height, r.lo, r.hi) < std::tie(c.height, c.lo, c.hi))
+                    std::tie(r.height, r.lo, r.hi) = std::tie(c.height, c.lo, c.hi);
+            }
+            rank[k] = r;
         }
-        rank[k] = r;
-    }
-    parallel::sort(rank.begin(), rank.end(), [](const Rank& a, const Rank& b) { return a.key() < b.key(); });
-    std::vector<NodeIndex> new_index(n - 1);
+        parallel::sort(rank.begin(), rank.end(), [](const Rank& a, const Rank& b) { return a.key() < b.key(); });
+    };
+    // Zeroing the output's fresh nodes is serial and page-faults (perf/RESULTS.md 0u): it runs
+    // beside the ranks' serial loop and sort, which do not touch them.
+    std::vector<NodeIndex> new_index;
+    parallel::invoke(
+        schedule, 0,
+        [&] {
+            tree.nodes.resize(2 * n - 1);
+            new_index.resize(n - 1);
+        },
+        rank_and_sort);
     parallel::for_chunks(0, n - 1, schedule, [&](std::size_t b, std::size_t e) {
         for (std::size_t r = b; r < e; ++r) new_index[rank[r].merge] = static_cast<NodeIndex>(n + r);
     });
     auto renamed = [&](NodeIndex i) { return i < n ? i : new_index[i - n]; };
-    tree.nodes.resize(2 * n - 1);
     parallel::for_chunks(0, n - 1, schedule, [&](std::size_t b, std::size_t e) {
         for (std::size_t r = b; r < e; ++r) {
             const ClusterNode& merge = merges[rank[r].merge];
