@@ -3,7 +3,8 @@
 // best of R builds in seconds for the locally-ordered builder (1 thread) and the parallel
 // builder (2 threads), and the hash of each tree, which must not change. Environment: REPS=R
 // (default 3); ONLY=local, parallel2 or heap runs one builder (for callgrind); HEAP=1 adds the
-// heap builder; LEAF=n and REBUILD=f set the k-d leaf size and rebuild fraction.
+// heap builder; LEAF=n and REBUILD=f set the k-d leaf size and rebuild fraction; T=t runs the
+// parallel builder in an arena of t threads instead, named parallel<t>.
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
@@ -48,7 +49,9 @@ void best_of(const char* name, int reps, Build&& build) {
 int main(int argc, char** argv) {
     const int reps = std::atoi(std::getenv("REPS") ? std::getenv("REPS") : "3");
     const bool heap = std::getenv("HEAP") != nullptr;
-    tbb::task_arena two(2);
+    const int threads = std::getenv("T") ? std::atoi(std::getenv("T")) : 2;
+    const std::string parallel_name = "parallel" + std::to_string(threads);
+    tbb::task_arena arena(threads);
     for (int i = 1; i < argc; ++i) {
         const std::vector<agglo::Box> boxes = read_boxes(argv[i]);
         const std::span<const agglo::Box> elements(boxes);
@@ -60,8 +63,8 @@ int main(int argc, char** argv) {
         if (const char* fraction = std::getenv("REBUILD")) // the k-d rebuild fraction, for tuning runs
             config.index.rebuild_fraction = parallel_config.index.rebuild_fraction = std::atof(fraction);
         best_of("local", reps, [&] { return agglo::LocallyOrderedBuilder::build<D>(elements, {}, config); });
-        best_of("parallel2", reps, [&] {
-            return two.execute(
+        best_of(parallel_name.c_str(), reps, [&] {
+            return arena.execute(
                 [&] { return agglo::ParallelLocallyOrderedBuilder::build<D>(elements, {}, parallel_config); });
         });
         if (heap) best_of("heap", reps, [&] { return agglo::HeapBuilder::build<D>(elements, {}, config); });
