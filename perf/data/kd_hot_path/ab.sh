@@ -7,15 +7,12 @@
 set -euo pipefail
 before=$1 after=$2 rounds=${3:-6}
 shift $(($# < 3 ? $# : 3))
-here=$(cd "$(dirname "$0")" && pwd) root=$(git -C "$here" rev-parse --show-toplevel)
+here=$(cd "$(dirname "$0")" && pwd)
 cache=${SCENES_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/agglo/scenes}
 [ $# -gt 0 ] || set -- default "$cache/cgal/data/meshes/bunny00.off" "$cache/cgal/data/meshes/armadillo.off" \
     "$cache/openarena/pak6-patch088.pk3:maps/oa_thor.bsp" "$cache/openarena/pak6-patch088.pk3:maps/am_underworks2.bsp"
 work=$(mktemp -d)
-g++ -std=c++20 -O2 -I "$root/engine/include" "$here/dump_boxes.cpp" -o "$work/dump" \
-    "$root/build/engine/libagglo_scene_files.a" "$root/build/engine/libagglo.a" -lassimp -lzip -ltbb -llz4
-"$work/dump" "$work" "$@" >/dev/null
-"$root/perf/ab_compile.sh" "$here/ab_bench.cpp" "$work" "$before" "$after"
+"$here/prepare.sh" "$work" "$before" "$after" "$@"
 for ((i = 0; i < rounds; ++i)); do
     for rev in "$before" "$after"; do "$work/$rev/bench" "$work"/*.boxes | sed "s|^$work/|$rev |"; done
 done | tee "$work/rounds.txt"

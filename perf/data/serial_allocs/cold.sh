@@ -9,10 +9,7 @@ set -euo pipefail
 before=$1 after=$2 rounds=${3:-7} spec=${4:-random:1000000:1}
 here=$(cd "$(dirname "$0")" && pwd) root=$(git -C "$here" rev-parse --show-toplevel)
 work=$(mktemp -d)
-g++ -std=c++20 -O2 -I "$root/engine/include" "$root/perf/data/kd_hot_path/dump_boxes.cpp" -o "$work/dump" \
-    "$root/build/engine/libagglo_scene_files.a" "$root/build/engine/libagglo.a" -lassimp -lzip -ltbb -llz4
-"$work/dump" "$work" "$spec" >/dev/null
-"$root/perf/ab_compile.sh" "$root/perf/data/kd_hot_path/ab_bench.cpp" "$work" "$before" "$after"
+"$root/perf/data/kd_hot_path/prepare.sh" "$work" "$before" "$after" "$spec"
 for ((i = 0; i < rounds; ++i)); do
     for rev in "$before" "$after"; do
         for t in 2 1; do echo "$rev T=$t $(T=$t ONLY=parallel$t REPS=1 "$work/$rev/bench" "$work"/*.boxes | sed "s|^$work/||")"; done
