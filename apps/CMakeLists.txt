@@ -24,3 +24,5 @@ target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE 
 # executable's own, so the unit tests that link agglo_app keep the standard ones.
 add_executable(agglo agglo/main.cpp agglo/allocation_hooks.cpp)
 target_link_libraries(agglo PRIVATE agglo_app agglo_warnings)
+include(GNUInstallDirs)
+install(TARGETS agglo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT apps)

@@ -4,27 +4,37 @@ file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/agglomerative/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dissimilarity/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/optimize/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
+if(AGGLO_WITH_FLANN)
+  list(APPEND AGGLO_ENGINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial/flann_kmeans_tree.cpp)
+  set(AGGLO_HAS_FLANN 1)
+else()
+  set(AGGLO_HAS_FLANN 0)
+endif()
+# agglo/config.hpp: the version and the optional parts, for the engine and its users alike.
+configure_file(config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/agglo/config.hpp @ONLY)
 add_library(agglo_engine STATIC ${AGGLO_ENGINE_SOURCES})
 add_library(agglo::engine ALIAS agglo_engine)
 set_target_properties(agglo_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME agglo POSITION_INDEPENDENT_CODE ON)
 target_include_directories(agglo_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(agglo_engine PUBLIC cxx_std_20)
-# Floating-point rule (CONTRIBUTING.md): no FMA contraction, so d and its lower bounds round the
-# same way in every translation unit, the consumer's included (the policies are header code).
+# DESIGN.md, "Floating-point rules": no FMA contraction, so d and its lower bounds round the same
+# way in every translation unit, the consumer's included (the policies are header code).
 target_compile_options(agglo_engine PUBLIC -ffp-contract=off)
 target_link_libraries(agglo_engine PUBLIC TBB::tbb glm::glm PRIVATE $<BUILD_INTERFACE:agglo_warnings>)
 # FLANN's k-means tree (spatial/flann_kmeans_tree.hpp) is header code compiled into one source
 # file: its include directory privately (its headers are not ours to keep warning-free), and
 # liblz4, which the index's virtual save and load functions reference (never called); users of
 # the library need nothing of FLANN but that system library (a plain name in the export).
-find_package(flann REQUIRED)
-get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
-target_include_directories(agglo_engine SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
-target_link_libraries(agglo_engine PRIVATE lz4)
+if(AGGLO_WITH_FLANN)
+  find_package(flann REQUIRED)
+  get_target_property(AGGLO_FLANN_INCLUDES flann::flann_cpp INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(agglo_engine SYSTEM PRIVATE ${AGGLO_FLANN_INCLUDES})
+  target_link_libraries(agglo_engine PRIVATE lz4)
+endif()
 # Under the sanitizers the point-dimension dispatch (every builder at each of 16 dimensions) is
 # compiled without optimisation: clang's ASan build of build_ward.cpp takes about 70 s at -O0
 # against 235 s at -O1, and the tests give it small point sets only. Same code, same checks.
@@ -37,13 +47,19 @@ install(TARGETS agglo_engine EXPORT aggloTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/agglo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/agglo/config.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/agglo)
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/agglo)
 install(EXPORT aggloTargets NAMESPACE agglo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)
 configure_package_config_file(aggloConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aggloConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aggloConfigVersion.cmake
-  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aggloConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aggloConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)
+
+if(NOT AGGLO_WITH_SCENE_FILES)
+  return()
+endif()
 
 # agglo::scene_files: scene files (assimp meshes, Quake III levels through libzip) and the
 # SCENE spec of the apps. A library of its own, so that agglo::engine's users need neither

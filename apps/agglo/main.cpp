@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 
+#include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 
 #include <cstdio>
@@ -26,7 +27,7 @@ constexpr const char* main_usage =
     "  scenes fetch|list  download real scenes (Debian packages) into a cache, list them\n"
     "  time [SCENE...]  time every builder on 1, 2 and 4 threads, with its error against the greedy tree\n"
     "\n"
-    "Run 'agglo COMMAND --help' for the options of a command.\n";
+    "Run 'agglo COMMAND --help' for the options of a command, 'agglo --version' for the version.\n";
 
 int report_error(const char* kind, const std::exception& error, int exit_code) {
     std::fprintf(stderr, "agglo: %s: %s\n", kind, error.what());
@@ -39,6 +40,10 @@ int dispatch(const std::vector<std::string>& words) {
     const std::vector<std::string> rest(words.begin() + 1, words.end());
     if (command == "-h" || command == "--help" || command == "help") {
         std::fputs(main_usage, stdout);
+        return 0;
+    }
+    if (command == "--version" || command == "version") {
+        std::printf("agglo %s\n", AGGLO_VERSION_STRING);
         return 0;
     }
     if (command == "build") return agglo::app::run_build(rest);

@@ -1,6 +1,7 @@
 // agglo._core: the compiled half of the Python module; agglo/__init__.py checks arguments the
 // SciPy way and calls these.
 
+#include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/runtime/linkage.hpp>
 
@@ -71,6 +72,7 @@ py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& m
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "agglo's exact hierarchical clustering (the compiled part of the agglo package)";
+    m.attr("__version__") = AGGLO_VERSION_STRING;
     py::register_exception<agglo::InputError>(m, "InputError", PyExc_ValueError);
     m.def("linkage_points", &linkage_points, py::arg("X"), py::arg("method"), py::arg("threads") = py::none(),
           py::arg("builder") = "auto", "Linkage matrix of the rows of X (float64, C order) under Euclidean distances.");

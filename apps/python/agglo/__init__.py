@@ -14,7 +14,9 @@ import numpy as _np
 
 from . import _core
 
-__all__ = ["linkage", "METHODS"]
+__version__ = _core.__version__
+
+__all__ = ["linkage", "METHODS", "__version__"]
 
 #: The methods of scipy.cluster.hierarchy.linkage, all supported.
 METHODS = ("single", "complete", "average", "weighted", "centroid", "median", "ward")

@@ -39,8 +39,8 @@ Enum parse_choice(std::string_view what, std::string_view name, std::span<const 
 }
 
 // Indexed by the enumerators: the one table of each kind of name.
-constexpr std::array<std::string_view, all_builders.size()> builder_table{
-    "naive", "heap", "local", "parallel", "ploc", "aac", "flann", "binned-sah", "median"};
+constexpr std::array<std::string_view, 9> builder_table{"naive", "heap",  "local",      "parallel", "ploc",
+                                                        "aac",   "flann", "binned-sah", "median"};
 constexpr std::array<std::string_view, 2> box_metric_names{"area", "volume"};
 constexpr std::array<std::string_view, 7> linkage_names{"ward",    "centroid", "single", "complete",
                                                         "average", "weighted", "median"};
@@ -75,6 +75,7 @@ BuilderKind parse_builder_among(std::string_view name, BuilderNames which) {
         if (selects(which, kind))
             (is_exact(kind) ? exact : is_approximate(kind) ? approximate : divisive).push_back(name_of(kind));
     }
+    if (name == name_of(BuilderKind::flann)) throw InputError(std::string(detail::flann_missing));
     std::string expected = choice_list(exact);
     if (!approximate.empty())
         expected += std::string(divisive.empty() ? ", or" : ",") + " an approximate one: " + choice_list(approximate);

@@ -2,13 +2,13 @@
 // Internal to the engine's front end: maps a run-time BuilderKind onto the builder templates.
 
 #include <agglo/agglomerative/aac.hpp>
-#include <agglo/agglomerative/flann_chain.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/ploc.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
+#include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/median_split.hpp>
@@ -19,11 +19,20 @@
 #include <algorithm>
 #include <array>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
+#if AGGLO_HAS_FLANN
+#include <agglo/agglomerative/flann_chain.hpp>
+#endif
+
 namespace agglo::detail {
+
+/// The error of the flann builder in an engine built without FLANN.
+inline constexpr std::string_view flann_missing =
+    "the flann builder is not in this agglo: it was configured with AGGLO_WITH_FLANN=OFF";
 
 /// Runs the chosen builder with dissimilarity Metric. The locally-ordered builder only exists
 /// for reducible metrics; asking for it with another one is an InputError, not a compile error.
@@ -80,6 +89,9 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
             throw InputError("the aac builder builds BVHs over boxes only");
         }
     case BuilderKind::flann:
+#if !AGGLO_HAS_FLANN
+        throw InputError(std::string(flann_missing));
+#else
         if constexpr (ReducibleDissimilarity<Metric> && KeyGapBound<Metric>) {
             FlannChainBuilder::Config config;
             config.checks = knobs.flann_checks;
@@ -88,6 +100,7 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
         } else {
             throw InputError("the flann builder clusters points under ward linkage only");
         }
+#endif
     case BuilderKind::binned_sah:
     case BuilderKind::median:
         // Divisive builders split boxes by their centroids and ignore the metric.

@@ -8,12 +8,12 @@
 // compiled with the -ffp-contract=off it imposes on its users.
 
 #include <agglo/agglomerative/aac.hpp>
-#include <agglo/agglomerative/flann_chain.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/ploc.hpp>
+#include <agglo/config.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/convex_hull_volume.hpp>
 #include <agglo/dissimilarity/diameter.hpp>
@@ -24,6 +24,10 @@
 #include <glm/vec3.hpp>
 
 #include <array>
+
+#if AGGLO_HAS_FLANN
+#include <agglo/agglomerative/flann_chain.hpp>
+#endif
 
 namespace agglo::precompiled {
 
@@ -67,7 +71,9 @@ AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::SurfaceAreaD);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::VolumeF);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::VolumeD);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::Ward3);
+#if AGGLO_HAS_FLANN
 AGGLO_PRECOMPILED_BUILD(extern, FlannChainBuilder, precompiled::Ward3); // needs a key-gap bound: Ward
+#endif
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::Diameter3);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::ConvexHullVolume3);
 AGGLO_PRECOMPILED_REDUCIBLE(extern, precompiled::WardVec3);

@@ -2,6 +2,7 @@
 // The one place that maps run-time choices (builder, metric, linkage, dimension) onto the
 // compile-time builder and policy templates; used by the apps and the benchmarks.
 
+#include <agglo/config.hpp>
 #include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
@@ -28,10 +29,16 @@ namespace agglo {
 /// MedianSplitBuilder (object median), both in the caller's arena too.
 enum class BuilderKind { naive, heap, local, parallel, ploc, aac, flann, binned_sah, median };
 
-/// Every builder, agglomerative first: the order the apps list and run them in.
-inline constexpr std::array<BuilderKind, 9> all_builders{
-    BuilderKind::naive, BuilderKind::heap,  BuilderKind::local,      BuilderKind::parallel, BuilderKind::ploc,
-    BuilderKind::aac,   BuilderKind::flann, BuilderKind::binned_sah, BuilderKind::median};
+/// Every builder this copy of agglo holds, agglomerative first: the order the apps list and run
+/// them in. FLANN's is there only when the engine was built with FLANN (AGGLO_HAS_FLANN).
+inline constexpr auto all_builders = std::to_array<BuilderKind>({
+    BuilderKind::naive, BuilderKind::heap, BuilderKind::local, BuilderKind::parallel, BuilderKind::ploc,
+        BuilderKind::aac,
+#if AGGLO_HAS_FLANN
+        BuilderKind::flann,
+#endif
+        BuilderKind::binned_sah, BuilderKind::median
+});
 
 /// True for the divisive (top-down, heuristic) builders, which ignore the box metric and
 /// cannot cluster points.

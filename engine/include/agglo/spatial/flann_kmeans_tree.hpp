@@ -2,10 +2,16 @@
 // FLANN's hierarchical k-means tree behind a plain interface, so that FLANN's headers stay in
 // one translation unit of the engine and its users need neither them nor FLANN's flags.
 
+#include <agglo/config.hpp>
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
+
+#if !AGGLO_HAS_FLANN
+#error "agglo was configured with AGGLO_WITH_FLANN=OFF: FLANN's k-means tree and FlannChainBuilder are not in it"
+#endif
 
 namespace agglo::detail {
 
