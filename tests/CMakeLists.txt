@@ -45,6 +45,7 @@ if(AGGLO_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
 endif()
 # An outside project built against an installed agglo.
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/examples/examples_test.cmake OPTIONAL)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
   add_subdirectory(stability)
 endif()
@@ -57,5 +58,5 @@ if(TARGET agglo_python)
     -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/python_prefix -DPYTHON=${AGGLO_PYTHON_EXECUTABLE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/python/install_test.cmake)
 endif()
-# Every CONTRIBUTING.md heading that code or documents cite exists.
+# Every heading of DESIGN.md, CONTRIBUTING.md and perf/RESULTS.md that code or documents cite exists.
 add_test(NAME docs.references COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_references.cmake)

@@ -1,6 +1,8 @@
-// The SAH cost of a tree: by hand on a small tree, and on a chain too deep for recursion.
+// The SAH cost of a tree and its node boxes: by hand on a small tree, and on a chain too deep for
+// recursion.
 
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/render/node_boxes.hpp>
 #include <agglo/render/sah_cost.hpp>
 
 #include <doctest/doctest.h>
@@ -52,4 +54,21 @@ TEST_CASE("sah_cost: a very deep chain, walked without recursion") {
         tree.nodes.push_back(internal(agglo::NodeIndex(n + i - 2), agglo::NodeIndex(i), 1));
     // All boxes equal: (0.5 * (n - 1) * 6 + n * 6) / 6.
     CHECK(agglo::sah_cost(tree, boxes) == doctest::Approx(0.5 * double(n - 1) + double(n)));
+}
+
+TEST_CASE("node_boxes: the union of the element boxes below every node") {
+    const std::vector<agglo::Box> boxes{{{0, 0, 0}, {1, 1, 1}}, {{2, -1, 0}, {3, 1, 1}}, {{0, 0, 2}, {1.5f, 1, 3}}};
+    // Node 3 joins 0 and 2, the root adds 1.
+    agglo::ClusterTree tree;
+    tree.nodes = {leaf(), leaf(), leaf(), internal(0, 2, 14), internal(3, 1, 30)};
+    const std::vector<agglo::Box> node = agglo::node_boxes(tree, boxes);
+    REQUIRE(node.size() == 5);
+    for (std::size_t i = 0; i < 3; ++i) CHECK(node[i] == boxes[i]);
+    CHECK(node[3] == agglo::Box{{0, 0, 0}, {1.5f, 1, 3}});
+    CHECK(node[4] == agglo::Box{{0, -1, 0}, {3, 1, 3}});
+
+    CHECK_THROWS_AS((void)agglo::node_boxes(tree, std::span(boxes).first(2)), agglo::InputError);
+    agglo::ClusterTree cycle;
+    cycle.nodes = {leaf(), leaf(), leaf(), internal(4, 2, 30), internal(3, 1, 14)};
+    CHECK_THROWS_AS((void)agglo::node_boxes(cycle, boxes), agglo::InputError);
 }

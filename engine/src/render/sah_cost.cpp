@@ -1,3 +1,4 @@
+#include <agglo/render/node_boxes.hpp>
 #include <agglo/render/sah_cost.hpp>
 
 #include "node_boxes.hpp"
@@ -5,6 +6,15 @@
 #include <vector>
 
 namespace agglo {
+
+std::vector<Box> node_boxes(const ClusterTree& tree, std::span<const Box> elements) {
+    const detail::NodeBoxes nodes = detail::node_boxes(tree, elements, "node_boxes");
+    std::vector<Box> boxes(nodes.box.size());
+    // Every bound is one of the float elements' bounds, so the conversion back is exact.
+    for (std::size_t i = 0; i < boxes.size(); ++i)
+        boxes[i] = {glm::vec3(nodes.box[i].lower), glm::vec3(nodes.box[i].upper)};
+    return boxes;
+}
 
 double sah_cost(const ClusterTree& tree, std::span<const Box> elements) {
     const detail::NodeBoxes nodes = detail::node_boxes(tree, elements, "sah_cost");
