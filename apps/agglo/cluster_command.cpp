@@ -9,42 +9,85 @@
 #include <agglo/runtime/build.hpp>
 #include <agglo/runtime/linkage.hpp>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstdio>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace agglo::app {
 
 namespace {
 
+/// Whether this agglo holds FLANN's builder (the engine may be built without it).
+bool has_flann() {
+    return std::find(all_builders.begin(), all_builders.end(), BuilderKind::flann) != all_builders.end();
+}
+
 std::string cluster_usage() {
-    return "Usage: agglo cluster POINTS.csv --linkage METHOD [--builder auto|matrix|vector|" +
+    return "Usage: agglo cluster POINTS.csv --linkage single|complete|average|weighted|centroid|median|ward\n"
+           "                     [--builder auto|matrix|vector|" +
            builder_names("|", BuilderNames::points) +
-           "] [--checks C] --out Z.csv\n"
+           "] [--checks C]\n"
+           "                     --out Z.csv\n"
            "\n"
-           "Clusters the points of a CSV file (one point per line, any number of comma-separated\n"
-           "numbers, optional header line) under Euclidean distances and writes the linkage matrix as\n"
-           "scipy.cluster.hierarchy.linkage does: one line 'id1,id2,height,size' per merge, ids below N\n"
-           "are points, N+i the cluster of line i, heights on SciPy's scale (Ward: sqrt(2 * increase of\n"
-           "the sum of squares); centroid and median: the distance between the cluster centres).\n"
+           "Clusters the points of a CSV file under Euclidean distances by one of SciPy's seven linkage\n"
+           "methods, with the algorithms of the Python module's agglo.linkage, and writes the linkage matrix\n"
+           "as scipy.cluster.hierarchy.linkage returns it: one line 'id1,id2,height,size' per merge, ids\n"
+           "below N the points, N+i the cluster of line i, heights on SciPy's scale (Ward: sqrt(2 x the\n"
+           "increase of the sum of squares); centroid and median: the distance between the cluster\n"
+           "centres). Every builder but flann gives SciPy's clusters; where distances tie exactly, all but\n"
+           "matrix may pick another of the equally greedy merges. Prints one summary line.\n"
            "\n"
-           "Options:\n"
-           "  --linkage L   single, complete, average, weighted, centroid, median or ward (required)\n"
-           "  --builder B   auto (default): the fastest exact algorithm (for ward, centroid and median the\n"
-           "                k-d tree builders up to 16 coordinates, then vector, for ward only up to 48\n"
-           "                or from 16385 points on; Boruvka's or Prim's tree for single; else matrix);\n"
-           "                matrix: SciPy's own algorithms on the distance matrix, its rows bit for bit\n"
-           "                (O(N^2) memory); vector: ward, centroid and median from the clusters'\n"
-           "                centroids, any dimension, O(N D) memory; for ward, centroid and median up to\n"
-           "                16 coordinates one k-d point builder: naive (O(N^3), at most 5000 points),\n"
-           "                heap, local or parallel (all cores), exact; or flann, approximate (FLANN's\n"
-           "                k-means tree); local, parallel and flann refuse centroid and median\n"
-           "  --checks C    flann only: points FLANN examines per best-match query (default 32; 0: exact,\n"
-           "                the same tree as the exact builders)\n"
-           "  --out FILE    where to write the linkage matrix (required)\n"
-           "  -h, --help    print this help\n";
+           "Input:\n"
+           "  POINTS.csv       one point per line, comma-separated numbers, any number of coordinates, the\n"
+           "                   same on every line; a first line that is not all numbers is a header\n"
+           "  --linkage L      single, complete, average, weighted, centroid, median or ward (required)\n"
+           "\n"
+           "Builder and knobs:\n"
+           "  --builder B      the algorithm (default auto):\n"
+           "     auto          the fastest exact one: for ward, centroid and median the k-d tree builders\n"
+           "                   up to 16 coordinates (parallel for ward, heap for the others), then vector\n"
+           "                   (for ward only up to 48 coordinates or from 16385 points on, else matrix);\n"
+           "                   for single Boruvka's tree over a k-d tree (up to 4 coordinates, 8 from\n"
+           "                   32768 points on), else Prim's, both O(N) memory; else matrix\n"
+           "     matrix        SciPy's own algorithms on the distance matrix: its rows bit for bit, ties\n"
+           "                   included; any method and dimension, O(N^2) memory\n"
+           "     vector        ward, centroid and median from the clusters' centroids: any dimension,\n"
+           "                   O(N D) memory\n"
+           "     naive, heap   ward, centroid and median on 1 to 16 coordinates: the O(N^3) oracle (at\n"
+           "                   most 5000 points), the heap builder over a k-d tree\n"
+           "     local, parallel  ward only, 1 to 16 coordinates: the locally-ordered builder, sequential\n"
+           "                   or on every core\n" +
+           std::string(
+               has_flann()
+                   ? "     flann         ward only, 1 to 16 coordinates, approximate: best matches from FLANN's\n"
+                     "                   k-means tree (Muja and Lowe 2009), sequential\n"
+                     "  --checks C       flann only: points examined per best-match query (default 32; 0:\n"
+                     "                   exact, the greedy tree)\n"
+                   : "") +
+           "\n"
+           "Threads:\n"
+           "  agglo cluster runs in oneTBB's default arena, on every core: auto, matrix, vector and\n"
+           "  parallel spread their work over them; naive, heap, local" +
+           (has_flann() ? " and flann" : "") +
+           " run on one.\n"
+           "\n"
+           "Output:\n"
+           "  --out FILE       where to write the linkage matrix (required)\n"
+           "  -h, --help       print this help\n"
+           "\n"
+           "Bad input (a file, line and column that do not parse, a builder that does not fit the method)\n"
+           "is one 'agglo: error:' line on stderr and exit code 2.\n"
+           "\n"
+           "Examples:\n"
+           "  agglo cluster points.csv --linkage ward --out Z.csv\n"
+           "  agglo cluster points.csv --linkage average --builder matrix --out Z.csv\n" +
+           std::string(has_flann()
+                           ? "  agglo cluster points.csv --linkage ward --builder flann --checks 64 --out Z.csv\n"
+                           : "");
 }
 
 constexpr std::array<cli::OptionSpec, 4> cluster_options{
@@ -61,6 +104,24 @@ std::string linkage_line(const LinkageRow& row) {
            std::to_string(row.size) + "\n";
 }
 
+/// The names linkage() takes for its own algorithms rather than for a point builder.
+bool is_linkage_algorithm(std::string_view name) { return name == "auto" || name == "matrix" || name == "vector"; }
+
+/// The point builder `name`, through parse_builder, which names the right command for a box
+/// builder (and says when FLANN's is not built in); a name that is no builder at all lists every
+/// name --builder takes.
+BuilderKind point_builder_named(const std::string& name) {
+    const std::string all = builder_names(",");
+    const std::vector<std::string_view> names = cli::split_list(all);
+    if (name != name_of(BuilderKind::flann) && std::find(names.begin(), names.end(), name) == names.end()) {
+        std::string points = builder_names(", ", BuilderNames::points);
+        if (const std::size_t last = points.rfind(", "); last != std::string::npos) points.replace(last, 2, " or ");
+        throw InputError("unknown builder '" + name +
+                         "' (expected auto, matrix or vector, or a point builder: " + points + ")");
+    }
+    return parse_builder(name);
+}
+
 } // namespace
 
 int run_cluster(const std::vector<std::string>& args) {
@@ -72,12 +133,16 @@ int run_cluster(const std::vector<std::string>& args) {
     const Linkage linkage = parse_linkage(cli::required_value("agglo cluster", arguments, "--linkage"));
     const std::string out_path = cli::required_value("agglo cluster", arguments, "--out");
     const std::string builder_name = arguments.value("--builder").value_or("auto");
-    // Every option is checked before the file is read.
-    const bool point_builder = builder_name != "auto" && builder_name != "matrix";
-    const BuilderKind builder = point_builder ? parse_builder(builder_name) : BuilderKind::local;
+    // Every option is checked before the file is read. auto, matrix and vector are linkage()'s
+    // own algorithms; every other name is a point builder of cluster_points.
+    const bool point_builder = !is_linkage_algorithm(builder_name);
+    const BuilderKind builder = point_builder ? point_builder_named(builder_name) : BuilderKind::local;
     const ApproximateKnobs knobs = point_builder ? approximate_knobs(arguments, builder) : ApproximateKnobs{};
     if (!point_builder && arguments.value("--checks"))
         throw InputError("--checks is the search budget of --builder flann; the " + builder_name + " builder has none");
+    if ((point_builder || builder_name == "vector") && !has_point_policy(linkage))
+        throw InputError(std::string(name_of(linkage)) + " linkage has no " + (point_builder ? "point" : "vector") +
+                         " builder (it needs the distance matrix): use --builder auto or matrix");
     const PointTable points = read_csv_points(arguments.positionals[0]);
     std::vector<LinkageRow> rows;
     std::string knobs_note;

@@ -43,58 +43,71 @@ namespace {
 
 std::string lightcuts_usage() {
     return "Usage: agglo lightcuts SCENE [--tree agglomerative|divisive3d|divisive6d]\n"
-           "                       [--builder naive|heap|local|parallel] [--lights N] [--direct K]\n"
-           "                       [--light-kind vpl|omni] [--area-light L|@FILE] [--mono] [--full-summary]\n"
-           "                       [--c C] [--threshold T] [--max-cut M]\n"
-           "                       [--min-distance D] [--width W] [--height H] [--spp N]\n"
-           "                       [--reference-pixels K] [--reference-out FILE.png] [--threads N] [--bvh B]\n"
-           "                       [--camera ex,ey,ez,tx,ty,tz,fov|@FILE] [--seed S] [--out FILE.png]\n"
-           "                       [--progress] [--json]\n"
+           "                       [--builder naive|heap|local|parallel] [--c C] [--full-summary]\n"
+           "                       [--lights N] [--direct K] [--light-kind vpl|omni] [--area-light L|@FILE]\n"
+           "                       [--mono] [--seed S] [--threshold T] [--max-cut M] [--min-distance D]\n"
+           "                       [--width W] [--height H] [--spp N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE]\n"
+           "                       [--bvh B] [--reference-pixels K] [--reference-out FILE.png] [--threads N]\n"
+           "                       [--out FILE.png] [--progress] [--json]\n"
            "\n"
-           "Renders SCENE with Lightcuts (Walter et al. 2005) from a light tree (Walter et al. 2008):\n"
-           "places a light set, builds the tree, cuts it per eye ray until every cut node's error bound\n"
-           "is below the threshold of the estimate, and measures the error against the sum of every light\n"
-           "at sampled pixels. Shadow rays go through a BVH of agglo's locally-ordered builder.\n"
+           "Renders SCENE with many point lights through a light tree (Lightcuts, Walter et al. 2005):\n"
+           "places a light set, builds the tree (agglomerative under the light metric of Walter et al.\n"
+           "2008, or a divisive middle split), cuts it per eye ray until every cut node's error bound is\n"
+           "below the threshold of the estimate, and measures the relative error against the sum of every\n"
+           "light at sampled pixels. Shadow rays go through a BVH of agglo's own builders.\n"
            "\n"
-           "SCENE: default, random:N[:SEED], grid:N, a mesh file, FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE\n"
-           "(see 'agglo build --help').\n"
-           "\n"
-           "Options:\n"
-           "  --tree T         agglomerative (the light metric, default), divisive3d (middle splits of\n"
-           "                   positions) or divisive6d (positions and directions; oriented lights only)\n"
-           "  --builder B      the agglomerative builder: naive (at most 5000 lights), heap, local\n"
-           "                   (default) or parallel; all give the same tree\n"
-           "  --lights N       lights in the set (default 20000; the paper renders about 200000)\n"
-           "  --direct K       vpl sets: how many of them sample the area light (default 1024, at most N);\n"
-           "                   the others are instant-radiosity VPLs\n"
-           "  --light-kind K   vpl (default): an area light where the point light of 'agglo render' is,\n"
-           "                   facing the scene centre, and the VPLs its light paths leave (oriented lights);\n"
-           "                   omni: omni lights uniform in the scene bounds\n"
+           "Input:\n"
+           "  SCENE            default, random:N[:SEED], grid:N, a mesh file, FILE.bsp,\n"
+           "                   FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE (see 'agglo build --help')\n"
+           "  --lights N       lights in the set, 1 to 2^26 (default 20000; the paper renders about 200000)\n"
+           "  --light-kind K   vpl (default): an area light where 'agglo render' puts its point light,\n"
+           "                   facing the scene centre, sampled by --direct oriented lights, and the\n"
+           "                   instant-radiosity VPLs its light paths leave; omni: omni lights uniform in\n"
+           "                   the scene bounds\n"
+           "  --direct K       vpl sets: how many lights sample the area lights (default 1024, at most N)\n"
            "  --area-light L   vpl sets: the primary lights instead of the default one, each a square\n"
-           "                   cx,cy,cz,nx,ny,nz,side[,power|,r,g,b] (centre, normal it emits along, side,\n"
-           "                   flux per channel; default flux: the scene diagonal squared), several\n"
-           "                   separated by ';', or @FILE with one per line ('#' comments allowed); the\n"
-           "                   --direct samples and the light paths are shared in proportion to power\n"
+           "                   cx,cy,cz,nx,ny,nz,side[,power|,r,g,b] (centre, the normal it emits along,\n"
+           "                   side, flux per channel; default flux: the scene diagonal squared), several\n"
+           "                   separated by ';', or @FILE with one per line ('#' comments allowed); samples\n"
+           "                   and light paths are shared in proportion to power\n"
            "  --mono           one intensity channel (the mean of the three) instead of RGB\n"
-           "  --full-summary   omni sets: build the agglomerative tree with the oriented lights' summary\n"
+           "  --seed S         seed of the light set and of the representatives (default 1)\n"
+           "\n"
+           "Light tree:\n"
+           "  --tree T         agglomerative (the light metric, default), divisive3d (middle splits of\n"
+           "                   positions) or divisive6d (positions and directions; vpl sets only)\n"
+           "  --builder B      agglomerative only: naive (at most 5000 lights), heap, local (default) or\n"
+           "                   parallel; all give the same tree\n"
+           "  --c C            the light metric's scene constant: positions are measured in C light-set\n"
+           "                   diagonals before the tree is built (default 1)\n"
+           "  --full-summary   omni sets, agglomerative tree: build with the oriented lights' summary\n"
            "                   (direction box, 6-D key) to measure what leaving it out saves; same tree\n"
-           "  --c C            the light metric's scene constant, in scene diagonals (default 1): positions\n"
-           "                   are divided by C times the light set's diagonal before the tree is built\n"
+           "\n"
+           "Cut and image:\n"
            "  --threshold T    the error ratio of the cut, 0 to 1 (default 0.02)\n"
            "  --max-cut M      most nodes in one cut (default 1000)\n"
            "  --min-distance D light distances clamp to at least D (default: 1% of the scene diagonal)\n"
-           "  --width W, --height H  image size (default 320 x 240)\n"
+           "  --width W, --height H  image size in pixels (default 320 x 240)\n"
            "  --spp N          eye rays per pixel, each with its own cut (default 1; the paper uses 16)\n"
+           "  --camera C       as for 'agglo render' (default: its view)\n"
+           "  --bvh B          the builder of the shadow rays' BVH, as for 'agglo render --builder'\n"
+           "                   (default local)\n"
            "  --reference-pixels K  pixels where the reference sums every light (default 64; 0: none)\n"
-           "  --reference-out F     write the whole reference image as PNG (every pixel x every light)\n"
-           "  --threads N      worker threads of the oneTBB arena (default 1)\n"
-           "  --bvh B          the builder of the shadow rays' BVH (default local; see 'agglo render --help')\n"
-           "  --camera C       as for 'agglo render'\n"
-           "  --seed S         seed of the light set and of the representatives (default 1)\n"
+           "  --reference-out FILE  write the whole reference image as PNG (every pixel, every light)\n"
+           "\n"
+           "Threads:\n"
+           "  --threads N      threads of the oneTBB arena the BVH, the tree, the render and the reference\n"
+           "                   run in, 1 to 1024 (default 1)\n"
+           "\n"
+           "Output:\n"
            "  --out FILE       write the Lightcuts image as PNG\n"
            "  --progress       draw a progress bar on stderr (default: only when stderr is a terminal)\n"
-           "  --json           print one JSON object on one line instead of the summary\n"
-           "  -h, --help       print this help\n";
+           "  --json           one JSON object on one line instead of the summary lines\n"
+           "  -h, --help       print this help\n"
+           "\n"
+           "Examples:\n"
+           "  agglo lightcuts default --lights 100000 --threads 4 --out lightcuts.png\n"
+           "  agglo lightcuts default --tree divisive6d --threshold 0.01 --json\n";
 }
 
 constexpr std::array<cli::OptionSpec, 24> lightcuts_options{{{"--tree", "T"},
@@ -147,6 +160,7 @@ struct Request {
     std::string scene;
     TreeKind tree = TreeKind::agglomerative;
     BuilderKind builder = BuilderKind::local;
+    BuilderKind bvh = BuilderKind::local; ///< --bvh: the builder of the shadow rays' BVH
     std::size_t lights = 20000, direct = 1024;
     bool omni = false, mono = false;
     std::optional<std::string> area_lights; ///< --area-light's value: the primary lights of a vpl set
@@ -289,6 +303,7 @@ void print_json(const Request& request, const LightcutsSettings& settings, const
     json["threshold"] = settings.error_ratio;
     json["max_cut"] = settings.max_cut;
     json["min_distance"] = settings.min_distance;
+    json["bvh"] = agglo::name_of(request.bvh);
     json["bvh_seconds"] = r.bvh_seconds;
     json["lights_seconds"] = r.lights_seconds;
     json["tree_build_seconds"] = r.tree_build_seconds;
@@ -378,6 +393,7 @@ int run_lightcuts(const std::vector<std::string>& args) {
     request.out = arguments.value("--out");
     request.reference_out = arguments.value("--reference-out");
     request.threads = cli::thread_count(arguments);
+    request.bvh = parse_bvh_builder(arguments.value("--bvh").value_or("local"));
     if (request.tree == TreeKind::agglomerative) check_builder_size(request.builder, request.lights);
 
     LightcutsSettings settings;
@@ -392,8 +408,7 @@ int run_lightcuts(const std::vector<std::string>& args) {
 
     ThreadArena arena(request.threads);
     Report report;
-    const SceneBvh built = build_scene_bvh(request.scene, parse_bvh_builder(arguments.value("--bvh").value_or("local")),
-                                           BoxMetric::area, arena);
+    const SceneBvh built = build_scene_bvh(request.scene, request.bvh, BoxMetric::area, arena);
     report.triangles = built.boxes.size();
     report.bvh_seconds = built.build_seconds;
     const RayBvh bvh(built.tree, built.scene.triangles);

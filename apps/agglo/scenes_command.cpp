@@ -31,14 +31,25 @@ namespace fs = std::filesystem;
 constexpr const char* scenes_usage =
     "Usage: agglo scenes fetch|list [--cache DIR]\n"
     "\n"
-    "Real scenes for 'agglo build', from Debian packages (needs apt-get and the network once):\n"
-    "  fetch   download libcgal-demo (CGAL's data meshes, .off) and openarena-088-data\n"
-    "          (OpenArena levels, .pk3) with apt-get download, unpack them into the cache\n"
-    "  list    print every cached scene spec with its triangle count and load time\n"
+    "Real scenes for 'agglo build', 'render', 'lightcuts' and 'time', from Debian packages: fetch needs\n"
+    "apt-get, dpkg-deb, tar and the network once; list and the scenes themselves need neither.\n"
+    "\n"
+    "Actions:\n"
+    "  fetch            download libcgal-demo (CGAL's data meshes, .off) and openarena-088-data\n"
+    "                   (OpenArena levels, .pk3) with apt-get download, unpack them into the cache\n"
+    "                   (a package already downloaded there is not fetched again)\n"
+    "  list             print every cached scene spec with its triangle count and load time; a scene\n"
+    "                   that fails to load is listed with its error\n"
     "\n"
     "Options:\n"
-    "  --cache DIR   the cache folder (default $XDG_CACHE_HOME/agglo/scenes, else ~/.cache/agglo/scenes)\n"
-    "  -h, --help    print this help\n";
+    "  --cache DIR      the cache folder (default $XDG_CACHE_HOME/agglo/scenes, else\n"
+    "                   ~/.cache/agglo/scenes)\n"
+    "  -h, --help       print this help\n"
+    "\n"
+    "Examples:\n"
+    "  agglo scenes fetch\n"
+    "  agglo scenes list\n"
+    "  agglo build ~/.cache/agglo/scenes/openarena/pak6-patch088.pk3:maps/oa_thor.bsp\n";
 
 constexpr std::array<cli::OptionSpec, 1> scenes_options{{{"--cache", "DIR"}}};
 constexpr std::array<std::string_view, 1> scenes_positionals{"ACTION"};

@@ -1,6 +1,7 @@
 # Command-line tests of the `agglo` app: exit codes, error messages, JSON fields, and that the
-# builders agree through the app. Each test runs check_agglo.cmake (one run, its expectations)
-# or same_tree_hash.cmake (one scene, several builders).
+# builders agree through the app, and that every name a --help offers works. Each test runs
+# check_agglo.cmake (one run, its expectations), same_tree_hash.cmake (one scene, several
+# builders) or help_names.cmake (one list of names of a --help).
 
 set(AGGLO_CLI_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(AGGLO_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR})
@@ -40,8 +41,31 @@ function(agglo_cli_same_tree name scene builders)
             -DMETRIC=${metric} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_tree_hash.cmake)
 endfunction()
 
+# agglo_cli_names(ID HELP "words" LIST "regex" NAMES a b ... ARGS "words" EXPECT "regex"
+#                 [ALT_NAMES a,b ALT_ARGS "words"]): the names LIST's first group finds in the output
+# of `agglo HELP` ('|'-separated), each run as ARGS with @NAME@ replaced by it (ALT_ARGS for the
+# names of ALT_NAMES). One test per name of NAMES, cli.names.ID.NAME: the help offers it, and
+# the run exits 0 with stdout matching EXPECT (@NAME@ replaced too); cli.names.ID.others runs
+# the same for every name the help offers beyond NAMES, so that a name added to the help fails
+# until it works; cli.names.ID.unknown: a name not in the list exits 2 with one error line that
+# lists every offered name.
+function(agglo_cli_names id)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "HELP;LIST;ARGS;EXPECT;ALT_NAMES;ALT_ARGS" "NAMES")
+  set(run ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DHELP=${T_HELP}" "-DLIST_REGEX=${T_LIST}"
+      "-DARGS=${T_ARGS}" "-DEXPECT=${T_EXPECT}" "-DALT_NAMES=${T_ALT_NAMES}" "-DALT_ARGS=${T_ALT_ARGS}")
+  set(script ${CMAKE_CURRENT_SOURCE_DIR}/help_names.cmake)
+  foreach(name IN LISTS T_NAMES)
+    add_test(NAME cli.names.${id}.${name} COMMAND ${run} -DMODE=name -DNAME=${name} -P ${script})
+  endforeach()
+  string(REPLACE ";" "," tested "${T_NAMES}")
+  add_test(NAME cli.names.${id}.others COMMAND ${run} -DMODE=rest -DTESTED=${tested} -P ${script})
+  add_test(NAME cli.names.${id}.unknown COMMAND ${run} -DMODE=unknown -P ${script})
+endfunction()
+
 # --- help ---
 agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE.*cluster FILE")
+# The version is the project's, as the CMake package and agglo.__version__ give it.
+agglo_cli_test(version ARGS "--version" STDOUT "^agglo ${PROJECT_VERSION}[^ -~]$") # then the newline alone
 agglo_cli_test(build_help ARGS "build --help" STDOUT "^Usage: agglo build SCENE .*--builder.*--metric.*--json")
 agglo_cli_test(cluster_help ARGS "cluster -h" STDOUT "^Usage: agglo cluster POINTS.csv .*--linkage.*--out")
 agglo_cli_test(help_wins ARGS "build --no-such-flag --help" STDOUT "^Usage: agglo build")
@@ -263,9 +287,9 @@ agglo_cli_error(bad_bvh_builder "build default --builder sweep"
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
   "the median builder builds BVHs over boxes: cluster points with naive, heap, local, parallel or flann")
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
-  "unknown builder 'fast' .expected naive, heap, local or parallel, or an approximate one: flann.")
+  "unknown builder 'fast' .expected auto, matrix or vector, or a point builder: naive, heap, local, parallel or flann.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median. .*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
@@ -371,3 +395,54 @@ agglo_cli_error(scene_pk3_missing "build '${AGGLO_CLI_OUT}/no-such.pk3:maps/q.bs
 agglo_cli_error(scene_subdivide_bad "build subdivide:x:default" "scene 'subdivide:x:default': K 'x' is not an integer")
 agglo_cli_error(scenes_unknown_action "scenes frobnicate --cache '${AGGLO_CLI_OUT}'" "unknown action 'frobnicate' .expected fetch or list")
 agglo_cli_error(scenes_list_empty "scenes list --cache '${AGGLO_CLI_SCENES}'" "scenes: no cached scenes .run 'agglo scenes fetch")
+
+# --- every name a --help offers: one test per name, the names beyond those, an unknown name ---
+set(agglo_cli_list "\\[--builder ([a-z0-9|-]+)\\]")
+agglo_cli_names(build.builder HELP "build --help" LIST "${agglo_cli_list}"
+  NAMES naive heap local parallel ploc aac binned-sah median
+  ARGS "build grid:300 --builder @NAME@ --json" EXPECT "^{\"scene\":\"grid:300\",\"elements\":300,\"builder\":\"@NAME@\",")
+agglo_cli_names(build.metric HELP "build --help" LIST "\\[--metric ([a-z0-9|-]+)\\]" NAMES area volume
+  ARGS "build grid:300 --metric @NAME@ --json" EXPECT "\"builder\":\"local\",\"threads\":1,\"metric\":\"@NAME@\",")
+agglo_cli_names(build.hybrid_weight HELP "build --help" LIST "\\[--hybrid-weight ([a-z0-9|-]+)\\]" NAMES unit cost elements
+  ARGS "build grid:300 --hybrid 8 --hybrid-weight @NAME@ --json" EXPECT "\"hybrid_cluster_size\":8,\"hybrid_weight\":\"@NAME@\",")
+agglo_cli_names(render.builder HELP "render --help" LIST "${agglo_cli_list}"
+  NAMES naive heap local parallel ploc aac binned-sah median
+  ARGS "render random:300:2 --builder @NAME@ --width 8 --height 6 --json" EXPECT "\"builder\":\"@NAME@\",.*\"eye_rays\":48,")
+agglo_cli_names(render.bvh HELP "render --help" LIST "${agglo_cli_list}" NAMES local median
+  ARGS "render random:300:2 --bvh @NAME@ --width 8 --height 6 --json" EXPECT "\"builder\":\"@NAME@\",.*\"eye_rays\":48,")
+agglo_cli_names(cluster.builder HELP "cluster --help" LIST "${agglo_cli_list}"
+  NAMES auto matrix vector naive heap local parallel flann
+  ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder @NAME@ --out '${AGGLO_CLI_OUT}/names_@NAME@.csv'"
+  EXPECT "^4 points in 1 dimensions: wrote 3 merges .ward linkage, @NAME@ builder[ )]")
+agglo_cli_names(cluster.linkage HELP "cluster --help" LIST "--linkage ([a-z|]+)"
+  NAMES single complete average weighted centroid median ward
+  ARGS "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage @NAME@ --out '${AGGLO_CLI_OUT}/names_linkage_@NAME@.csv'"
+  EXPECT "^4 points in 1 dimensions: wrote 3 merges .@NAME@ linkage, auto builder.")
+set(agglo_cli_lightcuts "lightcuts grid:300 --lights 200 --width 8 --height 6 --reference-pixels 48 --json")
+set(agglo_cli_cut ".*\"avg_cut_size\":[1-9][0-9.]*,.*\"reference_pixels\":[1-9]")
+agglo_cli_names(lightcuts.tree HELP "lightcuts --help" LIST "\\[--tree ([a-z0-9|-]+)\\]"
+  NAMES agglomerative divisive3d divisive6d
+  ARGS "${agglo_cli_lightcuts} --tree @NAME@" EXPECT "\"tree\":\"@NAME@\",${agglo_cli_cut}")
+agglo_cli_names(lightcuts.builder HELP "lightcuts --help" LIST "${agglo_cli_list}" NAMES naive heap local parallel
+  ARGS "${agglo_cli_lightcuts} --builder @NAME@" EXPECT "\"tree\":\"agglomerative\",\"builder\":\"@NAME@\",${agglo_cli_cut}")
+agglo_cli_names(lightcuts.light_kind HELP "lightcuts --help" LIST "\\[--light-kind ([a-z0-9|-]+)\\]" NAMES vpl omni
+  ARGS "${agglo_cli_lightcuts} --light-kind @NAME@" EXPECT "\"lights\":200,\"light_kind\":\"@NAME@\",${agglo_cli_cut}")
+# lightcuts --help points --bvh at render's --builder, so the names are render's.
+agglo_cli_names(lightcuts.bvh HELP "render --help" LIST "${agglo_cli_list}"
+  NAMES naive heap local parallel ploc aac binned-sah median
+  ARGS "${agglo_cli_lightcuts} --bvh @NAME@" EXPECT "\"bvh\":\"@NAME@\",\"bvh_seconds\":${agglo_cli_cut}")
+# A scene gets the builders that build BVHs; flann clusters points only, so it times a point file.
+agglo_cli_names(time.builders HELP "time --help" LIST "among[^a-z]+([a-z0-9|-]+)"
+  NAMES naive heap local parallel ploc aac flann binned-sah median
+  ARGS "time grid:200 --builders @NAME@ --threads 1 --repeat 1" EXPECT "\n  @NAME@( [a-z]=[^ ]+)* +1 "
+  ALT_NAMES flann ALT_ARGS "time '${AGGLO_CLI_DATA}/line4.csv' --builders @NAME@ --threads 1 --repeat 1")
+# --builder vector: centroids in any dimension, for the methods with a point policy only.
+agglo_cli_test(cluster_vector_wide ARGS "cluster '${AGGLO_CLI_DATA}/wide.csv' --linkage ward --builder vector --out '${AGGLO_CLI_OUT}/wide_vector.csv'"
+  STDOUT "^2 points in 100 dimensions: wrote 1 merges .ward linkage, vector builder."
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/wide_vector.csv OUTPUT_LINES 1 OUTPUT_REGEX "^0,1,10,2\n$")
+agglo_cli_test(cluster_vector_centroid ARGS "cluster '${AGGLO_CLI_DATA}/triangle_crlf.csv' --linkage centroid --builder vector --out '${AGGLO_CLI_OUT}/triangle_vector.csv'"
+  OUTPUT_FILE ${AGGLO_CLI_OUT}/triangle_vector.csv OUTPUT_LINES 2 OUTPUT_REGEX "^0,1,1,2\n2,3,3,3\n$")
+agglo_cli_error(cluster_vector_single "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage single --builder vector --out '${AGGLO_CLI_OUT}/z.csv'"
+  "single linkage has no vector builder .it needs the distance matrix.: use --builder auto or matrix")
+agglo_cli_error(cluster_checks_with_vector "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder vector --checks 4 --out '${AGGLO_CLI_OUT}/z.csv'"
+  "--checks is the search budget of --builder flann; the vector builder has none")
