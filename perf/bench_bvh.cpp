@@ -14,8 +14,8 @@
 //   - the optimizing pass over the locally-ordered tree: 8 rounds of reinsertion
 //     (optimize/reinsertion.hpp), then 3 sweeps of treelet restructuring (optimize/treelet.hpp,
 //     7 leaves), its own time at 1 and 2 threads apart from the build's, its SAH cost and ray
-//     time against Embree MEDIUM's (the goal of issue 18), named "greedy + pass", never the
-//     greedy tree;
+//     time against Embree MEDIUM's (and whether they are <= 0.92x and <= 0.95x), named
+//     "greedy + pass", never the greedy tree;
 //   - the SAH cost (agglo::sah_cost) of every tree, Embree's included, on one scale;
 //   - the hybrid top (optimize/hybrid_top.hpp, S = 8) over the locally-ordered tree, and the pass
 //     over that, each timed alone at 1 and 2 threads, SAH cost and ray time against Embree
@@ -250,10 +250,11 @@ void number_post_order(const EmbreeNode* root, const std::vector<Box>& boxes, Cl
 /// Leaves are named by the primID Embree hands createLeaf, except where the box Embree reports
 /// for that leaf is not that primitive's box. Embree 3's Morton (LOW) path hands createLeaf the
 /// primitive at the leaf's position in the *unsorted* array rather than the Morton-sorted one
-/// (embree issue #240), so its leaves name the wrong triangles while the bounds it propagates
-/// are right; the tree Embree actually built is the one its bounds describe, so such leaves are
-/// re-identified by their box (among primitives with the same box any one will do: they are
-/// indistinguishable to SAH and to a tracer's traversal). `relabelled` counts them.
+/// (Embree's known bug, GitHub embree#240), so its leaves name the wrong triangles while the
+/// bounds it propagates are right; the tree Embree actually built is the one its bounds
+/// describe, so such leaves are re-identified by their box (among primitives with the same box
+/// any one will do: they are indistinguishable to SAH and to a tracer's traversal). `relabelled`
+/// counts them.
 ClusterTree to_cluster_tree(const EmbreeNode* root, const std::vector<Box>& boxes, std::size_t& relabelled) {
     const std::size_t n = boxes.size();
     ClusterTree tree;
@@ -997,8 +998,8 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
             fixed(r.collapse_ms[collapsed_medium], 2).c_str());
     }
 
-    std::printf("\n### Greedy + pass (%u rounds of reinsertion, then %u treelet sweeps) against Embree MEDIUM (goal "
-                "of issue 18: SAH cost <= 0.92x and ray time <= 0.95x Embree MEDIUM's)\n\n",
+    std::printf("\n### Greedy + pass (%u rounds of reinsertion, then %u treelet sweeps) against Embree MEDIUM (last "
+                "column: SAH cost <= 0.92x and ray time <= 0.95x Embree MEDIUM's)\n\n",
                 pass_rounds, treelet_rounds);
     std::printf(
         "| scene | greedy SAH | greedy + pass SAH | Embree MEDIUM SAH | SAH / MEDIUM | ray ms / MEDIUM | local build "
@@ -1017,7 +1018,7 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
     }
 
     std::printf("\n### Greedy + hybrid top (S = %zu, optimize/hybrid_top.hpp), then + pass (%u + %u), against "
-                "Embree MEDIUM (the same goal)\n\n",
+                "Embree MEDIUM (the same test in the last column)\n\n",
                 hybrid_cluster_size, pass_rounds, treelet_rounds);
     std::printf("| scene | greedy SAH | hybrid SAH | hybrid + pass SAH | hybrid / MEDIUM SAH | hybrid + pass / MEDIUM "
                 "SAH | hybrid ray ms / MEDIUM | hybrid + pass ray ms / MEDIUM | local + hybrid + pass 1T / MEDIUM 1T | "
@@ -1069,7 +1070,7 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
         std::printf(
             "- %s: Embree threads seen (1T/2T builds) low %d/%d, medium %d/%d, high %d/%d; Embree trees same "
             "at 1T and 2T: %s; same in every repetition: %s; HIGH tree = MEDIUM tree: %s; LOW leaves "
-            "re-identified by box (embree #240): %zu; image hash %016llx\n",
+            "re-identified by box (Embree's known bug, GitHub embree#240): %zu; image hash %016llx\n",
             display_name(r.scene).c_str(), r.threads_seen[low_1t], r.threads_seen[low_2t], r.threads_seen[medium_1t],
             r.threads_seen[medium_2t], r.threads_seen[high_1t], r.threads_seen[high_2t],
             r.embree_1t_2t_same ? "yes" : "no",

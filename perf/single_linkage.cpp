@@ -2,7 +2,8 @@
 // builders on the same N standard normal points (Box-Muller over SplitMix64, seed D) for D = 2
 // to MAX_D (default 10) in a 2-thread arena, once each, and prints the seconds, the k-d nodes
 // per Boruvka search and whether the two trees are bit-identical. The measurement behind the
-// dimension at which runtime/linkage.cpp switches from one to the other (perf/RESULTS.md, 0h).
+// dimension at which runtime/linkage.cpp switches from one to the other:
+// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 
 #include <agglo/agglomerative/boruvka_mst.hpp>
 #include <agglo/agglomerative/matrix_mst.hpp>

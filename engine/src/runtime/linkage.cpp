@@ -89,14 +89,15 @@ bool parallel_arena() {
 /// Whether the centroid builder beats the matrix ones above max_point_dimension. For centroid
 /// and median always: one scan per merge. Ward's chains scan 2 to 3 times per merge, n D each,
 /// which outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48 coordinates on,
-/// but past 16384 points the square alone needs 2 GiB (perf/RESULTS.md, section 0i, measured
-/// the crossover).
+/// but past 16384 points the square alone needs 2 GiB. The crossover is measured in
+/// perf/RESULTS.md, "Linkage above 16 coordinates".
 bool vectors_pay(Linkage method, const PointTable& points) {
     return method != Linkage::ward || points.dimension <= 48 || points.rows() > 16384;
 }
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
-/// dimension, Prim with n (perf/RESULTS.md, section 0h, measured the crossover).
+/// dimension, Prim with n. The crossover is measured in
+/// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 bool boruvka_pays(const PointTable& points) {
     return points.dimension <= 4 || (points.dimension <= 8 && points.rows() >= (std::size_t(1) << 15));
 }

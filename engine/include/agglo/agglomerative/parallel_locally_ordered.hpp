@@ -34,11 +34,11 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
 /// only uses an answer that no other part's cluster, as the phase began (frozen bounds), beats;
 /// otherwise it parks for the next phase. Every merge is then a greedy merge, and the node
 /// arrays are put in greedy merge order (detail::tree_in_greedy_order), so they are the same
-/// bit for bit for every thread count, part count and schedule (CONTRIBUTING.md, "The parallel
+/// bit for bit for every thread count, part count and schedule (DESIGN.md, "The parallel
 /// builder"). Runs in the caller's oneTBB task arena, honours tbb::global_control, starts no
 /// threads. O(N) chain queries plus border checks, O(N log N) per phase over O(log N) phases;
 /// O(N) memory. The speed-up needs best matches that are mostly local in key space
-/// (CONTRIBUTING.md, "Where it scales"); reentrant.
+/// (DESIGN.md, "Where it scales"); reentrant.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
@@ -106,7 +106,8 @@ private:
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
             // The median by key, ties by smallest element, in place on `order` (a flat copy of
-            // the keys sorts faster but raised the peak memory: perf/RESULTS.md 1d).
+            // the keys raised the peak at 10^6 boxes to 147-152 bytes per element, 118 without
+            // it: freeing it moved glibc's mmap threshold, so the parts' buffers stayed resident).
             auto by_key = [&, axis](std::uint32_t a, std::uint32_t b) {
                 const auto ea = phase.entry(a), eb = phase.entry(b);
                 const double ka = double(D::key(ea.summary, axis)), kb = double(D::key(eb.summary, axis));
@@ -267,8 +268,9 @@ ClusterTree ParallelLocallyOrderedBuilder::build(std::span<const typename D::Ele
         const parallel::Schedule schedule{2048, config.perturb_seed ? config.perturb_seed + phase_index : 0};
         std::vector<Part<D>> parts;
         auto cut_parts = [&] { parts = cut(phase, active, part_count, config, schedule); };
-        // Zeroing the merge records is serial and page-faults (perf/RESULTS.md 0u): beside the
-        // first cut, whose top median cut is serial too, and which does not touch them.
+        // Zeroing the merge records is serial and page-faults
+        // (perf/RESULTS.md, "Parallel builder: scaling and peak memory"): beside the first cut,
+        // whose top median cut is serial too, and which does not touch them.
         if (phase_index == 1)
             parallel::invoke(
                 schedule, 0, [&] { phase.merges.resize(n - 1); }, cut_parts);

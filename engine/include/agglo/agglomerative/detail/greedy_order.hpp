@@ -16,7 +16,7 @@ namespace agglo::detail {
 /// children name leaves or earlier merges), numbered in greedy merge order -- the order of the
 /// pair keys (height, smaller and larger of the children's smallest elements) -- with the child
 /// holding the smaller element first: the arrays then depend only on the set of clusters and
-/// their heights (CONTRIBUTING.md, "Why the arrays cannot depend on the schedule", which also
+/// their heights (DESIGN.md, "Why the arrays cannot depend on the schedule", which also
 /// says why each node is ranked by the largest key in its subtree). O(N log N), the sort
 /// parallel in the caller's task arena, and the output allocated beside the ranking.
 inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> merges,
@@ -54,8 +54,9 @@ inline ClusterTree tree_in_greedy_order(std::size_t n, std::vector<ClusterNode> 
         }
         parallel::sort(rank.begin(), rank.end(), [](const Rank& a, const Rank& b) { return a.key() < b.key(); });
     };
-    // Zeroing the output's fresh nodes is serial and page-faults (perf/RESULTS.md 0u): it runs
-    // beside the ranks' serial loop and sort, which do not touch them.
+    // Zeroing the output's fresh nodes is serial and page-faults
+    // (perf/RESULTS.md, "Parallel builder: scaling and peak memory"): it runs beside the ranks'
+    // serial loop and sort, which do not touch them.
     std::vector<NodeIndex> new_index;
     parallel::invoke(
         schedule, 0,
