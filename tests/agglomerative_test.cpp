@@ -155,7 +155,7 @@ TEST_CASE("ward on small integers: a three-way tie at d = 2 stays a tie (found b
 
 TEST_CASE("ward on small integers: every exact builder gives the naive tree, any thread count") {
     // With d from rounded centroids, one set of each of the first three runs left the greedy
-    // tree (measured before the fix: CONTRIBUTING.md, "Ward on integer coordinates: one rounding").
+    // tree (measured before the fix: DESIGN.md, "Ward on integer coordinates: one rounding").
     const int sets = test::quick_run() ? 75 : 300;
     ward_on_small_integers<P3>(sets, 21, 4, 160);
     ward_on_small_integers<glm::vec3>(sets, 22, 3, 160);

@@ -1,7 +1,7 @@
 // Golden hashes: the exact output, bit for bit, of every builder x dissimilarity pair the library
 // accepts, both divisive builders, the apps' front end, a few renders and SciPy linkage exports,
 // over a fixed list of seeded inputs. A refactoring or a speed-up leaves every line of
-// tests/golden/hashes.txt as it is; only an issue that asks for different trees may change it.
+// tests/golden/hashes.txt as it is; only a change that asks for different trees may change it.
 // Regenerate (then review the diff line by line):
 //   rm -f /tmp/golden && AGGLO_GOLDEN_OUT=/tmp/golden build/tests/agglo_tests -tc='golden*' &&
 //   sort /tmp/golden > tests/golden/hashes.txt

@@ -65,7 +65,7 @@ TEST_CASE("work counters: locally-ordered needs a few best-match queries per ele
 }
 
 // Copies of one box merge into that box, so the cluster below them in the chain keeps its d and
-// takes the merged cluster without a query (CONTRIBUTING.md, "Answers a merge decides").
+// takes the merged cluster without a query (DESIGN.md, "Answers a merge decides").
 TEST_CASE("answers a merge decides: taken on duplicated boxes, the trees unchanged") {
     const auto boxes = test::make_boxes(SetKind::duplicates, 30000, 9);
     const ClusterTree reference = HeapBuilder::build<SurfaceArea<>>(boxes);

@@ -1,5 +1,5 @@
 // Signed zeros: -0.0 and +0.0 compare equal but are different bits; no tree, height or summary
-// may depend on which of them the input holds (CONTRIBUTING.md, "Signed zeros").
+// may depend on which of them the input holds (DESIGN.md, "Signed zeros").
 
 #include "builders.hpp"
 #include "stability/harness.hpp"

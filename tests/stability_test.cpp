@@ -1,6 +1,6 @@
 // Numerical stability and bad input: every dissimilarity with every builder that
 // accepts it, on degenerate, stiff, tie-only and tiny inputs; bad input throws InputError
-// naming the element and the field; the floating-point rules of CONTRIBUTING.md
+// naming the element and the field; the floating-point rules of DESIGN.md
 // ("Floating-point rules"): exact symmetry, one rounding on every code path, true k-d bounds,
 // no chain cycle on ties. The harness (tests/stability/harness.hpp) is shared with the table
 // program and the soak run.

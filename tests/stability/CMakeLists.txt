@@ -1,5 +1,5 @@
-# Issue 4 (numerical stability, bad input, fuzzing): the programs beside the ctest suite in
-# tests/stability_test.cpp. Included from tests/CMakeLists.txt.
+# Numerical stability, bad input and fuzzing (tests/STABILITY.md): the programs beside the ctest
+# suite in tests/stability_test.cpp. Included from tests/CMakeLists.txt.
 #   agglo_stability_table  prints the case x builder table of tests/STABILITY.md
 #   agglo_soak             the long randomized run (tests/stability/soak.sh)
 #   agglo_fuzz_*_replay    the libFuzzer entry points of tests/fuzz/ replayed over

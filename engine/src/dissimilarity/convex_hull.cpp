@@ -73,7 +73,7 @@ Hull convex_hull(std::vector<glm::dvec3> points) {
     // In rounded arithmetic the faces of a flat set can sum to a tiny negative volume (about one
     // in ten sets of coplanar points with non-integer coordinates; fuzz_engine found three);
     // the exact volume is never negative, so the clamp only moves towards it. std::max(0.0, v)
-    // is +0.0 for v = -0.0 too (CONTRIBUTING.md, "Signed zeros").
+    // is +0.0 for v = -0.0 too (DESIGN.md, "Signed zeros").
     hull.volume = std::max(0.0, hull.volume / 6.0);
     for (std::size_t k = 0; k < n; ++k)
         if (used[k]) hull.vertices.push_back(points[k]);

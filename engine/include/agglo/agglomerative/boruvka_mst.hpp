@@ -30,7 +30,7 @@ struct BoruvkaMstBuilderConfig {
 /// "single") bit for bit. O(log n) rounds of n searches, O(n) memory; any dimension, fastest in
 /// few. The searches of a round run in parallel in the caller's task arena; a shared per-component
 /// bound prunes only what is strictly longer, so the answer is the same for every thread count
-/// and schedule (CONTRIBUTING.md, "Boruvka's tree under a shared bound"). Reentrant.
+/// and schedule (DESIGN.md, "Boruvka's tree under a shared bound"). Reentrant.
 struct BoruvkaMstBuilder {
     using Config = BoruvkaMstBuilderConfig;
 

@@ -53,7 +53,7 @@ public:
     }
     /// d(x, i) for scans, eight clusters at a time where it can (detail::BatchValue). A batch
     /// stops once every lane's d over the coordinates so far reaches the bound: the rest of a
-    /// sum of squares cannot lower it (CONTRIBUTING.md, "SciPy's linkage, tie for tie").
+    /// sum of squares cannot lower it (DESIGN.md, "SciPy's linkage, tie for tie").
     struct From {
         static constexpr std::size_t batch = 8;
         static constexpr std::size_t coordinates_per_check = 8;

@@ -15,7 +15,7 @@ namespace agglo {
 /// chain: follow best matches A -> B -> C ... until two clusters are each other's best match,
 /// merge them at once, and go on from the rest of the chain (detail::follow_chains). No heap.
 /// Exact -- the greedy tree -- for reducible dissimilarities, which the constraint enforces at
-/// compile time (CONTRIBUTING.md, "Why the locally-ordered result is the greedy result"); a
+/// compile time (DESIGN.md, "Why the locally-ordered result is the greedy result"); a
 /// chain longer than the active clusters, impossible by "The chain cannot cycle", throws
 /// InternalError instead of hanging. O(N) best-match queries; sequential; reentrant.
 struct LocallyOrderedBuilder {

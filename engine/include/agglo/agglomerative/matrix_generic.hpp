@@ -15,7 +15,7 @@ namespace agglo {
 /// candidate nearest neighbour among the higher indices with a lower bound of its distance in
 /// a heap, re-scanned only when the bound proves stale. Any Lance-Williams update, reducible or
 /// not; exact (the greedy tree, in SciPy's merge order and with SciPy's ties, so its rows equal
-/// scipy.cluster.hierarchy.linkage bit for bit (CONTRIBUTING.md, "SciPy's linkage, tie for tie"), inversions included).
+/// scipy.cluster.hierarchy.linkage bit for bit (DESIGN.md, "SciPy's linkage, tie for tie"), inversions included).
 /// O(n^2) to O(n^3) time, typically near O(n^2); the matrix copied into the full square (detail::SymmetricRows), twice
 /// the condensed matrix's memory. Each scan and update runs in parallel in the caller's task arena, the same answer for
 /// every thread count; reentrant.

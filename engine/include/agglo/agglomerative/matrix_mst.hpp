@@ -13,7 +13,7 @@ namespace agglo {
 /// dendrogram is the tree's edges stably sorted by length; Muellner 2011, Fig. 6, as SciPy's
 /// and fastcluster's single linkage). Exact: the greedy single-linkage tree, with SciPy's ties
 /// (the first observation of the smallest distance in index order), so its rows equal
-/// scipy.cluster.hierarchy.linkage(method="single") bit for bit (CONTRIBUTING.md, "SciPy's linkage, tie for tie").
+/// scipy.cluster.hierarchy.linkage(method="single") bit for bit (DESIGN.md, "SciPy's linkage, tie for tie").
 /// O(n^2) distance reads, O(n) extra memory; from points it computes each distance as pdist does, when needed, in O(n
 /// D) memory. Each step's scan runs in parallel in the caller's task arena, the same answer for every thread count;
 /// reentrant.

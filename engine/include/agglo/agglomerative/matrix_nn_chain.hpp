@@ -16,7 +16,7 @@ namespace agglo {
 /// two are each other's, merge them into the higher index, update its row. Exact for
 /// reducible updates (checked at compile time): the greedy tree, with SciPy's ties (the
 /// previous link of the chain first, then the lowest index), so its rows equal
-/// scipy.cluster.hierarchy.linkage bit for bit (CONTRIBUTING.md, "SciPy's linkage, tie for tie"). O(n^2) time; reads
+/// scipy.cluster.hierarchy.linkage bit for bit (DESIGN.md, "SciPy's linkage, tie for tie"). O(n^2) time; reads
 /// the matrix once into a full square (detail::SymmetricRows), twice the condensed matrix's memory. Each scan and
 /// update runs in parallel in the caller's task arena, the same answer for every thread count; reentrant.
 struct MatrixNnChainBuilder {

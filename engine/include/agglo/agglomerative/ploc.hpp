@@ -27,7 +27,7 @@ struct PlocBuilderConfig {
 /// at once and the union takes the place of the pair's first cluster, so the order holds; repeat
 /// until one cluster is left. Approximate, one knob: at radius >= N - 1 every cluster sees all
 /// others, a round merges mutual best pairs only, and the tree is the greedy one for a reducible
-/// d (CONTRIBUTING.md, "Why the locally-ordered result is the greedy result"); below it heights
+/// d (DESIGN.md, "Why the locally-ordered result is the greedy result"); below it heights
 /// may invert. O(N r) distance evaluations per round, about
 /// O(log N) rounds on spatial data. Each round is a function of its input alone, so the tree is
 /// the same bits for every thread count and schedule; runs in the caller's task arena; reentrant.

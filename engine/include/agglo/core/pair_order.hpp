@@ -12,7 +12,7 @@ namespace agglo {
 /// query cluster exactly as the global pair order below does (the sorted index pair is strictly
 /// increasing in partner_min for a fixed query), so "best match" and "global best pair" agree.
 ///
-/// Why this tie key keeps the locally-ordered result equal to the greedy one: CONTRIBUTING.md,
+/// Why this tie key keeps the locally-ordered result equal to the greedy one: DESIGN.md,
 /// "The strict pair order (ties)".
 template <class Scalar>
 struct Candidate {

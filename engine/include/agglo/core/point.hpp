@@ -102,7 +102,7 @@ void validate_point(const P& point, std::size_t index) {
 
 /// Throws InputError naming `index` and the coordinate when one of the `dim` coordinates at p is
 /// not finite or lies beyond 2^max_exponent, naming the metric too: each point metric picks the
-/// exponent under which its d of any two clusters of such points is finite (CONTRIBUTING.md,
+/// exponent under which its d of any two clusters of such points is finite (DESIGN.md,
 /// "Overflow").
 inline void validate_point(const double* p, std::size_t dim, std::size_t index, int max_exponent, const char* metric) {
     for (std::size_t k = 0; k < dim; ++k) check_finite(p[k], index, [k] { return "coordinate " + std::to_string(k); });

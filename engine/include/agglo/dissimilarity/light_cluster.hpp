@@ -52,7 +52,7 @@ struct NoDirection {};
 /// (oriented lights only; omni lights keep no direction, have a 3-D key and no cone term).
 /// Positions are in units of c, the scene-size constant: the caller scales them (Walter et
 /// al. use the diagonal of a normalised scene, so c = 1 there). Summaries: position box,
-/// direction box and the intensity sum, so d is non-decreasing as computed (CONTRIBUTING.md,
+/// direction box and the intensity sum, so d is non-decreasing as computed (DESIGN.md,
 /// "Why the locally-ordered result is the greedy result") and every agglomerative builder gives
 /// the greedy tree; the k-d key is the box centre, and a tenth of the direction box centre for
 /// oriented lights; the bound composes the box metrics' bounds with the smallest intensity below a node

@@ -33,7 +33,7 @@ struct PointCluster {
 /// are integers and it applies (Ward). The k-d key is the centroid; NodeBound holds the
 /// centroid box and the smallest count below a node, and the bound Weight(nA, min count) x
 /// (squared gap from cA to the box) uses distance()'s own steps, so it is <= the computed d,
-/// each gap shrunk where d may come from the sums (CONTRIBUTING.md, "The k-d tree's lower
+/// each gap shrunk where d may come from the sums (DESIGN.md, "The k-d tree's lower
 /// bounds"). O(D) per evaluation; stateless, thread-safe.
 template <PointType P, class WeightPolicy, bool ExactOnIntegers = false>
 struct PointClusterMetric {
@@ -63,9 +63,9 @@ struct PointClusterMetric {
     }
     /// Sums and counts add; the centroid sum / count is clamped into [min(cA, cB), max(cA, cB)],
     /// where the exact centroid lies, so clusters of copies of one point keep it bit for bit
-    /// (CONTRIBUTING.md, "Copies of one point: the centroid clamp"). Symmetric in a and b bit for
+    /// (DESIGN.md, "Copies of one point: the centroid clamp"). Symmetric in a and b bit for
     /// bit: no summary holds a -0.0, and the quotient, which can underflow to -0.0, is made +0.0
-    /// before the clamp (CONTRIBUTING.md, "Signed zeros").
+    /// before the clamp (DESIGN.md, "Signed zeros").
     static Summary merge(const Summary& a, const Summary& b) {
         Summary s;
         s.count = a.count + b.count;
@@ -107,7 +107,7 @@ struct PointClusterMetric {
     /// <= distance(q, s) for every s whose centroid lies at a squared distance of at least
     /// `squared_gap` from q's, as squared_distance or FLANN computes it: the weight at the
     /// smallest count, 1, times the gap shrunk by both sums' rounding; 0 where the gap could be
-    /// subnormal (CONTRIBUTING.md, "FLANN's answers, certified").
+    /// subnormal (DESIGN.md, "FLANN's answers, certified").
     static Scalar lower_bound_beyond(const Summary& q, double squared_gap) {
         if (!(squared_gap >= 0x1p-900)) return 0;
         const double shrunk = squared_gap * (1.0 - double(4 * dim + 8) * 0x1p-53);
@@ -129,7 +129,7 @@ private:
     /// squared_distance from c to the box's nearest point, each axis' gap first shrunk by 2^-50 of
     /// the magnitudes involved (more than the error of a centroid rounded from an exact sum,
     /// clamped) and the sum by the steps' rounding: <= the exact squared distance of the exact
-    /// centroids, and <= the unshrunk bound (CONTRIBUTING.md, "The k-d tree's lower bounds").
+    /// centroids, and <= the unshrunk bound (DESIGN.md, "The k-d tree's lower bounds").
     static double shrunk_squared_gap(const std::array<double, dim>& c, const PointBox<dim>& box) {
         double sum = 0;
         for (std::size_t k = 0; k < dim; ++k) {

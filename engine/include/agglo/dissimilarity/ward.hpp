@@ -11,7 +11,7 @@ namespace agglo {
 /// Ward's criterion (Ward 1963): d(A, B) = nA nB / (nA + nB) |cA - cB|^2, the increase of the
 /// within-cluster sum of squares caused by merging A and B. Reducible (Lance-Williams), so the
 /// locally-ordered builders accept it, but not non-decreasing (merging a far cluster into B can
-/// move B's centroid towards A): CONTRIBUTING.md, "Why the locally-ordered result is the greedy
+/// move B's centroid towards A): DESIGN.md, "Why the locally-ordered result is the greedy
 /// result", says when the computed d keeps the greedy tree, "Ward on integer coordinates: one
 /// rounding" why exact ties there stay ties, and "Copies of one point: the centroid clamp" how
 /// zero ties stay exact. linkage_height maps d to SciPy's Ward height sqrt(2 d). O(D) per
@@ -30,7 +30,7 @@ struct Ward : PointClusterMetric<P, Ward<P>, true> {
     /// nA sB_k)^2 / (nA nB (nA + nB)) with one rounding, where every step before the quotient is
     /// exact (products and the denominator below 2^53, differences up to 2^26, the sum of squares
     /// below 2^53); false where one is not (d then comes from the centroids). Symmetric bit for
-    /// bit (CONTRIBUTING.md, "Ward on integer coordinates: one rounding").
+    /// bit (DESIGN.md, "Ward on integer coordinates: one rounding").
     static bool distance_from_integer_sums(const double* sum_a, double count_a, const double* sum_b, double count_b,
                                            std::size_t dim, double& d) {
         // Two points: the centroid steps are then the same exact operations (weight 1/2).

@@ -46,7 +46,7 @@ struct HybridTopConfig {
 /// along each axis and every cut is costed; with bins > 0 it is Wald's binned SAH ("On fast
 /// construction of SAH-based bounding volume hierarchies", RT 2007) instead.
 /// Exactness: the bottom clusters are the greedy ones (the input's, whatever built it), the top
-/// is heuristic, and its SAH cost may exceed the input's (CONTRIBUTING.md, "Why the hybrid's top
+/// is heuristic, and its SAH cost may exceed the input's (DESIGN.md, "Why the hybrid's top
 /// is top-down"). With cluster_size >= N the input's clusters come back; with 1 and 16 bins,
 /// BinnedSahBuilder's tree bit for bit (every weight is then 1).
 /// O(N) to cut and reassemble, plus the top over K clusters: O(K log^2 K) expected for the sweep

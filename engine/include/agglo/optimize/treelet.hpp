@@ -38,7 +38,7 @@ struct TreeletConfig {
 /// never rises (and the input comes back, renumbered, should the total ever say otherwise).
 /// A sweep is O(N 3^treelet_leaves). A node is rebuilt once both of its subtrees are, as in a
 /// sequential post-order walk, so the result is the same bits for every thread count and
-/// schedule (CONTRIBUTING.md, "Why the treelet sweep is the same for every schedule"); runs in
+/// schedule (DESIGN.md, "Why the treelet sweep is the same for every schedule"); runs in
 /// the caller's task arena; reentrant. Applies to any BVH over `elements`, from any builder or
 /// pass. Output: internal nodes in post-order (root last), each node's height the surface area
 /// of its box.

@@ -76,7 +76,7 @@ struct KdTreeConfig {
 /// other clusters in the strict pair order (core/pair_order.hpp) by branch and bound (search());
 /// the bounds are exact in floating point, so the answer equals a brute-force scan, ties
 /// included. Deletion is eager (cluster -> leaf map, leaf compacted, bounds refitted), and the
-/// tree rebuilds once it has shrunk below rebuild_fraction of its size (CONTRIBUTING.md, "The
+/// tree rebuilds once it has shrunk below rebuild_fraction of its size (DESIGN.md, "The
 /// k-d tree"). Build O(n log n); insert, remove and replace_pair O(depth + leaf); a query
 /// typically visits O(log n) nodes. Const queries may run concurrently; mutation may not, but
 /// build() given a parallel::Schedule parallelises internally in the caller's arena, with the
@@ -210,7 +210,7 @@ public:
     /// A merge: remove_pair(a, b) then insert(joined), with the same answers to every query
     /// after. `joined` takes a's place in a's leaf instead of going down from the root to the
     /// leaf its key names: a search needs only that each node bounds the entries below it
-    /// (CONTRIBUTING.md, "The k-d tree"), so one refit from the leaves up does the whole update.
+    /// (DESIGN.md, "The k-d tree"), so one refit from the leaves up does the whole update.
     void replace_pair(std::uint32_t a, std::uint32_t b, const Entry& joined, BuildStats* stats = nullptr) {
         const std::uint32_t leaf_a = checked_leaf(a), leaf_b = checked_leaf(b);
         Leaf& leaf = leaves_[leaf_a];
@@ -228,7 +228,7 @@ public:
     /// Best partner of the cluster `query_id` with summary `query` among the other clusters in
     /// the tree, in the strict pair order; not found() when the tree holds no other cluster.
     /// `first_guess`, another cluster in the tree (or null), is the first candidate: a close one
-    /// prunes from the root on, and any gives the same answer (CONTRIBUTING.md, "The k-d tree").
+    /// prunes from the root on, and any gives the same answer (DESIGN.md, "The k-d tree").
     /// A query cluster in the tree is searched from its own leaf up (search_up).
     /// Flattened (everything it calls inlined, the policy's distance and lower_bound included):
     /// in a translation unit that also holds the parallel builders, GCC's inline-unit-growth
@@ -279,7 +279,7 @@ public:
     /// A frozen copy of the node bounds, without the entries: with the entries the tree held when
     /// it was taken, which the caller keeps (named by their position in for_each order then), it
     /// answers whether one of them could beat a candidate -- and so whether any union of them
-    /// could (CONTRIBUTING.md, "Why every merge is a greedy merge") -- while the tree itself goes
+    /// could (DESIGN.md, "Why every merge is a greedy merge") -- while the tree itself goes
     /// on changing: the parallel builder guards its parts' borders with it. O(nodes) to take;
     /// const queries may run concurrently.
     class Bounds;

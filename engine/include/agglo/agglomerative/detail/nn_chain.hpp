@@ -47,7 +47,7 @@ ChainHooks(Stopped, Usable, Merge) -> ChainHooks<Stopped, Usable, Merge>;
 /// clusters, and so is any cluster whose best match is parked; parked clusters stay in the index
 /// as they are. Runs until the index holds one cluster or every cluster left is parked (true),
 /// or hooks.stopped() (false). Exact for reducible D; a chain longer than the index throws
-/// InternalError (CONTRIBUTING.md, "The chain cannot cycle", which also says how chains end
+/// InternalError (DESIGN.md, "The chain cannot cycle", which also says how chains end
 /// when the index's answers may be approximate: Index::exact_best_match false). O(1) best-match
 /// queries per merge; sequential; touches only `index` and `hooks`. `starts`: cluster ids by
 /// size() and operator[] (a span, or FirstIds).
@@ -124,7 +124,7 @@ bool follow_chains(Index& index, const Starts& starts, std::uint32_t first_merge
             index.replace_pair(a, partner, joined, stats);
             if constexpr (Index::exact_best_match) {
                 // The new top's best match was `partner`, part of `joined` now; when `joined` is
-                // no farther, it is the new answer (CONTRIBUTING.md, "Answers a merge decides").
+                // no farther, it is the new answer (DESIGN.md, "Answers a merge decides").
                 if (!chain.empty()) {
                     const Scalar d = Index::Metric::distance(chain.back().summary, joined.summary);
                     if (d == link_d[chain.size() - 1]) {
