@@ -43,9 +43,8 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE
 if(AGGLO_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
-# An outside project built against an installed agglo.
-include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)
-include(${CMAKE_CURRENT_SOURCE_DIR}/examples/examples_test.cmake OPTIONAL)
+# Outside projects (tests/consumer/project, examples/) built against an installed agglo.
+include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
   add_subdirectory(stability)
 endif()

@@ -46,15 +46,11 @@ done
 grep -q '#define AGGLO_HAS_FLANN 0' "$prefix/include/agglo/config.hpp" ||
   { echo "packaging: the engine-only install says it holds FLANN" >&2; exit 1; }
 
-step "the consumer project against the engine-only install"
-cmake -S tests/consumer/project -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" \
-  -DAGGLO_EXPECTED_PREFIX="$prefix" -DAGGLO_SOURCE_TREE="$root" -DAGGLO_BUILD_TREE="$build"
-cmake --build "$work/consumer"
-"$work/consumer/app"
-
-step "examples/ against the engine-only install"
-cmake -DAGGLO_PREFIX="$prefix" -DAGGLO_EXAMPLES_WORK="$work/examples" -DAGGLO_GENERATOR=Ninja \
-  -P tests/examples/examples_test.cmake
+for project in tests/consumer/project examples; do
+  step "$project against the engine-only install"
+  cmake -DAGGLO_PREFIX="$prefix" -DAGGLO_BUILD_DIR="$build" -DAGGLO_OUTSIDE_SOURCE="$root/$project" \
+    -DAGGLO_OUTSIDE_WORK="$work/$(basename "$project")" -DAGGLO_GENERATOR=Ninja -P tests/consumer/outside_project.cmake
+done
 
 if [[ -x $agglo_binary ]]; then
   step "the agglo program installs with cmake --install"

@@ -33,3 +33,5 @@ endforeach()
 
 add_executable(app main.cpp)
 target_link_libraries(app PRIVATE agglo::engine)
+enable_testing()
+add_test(NAME app COMMAND app)
