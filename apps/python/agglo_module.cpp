@@ -3,6 +3,7 @@
 
 #include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/core/pdist.hpp>
 #include <agglo/runtime/linkage.hpp>
 
 #include <pybind11/numpy.h>
@@ -24,7 +25,7 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 
 /// Runs `build` without the GIL in an arena of `threads` threads (all cores when absent).
 template <class Build>
-std::vector<agglo::LinkageRow> in_arena(std::optional<int> threads, Build&& build) {
+auto in_arena(std::optional<int> threads, Build&& build) {
     if (threads && *threads < 1) throw py::value_error("threads must be at least 1, got " + std::to_string(*threads));
     py::gil_scoped_release release;
     tbb::task_arena arena(threads ? *threads : tbb::task_arena::automatic);
@@ -68,6 +69,35 @@ py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& m
     return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, matrix); }));
 }
 
+/// A 1-D float64 parameter vector of pdist (w, V, or VI flattened in C order).
+std::optional<std::vector<double>> to_vector(const std::optional<DoubleArray>& a, int ndim, const char* name) {
+    if (!a) return std::nullopt;
+    if (a->ndim() != ndim)
+        throw py::value_error(std::string(name) + " must be " + std::to_string(ndim) + "-dimensional, got " +
+                              std::to_string(a->ndim()) + " dimensions");
+    return std::vector<double>(a->data(), a->data() + a->size());
+}
+
+py::array_t<double> pdist(const DoubleArray& x, const std::string& metric, std::optional<double> p,
+                          const std::optional<DoubleArray>& w, const std::optional<DoubleArray>& v,
+                          const std::optional<DoubleArray>& vi, std::optional<int> threads) {
+    if (x.ndim() != 2) throw py::value_error("A 2-dimensional array must be passed.");
+    if (x.shape(1) == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
+    agglo::PointTable points;
+    points.dimension = static_cast<std::size_t>(x.shape(1));
+    points.values.assign(x.data(), x.data() + x.size());
+    const agglo::PdistMetric parsed = agglo::parse_pdist_metric(metric);
+    if (vi && (vi->ndim() != 2 || vi->shape(0) != x.shape(1) || vi->shape(1) != x.shape(1)))
+        throw py::value_error("VI must be a " + std::to_string(x.shape(1)) + " x " + std::to_string(x.shape(1)) +
+                              " matrix (the inverse covariance of the coordinates)");
+    const agglo::PdistOptions options{p, to_vector(w, 1, "w"), to_vector(v, 1, "V"), to_vector(vi, 2, "VI")};
+    agglo::CondensedMatrix matrix = in_arena(threads, [&] { return agglo::pdist(points, parsed, options); });
+    py::array_t<double> out(static_cast<py::ssize_t>(matrix.values.size()));
+    if (!matrix.values.empty())
+        std::memcpy(out.mutable_data(), matrix.values.data(), matrix.values.size() * sizeof(double));
+    return out;
+}
+
 } // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -78,4 +108,12 @@ PYBIND11_MODULE(_core, m) {
           py::arg("builder") = "auto", "Linkage matrix of the rows of X (float64, C order) under Euclidean distances.");
     m.def("linkage_condensed", &linkage_condensed, py::arg("y"), py::arg("method"), py::arg("threads") = py::none(),
           "Linkage matrix of a condensed distance matrix as scipy.spatial.distance.pdist returns it.");
+    m.def("pdist", &pdist, py::arg("X"), py::arg("metric"), py::arg("p") = py::none(), py::arg("w") = py::none(),
+          py::arg("V") = py::none(), py::arg("VI") = py::none(), py::arg("threads") = py::none(),
+          "scipy.spatial.distance.pdist(X, metric, p=, w=, V=, VI=) of the rows of X (float64, C order); "
+          "V and VI have no default here (agglo's Python side computes SciPy's).");
+    py::dict aliases;
+    for (const auto& [alias, metric] : agglo::pdist_metric_aliases())
+        aliases[py::str(alias)] = py::str(std::string(agglo::pdist_metric_name(metric)));
+    m.attr("PDIST_METRICS") = aliases;
 }

@@ -174,7 +174,7 @@ def test_point_builders_agree():
         (lambda: agglo.linkage(np.array([1.0, -1.0, 2.0]), "average"), "observations 0 and 2) is negative"),
         (lambda: agglo.linkage(np.zeros((1, 3)), "ward"), "at least 2 observations"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "ward", metric="cityblock"), "requires the distance metric to be Euclidean"),
-        (lambda: agglo.linkage(np.zeros((5, 2)), "average", metric="cityblock"), "pass scipy.spatial.distance.pdist"),
+        (lambda: agglo.linkage(np.zeros((5, 2)), "average", metric="manhattan"), "Unknown Distance Metric: manhattan"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "single", builder="heap"), "single linkage has no point builder"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "ward", builder="kd"), "unknown linkage builder 'kd'"),
         (lambda: agglo.linkage(np.zeros((5, 2)), "ward", threads=0), "threads must be at least 1"),

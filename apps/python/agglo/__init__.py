@@ -27,8 +27,12 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     """Hierarchical clustering with SciPy's signature, conventions and result.
 
     y: a condensed distance vector (as scipy.spatial.distance.pdist returns it) or an (N, D)
-    array of N observations in D dimensions (any D >= 1), clustered under `metric`, which must
-    be "euclidean" (pass pdist(X, metric) for other metrics).
+    array of N observations in D dimensions (any D >= 1), clustered under `metric`: any name
+    scipy.spatial.distance.pdist accepts (aliases included, with pdist's defaults: p = 2, V the
+    variances, VI the inverse covariance), computed in parallel by agglo with SciPy's arithmetic,
+    or a callable metric(u, v), called for each pair in pdist's order. As in SciPy, centroid,
+    median and ward need metric == "euclidean", the one metric that takes agglo's point builders;
+    any other metric is computed into a condensed matrix first.
     method: single, complete, average, weighted, centroid, median or ward.
     optimal_ordering: as in SciPy, the rows are then reordered by SciPy's own
     scipy.cluster.hierarchy.optimal_leaf_ordering (SciPy's cost: O(N^2) memory, O(N^3) time).
@@ -66,16 +70,94 @@ def _linkage(y, method, metric, threads, builder):
     if y.ndim != 2:
         raise ValueError("`y` must be 1 or 2 dimensional.")
     if metric != "euclidean":
+        # SciPy's test, verbatim: an alias of euclidean or a callable is refused here too.
         if method in _EUCLIDEAN_METHODS:
             raise ValueError("Method '{0}' requires the distance metric to be Euclidean".format(method))
-        raise ValueError("metric {0!r} is not supported: only 'euclidean'; pass "
-                         "scipy.spatial.distance.pdist(X, {0!r}) instead".format(metric))
+        if builder not in (None, "auto", "matrix"):
+            raise ValueError("builder {0!r} clusters Euclidean observations; metric {1!r} goes through "
+                             "a condensed distance matrix".format(builder, metric))
+        d = _pdist(y, metric, threads=threads)  # first, as in SciPy: its errors come first
+        if y.shape[0] < 2:
+            raise ValueError("at least 2 observations are needed, got {0}".format(y.shape[0]))
+        _check_finite(d, condensed=True)
+        return _core.linkage_condensed(d, method, threads)
     if y.shape[0] < 2:
         raise ValueError("at least 2 observations are needed, got {0}".format(y.shape[0]))
     if y.shape[1] < 1:
         raise ValueError("observations need at least 1 coordinate, got shape {0}".format(y.shape))
     _check_finite(y, condensed=False)
     return _core.linkage_points(y, method, threads, "auto" if builder is None else builder)
+
+
+#: The metrics SciPy converts observations to booleans for (MetricInfo.types == ['bool']).
+_BOOLEAN_METRICS = ("dice", "kulczynski1", "kulsinski", "rogerstanimoto", "russellrao", "sokalmichener",
+                    "sokalsneath", "yule")
+
+
+def _pdist(X, metric="euclidean", *, p=None, w=None, V=None, VI=None, threads=None):
+    """scipy.spatial.distance.pdist(X, metric, **kwargs) of SciPy 1.10, computed by agglo.
+
+    A metric name (any case, any alias) runs agglo._core.pdist with SciPy's defaults for V
+    and VI, computed here with NumPy as SciPy computes them; a callable is called for each
+    pair in pdist's order, with the conversions and keyword arguments pdist gives a callable
+    whose __name__ is a metric's alias; "test_<metric>" runs SciPy's Python function of that
+    metric the same way. Raises what pdist raises: ValueError for an unknown name, TypeError
+    for a metric that is neither a name nor a callable.
+    """
+    X = _np.asarray(X, order="C", dtype=_np.float64)
+    if X.ndim != 2:
+        raise ValueError("A 2-dimensional array must be passed.")
+    kwargs = {k: v for k, v in (("p", p), ("w", w), ("V", V), ("VI", VI)) if v is not None}
+    if callable(metric):
+        return _pdist_callable(X, metric, getattr(metric, "__name__", "UnknownCustomMetric"), kwargs)
+    if not isinstance(metric, str):
+        raise TypeError("2nd argument metric must be a string identifier or a function.")
+    name = metric.lower()
+    canonical = _core.PDIST_METRICS.get(name)
+    if canonical is None and name.startswith("test_"):
+        if name[5:] not in _core.PDIST_METRICS.values():
+            raise ValueError('Unknown "Test" Distance Metric: {0}'.format(name[5:]))
+        from scipy.spatial import distance  # SciPy's reference functions, as pdist runs them
+        return _pdist_callable(X, getattr(distance, name[5:]), name[5:], kwargs)
+    if canonical is not None:
+        _metric_defaults(X, canonical, kwargs)
+    return _core.pdist(X, metric, threads=threads, **kwargs)
+
+
+def _metric_defaults(X, canonical, kwargs):
+    """SciPy's defaults of V (seuclidean) and VI (mahalanobis), as its validators compute them."""
+    m, n = X.shape
+    if canonical == "seuclidean" and kwargs.get("V") is None:
+        kwargs["V"] = _np.var(X.astype(_np.double, copy=False), axis=0, ddof=1)
+    elif canonical == "mahalanobis" and kwargs.get("VI") is None:
+        if m <= n:
+            raise ValueError("The number of observations (%d) is too small; the covariance matrix is "
+                             "singular. For observations with %d dimensions, at least %d observations "
+                             "are required." % (m, n, n + 1))
+        cv = _np.atleast_2d(_np.cov(X.astype(_np.double, copy=False).T))
+        kwargs["VI"] = _np.linalg.inv(cv).T.copy()
+
+
+def _pdist_callable(X, metric, name, kwargs):
+    """pdist's loop over a callable: metric(X[i], X[j], **kwargs) for i < j in order, X and the
+    keyword arguments prepared as pdist prepares them when `name` is a metric's alias."""
+    canonical = _core.PDIST_METRICS.get(name)
+    if canonical in _BOOLEAN_METRICS:
+        X = _np.ascontiguousarray(X, dtype=bool)
+    if canonical == "hamming":
+        kwargs.setdefault("w", _np.ones((X.shape[1],), dtype="double"))
+    elif canonical == "minkowski":
+        kwargs.setdefault("p", 2.)
+    elif canonical is not None:
+        _metric_defaults(X, canonical, kwargs)
+    n = X.shape[0]
+    dm = _np.empty((n * (n - 1)) // 2, dtype=_np.double)
+    k = 0
+    for i in range(n - 1):
+        for j in range(i + 1, n):
+            dm[k] = metric(X[i], X[j], **kwargs)
+            k += 1
+    return dm
 
 
 def _check_finite(y, condensed):
