@@ -10,6 +10,8 @@ fastest exact algorithm, which on inputs with exactly tied distances may pick an
 equally greedy trees than SciPy does.
 """
 
+import importlib.util as _importlib_util
+
 import numpy as _np
 
 from . import _core
@@ -170,3 +172,31 @@ def _check_finite(y, condensed):
     what = "NaN" if _np.isnan(value) else "infinite"
     position = "entry {0}".format(where[0]) if condensed else "observation {0}, coordinate {1}".format(*where)
     raise ValueError("The condensed distance matrix must contain only finite values ({0} is {1}).".format(position, what))
+
+
+# scikit-learn's AgglomerativeClustering estimator on agglo's trees (agglo._estimator), exported
+# only where scikit-learn is installed (agglo itself does not require it), and loaded when first
+# asked for: importing scikit-learn takes about 0.3 s, which `import agglo` alone should not pay.
+def _sklearn_installed():
+    try:
+        return _importlib_util.find_spec("sklearn") is not None
+    except (ImportError, ValueError):
+        return False
+
+
+if _sklearn_installed():
+    __all__.append("AgglomerativeClustering")
+
+
+def __getattr__(name):
+    if name == "AgglomerativeClustering":
+        try:
+            from ._estimator import AgglomerativeClustering
+        except ModuleNotFoundError as error:
+            if not (error.name or "").startswith("sklearn"):
+                raise
+            raise AttributeError("agglo.AgglomerativeClustering needs scikit-learn, which is not installed "
+                                 "(Debian: python3-sklearn)") from error
+        globals()[name] = AgglomerativeClustering
+        return AgglomerativeClustering
+    raise AttributeError("module {0!r} has no attribute {1!r}".format(__name__, name))
