@@ -12,9 +12,9 @@
 
 #include <tbb/task_arena.h>
 
-#include <cstring>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace py = pybind11;
@@ -91,11 +91,12 @@ py::array_t<double> pdist(const DoubleArray& x, const std::string& metric, std::
         throw py::value_error("VI must be a " + std::to_string(x.shape(1)) + " x " + std::to_string(x.shape(1)) +
                               " matrix (the inverse covariance of the coordinates)");
     const agglo::PdistOptions options{p, to_vector(w, 1, "w"), to_vector(v, 1, "V"), to_vector(vi, 2, "VI")};
+    // The array takes the engine's vector over, not a copy: at n observations it holds
+    // n (n - 1) / 2 doubles, which a copy would double at its peak.
     agglo::CondensedMatrix matrix = in_arena(threads, [&] { return agglo::pdist(points, parsed, options); });
-    py::array_t<double> out(static_cast<py::ssize_t>(matrix.values.size()));
-    if (!matrix.values.empty())
-        std::memcpy(out.mutable_data(), matrix.values.data(), matrix.values.size() * sizeof(double));
-    return out;
+    auto* values = new std::vector<double>(std::move(matrix.values));
+    const py::capsule owner(values, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+    return py::array_t<double>(static_cast<py::ssize_t>(values->size()), values->data(), owner);
 }
 
 } // namespace

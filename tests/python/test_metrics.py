@@ -290,3 +290,16 @@ def test_property_linkage_is_scipys_or_fails_as_scipy_does(x, metric, method):
         assert np.array_equal(mine[1], theirs[1])
     else:
         assert issubclass(mine[1], theirs[1]) or issubclass(theirs[1], mine[1]), (mine, theirs)
+
+
+@pytest.mark.parametrize("metric", ["cityblock", "cosine", "chebyshev", lambda u, v: float(np.abs(u - v).max())])
+def test_optimal_ordering_uses_the_metrics_distances(metric):
+    """optimal_ordering reorders by the distances the tree was built from, as SciPy's does, not
+    by Euclidean distances of the observations."""
+    rng = np.random.default_rng(7)
+    for n in (5, 12, 30):
+        X = rng.standard_normal((n, 4))
+        expected = sch.linkage(X, "average", metric, optimal_ordering=True)
+        got = agglo.linkage(X, "average", metric, optimal_ordering=True)
+        np.testing.assert_array_equal(got[:, [0, 1, 3]], expected[:, [0, 1, 3]])
+        np.testing.assert_allclose(got[:, 2], expected[:, 2], rtol=1e-12, atol=0)

@@ -43,8 +43,8 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     builder: None or "auto" (the fastest exact algorithm), "matrix" (SciPy's algorithms: its
     rows bit for bit), "vector" (ward, centroid and median from the clusters' centroids in any
     dimension, O(N D) memory), or one of agglo's k-d point builders for ward, centroid and
-    median on up to 16 coordinates ("naive", "heap", "local", "parallel"; "flann" is
-    approximate).
+    median on up to 16 coordinates ("naive", "heap", "local", "parallel"; "flann", approximate,
+    where agglo is built with FLANN: not by pip install, which builds the engine alone).
 
     Returns the (N-1) x 4 linkage matrix: ids below N are observations, N+i the cluster of row
     i; then the merge height and the size of the new cluster. Raises ValueError for an unknown
@@ -54,21 +54,23 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     if method not in METHODS:
         raise ValueError("Invalid method: {0}".format(method))
     y = _np.asarray(y, order="C", dtype=_np.float64)
-    z = _linkage(y, method, metric, threads, builder)
+    z, distances = _linkage(y, method, metric, threads, builder)
     if optimal_ordering:
-        # What SciPy's linkage does with the flag, downstream of the tree: its own function.
+        # What SciPy's linkage does with the flag, downstream of the tree: its own function, on
+        # the distances the tree was built from (observations it measures as Euclidean itself).
         from scipy.cluster.hierarchy import optimal_leaf_ordering
-        z = optimal_leaf_ordering(z, y)
+        z = optimal_leaf_ordering(z, distances)
     return z
 
 
 def _linkage(y, method, metric, threads, builder):
-    """The linkage matrix of y, checked as SciPy checks it."""
+    """The linkage matrix of y, checked as SciPy checks it, and what its distances come from: y
+    itself (a condensed matrix, or observations under the Euclidean metric) or pdist's matrix."""
     if y.ndim == 1:
         if builder not in (None, "auto", "matrix"):
             raise ValueError("builder {0!r} clusters observation vectors, not a condensed distance matrix".format(builder))
         _check_finite(y, condensed=True)
-        return _core.linkage_condensed(y, method, threads)
+        return _core.linkage_condensed(y, method, threads), y
     if y.ndim != 2:
         raise ValueError("`y` must be 1 or 2 dimensional.")
     if metric != "euclidean":
@@ -82,13 +84,13 @@ def _linkage(y, method, metric, threads, builder):
         if y.shape[0] < 2:
             raise ValueError("at least 2 observations are needed, got {0}".format(y.shape[0]))
         _check_finite(d, condensed=True)
-        return _core.linkage_condensed(d, method, threads)
+        return _core.linkage_condensed(d, method, threads), d
     if y.shape[0] < 2:
         raise ValueError("at least 2 observations are needed, got {0}".format(y.shape[0]))
     if y.shape[1] < 1:
         raise ValueError("observations need at least 1 coordinate, got shape {0}".format(y.shape))
     _check_finite(y, condensed=False)
-    return _core.linkage_points(y, method, threads, "auto" if builder is None else builder)
+    return _core.linkage_points(y, method, threads, "auto" if builder is None else builder), y
 
 
 #: The metrics SciPy converts observations to booleans for (MetricInfo.types == ['bool']).
@@ -164,9 +166,9 @@ def _pdist_callable(X, metric, name, kwargs):
 
 def _check_finite(y, condensed):
     """SciPy's message for NaN or infinity, with the first offending position."""
-    bad = ~_np.isfinite(y)
-    if not bad.any():
+    if _np.isfinite(y).all():  # the common case, without keeping a mask as large as y
         return
+    bad = ~_np.isfinite(y)
     where = _np.unravel_index(int(_np.argmax(bad)), y.shape)
     value = y[where]
     what = "NaN" if _np.isnan(value) else "infinite"
