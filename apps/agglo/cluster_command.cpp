@@ -3,28 +3,22 @@
 #include "cli.hpp"
 #include "commands.hpp"
 
+#include <agglo/config.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
 #include <agglo/runtime/build.hpp>
 #include <agglo/runtime/linkage.hpp>
 
-#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstdio>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace agglo::app {
 
 namespace {
-
-/// Whether this agglo holds FLANN's builder (the engine may be built without it).
-bool has_flann() {
-    return std::find(all_builders.begin(), all_builders.end(), BuilderKind::flann) != all_builders.end();
-}
 
 std::string cluster_usage() {
     return "Usage: agglo cluster POINTS.csv --linkage single|complete|average|weighted|centroid|median|ward\n"
@@ -62,7 +56,7 @@ std::string cluster_usage() {
            "     local, parallel  ward only, 1 to 16 coordinates: the locally-ordered builder, sequential\n"
            "                   or on every core\n" +
            std::string(
-               has_flann()
+               AGGLO_HAS_FLANN
                    ? "     flann         ward only, 1 to 16 coordinates, approximate: best matches from FLANN's\n"
                      "                   k-means tree (Muja and Lowe 2009), sequential\n"
                      "  --checks C       flann only: points examined per best-match query (default 32; 0:\n"
@@ -72,7 +66,7 @@ std::string cluster_usage() {
            "Threads:\n"
            "  agglo cluster runs in oneTBB's default arena, on every core: auto, matrix, vector and\n"
            "  parallel spread their work over them; naive, heap, local" +
-           (has_flann() ? " and flann" : "") +
+           (AGGLO_HAS_FLANN ? " and flann" : "") +
            " run on one.\n"
            "\n"
            "Output:\n"
@@ -85,7 +79,7 @@ std::string cluster_usage() {
            "Examples:\n"
            "  agglo cluster points.csv --linkage ward --out Z.csv\n"
            "  agglo cluster points.csv --linkage average --builder matrix --out Z.csv\n" +
-           std::string(has_flann()
+           std::string(AGGLO_HAS_FLANN
                            ? "  agglo cluster points.csv --linkage ward --builder flann --checks 64 --out Z.csv\n"
                            : "");
 }
@@ -104,24 +98,6 @@ std::string linkage_line(const LinkageRow& row) {
            std::to_string(row.size) + "\n";
 }
 
-/// The names linkage() takes for its own algorithms rather than for a point builder.
-bool is_linkage_algorithm(std::string_view name) { return name == "auto" || name == "matrix" || name == "vector"; }
-
-/// The point builder `name`, through parse_builder, which names the right command for a box
-/// builder (and says when FLANN's is not built in); a name that is no builder at all lists every
-/// name --builder takes.
-BuilderKind point_builder_named(const std::string& name) {
-    const std::string all = builder_names(",");
-    const std::vector<std::string_view> names = cli::split_list(all);
-    if (name != name_of(BuilderKind::flann) && std::find(names.begin(), names.end(), name) == names.end()) {
-        std::string points = builder_names(", ", BuilderNames::points);
-        if (const std::size_t last = points.rfind(", "); last != std::string::npos) points.replace(last, 2, " or ");
-        throw InputError("unknown builder '" + name +
-                         "' (expected auto, matrix or vector, or a point builder: " + points + ")");
-    }
-    return parse_builder(name);
-}
-
 } // namespace
 
 int run_cluster(const std::vector<std::string>& args) {
@@ -135,8 +111,9 @@ int run_cluster(const std::vector<std::string>& args) {
     const std::string builder_name = arguments.value("--builder").value_or("auto");
     // Every option is checked before the file is read. auto, matrix and vector are linkage()'s
     // own algorithms; every other name is a point builder of cluster_points.
-    const bool point_builder = !is_linkage_algorithm(builder_name);
-    const BuilderKind builder = point_builder ? point_builder_named(builder_name) : BuilderKind::local;
+    const LinkageOptions choice = parse_linkage_builder(builder_name);
+    const bool point_builder = choice.algorithm == LinkageAlgorithm::points;
+    const BuilderKind builder = choice.point_builder;
     const ApproximateKnobs knobs = point_builder ? approximate_knobs(arguments, builder) : ApproximateKnobs{};
     if (!point_builder && arguments.value("--checks"))
         throw InputError("--checks is the search budget of --builder flann; the " + builder_name + " builder has none");

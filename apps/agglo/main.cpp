@@ -42,7 +42,7 @@ int dispatch(const std::vector<std::string>& words) {
         std::fputs(main_usage, stdout);
         return 0;
     }
-    if (command == "--version" || command == "version") {
+    if (command == "--version") {
         std::printf("agglo %s\n", AGGLO_VERSION_STRING);
         return 0;
     }

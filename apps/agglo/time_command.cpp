@@ -6,6 +6,7 @@
 #include "progress.hpp"
 #include "timing.hpp"
 
+#include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/runtime/build.hpp>
 
@@ -19,7 +20,7 @@ namespace agglo::app {
 namespace {
 
 std::string time_usage() {
-    const bool flann = std::find(all_builders.begin(), all_builders.end(), BuilderKind::flann) != all_builders.end();
+    const bool flann = AGGLO_HAS_FLANN;
     return "Usage: agglo time [SCENE...] [--builders LIST] [--sweep] [--optimize LIST] [--hybrid LIST]\n"
            "                  [--treelets T] [--threads 1,2,4] [--repeat N] [--rays] [--csv FILE]\n"
            "                  [--json FILE] [--progress]\n"

@@ -287,7 +287,7 @@ agglo_cli_error(bad_bvh_builder "build default --builder sweep"
 agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder median --out '${AGGLO_CLI_OUT}/z.csv'"
   "the median builder builds BVHs over boxes: cluster points with naive, heap, local, parallel or flann")
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
-  "unknown builder 'fast' .expected auto, matrix or vector, or a point builder: naive, heap, local, parallel or flann.")
+  "unknown linkage builder 'fast' .expected auto, matrix, vector or a point builder: naive, heap, local, parallel, flann.")
 
 agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"

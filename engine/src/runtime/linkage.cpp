@@ -111,6 +111,11 @@ LinkageOptions parse_linkage_builder(std::string_view name) {
     try {
         return {LinkageAlgorithm::points, parse_builder(name)};
     } catch (const InputError&) {
+        // A builder's own name keeps parse_builder's message: a box builder names the command
+        // that takes it, flann says when the engine was built without FLANN.
+        if (name == name_of(BuilderKind::flann)) throw;
+        for (const BuilderKind kind : all_builders)
+            if (name == name_of(kind)) throw;
         throw InputError(
             "unknown linkage builder '" + std::string(name) +
             "' (expected auto, matrix, vector or a point builder: " + builder_names(", ", BuilderNames::points) + ")");
