@@ -33,6 +33,16 @@ foreach(need IN ITEMS "AGGLO_BUILD_APPS;AGGLO_WITH_SCENE_FILES" "AGGLO_BUILD_TES
     message(FATAL_ERROR "${part}=ON needs ${dependency}=ON (or turn ${part} off)")
   endif()
 endforeach()
+# What this folder builds: a cache configured before keeps its values whatever the defaults say.
+set(agglo_parts "engine")
+foreach(part IN ITEMS WITH_FLANN WITH_SCENE_FILES BUILD_APPS BUILD_TESTS BUILD_PERF BUILD_PYTHON)
+  if(AGGLO_${part})
+    string(TOLOWER "${part}" name)
+    string(REGEX REPLACE "^(with|build)_" "" name "${name}")
+    string(APPEND agglo_parts ", ${name}")
+  endif()
+endforeach()
+message(STATUS "agglo ${PROJECT_VERSION} parts: ${agglo_parts}")
 set(AGGLO_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
 if(AGGLO_SANITIZE)

@@ -6,8 +6,9 @@ venv's Python. The version is CMake's project version, read from CMakeLists.txt:
 the library, the command line and the Python package.
 
 Environment: CMAKE_ARGS, extra arguments for the configure step (split like a shell would);
-AGGLO_CMAKE_BUILD_DIR, a CMake build folder to configure and build in instead of setuptools'
-temporary one (a folder already configured engine-only then builds only the module);
+AGGLO_CMAKE_BUILD_DIR, a CMake build folder to configure and build in instead of
+build-python/temp.*/cmake (a folder already built engine-only then builds only the module; its
+cache keeps this interpreter as Python3_EXECUTABLE);
 CMAKE_BUILD_PARALLEL_LEVEL, the build's jobs (default: every core).
 """
 
@@ -17,6 +18,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 from setuptools import Extension, setup
@@ -66,12 +68,13 @@ class CMakeBuild(build_ext):
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL") or str(os.cpu_count() or 1)
         subprocess.run(["cmake", "--build", str(build_dir), "--target", ext.target, "--parallel", jobs], check=True)
 
-        built = sorted((build_dir / "apps" / "python" / "agglo").glob("_core*.so"))
-        if len(built) != 1:
-            raise RuntimeError("expected one agglo/_core*.so in {0}, found {1}".format(build_dir, built))
+        # The module for this interpreter (a reused folder may hold one for another Python too).
+        built = build_dir / "apps" / "python" / "agglo" / ("_core" + sysconfig.get_config_var("EXT_SUFFIX"))
+        if not built.exists():
+            raise RuntimeError("CMake built no {0}".format(built))
         destination = Path(self.get_ext_fullpath(ext.name))
         destination.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(built[0], destination)
+        shutil.copyfile(built, destination)
 
 
 # Not build/: that is where README's CMake build lives. egg_info needs its folder to exist.

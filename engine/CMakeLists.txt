@@ -46,7 +46,15 @@ include(CMakePackageConfigHelpers)
 install(TARGETS agglo_engine EXPORT aggloTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/agglo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The scene-file library's headers (its sources are src/scene_files/) only with that library.
+set(AGGLO_SCENE_FILES_HEADERS io/bsp.hpp io/pk3.hpp io/scene_file.hpp scene/spec.hpp)
+set(agglo_header_excludes)
+if(NOT AGGLO_WITH_SCENE_FILES)
+  foreach(header IN LISTS AGGLO_SCENE_FILES_HEADERS)
+    list(APPEND agglo_header_excludes PATTERN ${header} EXCLUDE)
+  endforeach()
+endif()
+install(DIRECTORY include/agglo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${agglo_header_excludes})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/agglo/config.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/agglo)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/agglo)
 install(EXPORT aggloTargets NAMESPACE agglo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/agglo)

@@ -17,7 +17,7 @@ endif()
 get_filename_component(what ${AGGLO_OUTSIDE_SOURCE} NAME)
 get_filename_component(source_tree ${CMAKE_CURRENT_LIST_DIR}/../.. ABSOLUTE)
 if(NOT DEFINED AGGLO_OUTSIDE_WORK OR "${AGGLO_OUTSIDE_WORK}" STREQUAL "")
-  set(AGGLO_OUTSIDE_WORK ${CMAKE_CURRENT_BINARY_DIR}/${what}-test) # the caller's directory in -P mode
+  set(AGGLO_OUTSIDE_WORK ${CMAKE_CURRENT_BINARY_DIR}/build-outside/${what}) # under the caller's directory
 endif()
 set(required AGGLO_OUTSIDE_SOURCE AGGLO_OUTSIDE_WORK)
 if("${AGGLO_PREFIX}" STREQUAL "")
