@@ -105,9 +105,9 @@ private:
                                          .widest_axis();
             const std::size_t left_parts = parts / 2;
             const std::size_t mid = begin + (end - begin) * left_parts / parts;
-            // The median by key, ties by smallest element, in place on `order` (a flat copy of
-            // the keys raised the peak at 10^6 boxes to 147-152 bytes per element, 118 without
-            // it: freeing it moved glibc's mmap threshold, so the parts' buffers stayed resident).
+            // The median by key, ties by smallest element, in place on `order`: a flat copy of
+            // the keys would raise the peak memory by a quarter, since freeing it moves glibc's
+            // mmap threshold and the parts' buffers then stay resident.
             auto by_key = [&, axis](std::uint32_t a, std::uint32_t b) {
                 const auto ea = phase.entry(a), eb = phase.entry(b);
                 const double ka = double(D::key(ea.summary, axis)), kb = double(D::key(eb.summary, axis));

@@ -112,9 +112,8 @@ struct CodedIndex {
 
 /// The points ordered by (code, index): a least-significant-digit radix sort, 11 bits a pass,
 /// stable, so equal codes keep their index order; a pass in which every code has the same digit
-/// is skipped. O(n) per pass, at most 6 passes; sequential, and still faster than a parallel
-/// comparison sort at 1 and 2 threads (codes and sort of one AAC build over 52,000 triangles:
-/// 8.0 / 6.2 ms at 1 / 2 threads, against 17.5 / 8.6 ms with the comparison sort).
+/// is skipped. O(n) per pass, at most 6 passes; sequential, since at 1 and 2 threads it is still
+/// faster than a parallel comparison sort (about twice as fast at one thread).
 [[nodiscard]] inline std::vector<CodedIndex> sorted_by_code(std::span<const std::uint64_t> codes) {
     constexpr unsigned digit_bits = 11, digits = (64 + digit_bits - 1) / digit_bits;
     constexpr std::size_t buckets = std::size_t{1} << digit_bits;
