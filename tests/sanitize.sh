@@ -32,4 +32,6 @@ export AGGLO_TEST_QUICK=${AGGLO_TEST_QUICK:-1}
 # does; here they would re-run every builder on the 53k-triangle default scene (4 of the step's
 # 8 minutes of test time) for no memory or UB check the other cases lack; AGGLO_GOLDEN_TESTS=OFF
 # leaves their source out of the build as well.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -E "consumer_project|10\^[56]|fuzz\.regressions|^golden:"
+# The outside projects (label consumer: the consumer project, examples/) are left out: they link
+# the installed library without the sanitizers' runtime, as a user's project would.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" ${1:+-R "$1"} -LE consumer -E "10\^[56]|fuzz\.regressions|^golden:"
