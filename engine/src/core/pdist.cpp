@@ -61,6 +61,14 @@ CondensedMatrix fill(std::size_t n, MakeKernel&& make_kernel) {
     return matrix;
 }
 
+/// fill with Weighted{rows, w} where there are weights, Plain{rows} otherwise: the metrics whose
+/// weighted form is a kernel of its own.
+template <class Plain, class Weighted>
+CondensedMatrix fill_weighted_or_not(std::size_t n, const Rows& rows, const double* w) {
+    if (w) return fill(n, [&] { return Weighted{rows, w}; });
+    return fill(n, [&] { return Plain{rows}; });
+}
+
 /// term(0) + ... + term(n - 1) in the order of a reduction loop of distance_impl.h as SciPy's
 /// x86-64 build runs it: two SSE2 lanes, one over the even and one over the odd terms of the
 /// largest even prefix, then even + odd, then the last term when n is odd.
@@ -693,24 +701,12 @@ CondensedMatrix pdist(const PointTable& points, PdistMetric metric, const PdistO
 
     // One branch per metric here, never inside fill's loop.
     switch (metric) {
-    case M::braycurtis:
-        if (w) return fill(n, [&] { return WeightedBraycurtis{rows, w}; });
-        return fill(n, [&] { return Braycurtis{rows}; });
-    case M::canberra:
-        if (w) return fill(n, [&] { return WeightedCanberra{rows, w}; });
-        return fill(n, [&] { return Canberra{rows}; });
-    case M::chebyshev:
-        if (w) return fill(n, [&] { return WeightedChebyshev{rows, w}; });
-        return fill(n, [&] { return Chebyshev{rows}; });
-    case M::cityblock:
-        if (w) return fill(n, [&] { return WeightedCityblock{rows, w}; });
-        return fill(n, [&] { return Cityblock{rows}; });
-    case M::euclidean:
-        if (w) return fill(n, [&] { return WeightedEuclidean{rows, w}; });
-        return fill(n, [&] { return Euclidean{rows}; });
-    case M::sqeuclidean:
-        if (w) return fill(n, [&] { return WeightedSqeuclidean{rows, w}; });
-        return fill(n, [&] { return Sqeuclidean{rows}; });
+    case M::braycurtis: return fill_weighted_or_not<Braycurtis, WeightedBraycurtis>(n, rows, w);
+    case M::canberra: return fill_weighted_or_not<Canberra, WeightedCanberra>(n, rows, w);
+    case M::chebyshev: return fill_weighted_or_not<Chebyshev, WeightedChebyshev>(n, rows, w);
+    case M::cityblock: return fill_weighted_or_not<Cityblock, WeightedCityblock>(n, rows, w);
+    case M::euclidean: return fill_weighted_or_not<Euclidean, WeightedEuclidean>(n, rows, w);
+    case M::sqeuclidean: return fill_weighted_or_not<Sqeuclidean, WeightedSqeuclidean>(n, rows, w);
     case M::minkowski: {
         const double p = options.p.value_or(2.0);
         if (!(p > 0)) throw InputError("minkowski's p = " + std::to_string(p) + ": p must be greater than 0");
@@ -747,9 +743,7 @@ CondensedMatrix pdist(const PointTable& points, PdistMetric metric, const PdistO
         const double* weights = w ? w : ones.data();
         return fill(n, [&] { return Hamming{rows, weights}; });
     }
-    case M::jaccard:
-        if (w) return fill(n, [&] { return WeightedJaccard{rows, w}; });
-        return fill(n, [&] { return Jaccard{rows}; });
+    case M::jaccard: return fill_weighted_or_not<Jaccard, WeightedJaccard>(n, rows, w);
     case M::jensenshannon: return fill(n, [&] { return Jensenshannon{rows}; });
     case M::seuclidean: {
         if (!options.V)
