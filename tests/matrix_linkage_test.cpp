@@ -15,6 +15,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -230,6 +231,20 @@ TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matr
         CHECK(kd[i].id2 == matrix[i].id2);
         CHECK(kd[i].height == doctest::Approx(matrix[i].height).epsilon(1e-12));
     }
+}
+
+TEST_CASE("linkage: a matrix larger than the machine's memory is refused before allocating") {
+    // 2^22 observations: the square needs 128 TiB, the condensed matrix 64 TiB.
+    const std::size_t n = std::size_t(1) << 22;
+    agglo::PointTable points{1, std::vector<double>(n)};
+    for (std::size_t i = 0; i < n; ++i) points.values[i] = double(i);
+    REQUIRE(agglo::physical_memory_bytes() > 0);
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::average, points),
+                         doctest::Contains("the 4194304 x 4194304 distance matrix needs 131072.0 GiB"),
+                         agglo::MemoryError);
+    CHECK_THROWS_WITH_AS((void)agglo::euclidean_distances(points),
+                         doctest::Contains("the condensed distance matrix of 4194304 observations needs 65536.0 GiB"),
+                         agglo::MemoryError);
 }
 
 namespace {

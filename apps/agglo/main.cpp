@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
         return dispatch(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const agglo::InputError& error) {
         return report_error("error", error, 2);
+    } catch (const agglo::MemoryError& error) {
+        return report_error("error", error, 2);
     } catch (const std::exception& error) {
         return report_error("internal error", error, 1);
     }

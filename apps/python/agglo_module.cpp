@@ -105,6 +105,7 @@ PYBIND11_MODULE(_core, m) {
     m.doc() = "agglo's exact hierarchical clustering (the compiled part of the agglo package)";
     m.attr("__version__") = AGGLO_VERSION_STRING;
     py::register_exception<agglo::InputError>(m, "InputError", PyExc_ValueError);
+    py::register_exception<agglo::MemoryError>(m, "MemoryError", PyExc_MemoryError);
     m.def("linkage_points", &linkage_points, py::arg("X"), py::arg("method"), py::arg("threads") = py::none(),
           py::arg("builder") = "auto", "Linkage matrix of the rows of X (float64, C order) under Euclidean distances.");
     m.def("linkage_condensed", &linkage_condensed, py::arg("y"), py::arg("method"), py::arg("threads") = py::none(),

@@ -135,6 +135,14 @@ def test_large_scans_split_across_threads_give_the_same_bytes():
             assert np.array_equal(one, sch.linkage(x, method))
 
 
+def test_a_matrix_beyond_the_machines_memory_raises_memory_error():
+    x = np.arange(float(1 << 22)).reshape(-1, 1)
+    with pytest.raises(MemoryError, match=r"4194304 x 4194304 distance matrix needs 131072\.0 GiB"):
+        agglo.linkage(x, "average")
+    with pytest.raises(MemoryError, match=r"condensed distance matrix of 4194304 observations needs"):
+        agglo.linkage(x, "average", metric="cityblock")
+
+
 def test_scipy_takes_the_result_unchanged():
     x = np.random.default_rng(1).standard_normal((60, 3))
     z = agglo.linkage(x, "ward")

@@ -49,7 +49,8 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     Returns the (N-1) x 4 linkage matrix: ids below N are observations, N+i the cluster of row
     i; then the merge height and the size of the new cluster. Raises ValueError for an unknown
     method, a wrong shape, a length that is not N(N-1)/2, non-finite values, or fewer than 2
-    observations.
+    observations; MemoryError, before allocating, where a distance matrix the call needs would
+    not fit in the machine's memory (it says how much it needs).
     """
     if method not in METHODS:
         raise ValueError("Invalid method: {0}".format(method))

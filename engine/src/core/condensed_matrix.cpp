@@ -37,11 +37,18 @@ void validate_condensed(std::span<const double> values, std::size_t observations
     }
 }
 
+void check_condensed_fits(std::size_t n) {
+    if (n >= 2)
+        check_fits_in_memory(condensed_size(n), sizeof(double),
+                             "the condensed distance matrix of " + std::to_string(n) + " observations");
+}
+
 CondensedMatrix euclidean_distances(const PointTable& points) {
     const std::size_t n = points.rows(), dim = points.dimension;
     if (n < 2) throw InputError("at least 2 observations are needed, got " + std::to_string(n));
     for (std::size_t k = 0; k < points.values.size(); ++k)
         check_finite(points.values[k], k / dim, [&] { return "coordinate " + std::to_string(k % dim); });
+    check_condensed_fits(n);
     CondensedMatrix matrix{n, std::vector<double>(condensed_size(n))};
     // Row i costs n - 1 - i distances: small chunks keep the triangle's rows balanced.
     parallel::for_chunks(0, n - 1, parallel::Schedule{16}, [&](std::size_t first, std::size_t last) {

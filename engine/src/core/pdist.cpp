@@ -49,6 +49,7 @@ BoolRows to_bool(const PointTable& points) {
 /// own inputs, so the bits do not depend on the schedule.
 template <class MakeKernel>
 CondensedMatrix fill(std::size_t n, MakeKernel&& make_kernel) {
+    check_condensed_fits(n);
     CondensedMatrix matrix{n, std::vector<double>(n < 2 ? 0 : condensed_size(n))};
     if (n < 2) return matrix;
     parallel::for_chunks(0, n - 1, parallel::Schedule{16}, [&](std::size_t first, std::size_t last) {

@@ -65,6 +65,10 @@ struct CondensedMatrix {
 /// the length when it is not n (n - 1) / 2 for an n >= 2 (what scipy's linkage refuses too).
 [[nodiscard]] std::size_t observations_of_condensed(std::size_t entries);
 
+/// MemoryError unless the condensed matrix of n observations fits in the machine's memory,
+/// before anything allocates it.
+void check_condensed_fits(std::size_t n);
+
 /// Throws InputError naming the first entry (and its pair i, j) that is NaN, infinite or
 /// negative: the input check of the matrix builders.
 void validate_condensed(std::span<const double> values, std::size_t observations);

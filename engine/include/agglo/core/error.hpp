@@ -4,8 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <new>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 
 namespace agglo {
 
@@ -22,6 +26,27 @@ class InternalError : public std::logic_error {
 public:
     using std::logic_error::logic_error;
 };
+
+/// Thrown before an allocation larger than the machine's physical memory, in place of the
+/// kernel's out-of-memory kill or a swapping machine: the message says what needed how much.
+/// A std::bad_alloc, so callers that handle allocation failure handle it too.
+class MemoryError : public std::bad_alloc {
+public:
+    explicit MemoryError(std::string message) : message_(std::move(message)) {}
+    [[nodiscard]] const char* what() const noexcept override { return message_.c_str(); }
+
+private:
+    std::string message_;
+};
+
+/// Bytes of physical memory of this machine; 0 where the system does not say.
+[[nodiscard]] std::uint64_t physical_memory_bytes();
+
+/// Throws MemoryError unless `count` values of `value_size` bytes fit in physical memory:
+/// "WHAT needs 74.5 GiB; this machine has 23.4 GiB of memory. ADVICE". The product may not
+/// overflow either.
+void check_fits_in_memory(std::size_t count, std::size_t value_size, std::string_view what,
+                          std::string_view advice = {});
 
 /// Most elements a builder takes: node indices are 32-bit and a tree has 2N - 1 nodes.
 inline constexpr std::size_t max_elements = std::size_t(1) << 31;

@@ -225,7 +225,7 @@ private:
     /// lower triangle from the upper one, in tiles so that both stay in cache.
     template <class FillRight>
     SymmetricRows(std::size_t n, const parallel::Schedule& schedule, FillRight&& fill_right)
-            : n_(n), values_(allocate(n * n)) {
+            : n_(n), values_(allocate(n)) {
         parallel::for_chunks(0, n_, parallel::Schedule{16, schedule.perturb_seed},
                              [&](std::size_t first, std::size_t last) {
                                  for (std::size_t i = first; i < last; ++i) {
@@ -247,9 +247,14 @@ private:
     struct Free {
         void operator()(double* p) const { std::free(p); }
     };
-    /// Uninitialised, 2 MiB-aligned and, on Linux, backed by transparent huge pages where the
-    /// kernel offers them on request: a fresh n^2 buffer otherwise costs a page fault per 4 KiB.
-    static std::unique_ptr<double[], Free> allocate(std::size_t count) {
+    /// n^2 doubles, uninitialised, 2 MiB-aligned and, on Linux, backed by transparent huge pages
+    /// where the kernel offers them on request: a fresh n^2 buffer otherwise costs a page fault
+    /// per 4 KiB. MemoryError, before allocating, where they would not fit in the machine's memory.
+    static std::unique_ptr<double[], Free> allocate(std::size_t n) {
+        check_fits_in_memory(n, n * sizeof(double),
+                             "the " + std::to_string(n) + " x " + std::to_string(n) + " distance matrix",
+                             "Single, ward, centroid and median linkage of observation vectors need no matrix");
+        const std::size_t count = n * n;
         constexpr std::size_t huge_page = std::size_t(1) << 21;
         const std::size_t bytes = (count * sizeof(double) + huge_page - 1) / huge_page * huge_page;
         auto* p = static_cast<double*>(std::aligned_alloc(huge_page, bytes));
