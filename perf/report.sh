@@ -28,6 +28,7 @@ Groups, with the expected wall time on an otherwise idle 2-core VM (full; --quic
               10^3, 10^4 (medians of REPEAT=3; the report's table is medians of 5),
               10^5 and 10^6 points, and peak memory                               20 min; 7 s
   crossover   agglo.linkage builder="vector" against "matrix" above 16 coordinates 1 min; 2 s
+  choice      perf/linkage_choice.py: the automatic builder from 6 to 16 coordinates 2 min; 10 s
   lightcuts   perf/lightcuts_study.py: threshold sweeps over three light sets on
               three scenes (equal-error ratios), 200,000 lights, the light count,
               the scene constant c, tree build times, the plots                   13 min; 5 s
@@ -71,12 +72,13 @@ while (($#)); do
     shift
 done
 ((${#groups[@]})) || { usage >&2; exit 2; }
-all_groups=(bvh recipe approx flann builders parallel time single python crossover lightcuts)
+all_groups=(bvh recipe approx flann builders parallel time single python crossover choice lightcuts)
 expanded=()
 for g in "${groups[@]}"; do
     case $g in
     all) expanded+=("${all_groups[@]}") ;;
-    bvh | recipe | approx | flann | builders | parallel | time | single | python | crossover | lightcuts | scenes | python-big)
+    bvh | recipe | approx | flann | builders | parallel | time | single | python | crossover | choice | lightcuts | scenes | \
+        python-big)
         expanded+=("$g") ;;
     *) echo "perf/report.sh: unknown group '$g'" >&2; usage >&2; exit 2 ;;
     esac
@@ -118,7 +120,7 @@ for g in "${expanded[@]}"; do
     builders) targets+=(agglo_bench_builders) ;;
     parallel) targets+=(agglo agglo_bench_parallel agglo_peak_memory) ;;
     single) targets+=(agglo_single_linkage) ;;
-    python | python-big | crossover) targets+=(agglo_python) ;;
+    python | python-big | crossover | choice) targets+=(agglo_python) ;;
     esac
 done
 if ((own_build)); then
@@ -417,6 +419,14 @@ for method, n, d in cells:
         seconds.append(time.perf_counter() - start)
     print("| %s | %d | %d | %.3f | %.3f |" % (method, n, d, *seconds), flush=True)
 EOF
+}
+
+g_choice() {
+    section "choice: the automatic linkage builder from 6 to 16 coordinates" choice
+    need_python choice || return 0
+    local sizes=1000,4000
+    ((quick)) && sizes=1000
+    "$PY" "$root/perf/linkage_choice.py" --sizes "$sizes" | tee "$out/choice/choice.md"
 }
 
 # The rows of lightcuts_study.py CSVs at one threshold, in the columns of the report's scene table.

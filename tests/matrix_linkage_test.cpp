@@ -233,6 +233,43 @@ TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matr
     }
 }
 
+TEST_CASE("linkage: the automatic choice follows the data, and gives the chosen builder's tree") {
+    // In 12 coordinates standard normal points defeat the k-d tree, while ten tight blobs or a
+    // curve embedded in the same space do not: the choice must see the difference, and every
+    // choice must give the tree its builder gives when asked by name.
+    agglo::test::Rng rng(31);
+    const auto normal_value = [&] { // Irwin-Hall: near enough to normal for this purpose
+        double sum = -6;
+        for (int k = 0; k < 12; ++k) sum += rng.uniform();
+        return sum;
+    };
+    const std::size_t n = 1500, dim = 12;
+    agglo::PointTable normal{dim, {}}, blobs{dim, {}}, curve{dim, {}};
+    std::vector<double> centres(10 * dim);
+    for (double& c : centres) c = 100 * rng.uniform();
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = rng.uniform();
+        for (std::size_t k = 0; k < dim; ++k) {
+            normal.values.push_back(normal_value());
+            blobs.values.push_back(centres[(i % 10) * dim + k] + normal_value());
+            curve.values.push_back(std::sin(3.0 * t * double(k + 1)) + 1e-6 * normal_value());
+        }
+    }
+    for (const agglo::Linkage method : {agglo::Linkage::ward, agglo::Linkage::centroid, agglo::Linkage::median}) {
+        CAPTURE(agglo::name_of(method));
+        CHECK(agglo::automatic_linkage(method, normal).algorithm == agglo::LinkageAlgorithm::vectors);
+        CHECK(agglo::automatic_linkage(method, blobs).algorithm == agglo::LinkageAlgorithm::points);
+        CHECK(agglo::automatic_linkage(method, curve).algorithm == agglo::LinkageAlgorithm::points);
+        for (const agglo::PointTable* points : {&normal, &blobs, &curve}) {
+            const auto automatic = agglo::linkage(method, *points);
+            CHECK(automatic == agglo::linkage(method, *points, agglo::automatic_linkage(method, *points)));
+            // Tie-free data: the k-d and the centroid builders agree bit for bit.
+            CHECK(automatic == agglo::linkage(method, *points, {agglo::LinkageAlgorithm::vectors}));
+        }
+    }
+    CHECK_THROWS_AS((void)agglo::automatic_linkage(agglo::Linkage::average, normal), agglo::InputError);
+}
+
 TEST_CASE("linkage: a matrix larger than the machine's memory is refused before allocating") {
     // 2^22 observations: the square needs 128 TiB, the condensed matrix 64 TiB.
     const std::size_t n = std::size_t(1) << 22;

@@ -135,6 +135,26 @@ def test_large_scans_split_across_threads_give_the_same_bytes():
             assert np.array_equal(one, sch.linkage(x, method))
 
 
+@pytest.mark.parametrize("method", ["ward", "centroid", "median"])
+@pytest.mark.parametrize("kind", ["normal", "blobs", "curve"])
+def test_automatic_choice_gives_the_named_builders_tree(method, kind):
+    """From 7 to 16 coordinates the default samples the data to choose between the k-d tree and
+    the centroid scans; whichever it takes, on tie-free data the result is both builders' bytes."""
+    for seed, d in enumerate((7, 9, 12, 16)):
+        rng = np.random.default_rng(100 + seed)
+        n = 600
+        if kind == "normal":
+            x = rng.standard_normal((n, d))
+        elif kind == "blobs":
+            x = rng.uniform(-10, 10, (10, d))[rng.integers(0, 10, n)] + rng.standard_normal((n, d))
+        else:
+            t = rng.uniform(0, 1, n)
+            x = np.sin(np.outer(t, np.arange(1, d + 1))) + 1e-6 * rng.standard_normal((n, d))
+        default = agglo.linkage(x, method, threads=2)
+        assert np.array_equal(default, agglo.linkage(x, method, builder="vector"))
+        assert np.array_equal(default, agglo.linkage(x, method, builder="heap"))
+
+
 def test_a_matrix_beyond_the_machines_memory_raises_memory_error():
     x = np.arange(float(1 << 22)).reshape(-1, 1)
     with pytest.raises(MemoryError, match=r"4194304 x 4194304 distance matrix needs 131072\.0 GiB"):

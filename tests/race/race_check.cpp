@@ -128,8 +128,8 @@ void run_matrix_cases() {
             return std::vector<ClusterTree>{MatrixMstBuilder::build_euclidean(points, config),
                                             MatrixNnChainBuilder::build(m, lance_williams::Average{}, config),
                                             MatrixGenericBuilder::build(m, lance_williams::Centroid{}, config),
-                                            CentroidLinkageBuilder::build<Ward>(points, config),
-                                            CentroidLinkageBuilder::build<Centroid>(points, config)};
+                                            CentroidLinkageBuilder::build<Ward>(points, {config.schedule}),
+                                            CentroidLinkageBuilder::build<Centroid>(points, {config.schedule})};
         };
         parallel::std_thread_count() = 1;
         const std::vector<ClusterTree> reference = build_all(0);

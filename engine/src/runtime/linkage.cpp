@@ -10,7 +10,9 @@
 #include <agglo/dissimilarity/median.hpp>
 #include <agglo/dissimilarity/ward.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <type_traits>
 
@@ -86,6 +88,39 @@ bool parallel_arena() {
 #endif
 }
 
+/// Distance evaluations per best-match query of the heap builder on a stride sample of
+/// `sample` rows, as a fraction of the sample: near 0 where the k-d tree prunes well, near 1
+/// where each query scans every cluster. Counts, not times: the same points give the same
+/// fraction on every machine and thread count.
+double kd_search_fraction(Linkage method, const PointTable& points, std::size_t sample) {
+    const std::size_t n = points.rows(), dim = points.dimension;
+    PointTable rows{dim, {}};
+    rows.values.reserve(sample * dim);
+    for (std::size_t k = 0; k < sample; ++k) {
+        const auto row = points.values.begin() + std::ptrdiff_t(k * n / sample * dim);
+        rows.values.insert(rows.values.end(), row, row + std::ptrdiff_t(dim));
+    }
+    BuildStats stats;
+    (void)cluster_points(BuilderKind::heap, method, rows, &stats);
+    return double(stats.distance_evaluations) / double(std::max<std::uint64_t>(1, stats.best_match_queries)) /
+           double(sample);
+}
+
+/// Whether the k-d builders beat the centroid scans on these points (DESIGN.md, "The
+/// automatic linkage builder"): always up to 6 coordinates, never above max_point_dimension;
+/// in between by the search fraction of a 128-row sample against the one of standard normal
+/// data at the measured crossover (7.5 coordinates below 8192 points, 9.5 from there on), or,
+/// below 256 rows, up to 7 coordinates.
+bool kd_tree_pays(Linkage method, const PointTable& points) {
+    constexpr std::size_t sample = 128;
+    if (points.dimension <= 6) return true;
+    if (points.dimension > max_point_dimension) return false;
+    if (points.rows() < 2 * sample) return points.dimension <= 7;
+    const bool large = points.rows() >= 8192;
+    const double crossover = method == Linkage::ward ? (large ? 0.567 : 0.505) : (large ? 0.60 : 0.53);
+    return kd_search_fraction(method, points, sample) < crossover;
+}
+
 /// Whether the centroid builder beats the matrix ones above max_point_dimension. For centroid
 /// and median always: one scan per merge. Ward's chains scan 2 to 3 times per merge, n D each,
 /// which outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48 coordinates on,
@@ -102,7 +137,24 @@ bool boruvka_pays(const PointTable& points) {
     return points.dimension <= 4 || (points.dimension <= 8 && points.rows() >= (std::size_t(1) << 15));
 }
 
+/// automatic_linkage() on checked points.
+LinkageOptions choose_point_algorithm(Linkage method, const PointTable& points) {
+    if (kd_tree_pays(method, points))
+        return {LinkageAlgorithm::points, method != Linkage::ward ? BuilderKind::heap
+                                          : parallel_arena()      ? BuilderKind::parallel
+                                                                  : BuilderKind::local};
+    return {vectors_pay(method, points) ? LinkageAlgorithm::vectors : LinkageAlgorithm::matrix};
+}
+
 } // namespace
+
+LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
+    if (!has_point_policy(method))
+        throw InputError(std::string(name_of(method)) + " linkage has no point policy: the automatic choice is " +
+                         (method == Linkage::single ? "Boruvka or Prim" : "the matrix"));
+    check_table(points);
+    return choose_point_algorithm(method, points);
+}
 
 LinkageOptions parse_linkage_builder(std::string_view name) {
     if (name == "auto") return {LinkageAlgorithm::automatic};
@@ -126,13 +178,8 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
     check_table(points);
     LinkageOptions chosen = options;
     if (chosen.algorithm == LinkageAlgorithm::automatic) {
-        if (has_point_policy(method) && points.dimension <= max_point_dimension) {
-            chosen.algorithm = LinkageAlgorithm::points;
-            chosen.point_builder = method != Linkage::ward ? BuilderKind::heap
-                                   : parallel_arena()      ? BuilderKind::parallel
-                                                           : BuilderKind::local;
-        } else if (has_point_policy(method) && vectors_pay(method, points)) {
-            chosen.algorithm = LinkageAlgorithm::vectors;
+        if (has_point_policy(method)) {
+            chosen = choose_point_algorithm(method, points);
         } else if (method == Linkage::single) {
             const std::vector<LinkageRow> rows = node_order_linkage(
                 boruvka_pays(points) ? BoruvkaMstBuilder::build(points) : MatrixMstBuilder::build_euclidean(points));

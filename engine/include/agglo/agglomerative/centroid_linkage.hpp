@@ -141,7 +141,11 @@ private:
 /// worst); O(n D) memory. Each scan runs in parallel in the caller's task arena, the same
 /// answer for every thread count; reentrant.
 struct CentroidLinkageBuilder {
-    using Config = MatrixBuilderConfig;
+    /// Settings of the builder.
+    struct Config {
+        parallel::Schedule schedule{0}; ///< clusters per task in each scan; grain 0: 8192 coordinates of work per task
+        BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
+    };
 
     /// Policy is Ward, Centroid or Median (any template over a point type deriving from
     /// PointClusterMetric); `points` holds at least one observation.
@@ -155,14 +159,19 @@ struct CentroidLinkageBuilder {
         check_element_count(n);
         detail::CentroidRows<Rule> store(points);
         if (n == 1) return ClusterTree{{ClusterNode{}}};
+        // A cluster costs a scan `dimension` coordinates: a fixed count of clusters per task
+        // would leave the second thread idle below thousands of clusters at low dimensions.
+        MatrixBuilderConfig scans{config.schedule, config.stats};
+        if (scans.schedule.grain == 0)
+            scans.schedule.grain = std::clamp<std::size_t>(8192 / points.dimension, 64, 4096);
         if constexpr (Rule::reducible)
-            return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, config));
-        else return generic_with_new_ids(store, n, config);
+            return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, scans));
+        else return generic_with_new_ids(store, n, scans);
     }
 
 private:
     template <class Store>
-    static ClusterTree generic_with_new_ids(Store& d, std::size_t n, const Config& config) {
+    static ClusterTree generic_with_new_ids(Store& d, std::size_t n, const MatrixBuilderConfig& config) {
         const std::size_t ids = 2 * n - 1;
         detail::ActiveList active(n, ids);
         std::vector<std::uint32_t> neighbor(ids, detail::no_cluster);

@@ -16,10 +16,10 @@ namespace agglo {
 /// Which algorithm linkage() runs. Every choice is exact: where the greedy merge is unique
 /// (no tied dissimilarities) all give SciPy's clusters, with heights equal to rounding.
 enum class LinkageAlgorithm {
-    /// The fastest exact one. For Ward, centroid and median: the k-d tree builders on 1 to 16
-    /// coordinates (the parallel locally-ordered builder for Ward, the heap builder for the
-    /// others), `vectors` above that (for Ward up to 48 coordinates or from 16385 points on,
-    /// else `matrix`).
+    /// The fastest exact one. For Ward, centroid and median: the k-d tree builders (the
+    /// parallel locally-ordered builder for Ward, the heap builder for the others) where
+    /// automatic_linkage() finds that they pay, else `vectors` (for Ward above 48 coordinates
+    /// up to 16384 points, `matrix`).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 4 coordinates (8 from
     /// 32768 points on), Prim's with distances computed on the fly above (both O(n) memory).
     /// Otherwise `matrix`. The k-d builders, `vectors` and Boruvka break exact ties by agglo's
@@ -41,6 +41,14 @@ struct LinkageOptions {
     LinkageAlgorithm algorithm = LinkageAlgorithm::automatic; ///< which algorithm (above)
     BuilderKind point_builder = BuilderKind::local;           ///< for LinkageAlgorithm::points only
 };
+
+/// What LinkageAlgorithm::automatic runs for Ward, centroid or median linkage of `points`
+/// (never `automatic`): the k-d builders up to 6 coordinates; from 7 to 16 where a sample's k-d
+/// searches prune well enough (the heap builder on 128 of the rows, under a millisecond), the
+/// centroid scans otherwise. The cost model and its measurements: DESIGN.md, "The automatic
+/// linkage builder". Deterministic: the same points, the same choice. InputError for another
+/// method or for points linkage() refuses.
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, const PointTable& points);
 
 /// Parses "auto", "matrix", "vector" or a point builder's name (naive, heap, local, parallel,
 /// flann) into options; InputError listing the names otherwise.
