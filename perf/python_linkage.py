@@ -37,7 +37,7 @@ VECTOR_METHODS = ("single", "centroid", "median", "ward")
 def agglo_on_points(method, d):
     """agglo's automatic choice needs no matrix for single linkage (Boruvka or Prim on the
     points) and, beyond 16384 points or up to 48 coordinates, for Ward, centroid and median (the
-    k-d builders up to 16 coordinates, the centroid builder above)."""
+    k-d builders or the centroid builder, chosen from a sample of the data)."""
     return method in VECTOR_METHODS
 
 
