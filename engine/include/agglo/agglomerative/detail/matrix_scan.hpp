@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <numeric>
 #include <string>
@@ -244,28 +245,65 @@ private:
                              });
     }
 
-    struct Free {
-        void operator()(double* p) const { std::free(p); }
+    /// Hands a buffer back to the one-buffer cache of square_buffer_cache().
+    struct Release {
+        std::size_t bytes = 0;
+        void operator()(double* p) const { release(p, bytes); }
     };
+    using Buffer = std::unique_ptr<double[], Release>;
+
+    /// The last square buffer released, up to 64 MiB, kept for the next build (a mutex guards
+    /// it): a fresh buffer costs a page fault per page and, early in a process, the kernel's
+    /// huge-page compaction, which on a VM took longer than a 1000-point build itself (8.8 ms
+    /// instead of 3.0 for complete linkage). Larger buffers go back to the system at once.
+    struct Cache {
+        static constexpr std::size_t max_bytes = std::size_t(64) << 20;
+        std::mutex mutex;
+        double* buffer = nullptr;
+        std::size_t bytes = 0;
+        ~Cache() { std::free(buffer); }
+    };
+    static Cache& square_buffer_cache() {
+        static Cache cache;
+        return cache;
+    }
+    static void release(double* p, std::size_t bytes) {
+        if (bytes <= Cache::max_bytes) {
+            Cache& cache = square_buffer_cache();
+            const std::lock_guard lock(cache.mutex);
+            if (cache.bytes <= bytes) {
+                std::swap(cache.buffer, p);
+                std::swap(cache.bytes, bytes);
+            }
+        }
+        std::free(p);
+    }
+
     /// n^2 doubles, uninitialised, 2 MiB-aligned and, on Linux, backed by transparent huge pages
     /// where the kernel offers them on request: a fresh n^2 buffer otherwise costs a page fault
-    /// per 4 KiB. MemoryError, before allocating, where they would not fit in the machine's memory.
-    static std::unique_ptr<double[], Free> allocate(std::size_t n) {
+    /// per 4 KiB. The cached buffer where it is large enough. MemoryError, before allocating,
+    /// where they would not fit in the machine's memory.
+    static Buffer allocate(std::size_t n) {
         check_fits_in_memory(n, n * sizeof(double),
                              "the " + std::to_string(n) + " x " + std::to_string(n) + " distance matrix",
                              "Single, ward, centroid and median linkage of observation vectors need no matrix");
-        const std::size_t count = n * n;
         constexpr std::size_t huge_page = std::size_t(1) << 21;
-        const std::size_t bytes = (count * sizeof(double) + huge_page - 1) / huge_page * huge_page;
+        const std::size_t bytes = (n * n * sizeof(double) + huge_page - 1) / huge_page * huge_page;
+        if (bytes <= Cache::max_bytes) {
+            Cache& cache = square_buffer_cache();
+            const std::lock_guard lock(cache.mutex);
+            if (cache.buffer && cache.bytes >= bytes)
+                return Buffer(std::exchange(cache.buffer, nullptr), Release{std::exchange(cache.bytes, 0)});
+        }
         auto* p = static_cast<double*>(std::aligned_alloc(huge_page, bytes));
         if (!p) throw std::bad_alloc();
 #ifdef MADV_HUGEPAGE
         (void)madvise(p, bytes, MADV_HUGEPAGE); // a hint: without it the buffer works the same
 #endif
-        return std::unique_ptr<double[], Free>(p);
+        return Buffer(p, Release{bytes});
     }
     std::size_t n_;
-    std::unique_ptr<double[], Free> values_;
+    Buffer values_;
 };
 
 /// The matrix as a store of detail/linkage_core.hpp: a merge rewrites the kept cluster's row
