@@ -134,11 +134,25 @@ TEST_CASE("matrix builders: Ward on the matrix gives the k-d Ward builder's clus
     }
 }
 
+namespace {
+std::vector<std::vector<std::uint32_t>> partitions_by_height(const ClusterTree& tree);
+} // namespace
+
 TEST_CASE("matrix builders: Prim from points is Prim from the matrix, bit for bit") {
     for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
         const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<3>(kind, 300, 7));
         CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(points),
                                    agglo::MatrixMstBuilder::build(agglo::euclidean_distances(points))));
+    }
+    // Ordered by squared distances: the same tree where no two squares round to one distance
+    // (random coordinates), the same heights and partitions where lengths tie.
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        CAPTURE(int(kind));
+        const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<5>(kind, 400, 8));
+        const ClusterTree squared = agglo::MatrixMstBuilder::build_squared_euclidean(points);
+        const ClusterTree reference = agglo::MatrixMstBuilder::build_euclidean(points);
+        if (kind == agglo::test::SetKind::random) CHECK(agglo::bitwise_equal(squared, reference));
+        CHECK(partitions_by_height(squared) == partitions_by_height(reference));
     }
 }
 

@@ -134,7 +134,8 @@ bool vectors_pay(Linkage method, const PointTable& points) {
 /// dimension, Prim with n. The crossover is measured in
 /// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 bool boruvka_pays(const PointTable& points) {
-    return points.dimension <= 4 || (points.dimension <= 8 && points.rows() >= (std::size_t(1) << 15));
+    const std::size_t n = points.rows(), dim = points.dimension;
+    return dim <= 2 || (dim <= 4 && n >= 2048) || (dim <= 8 && n >= (std::size_t(1) << 15));
 }
 
 /// automatic_linkage() on checked points.
@@ -181,8 +182,9 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
         if (has_point_policy(method)) {
             chosen = choose_point_algorithm(method, points);
         } else if (method == Linkage::single) {
-            const std::vector<LinkageRow> rows = node_order_linkage(
-                boruvka_pays(points) ? BoruvkaMstBuilder::build(points) : MatrixMstBuilder::build_euclidean(points));
+            const std::vector<LinkageRow> rows =
+                node_order_linkage(boruvka_pays(points) ? BoruvkaMstBuilder::build(points)
+                                                        : MatrixMstBuilder::build_squared_euclidean(points));
             check_heights(rows, method);
             return rows;
         } else {

@@ -2,6 +2,7 @@
 
 #include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
+#include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 
 #include <cmath>
@@ -31,6 +32,21 @@ struct MatrixMstBuilder {
         return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
             return pdist_euclidean(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
         });
+    }
+
+    /// The same from squared distances, with one square root per edge instead of per pair
+    /// (fastcluster's way; about 1.3x faster at 8 coordinates). The tree is build_euclidean's
+    /// wherever no two different squared distances round to one distance; where they do, the
+    /// heights are still equal and the partitions at every height the same, but the rows may
+    /// take another of the tied edges than SciPy's.
+    [[nodiscard]] static ClusterTree build_squared_euclidean(const PointTable& points, const Config& config = {}) {
+        const std::size_t dim = points.dimension;
+        ClusterTree tree = prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
+            return squared_distance(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
+        });
+        for (ClusterNode& node : tree.nodes)
+            if (!node.is_leaf()) node.height = std::sqrt(node.height);
+        return tree;
     }
 
 private:
