@@ -6,9 +6,7 @@ threads, seconds per call (median of --repeat).
     PYTHONPATH=build/apps/python python3 perf/linkage_choice.py [--sizes 1000,4000] \
         [--dims 6,8,12,16] [--methods ward,centroid,median] [--repeat 5]
 
-Kinds: standard normal; ten blobs (centres uniform in [-10, 10)^D, spread 1); a 3-dimensional
-curve (z uniform in [-1, 1)^3, its features z, sin 3z, cos 2z mapped linearly into D, plus 1e-6
-noise). Each row: fastcluster.linkage_vector, agglo's default, the k-d builder (parallel for
+The kinds of data are perf/linkage_data.py's. Each row: fastcluster.linkage_vector, agglo's default, the k-d builder (parallel for
 Ward, heap otherwise) and builder="vector"; the default must give the other two's result.
 """
 import argparse
@@ -20,18 +18,7 @@ import fastcluster
 import numpy as np
 
 import agglo
-
-
-def make(kind, n, d, seed=1):
-    rng = np.random.default_rng(seed)
-    if kind == "normal":
-        return rng.standard_normal((n, d))
-    if kind == "blobs":
-        return rng.uniform(-10, 10, (10, d))[rng.integers(0, 10, n)] + rng.standard_normal((n, d))
-    m = min(d, 3)
-    z = rng.uniform(-1, 1, (n, m))
-    return np.hstack([z, np.sin(3 * z), np.cos(2 * z)]) @ rng.standard_normal((3 * m, d)) + \
-        1e-6 * rng.standard_normal((n, d))
+from linkage_data import make
 
 
 def timed(call, repeat):

@@ -4,7 +4,12 @@ and scipy.cluster.hierarchy.linkage on the same points, median of --repeat runs 
 
     PYTHONPATH=build/apps/python python3 perf/python_linkage.py --sizes 1000,10000 \
         --dims 2,3,8,32,128 --methods single,complete,average,weighted,centroid,median,ward \
-        [--threads 2] [--repeat 5] [--scipy-max 10000] [--matrix-max 20000] [--csv out.csv] [--memory]
+        [--kinds normal,blobs,curve] [--sklearn] [--threads 2] [--repeat 5] [--scipy-max 10000] \
+        [--matrix-max 20000] [--csv out.csv] [--memory]
+
+The kinds of data are perf/linkage_data.py's (standard normal by default). --sklearn adds
+scikit-learn's AgglomerativeClustering(linkage=method).fit against agglo's estimator, for the
+methods scikit-learn has.
 
 For observation vectors fastcluster's linkage_vector runs where it has the method (single,
 centroid, median, ward: O(N) memory, O(N^2) time, skipped above --fastcluster-max points), its
@@ -12,7 +17,8 @@ linkage (the O(N^2) matrix) otherwise; SciPy always computes pdist first. A libr
 where the call would need the condensed matrix of more than --matrix-max points (N^2/2 doubles:
 1.6 GB at 20,000), and SciPy above --scipy-max points.
 Every agglo result is checked against fastcluster's (same clusters, heights to 1e-9); the check
-reads the last timed call's result (the same bytes every call), so a call runs --repeat times. Prints one table row per (method, N, D): seconds per call and the ratios. --memory
+reads the last timed call's result (the same bytes every call), so a call runs --repeat times.
+Prints one table row per (kind, method, N, D): seconds per call and the ratios. --memory
 instead runs each library's call once in a fresh process and prints the growth of its peak
 resident memory over the input's (ru_maxrss), in MiB.
 """
@@ -30,8 +36,10 @@ import scipy
 import scipy.cluster.hierarchy as sch
 
 import agglo
+from linkage_data import KINDS, make
 
 VECTOR_METHODS = ("single", "centroid", "median", "ward")
+SKLEARN_METHODS = ("ward", "complete", "average", "single")
 
 
 def agglo_on_points(method, d):
@@ -100,6 +108,36 @@ def timed(call, repeat):
     return statistics.median(seconds), result
 
 
+def measure(kind, method, n, d, args):
+    """One table row: every library's median call on the same points, agglo checked."""
+    x = make(kind, n, d, args.seed)
+    vector = method in VECTOR_METHODS
+    fast_call = (lambda: fastcluster.linkage_vector(x, method)) if vector else \
+        (lambda: fastcluster.linkage(x, method))
+    t_agglo = t_fast = t_scipy = t_sk = t_sk_agglo = z_fast = None
+    if fits("fastcluster", method, n, d, args):
+        t_fast, z_fast = timed(fast_call, args.repeat)
+    if fits("agglo", method, n, d, args):
+        t_agglo, z = timed(lambda: agglo.linkage(x, method, threads=args.threads), args.repeat)
+        if z_fast is not None:
+            check_same(z, z_fast, f"{kind} {method} N={n} D={d}")
+    if fits("scipy", method, n, d, args):
+        t_scipy, _ = timed(lambda: sch.linkage(x, method), args.repeat)
+    if args.sklearn and method in SKLEARN_METHODS and fits("scipy", method, n, d, args):
+        import sklearn.cluster
+        t_sk, _ = timed(lambda: sklearn.cluster.AgglomerativeClustering(linkage=method).fit(x), args.repeat)
+        t_sk_agglo, _ = timed(lambda: agglo.AgglomerativeClustering(linkage=method, threads=args.threads).fit(x),
+                              args.repeat)
+    fmt = lambda t: "-" if t is None else f"{t:.4f}"
+    ratio = lambda t, base=t_agglo: "-" if t is None or base is None else f"{t / base:.2f}"
+    cells = [kind, method, str(n), str(d), fmt(t_agglo), fmt(t_fast), fmt(t_scipy), ratio(t_fast), ratio(t_scipy)]
+    if args.sklearn:
+        cells += [fmt(t_sk), ratio(t_sk, t_sk_agglo)]
+    print("| " + " | ".join(cells) + " |", flush=True)
+    return {"kind": kind, "method": method, "n": n, "d": d, "agglo_s": t_agglo, "fastcluster_s": t_fast,
+            "scipy_s": t_scipy, "sklearn_s": t_sk, "agglo_estimator_s": t_sk_agglo}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", default="1000,10000")
@@ -111,6 +149,10 @@ def main():
     parser.add_argument("--matrix-max", type=int, default=20000)
     parser.add_argument("--fastcluster-max", type=int, default=200000)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--kinds", default="normal", help="comma-separated, of " + ", ".join(KINDS))
+    parser.add_argument("--sklearn", action="store_true",
+                        help="also time scikit-learn's AgglomerativeClustering against agglo's (ward, "
+                             "complete, average, single), up to --scipy-max points")
     parser.add_argument("--csv")
     parser.add_argument("--memory", action="store_true")
     args = parser.parse_args()
@@ -128,31 +170,17 @@ def main():
         return
     print(f"# numpy {np.__version__}, scipy {scipy.__version__}, fastcluster {fastcluster.__version__}, "
           f"agglo threads={args.threads or 'all'}, median of {args.repeat}")
-    print("| method | N | D | agglo s | fastcluster s | SciPy s | fastcluster / agglo | SciPy / agglo |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    sk = ["scikit-learn s", "scikit-learn / agglo"] if args.sklearn else []
+    header = ["kind", "method", "N", "D", "agglo s", "fastcluster s", "SciPy s", "fastcluster / agglo",
+              "SciPy / agglo"] + sk
+    print("| " + " | ".join(header) + " |")
+    print("|---|---|" + "---:|" * (len(header) - 2))
     rows = []
-    for method in args.methods.split(","):
-        for n in map(int, args.sizes.split(",")):
-            for d in map(int, args.dims.split(",")):
-                x = np.random.default_rng(args.seed).standard_normal((n, d))
-                vector = method in VECTOR_METHODS
-                fast_call = (lambda: fastcluster.linkage_vector(x, method)) if vector else \
-                    (lambda: fastcluster.linkage(x, method))
-                t_agglo = t_fast = t_scipy = z_fast = None
-                if fits("fastcluster", method, n, d, args):
-                    t_fast, z_fast = timed(fast_call, args.repeat)
-                if fits("agglo", method, n, d, args):
-                    t_agglo, z = timed(lambda: agglo.linkage(x, method, threads=args.threads), args.repeat)
-                    if z_fast is not None:
-                        check_same(z, z_fast, f"{method} N={n} D={d}")
-                if fits("scipy", method, n, d, args):
-                    t_scipy, _ = timed(lambda: sch.linkage(x, method), args.repeat)
-                fmt = lambda t: "-" if t is None else f"{t:.4f}"
-                ratio = lambda t: "-" if t is None or t_agglo is None else f"{t / t_agglo:.2f}"
-                print(f"| {method} | {n} | {d} | {fmt(t_agglo)} | {fmt(t_fast)} | {fmt(t_scipy)} | "
-                      f"{ratio(t_fast)} | {ratio(t_scipy)} |", flush=True)
-                rows.append({"method": method, "n": n, "d": d, "agglo_s": t_agglo, "fastcluster_s": t_fast,
-                             "scipy_s": t_scipy})
+    for kind in args.kinds.split(","):
+        for method in args.methods.split(","):
+            for n in map(int, args.sizes.split(",")):
+                for d in map(int, args.dims.split(",")):
+                    rows.append(measure(kind, method, n, d, args))
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))

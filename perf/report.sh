@@ -37,6 +37,9 @@ Not in all:
   scenes      perf/bvh_table.sh at one repetition: eleven real scenes and 3.3 million
               triangles; the passes at 3.3 million triangles                      25 min; -
   python-big  10^5 points in 32 and 128 dimensions, 2 x 10^4 in 128              4 hours; -
+  grid        perf/python_linkage.py on three kinds of data, every method: every D
+              from 1 to 20, then 24 to 256, at 10^3 (with scikit-learn); 15 of
+              them at 10^4 (one call each, no SciPy)                              40 min; 8 min
 Without the real scenes, bvh, recipe and approx run on the default room alone, lightcuts on
 the default room, and scenes is skipped: each says so.
 
@@ -78,7 +81,7 @@ for g in "${groups[@]}"; do
     case $g in
     all) expanded+=("${all_groups[@]}") ;;
     bvh | recipe | approx | flann | builders | parallel | time | single | python | crossover | choice | lightcuts | scenes | \
-        python-big)
+        python-big | grid)
         expanded+=("$g") ;;
     *) echo "perf/report.sh: unknown group '$g'" >&2; usage >&2; exit 2 ;;
     esac
@@ -120,7 +123,7 @@ for g in "${expanded[@]}"; do
     builders) targets+=(agglo_bench_builders) ;;
     parallel) targets+=(agglo agglo_bench_parallel agglo_peak_memory) ;;
     single) targets+=(agglo_single_linkage) ;;
-    python | python-big | crossover | choice) targets+=(agglo_python) ;;
+    python | python-big | crossover | choice | grid) targets+=(agglo_python) ;;
     esac
 done
 if ((own_build)); then
@@ -394,6 +397,20 @@ g_python_big() {
     for m in single median centroid ward; do
         linkage --sizes 100000 --dims 128 --methods "$m" --repeat 1 | tee -a "$d/n1e5_d128.md"
     done
+}
+
+g_grid() {
+    section "grid: agglo.linkage against fastcluster, SciPy and scikit-learn in every dimension" grid
+    need_python grid || return 0
+    local d=$out/grid every=1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,24,32,48,64,128,256
+    if ((quick)); then
+        linkage --sizes 1000 --dims 1,8,16,64 --kinds normal,blobs,curve --repeat 1 --sklearn | tee "$d/quick.md"
+        return 0
+    fi
+    linkage --sizes 1000 --dims "$every" --kinds normal,blobs,curve --repeat 5 --sklearn --csv "$d/n1e3.csv" |
+        tee "$d/n1e3.md"
+    linkage --sizes 10000 --dims 1,2,3,4,6,8,10,12,14,16,20,32,64,128,256 --kinds normal,blobs,curve --repeat 1 \
+        --scipy-max 0 --csv "$d/n1e4.csv" | tee "$d/n1e4.md"
 }
 
 g_crossover() {
