@@ -284,6 +284,28 @@ TEST_CASE("linkage: the automatic choice follows the data, and gives the chosen 
     CHECK_THROWS_AS((void)agglo::automatic_linkage(agglo::Linkage::average, normal), agglo::InputError);
 }
 
+TEST_CASE("linkage: scikit-learn's single linkage is SciPy's with each pair in the walk's order") {
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        CAPTURE(int(kind));
+        const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<3>(kind, 300, 12));
+        const CondensedMatrix matrix = agglo::euclidean_distances(points);
+        const auto walk = agglo::single_linkage_walk(points);
+        CHECK(walk == agglo::single_linkage_walk(matrix));
+        const auto scipy = agglo::linkage(agglo::Linkage::single, points, {agglo::LinkageAlgorithm::matrix});
+        REQUIRE(walk.size() == scipy.size());
+        bool some_swapped = false;
+        for (std::size_t i = 0; i < walk.size(); ++i) {
+            CHECK(std::min(walk[i].id1, walk[i].id2) == scipy[i].id1);
+            CHECK(std::max(walk[i].id1, walk[i].id2) == scipy[i].id2);
+            CHECK(walk[i].height == scipy[i].height);
+            CHECK(walk[i].size == scipy[i].size);
+            some_swapped |= walk[i].id1 > walk[i].id2;
+        }
+        CHECK(some_swapped); // the order is the walk's, not the ids'
+    }
+    CHECK_THROWS_AS((void)agglo::single_linkage_walk(agglo::PointTable{2, {0, 0}}), agglo::InputError);
+}
+
 TEST_CASE("linkage: a matrix larger than the machine's memory is refused before allocating") {
     // 2^22 observations: the square needs 128 TiB, the condensed matrix 64 TiB.
     const std::size_t n = std::size_t(1) << 22;

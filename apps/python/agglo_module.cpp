@@ -69,6 +69,21 @@ py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& m
     return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, matrix); }));
 }
 
+py::array_t<double> single_linkage_walk_points(const DoubleArray& x, std::optional<int> threads) {
+    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
+    agglo::PointTable points;
+    points.dimension = static_cast<std::size_t>(x.shape(1));
+    points.values.assign(x.data(), x.data() + x.size());
+    return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(points); }));
+}
+
+py::array_t<double> single_linkage_walk_condensed(const DoubleArray& y, std::optional<int> threads) {
+    if (y.ndim() != 1) throw py::value_error("a condensed distance matrix must be a 1-D array");
+    const agglo::CondensedView matrix{{y.data(), static_cast<std::size_t>(y.size())},
+                                      agglo::observations_of_condensed(static_cast<std::size_t>(y.size()))};
+    return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(matrix); }));
+}
+
 /// A 1-D float64 parameter vector of pdist (w, V, or VI flattened in C order).
 std::optional<std::vector<double>> to_vector(const std::optional<DoubleArray>& a, int ndim, const char* name) {
     if (!a) return std::nullopt;
@@ -110,6 +125,10 @@ PYBIND11_MODULE(_core, m) {
           py::arg("builder") = "auto", "Linkage matrix of the rows of X (float64, C order) under Euclidean distances.");
     m.def("linkage_condensed", &linkage_condensed, py::arg("y"), py::arg("method"), py::arg("threads") = py::none(),
           "Linkage matrix of a condensed distance matrix as scipy.spatial.distance.pdist returns it.");
+    m.def("single_linkage_walk_points", &single_linkage_walk_points, py::arg("X"), py::arg("threads") = py::none(),
+          "Single linkage of the rows of X (Euclidean) as scikit-learn's estimator orders each merge's children.");
+    m.def("single_linkage_walk_condensed", &single_linkage_walk_condensed, py::arg("y"),
+          py::arg("threads") = py::none(), "The same from a condensed distance matrix.");
     m.def("pdist", &pdist, py::arg("X"), py::arg("metric"), py::arg("p") = py::none(), py::arg("w") = py::none(),
           py::arg("V") = py::none(), py::arg("VI") = py::none(), py::arg("threads") = py::none(),
           "scipy.spatial.distance.pdist(X, metric, p=, w=, V=, VI=) of the rows of X (float64, C order); "

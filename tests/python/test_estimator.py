@@ -135,15 +135,12 @@ def test_precomputed(linkage, metric):
         assert ours.n_features_in_ == X.shape[0]
 
 
-@pytest.mark.parametrize("metric", ["euclidean", "cityblock", "canberra"])
-def test_single_children_order_in_blocks(monkeypatch, metric):
-    """Single linkage's children ordered as scikit-learn's Prim's walk orders them, with the
-    nearest-sample search split into many blocks, on larger chained and balanced trees."""
+@pytest.mark.parametrize("metric", ["euclidean", "cityblock", "chebyshev", "canberra"])
+def test_single_children_order_of_the_walk(metric):
+    """Single linkage's children ordered as scikit-learn's Prim's walk orders them, on larger
+    chained and balanced trees."""
     if metric != "euclidean":
         _needs(metric)
-    from agglo import _estimator
-
-    monkeypatch.setattr(_estimator, "_BLOCK", 7)
     rng = np.random.RandomState(1300)
     blobs = np.concatenate([rng.standard_normal((150, 2)) * 0.1 + 3 * rng.standard_normal(2) for _ in range(8)])
     for X in (rng.standard_normal((1200, 3)), blobs):

@@ -34,12 +34,10 @@ How it differs from scikit-learn's estimator:
 
 Complexity: that of agglo.linkage for the linkage and metric (see agglo.linkage: for ward on
 observation vectors far below the O(N^2) time of SciPy's algorithm, which scikit-learn runs),
-plus O(N log N) to cut the tree. Single linkage on a metric of
-scikit-learn's DistanceMetric adds one pass that finds where scikit-learn's spanning-tree walk
-enters each cluster, to order each merge's two children as scikit-learn does: each pair of
-samples is measured at most once (at the merge that joins them; none where the child entered
-second is a single sample), so at most N(N-1)/2 distances, O(N^2 D) time in the worst case as for
-scikit-learn's own single linkage, in blocks of 4M distances.
+plus O(N log N) to cut the tree. Single linkage on a metric of scikit-learn's DistanceMetric
+runs scikit-learn's own algorithm in agglo's engine: Prim's walk from sample 0, whose edges
+order each merge's two children as scikit-learn orders them (O(N^2 D) time, O(N D) memory for
+euclidean; the condensed matrix for the other metrics).
 
 This module needs scikit-learn: `import agglo` exports AgglomerativeClustering only where
 scikit-learn is importable, and works without it.
@@ -90,10 +88,6 @@ _CDIST_NAMES = {"euclidean": "euclidean", "l2": "euclidean", "cityblock": "cityb
                 "manhattan": "cityblock", "chebyshev": "chebyshev", "infinity": "chebyshev",
                 "minkowski": "minkowski", "p": "minkowski"}
 
-# Distances computed at once while ordering single linkage's children.
-_BLOCK = 1 << 22
-
-
 class AgglomerativeClustering(ClusterMixin, BaseEstimator):
     """Agglomerative clustering: scikit-learn's estimator, agglo's exact greedy tree.
 
@@ -110,8 +104,8 @@ class AgglomerativeClustering(ClusterMixin, BaseEstimator):
     without connectivity).
 
     Complexity: that of agglo.linkage for the method and metric, plus O(N log N) to cut the
-    tree; single linkage on a DistanceMetric metric adds up to N^2/2 distances (O(N^2 D),
-    as scikit-learn's single linkage) to order each merge's children as scikit-learn does.
+    tree; single linkage on a DistanceMetric metric runs Prim's walk as scikit-learn does
+    (O(N^2 D)), whose edges order each merge's children as scikit-learn's.
 
     Parameters
     ----------
@@ -303,7 +297,8 @@ class AgglomerativeClustering(ClusterMixin, BaseEstimator):
 
 def _tree(X, linkage, metric, threads):
     """scikit-learn's (children, distances) for X, built by agglo.linkage."""
-    from . import linkage as agglo_linkage  # the package's, defined before it imports this module
+    from . import _check_finite, _core, _pdist  # the package's, defined before it imports this module
+    from . import linkage as agglo_linkage
 
     X = np.asarray(X)
     if X.ndim == 1:
@@ -323,14 +318,21 @@ def _tree(X, linkage, metric, threads):
     else:
         name = {"l2": "euclidean", "l1": "cityblock", "manhattan": "cityblock"}.get(metric, metric)
         if linkage == "single" and name in _PRIM_METRICS:
-            # scikit-learn's own Prim's tree, under its DistanceMetric: the same distances as
-            # SciPy's for the metrics in _CDIST_NAMES, others (braycurtis on negative data) not.
-            if name in _CDIST_NAMES:
-                z = agglo_linkage(X, "single", name, threads=threads)
+            # scikit-learn's own Prim's walk from sample 0, whose edges order each merge's
+            # children, under its DistanceMetric: the same distances as SciPy's for the metrics
+            # in _CDIST_NAMES, others (braycurtis on negative data) not.
+            X = np.ascontiguousarray(X, dtype=np.float64)
+            if _CDIST_NAMES.get(name) == "euclidean":
+                _check_finite(X, condensed=False)
+                z = _core.single_linkage_walk_points(X, threads)
             else:
-                square = DistanceMetric.get_metric(name).pairwise(np.ascontiguousarray(X, dtype=np.float64))
-                z = agglo_linkage(_condensed(square), "single", threads=threads)
-            return _prim_children(X, z, name), z[:, 2].copy()
+                if name in _CDIST_NAMES:
+                    y = _pdist(X, _CDIST_NAMES[name], threads=threads)
+                else:
+                    y = _condensed(DistanceMetric.get_metric(name).pairwise(X))
+                _check_finite(y, condensed=True)
+                z = _core.single_linkage_walk_condensed(y, threads)
+            return z[:, :2].astype(np.intp), z[:, 2].copy()
         z = agglo_linkage(X, linkage, name, threads=threads)
     return z[:, :2].astype(np.intp), z[:, 2].copy()
 
@@ -340,57 +342,6 @@ def _condensed(D):
     from scipy.spatial.distance import squareform
 
     return squareform(np.ascontiguousarray(D, dtype=np.float64), checks=False)
-
-
-def _prim_children(X, z, metric):
-    """Z[:, :2] with each pair ordered as scikit-learn's single linkage orders it.
-
-    scikit-learn's single linkage walks a Prim's spanning tree from sample 0 and labels each
-    edge (previous sample, next sample) in weight order, so each merge lists first the child
-    the walk reaches first: the child holding the cluster's entry sample. A cluster's first
-    child inherits its entry; the second is entered at its sample nearest to the first.
-    """
-    n = X.shape[0]
-    children = z[:, :2].astype(np.intp)
-    X = np.ascontiguousarray(X, dtype=np.float64)
-    size = np.ones(2 * n - 1, dtype=np.intp)
-    size[n:] = z[:, 3].astype(np.intp)
-    # Leaves in dendrogram order, so that each node's samples are order[start:start + size].
-    start = np.zeros(2 * n - 1, dtype=np.intp)
-    for k in range(n - 2, -1, -1):
-        a, b = children[k]
-        start[a] = start[n + k]
-        start[b] = start[n + k] + size[a]
-    order = np.empty(n, dtype=np.intp)
-    order[start[:n]] = np.arange(n)
-    position = start[:n]
-    cdist_name = _CDIST_NAMES.get(metric)
-    if cdist_name is not None:  # SciPy's cdist: the same distances, less overhead per call
-        from scipy.spatial.distance import cdist
-
-        def dist(u, v):
-            return cdist(u, v, cdist_name)
-    else:
-        dist = DistanceMetric.get_metric(metric).pairwise
-    entry = np.zeros(2 * n - 1, dtype=np.intp)
-    entry[:n] = np.arange(n)
-    entry[2 * n - 2] = 0
-    for k in range(n - 2, -1, -1):
-        e = entry[n + k]
-        a, b = children[k]
-        if not start[a] <= position[e] < start[a] + size[a]:
-            a, b = b, a
-            children[k] = a, b
-        entry[a] = e
-        if size[b] > 1:
-            first = X[order[start[a]:start[a] + size[a]]]
-            second = order[start[b]:start[b] + size[b]]
-            nearest = np.empty(size[b])
-            rows = max(1, _BLOCK // size[a])
-            for i in range(0, size[b], rows):
-                nearest[i:i + rows] = dist(X[second[i:i + rows]], first).min(axis=1)
-            entry[b] = second[int(np.argmin(nearest))]
-    return children
 
 
 def _hc_cut(n_clusters, children, n_leaves):

@@ -13,8 +13,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #ifndef AGGLO_PARALLEL_STD_THREADS
 #include <tbb/task_arena.h>
@@ -147,7 +149,44 @@ LinkageOptions choose_point_algorithm(Linkage method, const PointTable& points) 
     return {vectors_pay(method, points) ? LinkageAlgorithm::vectors : LinkageAlgorithm::matrix};
 }
 
+/// Rows of Prim's walk edges in scikit-learn's labelling: stably sorted by length, each edge
+/// joining the clusters of its two ends, the earlier end's first.
+std::vector<LinkageRow> walk_rows(std::size_t n, std::vector<detail::MatrixMerge> edges) {
+    std::stable_sort(edges.begin(), edges.end(),
+                     [](const detail::MatrixMerge& a, const detail::MatrixMerge& b) { return a.height < b.height; });
+    std::vector<std::uint32_t> parent(2 * n - 1), size(2 * n - 1, 1);
+    std::iota(parent.begin(), parent.end(), 0u);
+    const auto find = [&](std::uint32_t v) {
+        std::uint32_t root = v;
+        while (parent[root] != root) root = parent[root];
+        while (parent[v] != root) v = std::exchange(parent[v], root);
+        return root;
+    };
+    std::vector<LinkageRow> rows;
+    rows.reserve(edges.size());
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+        const std::uint32_t a = find(edges[k].x), b = find(edges[k].y), node = std::uint32_t(n + k);
+        size[node] = size[a] + size[b];
+        parent[a] = parent[b] = node;
+        rows.push_back({a, b, edges[k].height, size[node]});
+    }
+    check_heights(rows, Linkage::single);
+    return rows;
+}
+
 } // namespace
+
+std::vector<LinkageRow> single_linkage_walk(const PointTable& points) {
+    check_table(points);
+    return walk_rows(points.rows(), MatrixMstBuilder::walk_euclidean(points));
+}
+
+std::vector<LinkageRow> single_linkage_walk(CondensedView distances) {
+    validate_condensed(distances.values, distances.observations);
+    if (distances.observations < 2)
+        throw InputError("at least 2 observations are needed, got " + std::to_string(distances.observations));
+    return walk_rows(distances.observations, MatrixMstBuilder::walk(distances));
+}
 
 LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
     if (!has_point_policy(method))

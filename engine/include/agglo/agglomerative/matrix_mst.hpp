@@ -23,15 +23,12 @@ struct MatrixMstBuilder {
 
     /// From the condensed matrix of at least 2 observations (validate_condensed first).
     [[nodiscard]] static ClusterTree build(CondensedView matrix, const Config& config = {}) {
-        return prim(matrix.observations, config, [&](std::uint32_t x, std::uint32_t i) { return matrix(x, i); });
+        return tree(matrix.observations, walk(matrix, config));
     }
 
     /// From the rows of `points` (at least 2, finite) under the Euclidean distance.
     [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, const Config& config = {}) {
-        const std::size_t dim = points.dimension;
-        return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
-            return pdist_euclidean(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
-        });
+        return tree(points.rows(), walk_euclidean(points, config));
     }
 
     /// The same from squared distances, with one square root per edge instead of per pair
@@ -41,19 +38,40 @@ struct MatrixMstBuilder {
     /// take another of the tied edges than SciPy's.
     [[nodiscard]] static ClusterTree build_squared_euclidean(const PointTable& points, const Config& config = {}) {
         const std::size_t dim = points.dimension;
-        ClusterTree tree = prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
+        const auto squared = [&](std::uint32_t x, std::uint32_t i) {
             return squared_distance(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
-        });
-        for (ClusterNode& node : tree.nodes)
+        };
+        ClusterTree result = tree(points.rows(), prim(points.rows(), config, squared));
+        for (ClusterNode& node : result.nodes)
             if (!node.is_leaf()) node.height = std::sqrt(node.height);
-        return tree;
+        return result;
+    }
+
+    /// Prim's walk itself: edge k joins the observation added at step k (x) and the one added
+    /// next (y) at y's distance to the tree so far, as scikit-learn's single linkage records
+    /// it. build() is these edges stably sorted by length.
+    [[nodiscard]] static std::vector<detail::MatrixMerge> walk(CondensedView matrix, const Config& config = {}) {
+        return prim(matrix.observations, config, [&](std::uint32_t x, std::uint32_t i) { return matrix(x, i); });
+    }
+    /// walk() under the Euclidean distance between the rows of `points`.
+    [[nodiscard]] static std::vector<detail::MatrixMerge> walk_euclidean(const PointTable& points,
+                                                                         const Config& config = {}) {
+        const std::size_t dim = points.dimension;
+        return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
+            return pdist_euclidean(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
+        });
     }
 
 private:
-    template <class Distance>
-    static ClusterTree prim(std::size_t n, const Config& config, Distance&& distance) {
-        check_element_count(n);
+    static ClusterTree tree(std::size_t n, std::vector<detail::MatrixMerge> edges) {
         if (n == 1) return ClusterTree{{ClusterNode{}}};
+        return detail::tree_of_sorted_merges(n, std::move(edges));
+    }
+
+    template <class Distance>
+    static std::vector<detail::MatrixMerge> prim(std::size_t n, const Config& config, Distance&& distance) {
+        check_element_count(n);
+        if (n == 1) return {};
         std::vector<double> reach(n, std::numeric_limits<double>::infinity()); // to the tree so far
         detail::ActiveList outside(n);
         std::vector<detail::MatrixMerge> edges;
@@ -74,7 +92,7 @@ private:
             config.stats->distance_evaluations += condensed_size(n);
             config.stats->merges += n - 1;
         }
-        return detail::tree_of_sorted_merges(n, std::move(edges));
+        return edges;
     }
 };
 

@@ -62,6 +62,14 @@ struct LinkageOptions {
 [[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, const PointTable& points,
                                               const LinkageOptions& options = {});
 
+/// Single linkage as scikit-learn's AgglomerativeClustering builds it without a connectivity
+/// graph: Prim's walk from observation 0 (MatrixMstBuilder::walk), its edges stably sorted by
+/// length, each row's first id the cluster of the walk's earlier observation (so id1 may be
+/// the larger), heights and sizes as linkage()'s. Under Euclidean distances of `points`
+/// (checked as linkage() checks them), or from a condensed matrix.
+[[nodiscard]] std::vector<LinkageRow> single_linkage_walk(const PointTable& points);
+[[nodiscard]] std::vector<LinkageRow> single_linkage_walk(CondensedView distances);
+
 /// The same from a condensed dissimilarity matrix (pdist's layout; validate_condensed runs
 /// first), always on the matrix builders, which only read it.
 [[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, CondensedView distances);
