@@ -282,6 +282,12 @@ TEST_CASE("linkage: the automatic choice follows the data, and gives the chosen 
         }
     }
     CHECK_THROWS_AS((void)agglo::automatic_linkage(agglo::Linkage::average, normal), agglo::InputError);
+    // A coordinate beyond the policy's range is named by its row in the input (11), not in the
+    // sample (1): the stride sample takes rows k * 1500 / 128.
+    agglo::PointTable far = normal;
+    far.values[11 * dim + 3] = 1e300;
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::ward, far), doctest::Contains("element 11: "),
+                         agglo::InputError);
 }
 
 TEST_CASE("linkage: scikit-learn's single linkage is SciPy's with each pair in the walk's order") {

@@ -103,7 +103,11 @@ double kd_search_fraction(Linkage method, const PointTable& points, std::size_t 
         rows.values.insert(rows.values.end(), row, row + std::ptrdiff_t(dim));
     }
     BuildStats stats;
-    (void)cluster_points(BuilderKind::heap, method, rows, &stats);
+    try {
+        (void)cluster_points(BuilderKind::heap, method, rows, &stats);
+    } catch (const InputError&) {
+        return 0; // a coordinate the policy refuses: the k-d build then names it by its own row
+    }
     return double(stats.distance_evaluations) / double(std::max<std::uint64_t>(1, stats.best_match_queries)) /
            double(sample);
 }
