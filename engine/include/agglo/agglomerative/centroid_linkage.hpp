@@ -128,6 +128,12 @@ private:
 
 } // namespace detail
 
+/// Settings of CentroidLinkageBuilder.
+struct CentroidLinkageConfig {
+    parallel::Schedule schedule{0}; ///< clusters per task in each scan; grain 0: 8192 coordinates of work per task
+    BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
+};
+
 /// Ward, centroid and median linkage on observation vectors of any dimension from the clusters'
 /// summaries alone, with no distance matrix (Muellner 2011, as fastcluster's linkage_vector).
 /// Ward, reducible: nearest-neighbour chains (detail/linkage_core.hpp). Centroid and median:
@@ -141,11 +147,7 @@ private:
 /// worst); O(n D) memory. Each scan runs in parallel in the caller's task arena, the same
 /// answer for every thread count; reentrant.
 struct CentroidLinkageBuilder {
-    /// Settings of the builder.
-    struct Config {
-        parallel::Schedule schedule{0}; ///< clusters per task in each scan; grain 0: 8192 coordinates of work per task
-        BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
-    };
+    using Config = CentroidLinkageConfig;
 
     /// Policy is Ward, Centroid or Median (any template over a point type deriving from
     /// PointClusterMetric); `points` holds at least one observation.
