@@ -50,7 +50,7 @@ echo "race check: compiling with $cxx ${flags[*]}"
 "$cxx" "${flags[@]}" tests/race/planted_race.cpp -o "$out/planted_race" &
 planted_pid=$!
 "$cxx" "${flags[@]}" tests/race/race_check.cpp engine/src/core/cluster_tree.cpp engine/src/core/condensed_matrix.cpp \
-    engine/src/optimize/reinsertion.cpp engine/src/optimize/treelet.cpp -o "$out/race_check"
+    engine/src/core/memory.cpp engine/src/optimize/reinsertion.cpp engine/src/optimize/treelet.cpp -o "$out/race_check"
 wait "$planted_pid"
 
 # --- running under TSan -------------------------------------------------------------------
