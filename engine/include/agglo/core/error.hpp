@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <utility>
 
 namespace agglo {
 
@@ -32,11 +31,11 @@ public:
 /// A std::bad_alloc, so callers that handle allocation failure handle it too.
 class MemoryError : public std::bad_alloc {
 public:
-    explicit MemoryError(std::string message) : message_(std::move(message)) {}
-    [[nodiscard]] const char* what() const noexcept override { return message_.c_str(); }
+    explicit MemoryError(const std::string& message) : message_(message) {}
+    [[nodiscard]] const char* what() const noexcept override { return message_.what(); }
 
 private:
-    std::string message_;
+    std::runtime_error message_; // holds the text with a copy that cannot throw, as exceptions need
 };
 
 /// Bytes of physical memory of this machine; 0 where the system does not say.
