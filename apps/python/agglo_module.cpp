@@ -46,12 +46,26 @@ py::array_t<double> to_array(const std::vector<agglo::LinkageRow>& rows) {
     return z;
 }
 
-py::array_t<double> linkage_points(const DoubleArray& x, const std::string& method, std::optional<int> threads,
-                                   const std::string& builder) {
-    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
+/// The rows of a 2-D array (the caller checks ndim) as the engine's point table, a copy.
+agglo::PointTable point_table(const DoubleArray& x) {
     agglo::PointTable points;
     points.dimension = static_cast<std::size_t>(x.shape(1));
     points.values.assign(x.data(), x.data() + x.size());
+    return points;
+}
+
+/// A 1-D array (the caller checks ndim) as a condensed matrix. The builders only read it:
+/// NumPy's buffer, not a copy (DoubleArray's forcecast copies only what is not already
+/// C-ordered float64).
+agglo::CondensedView condensed_view(const DoubleArray& y) {
+    return {{y.data(), static_cast<std::size_t>(y.size())},
+            agglo::observations_of_condensed(static_cast<std::size_t>(y.size()))};
+}
+
+py::array_t<double> linkage_points(const DoubleArray& x, const std::string& method, std::optional<int> threads,
+                                   const std::string& builder) {
+    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
+    const agglo::PointTable points = point_table(x);
     if (points.dimension == 0 && x.shape(0) > 0)
         throw py::value_error("observations have no coordinates (shape (N, 0))");
     const agglo::Linkage linkage = agglo::parse_linkage(method);
@@ -62,25 +76,19 @@ py::array_t<double> linkage_points(const DoubleArray& x, const std::string& meth
 py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& method, std::optional<int> threads) {
     if (y.ndim() != 1) throw py::value_error("a condensed distance matrix must be a 1-D array");
     const agglo::Linkage linkage = agglo::parse_linkage(method);
-    // The builders only read the matrix: NumPy's buffer, not a copy (the forcecast above copies
-    // only what is not already C-ordered float64).
-    const agglo::CondensedView matrix{{y.data(), static_cast<std::size_t>(y.size())},
-                                      agglo::observations_of_condensed(static_cast<std::size_t>(y.size()))};
+    const agglo::CondensedView matrix = condensed_view(y);
     return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, matrix); }));
 }
 
 py::array_t<double> single_linkage_walk_points(const DoubleArray& x, std::optional<int> threads) {
     if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
-    agglo::PointTable points;
-    points.dimension = static_cast<std::size_t>(x.shape(1));
-    points.values.assign(x.data(), x.data() + x.size());
+    const agglo::PointTable points = point_table(x);
     return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(points); }));
 }
 
 py::array_t<double> single_linkage_walk_condensed(const DoubleArray& y, std::optional<int> threads) {
     if (y.ndim() != 1) throw py::value_error("a condensed distance matrix must be a 1-D array");
-    const agglo::CondensedView matrix{{y.data(), static_cast<std::size_t>(y.size())},
-                                      agglo::observations_of_condensed(static_cast<std::size_t>(y.size()))};
+    const agglo::CondensedView matrix = condensed_view(y);
     return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(matrix); }));
 }
 
@@ -98,9 +106,7 @@ py::array_t<double> pdist(const DoubleArray& x, const std::string& metric, std::
                           const std::optional<DoubleArray>& vi, std::optional<int> threads) {
     if (x.ndim() != 2) throw py::value_error("A 2-dimensional array must be passed.");
     if (x.shape(1) == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
-    agglo::PointTable points;
-    points.dimension = static_cast<std::size_t>(x.shape(1));
-    points.values.assign(x.data(), x.data() + x.size());
+    const agglo::PointTable points = point_table(x);
     const agglo::PdistMetric parsed = agglo::parse_pdist_metric(metric);
     if (vi && (vi->ndim() != 2 || vi->shape(0) != x.shape(1) || vi->shape(1) != x.shape(1)))
         throw py::value_error("VI must be a " + std::to_string(x.shape(1)) + " x " + std::to_string(x.shape(1)) +

@@ -322,8 +322,7 @@ def _tree(X, linkage, metric, threads):
             # children, under its DistanceMetric: the same distances as SciPy's for the metrics
             # in _CDIST_NAMES, others (braycurtis on negative data) not.
             X = np.ascontiguousarray(X, dtype=np.float64)
-            if _CDIST_NAMES.get(name) == "euclidean":
-                _check_finite(X, condensed=False)
+            if _CDIST_NAMES.get(name) == "euclidean":  # X is finite: fit validated it
                 z = _core.single_linkage_walk_points(X, threads)
             else:
                 if name in _CDIST_NAMES:
