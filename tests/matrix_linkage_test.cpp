@@ -115,6 +115,14 @@ TEST_CASE("matrix builders: the naive greedy tree for every method, random point
     check_against_naive<lw::Median>(generic(lw::Median{}), false);
     // The generic algorithm is exact for reducible updates too.
     check_against_naive<lw::Average>(generic(lw::Average{}), true);
+    agglo::MatrixBuilderConfig triangle;
+    triangle.layout = agglo::MatrixBuilderConfig::Layout::triangle;
+    check_against_naive<lw::Complete>(
+        [&](const CondensedMatrix& m) { return agglo::MatrixNnChainBuilder::build(m, lw::Complete{}, triangle); },
+        true);
+    check_against_naive<lw::Centroid>(
+        [&](const CondensedMatrix& m) { return agglo::MatrixGenericBuilder::build(m, lw::Centroid{}, triangle); },
+        false);
 }
 
 TEST_CASE("matrix builders: Ward on the matrix gives the k-d Ward builder's clusters") {
@@ -178,6 +186,39 @@ TEST_CASE("matrix builders: the same bits for 1, 2 and 4 threads, scans split in
             for (std::size_t i = 0; i < one.size(); ++i) CHECK(agglo::bitwise_equal(many[i], one[i]));
         }
     }
+}
+
+TEST_CASE("matrix builders: the square and the triangle give the same bits") {
+    using Layout = agglo::MatrixBuilderConfig::Layout;
+    const auto layout_config = [](Layout layout, std::size_t grain) {
+        agglo::MatrixBuilderConfig config{{grain, grain == 7 ? 5u : 0u}};
+        config.layout = layout;
+        return config;
+    };
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        CAPTURE(int(kind));
+        const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<3>(kind, 230, 4));
+        const CondensedMatrix m = agglo::euclidean_distances(points);
+        const auto every_method = [&](const agglo::MatrixBuilderConfig& config) {
+            return std::vector<ClusterTree>{
+                agglo::MatrixNnChainBuilder::build(m, lw::Complete{}, config),
+                agglo::MatrixNnChainBuilder::build(m, lw::Average{}, config),
+                agglo::MatrixNnChainBuilder::build_euclidean(points, lw::Weighted{}, config),
+                agglo::MatrixNnChainBuilder::build_euclidean(points, lw::Ward{}, config),
+                agglo::MatrixGenericBuilder::build(m, lw::Centroid{}, config),
+                agglo::MatrixGenericBuilder::build_euclidean(points, lw::Median{}, config)};
+        };
+        const std::vector<ClusterTree> square = every_method(layout_config(Layout::square, 4096));
+        for (const std::size_t grain : {std::size_t(7), std::size_t(4096)}) {
+            const std::vector<ClusterTree> triangle = every_method(layout_config(Layout::triangle, grain));
+            for (std::size_t i = 0; i < square.size(); ++i) CHECK(agglo::bitwise_equal(triangle[i], square[i]));
+        }
+    }
+    agglo::MatrixBuilderConfig automatic;
+    CHECK(agglo::detail::square_layout(1000, automatic));
+    automatic.square_limit_bytes = 1000 * 1000 * sizeof(double);
+    CHECK(agglo::detail::square_layout(1000, automatic));
+    CHECK_FALSE(agglo::detail::square_layout(1001, automatic));
 }
 
 TEST_CASE("matrix builders: one and two observations") {
@@ -319,6 +360,11 @@ TEST_CASE("linkage: a matrix larger than the machine's memory is refused before 
     for (std::size_t i = 0; i < n; ++i) points.values[i] = double(i);
     REQUIRE(agglo::physical_memory_bytes() > 0);
     CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::average, points),
+                         doctest::Contains("the condensed distance matrix of 4194304 observations needs 65536.0 GiB"),
+                         agglo::MemoryError);
+    agglo::MatrixBuilderConfig square;
+    square.layout = agglo::MatrixBuilderConfig::Layout::square;
+    CHECK_THROWS_WITH_AS((void)agglo::MatrixNnChainBuilder::build_euclidean(points, lw::Average{}, square),
                          doctest::Contains("the 4194304 x 4194304 distance matrix needs 131072.0 GiB"),
                          agglo::MemoryError);
     CHECK_THROWS_WITH_AS((void)agglo::euclidean_distances(points),

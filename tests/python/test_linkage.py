@@ -157,7 +157,7 @@ def test_automatic_choice_gives_the_named_builders_tree(method, kind):
 
 def test_a_matrix_beyond_the_machines_memory_raises_memory_error():
     x = np.arange(float(1 << 22)).reshape(-1, 1)
-    with pytest.raises(MemoryError, match=r"4194304 x 4194304 distance matrix needs 131072\.0 GiB"):
+    with pytest.raises(MemoryError, match=r"condensed distance matrix of 4194304 observations needs 65536\.0 GiB"):
         agglo.linkage(x, "average")
     with pytest.raises(MemoryError, match=r"condensed distance matrix of 4194304 observations needs"):
         agglo.linkage(x, "average", metric="cityblock")

@@ -116,8 +116,8 @@ void run_case(const Case& c) {
     std::fflush(stdout);
 }
 
-/// The matrix linkage builders and the centroid builder, whose scans and updates split into
-/// chunks of 16 clusters here:
+/// The matrix linkage builders (the square and the triangle) and the centroid builder, whose
+/// scans and updates split into chunks of 16 clusters here:
 /// the same node arrays at 2, 3 and 4 workers, perturbed or not, as at 1.
 void run_matrix_cases() {
     for (const SetKind kind : {SetKind::random, SetKind::integer_grid}) {
@@ -125,9 +125,13 @@ void run_matrix_cases() {
         const CondensedMatrix m = euclidean_distances(points);
         const auto build_all = [&](std::uint64_t perturb_seed) {
             const MatrixBuilderConfig config{{16, perturb_seed}};
+            MatrixBuilderConfig triangle = config;
+            triangle.layout = MatrixBuilderConfig::Layout::triangle;
             return std::vector<ClusterTree>{MatrixMstBuilder::build_euclidean(points, config),
                                             MatrixNnChainBuilder::build(m, lance_williams::Average{}, config),
                                             MatrixGenericBuilder::build(m, lance_williams::Centroid{}, config),
+                                            MatrixNnChainBuilder::build(m, lance_williams::Complete{}, triangle),
+                                            MatrixGenericBuilder::build(m, lance_williams::Median{}, triangle),
                                             CentroidLinkageBuilder::build<Ward>(points, {config.schedule}),
                                             CentroidLinkageBuilder::build<Centroid>(points, {config.schedule})};
         };

@@ -130,10 +130,13 @@ bool kd_tree_pays(Linkage method, const PointTable& points) {
 /// Whether the centroid builder beats the matrix ones above max_point_dimension. For centroid
 /// and median always: one scan per merge. Ward's chains scan 2 to 3 times per merge, n D each,
 /// which outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48 coordinates on,
-/// but past 16384 points the square alone needs 2 GiB. The crossover is measured in
-/// perf/RESULTS.md, "Linkage above 16 coordinates".
+/// while the matrix is a square (its default limit, not this machine's memory, so that the
+/// choice is the same everywhere). The crossover is measured in perf/RESULTS.md, "Linkage
+/// above 16 coordinates".
 bool vectors_pay(Linkage method, const PointTable& points) {
-    return method != Linkage::ward || points.dimension <= 48 || points.rows() > 16384;
+    const std::size_t n = points.rows();
+    return method != Linkage::ward || points.dimension <= 48 ||
+           n * n * sizeof(double) > MatrixBuilderConfig{}.square_limit_bytes;
 }
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the

@@ -1,7 +1,7 @@
 #pragma once
 
 #include <agglo/agglomerative/detail/linkage_core.hpp>
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
+#include <agglo/agglomerative/detail/matrix_store.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/point_table.hpp>
 #include <agglo/dissimilarity/lance_williams.hpp>
@@ -16,9 +16,10 @@ namespace agglo {
 /// two are each other's, merge them into the higher index, update its row. Exact for
 /// reducible updates (checked at compile time): the greedy tree, with SciPy's ties (the
 /// previous link of the chain first, then the lowest index), so its rows equal
-/// scipy.cluster.hierarchy.linkage bit for bit (DESIGN.md, "SciPy's linkage, tie for tie"). O(n^2) time; reads
-/// the matrix once into a full square (detail::SymmetricRows), twice the condensed matrix's memory. Each scan and
-/// update runs in parallel in the caller's task arena, the same answer for every thread count; reentrant.
+/// scipy.cluster.hierarchy.linkage bit for bit (DESIGN.md, "SciPy's linkage, tie for tie"). O(n^2) time;
+/// the matrix copied once into a square or a triangle (MatrixBuilderConfig::layout: up to twice
+/// the condensed matrix's memory, or the same). Each scan and update runs in parallel in the
+/// caller's task arena, the same answer for every thread count and layout; reentrant.
 struct MatrixNnChainBuilder {
     using Config = MatrixBuilderConfig;
 
@@ -26,27 +27,26 @@ struct MatrixNnChainBuilder {
     template <lance_williams::Update U>
     [[nodiscard]] static ClusterTree build(CondensedView matrix, U = {}, const Config& config = {}) {
         static_assert(U::reducible, "nearest-neighbour chains are exact for reducible linkages only");
-        check_element_count(matrix.observations);
-        if (matrix.observations == 1) return ClusterTree{{ClusterNode{}}};
-        return run<U>(detail::SymmetricRows(matrix, config.schedule), matrix.observations, config);
+        return detail::lance_williams_tree<U>(matrix, config, Run{config});
     }
 
     /// From the rows of `points` (at least 1, finite) under the Euclidean distance, each
-    /// computed once as pdist does, straight into the square.
+    /// computed once as pdist does, straight into the matrix.
     template <lance_williams::Update U>
     [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, U = {}, const Config& config = {}) {
         static_assert(U::reducible, "nearest-neighbour chains are exact for reducible linkages only");
-        check_element_count(points.rows());
-        if (points.rows() == 1) return ClusterTree{{ClusterNode{}}};
-        return run<U>(detail::SymmetricRows::euclidean(points, config.schedule), points.rows(), config);
+        return detail::lance_williams_tree<U>(points, config, Run{config});
     }
 
 private:
-    template <lance_williams::Update U>
-    static ClusterTree run(detail::SymmetricRows d, std::size_t n, const Config& config) {
-        detail::LanceWilliamsRows<U> store(std::move(d), n, config.schedule);
-        return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, config));
-    }
+    /// The algorithm over a store of the matrix.
+    struct Run {
+        const Config& config;
+        template <class Store>
+        ClusterTree operator()(Store& store, std::size_t n) const {
+            return detail::tree_of_sorted_merges(n, detail::nn_chain_merges(store, n, config));
+        }
+    };
 };
 
 } // namespace agglo

@@ -19,7 +19,7 @@ enum class LinkageAlgorithm {
     /// The fastest exact one. For Ward, centroid and median: the k-d tree builders (the
     /// parallel locally-ordered builder for Ward, the heap builder for the others) where
     /// automatic_linkage() finds that they pay, else `vectors` (for Ward above 48 coordinates
-    /// up to 16384 points, `matrix`).
+    /// up to 11585 points, where the matrix fits a 1 GiB square, `matrix`).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (4 from
     /// 2048 points on, 8 from 32768), else Prim's on squared distances computed on the fly (both
     /// O(n) memory). Otherwise `matrix`. The k-d builders, `vectors`, Boruvka and Prim on

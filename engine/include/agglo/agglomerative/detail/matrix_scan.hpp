@@ -4,36 +4,34 @@
 
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
-#include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>
-#include <agglo/dissimilarity/lance_williams.hpp>
 
 #include <algorithm>
-#include <atomic>
-#include <cmath>
+#include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <limits>
-#include <memory>
-#include <mutex>
-#include <new>
 #include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
-
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 
 namespace agglo {
 
 /// Settings of the matrix linkage builders (MatrixMstBuilder, MatrixNnChainBuilder,
 /// MatrixGenericBuilder).
 struct MatrixBuilderConfig {
+    /// How the matrix builders that update the matrix hold it (DESIGN.md, "The matrix in a
+    /// square or in a triangle").
+    enum class Layout {
+        automatic, ///< the square up to square_limit_bytes and a quarter of the memory, the triangle above
+        square,    ///< the full n x n square: contiguous scans, twice the condensed memory
+        triangle,  ///< pdist's condensed triangle: SciPy's and fastcluster's memory
+    };
     parallel::Schedule schedule{4096}; ///< clusters per task in each scan and update; larger scans split
     BuildStats* stats = nullptr;       ///< where to add work counters; null to skip
+    Layout layout = Layout::automatic; ///< the matrix's layout; Prim's tree keeps no matrix
+    std::size_t square_limit_bytes = std::size_t(1) << 30; ///< the largest square Layout::automatic takes
 };
 
 namespace detail {
@@ -179,163 +177,6 @@ void for_active(const ActiveList& active, const parallel::Schedule& schedule, Bo
             if (const std::uint32_t i = active.at(p); i != no_cluster) body(i);
     });
 }
-
-/// The dissimilarities of a condensed matrix copied into a full symmetric n x n matrix, rows
-/// contiguous: a cluster's nearest-neighbour scan reads its row in order instead of a column
-/// of the triangle (one cache line per entry), at twice the condensed memory. The buffer is
-/// left uninitialised until filled (no zeroing pass over n^2 entries).
-class SymmetricRows {
-public:
-    /// From a condensed matrix: each row of the triangle copied to the right of the diagonal.
-    SymmetricRows(CondensedView matrix, const parallel::Schedule& schedule)
-            : SymmetricRows(matrix.observations, schedule, [&](std::size_t i, double* right) {
-                  const double* source = matrix.values.data() + condensed_index(matrix.observations, i, i + 1);
-                  std::copy(source, source + (matrix.observations - 1 - i), right);
-              }) {}
-
-    /// Euclidean distances between the rows of `points`, each computed once as pdist does (no
-    /// condensed matrix in between). InputError naming the first pair whose distance overflows,
-    /// found from the first row the parallel fill saw one in.
-    static SymmetricRows euclidean(const PointTable& points, const parallel::Schedule& schedule) {
-        const std::size_t n = points.rows(), dim = points.dimension;
-        std::atomic<std::size_t> first_overflow{n};
-        SymmetricRows rows(n, schedule, [&](std::size_t i, double* right) {
-            const double* x = &points.values[i * dim];
-            bool finite = true;
-            for (std::size_t j = i + 1; j < n; ++j) {
-                right[j - i - 1] = pdist_euclidean(x, &points.values[j * dim], dim);
-                finite &= std::isfinite(right[j - i - 1]);
-            }
-            for (std::size_t seen = first_overflow.load(); !finite && i < seen;)
-                if (first_overflow.compare_exchange_weak(seen, i)) break;
-        });
-        if (const std::size_t i = first_overflow.load(); i < n)
-            for (std::size_t j = i + 1; j < n; ++j)
-                if (!std::isfinite(rows(i, j)))
-                    throw InputError("the distance between observations " + std::to_string(i) + " and " +
-                                     std::to_string(j) + " overflows (coordinates too large)");
-        return rows;
-    }
-
-    [[nodiscard]] const double* row(std::size_t i) const { return &values_[i * n_]; }
-    [[nodiscard]] double operator()(std::size_t i, std::size_t j) const { return values_[i * n_ + j]; }
-    void set(std::size_t i, std::size_t j, double v) { values_[i * n_ + j] = values_[j * n_ + i] = v; }
-
-private:
-    /// fill_right(i, p) writes d(i, j) for j > i at p[j - i - 1]; rows in parallel, then the
-    /// lower triangle from the upper one, in tiles so that both stay in cache.
-    template <class FillRight>
-    SymmetricRows(std::size_t n, const parallel::Schedule& schedule, FillRight&& fill_right)
-            : n_(n), values_(allocate(n)) {
-        parallel::for_chunks(0, n_, parallel::Schedule{16, schedule.perturb_seed},
-                             [&](std::size_t first, std::size_t last) {
-                                 for (std::size_t i = first; i < last; ++i) {
-                                     values_[i * n_ + i] = 0;
-                                     if (i + 1 < n_) fill_right(i, &values_[i * n_ + i + 1]);
-                                 }
-                             });
-        constexpr std::size_t tile = 64;
-        parallel::for_chunks(0, (n_ + tile - 1) / tile, parallel::Schedule{1, schedule.perturb_seed},
-                             [&](std::size_t first, std::size_t last) {
-                                 for (std::size_t ti = first; ti < last; ++ti)
-                                     for (std::size_t tj = 0; tj <= ti; ++tj)
-                                         for (std::size_t i = ti * tile; i < std::min(n_, (ti + 1) * tile); ++i)
-                                             for (std::size_t j = tj * tile; j < std::min(i, (tj + 1) * tile); ++j)
-                                                 values_[i * n_ + j] = values_[j * n_ + i];
-                             });
-    }
-
-    /// Hands a buffer back to the one-buffer cache of square_buffer_cache().
-    struct Release {
-        std::size_t bytes = 0;
-        void operator()(double* p) const { release(p, bytes); }
-    };
-    using Buffer = std::unique_ptr<double[], Release>;
-
-    /// The last square buffer released, up to 64 MiB, kept for the next build (a mutex guards
-    /// it): a fresh buffer costs a page fault per page and, early in a process, the kernel's
-    /// huge-page compaction, which on a VM took longer than a 1000-point build itself (8.8 ms
-    /// instead of 3.0 for complete linkage). Larger buffers go back to the system at once.
-    struct Cache {
-        static constexpr std::size_t max_bytes = std::size_t(64) << 20;
-        std::mutex mutex;
-        double* buffer = nullptr;
-        std::size_t bytes = 0;
-        ~Cache() { std::free(buffer); }
-    };
-    static Cache& square_buffer_cache() {
-        static Cache cache;
-        return cache;
-    }
-    static void release(double* p, std::size_t bytes) {
-        if (bytes <= Cache::max_bytes) {
-            Cache& cache = square_buffer_cache();
-            const std::lock_guard lock(cache.mutex);
-            if (cache.bytes <= bytes) {
-                std::swap(cache.buffer, p);
-                std::swap(cache.bytes, bytes);
-            }
-        }
-        std::free(p);
-    }
-
-    /// n^2 doubles, uninitialised, 2 MiB-aligned and, on Linux, backed by transparent huge pages
-    /// where the kernel offers them on request: a fresh n^2 buffer otherwise costs a page fault
-    /// per 4 KiB. The cached buffer where it is large enough. MemoryError, before allocating,
-    /// where they would not fit in the machine's memory.
-    static Buffer allocate(std::size_t n) {
-        check_fits_in_memory(n, n * sizeof(double),
-                             "the " + std::to_string(n) + " x " + std::to_string(n) + " distance matrix",
-                             "Single, ward, centroid and median linkage of observation vectors need no matrix");
-        constexpr std::size_t huge_page = std::size_t(1) << 21;
-        const std::size_t bytes = (n * n * sizeof(double) + huge_page - 1) / huge_page * huge_page;
-        if (bytes <= Cache::max_bytes) {
-            Cache& cache = square_buffer_cache();
-            const std::lock_guard lock(cache.mutex);
-            if (cache.buffer && cache.bytes >= bytes)
-                return Buffer(std::exchange(cache.buffer, nullptr), Release{std::exchange(cache.bytes, 0)});
-        }
-        auto* p = static_cast<double*>(std::aligned_alloc(huge_page, bytes));
-        if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-        (void)madvise(p, bytes, MADV_HUGEPAGE); // a hint: without it the buffer works the same
-#endif
-        return Buffer(p, Release{bytes});
-    }
-    std::size_t n_;
-    Buffer values_;
-};
-
-/// The matrix as a store of detail/linkage_core.hpp: a merge rewrites the kept cluster's row
-/// and column by the Lance-Williams update U, in parallel over the active clusters.
-template <lance_williams::Update U>
-class LanceWilliamsRows {
-public:
-    LanceWilliamsRows(SymmetricRows rows, std::size_t n, const parallel::Schedule& schedule)
-            : d_(std::move(rows)), size_(n, 1), schedule_(schedule) {}
-
-    [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const { return d_(i, j); }
-    [[nodiscard]] auto from(std::uint32_t x) const {
-        return [row = d_.row(x)](std::uint32_t i) { return row[i]; };
-    }
-    void merge(std::uint32_t removed, std::uint32_t kept, double d_merged, const ActiveList& active) {
-        const std::int64_t n_removed = size_[removed], n_kept = size_[kept];
-        size_[removed] = 0;
-        size_[kept] = n_removed + n_kept;
-        const double *row_removed = d_.row(removed), *row_kept = d_.row(kept);
-        for_active(active, schedule_, [&](std::uint32_t i) {
-            if (i != kept)
-                d_.set(kept, i, U::update(row_removed[i], row_kept[i], d_merged, n_removed, n_kept, size_[i]));
-        });
-    }
-    [[nodiscard]] const double* distances_to(std::uint32_t kept, const ActiveList&) const { return d_.row(kept); }
-    [[nodiscard]] static const char* name() { return U::name; }
-
-private:
-    SymmetricRows d_;
-    std::vector<std::int64_t> size_;
-    parallel::Schedule schedule_;
-};
 
 /// One merge as a nearest-neighbour chain or Prim's algorithm records it: clusters (or
 /// observations) x and y, at `height`.
