@@ -1,8 +1,8 @@
 #pragma once
 
 #include <agglo/agglomerative/detail/matrix_scan.hpp>
-#include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/build_stats.hpp>
+#include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 
