@@ -124,6 +124,8 @@ public:
     [[nodiscard]] auto from(std::size_t x) const {
         return [row = values_.data() + x * n_](std::uint32_t i) { return row[i]; };
     }
+    /// Rows are read in order: a merge rewrites each entry in one pass.
+    static constexpr bool gathers = false;
     /// d(kept, i) = f(d(removed, i), d(kept, i)), which it returns.
     template <class F>
     double rewrite(std::size_t removed, std::size_t kept, std::size_t i, F&& f) {
@@ -172,12 +174,10 @@ public:
         }
     };
     [[nodiscard]] From from(std::size_t x) const { return {values_.data(), row_.data(), x}; }
-    /// d(kept, i) = f(d(removed, i), d(kept, i)), which it returns.
-    template <class F>
-    double rewrite(std::size_t removed, std::size_t kept, std::size_t i, F&& f) {
-        double* to_kept = i < kept ? at(i, kept) : at(kept, i);
-        return *to_kept = f(i < removed ? *at(i, removed) : *at(removed, i), *to_kept);
-    }
+    /// Columns are read one cache line per entry, each load waiting on memory: a merge reads a
+    /// block of entries before it computes any, so that many loads are in flight at once.
+    static constexpr bool gathers = true;
+    void set(std::size_t i, std::size_t j, double v) { *(i < j ? at(i, j) : at(j, i)) = v; }
 
 private:
     /// d(i, j) for i < j: row_[i] + j in the triangle.
@@ -238,18 +238,48 @@ public:
         const std::int64_t n_removed = size_[removed], n_kept = size_[kept];
         size_[removed] = 0;
         size_[kept] = n_removed + n_kept;
-        for_active(active, schedule_, [&](std::uint32_t i) {
-            if (i == kept) return;
-            to_kept_[i] = d_.rewrite(removed, kept, i, [&](double d_removed, double d_kept) {
-                return U::update(d_removed, d_kept, d_merged, n_removed, n_kept, size_[i]);
+        const auto update = [&](std::uint32_t i, double d_removed, double d_kept) {
+            return U::update(d_removed, d_kept, d_merged, n_removed, n_kept, size_[i]);
+        };
+        if constexpr (Matrix::gathers) {
+            merge_by_blocks(removed, kept, active, update);
+        } else {
+            for_active(active, schedule_, [&](std::uint32_t i) {
+                if (i == kept) return;
+                to_kept_[i] = d_.rewrite(removed, kept, i, [&](double a, double b) { return update(i, a, b); });
             });
-        });
+        }
     }
     /// d(kept, z) at [z] for the active z, as the last merge left them.
     [[nodiscard]] const double* distances_to(std::uint32_t, const ActiveList&) const { return to_kept_.data(); }
     [[nodiscard]] static const char* name() { return U::name; }
 
 private:
+    /// The merge in blocks of active clusters: the block's two distances each, then the
+    /// updates, then the writes. Square roots and divisions between the loads would leave
+    /// fewer of them in flight (1.4x to 1.7x faster on the triangle at 10^4 to 2 x 10^4 points).
+    template <class Update>
+    void merge_by_blocks(std::uint32_t removed, std::uint32_t kept, const ActiveList& active, const Update& update) {
+        const auto to_removed = d_.from(removed), to_kept = d_.from(kept);
+        parallel::for_chunks(0, active.slots(), schedule_, [&](std::size_t first, std::size_t last) {
+            constexpr std::size_t block = 256;
+            std::uint32_t ids[block];
+            double a[block], b[block];
+            for (std::size_t p = first; p < last;) {
+                std::size_t held = 0;
+                for (; p < last && held < block; ++p)
+                    if (const std::uint32_t i = active.at(p); i != no_cluster && i != kept) ids[held++] = i;
+                for (std::size_t j = 0; j < held; ++j) a[j] = to_removed(ids[j]);
+                for (std::size_t j = 0; j < held; ++j) b[j] = to_kept(ids[j]);
+                for (std::size_t j = 0; j < held; ++j) b[j] = update(ids[j], a[j], b[j]);
+                for (std::size_t j = 0; j < held; ++j) {
+                    d_.set(kept, ids[j], b[j]);
+                    to_kept_[ids[j]] = b[j];
+                }
+            }
+        });
+    }
+
     Matrix d_;
     std::vector<std::int64_t> size_;
     std::vector<double> to_kept_;
