@@ -257,7 +257,7 @@ public:
 private:
     /// The merge in blocks of active clusters: the block's two distances each, then the
     /// updates, then the writes. Square roots and divisions between the loads would leave
-    /// fewer of them in flight (1.4x to 1.7x faster on the triangle at 10^4 to 2 x 10^4 points).
+    /// fewer of them in flight (DESIGN.md, "The matrix in a square or in a triangle").
     template <class Update>
     void merge_by_blocks(std::uint32_t removed, std::uint32_t kept, const ActiveList& active, const Update& update) {
         const auto to_removed = d_.from(removed), to_kept = d_.from(kept);
