@@ -120,17 +120,19 @@ public:
     }
 
     [[nodiscard]] double operator()(std::size_t i, std::size_t j) const { return values_.data()[i * n_ + j]; }
+    /// d(x, i) at [i].
+    [[nodiscard]] const double* row(std::size_t x) const { return values_.data() + x * n_; }
     /// A callable i -> d(x, i), for scans.
     [[nodiscard]] auto from(std::size_t x) const {
-        return [row = values_.data() + x * n_](std::uint32_t i) { return row[i]; };
+        return [row = row(x)](std::uint32_t i) { return row[i]; };
     }
     /// Rows are read in order: a merge rewrites each entry in one pass.
     static constexpr bool gathers = false;
-    /// d(kept, i) = f(d(removed, i), d(kept, i)), which it returns.
+    /// d(kept, i) = f(d(removed, i), d(kept, i)).
     template <class F>
-    double rewrite(std::size_t removed, std::size_t kept, std::size_t i, F&& f) {
+    void rewrite(std::size_t removed, std::size_t kept, std::size_t i, F&& f) {
         double* v = values_.data();
-        return v[i * n_ + kept] = v[kept * n_ + i] = f(v[removed * n_ + i], v[kept * n_ + i]);
+        v[i * n_ + kept] = v[kept * n_ + i] = f(v[removed * n_ + i], v[kept * n_ + i]);
     }
 
 private:
@@ -230,7 +232,7 @@ template <lance_williams::Update U, class Matrix>
 class LanceWilliamsStore {
 public:
     LanceWilliamsStore(Matrix matrix, std::size_t n, const parallel::Schedule& schedule)
-            : d_(std::move(matrix)), size_(n, 1), to_kept_(n), schedule_(schedule) {}
+            : d_(std::move(matrix)), size_(n, 1), to_kept_(Matrix::gathers ? n : 0), schedule_(schedule) {}
 
     [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const { return d_(i, j); }
     [[nodiscard]] auto from(std::uint32_t x) const { return d_.from(x); }
@@ -246,12 +248,15 @@ public:
         } else {
             for_active(active, schedule_, [&](std::uint32_t i) {
                 if (i == kept) return;
-                to_kept_[i] = d_.rewrite(removed, kept, i, [&](double a, double b) { return update(i, a, b); });
+                d_.rewrite(removed, kept, i, [&](double a, double b) { return update(i, a, b); });
             });
         }
     }
     /// d(kept, z) at [z] for the active z, as the last merge left them.
-    [[nodiscard]] const double* distances_to(std::uint32_t, const ActiveList&) const { return to_kept_.data(); }
+    [[nodiscard]] const double* distances_to(std::uint32_t kept, const ActiveList&) const {
+        if constexpr (Matrix::gathers) return to_kept_.data();
+        else return d_.row(kept);
+    }
     [[nodiscard]] static const char* name() { return U::name; }
 
 private:
@@ -282,7 +287,7 @@ private:
 
     Matrix d_;
     std::vector<std::int64_t> size_;
-    std::vector<double> to_kept_;
+    std::vector<double> to_kept_; // d(kept, z) of the last merge; the square's kept row holds them itself
     parallel::Schedule schedule_;
 };
 
