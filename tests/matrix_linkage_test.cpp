@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -329,6 +330,45 @@ TEST_CASE("linkage: the automatic choice follows the data, and gives the chosen 
     far.values[11 * dim + 3] = 1e300;
     CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::ward, far), doctest::Contains("element 11: "),
                          agglo::InputError);
+}
+
+TEST_CASE("linkage: float rows read in place give the bits of their double values") {
+    // Every algorithm on float rows against the same values widened into a PointTable: in 5
+    // coordinates (Boruvka, the k-d builders) and in 24 (Prim, the centroid scans), every set kind.
+    using Algorithm = agglo::LinkageAlgorithm;
+    agglo::test::Rng rng(17);
+    for (const std::size_t dim : {std::size_t(5), std::size_t(24)})
+        for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+            std::vector<float> values;
+            for (std::size_t i = 0; i < 180 * dim; ++i) {
+                const double u = rng.uniform();
+                values.push_back(kind == agglo::test::SetKind::random                        ? float(100 * u - 50)
+                                 : kind == agglo::test::SetKind::duplicates && i >= 90 * dim ? values[i - 90 * dim]
+                                                                                             : float(int(4 * u)));
+            }
+            const agglo::PointRows<float> rows{values, dim};
+            const agglo::PointTable widened{dim, std::vector<double>(values.begin(), values.end())};
+            for (const agglo::Linkage method :
+                 {agglo::Linkage::single, agglo::Linkage::complete, agglo::Linkage::average, agglo::Linkage::weighted,
+                  agglo::Linkage::ward, agglo::Linkage::centroid, agglo::Linkage::median}) {
+                CAPTURE(dim);
+                CAPTURE(agglo::name_of(method));
+                std::vector<agglo::LinkageOptions> choices{{Algorithm::automatic}, {Algorithm::matrix}};
+                if (agglo::has_point_policy(method)) {
+                    choices.push_back({Algorithm::vectors});
+                    if (dim <= agglo::max_point_dimension)
+                        choices.push_back({Algorithm::points, agglo::BuilderKind::heap});
+                    CHECK(agglo::automatic_linkage(method, rows).algorithm ==
+                          agglo::automatic_linkage(method, widened).algorithm);
+                }
+                for (const agglo::LinkageOptions& options : choices)
+                    CHECK(agglo::linkage(method, rows, options) == agglo::linkage(method, widened, options));
+            }
+            CHECK(agglo::single_linkage_walk(rows) == agglo::single_linkage_walk(widened));
+        }
+    const std::vector<float> bad{0, 1, 2, std::numeric_limits<float>::infinity()};
+    CHECK_THROWS_WITH_AS((void)agglo::linkage(agglo::Linkage::average, agglo::PointRows<float>{bad, 2}),
+                         doctest::Contains("element 1: coordinate 1"), agglo::InputError);
 }
 
 TEST_CASE("linkage: scikit-learn's single linkage is SciPy's with each pair in the walk's order") {

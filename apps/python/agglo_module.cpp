@@ -46,12 +46,23 @@ py::array_t<double> to_array(const std::vector<agglo::LinkageRow>& rows) {
     return z;
 }
 
-/// The rows of a 2-D array (the caller checks ndim) as the engine's point table, a copy.
-agglo::PointTable point_table(const DoubleArray& x) {
-    agglo::PointTable points;
-    points.dimension = static_cast<std::size_t>(x.shape(1));
-    points.values.assign(x.data(), x.data() + x.size());
-    return points;
+/// run(rows) on the rows of the 2-D array `x` in NumPy's buffer: a C-ordered float32 array as
+/// it is (the engine widens each coordinate as SciPy's conversion to float64 does), anything
+/// else converted to C-ordered float64 only where it is not that already. `x` holds the buffer
+/// while `run` reads it.
+template <class Run>
+auto with_rows(const py::array& x, Run&& run) {
+    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
+    const auto dimension = static_cast<std::size_t>(x.shape(1));
+    if (x.shape(0) > 0 && dimension == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
+    using FloatArray = py::array_t<float, py::array::c_style>;
+    if (FloatArray::check_(x)) {
+        const auto rows = py::reinterpret_borrow<FloatArray>(x);
+        return run(agglo::PointRows<float>{{rows.data(), static_cast<std::size_t>(rows.size())}, dimension});
+    }
+    const auto rows = DoubleArray::ensure(x);
+    if (!rows) throw py::error_already_set();
+    return run(agglo::PointRows<double>{{rows.data(), static_cast<std::size_t>(rows.size())}, dimension});
 }
 
 /// A 1-D array (the caller checks ndim) as a condensed matrix. The builders only read it:
@@ -62,15 +73,13 @@ agglo::CondensedView condensed_view(const DoubleArray& y) {
             agglo::observations_of_condensed(static_cast<std::size_t>(y.size()))};
 }
 
-py::array_t<double> linkage_points(const DoubleArray& x, const std::string& method, std::optional<int> threads,
+py::array_t<double> linkage_points(const py::array& x, const std::string& method, std::optional<int> threads,
                                    const std::string& builder) {
-    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
-    const agglo::PointTable points = point_table(x);
-    if (points.dimension == 0 && x.shape(0) > 0)
-        throw py::value_error("observations have no coordinates (shape (N, 0))");
     const agglo::Linkage linkage = agglo::parse_linkage(method);
     const agglo::LinkageOptions options = agglo::parse_linkage_builder(builder);
-    return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, points, options); }));
+    return with_rows(x, [&](auto points) {
+        return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, points, options); }));
+    });
 }
 
 py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& method, std::optional<int> threads) {
@@ -80,10 +89,10 @@ py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& m
     return to_array(in_arena(threads, [&] { return agglo::linkage(linkage, matrix); }));
 }
 
-py::array_t<double> single_linkage_walk_points(const DoubleArray& x, std::optional<int> threads) {
-    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
-    const agglo::PointTable points = point_table(x);
-    return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(points); }));
+py::array_t<double> single_linkage_walk_points(const py::array& x, std::optional<int> threads) {
+    return with_rows(x, [&](auto points) {
+        return to_array(in_arena(threads, [&] { return agglo::single_linkage_walk(points); }));
+    });
 }
 
 py::array_t<double> single_linkage_walk_condensed(const DoubleArray& y, std::optional<int> threads) {
@@ -106,7 +115,8 @@ py::array_t<double> pdist(const DoubleArray& x, const std::string& metric, std::
                           const std::optional<DoubleArray>& vi, std::optional<int> threads) {
     if (x.ndim() != 2) throw py::value_error("A 2-dimensional array must be passed.");
     if (x.shape(1) == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
-    const agglo::PointTable points = point_table(x);
+    const agglo::PointRows<double> points{{x.data(), static_cast<std::size_t>(x.size())},
+                                          static_cast<std::size_t>(x.shape(1))};
     const agglo::PdistMetric parsed = agglo::parse_pdist_metric(metric);
     if (vi && (vi->ndim() != 2 || vi->shape(0) != x.shape(1) || vi->shape(1) != x.shape(1)))
         throw py::value_error("VI must be a " + std::to_string(x.shape(1)) + " x " + std::to_string(x.shape(1)) +
@@ -128,7 +138,9 @@ PYBIND11_MODULE(_core, m) {
     py::register_exception<agglo::InputError>(m, "InputError", PyExc_ValueError);
     py::register_exception<agglo::MemoryError>(m, "MemoryError", PyExc_MemoryError);
     m.def("linkage_points", &linkage_points, py::arg("X"), py::arg("method"), py::arg("threads") = py::none(),
-          py::arg("builder") = "auto", "Linkage matrix of the rows of X (float64, C order) under Euclidean distances.");
+          py::arg("builder") = "auto",
+          "Linkage matrix of the rows of X (float32 read in place, else as C-ordered float64) under Euclidean "
+          "distances.");
     m.def("linkage_condensed", &linkage_condensed, py::arg("y"), py::arg("method"), py::arg("threads") = py::none(),
           "Linkage matrix of a condensed distance matrix as scipy.spatial.distance.pdist returns it.");
     m.def("single_linkage_walk_points", &single_linkage_walk_points, py::arg("X"), py::arg("threads") = py::none(),

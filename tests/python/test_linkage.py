@@ -155,6 +155,42 @@ def test_automatic_choice_gives_the_named_builders_tree(method, kind):
         assert np.array_equal(default, agglo.linkage(x, method, builder="heap"))
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_float32_observations_give_the_bytes_of_their_float64_values(method):
+    """float32 rows are read in place and widened as SciPy widens them: every builder gives the
+    bytes it gives on the float64 copy, the matrix builder SciPy's rows; C order or not."""
+    builders = ["auto", "matrix"] + (["vector", "heap"] if method in ("ward", "centroid", "median") else [])
+    for seed in range(60):
+        kind, data = random_set(seed)
+        if kind == "condensed":
+            continue
+        x32 = data.astype(np.float32)
+        x64 = x32.astype(np.float64)
+        for builder in builders:
+            if builder == "heap" and x32.shape[1] > 16:
+                continue
+            z = agglo.linkage(x32, method, builder=builder)
+            assert z.tobytes() == agglo.linkage(x64, method, builder=builder).tobytes(), (seed, builder)
+        assert np.array_equal(agglo.linkage(x32, method, builder="matrix"), sch.linkage(x32, method)), seed
+        fortran = np.asfortranarray(x32)
+        assert agglo.linkage(fortran, method).tobytes() == agglo.linkage(x64, method).tobytes()
+
+
+def test_float32_observations_are_not_copied_to_float64():
+    """NumPy reports its buffers to tracemalloc: a float64 copy of these 3000 x 64 float32
+    points would add 1.5 MB; the result holds 96 kB."""
+    import tracemalloc
+
+    x = np.random.default_rng(3).standard_normal((3000, 64)).astype(np.float32)
+    for method, builder in (("average", "matrix"), ("single", None), ("ward", "vector"), ("median", None)):
+        tracemalloc.start()
+        z = agglo.linkage(x, method, builder=builder)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        assert z.shape == (2999, 4)
+        assert peak < x.nbytes, (method, peak)
+
+
 def test_a_matrix_beyond_the_machines_memory_raises_memory_error():
     x = np.arange(float(1 << 22)).reshape(-1, 1)
     with pytest.raises(MemoryError, match=r"condensed distance matrix of 4194304 observations needs 65536\.0 GiB"):

@@ -29,7 +29,8 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     """Hierarchical clustering with SciPy's signature, conventions and result.
 
     y: a condensed distance vector (as scipy.spatial.distance.pdist returns it) or an (N, D)
-    array of N observations in D dimensions (any D >= 1), clustered under `metric`: any name
+    array of N observations in D dimensions (any D >= 1; float32 and C-ordered float64 are read
+    in place, float32 widened to float64 as SciPy widens it), clustered under `metric`: any name
     scipy.spatial.distance.pdist accepts (aliases included, with pdist's defaults: p = 2, V the
     variances, VI the inverse covariance), computed in parallel by agglo with SciPy's arithmetic,
     or a callable metric(u, v), called for each pair in pdist's order. As in SciPy, centroid,
@@ -54,7 +55,8 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
     """
     if method not in METHODS:
         raise ValueError("Invalid method: {0}".format(method))
-    y = _np.asarray(y, order="C", dtype=_np.float64)
+    y = _np.asarray(y)
+    y = _observations(y) if y.ndim == 2 and metric == "euclidean" else _np.asarray(y, order="C", dtype=_np.float64)
     z, distances = _linkage(y, method, metric, threads, builder)
     if optimal_ordering:
         # What SciPy's linkage does with the flag, downstream of the tree: its own function, on
@@ -62,6 +64,15 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
         from scipy.cluster.hierarchy import optimal_leaf_ordering
         z = optimal_leaf_ordering(z, distances)
     return z
+
+
+def _observations(X):
+    """X as C-ordered float32 or float64: float32 observations are read in place by the engine,
+    which widens each coordinate as SciPy's conversion to float64 does, so they need no float64
+    copy; every other type is converted to float64 as SciPy converts it."""
+    if X.dtype == _np.float32:
+        return _np.ascontiguousarray(X)
+    return _np.ascontiguousarray(X, dtype=_np.float64)
 
 
 def _linkage(y, method, metric, threads, builder):

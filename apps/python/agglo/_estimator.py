@@ -297,7 +297,7 @@ class AgglomerativeClustering(ClusterMixin, BaseEstimator):
 
 def _tree(X, linkage, metric, threads):
     """scikit-learn's (children, distances) for X, built by agglo.linkage."""
-    from . import _check_finite, _core, _pdist  # the package's, defined before it imports this module
+    from . import _check_finite, _core, _observations, _pdist  # the package's, defined before it imports this module
     from . import linkage as agglo_linkage
 
     X = np.asarray(X)
@@ -321,7 +321,7 @@ def _tree(X, linkage, metric, threads):
             # scikit-learn's own Prim's walk from sample 0, whose edges order each merge's
             # children, under its DistanceMetric: the same distances as SciPy's for the metrics
             # in _CDIST_NAMES, others (braycurtis on negative data) not.
-            X = np.ascontiguousarray(X, dtype=np.float64)
+            X = _observations(X)
             if _CDIST_NAMES.get(name) == "euclidean":  # X is finite: fit validated it
                 z = _core.single_linkage_walk_points(X, threads)
             else:

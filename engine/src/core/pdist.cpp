@@ -37,7 +37,7 @@ struct BoolRows {
     [[nodiscard]] const unsigned char* row(std::size_t i) const { return x.data() + i * dim; }
 };
 
-BoolRows to_bool(const PointTable& points) {
+BoolRows to_bool(PointRows<double> points) {
     BoolRows rows{std::vector<unsigned char>(points.values.size()), points.dimension};
     for (std::size_t k = 0; k < points.values.size(); ++k) rows.x[k] = points.values[k] != 0.0 ? 1 : 0;
     return rows;
@@ -685,6 +685,10 @@ CondensedMatrix pdist(const PointTable& points, std::string_view metric, const P
 }
 
 CondensedMatrix pdist(const PointTable& points, PdistMetric metric, const PdistOptions& options) {
+    return pdist(rows_of(points), metric, options);
+}
+
+CondensedMatrix pdist(PointRows<double> points, PdistMetric metric, const PdistOptions& options) {
     using M = PdistMetric;
     check_shape(points);
     const std::size_t n = points.rows(), dim = points.dimension;
@@ -729,7 +733,7 @@ CondensedMatrix pdist(const PointTable& points, PdistMetric metric, const PdistO
             return fill(n, [&] { return Cosine{rows, norms.data()}; });
         }
         // _correlation_pdist_wrap: X - X.mean(axis=1, keepdims=True), then cosine.
-        std::vector<double> centred(points.values);
+        std::vector<double> centred(points.values.begin(), points.values.end());
         for (std::size_t i = 0; i < n; ++i) {
             double* x = &centred[i * dim];
             const double mean = (0.0 + numpy_pairwise_sum(x, dim)) / double(dim);

@@ -109,8 +109,11 @@ ClusterTree build_boxes(BuilderKind builder, BoxMetric metric, std::span<const B
     return detail::run_builder<Volume<float>>(builder, boxes, stats, knobs);
 }
 
-ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats,
-                           const ApproximateKnobs& knobs) {
+namespace {
+
+template <class T>
+ClusterTree cluster_rows(BuilderKind builder, Linkage linkage, PointRows<T> points, BuildStats* stats,
+                         const ApproximateKnobs& knobs) {
     if (!clusters_points(builder))
         throw InputError("the " + std::string(name_of(builder)) + " builder " +
                          (is_divisive(builder) ? "is divisive and builds" : "builds") +
@@ -128,6 +131,23 @@ ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTabl
     if (linkage == Linkage::ward) return detail::cluster_ward(builder, points, stats, knobs);
     if (linkage == Linkage::centroid) return detail::cluster_centroid(builder, points, stats, knobs);
     return detail::cluster_median(builder, points, stats, knobs);
+}
+
+} // namespace
+
+ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points, BuildStats* stats,
+                           const ApproximateKnobs& knobs) {
+    return cluster_rows(builder, linkage, rows_of(points), stats, knobs);
+}
+
+ClusterTree cluster_points(BuilderKind builder, Linkage linkage, PointRows<double> points, BuildStats* stats,
+                           const ApproximateKnobs& knobs) {
+    return cluster_rows(builder, linkage, points, stats, knobs);
+}
+
+ClusterTree cluster_points(BuilderKind builder, Linkage linkage, PointRows<float> points, BuildStats* stats,
+                           const ApproximateKnobs& knobs) {
+    return cluster_rows(builder, linkage, points, stats, knobs);
 }
 
 std::vector<LinkageRow> scipy_linkage(Linkage linkage, const ClusterTree& tree) {

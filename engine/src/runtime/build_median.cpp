@@ -4,9 +4,14 @@
 
 namespace agglo::detail {
 
-ClusterTree cluster_median(BuilderKind builder, const PointTable& points, BuildStats* stats,
+ClusterTree cluster_median(BuilderKind builder, PointRows<double> points, BuildStats* stats,
                            const ApproximateKnobs& knobs) {
-    return dispatch_dimension<Median>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats, knobs);
+    return cluster_any_dimension<Median>(builder, points, stats, knobs);
+}
+
+ClusterTree cluster_median(BuilderKind builder, PointRows<float> points, BuildStats* stats,
+                           const ApproximateKnobs& knobs) {
+    return cluster_any_dimension<Median>(builder, points, stats, knobs);
 }
 
 } // namespace agglo::detail

@@ -27,21 +27,22 @@ namespace agglo {
 namespace {
 
 /// The matrix builder SciPy runs for `method`: Prim for single, chains for the reducible
-/// updates, the generic algorithm for centroid and median. `input` is a CondensedView, or a
-/// PointTable whose Euclidean distances the builders compute themselves (no condensed copy).
+/// updates, the generic algorithm for centroid and median. `input` is a CondensedView, or rows
+/// of points whose Euclidean distances the builders compute themselves (no condensed copy).
 template <class Input>
 ClusterTree build_matrix(Linkage method, const Input& input) {
+    constexpr bool points = RowsOfPoints<Input>;
     const auto chain = [&](auto update) {
-        if constexpr (std::is_same_v<Input, PointTable>) return MatrixNnChainBuilder::build_euclidean(input, update);
+        if constexpr (points) return MatrixNnChainBuilder::build_euclidean(input, update);
         else return MatrixNnChainBuilder::build(input, update);
     };
     const auto generic = [&](auto update) {
-        if constexpr (std::is_same_v<Input, PointTable>) return MatrixGenericBuilder::build_euclidean(input, update);
+        if constexpr (points) return MatrixGenericBuilder::build_euclidean(input, update);
         else return MatrixGenericBuilder::build(input, update);
     };
     switch (method) {
     case Linkage::single:
-        if constexpr (std::is_same_v<Input, PointTable>) return MatrixMstBuilder::build_euclidean(input);
+        if constexpr (points) return MatrixMstBuilder::build_euclidean(input);
         else return MatrixMstBuilder::build(input);
     case Linkage::complete: return chain(lance_williams::Complete{});
     case Linkage::average: return chain(lance_williams::Average{});
@@ -54,7 +55,8 @@ ClusterTree build_matrix(Linkage method, const Input& input) {
 }
 
 /// CentroidLinkageBuilder for a method with a point policy.
-ClusterTree build_vectors(Linkage method, const PointTable& points) {
+template <class T>
+ClusterTree build_vectors(Linkage method, PointRows<T> points) {
     switch (method) {
     case Linkage::ward: return CentroidLinkageBuilder::build<Ward>(points);
     case Linkage::centroid: return CentroidLinkageBuilder::build<Centroid>(points);
@@ -73,11 +75,12 @@ void check_heights(const std::vector<LinkageRow>& rows, Linkage method) {
                              " linkage: a distance between observations overflows (coordinates too large)");
 }
 
-void check_table(const PointTable& points) {
+template <class T>
+void check_table(PointRows<T> points) {
     check_shape(points);
     if (points.rows() < 2) throw InputError("at least 2 observations are needed, got " + std::to_string(points.rows()));
     for (std::size_t k = 0; k < points.values.size(); ++k)
-        check_finite(points.values[k], k / points.dimension,
+        check_finite(double(points.values[k]), k / points.dimension,
                      [&] { return "coordinate " + std::to_string(k % points.dimension); });
 }
 
@@ -94,13 +97,14 @@ bool parallel_arena() {
 /// `sample` rows, as a fraction of the sample: near 0 where the k-d tree prunes well, near 1
 /// where each query scans every cluster. Counts, not times: the same points give the same
 /// fraction on every machine and thread count.
-double kd_search_fraction(Linkage method, const PointTable& points, std::size_t sample) {
+template <class T>
+double kd_search_fraction(Linkage method, PointRows<T> points, std::size_t sample) {
     const std::size_t n = points.rows(), dim = points.dimension;
     PointTable rows{dim, {}};
     rows.values.reserve(sample * dim);
     for (std::size_t k = 0; k < sample; ++k) {
-        const auto row = points.values.begin() + std::ptrdiff_t(k * n / sample * dim);
-        rows.values.insert(rows.values.end(), row, row + std::ptrdiff_t(dim));
+        const T* row = points.row(k * n / sample);
+        rows.values.insert(rows.values.end(), row, row + dim);
     }
     BuildStats stats;
     try {
@@ -117,7 +121,8 @@ double kd_search_fraction(Linkage method, const PointTable& points, std::size_t 
 /// in between by the search fraction of a 128-row sample against the one of standard normal
 /// data at the measured crossover (7.5 coordinates below 8192 points, 9.5 from there on), or,
 /// below 256 rows, up to 7 coordinates.
-bool kd_tree_pays(Linkage method, const PointTable& points) {
+template <class T>
+bool kd_tree_pays(Linkage method, PointRows<T> points) {
     constexpr std::size_t sample = 128;
     if (points.dimension <= 6) return true;
     if (points.dimension > max_point_dimension) return false;
@@ -133,7 +138,8 @@ bool kd_tree_pays(Linkage method, const PointTable& points) {
 /// while the matrix is a square (its default limit, not this machine's memory, so that the
 /// choice is the same everywhere). The crossover is measured in perf/RESULTS.md, "Linkage
 /// above 16 coordinates".
-bool vectors_pay(Linkage method, const PointTable& points) {
+template <class T>
+bool vectors_pay(Linkage method, PointRows<T> points) {
     const std::size_t n = points.rows();
     return method != Linkage::ward || points.dimension <= 48 ||
            n * n * sizeof(double) > MatrixBuilderConfig{}.square_limit_bytes;
@@ -142,13 +148,15 @@ bool vectors_pay(Linkage method, const PointTable& points) {
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
 /// dimension, Prim with n. The crossover is measured in
 /// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
-bool boruvka_pays(const PointTable& points) {
+template <class T>
+bool boruvka_pays(PointRows<T> points) {
     const std::size_t n = points.rows(), dim = points.dimension;
     return dim <= 2 || (dim <= 4 && n >= 2048) || (dim <= 8 && n >= (std::size_t(1) << 15));
 }
 
 /// automatic_linkage() on checked points.
-LinkageOptions choose_point_algorithm(Linkage method, const PointTable& points) {
+template <class T>
+LinkageOptions choose_point_algorithm(Linkage method, PointRows<T> points) {
     if (kd_tree_pays(method, points))
         return {LinkageAlgorithm::points, method != Linkage::ward ? BuilderKind::heap
                                           : parallel_arena()      ? BuilderKind::parallel
@@ -181,21 +189,14 @@ std::vector<LinkageRow> walk_rows(std::size_t n, std::vector<detail::MatrixMerge
     return rows;
 }
 
-} // namespace
-
-std::vector<LinkageRow> single_linkage_walk(const PointTable& points) {
+template <class T>
+std::vector<LinkageRow> walk_of(PointRows<T> points) {
     check_table(points);
     return walk_rows(points.rows(), MatrixMstBuilder::walk_euclidean(points));
 }
 
-std::vector<LinkageRow> single_linkage_walk(CondensedView distances) {
-    validate_condensed(distances.values, distances.observations);
-    if (distances.observations < 2)
-        throw InputError("at least 2 observations are needed, got " + std::to_string(distances.observations));
-    return walk_rows(distances.observations, MatrixMstBuilder::walk(distances));
-}
-
-LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
+template <class T>
+LinkageOptions automatic_of(Linkage method, PointRows<T> points) {
     if (!has_point_policy(method))
         throw InputError(std::string(name_of(method)) + " linkage has no point policy: the automatic choice is " +
                          (method == Linkage::single ? "Boruvka or Prim" : "the matrix"));
@@ -203,25 +204,8 @@ LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
     return choose_point_algorithm(method, points);
 }
 
-LinkageOptions parse_linkage_builder(std::string_view name) {
-    if (name == "auto") return {LinkageAlgorithm::automatic};
-    if (name == "matrix") return {LinkageAlgorithm::matrix};
-    if (name == "vector") return {LinkageAlgorithm::vectors};
-    try {
-        return {LinkageAlgorithm::points, parse_builder(name)};
-    } catch (const InputError&) {
-        // A builder's own name keeps parse_builder's message: a box builder names the command
-        // that takes it, flann says when the engine was built without FLANN.
-        if (name == name_of(BuilderKind::flann)) throw;
-        for (const BuilderKind kind : all_builders)
-            if (name == name_of(kind)) throw;
-        throw InputError(
-            "unknown linkage builder '" + std::string(name) +
-            "' (expected auto, matrix, vector or a point builder: " + builder_names(", ", BuilderNames::points) + ")");
-    }
-}
-
-std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const LinkageOptions& options) {
+template <class T>
+std::vector<LinkageRow> linkage_of(Linkage method, PointRows<T> points, const LinkageOptions& options) {
     check_table(points);
     LinkageOptions chosen = options;
     if (chosen.algorithm == LinkageAlgorithm::automatic) {
@@ -246,6 +230,53 @@ std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const 
     const std::vector<LinkageRow> rows = node_order_linkage(build_matrix(method, points));
     check_heights(rows, method);
     return rows;
+}
+
+} // namespace
+
+std::vector<LinkageRow> single_linkage_walk(const PointTable& points) { return walk_of(rows_of(points)); }
+std::vector<LinkageRow> single_linkage_walk(PointRows<double> points) { return walk_of(points); }
+std::vector<LinkageRow> single_linkage_walk(PointRows<float> points) { return walk_of(points); }
+
+LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
+    return automatic_of(method, rows_of(points));
+}
+LinkageOptions automatic_linkage(Linkage method, PointRows<double> points) { return automatic_of(method, points); }
+LinkageOptions automatic_linkage(Linkage method, PointRows<float> points) { return automatic_of(method, points); }
+
+std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const LinkageOptions& options) {
+    return linkage_of(method, rows_of(points), options);
+}
+std::vector<LinkageRow> linkage(Linkage method, PointRows<double> points, const LinkageOptions& options) {
+    return linkage_of(method, points, options);
+}
+std::vector<LinkageRow> linkage(Linkage method, PointRows<float> points, const LinkageOptions& options) {
+    return linkage_of(method, points, options);
+}
+
+std::vector<LinkageRow> single_linkage_walk(CondensedView distances) {
+    validate_condensed(distances.values, distances.observations);
+    if (distances.observations < 2)
+        throw InputError("at least 2 observations are needed, got " + std::to_string(distances.observations));
+    return walk_rows(distances.observations, MatrixMstBuilder::walk(distances));
+}
+
+LinkageOptions parse_linkage_builder(std::string_view name) {
+    if (name == "auto") return {LinkageAlgorithm::automatic};
+    if (name == "matrix") return {LinkageAlgorithm::matrix};
+    if (name == "vector") return {LinkageAlgorithm::vectors};
+    try {
+        return {LinkageAlgorithm::points, parse_builder(name)};
+    } catch (const InputError&) {
+        // A builder's own name keeps parse_builder's message: a box builder names the command
+        // that takes it, flann says when the engine was built without FLANN.
+        if (name == name_of(BuilderKind::flann)) throw;
+        for (const BuilderKind kind : all_builders)
+            if (name == name_of(kind)) throw;
+        throw InputError(
+            "unknown linkage builder '" + std::string(name) +
+            "' (expected auto, matrix, vector or a point builder: " + builder_names(", ", BuilderNames::points) + ")");
+    }
 }
 
 std::vector<LinkageRow> linkage(Linkage method, CondensedView distances) {

@@ -122,19 +122,18 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
 }
 
 /// Copies the rows of `points` into D-dimensional points and clusters them under Policy<P>.
-template <template <class> class Policy, std::size_t D>
-ClusterTree cluster_fixed_dimension(BuilderKind builder, const PointTable& points, BuildStats* stats,
+template <template <class> class Policy, std::size_t D, class T>
+ClusterTree cluster_fixed_dimension(BuilderKind builder, PointRows<T> points, BuildStats* stats,
                                     const ApproximateKnobs& knobs) {
     using Point = std::array<double, D>;
     std::vector<Point> elements(points.rows());
-    for (std::size_t i = 0; i < elements.size(); ++i)
-        std::copy_n(points.values.begin() + std::ptrdiff_t(i * D), D, elements[i].begin());
+    for (std::size_t i = 0; i < elements.size(); ++i) std::copy_n(points.row(i), D, elements[i].begin());
     return run_builder<Policy<Point>>(builder, elements, stats, knobs);
 }
 
 /// cluster_fixed_dimension<Policy, D> for the run-time dimension, D = 1..max_point_dimension.
-template <template <class> class Policy, std::size_t... Dims>
-ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder, const PointTable& points,
+template <template <class> class Policy, class T, std::size_t... Dims>
+ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder, PointRows<T> points,
                                BuildStats* stats, const ApproximateKnobs& knobs) {
     ClusterTree tree;
     const bool found = ((points.dimension == Dims + 1 &&
@@ -144,13 +143,27 @@ ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder
     return tree;
 }
 
+/// dispatch_dimension over every supported dimension.
+template <template <class> class Policy, class T>
+ClusterTree cluster_any_dimension(BuilderKind builder, PointRows<T> points, BuildStats* stats,
+                                  const ApproximateKnobs& knobs) {
+    return dispatch_dimension<Policy>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats, knobs);
+}
+
 /// One translation unit each (build_ward.cpp, build_centroid.cpp, build_median.cpp): 16
-/// dimensions times the builders each policy accepts.
-ClusterTree cluster_ward(BuilderKind builder, const PointTable& points, BuildStats* stats,
+/// dimensions times the builders each policy accepts; float rows share the builders of double
+/// points (only the copy differs).
+ClusterTree cluster_ward(BuilderKind builder, PointRows<double> points, BuildStats* stats,
                          const ApproximateKnobs& knobs);
-ClusterTree cluster_centroid(BuilderKind builder, const PointTable& points, BuildStats* stats,
+ClusterTree cluster_ward(BuilderKind builder, PointRows<float> points, BuildStats* stats,
+                         const ApproximateKnobs& knobs);
+ClusterTree cluster_centroid(BuilderKind builder, PointRows<double> points, BuildStats* stats,
                              const ApproximateKnobs& knobs);
-ClusterTree cluster_median(BuilderKind builder, const PointTable& points, BuildStats* stats,
+ClusterTree cluster_centroid(BuilderKind builder, PointRows<float> points, BuildStats* stats,
+                             const ApproximateKnobs& knobs);
+ClusterTree cluster_median(BuilderKind builder, PointRows<double> points, BuildStats* stats,
+                           const ApproximateKnobs& knobs);
+ClusterTree cluster_median(BuilderKind builder, PointRows<float> points, BuildStats* stats,
                            const ApproximateKnobs& knobs);
 
 } // namespace agglo::detail

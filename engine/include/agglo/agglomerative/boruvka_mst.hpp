@@ -35,21 +35,23 @@ struct BoruvkaMstBuilderConfig {
 struct BoruvkaMstBuilder {
     using Config = BoruvkaMstBuilderConfig;
 
-    /// From the rows of `points` (at least 1, finite coordinates).
-    [[nodiscard]] static ClusterTree build(const PointTable& points, const Config& config = {});
+    /// From the rows of `points` (a PointTable or PointRows; at least 1, finite coordinates).
+    template <RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build(const Points& points, const Config& config = {});
 };
 
 namespace detail {
 
-/// A static k-d tree over the rows of a PointTable, split at the median of the widest axis;
-/// nodes hold their points' bounding box. Built once, O(n log n); read-only afterwards.
+/// A static k-d tree over the rows of points (read in place), split at the median of the widest
+/// axis; nodes hold their points' bounding box. Built once, O(n log n); read-only afterwards.
+template <RowsOfPoints Points>
 class StaticKdTree {
 public:
     struct Node {
         std::uint32_t begin = 0, end = 0;  // range of order()
         std::uint32_t left = 0, right = 0; // children; 0 for a leaf (the root is node 0)
     };
-    StaticKdTree(const PointTable& points, std::uint32_t leaf_size)
+    StaticKdTree(const Points& points, std::uint32_t leaf_size)
             : points_(points), dim_(points.dimension), order_(points.rows()) {
         std::iota(order_.begin(), order_.end(), 0u);
         nodes_.reserve(2 * (order_.size() / std::max<std::uint32_t>(1, leaf_size)) + 2);
@@ -59,7 +61,7 @@ public:
     [[nodiscard]] const std::vector<std::uint32_t>& order() const { return order_; }
     [[nodiscard]] const double* lower(std::size_t node) const { return &bounds_[node * 2 * dim_]; }
     [[nodiscard]] const double* upper(std::size_t node) const { return &bounds_[node * 2 * dim_ + dim_]; }
-    [[nodiscard]] const double* point(std::uint32_t i) const { return &points_.values[std::size_t(i) * dim_]; }
+    [[nodiscard]] auto point(std::uint32_t i) const { return points_.row(i); }
     [[nodiscard]] std::size_t dimension() const { return dim_; }
 
 private:
@@ -73,8 +75,8 @@ private:
         std::copy_n(point(order_[begin]), dim_, hi);
         for (std::uint32_t k = begin + 1; k < end; ++k)
             for (std::size_t a = 0; a < dim_; ++a) {
-                lo[a] = std::min(lo[a], point(order_[k])[a]);
-                hi[a] = std::max(hi[a], point(order_[k])[a]);
+                lo[a] = std::min(lo[a], double(point(order_[k])[a]));
+                hi[a] = std::max(hi[a], double(point(order_[k])[a]));
             }
         if (end - begin <= leaf_size) return id;
         std::size_t axis = 0;
@@ -94,7 +96,7 @@ private:
         return id;
     }
 
-    const PointTable& points_;
+    const Points& points_;
     std::size_t dim_;
     std::vector<std::uint32_t> order_;
     std::vector<Node> nodes_;
@@ -103,10 +105,12 @@ private:
 
 /// sqrt of the squared gap from p to the box, summed as pdist_euclidean sums: for every point q in
 /// the box each rounded |q_k - p_k| is at least the rounded gap, so this is <= euclidean(p, q).
-inline double box_distance(const double* p, const double* lo, const double* hi, std::size_t dim) {
+template <class T>
+double box_distance(const T* p, const double* lo, const double* hi, std::size_t dim) {
     double sum = 0;
     for (std::size_t k = 0; k < dim; ++k) {
-        const double gap = p[k] < lo[k] ? lo[k] - p[k] : p[k] > hi[k] ? p[k] - hi[k] : 0.0;
+        const double x = p[k];
+        const double gap = x < lo[k] ? lo[k] - x : x > hi[k] ? x - hi[k] : 0.0;
         sum += gap * gap;
     }
     return std::sqrt(sum);
@@ -125,11 +129,12 @@ struct MstEdge {
 
 } // namespace detail
 
-inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Config& config) {
+template <RowsOfPoints Points>
+ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config) {
     const std::size_t n = points.rows();
     check_element_count(n);
     if (n == 1) return ClusterTree{{ClusterNode{}}};
-    const detail::StaticKdTree tree(points, config.leaf_size);
+    const detail::StaticKdTree<Points> tree(points, config.leaf_size);
     const auto& nodes = tree.nodes();
     const std::size_t dim = tree.dimension();
     std::vector<std::uint32_t> parent(n); // union-find over points; a component is named by its root
@@ -177,7 +182,7 @@ inline ClusterTree BoruvkaMstBuilder::build(const PointTable& points, const Conf
             for (std::size_t k = first; k < last; ++k) {
                 const std::uint32_t p = tree.order()[k];
                 const std::uint32_t c = component[p];
-                const double* x = tree.point(p);
+                const auto* x = tree.point(p);
                 detail::MstEdge mine;
                 if (const detail::MstEdge& last = found[p]; last.lo != detail::no_cluster)
                     if (component[last.lo == p ? last.hi : last.lo] != c) mine = last;

@@ -31,13 +31,14 @@ class CentroidRows {
 public:
     /// InputError naming the observation and coordinate that is not finite or beyond the
     /// policy's range.
-    explicit CentroidRows(const PointTable& points)
+    template <RowsOfPoints Points>
+    explicit CentroidRows(const Points& points)
             : dim_(points.dimension), sum_(points.values.size()), representative_(points.values.size()),
               count_(points.rows(), 1.0), row_of_(2 * points.rows()) {
         for (std::size_t i = 0; i < points.rows(); ++i)
-            validate_point(&points.values[i * dim_], dim_, i, Rule::max_exponent, Rule::name);
+            validate_point(points.row(i), dim_, i, Rule::max_exponent, Rule::name);
         for (std::size_t k = 0; k < sum_.size(); ++k)
-            sum_[k] = representative_[k] = without_negative_zero(points.values[k]);
+            sum_[k] = representative_[k] = without_negative_zero(double(points.values[k]));
         std::iota(row_of_.begin(), row_of_.begin() + std::ptrdiff_t(points.rows()), 0u);
         if constexpr (Rule::exact_on_integers) {
             integer_sums_.resize(points.rows());
@@ -150,9 +151,9 @@ struct CentroidLinkageBuilder {
     using Config = CentroidLinkageConfig;
 
     /// Policy is Ward, Centroid or Median (any template over a point type deriving from
-    /// PointClusterMetric); `points` holds at least one observation.
-    template <template <class> class Policy>
-    [[nodiscard]] static ClusterTree build(const PointTable& points, const Config& config = {}) {
+    /// PointClusterMetric); `points` (a PointTable or PointRows) holds at least one observation.
+    template <template <class> class Policy, RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build(const Points& points, const Config& config = {}) {
         using Rule = Policy<std::array<double, 1>>;
         static_assert(std::is_base_of_v<PointClusterMetric<std::array<double, 1>, Rule, Rule::exact_on_integers>, Rule>,
                       "the centroid linkage builder takes a policy of centroids or midpoints");

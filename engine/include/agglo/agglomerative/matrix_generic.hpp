@@ -29,10 +29,10 @@ struct MatrixGenericBuilder {
         return detail::lance_williams_tree<U>(matrix, config, Run{config});
     }
 
-    /// From the rows of `points` (at least 1, finite) under the Euclidean distance, each
-    /// computed once as pdist does, straight into the matrix.
-    template <lance_williams::Update U>
-    [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, U = {}, const Config& config = {}) {
+    /// From the rows of `points` (a PointTable or PointRows; at least 1, finite) under the
+    /// Euclidean distance, each computed once as pdist does, straight into the matrix.
+    template <lance_williams::Update U, RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build_euclidean(const Points& points, U = {}, const Config& config = {}) {
         return detail::lance_williams_tree<U>(points, config, Run{config});
     }
 

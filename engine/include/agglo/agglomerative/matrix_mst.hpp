@@ -27,8 +27,10 @@ struct MatrixMstBuilder {
         return tree(matrix.observations, walk(matrix, config));
     }
 
-    /// From the rows of `points` (at least 2, finite) under the Euclidean distance.
-    [[nodiscard]] static ClusterTree build_euclidean(const PointTable& points, const Config& config = {}) {
+    /// From the rows of `points` (a PointTable or PointRows; at least 2, finite) under the
+    /// Euclidean distance.
+    template <RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build_euclidean(const Points& points, const Config& config = {}) {
         return tree(points.rows(), walk_euclidean(points, config));
     }
 
@@ -37,10 +39,10 @@ struct MatrixMstBuilder {
     /// wherever no two different squared distances round to one distance; where they do, the
     /// heights are still equal and the partitions at every height the same, but the rows may
     /// take another of the tied edges than SciPy's.
-    [[nodiscard]] static ClusterTree build_squared_euclidean(const PointTable& points, const Config& config = {}) {
-        const std::size_t dim = points.dimension;
+    template <RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build_squared_euclidean(const Points& points, const Config& config = {}) {
         const auto squared = [&](std::uint32_t x, std::uint32_t i) {
-            return squared_distance(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
+            return squared_distance(points.row(x), points.row(i), points.dimension);
         };
         ClusterTree result = tree(points.rows(), prim(points.rows(), config, squared));
         for (ClusterNode& node : result.nodes)
@@ -55,11 +57,11 @@ struct MatrixMstBuilder {
         return prim(matrix.observations, config, [&](std::uint32_t x, std::uint32_t i) { return matrix(x, i); });
     }
     /// walk() under the Euclidean distance between the rows of `points`.
-    [[nodiscard]] static std::vector<detail::MatrixMerge> walk_euclidean(const PointTable& points,
+    template <RowsOfPoints Points>
+    [[nodiscard]] static std::vector<detail::MatrixMerge> walk_euclidean(const Points& points,
                                                                          const Config& config = {}) {
-        const std::size_t dim = points.dimension;
         return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
-            return pdist_euclidean(&points.values[std::size_t(x) * dim], &points.values[std::size_t(i) * dim], dim);
+            return pdist_euclidean(points.row(x), points.row(i), points.dimension);
         });
     }
 

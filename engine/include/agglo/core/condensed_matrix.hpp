@@ -28,11 +28,13 @@ namespace agglo {
 
 /// The Euclidean distance of two points of `dim` coordinates as pdist computes it: the squared
 /// differences summed in coordinate order, then sqrt; the one definition the matrix builders,
-/// Boruvka's tree and euclidean_distances share, so that all give pdist's bits.
-[[nodiscard]] inline double pdist_euclidean(const double* a, const double* b, std::size_t dim) {
+/// Boruvka's tree and euclidean_distances share, so that all give pdist's bits. Float
+/// coordinates are widened first, as SciPy converts its input to double.
+template <class T>
+[[nodiscard]] double pdist_euclidean(const T* a, const T* b, std::size_t dim) {
     double sum = 0;
     for (std::size_t k = 0; k < dim; ++k) {
-        const double delta = a[k] - b[k];
+        const double delta = double(a[k]) - double(b[k]);
         sum += delta * delta;
     }
     return std::sqrt(sum);

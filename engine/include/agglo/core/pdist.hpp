@@ -74,6 +74,8 @@ struct PdistOptions {
 /// bits for every thread count. InputError for a parameter the metric does not take, a
 /// missing V or VI, a wrong parameter length, a negative weight or p <= 0.
 [[nodiscard]] CondensedMatrix pdist(const PointTable& points, PdistMetric metric, const PdistOptions& options = {});
+/// The same from rows in a caller's buffer (a NumPy array), read in place.
+[[nodiscard]] CondensedMatrix pdist(PointRows<double> points, PdistMetric metric, const PdistOptions& options = {});
 
 /// The same with the metric given by name (parse_pdist_metric).
 [[nodiscard]] CondensedMatrix pdist(const PointTable& points, std::string_view metric,

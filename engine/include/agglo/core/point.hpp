@@ -40,11 +40,13 @@ concept PointType = requires(const P& p) {
 };
 
 /// Squared Euclidean distance of two `dim`-coordinate vectors, summed over the axes in order
-/// (one evaluation order for a metric, its k-d bound and its run-time-dimension builders).
-[[nodiscard]] inline double squared_distance(const double* a, const double* b, std::size_t dim) {
+/// (one evaluation order for a metric, its k-d bound and its run-time-dimension builders);
+/// float coordinates widened to double first.
+template <class T>
+[[nodiscard]] double squared_distance(const T* a, const T* b, std::size_t dim) {
     double sum = 0;
     for (std::size_t k = 0; k < dim; ++k) {
-        const double diff = a[k] - b[k];
+        const double diff = double(a[k]) - double(b[k]);
         sum += diff * diff;
     }
     return sum;
@@ -104,12 +106,15 @@ void validate_point(const P& point, std::size_t index) {
 /// not finite or lies beyond 2^max_exponent, naming the metric too: each point metric picks the
 /// exponent under which its d of any two clusters of such points is finite (DESIGN.md,
 /// "Overflow").
-inline void validate_point(const double* p, std::size_t dim, std::size_t index, int max_exponent, const char* metric) {
-    for (std::size_t k = 0; k < dim; ++k) check_finite(p[k], index, [k] { return "coordinate " + std::to_string(k); });
+template <class T>
+void validate_point(const T* p, std::size_t dim, std::size_t index, int max_exponent, const char* metric) {
+    for (std::size_t k = 0; k < dim; ++k)
+        check_finite(double(p[k]), index, [k] { return "coordinate " + std::to_string(k); });
     const double limit = std::ldexp(1.0, max_exponent);
     for (std::size_t k = 0; k < dim; ++k)
-        if (std::fabs(p[k]) > limit)
-            throw coordinate_range_error(index, "coordinate " + std::to_string(k), p[k], max_exponent, metric, "d");
+        if (std::fabs(double(p[k])) > limit)
+            throw coordinate_range_error(index, "coordinate " + std::to_string(k), double(p[k]), max_exponent, metric,
+                                         "d");
 }
 
 /// The same for a point of a fixed dimension.

@@ -124,6 +124,11 @@ enum class BuilderNames { all, points, boxes };
 /// for PLOC and AAC (boxes only). FLANN's builder approximates under knobs.flann_checks.
 [[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, const PointTable& points,
                                          BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
+/// The same from rows in a caller's buffer, read in place (float rows as their double values).
+[[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, PointRows<double> points,
+                                         BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
+[[nodiscard]] ClusterTree cluster_points(BuilderKind builder, Linkage linkage, PointRows<float> points,
+                                         BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
 
 /// The SciPy linkage matrix (scipy.cluster.hierarchy.linkage) of a tree from cluster_points:
 /// to_linkage with each height mapped by the linkage's linkage_height, so Ward heights are

@@ -49,6 +49,8 @@ struct LinkageOptions {
 /// linkage builder". Deterministic: the same points, the same choice. InputError for another
 /// method or for points linkage() refuses.
 [[nodiscard]] LinkageOptions automatic_linkage(Linkage method, const PointTable& points);
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<double> points);
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<float> points);
 
 /// Parses "auto", "matrix", "vector" or a point builder's name (naive, heap, local, parallel,
 /// flann) into options; InputError listing the names otherwise.
@@ -61,6 +63,14 @@ struct LinkageOptions {
 /// dimension, distances that overflow, or an algorithm that does not fit the method.
 [[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, const PointTable& points,
                                               const LinkageOptions& options = {});
+/// The same from rows in a caller's buffer (a NumPy array), read in place: float rows give the
+/// tree of their values widened to double, as SciPy widens them, without a double copy where
+/// the algorithm only reads the points (the matrix builders, Prim, Boruvka); the k-d and
+/// centroid builders keep double rows of their own, as they do for double input.
+[[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, PointRows<double> points,
+                                              const LinkageOptions& options = {});
+[[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, PointRows<float> points,
+                                              const LinkageOptions& options = {});
 
 /// Single linkage as scikit-learn's AgglomerativeClustering builds it without a connectivity
 /// graph: Prim's walk from observation 0 (MatrixMstBuilder::walk), its edges stably sorted by
@@ -68,6 +78,8 @@ struct LinkageOptions {
 /// the larger), heights and sizes as linkage()'s. Under Euclidean distances of `points`
 /// (checked as linkage() checks them), or from a condensed matrix.
 [[nodiscard]] std::vector<LinkageRow> single_linkage_walk(const PointTable& points);
+[[nodiscard]] std::vector<LinkageRow> single_linkage_walk(PointRows<double> points);
+[[nodiscard]] std::vector<LinkageRow> single_linkage_walk(PointRows<float> points);
 [[nodiscard]] std::vector<LinkageRow> single_linkage_walk(CondensedView distances);
 
 /// The same from a condensed dissimilarity matrix (pdist's layout; validate_condensed runs

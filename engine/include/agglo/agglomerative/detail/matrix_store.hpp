@@ -204,15 +204,15 @@ template <class Matrix>
 /// Euclidean distances between the rows of `points` in `Matrix`, each computed once as pdist
 /// does (no condensed matrix in between). InputError naming the first pair whose distance
 /// overflows, found from the first row the parallel fill saw one in.
-template <class Matrix>
-[[nodiscard]] Matrix euclidean_matrix(const PointTable& points, const parallel::Schedule& schedule) {
+template <class Matrix, RowsOfPoints Points>
+[[nodiscard]] Matrix euclidean_matrix(const Points& points, const parallel::Schedule& schedule) {
     const std::size_t n = points.rows(), dim = points.dimension;
     std::atomic<std::size_t> first_overflow{n};
     Matrix matrix(n, schedule, [&](std::size_t i, double* right) {
-        const double* x = &points.values[i * dim];
+        const auto* x = points.row(i);
         bool finite = true;
         for (std::size_t j = i + 1; j < n; ++j) {
-            right[j - i - 1] = pdist_euclidean(x, &points.values[j * dim], dim);
+            right[j - i - 1] = pdist_euclidean(x, points.row(j), dim);
             finite &= std::isfinite(right[j - i - 1]);
         }
         for (std::size_t seen = first_overflow.load(); !finite && i < seen;)
@@ -301,12 +301,12 @@ private:
 }
 
 /// algorithm(store, n) over the LanceWilliamsStore<U> of `input` (a CondensedView of at least 1
-/// observation, or a PointTable whose Euclidean distances it computes) in the layout `config`
-/// picks: the one entry of the builders that update the matrix.
+/// observation, or rows of points whose Euclidean distances it computes) in the layout
+/// `config` picks: the one entry of the builders that update the matrix.
 template <lance_williams::Update U, class Input, class Algorithm>
 [[nodiscard]] ClusterTree lance_williams_tree(const Input& input, const MatrixBuilderConfig& config,
                                               Algorithm&& algorithm) {
-    constexpr bool points = std::is_same_v<Input, PointTable>;
+    constexpr bool points = RowsOfPoints<Input>;
     const std::size_t n = [&] {
         if constexpr (points) return input.rows();
         else return input.observations;
