@@ -5,9 +5,9 @@
 // dimension at which runtime/linkage.cpp switches from one to the other:
 // perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 
-#include <agglo/agglomerative/boruvka_mst.hpp>
-#include <agglo/agglomerative/matrix_mst.hpp>
 #include <agglo/core/random.hpp>
+#include <agglo/linkage/boruvka_mst.hpp>
+#include <agglo/linkage/matrix_mst.hpp>
 
 #include <tbb/task_arena.h>
 

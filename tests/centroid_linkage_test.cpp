@@ -4,12 +4,12 @@
 
 #include "generators.hpp"
 
-#include <agglo/agglomerative/centroid_linkage.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/median.hpp>
 #include <agglo/dissimilarity/ward.hpp>
+#include <agglo/linkage/centroid_linkage.hpp>
 #include <agglo/runtime/linkage.hpp>
 
 #include <doctest/doctest.h>

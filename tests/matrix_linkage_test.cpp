@@ -4,11 +4,11 @@
 
 #include "generators.hpp"
 
-#include <agglo/agglomerative/boruvka_mst.hpp>
-#include <agglo/agglomerative/matrix_generic.hpp>
-#include <agglo/agglomerative/matrix_mst.hpp>
-#include <agglo/agglomerative/matrix_nn_chain.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/linkage/boruvka_mst.hpp>
+#include <agglo/linkage/matrix_generic.hpp>
+#include <agglo/linkage/matrix_mst.hpp>
+#include <agglo/linkage/matrix_nn_chain.hpp>
 #include <agglo/runtime/linkage.hpp>
 
 #include <doctest/doctest.h>

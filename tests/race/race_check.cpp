@@ -11,11 +11,7 @@
 
 #include "../generators.hpp"
 
-#include <agglo/agglomerative/centroid_linkage.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
-#include <agglo/agglomerative/matrix_generic.hpp>
-#include <agglo/agglomerative/matrix_mst.hpp>
-#include <agglo/agglomerative/matrix_nn_chain.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/parallel.hpp>
@@ -23,6 +19,10 @@
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
+#include <agglo/linkage/centroid_linkage.hpp>
+#include <agglo/linkage/matrix_generic.hpp>
+#include <agglo/linkage/matrix_mst.hpp>
+#include <agglo/linkage/matrix_nn_chain.hpp>
 #include <agglo/optimize/reinsertion.hpp>
 #include <agglo/optimize/treelet.hpp>
 

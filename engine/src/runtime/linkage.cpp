@@ -1,14 +1,14 @@
 #include <agglo/runtime/linkage.hpp>
 
-#include <agglo/agglomerative/boruvka_mst.hpp>
-#include <agglo/agglomerative/centroid_linkage.hpp>
-#include <agglo/agglomerative/matrix_generic.hpp>
-#include <agglo/agglomerative/matrix_mst.hpp>
-#include <agglo/agglomerative/matrix_nn_chain.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/median.hpp>
 #include <agglo/dissimilarity/ward.hpp>
+#include <agglo/linkage/boruvka_mst.hpp>
+#include <agglo/linkage/centroid_linkage.hpp>
+#include <agglo/linkage/matrix_generic.hpp>
+#include <agglo/linkage/matrix_mst.hpp>
+#include <agglo/linkage/matrix_nn_chain.hpp>
 
 #include <algorithm>
 #include <cmath>

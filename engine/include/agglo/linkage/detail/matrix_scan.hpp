@@ -1,5 +1,5 @@
 #pragma once
-// Shared pieces of the matrix linkage builders (agglomerative/matrix_*.hpp): the list of
+// Shared pieces of the matrix linkage builders (linkage/matrix_*.hpp): the list of
 // active clusters, the first-index minimum scan, and the tree from SciPy-ordered merges.
 
 #include <agglo/core/build_stats.hpp>

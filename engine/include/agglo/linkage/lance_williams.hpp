@@ -1,6 +1,6 @@
 #pragma once
 // The Lance-Williams updates of the seven classic linkages: the dissimilarities of the matrix
-// builders (agglomerative/matrix_*.hpp), which keep one number per pair of clusters.
+// builders (linkage/matrix_*.hpp), which keep one number per pair of clusters.
 
 #include <cmath>
 #include <concepts>

@@ -2,13 +2,13 @@
 // The dissimilarity matrix that the matrix linkage builders update in place, in either of two
 // layouts (DESIGN.md, "The matrix in a square or in a triangle"), and its Lance-Williams store.
 
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>
 #include <agglo/core/point_table.hpp>
-#include <agglo/dissimilarity/lance_williams.hpp>
+#include <agglo/linkage/detail/matrix_scan.hpp>
+#include <agglo/linkage/lance_williams.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -231,6 +231,8 @@ template <class Matrix, RowsOfPoints Points>
 template <lance_williams::Update U, class Matrix>
 class LanceWilliamsStore {
 public:
+    using Update = U;
+
     LanceWilliamsStore(Matrix matrix, std::size_t n, const parallel::Schedule& schedule)
             : d_(std::move(matrix)), size_(n, 1), to_kept_(Matrix::gathers ? n : 0), schedule_(schedule) {}
 
@@ -325,5 +327,25 @@ template <lance_williams::Update U, class Input, class Algorithm>
     if (square_layout(n, config)) return run(std::type_identity<SquareMatrix>{});
     return run(std::type_identity<TriangleMatrix>{});
 }
+
+/// The two entries of a matrix builder whose algorithm is `Run` (built from the Config, called
+/// as run(store, n) on the LanceWilliamsStore): MatrixNnChainBuilder and MatrixGenericBuilder.
+template <class Run>
+struct LanceWilliamsBuilder {
+    using Config = MatrixBuilderConfig;
+
+    /// From a condensed matrix of at least 1 observation (validate_condensed first).
+    template <lance_williams::Update U>
+    [[nodiscard]] static ClusterTree build(CondensedView matrix, U = {}, const Config& config = {}) {
+        return lance_williams_tree<U>(matrix, config, Run{config});
+    }
+
+    /// From the rows of `points` (a PointTable or PointRows; at least 1, finite) under the
+    /// Euclidean distance, each computed once as pdist does, straight into the matrix.
+    template <lance_williams::Update U, RowsOfPoints Points>
+    [[nodiscard]] static ClusterTree build_euclidean(const Points& points, U = {}, const Config& config = {}) {
+        return lance_williams_tree<U>(points, config, Run{config});
+    }
+};
 
 } // namespace agglo::detail

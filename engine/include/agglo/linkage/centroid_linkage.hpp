@@ -1,11 +1,11 @@
 #pragma once
 
-#include <agglo/agglomerative/detail/linkage_core.hpp>
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 #include <agglo/dissimilarity/point_cluster_metric.hpp>
+#include <agglo/linkage/detail/linkage_core.hpp>
+#include <agglo/linkage/detail/matrix_scan.hpp>
 
 #include <algorithm>
 #include <array>

@@ -1,10 +1,10 @@
 #pragma once
 
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
+#include <agglo/linkage/detail/matrix_scan.hpp>
 
 #include <cmath>
 #include <vector>

@@ -1,9 +1,9 @@
 #pragma once
 
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/condensed_matrix.hpp>
 #include <agglo/core/point_table.hpp>
+#include <agglo/linkage/detail/matrix_scan.hpp>
 
 #include <algorithm>
 #include <atomic>

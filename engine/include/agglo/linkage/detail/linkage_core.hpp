@@ -9,8 +9,8 @@
 //   const double* distances_to(kept, active) d(kept, z) at [z] for every active z below kept (generic only)
 //   const char* name() const                 the method, for errors
 
-#include <agglo/agglomerative/detail/matrix_scan.hpp>
 #include <agglo/core/build_stats.hpp>
+#include <agglo/linkage/detail/matrix_scan.hpp>
 
 #include <algorithm>
 #include <cstdint>
