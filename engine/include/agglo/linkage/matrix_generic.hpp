@@ -1,22 +1,8 @@
 #pragma once
 
-#include <agglo/linkage/detail/linkage_core.hpp>
 #include <agglo/linkage/detail/matrix_store.hpp>
 
 namespace agglo {
-
-namespace detail {
-
-/// MatrixGenericBuilder's algorithm over a store of the matrix.
-struct GenericRun {
-    const MatrixBuilderConfig& config;
-    template <class Store>
-    ClusterTree operator()(Store& store, std::size_t n) const {
-        return generic_tree(store, n, config);
-    }
-};
-
-} // namespace detail
 
 /// The generic agglomerative algorithm over a dissimilarity matrix (Muellner 2011, Fig. 3;
 /// SciPy's centroid and median linkage): candidate neighbours with lower bounds in a heap,
@@ -24,6 +10,6 @@ struct GenericRun {
 /// inversions included (DESIGN.md, "SciPy's linkage, tie for tie"). O(n^2) to O(n^3) time,
 /// typically near O(n^2); the matrix held once as a square or a triangle. Scans and updates run
 /// in parallel in the caller's task arena, the same answer for every thread count; reentrant.
-struct MatrixGenericBuilder : detail::LanceWilliamsBuilder<detail::GenericRun> {};
+struct MatrixGenericBuilder : detail::LanceWilliamsBuilder<detail::MatrixAlgorithm::generic> {};
 
 } // namespace agglo

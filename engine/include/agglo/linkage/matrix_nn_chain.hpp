@@ -1,23 +1,8 @@
 #pragma once
 
-#include <agglo/linkage/detail/linkage_core.hpp>
 #include <agglo/linkage/detail/matrix_store.hpp>
 
 namespace agglo {
-
-namespace detail {
-
-/// MatrixNnChainBuilder's algorithm over a store of the matrix.
-struct NnChainRun {
-    const MatrixBuilderConfig& config;
-    template <class Store>
-    ClusterTree operator()(Store& store, std::size_t n) const {
-        static_assert(Store::Update::reducible, "nearest-neighbour chains are exact for reducible linkages only");
-        return tree_of_sorted_merges(n, nn_chain_merges(store, n, config));
-    }
-};
-
-} // namespace detail
 
 /// Nearest-neighbour chains over a dissimilarity matrix with a Lance-Williams update (Murtagh
 /// 1983; Muellner 2011, Fig. 5; SciPy's complete, average, weighted and Ward linkage). Exact for
@@ -25,6 +10,6 @@ struct NnChainRun {
 /// bit (DESIGN.md, "SciPy's linkage, tie for tie"). O(n^2) time; the matrix held once as a
 /// square or a triangle (MatrixBuilderConfig::layout). Scans and updates run in parallel in the
 /// caller's task arena, the same answer for every thread count and layout; reentrant.
-struct MatrixNnChainBuilder : detail::LanceWilliamsBuilder<detail::NnChainRun> {};
+struct MatrixNnChainBuilder : detail::LanceWilliamsBuilder<detail::MatrixAlgorithm::nn_chain> {};
 
 } // namespace agglo

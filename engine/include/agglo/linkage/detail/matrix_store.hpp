@@ -7,6 +7,7 @@
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>
 #include <agglo/core/point_table.hpp>
+#include <agglo/linkage/detail/linkage_core.hpp>
 #include <agglo/linkage/detail/matrix_scan.hpp>
 #include <agglo/linkage/lance_williams.hpp>
 
@@ -231,8 +232,6 @@ template <class Matrix, RowsOfPoints Points>
 template <lance_williams::Update U, class Matrix>
 class LanceWilliamsStore {
 public:
-    using Update = U;
-
     LanceWilliamsStore(Matrix matrix, std::size_t n, const parallel::Schedule& schedule)
             : d_(std::move(matrix)), size_(n, 1), to_kept_(Matrix::gathers ? n : 0), schedule_(schedule) {}
 
@@ -328,23 +327,41 @@ template <lance_williams::Update U, class Input, class Algorithm>
     return run(std::type_identity<TriangleMatrix>{});
 }
 
-/// The two entries of a matrix builder whose algorithm is `Run` (built from the Config, called
-/// as run(store, n) on the LanceWilliamsStore): MatrixNnChainBuilder and MatrixGenericBuilder.
-template <class Run>
+/// The algorithm a LanceWilliamsBuilder runs over its store.
+enum class MatrixAlgorithm {
+    nn_chain, ///< nearest-neighbour chains (nn_chain_merges): reducible updates only
+    generic,  ///< Muellner's generic algorithm (generic_tree): any update
+};
+
+/// The two entries of MatrixNnChainBuilder and MatrixGenericBuilder: the algorithm over the
+/// LanceWilliamsStore of a condensed matrix, or of points' Euclidean distances.
+template <MatrixAlgorithm A>
 struct LanceWilliamsBuilder {
     using Config = MatrixBuilderConfig;
 
     /// From a condensed matrix of at least 1 observation (validate_condensed first).
     template <lance_williams::Update U>
     [[nodiscard]] static ClusterTree build(CondensedView matrix, U = {}, const Config& config = {}) {
-        return lance_williams_tree<U>(matrix, config, Run{config});
+        return lance_williams_tree<U>(matrix, config, run<U>(config));
     }
 
     /// From the rows of `points` (a PointTable or PointRows; at least 1, finite) under the
     /// Euclidean distance, each computed once as pdist does, straight into the matrix.
     template <lance_williams::Update U, RowsOfPoints Points>
     [[nodiscard]] static ClusterTree build_euclidean(const Points& points, U = {}, const Config& config = {}) {
-        return lance_williams_tree<U>(points, config, Run{config});
+        return lance_williams_tree<U>(points, config, run<U>(config));
+    }
+
+private:
+    template <lance_williams::Update U>
+    static auto run(const Config& config) {
+        static_assert(A != MatrixAlgorithm::nn_chain || U::reducible,
+                      "nearest-neighbour chains are exact for reducible linkages only");
+        return [&config](auto& store, std::size_t n) {
+            if constexpr (A == MatrixAlgorithm::nn_chain)
+                return tree_of_sorted_merges(n, nn_chain_merges(store, n, config));
+            else return generic_tree(store, n, config);
+        };
     }
 };
 
