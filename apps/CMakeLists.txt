@@ -12,6 +12,7 @@ add_library(agglo_app STATIC
   agglo/cluster_command.cpp
   agglo/lightcuts_command.cpp
   agglo/progress.cpp
+  agglo/recipe_options.cpp
   agglo/render_command.cpp
   agglo/scene_bvh.cpp
   agglo/scenes_command.cpp

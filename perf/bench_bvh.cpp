@@ -52,15 +52,13 @@
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
 #include <agglo/core/triangle.hpp>
-#include <agglo/optimize/hybrid_top.hpp>
-#include <agglo/optimize/reinsertion.hpp>
-#include <agglo/optimize/treelet.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene/spec.hpp>
 
@@ -460,48 +458,54 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
 // ---------------------------------------------------------------------------------------------
 // Our builders.
 
-/// Runs f() in an arena of `threads` threads (TBB's global limit matching) and returns the
-/// seconds f took.
+/// Runs f() in an arena of `threads` threads (TBB's global limit matching).
 template <class F>
-double timed_in_arena(int threads, F&& f) {
+void in_arena(int threads, F&& f) {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     tbb::task_arena arena(threads);
-    double seconds = 0;
-    arena.execute([&] {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        seconds = seconds_since(start);
+    arena.execute(std::forward<F>(f));
+}
+
+/// One BVH recipe in an arena of `threads` threads (build_bvh, no SAH costs or checks: the table
+/// computes its own); returns the seconds of its builder and stages, each timed alone.
+double agglo_recipe(const agglo::BvhRecipe& recipe, const std::vector<Box>& boxes, int threads, ClusterTree& tree,
+                    const ClusterTree* input = nullptr) {
+    agglo::BvhRunOptions run;
+    run.costs = false;
+    run.check = false;
+    agglo::BvhResult result;
+    in_arena(threads, [&] {
+        result = input ? agglo::optimize_bvh(recipe, *input, boxes, run) : agglo::build_bvh(recipe, boxes, run);
     });
-    return seconds;
+    tree = std::move(result.tree);
+    return result.build.seconds + result.hybrid.seconds + result.reinsertion.seconds + result.treelets.seconds;
 }
 
 double agglo_build(BuilderKind kind, const std::vector<Box>& boxes, int threads, ClusterTree& tree,
-                   const agglo::ApproximateKnobs& knobs = {}) {
-    return timed_in_arena(threads,
-                          [&] { tree = agglo::build_boxes(kind, agglo::BoxMetric::area, boxes, nullptr, knobs); });
+                   const agglo::BuilderKnobs& knobs = {}) {
+    agglo::BvhRecipe recipe;
+    recipe.builder = kind;
+    recipe.knobs = knobs;
+    return agglo_recipe(recipe, boxes, threads, tree);
 }
 
 /// Rounds of reinsertion, then treelet sweeps (TreeletConfig's 7 leaves), of the "+ pass" columns.
 constexpr std::uint32_t pass_rounds = 8, treelet_rounds = 3;
 
 double agglo_pass(const ClusterTree& input, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
-    agglo::ReinsertionConfig reinsertion;
-    reinsertion.rounds = pass_rounds;
-    agglo::TreeletConfig treelets;
-    treelets.rounds = treelet_rounds;
-    return timed_in_arena(threads, [&] {
-        tree = agglo::TreeletOptimizer::optimize(agglo::ReinsertionOptimizer::optimize(input, boxes, reinsertion),
-                                                 boxes, treelets);
-    });
+    agglo::BvhRecipe pass;
+    pass.reinsertion_rounds = pass_rounds;
+    pass.treelet_rounds = treelet_rounds;
+    return agglo_recipe(pass, boxes, threads, tree, &input);
 }
 
 /// The kept cluster size of the "hybrid" columns (optimize/hybrid_top.hpp, its other defaults).
 constexpr std::size_t hybrid_cluster_size = 8;
 
 double agglo_hybrid(const ClusterTree& input, const std::vector<Box>& boxes, int threads, ClusterTree& tree) {
-    agglo::HybridTopConfig config;
-    config.cluster_size = hybrid_cluster_size;
-    return timed_in_arena(threads, [&] { tree = agglo::HybridTopBuilder::build(input, boxes, config); });
+    agglo::BvhRecipe hybrid;
+    hybrid.hybrid_size = hybrid_cluster_size;
+    return agglo_recipe(hybrid, boxes, threads, tree, &input);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -608,14 +612,14 @@ constexpr std::array<const char*, column_count> column_keys{"binned_1t",
 struct ApproximateColumn {
     Column one_thread;
     BuilderKind builder;
-    agglo::ApproximateKnobs knobs;
+    agglo::BuilderKnobs knobs;
 };
-const std::array<ApproximateColumn, 6> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, 20, 0.1}},
-                                                            {aac_hq_1t, BuilderKind::aac, {16, 20, 0.1}},
-                                                            {aac_fast_1t, BuilderKind::aac, {16, 4, 0.2}},
-                                                            {aac_d8_1t, BuilderKind::aac, {16, 8, 0.2}},
-                                                            {aac_d18_1t, BuilderKind::aac, {16, 18, 0.2}},
-                                                            {aac_d20_1t, BuilderKind::aac, {16, 20, 0.2}}}};
+const std::array<ApproximateColumn, 6> approximate_columns{{{ploc_1t, BuilderKind::ploc, {16, {}, {}, {}}},
+                                                            {aac_hq_1t, BuilderKind::aac, {{}, 20, 0.1, {}}},
+                                                            {aac_fast_1t, BuilderKind::aac, {{}, 4, 0.2, {}}},
+                                                            {aac_d8_1t, BuilderKind::aac, {{}, 8, 0.2, {}}},
+                                                            {aac_d18_1t, BuilderKind::aac, {{}, 18, 0.2, {}}},
+                                                            {aac_d20_1t, BuilderKind::aac, {{}, 20, 0.2, {}}}}};
 
 /// The trees that are ray cast, in column order.
 enum Traced : int {

@@ -1,5 +1,6 @@
 // Builder selection at run time (runtime/build.hpp): every builder through build_boxes, the
-// names, point clustering in SciPy's linkage format, and the refusals.
+// names, point clustering in SciPy's linkage format, and the refusals; the BVH recipe
+// (runtime/bvh_recipe.hpp): its stages and its checks.
 
 #include "generators.hpp"
 #include "input_error.hpp"
@@ -8,7 +9,13 @@
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
 #include <agglo/io/csv_points.hpp>
+#include <agglo/optimize/hybrid_top.hpp>
+#include <agglo/optimize/reinsertion.hpp>
+#include <agglo/optimize/treelet.hpp>
+#include <agglo/render/leaf_collapse.hpp>
+#include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/generators.hpp>
 #include <agglo/scene/scene.hpp>
 
@@ -241,4 +248,97 @@ TEST_CASE("runtime cluster_points: refusals name the problem") {
     const agglo::ClusterTree naive = agglo::cluster_points(agglo::BuilderKind::naive, agglo::Linkage::ward, sixteen);
     CHECK(agglo::validate(heap, 40, false));
     CHECK(agglo::identical(heap, naive));
+}
+
+TEST_CASE("runtime build_bvh: each recipe gives the tree of its stages called one after another") {
+    const auto boxes = agglo::test::make_boxes(agglo::test::SetKind::random, 700, 41);
+    agglo::BvhRecipe recipe;
+    recipe.builder = agglo::BuilderKind::aac;
+    recipe.knobs.aac_delta = 4;
+    recipe.knobs.aac_epsilon = 0.2;
+    agglo::ApproximateKnobs knobs;
+    knobs.aac_delta = 4;
+    knobs.aac_epsilon = 0.2;
+    const agglo::ClusterTree built =
+        agglo::build_boxes(agglo::BuilderKind::aac, agglo::BoxMetric::area, boxes, nullptr, knobs);
+    const agglo::BvhResult plain = agglo::build_bvh(recipe, boxes);
+    CHECK(agglo::bitwise_equal(plain.tree, built));
+    CHECK(plain.sah_cost == agglo::sah_cost(built, boxes));
+    CHECK(plain.build.cost_after == plain.sah_cost);
+
+    recipe.hybrid_size = 4;
+    recipe.hybrid_weight = agglo::HybridTopWeight::elements;
+    recipe.reinsertion_rounds = 3;
+    recipe.treelet_rounds = 2;
+    recipe.treelet_leaves = 5;
+    recipe.leaf_size = 4;
+    agglo::BvhRunOptions keep;
+    keep.keep_built = true;
+    const agglo::BvhResult staged = agglo::build_bvh(recipe, boxes, keep);
+    agglo::HybridTopConfig hybrid;
+    hybrid.cluster_size = 4;
+    hybrid.weight = agglo::HybridTopWeight::elements;
+    agglo::ReinsertionConfig reinsertion;
+    reinsertion.rounds = 3;
+    agglo::TreeletConfig treelets;
+    treelets.rounds = 2;
+    treelets.treelet_leaves = 5;
+    const agglo::ClusterTree by_hand = agglo::TreeletOptimizer::optimize(
+        agglo::ReinsertionOptimizer::optimize(agglo::HybridTopBuilder::build(built, boxes, hybrid), boxes, reinsertion),
+        boxes, treelets);
+    CHECK(agglo::bitwise_equal(staged.built, built));
+    CHECK(agglo::bitwise_equal(staged.tree, by_hand));
+    CHECK(staged.hybrid.cost_before == plain.sah_cost);
+    CHECK(staged.reinsertion.cost_before == staged.hybrid.cost_after);
+    CHECK(staged.treelets.cost_before == staged.reinsertion.cost_after);
+    CHECK(staged.sah_cost == agglo::sah_cost(by_hand, boxes));
+    agglo::LeafCollapseConfig collapse;
+    collapse.max_leaf_size = 4;
+    CHECK(staged.leaves.leaf_root == agglo::collapse_leaves(by_hand, boxes, collapse).leaf_root);
+    CHECK(staged.collapse.cost_after == staged.leaves.cost);
+
+    // The stages alone over the builder's tree give the same tree.
+    CHECK(agglo::bitwise_equal(agglo::optimize_bvh(recipe, built, boxes).tree, by_hand));
+}
+
+TEST_CASE("runtime validate(BvhRecipe): each refusal names its field") {
+    using agglo::test::contains;
+    using agglo::test::input_error;
+    const auto refusal = [](const agglo::BvhRecipe& recipe, std::size_t elements = 0) {
+        return input_error([&] {
+            agglo::validate(recipe, elements);
+            return 0;
+        });
+    };
+    agglo::BvhRecipe radius;
+    radius.knobs.ploc_radius = 4;
+    CHECK(refusal(radius) == "ploc_radius is the search radius of builder ploc; the local builder has none");
+    agglo::BvhRecipe delta;
+    delta.builder = agglo::BuilderKind::aac;
+    delta.knobs.aac_delta = 1;
+    CHECK(contains(refusal(delta), "aac_delta: 1 is not from 2 to"));
+    agglo::BvhRecipe metric;
+    metric.builder = agglo::BuilderKind::median;
+    metric.metric = agglo::BoxMetric::volume;
+    CHECK(contains(refusal(metric), "metric applies to the agglomerative builders; the median builder"));
+    agglo::BvhRecipe leaves;
+    leaves.treelet_leaves = 5;
+    CHECK(refusal(leaves) == "treelet_leaves applies to treelet_rounds, which is not given");
+    agglo::BvhRecipe binned;
+    binned.hybrid_binned = true;
+    CHECK(refusal(binned) == "hybrid_binned applies to hybrid_size, which is not given");
+    agglo::BvhRecipe naive;
+    naive.builder = agglo::BuilderKind::naive;
+    CHECK_NOTHROW(agglo::validate(naive, agglo::naive_element_limit));
+    CHECK(contains(refusal(naive, agglo::naive_element_limit + 1), "refuses more than 5000 elements, got 5001"));
+    agglo::BvhRecipe points;
+    points.builder = agglo::BuilderKind::flann;
+    CHECK(contains(refusal(points), "the flann builder clusters points only"));
+    agglo::BvhRecipe good;
+    good.builder = agglo::BuilderKind::ploc;
+    good.knobs.ploc_radius = 8;
+    good.hybrid_size = 1;
+    good.reinsertion_rounds = 8;
+    good.treelet_rounds = 3;
+    CHECK_NOTHROW(agglo::validate(good, 100));
 }

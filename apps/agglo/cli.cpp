@@ -110,6 +110,46 @@ double number_in(std::string_view option, std::string_view text, double low, dou
     return value;
 }
 
+std::vector<OptionSpec> options_of(std::initializer_list<std::span<const OptionSpec>> groups) {
+    std::vector<OptionSpec> options;
+    for (const std::span<const OptionSpec> group : groups) options.insert(options.end(), group.begin(), group.end());
+    return options;
+}
+
+std::string option_help(std::span<const OptionSpec> options) {
+    constexpr std::size_t help_column = 19, width = 100;
+    std::string text;
+    std::string_view group;
+    for (const OptionSpec& option : options) {
+        if (option.group != group) {
+            group = option.group;
+            if (!text.empty()) text += '\n';
+            text.append(group).append(":\n");
+        }
+        std::string line(2, ' ');
+        line.append(option.name);
+        if (!option.value_name.empty()) line.append(1, ' ').append(option.value_name);
+        line.append(line.size() + 2 <= help_column ? help_column - line.size() : 2, ' ');
+        std::size_t begin = 0;
+        const std::string_view help = option.help;
+        while (begin < help.size()) {
+            std::size_t end = help.find(' ', begin);
+            if (end == std::string_view::npos) end = help.size();
+            const std::string_view word = help.substr(begin, end - begin);
+            if (line.size() > help_column && line.size() + word.size() >= width) {
+                text.append(line).append(1, '\n');
+                line.assign(help_column, ' ');
+            } else if (line.size() > help_column && line.back() != ' ') {
+                line += ' ';
+            }
+            line += word;
+            begin = end + 1;
+        }
+        text.append(line).append(1, '\n');
+    }
+    return text;
+}
+
 std::vector<std::string_view> split_list(std::string_view text) {
     std::vector<std::string_view> items;
     for (std::size_t begin = 0;;) {

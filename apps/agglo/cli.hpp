@@ -2,6 +2,7 @@
 // The small command-line parser every agglo subcommand shares (no external CLI library).
 
 #include <cstddef>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <set>
@@ -14,10 +15,20 @@ namespace agglo::cli {
 
 /// One option a subcommand accepts: `name` with its dashes ("--builder"); a non-empty
 /// `value_name` means it takes a value ("--builder heap" or "--builder=heap"), else it is a flag.
+/// `help` is its description (wrapped by option_help) and `group` the heading it is listed under.
 struct OptionSpec {
     std::string_view name;
     std::string_view value_name;
+    std::string_view help = {};
+    std::string_view group = {};
 };
+
+/// The option groups of a command, one after another, as one table for parse.
+[[nodiscard]] std::vector<OptionSpec> options_of(std::initializer_list<std::span<const OptionSpec>> groups);
+
+/// The help lines of `options`: a "GROUP:" heading wherever the group changes, then per option
+/// "  --name VALUE" and its help, wrapped at 100 columns.
+[[nodiscard]] std::string option_help(std::span<const OptionSpec> options);
 
 /// What a subcommand was given. Options appear at most once; `help` is set when -h or --help
 /// appeared anywhere, in which case nothing else was checked.

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "recipe_options.hpp"
 
 #include <agglo/config.hpp>
 #include <agglo/core/cluster_tree.hpp>
@@ -114,8 +115,9 @@ int run_cluster(const std::vector<std::string>& args) {
     const LinkageOptions choice = parse_linkage_builder(builder_name);
     const bool point_builder = choice.algorithm == LinkageAlgorithm::points;
     const BuilderKind builder = choice.point_builder;
-    const ApproximateKnobs knobs = point_builder ? approximate_knobs(arguments, builder) : ApproximateKnobs{};
-    if (!point_builder && arguments.value("--checks"))
+    const BuilderKnobs knobs = parse_knobs(arguments);
+    if (point_builder) validate_knobs(builder, knobs, recipe_option);
+    else if (arguments.value("--checks"))
         throw InputError("--checks is the search budget of --builder flann; the " + builder_name + " builder has none");
     if ((point_builder || builder_name == "vector") && !has_point_policy(linkage))
         throw InputError(std::string(name_of(linkage)) + " linkage has no " + (point_builder ? "point" : "vector") +
@@ -124,9 +126,9 @@ int run_cluster(const std::vector<std::string>& args) {
     std::vector<LinkageRow> rows;
     std::string knobs_note;
     if (point_builder) {
-        check_builder_size(builder, points.rows());
-        rows = scipy_linkage(linkage, cluster_points(builder, linkage, points, nullptr, knobs));
-        if (const std::string text = knobs_text(builder, knobs); !text.empty()) knobs_note = " " + text;
+        check_element_count(builder, points.rows(), recipe_option);
+        rows = scipy_linkage(linkage, cluster_points(builder, linkage, points, nullptr, knobs.values()));
+        if (const std::string text = knobs_text(builder, knobs.values()); !text.empty()) knobs_note = " " + text;
     } else {
         rows = agglo::linkage(linkage, points, parse_linkage_builder(builder_name));
     }

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "light_argument.hpp"
 #include "progress.hpp"
+#include "recipe_options.hpp"
 #include "scene_bvh.hpp"
 #include "stopwatch.hpp"
 
@@ -394,7 +395,7 @@ int run_lightcuts(const std::vector<std::string>& args) {
     request.reference_out = arguments.value("--reference-out");
     request.threads = cli::thread_count(arguments);
     request.bvh = parse_bvh_builder(arguments.value("--bvh").value_or("local"));
-    if (request.tree == TreeKind::agglomerative) check_builder_size(request.builder, request.lights);
+    if (request.tree == TreeKind::agglomerative) check_element_count(request.builder, request.lights, recipe_option);
 
     LightcutsSettings settings;
     settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
@@ -408,10 +409,14 @@ int run_lightcuts(const std::vector<std::string>& args) {
 
     ThreadArena arena(request.threads);
     Report report;
-    const SceneBvh built = build_scene_bvh(request.scene, request.bvh, BoxMetric::area, arena);
+    BvhRecipe recipe;
+    recipe.builder = request.bvh;
+    BvhRunOptions no_costs;
+    no_costs.costs = false;
+    const SceneBvh built = build_scene_bvh(request.scene, recipe, arena, no_costs);
     report.triangles = built.boxes.size();
-    report.bvh_seconds = built.build_seconds;
-    const RayBvh bvh(built.tree, built.scene.triangles);
+    report.bvh_seconds = built.bvh.build.seconds;
+    const RayBvh bvh(built.bvh.tree, built.scene.triangles);
     const View view = default_view(bvh, built.scene.viewpoint);
     settings.camera = camera ? *camera : view.camera;
     if (camera && built.scene.viewpoint) settings.camera.up = built.scene.viewpoint->up;

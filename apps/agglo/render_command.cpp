@@ -6,17 +6,16 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
+#include "recipe_options.hpp"
 #include "scene_bvh.hpp"
 #include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/render/camera.hpp>
-#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
-#include <agglo/render/sah_cost.hpp>
-#include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene/spec.hpp>
 
@@ -36,26 +35,23 @@ namespace {
 std::string render_usage() {
     return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
            "]\n"
-           "                    [--radius R] [--delta D] [--epsilon E] [--leaves N] [--threads N]\n"
+           "                    [--radius R] [--delta D] [--epsilon E] [--metric area|volume] [--hybrid S]\n"
+           "                    [--hybrid-weight unit|cost|elements] [--hybrid-binned] [--optimize R]\n"
+           "                    [--treelets R] [--treelet-leaves K] [--leaves N] [--threads N]\n"
            "                    [--width W] [--height H] [--spp N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE]\n"
            "                    [--out FILE.png] [--progress] [--json]\n"
            "\n"
-           "Builds a BVH over a scene's triangles and ray casts it: closest hit, nearer child first, the\n"
-           "watertight triangle test (Woop et al. 2013), one point light and a shadow ray per lit sample.\n"
-           "Reports rays per second, nodes visited and triangle tests per ray, and writes the image as PNG\n"
-           "when asked. Every BVH gives the same image (the same image_hash).\n"
+           "Builds a BVH over a scene's triangles by a recipe (as 'agglo build' does) and ray casts it:\n"
+           "closest hit, nearer child first, the watertight triangle test (Woop et al. 2013), one point light\n"
+           "and a shadow ray per lit sample. Reports rays per second, nodes visited and triangle tests per ray,\n"
+           "and writes the image as PNG when asked. Every BVH gives the same image (the same image_hash).\n"
            "\n"
            "Input:\n"
            "  SCENE            default, random:N[:SEED], grid:N, a mesh file, FILE.bsp,\n"
            "                   FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE (see 'agglo build --help')\n"
-           "\n"
-           "Builder and knobs:\n"
-           "  --builder B      the builder of the BVH, as for 'agglo build' (default local; naive takes at\n"
-           "                   most 5000 triangles); --bvh B is the same option under its older name\n"
-           "  --radius R       ploc only: its search radius (default 16)\n"
-           "  --delta D, --epsilon E  aac only: its subset size and reduction exponent (default 20, 0.1)\n"
-           "  --leaves N       trace leaves of up to N triangles where the SAH says so instead of one per\n"
-           "                   leaf (default 1); the image is the same\n"
+           "\n" +
+           cli::option_help(recipe_options()) +
+           "  --bvh B          the older name of --builder\n"
            "\n"
            "Image:\n"
            "  --width W        image width in pixels, 1 to 16384 (default 320)\n"
@@ -81,20 +77,16 @@ std::string render_usage() {
            "  agglo render level.pk3:maps/level.bsp --width 1280 --height 960 --spp 16 --json\n";
 }
 
-constexpr std::array<cli::OptionSpec, 14> render_options{{{"--builder", "BUILDER"},
-                                                          {"--bvh", "BUILDER"},
-                                                          {"--radius", "R"},
-                                                          {"--delta", "D"},
-                                                          {"--epsilon", "E"},
-                                                          {"--width", "W"},
-                                                          {"--height", "H"},
-                                                          {"--spp", "N"},
-                                                          {"--threads", "N"},
-                                                          {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
-                                                          {"--leaves", "N"},
-                                                          {"--out", "FILE.png"},
-                                                          {"--progress", ""},
-                                                          {"--json", ""}}};
+constexpr std::array<cli::OptionSpec, 9> render_own_options{{{"--bvh", "BUILDER"},
+                                                             {"--width", "W"},
+                                                             {"--height", "H"},
+                                                             {"--spp", "N"},
+                                                             {"--threads", "N"},
+                                                             {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
+                                                             {"--out", "FILE.png"},
+                                                             {"--progress", ""},
+                                                             {"--json", ""}}};
+const std::vector<cli::OptionSpec> render_options = cli::options_of({recipe_options(), render_own_options});
 constexpr std::array<std::string_view, 1> render_positionals{"SCENE"};
 
 /// Everything the report shows about one render.
@@ -102,6 +94,8 @@ struct RenderReport {
     std::string scene;
     std::size_t elements = 0;
     BuilderKind builder{};
+    BvhRecipe recipe;
+    double built_sah_cost = 0; ///< before the recipe's stages
     int threads = 1;
     double build_seconds = 0;
     double sah_cost = 0;
@@ -112,6 +106,17 @@ struct RenderReport {
     RenderResult image;
     std::optional<std::string> out;
 };
+
+/// `arguments` with --bvh, the older name of --builder, given as --builder.
+cli::Arguments with_builder_name(const cli::Arguments& arguments) {
+    cli::Arguments renamed = arguments;
+    if (const auto older_name = arguments.value("--bvh")) {
+        if (arguments.value("--builder")) throw InputError("--bvh is the older name of --builder: give one of them");
+        renamed.values.erase("--bvh");
+        renamed.values["--builder"] = *older_name;
+    }
+    return renamed;
+}
 
 double per_ray(std::uint64_t count, std::uint64_t rays) { return rays == 0 ? 0.0 : double(count) / double(rays); }
 
@@ -128,6 +133,12 @@ void print_json(const RenderReport& r) {
     json["height"] = r.image.height;
     json["spp"] = eye.rays / std::uint64_t(r.image.width) / std::uint64_t(r.image.height);
     json["build_seconds"] = r.build_seconds;
+    if (r.recipe.has_stages()) {
+        json["hybrid_cluster_size"] = r.recipe.hybrid_size;
+        json["optimize_rounds"] = r.recipe.reinsertion_rounds;
+        json["treelet_rounds"] = r.recipe.treelet_rounds;
+        json["sah_cost_before_stages"] = r.built_sah_cost;
+    }
     json["sah_cost"] = r.sah_cost;
     json["max_leaf_size"] = r.max_leaf_size;
     json["leaves"] = r.leaves;
@@ -175,10 +186,9 @@ int run_render(const std::vector<std::string>& args) {
     }
     RenderReport report;
     report.scene = arguments.positionals[0];
-    const auto builder = arguments.value("--builder"), older_name = arguments.value("--bvh");
-    if (builder && older_name) throw InputError("--bvh is the older name of --builder: give one of them");
-    report.builder = parse_bvh_builder(builder ? *builder : older_name.value_or("local"));
-    const ApproximateKnobs knobs = approximate_knobs(arguments, report.builder);
+    BvhRecipe recipe = parse_recipe(with_builder_name(arguments));
+    report.builder = recipe.builder;
+    report.recipe = recipe;
     report.threads = cli::thread_count(arguments);
     RenderSettings settings;
     settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
@@ -187,24 +197,19 @@ int run_render(const std::vector<std::string>& args) {
     std::optional<Camera> camera;
     if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
     report.out = arguments.value("--out");
-    if (const auto most = arguments.value("--leaves"))
-        report.max_leaf_size = static_cast<std::uint32_t>(cli::positive_int("--leaves", *most, 1 << 20));
+    // One triangle per leaf unless --leaves asks for more: a collapse up to 1 traces the same BVH.
+    report.max_leaf_size = std::max<std::uint32_t>(recipe.leaf_size, 1);
+    if (recipe.leaf_size == 1) recipe.leaf_size = 0;
     ThreadArena arena(report.threads); // the build and the render
-    const SceneBvh built = build_scene_bvh(report.scene, report.builder, BoxMetric::area, arena, nullptr, knobs);
+    const SceneBvh built = build_scene_bvh(report.scene, recipe, arena);
     const Scene& scene = built.scene;
     report.elements = built.boxes.size();
-    report.build_seconds = built.build_seconds;
-    report.sah_cost = sah_cost(built.tree, built.boxes);
-
-    LeafCollapse leaves;
-    if (report.max_leaf_size > 1) {
-        LeafCollapseConfig config;
-        config.max_leaf_size = report.max_leaf_size;
-        leaves = collapse_leaves(built.tree, built.boxes, config);
-        report.sah_cost_with_leaves = leaves.cost;
-    }
-    report.leaves = report.max_leaf_size > 1 ? leaves.leaf_count : built.boxes.size();
-    const RayBvh bvh(built.tree, scene.triangles, leaves);
+    report.build_seconds = built.bvh.build.seconds;
+    report.sah_cost = built.bvh.sah_cost;
+    report.built_sah_cost = built.bvh.build.cost_after;
+    report.sah_cost_with_leaves = built.bvh.leaves.cost;
+    report.leaves = report.max_leaf_size > 1 ? built.bvh.leaves.leaf_count : built.boxes.size();
+    const RayBvh bvh(built.bvh.tree, scene.triangles, built.bvh.leaves);
     const View view = default_view(bvh, scene.viewpoint);
     settings.camera = camera ? *camera : view.camera;
     if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)

@@ -1,12 +1,10 @@
 #pragma once
-// What `build` and `render` both do first: load a SCENE and build one BVH over it, timed.
+// What `build`, `render` and `lightcuts` do first: load a SCENE and run one BVH recipe over it.
 
 #include "arena.hpp"
 
 #include <agglo/core/box.hpp>
-#include <agglo/core/build_stats.hpp>
-#include <agglo/core/cluster_tree.hpp>
-#include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 
 #include <string_view>
@@ -14,19 +12,17 @@
 
 namespace agglo::app {
 
-/// A scene, the boxes of its triangles and the tree one builder made over them.
+/// A scene, the boxes of its triangles and what the recipe made over them.
 struct SceneBvh {
     Scene scene;
     std::vector<Box> boxes;
-    ClusterTree tree;
-    double build_seconds = 0; ///< wall time of the build alone
+    BvhResult bvh;
 };
 
-/// Loads `spec` (generators, mesh files, Quake III levels), refuses an input too large for the
-/// builder (check_builder_size), builds in `arena` and checks the tree (validate, heights
-/// monotone: area and volume are non-decreasing and the divisive heights are box areas; a bad
-/// tree is an InternalError). Adds work counters to `stats` when not null; `knobs` set PLOC's.
-[[nodiscard]] SceneBvh build_scene_bvh(std::string_view spec, BuilderKind builder, BoxMetric metric, ThreadArena& arena,
-                                       BuildStats* stats = nullptr, const ApproximateKnobs& knobs = {});
+/// Loads `spec` (generators, mesh files, Quake III levels) and runs `recipe` over its triangle
+/// boxes in `arena` (build_bvh: the recipe is checked against the scene's size first, its errors
+/// naming the command's options, and the builder's tree is checked after the build).
+[[nodiscard]] SceneBvh build_scene_bvh(std::string_view spec, const BvhRecipe& recipe, ThreadArena& arena,
+                                       const BvhRunOptions& options = {});
 
 } // namespace agglo::app

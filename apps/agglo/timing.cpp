@@ -3,18 +3,17 @@
 #include "allocation_meter.hpp"
 #include "arena.hpp"
 #include "commands.hpp"
+#include "recipe_options.hpp"
 #include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
-#include <agglo/optimize/hybrid_top.hpp>
-#include <agglo/optimize/reinsertion.hpp>
-#include <agglo/optimize/treelet.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene/spec.hpp>
 
@@ -67,21 +66,35 @@ double ray_cost_of(const ClusterTree& tree, const Scene& scene, ThreadArena& are
                                : double(image.eye.nodes_visited + image.eye.triangle_tests) / double(image.eye.rays);
 }
 
-/// What a scene or a point set gives its rows: how a setting builds on it, the cost of a tree
-/// and, for scenes with --rays, the ray cost.
+/// One build of a setting: its tree, the builder's own tree before any stage (when the first
+/// build keeps it), and the times of the build and of the stages after it.
+struct TimedBuild {
+    ClusterTree tree;
+    ClusterTree built;
+    double build_seconds = 0;
+    std::optional<double> hybrid_seconds; ///< hybrid_size > 0
+    std::optional<double> pass_seconds;   ///< has_pass(): reinsertion and treelets
+    double cost_before_pass = 0;          ///< SAH cost before the pass (first build, has_pass())
+};
+
+/// What a scene or a point set gives its rows: how a setting builds on it (`first`: the build
+/// whose trees and costs the row keeps), the cost of a tree and, for scenes with --rays, the ray
+/// cost.
 struct Workload {
     std::string spec;
     std::size_t elements = 0;
     std::size_t dimension = 3;
     CostKind cost_kind = CostKind::sah;
-    std::function<ClusterTree(const BuilderSetting&)> build;
-    std::function<ClusterTree(const ClusterTree&, const BuilderSetting&)> pass; ///< empty for point sets
-    std::function<ClusterTree(const ClusterTree&, std::uint32_t size)> hybrid;  ///< empty for point sets
+    std::function<TimedBuild(const BuilderSetting&, bool first)> build;
     std::function<double(const ClusterTree&)> cost;
     std::function<double(const ClusterTree&, ThreadArena&)> ray_cost; ///< empty: not measured
 };
 
-/// One row: `repeat` timed builds, then one more with the allocation meter (untimed).
+/// The setting's builder alone, without a hybrid top or a pass: what the allocation meter measures.
+BuilderSetting builder_only(const BuilderSetting& setting) { return {setting.builder, setting.knobs}; }
+
+/// One row: `repeat` timed builds, then one more of the builder alone with the allocation meter
+/// (untimed).
 TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double greedy_cost,
                        const BuilderSetting& setting, int threads, const TimingOptions& options, unsigned cores) {
     TimingRow row;
@@ -92,27 +105,15 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.threads = threads;
     row.oversubscribed = cores != 0 && unsigned(threads) > cores;
     ThreadArena arena(threads);
-    auto build = [&] { return work.build(setting); };
     std::vector<double> seconds, hybrid_seconds, pass_seconds;
-    ClusterTree tree, unpassed, before_pass;
+    TimedBuild first;
     for (int r = 0; r < options.repeat; ++r) {
-        const auto start = std::chrono::steady_clock::now();
-        ClusterTree built = arena.run(build);
-        seconds.push_back(seconds_since(start));
-        if (r == 0 && (setting.hybrid_size > 0 || setting.has_pass())) unpassed = built;
-        if (setting.hybrid_size > 0) {
-            const auto hybrid_start = std::chrono::steady_clock::now();
-            built = arena.run([&] { return work.hybrid(built, setting.hybrid_size); });
-            hybrid_seconds.push_back(seconds_since(hybrid_start));
-        }
-        if (setting.has_pass()) {
-            if (r == 0) before_pass = built;
-            const auto pass_start = std::chrono::steady_clock::now();
-            built = arena.run([&] { return work.pass(built, setting); });
-            pass_seconds.push_back(seconds_since(pass_start));
-        }
-        if (r == 0) tree = std::move(built);
-        else if (!bitwise_equal(built, tree))
+        TimedBuild timed = arena.run([&] { return work.build(setting, r == 0); });
+        seconds.push_back(timed.build_seconds);
+        if (timed.hybrid_seconds) hybrid_seconds.push_back(*timed.hybrid_seconds);
+        if (timed.pass_seconds) pass_seconds.push_back(*timed.pass_seconds);
+        if (r == 0) first = std::move(timed);
+        else if (!bitwise_equal(timed.tree, first.tree))
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
@@ -122,9 +123,10 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
     if (AllocationMeter::installed()) {
         const AllocationMeter meter;
-        (void)arena.run(build);
+        (void)arena.run([&] { return work.build(builder_only(setting), false); });
         row.peak_bytes = meter.peak();
     }
+    const ClusterTree& tree = first.tree;
     // Approximate builders and Ward linkage (not non-decreasing) may invert heights; BVHs of the
     // exact and divisive builders have monotone ones.
     const bool monotone = !is_approximate(setting.builder) && work.cost_kind == CostKind::sah;
@@ -135,14 +137,50 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.greedy_cost = greedy_cost;
     row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
-    const ClusterTree& built = setting.has_pass() || setting.hybrid_size > 0 ? unpassed : tree;
+    const ClusterTree& built = setting.has_pass() || setting.hybrid_size > 0 ? first.built : tree;
     if (is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0 exactly when identical
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
-    if (setting.has_pass() && row.cost > work.cost(before_pass))
+    if (setting.has_pass() && row.cost > first.cost_before_pass)
         throw InternalError("the optimizing pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
                             work.spec);
     if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
     return row;
+}
+
+/// The recipe of a setting over a scene: its builder with that builder's own knobs, then its
+/// hybrid top and passes.
+BvhRecipe recipe_of(const BuilderSetting& s) {
+    BvhRecipe recipe;
+    recipe.builder = s.builder;
+    if (s.builder == BuilderKind::ploc) recipe.knobs.ploc_radius = s.knobs.ploc_radius;
+    if (s.builder == BuilderKind::aac) {
+        recipe.knobs.aac_delta = s.knobs.aac_delta;
+        recipe.knobs.aac_epsilon = s.knobs.aac_epsilon;
+    }
+    recipe.hybrid_size = s.hybrid_size;
+    recipe.reinsertion_rounds = s.pass_rounds;
+    recipe.treelet_rounds = s.treelet_rounds;
+    return recipe;
+}
+
+/// One build of a recipe's setting over `boxes` (build_bvh): SAH costs and the builder's own tree
+/// only for the first.
+TimedBuild build_scene(const BuilderSetting& s, std::span<const Box> boxes, bool first) {
+    BvhRunOptions run;
+    run.costs = first;
+    run.keep_built = first && (s.has_pass() || s.hybrid_size > 0);
+    run.check = false; // time_setting validates the first tree itself
+    BvhResult bvh = build_bvh(recipe_of(s), boxes, run, recipe_option);
+    TimedBuild timed;
+    timed.tree = std::move(bvh.tree);
+    timed.built = std::move(bvh.built);
+    timed.build_seconds = bvh.build.seconds;
+    if (s.hybrid_size > 0) timed.hybrid_seconds = bvh.hybrid.seconds;
+    if (s.has_pass()) {
+        timed.pass_seconds = bvh.reinsertion.seconds + bvh.treelets.seconds;
+        timed.cost_before_pass = s.pass_rounds > 0 ? bvh.reinsertion.cost_before : bvh.treelets.cost_before;
+    }
+    return timed;
 }
 
 /// A point file: a path ending in .csv, any case.
@@ -298,35 +336,20 @@ TimingResults run_timing(const TimingOptions& options) {
             work.elements = points.rows();
             work.dimension = points.dimension;
             work.cost_kind = CostKind::height_sum;
-            work.build = [&](const BuilderSetting& s) {
-                return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
+            work.build = [&](const BuilderSetting& s, bool) {
+                TimedBuild timed;
+                const auto start = std::chrono::steady_clock::now();
+                timed.tree = cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
+                timed.build_seconds = seconds_since(start);
+                return timed;
             };
             work.cost = height_sum;
         } else {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.build = [&](const BuilderSetting& s) {
-                return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
-            };
+            work.build = [&](const BuilderSetting& s, bool first) { return build_scene(s, boxes, first); };
             work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
-            // Called only where has_pass(); each optimizer returns a new tree, so the input is
-            // never copied inside the timed pass.
-            work.pass = [&](const ClusterTree& tree, const BuilderSetting& s) {
-                ReinsertionConfig reinsertion;
-                reinsertion.rounds = s.pass_rounds;
-                TreeletConfig treelets;
-                treelets.rounds = s.treelet_rounds;
-                if (s.treelet_rounds == 0) return ReinsertionOptimizer::optimize(tree, boxes, reinsertion);
-                if (s.pass_rounds == 0) return TreeletOptimizer::optimize(tree, boxes, treelets);
-                return TreeletOptimizer::optimize(ReinsertionOptimizer::optimize(tree, boxes, reinsertion), boxes,
-                                                  treelets);
-            };
-            work.hybrid = [&](const ClusterTree& tree, std::uint32_t size) {
-                HybridTopConfig config;
-                config.cluster_size = size;
-                return HybridTopBuilder::build(tree, boxes, config);
-            };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
                 return ray_cost_of(tree, *scene, arena);
             };
@@ -334,7 +357,7 @@ TimingResults run_timing(const TimingOptions& options) {
         std::vector<BuilderSetting> settings;
         for (const BuilderSetting& setting : options.settings)
             if (applies(point_file, setting)) {
-                check_builder_size(setting.builder, work.elements);
+                check_element_count(setting.builder, work.elements, recipe_option);
                 settings.push_back(setting);
             }
         if (settings.empty())
@@ -345,7 +368,7 @@ TimingResults run_timing(const TimingOptions& options) {
         ClusterTree greedy;
         {
             ThreadArena arena(most_threads);
-            greedy = arena.run([&] { return work.build({BuilderKind::parallel, {}}); });
+            greedy = arena.run([&] { return work.build({BuilderKind::parallel, {}}, false).tree; });
         }
         const double greedy_cost = work.cost(greedy);
         for (const BuilderSetting& setting : settings) {

@@ -289,7 +289,7 @@ agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkag
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown linkage builder 'fast' .expected auto, matrix, vector or a point builder: naive, heap, local, parallel, flann.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
@@ -307,6 +307,11 @@ add_test(NAME cli.render.same_image
 add_test(NAME cli.render.same_image_with_leaves
   COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=local,binned-sah
           "-DOPTIONS=--width 48 --height 32 --spp 2 --leaves 8" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+# README's recommended recipe reaches the traced BVH: the stages run, and the image is the same.
+agglo_cli_test(render_recipe ARGS "render random:600:5 --hybrid 1 --optimize 8 --treelets 3 --width 16 --height 12 --json"
+  STDOUT "\"builder\":\"local\",.*\"hybrid_cluster_size\":1,\"optimize_rounds\":8,\"treelet_rounds\":3,\"sah_cost_before_stages\":[0-9.e+-]+,\"sah_cost\":[0-9.e+-]+,.*\"eye_rays\":192,")
+agglo_cli_error(render_treelet_leaves_alone "render random:100 --treelet-leaves 5"
+  "--treelet-leaves applies to --treelets R, which is not given")
 agglo_cli_test(render_leaves_json ARGS "render grid:400 --leaves 4 --width 8 --height 6 --json"
   STDOUT "\"max_leaf_size\":4,\"leaves\":[1-9][0-9]*,\"sah_cost_with_leaves\":")
 agglo_cli_error(render_bad_width "render random:100 --width 0" "option --width: '0' is not an integer from 1 to 16384")
