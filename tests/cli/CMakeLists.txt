@@ -1,7 +1,8 @@
 # Command-line tests of the `agglo` app: exit codes, error messages, JSON fields, and that the
-# builders agree through the app, and that every name a --help offers works. Each test runs
-# check_agglo.cmake (one run, its expectations), same_tree_hash.cmake (one scene, several
-# builders) or help_names.cmake (one list of names of a --help).
+# builders and recipes agree through the app, and that every name a --help offers works. Each
+# test runs check_agglo.cmake (one run, its expectations), same_output.cmake (one command, several
+# variants, the same values), render_png.cmake (the PNG written) or help_names.cmake (one list of
+# names of a --help).
 
 set(AGGLO_CLI_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(AGGLO_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR})
@@ -30,15 +31,32 @@ function(agglo_cli_error name args message_regex)
   agglo_cli_test(error.${name} ARGS "${args}" RC 2 STDERR "${message_regex}")
 endfunction()
 
-# agglo_cli_same_tree(NAME SCENE BUILDERS [METRIC]): the builders report one tree_hash.
+# agglo_cli_same(NAME ARGS "words" VARIANTS "a|b|..." KEYS k1,k2,...): every variant, run as ARGS
+# followed by it, reports the same values of the JSON keys KEYS (same_output.cmake).
+function(agglo_cli_same name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "ARGS;VARIANTS;KEYS" "")
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=${T_ARGS}" "-DVARIANTS=${T_VARIANTS}"
+            -DKEYS=${T_KEYS} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_output.cmake)
+endfunction()
+
+# agglo_cli_same_tree(NAME SCENE BUILDERS [METRIC]): the builders (comma-separated) report one
+# tree: the same tree_hash, element count and SAH cost.
 function(agglo_cli_same_tree name scene builders)
   set(metric area)
   if(ARGC GREATER 3)
     set(metric ${ARGV3})
   endif()
-  add_test(NAME cli.same_tree.${name}
-    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=${scene} -DBUILDERS=${builders}
-            -DMETRIC=${metric} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_tree_hash.cmake)
+  string(REPLACE "," "|--builder " variants "--builder ${builders}")
+  agglo_cli_same(same_tree.${name} ARGS "build ${scene} --metric ${metric} --json" VARIANTS "${variants}"
+    KEYS tree_hash,elements,sah_cost)
+endfunction()
+
+# agglo_cli_png(NAME "words" PNG WIDTH HEIGHT): the run writes PNG, a WIDTH x HEIGHT image.
+function(agglo_cli_png name args png width height)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=${args}" -DPNG=${png} -DWIDTH=${width}
+            -DHEIGHT=${height} -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
 endfunction()
 
 # agglo_cli_names(ID HELP "words" LIST "regex" NAMES a b ... ARGS "words" EXPECT "regex"
@@ -295,18 +313,20 @@ agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --wid
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
 agglo_cli_test(render_summary ARGS "render grid:200 --bvh median --width 16 --height 12 --camera 5,5,30,5,5,0,60"
   STDOUT "^scene grid:200: 200 triangles, median BVH built in .*\n16 x 12: 192 eye \\+ [0-9]+ shadow rays in .*rays/s\nper ray: ")
-add_test(NAME cli.render.png_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:500:2 --width 37 --height 21 --out '${AGGLO_CLI_OUT}/render_37x21.png'"
-          -DPNG=${AGGLO_CLI_OUT}/render_37x21.png -DWIDTH=37 -DHEIGHT=21 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
-add_test(NAME cli.render.png_default_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:300 --bvh heap --out '${AGGLO_CLI_OUT}/render_default.png'"
-          -DPNG=${AGGLO_CLI_OUT}/render_default.png -DWIDTH=320 -DHEIGHT=240 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
-add_test(NAME cli.render.same_image
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=naive,heap,local,parallel,binned-sah,median
-          "-DOPTIONS=--width 48 --height 32 --spp 2 --threads 2" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
-add_test(NAME cli.render.same_image_with_leaves
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=local,binned-sah
-          "-DOPTIONS=--width 48 --height 32 --spp 2 --leaves 8" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+agglo_cli_png(render.png_size "render random:500:2 --width 37 --height 21 --out '${AGGLO_CLI_OUT}/render_37x21.png'"
+  ${AGGLO_CLI_OUT}/render_37x21.png 37 21)
+agglo_cli_png(render.png_default_size "render random:300 --bvh heap --out '${AGGLO_CLI_OUT}/render_default.png'"
+  ${AGGLO_CLI_OUT}/render_default.png 320 240)
+set(agglo_cli_image image_hash,eye_rays,shadow_rays)
+agglo_cli_same(render.same_image ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --threads 2"
+  VARIANTS "--builder naive|--builder heap|--builder local|--builder parallel|--builder binned-sah|--builder median"
+  KEYS ${agglo_cli_image})
+agglo_cli_same(render.same_image_with_leaves ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --leaves 8"
+  VARIANTS "--builder local|--builder binned-sah" KEYS ${agglo_cli_image})
+# README's recommended recipe, over two builders: a different BVH, the same image.
+agglo_cli_same(render.same_image_recipe ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --threads 2"
+  VARIANTS "--builder local|--hybrid 1 --optimize 8 --treelets 3|--builder binned-sah --hybrid 1 --optimize 8 --treelets 3 --leaves 4"
+  KEYS ${agglo_cli_image})
 # README's recommended recipe reaches the traced BVH: the stages run, and the image is the same.
 agglo_cli_test(render_recipe ARGS "render random:600:5 --hybrid 1 --optimize 8 --treelets 3 --width 16 --height 12 --json"
   STDOUT "\"builder\":\"local\",.*\"hybrid_cluster_size\":1,\"optimize_rounds\":8,\"treelet_rounds\":3,\"sah_cost_before_stages\":[0-9.e+-]+,\"sah_cost\":[0-9.e+-]+,.*\"eye_rays\":192,")
@@ -335,19 +355,15 @@ agglo_cli_test(lightcuts_summary ARGS "lightcuts random:500:2 --tree divisive6d 
   STDOUT "^scene random:500:2: 500 triangles. 300 oriented .area light and VPL. lights placed in .*\nlight tree divisive6d: built in .*\n8 x 6 x 1 spp, threshold 0.02: average cut [0-9.]+ nodes")
 agglo_cli_test(lightcuts_omni_mono ARGS "lightcuts random:500:2 --light-kind omni --mono --tree divisive3d --lights 200 --width 8 --height 6 --json"
   STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"area_lights\":0,\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
-add_test(NAME cli.lightcuts.same_tree
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4
-          "-DVARIANTS=--builder naive|--builder heap|--builder local|--builder parallel"
-          "-DOPTIONS=--lights 700 --direct 100 --width 8 --height 6 --reference-pixels 0 --threads 2"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
+agglo_cli_same(lightcuts.same_tree
+  ARGS "lightcuts random:800:4 --lights 700 --direct 100 --width 8 --height 6 --reference-pixels 0 --threads 2 --json"
+  VARIANTS "--builder naive|--builder heap|--builder local|--builder parallel" KEYS tree_hash,avg_cut_size)
 # An omni set's compact summary (no direction box, 3-D key) gives the tree of the full one.
-add_test(NAME cli.lightcuts.omni_summaries
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4 "-DVARIANTS=--mono|--mono --full-summary"
-          "-DOPTIONS=--light-kind omni --lights 500 --width 8 --height 6 --reference-pixels 0"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
-add_test(NAME cli.lightcuts.png_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
-          -DPNG=${AGGLO_CLI_OUT}/lightcuts_19x11.png -DWIDTH=19 -DHEIGHT=11 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
+agglo_cli_same(lightcuts.omni_summaries
+  ARGS "lightcuts random:800:4 --light-kind omni --lights 500 --width 8 --height 6 --reference-pixels 0 --json"
+  VARIANTS "--mono|--mono --full-summary" KEYS tree_hash,avg_cut_size)
+agglo_cli_png(lightcuts.png_size "lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
+  ${AGGLO_CLI_OUT}/lightcuts_19x11.png 19 11)
 agglo_cli_error(lightcuts_bad_tree "lightcuts default --tree kd" "option --tree: unknown tree 'kd' .expected agglomerative, divisive3d or divisive6d.")
 agglo_cli_error(lightcuts_omni_6d "lightcuts random:100 --light-kind omni --tree divisive6d --lights 50"
   "--tree divisive6d splits on directions too, and omni lights have none: use divisive3d")

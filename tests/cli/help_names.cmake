@@ -14,12 +14,10 @@
 #   unknown  a name not in the list exits 2 with one 'agglo: error:' line that lists every
 #            offered name.
 cmake_minimum_required(VERSION 3.25)
+include(${CMAKE_CURRENT_LIST_DIR}/run_agglo.cmake)
 
-separate_arguments(help_args UNIX_COMMAND "${HELP}")
-execute_process(COMMAND "${AGGLO}" ${help_args} RESULT_VARIABLE rc OUTPUT_VARIABLE help ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "agglo ${HELP} exited ${rc}:\n${help}${err}")
-endif()
+agglo_run_ok("${HELP}")
+set(help "${out}")
 if(NOT help MATCHES "${LIST_REGEX}")
   message(FATAL_ERROR "agglo ${HELP}: no list matching '${LIST_REGEX}' in\n${help}")
 endif()
@@ -30,19 +28,17 @@ if(count LESS 2)
 endif()
 string(REPLACE "," ";" alt_names "${ALT_NAMES}")
 
-# Runs the command for `name`; sets rc, out, err and shown (the command line) in the caller.
+# Runs the command for `name` (agglo_run); sets rc, out, err and shown in the caller.
 function(run_name name)
   set(template "${ARGS}")
   if(name IN_LIST alt_names)
     set(template "${ALT_ARGS}")
   endif()
   string(REPLACE "@NAME@" "${name}" line "${template}")
-  separate_arguments(words UNIX_COMMAND "${line}")
-  execute_process(COMMAND "${AGGLO}" ${words} RESULT_VARIABLE code OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
-  set(rc "${code}" PARENT_SCOPE)
-  set(out "${stdout}" PARENT_SCOPE)
-  set(err "${stderr}" PARENT_SCOPE)
-  set(shown "agglo ${line}\n  exit code: ${code}\n  stdout: ${stdout}\n  stderr: ${stderr}" PARENT_SCOPE)
+  agglo_run("${line}")
+  foreach(result IN ITEMS rc out err shown)
+    set(${result} "${${result}}" PARENT_SCOPE)
+  endforeach()
 endfunction()
 
 # Fails unless `name` runs: exit code 0, nothing on stderr, EXPECT (with the name) on stdout.
