@@ -18,6 +18,7 @@ add_library(agglo_app STATIC
   agglo/scenes_command.cpp
   agglo/time_command.cpp
   agglo/timing.cpp
+  agglo/timing_writers.cpp
   agglo/commands.cpp)
 target_include_directories(agglo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE nlohmann_json::nlohmann_json agglo_warnings)

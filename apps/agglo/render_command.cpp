@@ -133,12 +133,11 @@ void print_json(const RenderReport& r) {
     json["height"] = r.image.height;
     json["spp"] = eye.rays / std::uint64_t(r.image.width) / std::uint64_t(r.image.height);
     json["build_seconds"] = r.build_seconds;
-    if (r.recipe.has_stages()) {
-        json["hybrid_cluster_size"] = r.recipe.hybrid_size;
-        json["optimize_rounds"] = r.recipe.reinsertion_rounds;
-        json["treelet_rounds"] = r.recipe.treelet_rounds;
-        json["sah_cost_before_stages"] = r.built_sah_cost;
-    }
+    if (r.recipe.has_stages())
+        json.update(nlohmann::ordered_json{{"hybrid_cluster_size", r.recipe.hybrid_size},
+                                           {"optimize_rounds", r.recipe.reinsertion_rounds},
+                                           {"treelet_rounds", r.recipe.treelet_rounds},
+                                           {"sah_cost_before_stages", r.built_sah_cost}});
     json["sah_cost"] = r.sah_cost;
     json["max_leaf_size"] = r.max_leaf_size;
     json["leaves"] = r.leaves;

@@ -1,3 +1,6 @@
+// `agglo time`'s workload: the settings, the timed builds of each on a scene (build_bvh) or a
+// point set (cluster_points), and the checks of every tree.
+
 #include "timing.hpp"
 
 #include "allocation_meter.hpp"
@@ -17,8 +20,6 @@
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene/spec.hpp>
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -27,23 +28,11 @@
 #include <functional>
 #include <optional>
 #include <span>
-#include <sstream>
 #include <thread>
 
 namespace agglo::app {
 
 namespace {
-
-/// "ploc r=16", "aac d=20 e=0.1", "local", "local + pass 8", "local + hybrid top S=128 + pass 8",
-/// "local + pass 8 + treelets 3":
-/// how the outputs name a setting.
-std::string setting_name(const BuilderSetting& s) {
-    const std::string knobs = knobs_text(s.builder, s.knobs);
-    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
-           (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
-           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "") +
-           (s.treelet_rounds > 0 ? " + treelets " + std::to_string(s.treelet_rounds) : "");
-}
 
 double median_of(std::vector<double> values) {
     std::sort(values.begin(), values.end());
@@ -203,29 +192,17 @@ double height_sum(const ClusterTree& tree) {
     return sum;
 }
 
-std::string csv_field(const std::string& text) {
-    if (text.find_first_of(",\"\n") == std::string::npos) return text;
-    std::string quoted = "\"";
-    for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return quoted + "\"";
-}
-
-std::string number(double value, const char* format = "%.9g") {
-    char text[64];
-    std::snprintf(text, sizeof text, format, value);
-    return text;
-}
-
-template <class T>
-std::string optional_number(const std::optional<T>& value) {
-    if (!value) return "";
-    if constexpr (std::is_integral_v<T>) return std::to_string(*value);
-    else return number(*value);
-}
-
 } // namespace
 
 const char* name_of(CostKind kind) { return kind == CostKind::sah ? "sah" : "height_sum"; }
+
+std::string setting_name(const BuilderSetting& s) {
+    const std::string knobs = knobs_text(s.builder, s.knobs);
+    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
+           (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
+           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "") +
+           (s.treelet_rounds > 0 ? " + treelets " + std::to_string(s.treelet_rounds) : "");
+}
 
 MachineInfo machine_info() {
     MachineInfo machine;
@@ -386,130 +363,6 @@ TimingResults run_timing(const TimingOptions& options) {
         }
     }
     return results;
-}
-
-std::string timing_table(const TimingResults& results) {
-    std::ostringstream out;
-    const MachineInfo& m = results.machine;
-    out << "machine: " << m.cores << " cores, " << m.cpu;
-    if (m.load_before >= 0)
-        out << ", load average " << number(m.load_before, "%.2f") << " before the run"
-            << (m.busy() ? " (other load present: timings are noisy)" : "");
-    const bool passes = std::any_of(results.rows.begin(), results.rows.end(),
-                                    [](const TimingRow& r) { return r.pass_median_seconds.has_value(); });
-    const bool hybrids = std::any_of(results.rows.begin(), results.rows.end(),
-                                     [](const TimingRow& r) { return r.hybrid_median_seconds.has_value(); });
-    out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
-        << " excess: cost over the exact greedy tree's (SAH cost; for points the sum of merge heights);"
-        << " foreign: share of clusters not in it"
-        << (hybrids ? "; hybrid s: median of the hybrid top after the build, not in the build's times" : "")
-        << (passes ? "; pass s: median of the optimizing pass (reinsertion, treelets) after the build, not in the "
-                     "build's times"
-                   : "")
-        << "\n";
-    std::string scene;
-    char line[256];
-    for (const TimingRow& r : results.rows) {
-        if (r.scene != scene) {
-            scene = r.scene;
-            if (r.cost_kind == CostKind::sah)
-                out << "\nscene " << scene << ": " << r.elements << " triangles, greedy SAH cost "
-                    << number(r.greedy_cost, "%.6g") << "\n";
-            else
-                out << "\npoints " << scene << ": " << r.elements << " in " << r.dimension
-                    << " dimensions, Ward linkage, greedy height sum " << number(r.greedy_cost, "%.6g") << "\n";
-            std::snprintf(line, sizeof line, "  %-22s %7s %10s %10s %10s %8s%s%s %11s %9s %9s %9s%s\n", "builder",
-                          "threads", "median s", "min s", "max s", "speedup", hybrids ? "   hybrid s" : "",
-                          passes ? "     pass s" : "", r.cost_kind == CostKind::sah ? "SAH cost" : "height sum",
-                          "excess", "foreign", "peak MiB", r.ray_cost ? "  ray cost" : "");
-            out << line;
-        }
-        const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
-        const std::string peak = r.peak_bytes ? number(double(*r.peak_bytes) / (1024.0 * 1024.0), "%.1f") : "n/a";
-        const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
-        const std::string hybrid =
-            !hybrids ? "" : " " + (r.hybrid_median_seconds ? number(*r.hybrid_median_seconds, "%10.4f") : "         -");
-        const std::string pass =
-            !passes ? "" : " " + (r.pass_median_seconds ? number(*r.pass_median_seconds, "%10.4f") : "         -");
-        std::snprintf(line, sizeof line, "  %-22s %7d %10.4f %10.4f %10.4f %8s%s%s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
-                      setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
-                      speedup.c_str(), hybrid.c_str(), pass.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share,
-                      peak.c_str(), rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
-        out << line;
-    }
-    return out.str();
-}
-
-std::string timing_csv(const TimingResults& results) {
-    std::ostringstream out;
-    out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,"
-           "oversubscribed,repeat,"
-           "median_seconds,min_seconds,max_seconds,pass_median_seconds,hybrid_cluster_size,hybrid_median_seconds,"
-           "speedup,cost_kind,cost,greedy_cost,excess,"
-           "foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
-    const MachineInfo& m = results.machine;
-    for (const TimingRow& r : results.rows) {
-        out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
-            << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
-            << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
-            << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ','
-            << (r.setting.builder == BuilderKind::flann ? std::to_string(r.setting.knobs.flann_checks) : "") << ','
-            << r.setting.pass_rounds << ',' << r.setting.treelet_rounds << ',' << r.threads << ','
-            << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ',' << number(r.median_seconds) << ','
-            << number(r.min_seconds) << ',' << number(r.max_seconds) << ',' << optional_number(r.pass_median_seconds)
-            << ',' << r.setting.hybrid_size << ',' << optional_number(r.hybrid_median_seconds) << ','
-            << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
-            << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
-            << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ',' << m.cores << ','
-            << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
-    }
-    return out.str();
-}
-
-std::string timing_json(const TimingResults& results) {
-    nlohmann::ordered_json json;
-    const MachineInfo& m = results.machine;
-    json["machine"] = {{"cores", m.cores},
-                       {"cpu", m.cpu},
-                       {"load_before", m.load_before >= 0 ? nlohmann::ordered_json(m.load_before) : nullptr},
-                       {"busy", m.busy()}};
-    json["repeat"] = results.repeat;
-    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    auto or_null = [](const auto& value) { return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(); };
-    for (const TimingRow& r : results.rows) {
-        nlohmann::ordered_json row;
-        row["scene"] = r.scene;
-        row["elements"] = r.elements;
-        row["dimension"] = r.dimension;
-        row["builder"] = name_of(r.setting.builder);
-        const bool ploc = r.setting.builder == BuilderKind::ploc, aac = r.setting.builder == BuilderKind::aac;
-        row["radius"] = ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius) : nlohmann::ordered_json();
-        row["delta"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_delta) : nlohmann::ordered_json();
-        row["epsilon"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json();
-        row["checks"] = r.setting.builder == BuilderKind::flann ? nlohmann::ordered_json(r.setting.knobs.flann_checks)
-                                                                : nlohmann::ordered_json();
-        row["pass_rounds"] = r.setting.pass_rounds;
-        row["treelet_rounds"] = r.setting.treelet_rounds;
-        row["threads"] = r.threads;
-        row["oversubscribed"] = r.oversubscribed;
-        row["median_seconds"] = r.median_seconds;
-        row["min_seconds"] = r.min_seconds;
-        row["max_seconds"] = r.max_seconds;
-        row["pass_median_seconds"] = or_null(r.pass_median_seconds);
-        row["hybrid_cluster_size"] = r.setting.hybrid_size;
-        row["hybrid_median_seconds"] = or_null(r.hybrid_median_seconds);
-        row["speedup"] = or_null(r.speedup);
-        row["cost_kind"] = name_of(r.cost_kind);
-        row["cost"] = r.cost;
-        row["greedy_cost"] = r.greedy_cost;
-        row["excess"] = r.excess;
-        row["foreign_share"] = r.foreign_share;
-        row["peak_bytes"] = or_null(r.peak_bytes);
-        row["ray_cost"] = or_null(r.ray_cost);
-        rows.push_back(std::move(row));
-    }
-    json["rows"] = std::move(rows);
-    return json.dump() + "\n";
 }
 
 } // namespace agglo::app

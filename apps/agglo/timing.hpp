@@ -1,7 +1,8 @@
 #pragma once
 // `agglo time`'s measurement: every builder setting at every thread count over scenes, timed,
 // with the tree's quality and its error against the exact greedy tree. Apart from the command
-// (time_command.cpp) so that the tests check the rows themselves.
+// (time_command.cpp) so that the tests check the rows themselves: timing.cpp runs them,
+// timing_writers.cpp writes them.
 
 #include <agglo/runtime/build.hpp>
 
@@ -37,6 +38,10 @@ struct BuilderSetting {
     /// Whether an optimizing pass (reinsertion, treelets or both) follows the build.
     [[nodiscard]] bool has_pass() const { return pass_rounds > 0 || treelet_rounds > 0; }
 };
+
+/// How the outputs name a setting: "ploc r=16", "aac d=20 e=0.1", "local + pass 8",
+/// "local + hybrid top S=128 + pass 8", "local + pass 8 + treelets 3".
+[[nodiscard]] std::string setting_name(const BuilderSetting& s);
 
 /// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
 inline constexpr std::array<std::uint32_t, 8> sweep_radii{1, 2, 4, 8, 16, 32, 64, 128};
