@@ -17,7 +17,7 @@ target_link_libraries(agglo_single_linkage PRIVATE agglo::engine agglo_warnings)
 # program is built only where it is installed (Debian: libembree-dev).
 find_package(embree 3 QUIET)
 if(embree_FOUND AND TARGET agglo::scene_files)
-  add_executable(agglo_bench_bvh bench_bvh.cpp)
+  add_executable(agglo_bench_bvh bench_bvh.cpp bench_bvh_embree.cpp bench_bvh_harness.cpp bench_bvh_tables.cpp)
   find_package(nlohmann_json 3 REQUIRED)
   target_link_libraries(agglo_bench_bvh PRIVATE agglo::engine agglo::scene_files embree TBB::tbb nlohmann_json::nlohmann_json
     agglo_warnings)
