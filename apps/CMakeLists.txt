@@ -8,6 +8,7 @@ add_library(agglo_app STATIC
   agglo/argument_file.cpp
   agglo/camera_argument.cpp
   agglo/light_argument.cpp
+  agglo/option_groups.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
   agglo/lightcuts_command.cpp

@@ -3,6 +3,7 @@
 #include "arena.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "option_groups.hpp"
 #include "recipe_options.hpp"
 #include "scene_bvh.hpp"
 
@@ -21,47 +22,6 @@
 namespace agglo::app {
 
 namespace {
-
-std::string build_usage() {
-    return "Usage: agglo build SCENE [--builder " + bvh_builder_choices() +
-           "]\n"
-           "                   [--radius R] [--delta D] [--epsilon E] [--metric area|volume] [--threads N]\n"
-           "                   [--hybrid S] [--hybrid-weight unit|cost|elements] [--hybrid-binned]\n"
-           "                   [--optimize R] [--treelets R] [--treelet-leaves K] [--leaves N] [--json]\n"
-           "\n"
-           "Builds a BVH over the bounding boxes of a scene's triangles: the exact greedy cluster tree\n"
-           "(Walter et al. 2008), an approximation of it, or a divisive baseline; optionally rebuilds its top\n"
-           "and runs optimizing passes over it; checks the tree and reports its SAH cost, depth, hash and\n"
-           "the work done. Every exact builder gives the same tree (the same hash) for any thread count.\n"
-           "\n"
-           "Input:\n"
-           "  SCENE            default: a furnished room, about 50k triangles\n"
-           "                   random:N[:SEED]: N small random triangles in the unit cube (SEED default 1)\n"
-           "                   grid:N: N unit right triangles on an integer grid (many exact ties)\n"
-           "                   FILE: a mesh file, .obj .ply .off .stl .gltf .glb\n"
-           "                   FILE.bsp or FILE.pk3:maps/NAME.bsp: a Quake III level (patches tessellated)\n"
-           "                   subdivide:K:SCENE: SCENE with every triangle split into 4, K times\n"
-           "                   ('agglo scenes fetch' downloads real meshes and levels, 'list' names them)\n"
-           "\n" +
-           cli::option_help(recipe_options()) +
-           "\n"
-           "Threads:\n"
-           "  --threads N      threads of the oneTBB arena the build and the passes run in, 1 to 1024\n"
-           "                   (default 1); parallel, ploc, aac, the divisive builders and the passes use them\n"
-           "\n"
-           "Output:\n"
-           "  --json           one JSON object on one line instead of the summary lines\n"
-           "  -h, --help       print this help\n"
-           "\n"
-           "Examples:\n"
-           "  agglo build default --builder parallel --threads 4\n"
-           "  agglo build random:100000 --builder ploc --radius 32 --json\n"
-           "  agglo build scene.obj --hybrid 1 --optimize 8 --treelets 3\n";
-}
-
-constexpr std::array<cli::OptionSpec, 2> build_own_options{{{"--threads", "N"}, {"--json", ""}}};
-const std::vector<cli::OptionSpec> build_options = cli::options_of({recipe_options(), build_own_options});
-constexpr std::array<std::string_view, 1> build_positionals{"SCENE"};
 
 /// Everything the report shows about one build.
 struct BuildReport {
@@ -175,14 +135,7 @@ void print_summary(const BuildReport& r) {
                 static_cast<unsigned long long>(bvh.stats.nodes_visited));
 }
 
-} // namespace
-
-int run_build(const std::vector<std::string>& args) {
-    const cli::Arguments arguments = cli::parse("agglo build", args, build_options, build_positionals);
-    if (arguments.help) {
-        std::fputs(build_usage().c_str(), stdout);
-        return 0;
-    }
+int run_build(const cli::Arguments& arguments) {
     BuildReport report;
     report.scene = arguments.positionals[0];
     report.recipe = parse_recipe(arguments);
@@ -198,6 +151,26 @@ int run_build(const std::vector<std::string>& args) {
     if (arguments.flag("--json")) print_json(report);
     else print_summary(report);
     return 0;
+}
+
+} // namespace
+
+const cli::Command& build_command() {
+    static const cli::Command command{
+        "build",
+        R"(Builds a BVH over the bounding boxes of a scene's triangles: the exact greedy cluster tree
+(Walter et al. 2008), an approximation of it, or a divisive baseline; optionally rebuilds its top
+and runs optimizing passes over it; checks the tree and reports its SAH cost, depth, hash and
+the work done. Every exact builder gives the same tree (the same hash) for any thread count.
+)",
+        "build a BVH over a triangle scene (generated or a file) and report its quality",
+        cli::options_of({scene_input(), recipe_options(), threads_options(), json_option()}),
+        "",
+        R"(  agglo build default --builder parallel --threads 4
+  agglo build random:100000 --builder ploc --radius 32 --json
+  agglo build scene.obj --hybrid 1 --optimize 8 --treelets 3)",
+        run_build};
+    return command;
 }
 
 } // namespace agglo::app

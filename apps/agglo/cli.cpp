@@ -25,8 +25,71 @@ std::optional<std::string> Arguments::value(std::string_view option) const {
     return found->second;
 }
 
-Arguments parse(std::string_view command, std::span<const std::string> args, std::span<const OptionSpec> options,
-                std::span<const std::string_view> positional_names) {
+std::string Arguments::get(std::string_view option) const {
+    if (auto given = value(option)) return *given;
+    const auto found = defaults.find(option);
+    return found == defaults.end() ? std::string() : found->second;
+}
+
+namespace {
+
+/// "agglo build": how the errors name a command.
+std::string full_name(const Command& command) { return "agglo " + std::string(command.name); }
+
+/// Checks the positionals against the names the table gives them.
+void check_positionals(const Command& command, const std::vector<std::string>& positionals) {
+    std::vector<std::string_view> names;
+    for (const OptionSpec& spec : command.options)
+        if (spec.positional()) names.push_back(spec.name);
+    const bool variadic = !names.empty() && names.back().ends_with("...");
+    const std::size_t required = names.size() - (variadic ? 1 : 0);
+    if (positionals.size() < required)
+        throw usage_error(full_name(command), "missing argument " + std::string(names[positionals.size()]));
+    if (!variadic && positionals.size() > names.size())
+        throw usage_error(full_name(command), "unexpected argument '" + positionals[names.size()] + "'");
+}
+
+/// One option word (and its value, the next word unless given after '='), into `result`;
+/// returns the last word it used.
+template <class Word>
+Word take_option(const Command& command, Word word, Word end_of_options, Word end, Arguments& result) {
+    const std::string where = full_name(command);
+    const std::size_t equals = word->find('=');
+    const std::string name = word->substr(0, equals);
+    const auto spec = std::find_if(command.options.begin(), command.options.end(), [&](const OptionSpec& option) {
+        return !option.positional() && option.name == name;
+    });
+    if (spec == command.options.end()) throw usage_error(where, "unknown option '" + name + "'");
+    if (result.values.contains(name) || result.flags.contains(name))
+        throw usage_error(where, "option '" + name + "' given twice");
+    if (spec->value_name.empty()) {
+        if (equals != std::string::npos) throw usage_error(where, "option '" + name + "' takes no value");
+        result.flags.insert(name);
+        return word;
+    }
+    const std::string value_name(spec->value_name);
+    if (equals != std::string::npos) {
+        result.values[name] = word->substr(equals + 1);
+    } else if (word + 1 == end || word + 1 == end_of_options || (word + 1)->starts_with("--")) {
+        throw usage_error(where, "option '" + name + "' needs a value (" + value_name + ")");
+    } else {
+        result.values[name] = *++word;
+    }
+    if (result.values[name].empty())
+        throw usage_error(where, "option '" + name + "' needs a non-empty value (" + value_name + ")");
+    return word;
+}
+
+/// "[--builder a|b]", "[--radius R]", "[--json]", or "--out FILE" for a required option.
+std::string synopsis_of(const OptionSpec& spec) {
+    std::string text(spec.name);
+    if (!spec.value_name.empty()) text.append(" ").append(spec.choices.empty() ? spec.value_name : spec.choices);
+    return spec.required ? text : "[" + text + "]";
+}
+
+} // namespace
+
+Arguments parse(const Command& command, std::span<const std::string> args) {
     Arguments result;
     const auto end_of_options = std::find(args.begin(), args.end(), "--");
     if (std::any_of(args.begin(), end_of_options, [](const std::string& word) { return is_help(word); })) {
@@ -38,45 +101,60 @@ Arguments parse(std::string_view command, std::span<const std::string> args, std
             result.positionals.insert(result.positionals.end(), word + 1, args.end());
             break;
         }
-        if (!word->starts_with("-") || *word == "-") {
-            result.positionals.push_back(*word);
-            continue;
-        }
-        const std::size_t equals = word->find('=');
-        const std::string name = word->substr(0, equals);
-        const auto spec =
-            std::find_if(options.begin(), options.end(), [&](const OptionSpec& option) { return option.name == name; });
-        if (spec == options.end()) throw usage_error(command, "unknown option '" + name + "'");
-        if (result.values.contains(name) || result.flags.contains(name))
-            throw usage_error(command, "option '" + name + "' given twice");
-        if (spec->value_name.empty()) {
-            if (equals != std::string::npos) throw usage_error(command, "option '" + name + "' takes no value");
-            result.flags.insert(name);
-            continue;
-        }
-        if (equals != std::string::npos) {
-            result.values[name] = word->substr(equals + 1);
-        } else if (word + 1 == args.end() || word + 1 == end_of_options || (word + 1)->starts_with("--")) {
-            throw usage_error(command, "option '" + name + "' needs a value (" + std::string(spec->value_name) + ")");
-        } else {
-            result.values[name] = *++word;
-        }
-        if (result.values[name].empty())
-            throw usage_error(command,
-                              "option '" + name + "' needs a non-empty value (" + std::string(spec->value_name) + ")");
+        if (!word->starts_with("-") || *word == "-") result.positionals.push_back(*word);
+        else word = take_option(command, word, end_of_options, args.end(), result);
     }
-    const bool variadic = !positional_names.empty() && positional_names.back().ends_with("...");
-    const std::size_t required = positional_names.size() - (variadic ? 1 : 0);
-    if (result.positionals.size() < required)
-        throw usage_error(command, "missing argument " + std::string(positional_names[result.positionals.size()]));
-    if (!variadic && result.positionals.size() > positional_names.size())
-        throw usage_error(command, "unexpected argument '" + result.positionals[positional_names.size()] + "'");
+    check_positionals(command, result.positionals);
+    for (const OptionSpec& spec : command.options) {
+        if (spec.required && !result.values.contains(spec.name))
+            throw usage_error(full_name(command), "missing required option " + std::string(spec.name));
+        if (!spec.default_value.empty()) result.defaults.emplace(spec.name, spec.default_value);
+    }
     return result;
 }
 
-std::string required_value(std::string_view command, const Arguments& arguments, std::string_view option) {
-    if (auto value = arguments.value(option)) return *value;
-    throw usage_error(command, "missing required option " + std::string(option));
+std::string positional_synopsis(const Command& command) {
+    std::string text;
+    for (const OptionSpec& spec : command.options) {
+        if (!spec.positional()) continue;
+        if (!text.empty()) text += ' ';
+        if (!spec.choices.empty()) text.append(spec.choices);
+        else if (spec.name.ends_with("...")) text.append("[").append(spec.name).append("]");
+        else text.append(spec.name);
+    }
+    return text;
+}
+
+std::string usage(const Command& command) {
+    constexpr std::size_t width = 100;
+    std::string line = "Usage: " + full_name(command) + " " + positional_synopsis(command);
+    const std::string indent(full_name(command).size() + 8, ' ');
+    std::string text;
+    for (const OptionSpec& spec : command.options) {
+        if (spec.positional()) continue;
+        const std::string item = synopsis_of(spec);
+        if (line.size() + 1 + item.size() > width) {
+            text.append(line).append(1, '\n');
+            line = indent + item;
+        } else {
+            line.append(1, ' ').append(item);
+        }
+    }
+    text.append(line).append("\n\n").append(command.description).append("\n");
+    text.append(option_help(command.options));
+    text.append("  -h, --help       print this help\n");
+    if (!command.notes.empty()) text.append("\n").append(command.notes);
+    if (!command.examples.empty()) text.append("\nExamples:\n").append(command.examples).append("\n");
+    return text;
+}
+
+int run(const Command& command, std::span<const std::string> args) {
+    const Arguments arguments = parse(command, args);
+    if (arguments.help) {
+        std::fputs(usage(command).c_str(), stdout);
+        return 0;
+    }
+    return command.run(arguments);
 }
 
 namespace {
@@ -116,8 +194,37 @@ std::vector<OptionSpec> options_of(std::initializer_list<std::span<const OptionS
     return options;
 }
 
-std::string option_help(std::span<const OptionSpec> options) {
+namespace {
+
+/// `help` wrapped into `text` after `line` (the option's own start), at the help column; a '\n'
+/// in `help` starts a new line.
+void wrap_help(std::string& text, std::string line, std::string_view help) {
     constexpr std::size_t help_column = 19, width = 100;
+    std::size_t begin = 0;
+    while (begin < help.size()) {
+        std::size_t end = help.find_first_of(" \n", begin);
+        if (end == std::string_view::npos) end = help.size();
+        const std::string_view word = help.substr(begin, end - begin);
+        if (line.size() > help_column && line.size() + word.size() >= width) {
+            text.append(line).append(1, '\n');
+            line.assign(help_column, ' ');
+        } else if (line.size() > help_column && line.back() != ' ') {
+            line += ' ';
+        }
+        line.append(word);
+        if (end < help.size() && help[end] == '\n') {
+            text.append(line).append(1, '\n');
+            line.assign(help_column, ' ');
+        }
+        begin = end + 1;
+    }
+    text.append(line).append(1, '\n');
+}
+
+} // namespace
+
+std::string option_help(std::span<const OptionSpec> options) {
+    constexpr std::size_t help_column = 19;
     std::string text;
     std::string_view group;
     for (const OptionSpec& option : options) {
@@ -130,22 +237,10 @@ std::string option_help(std::span<const OptionSpec> options) {
         line.append(option.name);
         if (!option.value_name.empty()) line.append(1, ' ').append(option.value_name);
         line.append(line.size() + 2 <= help_column ? help_column - line.size() : 2, ' ');
-        std::size_t begin = 0;
-        const std::string_view help = option.help;
-        while (begin < help.size()) {
-            std::size_t end = help.find(' ', begin);
-            if (end == std::string_view::npos) end = help.size();
-            const std::string_view word = help.substr(begin, end - begin);
-            if (line.size() > help_column && line.size() + word.size() >= width) {
-                text.append(line).append(1, '\n');
-                line.assign(help_column, ' ');
-            } else if (line.size() > help_column && line.back() != ' ') {
-                line += ' ';
-            }
-            line += word;
-            begin = end + 1;
-        }
-        text.append(line).append(1, '\n');
+        std::string help(option.help);
+        if (!option.default_value.empty()) help.append(" (default ").append(option.default_value).append(")");
+        if (option.required) help.append(" (required)");
+        wrap_help(text, std::move(line), help);
     }
     return text;
 }

@@ -4,6 +4,7 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,13 @@
 #include <system_error>
 
 namespace agglo::app {
+
+std::span<const cli::Command* const> all_commands() {
+    static const std::array<const cli::Command*, 6> commands{&build_command(),  &cluster_command(),
+                                                             &render_command(), &lightcuts_command(),
+                                                             &scenes_command(), &time_command()};
+    return commands;
+}
 
 void write_file(const std::string& path, const std::string& text) {
     errno = 0;

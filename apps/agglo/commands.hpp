@@ -1,6 +1,6 @@
 #pragma once
-// The agglo subcommands. Each takes the words after its name, prints its results on stdout
-// and reports bad input by throwing agglo::InputError (main turns it into exit code 2).
+// The agglo subcommands. Each is a table of options (cli::Command) and a function that prints its
+// results on stdout and reports bad input by throwing agglo::InputError (main turns it into exit code 2).
 
 #include "cli.hpp"
 
@@ -16,21 +16,20 @@
 
 namespace agglo::app {
 
-/// `agglo build SCENE ...`: a BVH over the triangle boxes of a generated scene.
-int run_build(const std::vector<std::string>& args);
-/// `agglo cluster POINTS.csv ...`: the SciPy linkage matrix of a CSV point file.
-int run_cluster(const std::vector<std::string>& args);
-/// `agglo scenes fetch|list`: real scenes (CGAL meshes, OpenArena levels) in a cache folder.
-int run_scenes(const std::vector<std::string>& args);
+/// The commands of the app, each one table (cli::Command): `agglo build SCENE`, a BVH over a
+/// scene's triangle boxes; `cluster POINTS.csv`, the SciPy linkage matrix of a CSV point file;
+/// `render SCENE`, a ray cast through a BVH; `lightcuts SCENE`, a light tree and a Lightcuts
+/// render; `scenes fetch|list`, real scenes in a cache folder; `time [SCENE...]`, every builder
+/// timed, with its error.
+[[nodiscard]] const cli::Command& build_command();
+[[nodiscard]] const cli::Command& cluster_command();
+[[nodiscard]] const cli::Command& render_command();
+[[nodiscard]] const cli::Command& lightcuts_command();
+[[nodiscard]] const cli::Command& scenes_command();
+[[nodiscard]] const cli::Command& time_command();
 
-/// `agglo render SCENE ...`: ray casts a scene through a BVH, writes a PNG.
-int run_render(const std::vector<std::string>& args);
-
-/// `agglo time [SCENE...] ...`: every builder on every thread count, timed, with its error.
-int run_time(const std::vector<std::string>& args);
-
-/// `agglo lightcuts SCENE ...`: a light set, a light tree over it and a Lightcuts render.
-int run_lightcuts(const std::vector<std::string>& args);
+/// Every command, in the order 'agglo --help' lists them: the one list main dispatches on.
+[[nodiscard]] std::span<const cli::Command* const> all_commands();
 
 /// `value` as 16 lower-case hex digits (tree and image hashes in reports).
 [[nodiscard]] inline std::string hex64(std::uint64_t value) {

@@ -3,10 +3,10 @@
 // Lightcuts render, and its error against the reference at sampled pixels.
 
 #include "arena.hpp"
-#include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
 #include "light_argument.hpp"
+#include "option_groups.hpp"
 #include "progress.hpp"
 #include "recipe_options.hpp"
 #include "scene_bvh.hpp"
@@ -42,100 +42,54 @@ namespace agglo::app {
 
 namespace {
 
-std::string lightcuts_usage() {
-    return "Usage: agglo lightcuts SCENE [--tree agglomerative|divisive3d|divisive6d]\n"
-           "                       [--builder naive|heap|local|parallel] [--c C] [--full-summary]\n"
-           "                       [--lights N] [--direct K] [--light-kind vpl|omni] [--area-light L|@FILE]\n"
-           "                       [--mono] [--seed S] [--threshold T] [--max-cut M] [--min-distance D]\n"
-           "                       [--width W] [--height H] [--spp N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE]\n"
-           "                       [--bvh B] [--reference-pixels K] [--reference-out FILE.png] [--threads N]\n"
-           "                       [--out FILE.png] [--progress] [--json]\n"
-           "\n"
-           "Renders SCENE with many point lights through a light tree (Lightcuts, Walter et al. 2005):\n"
-           "places a light set, builds the tree (agglomerative under the light metric of Walter et al.\n"
-           "2008, or a divisive middle split), cuts it per eye ray until every cut node's error bound is\n"
-           "below the threshold of the estimate, and measures the relative error against the sum of every\n"
-           "light at sampled pixels. Shadow rays go through a BVH of agglo's own builders.\n"
-           "\n"
-           "Input:\n"
-           "  SCENE            default, random:N[:SEED], grid:N, a mesh file, FILE.bsp,\n"
-           "                   FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE (see 'agglo build --help')\n"
-           "  --lights N       lights in the set, 1 to 2^26 (default 20000; the paper renders about 200000)\n"
-           "  --light-kind K   vpl (default): an area light where 'agglo render' puts its point light,\n"
-           "                   facing the scene centre, sampled by --direct oriented lights, and the\n"
-           "                   instant-radiosity VPLs its light paths leave; omni: omni lights uniform in\n"
-           "                   the scene bounds\n"
-           "  --direct K       vpl sets: how many lights sample the area lights (default 1024, at most N)\n"
-           "  --area-light L   vpl sets: the primary lights instead of the default one, each a square\n"
-           "                   cx,cy,cz,nx,ny,nz,side[,power|,r,g,b] (centre, the normal it emits along,\n"
-           "                   side, flux per channel; default flux: the scene diagonal squared), several\n"
-           "                   separated by ';', or @FILE with one per line ('#' comments allowed); samples\n"
-           "                   and light paths are shared in proportion to power\n"
-           "  --mono           one intensity channel (the mean of the three) instead of RGB\n"
-           "  --seed S         seed of the light set and of the representatives (default 1)\n"
-           "\n"
-           "Light tree:\n"
-           "  --tree T         agglomerative (the light metric, default), divisive3d (middle splits of\n"
-           "                   positions) or divisive6d (positions and directions; vpl sets only)\n"
-           "  --builder B      agglomerative only: naive (at most 5000 lights), heap, local (default) or\n"
-           "                   parallel; all give the same tree\n"
-           "  --c C            the light metric's scene constant: positions are measured in C light-set\n"
-           "                   diagonals before the tree is built (default 1)\n"
-           "  --full-summary   omni sets, agglomerative tree: build with the oriented lights' summary\n"
-           "                   (direction box, 6-D key) to measure what leaving it out saves; same tree\n"
-           "\n"
-           "Cut and image:\n"
-           "  --threshold T    the error ratio of the cut, 0 to 1 (default 0.02)\n"
-           "  --max-cut M      most nodes in one cut (default 1000)\n"
-           "  --min-distance D light distances clamp to at least D (default: 1% of the scene diagonal)\n"
-           "  --width W, --height H  image size in pixels (default 320 x 240)\n"
-           "  --spp N          eye rays per pixel, each with its own cut (default 1; the paper uses 16)\n"
-           "  --camera C       as for 'agglo render' (default: its view)\n"
-           "  --bvh B          the builder of the shadow rays' BVH, as for 'agglo render --builder'\n"
-           "                   (default local)\n"
-           "  --reference-pixels K  pixels where the reference sums every light (default 64; 0: none)\n"
-           "  --reference-out FILE  write the whole reference image as PNG (every pixel, every light)\n"
-           "\n"
-           "Threads:\n"
-           "  --threads N      threads of the oneTBB arena the BVH, the tree, the render and the reference\n"
-           "                   run in, 1 to 1024 (default 1)\n"
-           "\n"
-           "Output:\n"
-           "  --out FILE       write the Lightcuts image as PNG\n"
-           "  --progress       draw a progress bar on stderr (default: only when stderr is a terminal)\n"
-           "  --json           one JSON object on one line instead of the summary lines\n"
-           "  -h, --help       print this help\n"
-           "\n"
-           "Examples:\n"
-           "  agglo lightcuts default --lights 100000 --threads 4 --out lightcuts.png\n"
-           "  agglo lightcuts default --tree divisive6d --threshold 0.01 --json\n";
-}
+constexpr std::string_view lights_group = "Lights", tree_group = "Light tree", cut_group = "Cut and reference";
 
-constexpr std::array<cli::OptionSpec, 24> lightcuts_options{{{"--tree", "T"},
-                                                             {"--area-light", "L"},
-                                                             {"--full-summary", ""},
-                                                             {"--builder", "B"},
-                                                             {"--lights", "N"},
-                                                             {"--direct", "K"},
-                                                             {"--light-kind", "K"},
-                                                             {"--mono", ""},
-                                                             {"--c", "C"},
-                                                             {"--threshold", "T"},
-                                                             {"--max-cut", "M"},
-                                                             {"--min-distance", "D"},
-                                                             {"--width", "W"},
-                                                             {"--height", "H"},
-                                                             {"--spp", "N"},
-                                                             {"--reference-pixels", "K"},
-                                                             {"--reference-out", "FILE.png"},
-                                                             {"--threads", "N"},
-                                                             {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
-                                                             {"--seed", "S"},
-                                                             {"--out", "FILE.png"},
-                                                             {"--progress", ""},
-                                                             {"--json", ""},
-                                                             {"--bvh", "B"}}};
-constexpr std::array<std::string_view, 1> lightcuts_positionals{"SCENE"};
+/// What lightcuts adds to the shared groups: the light set, the light tree, the cut and the
+/// reference.
+constexpr std::array<cli::OptionSpec, 15> lightcuts_specs{{
+    {"--lights", "N", "lights in the set, 1 to 2^26 (the paper renders about 200000)", lights_group, "20000"},
+    {"--light-kind", "K",
+     "vpl: an area light where 'agglo render' puts its point light, facing the scene centre, sampled by --direct "
+     "oriented lights, and the instant-radiosity VPLs its light paths leave; omni: omni lights uniform in the scene "
+     "bounds",
+     lights_group, "vpl", "vpl|omni"},
+    {"--direct", "K", "vpl sets: how many lights sample the area lights (default 1024, at most N)", lights_group},
+    {"--area-light", "L",
+     "vpl sets: the primary lights instead of the default one, each a square cx,cy,cz,nx,ny,nz,side[,power|,r,g,b] "
+     "(centre, the normal it emits along, side, flux per channel; default flux: the scene diagonal squared), several "
+     "separated by ';', or @FILE with one per line ('#' comments allowed); samples and light paths are shared in "
+     "proportion to power",
+     lights_group, "", "L|@FILE"},
+    {"--mono", "", "one intensity channel (the mean of the three) instead of RGB", lights_group},
+    {"--seed", "S", "seed of the light set and of the representatives", lights_group, "1"},
+    {"--tree", "T",
+     "agglomerative (the light metric), divisive3d (middle splits of positions) or divisive6d (positions and "
+     "directions; vpl sets only)",
+     tree_group, "agglomerative", "agglomerative|divisive3d|divisive6d"},
+    {"--builder", "B",
+     "agglomerative only: naive (at most 5000 lights), heap, local (default) or parallel; all give the same tree",
+     tree_group, "", "naive|heap|local|parallel"},
+    {"--c", "C",
+     "the light metric's scene constant: positions are measured in C light-set diagonals before the tree is built",
+     tree_group, "1"},
+    {"--full-summary", "",
+     "omni sets, agglomerative tree: build with the oriented lights' summary (direction box, 6-D key) to measure what "
+     "leaving it out saves; same tree",
+     tree_group},
+    {"--threshold", "T", "the error ratio of the cut, 0 to 1", cut_group, "0.02"},
+    {"--max-cut", "M",
+     "most nodes in one cut: a cut that reaches M nodes is not refined further, whatever the error bounds of its "
+     "nodes",
+     cut_group, "1000"},
+    {"--min-distance", "D", "light distances clamp to at least D (default: 1% of the scene diagonal)", cut_group},
+    {"--reference-pixels", "K", "pixels where the reference sums every light (0: none)", cut_group, "64"},
+    {"--reference-out", "FILE", "write the whole reference image as PNG (every pixel, every light)", cut_group, "",
+     "FILE.png"},
+}};
+
+/// --bvh: the shadow rays' BVH.
+constexpr std::array<cli::OptionSpec, 1> shadow_bvh{
+    {{"--bvh", "B", "the builder of the shadow rays' BVH, as for 'agglo render --builder'", "Image", "local"}}};
 
 enum class TreeKind { agglomerative, divisive3d, divisive6d };
 
@@ -344,17 +298,10 @@ void print_summary(const Request& request, const LightcutsSettings& settings, co
     if (request.reference_out) std::printf("wrote %s\n", request.reference_out->c_str());
 }
 
-} // namespace
-
-int run_lightcuts(const std::vector<std::string>& args) {
-    const cli::Arguments arguments = cli::parse("agglo lightcuts", args, lightcuts_options, lightcuts_positionals);
-    if (arguments.help) {
-        std::fputs(lightcuts_usage().c_str(), stdout);
-        return 0;
-    }
+int run_lightcuts(const cli::Arguments& arguments) {
     Request request;
     request.scene = arguments.positionals[0];
-    request.tree = parse_tree(arguments.value("--tree").value_or("agglomerative"));
+    request.tree = parse_tree(arguments.get("--tree"));
     if (const auto builder = arguments.value("--builder")) {
         if (request.tree != TreeKind::agglomerative)
             throw InputError("--builder picks the agglomerative builder; the " + std::string(name_of(request.tree)) +
@@ -363,8 +310,8 @@ int run_lightcuts(const std::vector<std::string>& args) {
             throw InputError("option --builder: '" + *builder + "' is not one of naive, heap, local or parallel");
         request.builder = parse_builder(*builder);
     }
-    request.lights = std::size_t(cli::positive_int("--lights", arguments.value("--lights").value_or("20000"), 1 << 26));
-    const std::string kind = arguments.value("--light-kind").value_or("vpl");
+    request.lights = std::size_t(cli::positive_int("--lights", arguments.get("--lights"), 1 << 26));
+    const std::string kind = arguments.get("--light-kind");
     if (kind != "vpl" && kind != "omni")
         throw InputError("option --light-kind: unknown kind '" + kind + "' (expected vpl or omni)");
     request.omni = kind == "omni";
@@ -384,28 +331,26 @@ int run_lightcuts(const std::vector<std::string>& args) {
     if (request.full_summary && (!request.omni || request.tree != TreeKind::agglomerative))
         throw InputError("--full-summary compares the agglomerative tree of an omni set with the oriented summary: "
                          "give it with --light-kind omni and --tree agglomerative");
-    request.c = cli::number_in("--c", arguments.value("--c").value_or("1"), 1e-6, 1e6);
-    request.seed = std::uint64_t(cli::positive_int("--seed", arguments.value("--seed").value_or("1"), 1 << 30));
+    request.c = cli::number_in("--c", arguments.get("--c"), 1e-6, 1e6);
+    request.seed = std::uint64_t(cli::positive_int("--seed", arguments.get("--seed"), 1 << 30));
     request.reference_pixels =
         arguments.value("--reference-pixels") == "0"
             ? 0
-            : std::size_t(cli::positive_int("--reference-pixels", arguments.value("--reference-pixels").value_or("64"),
-                                            1 << 28));
+            : std::size_t(cli::positive_int("--reference-pixels", arguments.get("--reference-pixels"), 1 << 28));
     request.out = arguments.value("--out");
     request.reference_out = arguments.value("--reference-out");
     request.threads = cli::thread_count(arguments);
-    request.bvh = parse_bvh_builder(arguments.value("--bvh").value_or("local"));
+    request.bvh = parse_bvh_builder(arguments.get("--bvh"));
     if (request.tree == TreeKind::agglomerative) check_element_count(request.builder, request.lights, recipe_option);
 
     LightcutsSettings settings;
-    settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
-    settings.height = cli::positive_int("--height", arguments.value("--height").value_or("240"), 16384);
-    settings.samples_per_pixel = cli::positive_int("--spp", arguments.value("--spp").value_or("1"), 4096);
-    settings.error_ratio = float(cli::number_in("--threshold", arguments.value("--threshold").value_or("0.02"), 0, 1));
-    settings.max_cut =
-        std::size_t(cli::positive_int("--max-cut", arguments.value("--max-cut").value_or("1000"), 1 << 28));
-    std::optional<Camera> camera;
-    if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
+    const ImageArguments image = image_arguments(arguments);
+    settings.width = image.width;
+    settings.height = image.height;
+    settings.samples_per_pixel = image.samples_per_pixel;
+    settings.error_ratio = float(cli::number_in("--threshold", arguments.get("--threshold"), 0, 1));
+    settings.max_cut = std::size_t(cli::positive_int("--max-cut", arguments.get("--max-cut"), 1 << 28));
+    const std::optional<Camera>& camera = image.camera;
 
     ThreadArena arena(request.threads);
     Report report;
@@ -423,7 +368,7 @@ int run_lightcuts(const std::vector<std::string>& args) {
     const float diagonal = glm::length(bvh.bounds().upper - bvh.bounds().lower);
     settings.min_distance = float(cli::number_in(
         "--min-distance", arguments.value("--min-distance").value_or(std::to_string(0.01 * diagonal)), 0, 1e30));
-    if (arguments.flag("--progress") || stderr_is_terminal())
+    if (show_progress(arguments))
         settings.progress = [](std::size_t done, std::size_t total) { draw_progress("lightcuts", done, total); };
 
     const auto start = std::chrono::steady_clock::now();
@@ -457,6 +402,27 @@ int run_lightcuts(const std::vector<std::string>& args) {
     if (arguments.flag("--json")) print_json(request, settings, report);
     else print_summary(request, settings, report);
     return 0;
+}
+
+} // namespace
+
+const cli::Command& lightcuts_command() {
+    static const cli::Command command{
+        "lightcuts",
+        R"(Renders SCENE with many point lights through a light tree (Lightcuts, Walter et al. 2005):
+places a light set, builds the tree (agglomerative under the light metric of Walter et al.
+2008, or a divisive middle split), cuts it per eye ray until every cut node's error bound is
+below the threshold of the estimate, and measures the relative error against the sum of every
+light at sampled pixels. Shadow rays go through a BVH of agglo's own builders.
+)",
+        "render with many lights through a light tree (Lightcuts), measure cut size and error",
+        cli::options_of(
+            {scene_input(), lightcuts_specs, image_options(), shadow_bvh, threads_options(), image_output_options()}),
+        "",
+        R"(  agglo lightcuts default --lights 100000 --threads 4 --out lightcuts.png
+  agglo lightcuts default --tree divisive6d --threshold 0.01 --json)",
+        run_lightcuts};
+    return command;
 }
 
 } // namespace agglo::app

@@ -6,28 +6,39 @@
 #include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace {
 
-constexpr const char* main_usage =
-    "Usage: agglo COMMAND [ARGS...]\n"
-    "\n"
-    "Exact greedy agglomerative clustering (Walter et al., RT 2008).\n"
-    "\n"
-    "Commands:\n"
-    "  build SCENE      build a BVH over a triangle scene (generated or a file) and report its quality\n"
-    "  cluster FILE     cluster the points of a CSV file, write a SciPy linkage matrix\n"
-    "  render SCENE     ray cast a scene through a BVH, write a PNG, report rays per second\n"
-    "  lightcuts SCENE  render with many lights through a light tree (Lightcuts), measure cut size and error\n"
-    "  scenes fetch|list  download real scenes (Debian packages) into a cache, list them\n"
-    "  time [SCENE...]  time every builder on 1, 2 and 4 threads, with its error against the greedy tree\n"
-    "\n"
-    "Run 'agglo COMMAND --help' for the options of a command, 'agglo --version' for the version.\n";
+/// 'agglo --help': every command of all_commands, with its positionals and its summary.
+std::string main_usage() {
+    std::string text = "Usage: agglo COMMAND [ARGS...]\n"
+                       "\n"
+                       "Exact greedy agglomerative clustering (Walter et al., RT 2008).\n"
+                       "\n"
+                       "Commands:\n";
+    for (const agglo::cli::Command* command : agglo::app::all_commands()) {
+        std::string line = "  " + std::string(command->name) + " " + agglo::cli::positional_synopsis(*command);
+        line.append(line.size() + 2 <= 19 ? 19 - line.size() : 2, ' ');
+        text.append(line).append(command->summary).append("\n");
+    }
+    return text + "\nRun 'agglo COMMAND --help' for the options of a command, 'agglo --version' for the version.\n";
+}
+
+/// "build, cluster, ... or time": the commands, for the unknown-command message.
+std::string command_names() {
+    const auto commands = agglo::app::all_commands();
+    std::string names;
+    for (std::size_t i = 0; i < commands.size(); ++i)
+        names.append(i == 0 ? "" : i + 1 == commands.size() ? " or " : ", ").append(commands[i]->name);
+    return names;
+}
 
 int report_error(const char* kind, const std::exception& error, int exit_code) {
     std::fprintf(stderr, "agglo: %s: %s\n", kind, error.what());
@@ -36,24 +47,22 @@ int report_error(const char* kind, const std::exception& error, int exit_code) {
 
 int dispatch(const std::vector<std::string>& words) {
     if (words.empty()) throw agglo::InputError("missing command (see 'agglo --help')");
-    const std::string& command = words.front();
-    const std::vector<std::string> rest(words.begin() + 1, words.end());
-    if (command == "-h" || command == "--help" || command == "help") {
-        std::fputs(main_usage, stdout);
+    const std::string& name = words.front();
+    if (name == "-h" || name == "--help" || name == "help") {
+        std::fputs(main_usage().c_str(), stdout);
         return 0;
     }
-    if (command == "--version") {
+    if (name == "--version") {
         std::printf("agglo %s\n", AGGLO_VERSION_STRING);
         return 0;
     }
-    if (command == "build") return agglo::app::run_build(rest);
-    if (command == "cluster") return agglo::app::run_cluster(rest);
-    if (command == "render") return agglo::app::run_render(rest);
-    if (command == "lightcuts") return agglo::app::run_lightcuts(rest);
-    if (command == "scenes") return agglo::app::run_scenes(rest);
-    if (command == "time") return agglo::app::run_time(rest);
-    throw agglo::InputError("unknown command '" + command +
-                            "' (expected build, cluster, lightcuts, render, scenes or time; see 'agglo --help')");
+    const auto commands = agglo::app::all_commands();
+    const auto command =
+        std::find_if(commands.begin(), commands.end(), [&](const agglo::cli::Command* c) { return c->name == name; });
+    if (command == commands.end())
+        throw agglo::InputError("unknown command '" + name + "' (expected " + command_names() +
+                                "; see 'agglo --help')");
+    return agglo::cli::run(**command, std::span(words).subspan(1));
 }
 
 } // namespace

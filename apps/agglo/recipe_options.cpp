@@ -16,7 +16,8 @@ constexpr std::string_view stage_group =
     "After the build, in this order (each reports its time and the SAH cost before "
     "and after)";
 
-constexpr std::array<cli::OptionSpec, 12> recipe_specs{{
+/// The recipe group; --builder's choices are filled in by recipe_options.
+const std::array<cli::OptionSpec, 12> recipe_specs{{
     {"--builder", "B",
      "exact greedy: naive (O(N^3), at most 5000 triangles), heap, local (default) or parallel; approximate: ploc "
      "(Meister and Bittner 2018) or aac (Gu et al. 2013); divisive baselines: binned-sah (Wald 2007, 16 bins) or "
@@ -34,16 +35,16 @@ constexpr std::array<cli::OptionSpec, 12> recipe_specs{{
      "aac only: a subset of n keeps c n^(0.5 - E) clusters, 0 to 0.5 (default 0.1; the paper's fast setting is 0.2; "
      "smaller is slower and closer)",
      builder_group},
-    {"--metric", "area|volume", "agglomerative builders only: area (surface area of the union box, default) or volume",
-     builder_group},
+    {"--metric", "M", "agglomerative builders only: area (surface area of the union box, default) or volume",
+     builder_group, "", "area|volume"},
     {"--hybrid", "S",
      "keep the tree's maximal subtrees of at most S triangles and rebuild the levels above them top-down by a full "
      "SAH sweep ('greedy + hybrid top')",
      stage_group},
-    {"--hybrid-weight", "unit|cost|elements",
+    {"--hybrid-weight", "W",
      "--hybrid only: a kept cluster's weight in the top's SAH: unit (1, default), cost (its subtree's SAH cost) or "
      "elements (its triangle count)",
-     stage_group},
+     stage_group, "", "unit|cost|elements"},
     {"--hybrid-binned", "", "--hybrid only: Wald's binned SAH (16 bins) instead of the full sweep", stage_group},
     {"--optimize", "R",
      "R rounds of reinsertion (Bittner et al. 2013): subtrees moved where the SAH cost falls, never where it rises "
@@ -69,7 +70,15 @@ std::uint32_t count_option(const cli::Arguments& arguments, std::string_view opt
 
 } // namespace
 
-std::span<const cli::OptionSpec> recipe_options() { return recipe_specs; }
+std::span<const cli::OptionSpec> recipe_options() {
+    static const std::string builders = bvh_builder_choices();
+    static const std::array<cli::OptionSpec, 12> specs = [] {
+        std::array<cli::OptionSpec, 12> table = recipe_specs;
+        table[0].choices = builders;
+        return table;
+    }();
+    return specs;
+}
 
 std::string_view recipe_option(RecipeField field) {
     switch (field) {

@@ -5,6 +5,7 @@
 #include "camera_argument.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "option_groups.hpp"
 #include "progress.hpp"
 #include "recipe_options.hpp"
 #include "scene_bvh.hpp"
@@ -32,62 +33,9 @@ namespace agglo::app {
 
 namespace {
 
-std::string render_usage() {
-    return "Usage: agglo render SCENE [--builder " + bvh_builder_choices() +
-           "]\n"
-           "                    [--radius R] [--delta D] [--epsilon E] [--metric area|volume] [--hybrid S]\n"
-           "                    [--hybrid-weight unit|cost|elements] [--hybrid-binned] [--optimize R]\n"
-           "                    [--treelets R] [--treelet-leaves K] [--leaves N] [--threads N]\n"
-           "                    [--width W] [--height H] [--spp N] [--camera ex,ey,ez,tx,ty,tz,fov|@FILE]\n"
-           "                    [--out FILE.png] [--progress] [--json]\n"
-           "\n"
-           "Builds a BVH over a scene's triangles by a recipe (as 'agglo build' does) and ray casts it:\n"
-           "closest hit, nearer child first, the watertight triangle test (Woop et al. 2013), one point light\n"
-           "and a shadow ray per lit sample. Reports rays per second, nodes visited and triangle tests per ray,\n"
-           "and writes the image as PNG when asked. Every BVH gives the same image (the same image_hash).\n"
-           "\n"
-           "Input:\n"
-           "  SCENE            default, random:N[:SEED], grid:N, a mesh file, FILE.bsp,\n"
-           "                   FILE.pk3:maps/NAME.bsp or subdivide:K:SCENE (see 'agglo build --help')\n"
-           "\n" +
-           cli::option_help(recipe_options()) +
-           "  --bvh B          the older name of --builder\n"
-           "\n"
-           "Image:\n"
-           "  --width W        image width in pixels, 1 to 16384 (default 320)\n"
-           "  --height H       image height in pixels, 1 to 16384 (default 240)\n"
-           "  --spp N          eye rays per pixel, 1 to 4096 (default 1; the paper uses 1280 x 960 with 16)\n"
-           "  --camera C       eye x,y,z, target x,y,z and vertical field of view in degrees, or @FILE whose\n"
-           "                   first line that is not blank or a # comment holds them (default: a level's\n"
-           "                   player start; just inside a top corner of a closed scene; outside an object\n"
-           "                   on the same diagonal; looking at the centre, 60 degrees)\n"
-           "\n"
-           "Threads:\n"
-           "  --threads N      threads of the oneTBB arena the build and the render run in, 1 to 1024\n"
-           "                   (default 1)\n"
-           "\n"
-           "Output:\n"
-           "  --out FILE       write the image as PNG (default: no file)\n"
-           "  --progress       draw a progress bar on stderr (default: only when stderr is a terminal)\n"
-           "  --json           one JSON object on one line instead of the summary lines\n"
-           "  -h, --help       print this help\n"
-           "\n"
-           "Examples:\n"
-           "  agglo render default --builder parallel --threads 4 --out room.png\n"
-           "  agglo render level.pk3:maps/level.bsp --width 1280 --height 960 --spp 16 --json\n";
-}
-
-constexpr std::array<cli::OptionSpec, 9> render_own_options{{{"--bvh", "BUILDER"},
-                                                             {"--width", "W"},
-                                                             {"--height", "H"},
-                                                             {"--spp", "N"},
-                                                             {"--threads", "N"},
-                                                             {"--camera", "ex,ey,ez,tx,ty,tz,fov"},
-                                                             {"--out", "FILE.png"},
-                                                             {"--progress", ""},
-                                                             {"--json", ""}}};
-const std::vector<cli::OptionSpec> render_options = cli::options_of({recipe_options(), render_own_options});
-constexpr std::array<std::string_view, 1> render_positionals{"SCENE"};
+/// --bvh, the older name of --builder (with_builder_name).
+constexpr std::array<cli::OptionSpec, 1> older_builder_name{
+    {{"--bvh", "B", "the older name of --builder; give one of them", "Older names"}}};
 
 /// Everything the report shows about one render.
 struct RenderReport {
@@ -175,14 +123,7 @@ void print_summary(const RenderReport& r) {
     if (r.out) std::printf("wrote %s\n", r.out->c_str());
 }
 
-} // namespace
-
-int run_render(const std::vector<std::string>& args) {
-    const cli::Arguments arguments = cli::parse("agglo render", args, render_options, render_positionals);
-    if (arguments.help) {
-        std::fputs(render_usage().c_str(), stdout);
-        return 0;
-    }
+int run_render(const cli::Arguments& arguments) {
     RenderReport report;
     report.scene = arguments.positionals[0];
     BvhRecipe recipe = parse_recipe(with_builder_name(arguments));
@@ -190,11 +131,11 @@ int run_render(const std::vector<std::string>& args) {
     report.recipe = recipe;
     report.threads = cli::thread_count(arguments);
     RenderSettings settings;
-    settings.width = cli::positive_int("--width", arguments.value("--width").value_or("320"), 16384);
-    settings.height = cli::positive_int("--height", arguments.value("--height").value_or("240"), 16384);
-    settings.samples_per_pixel = cli::positive_int("--spp", arguments.value("--spp").value_or("1"), 4096);
-    std::optional<Camera> camera;
-    if (const auto text = arguments.value("--camera")) camera = camera_argument(*text);
+    const ImageArguments image = image_arguments(arguments);
+    settings.width = image.width;
+    settings.height = image.height;
+    settings.samples_per_pixel = image.samples_per_pixel;
+    const std::optional<Camera>& camera = image.camera;
     report.out = arguments.value("--out");
     // One triangle per leaf unless --leaves asks for more: a collapse up to 1 traces the same BVH.
     report.max_leaf_size = std::max<std::uint32_t>(recipe.leaf_size, 1);
@@ -213,7 +154,7 @@ int run_render(const std::vector<std::string>& args) {
     settings.camera = camera ? *camera : view.camera;
     if (camera && scene.viewpoint) settings.camera.up = scene.viewpoint->up; // a level's own up (z)
     settings.light = view.light;
-    if (arguments.flag("--progress") || stderr_is_terminal())
+    if (show_progress(arguments))
         settings.progress = [](std::size_t done, std::size_t total) { draw_progress("render", done, total); };
     const auto render_start = std::chrono::steady_clock::now();
     arena.run([&] { report.image = render(bvh, settings); });
@@ -223,6 +164,27 @@ int run_render(const std::vector<std::string>& args) {
     if (arguments.flag("--json")) print_json(report);
     else print_summary(report);
     return 0;
+}
+
+} // namespace
+
+const cli::Command& render_command() {
+    static const cli::Command command{
+        "render",
+        R"(Builds a BVH over a scene's triangles by a recipe (as 'agglo build' does) and ray casts it:
+closest hit, nearer child first, the watertight triangle test (Woop et al. 2013), one point light
+and a shadow ray per lit sample. Reports rays per second, nodes visited and triangle tests per ray,
+and writes the image as PNG when asked. Every BVH gives the same image (the same image_hash).
+)",
+        "ray cast a scene through a BVH, write a PNG, report rays per second",
+        cli::options_of({scene_input(), recipe_options(), older_builder_name, image_options(), threads_options(),
+                         image_output_options()}),
+        "",
+        R"(  agglo render default --builder parallel --threads 4 --out room.png
+  agglo render level.pk3:maps/level.bsp --width 1280 --height 960 --spp 16 --json
+  agglo render level.bsp --hybrid 1 --optimize 8 --treelets 3 --json)",
+        run_render};
+    return command;
 }
 
 } // namespace agglo::app

@@ -28,31 +28,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* scenes_usage =
-    "Usage: agglo scenes fetch|list [--cache DIR]\n"
-    "\n"
-    "Real scenes for 'agglo build', 'render', 'lightcuts' and 'time', from Debian packages: fetch needs\n"
-    "apt-get, dpkg-deb, tar and the network once; list and the scenes themselves need neither.\n"
-    "\n"
-    "Actions:\n"
-    "  fetch            download libcgal-demo (CGAL's data meshes, .off) and openarena-088-data\n"
-    "                   (OpenArena levels, .pk3) with apt-get download, unpack them into the cache\n"
-    "                   (a package already downloaded there is not fetched again)\n"
-    "  list             print every cached scene spec with its triangle count and load time; a scene\n"
-    "                   that fails to load is listed with its error\n"
-    "\n"
-    "Options:\n"
-    "  --cache DIR      the cache folder (default $XDG_CACHE_HOME/agglo/scenes, else\n"
-    "                   ~/.cache/agglo/scenes)\n"
-    "  -h, --help       print this help\n"
-    "\n"
-    "Examples:\n"
-    "  agglo scenes fetch\n"
-    "  agglo scenes list\n"
-    "  agglo build ~/.cache/agglo/scenes/openarena/pak6-patch088.pk3:maps/oa_thor.bsp\n";
-
-constexpr std::array<cli::OptionSpec, 1> scenes_options{{{"--cache", "DIR"}}};
-constexpr std::array<std::string_view, 1> scenes_positionals{"ACTION"};
+const std::array<cli::OptionSpec, 2> scenes_options{{
+    {"ACTION", "",
+     "fetch: download libcgal-demo (CGAL's data meshes, .off) and openarena-088-data (OpenArena levels, .pk3) with "
+     "apt-get download, unpack them into the cache (a package already downloaded there is not fetched again)\n"
+     "list: print every cached scene spec with its triangle count and load time; a scene that fails to load is "
+     "listed with its error",
+     "Actions", "", "fetch|list"},
+    {"--cache", "DIR", "the cache folder (default $XDG_CACHE_HOME/agglo/scenes, else ~/.cache/agglo/scenes)",
+     "Options"},
+}};
 
 /// The Debian packages fetched, and where their scenes lie once unpacked.
 constexpr const char* cgal_package = "libcgal-demo";
@@ -164,14 +149,7 @@ int list(const fs::path& cache) {
     return 0;
 }
 
-} // namespace
-
-int run_scenes(const std::vector<std::string>& args) {
-    const cli::Arguments arguments = cli::parse("agglo scenes", args, scenes_options, scenes_positionals);
-    if (arguments.help) {
-        std::fputs(scenes_usage, stdout);
-        return 0;
-    }
+int run_scenes(const cli::Arguments& arguments) {
     const std::string& action = arguments.positionals[0];
     if (action != "fetch" && action != "list")
         throw InputError("unknown action '" + action + "' (expected fetch or list; see 'agglo scenes --help')");
@@ -182,6 +160,24 @@ int run_scenes(const std::vector<std::string>& args) {
     } catch (const fs::filesystem_error& error) {
         throw InputError(std::string("cache ") + cache.string() + ": " + error.what());
     }
+}
+
+} // namespace
+
+const cli::Command& scenes_command() {
+    static const cli::Command command{
+        "scenes",
+        R"(Real scenes for 'agglo build', 'render', 'lightcuts' and 'time', from Debian packages: fetch needs
+apt-get, dpkg-deb, tar and the network once; list and the scenes themselves need neither.
+)",
+        "download real scenes (Debian packages) into a cache, list them",
+        {scenes_options.begin(), scenes_options.end()},
+        "",
+        R"(  agglo scenes fetch
+  agglo scenes list
+  agglo build ~/.cache/agglo/scenes/openarena/pak6-patch088.pk3:maps/oa_thor.bsp)",
+        run_scenes};
+    return command;
 }
 
 } // namespace agglo::app

@@ -3,12 +3,14 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "option_groups.hpp"
 #include "progress.hpp"
 #include "timing.hpp"
 
 #include <agglo/config.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 
 #include <algorithm>
 #include <array>
@@ -19,85 +21,61 @@ namespace agglo::app {
 
 namespace {
 
-std::string time_usage() {
-    const bool flann = AGGLO_HAS_FLANN;
-    return "Usage: agglo time [SCENE...] [--builders LIST] [--sweep] [--optimize LIST] [--hybrid LIST]\n"
-           "                  [--treelets T] [--threads 1,2,4] [--repeat N] [--rays] [--csv FILE]\n"
-           "                  [--json FILE] [--progress]\n"
-           "\n"
-           "Times every builder at every thread count on each scene and prints a table per scene: for each\n"
-           "builder setting and thread count the median build time of N builds with the fastest and the\n"
-           "slowest, the speedup against the same setting at 1 thread, the tree's cost, its excess over\n"
-           "the exact greedy tree's and the share of its clusters not in that tree (both 0 for the exact\n"
-           "builders), the heap bytes of one more build at its peak, and the machine (cores, CPU, load\n"
-           "average before the run). A thread count above the machine's cores still runs and is marked\n"
-           "oversubscribed. An exact builder that misses the greedy tree is an internal error.\n"
-           "\n"
-           "Input:\n"
-           "  SCENE...         scenes as for 'agglo build' (default: default), or CSV point files (*.csv,\n"
-           "                   as for 'agglo cluster'): a point file is clustered under Ward linkage by the\n"
-           "                   builders that cluster points, its cost the sum of the merge heights on\n"
-           "                   SciPy's scale; scenes get the builders that build BVHs, cost the SAH cost\n"
-           "\n"
-           "Builders and knobs:\n"
-           "  --builders LIST  comma-separated builders, each once, among\n"
-           "                   " +
-           builder_names("|") +
-           "\n"
-           "                   (default: all but naive, which refuses more than 5000 elements)\n"
-           "  --sweep          error against time: ploc at every radius 1, 2, 4, ... 128, aac from delta\n"
-           "                   2 to 80 and epsilon 0.3 to 0.05" +
-           std::string(flann ? ", flann from 1 check to 512 and exact (0)" : "") +
-           "\n"
-           "                   (default: ploc r=16, aac at the paper's d=20 e=0.1 and d=4 e=0.2" +
-           std::string(flann ? ", flann c=32" : "") +
-           ")\n"
-           "  --optimize LIST  after each BVH setting, rows 'BUILDER + pass R': the same build, then R\n"
-           "                   rounds of reinsertion, for each R of the list (as 'agglo build --optimize');\n"
-           "                   the pass is timed apart (column 'pass s'), the cost is the passed tree's\n"
-           "  --hybrid LIST    after each BVH setting, rows 'BUILDER + hybrid top S=S', each also followed\n"
-           "                   by every pass (as 'agglo build --hybrid'), timed apart (column 'hybrid s')\n"
-           "  --treelets T     after each BVH row (built, hybrid or passed), its copy '... + treelets T':\n"
-           "                   T sweeps of treelet restructuring (as 'agglo build --treelets'), timed with\n"
-           "                   the pass\n"
-           "\n"
-           "Threads and repeats:\n"
-           "  --threads LIST   comma-separated oneTBB arena sizes, 1 to 1024 (default 1,2,4)\n"
-           "  --repeat N       timed builds per row, 1 to 1000 (default 3); the median is reported\n"
-           "  --rays           also ray cast each BVH of a scene: nodes visited plus triangle tests per\n"
-           "                   primary ray of a 64 x 48 image of the default view (column 'ray cost')\n"
-           "\n"
-           "Output:\n"
-           "  --csv FILE       write the rows as CSV (a header, then one line per row, the machine in each)\n"
-           "  --json FILE      write the machine and the rows as one JSON object\n"
-           "  --progress       draw a progress bar on stderr (default: only when stderr is a terminal)\n"
-           "  -h, --help       print this help\n"
-           "\n"
-           "Examples:\n"
-           "  agglo time\n"
-           "  agglo time random:100000 grid:20000 --builders local,parallel,ploc --threads 1,2 --csv t.csv\n"
-           "  agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json\n";
+/// The builder names and sweeps as this copy of agglo has them (FLANN's only where it is built in).
+const std::string& builder_list_help() {
+    static const std::string text = "comma-separated builders, each once, among " + builder_names("|") +
+                                    " (default: all but naive, which refuses more than 5000 elements)";
+    return text;
 }
 
-constexpr std::array<cli::OptionSpec, 11> time_options{{{"--threads", "LIST"},
-                                                        {"--repeat", "N"},
-                                                        {"--builders", "LIST"},
-                                                        {"--sweep", ""},
-                                                        {"--rays", ""},
-                                                        {"--optimize", "LIST"},
-                                                        {"--treelets", "T"},
-                                                        {"--hybrid", "LIST"},
-                                                        {"--csv", "FILE"},
-                                                        {"--json", "FILE"},
-                                                        {"--progress", ""}}};
-constexpr std::array<std::string_view, 1> time_positionals{"SCENE..."};
+const std::string& sweep_help() {
+    static const std::string text =
+        std::string("error against time: ploc at every radius 1, 2, 4, ... 128, aac from delta 2 to 80 and epsilon 0.3 "
+                    "to 0.05") +
+        (AGGLO_HAS_FLANN ? ", flann from 1 check to 512 and exact (0)" : "") +
+        " (default: ploc r=16, aac at the paper's d=20 e=0.1 and d=4 e=0.2" + (AGGLO_HAS_FLANN ? ", flann c=32" : "") +
+        ")";
+    return text;
+}
+
+constexpr std::string_view builders_group = "Builders and knobs", runs_group = "Threads and repeats";
+
+std::vector<cli::OptionSpec> time_options() {
+    const std::array<cli::OptionSpec, 11> own{{
+        {"SCENE...", "",
+         "scenes as for 'agglo build' (default: default), or CSV point files (*.csv, as for 'agglo cluster'): a point "
+         "file is clustered under Ward linkage by the builders that cluster points, its cost the sum of the merge "
+         "heights on SciPy's scale; scenes get the builders that build BVHs, cost the SAH cost",
+         "Input"},
+        {"--builders", "LIST", builder_list_help(), builders_group},
+        {"--sweep", "", sweep_help(), builders_group},
+        {"--optimize", "LIST",
+         "after each BVH setting, rows 'BUILDER + pass R': the same build, then R rounds of reinsertion, for each R "
+         "of the list (as 'agglo build --optimize'); the pass is timed apart (column 'pass s'), the cost is the "
+         "passed tree's",
+         builders_group},
+        {"--hybrid", "LIST",
+         "after each BVH setting, rows 'BUILDER + hybrid top S=S', each also followed by every pass (as 'agglo build "
+         "--hybrid'), timed apart (column 'hybrid s')",
+         builders_group},
+        {"--treelets", "T",
+         "after each BVH row (built, hybrid or passed), its copy '... + treelets T': T sweeps of treelet "
+         "restructuring (as 'agglo build --treelets'), timed with the pass",
+         builders_group},
+        {"--rays", "",
+         "also ray cast each BVH of a scene: nodes visited plus triangle tests per primary ray of a 64 x 48 image of "
+         "the default view (column 'ray cost')",
+         runs_group},
+        {"--threads", "LIST", "comma-separated oneTBB arena sizes, 1 to 1024", runs_group, "1,2,4"},
+        {"--repeat", "N", "timed builds per row, 1 to 1000; the median is reported", runs_group, "3"},
+        {"--csv", "FILE", "write the rows as CSV (a header, then one line per row, the machine in each)", "Output"},
+        {"--json", "FILE", "write the machine and the rows as one JSON object", "Output"},
+    }};
+    return cli::options_of({own, progress_option()});
+}
 
 /// Most timed builds per row.
 constexpr int max_repeat = 1000;
-/// Most reinsertion rounds per pass (as agglo build --optimize).
-constexpr int max_pass_rounds = 1 << 20;
-/// Largest kept cluster of a hybrid top (as agglo build --hybrid).
-constexpr int max_hybrid_size = 1 << 30;
 
 std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
@@ -111,29 +89,21 @@ std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     return builders;
 }
 
-} // namespace
-
-int run_time(const std::vector<std::string>& args) {
-    const cli::Arguments arguments = cli::parse("agglo time", args, time_options, time_positionals);
-    if (arguments.help) {
-        std::fputs(time_usage().c_str(), stdout);
-        return 0;
-    }
+int run_time(const cli::Arguments& arguments) {
     TimingOptions options;
     if (!arguments.positionals.empty()) options.scenes = arguments.positionals;
-    if (const auto threads = arguments.value("--threads"))
-        options.threads = cli::positive_int_list("--threads", *threads, cli::max_threads);
-    options.repeat = cli::positive_int("--repeat", arguments.value("--repeat").value_or("3"), max_repeat);
+    options.threads = cli::positive_int_list("--threads", arguments.get("--threads"), cli::max_threads);
+    options.repeat = cli::positive_int("--repeat", arguments.get("--repeat"), max_repeat);
     const auto builders = arguments.value("--builders");
     std::vector<int> pass_rounds;
     if (const auto rounds = arguments.value("--optimize"))
-        pass_rounds = cli::positive_int_list("--optimize", *rounds, max_pass_rounds);
+        pass_rounds = cli::positive_int_list("--optimize", *rounds, int(max_pass_rounds));
     std::vector<int> hybrid_sizes;
     if (const auto sizes = arguments.value("--hybrid"))
-        hybrid_sizes = cli::positive_int_list("--hybrid", *sizes, max_hybrid_size);
+        hybrid_sizes = cli::positive_int_list("--hybrid", *sizes, int(max_hybrid_size));
     int treelet_rounds = 0;
     if (const auto rounds = arguments.value("--treelets"))
-        treelet_rounds = cli::positive_int("--treelets", *rounds, max_pass_rounds);
+        treelet_rounds = cli::positive_int("--treelets", *rounds, int(max_pass_rounds));
     options.settings = timing_settings(builders ? parse_builder_list(*builders) : default_timing_builders(),
                                        arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds);
     options.rays = arguments.flag("--rays");
@@ -141,7 +111,7 @@ int run_time(const std::vector<std::string>& args) {
     // Unwritable outputs fail now, not after the timings.
     if (csv) write_file(*csv, "");
     if (json) write_file(*json, "");
-    if (arguments.flag("--progress") || stderr_is_terminal())
+    if (show_progress(arguments))
         options.progress = [](std::size_t done, std::size_t total, const std::string& what) {
             draw_progress("time", done, total, what);
         };
@@ -150,6 +120,29 @@ int run_time(const std::vector<std::string>& args) {
     if (csv) write_file(*csv, timing_csv(results));
     if (json) write_file(*json, timing_json(results));
     return 0;
+}
+
+} // namespace
+
+const cli::Command& time_command() {
+    static const cli::Command command{
+        "time",
+        R"(Times every builder at every thread count on each scene and prints a table per scene: for each
+builder setting and thread count the median build time of N builds with the fastest and the
+slowest, the speedup against the same setting at 1 thread, the tree's cost, its excess over
+the exact greedy tree's and the share of its clusters not in that tree (both 0 for the exact
+builders), the heap bytes of one more build at its peak, and the machine (cores, CPU, load
+average before the run). A thread count above the machine's cores still runs and is marked
+oversubscribed. An exact builder that misses the greedy tree is an internal error.
+)",
+        "time every builder on 1, 2 and 4 threads, with its error against the greedy tree",
+        time_options(),
+        "",
+        R"(  agglo time
+  agglo time random:100000 grid:20000 --builders local,parallel,ploc --threads 1,2 --csv t.csv
+  agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json)",
+        run_time};
+    return command;
 }
 
 } // namespace agglo::app

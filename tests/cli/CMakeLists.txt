@@ -81,7 +81,7 @@ function(agglo_cli_names id)
 endfunction()
 
 # --- help ---
-agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE.*cluster FILE")
+agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE .*cluster POINTS.csv .*render SCENE .*lightcuts SCENE .*scenes fetch.list .*time \\[SCENE...\\] ")
 # The version is the project's, as the CMake package and agglo.__version__ give it.
 agglo_cli_test(version ARGS "--version" STDOUT "^agglo ${PROJECT_VERSION}[^ -~]$") # then the newline alone
 agglo_cli_test(build_help ARGS "build --help" STDOUT "^Usage: agglo build SCENE .*--builder.*--metric.*--json")
@@ -307,7 +307,7 @@ agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkag
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown linkage builder 'fast' .expected auto, matrix, vector or a point builder: naive, heap, local, parallel, flann.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.[\n ].*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
@@ -347,7 +347,7 @@ agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '
 
 # --- Lightcuts (light sets, light trees, the renderer against the reference) ---
 agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
-  STDOUT "^Usage: agglo lightcuts SCENE .--tree agglomerative.divisive3d.divisive6d.*--builder naive.heap.local.parallel.*--threshold.*--json")
+  STDOUT "^Usage: agglo lightcuts SCENE .*\\[--tree agglomerative.divisive3d.divisive6d\\].*\\[--builder naive.heap.local.parallel\\].*--threshold.*--json")
 agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
   JSON_FIELDS "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
   STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
