@@ -18,6 +18,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 TEST_CASE("app: --camera takes seven numbers, and names what is wrong") {
@@ -101,6 +103,21 @@ TEST_CASE("app: --area-light takes squares, several in one value or a file, and 
                          doctest::Contains(": no area light line"), agglo::InputError);
 }
 
+namespace {
+
+/// What `agglo time` runs for `settings` on one scene at 1 and 2 threads, one build per row.
+agglo::app::TimingOptions one_build_per_row(const std::string& scene,
+                                            std::vector<agglo::app::BuilderSetting> settings) {
+    agglo::app::TimingOptions options;
+    options.scenes = {scene};
+    options.threads = {1, 2};
+    options.repeat = 1;
+    options.settings = std::move(settings);
+    return options;
+}
+
+} // namespace
+
 TEST_CASE("app: agglo time --optimize: a pass row after each BVH setting, never above its build") {
     agglo::app::TimingOptions options;
     options.scenes = {"random:900:4", "default"};
@@ -153,20 +170,18 @@ TEST_CASE("app: agglo time --optimize: a pass row after each BVH setting, never 
 }
 
 TEST_CASE("app: agglo time --hybrid: rows named as the hybrid top, each pass after it never above it") {
-    agglo::app::TimingOptions options;
-    options.scenes = {"random:900:4"};
-    options.threads = {1, 2};
-    options.repeat = 1;
-    options.settings =
-        agglo::app::timing_settings({agglo::BuilderKind::local, agglo::BuilderKind::flann}, false, {2}, {8, 64});
+    agglo::app::TimingOptions options = one_build_per_row(
+        "random:900:4",
+        agglo::app::timing_settings({agglo::BuilderKind::local, agglo::BuilderKind::flann}, false, {2}, {8, 64}));
     // local, its pass, then per size the hybrid and the hybrid with the pass; FLANN alone.
     REQUIRE(options.settings.size() == 2 + 2 * 2 + 1);
-    CHECK(options.settings[2].hybrid_size == 8);
-    CHECK(options.settings[2].pass_rounds == 0);
-    CHECK(options.settings[3].hybrid_size == 8);
-    CHECK(options.settings[3].pass_rounds == 2);
-    CHECK(options.settings[4].hybrid_size == 64);
-    CHECK(options.settings[6].hybrid_size == 0);
+    for (const auto& [index, hybrid_size, pass_rounds] :
+         {std::tuple{2, 8u, 0u}, std::tuple{3, 8u, 2u}, std::tuple{4, 64u, 0u}, std::tuple{6, 0u, 0u}}) {
+        const int row = index;
+        CAPTURE(row);
+        CHECK(options.settings[std::size_t(index)].hybrid_size == hybrid_size);
+        CHECK(options.settings[std::size_t(index)].pass_rounds == pass_rounds);
+    }
     const agglo::app::TimingResults results = agglo::app::run_timing(options);
     REQUIRE(results.rows.size() == 6 * 2);
     for (std::size_t i = 0; i < results.rows.size(); ++i) {
@@ -195,12 +210,9 @@ TEST_CASE("app: agglo time --hybrid: rows named as the hybrid top, each pass aft
 }
 
 TEST_CASE("app: agglo time --treelets: a treelet row after each BVH row, never above it") {
-    agglo::app::TimingOptions options;
-    options.scenes = {"random:900:5"};
-    options.threads = {1, 2};
-    options.repeat = 1;
-    options.settings =
-        agglo::app::timing_settings({agglo::BuilderKind::local, agglo::BuilderKind::flann}, false, {2}, {8}, 3);
+    const agglo::app::TimingOptions options = one_build_per_row(
+        "random:900:5",
+        agglo::app::timing_settings({agglo::BuilderKind::local, agglo::BuilderKind::flann}, false, {2}, {8}, 3));
     // local, local + treelets, local + pass, local + pass + treelets, the same four over the
     // hybrid top; FLANN alone.
     REQUIRE(options.settings.size() == 8 + 1);

@@ -148,8 +148,7 @@ int run_build(const cli::Arguments& arguments) {
     report.bvh = std::move(built.bvh);
     report.tree_hash = tree_hash(report.bvh.tree);
     report.max_depth = max_depth(report.bvh.tree);
-    if (arguments.flag("--json")) print_json(report);
-    else print_summary(report);
+    (arguments.flag("--json") ? print_json : print_summary)(report);
     return 0;
 }
 

@@ -26,6 +26,18 @@ function(agglo_cli_test name)
   add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} ${defines} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_agglo.cmake)
 endfunction()
 
+# agglo_cli_time_csv(NAME "words" STDOUT "regex" LINES n [REGEX "regex"]): `agglo time words`
+# writing its rows as CSV to NAME.csv, which must hold n lines (and match REGEX).
+function(agglo_cli_time_csv name words)
+  cmake_parse_arguments(PARSE_ARGV 2 T "" "STDOUT;LINES;REGEX" "")
+  set(csv ${AGGLO_CLI_OUT}/${name}.csv)
+  set(expected STDOUT "${T_STDOUT}" OUTPUT_FILE ${csv} OUTPUT_LINES ${T_LINES})
+  if(DEFINED T_REGEX)
+    list(APPEND expected OUTPUT_REGEX "${T_REGEX}")
+  endif()
+  agglo_cli_test(${name} ARGS "time ${words} --csv '${csv}'" ${expected})
+endfunction()
+
 # agglo_cli_error(NAME "words" "regex the message must match"): exit code 2, one error line.
 function(agglo_cli_error name args message_regex)
   agglo_cli_test(error.${name} ARGS "${args}" RC 2 STDERR "${message_regex}")
@@ -162,33 +174,29 @@ agglo_cli_error(bad_threads_text "build default --threads many" "option --thread
 
 # --- time --- (success also means an empty stderr: no progress bar when piped)
 agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE...\\] .*--threads.*--sweep")
-agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
-  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 33
-  OUTPUT_REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,")
+agglo_cli_time_csv(time_csv "random:1500:2 grid:300 --threads 1,2 --repeat 1"
+  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:" LINES 33
+  REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,")
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
   OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"dimension\":3,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
-agglo_cli_test(time_points ARGS "time '${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1 --csv '${AGGLO_CLI_OUT}/time_points.csv'"
-  STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_points.csv OUTPUT_LINES 10
-  OUTPUT_REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,0,0,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,0,0,1,")
+agglo_cli_time_csv(time_points "'${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1"
+  STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 " LINES 10
+  REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,0,0,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,0,0,1,")
 agglo_cli_error(time_points_boxes_only "time '${AGGLO_CLI_DATA}/line4.csv' --builders ploc,median"
   "line4.csv: none of the builders asked for clusters points")
 agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
 agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
 agglo_cli_error(time_optimize_zero "time --optimize 2,0" "option --optimize: '2,0': '0' is not an integer from 1 to 1048576")
-agglo_cli_test(time_optimize ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4 --csv '${AGGLO_CLI_OUT}/time_optimize.csv'"
-  STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " OUTPUT_FILE ${AGGLO_CLI_OUT}/time_optimize.csv OUTPUT_LINES 5)
-agglo_cli_test(time_hybrid ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --hybrid 8 --optimize 2 --csv '${AGGLO_CLI_OUT}/time_hybrid.csv'"
-  STDOUT "local \\+ hybrid top S=8 .*local \\+ hybrid top S=8 \\+ pass 2 .*binned-sah \\+ hybrid top S=8 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_hybrid.csv OUTPUT_LINES 9
-  OUTPUT_REGEX "\ngrid:300,300,3,local,,,,,2,0,1,false,1,[^,]*,[^,]*,[^,]*,[^,]*,8,[0-9.e-]+,")
-agglo_cli_test(time_treelets ARGS "time grid:300 --builders local --threads 1 --repeat 1 --optimize 2 --treelets 3 --csv '${AGGLO_CLI_OUT}/time_treelets.csv'"
-  STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_treelets.csv OUTPUT_LINES 5
-  OUTPUT_REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
+agglo_cli_time_csv(time_optimize "grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4"
+  STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " LINES 5)
+agglo_cli_time_csv(time_hybrid "grid:300 --builders local,binned-sah --threads 1 --repeat 1 --hybrid 8 --optimize 2"
+  STDOUT "local \\+ hybrid top S=8 .*local \\+ hybrid top S=8 \\+ pass 2 .*binned-sah \\+ hybrid top S=8 " LINES 9
+  REGEX "\ngrid:300,300,3,local,,,,,2,0,1,false,1,[^,]*,[^,]*,[^,]*,[^,]*,8,[0-9.e-]+,")
+agglo_cli_time_csv(time_treelets "grid:300 --builders local --threads 1 --repeat 1 --optimize 2 --treelets 3"
+  STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 " LINES 5
+  REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
 agglo_cli_error(time_treelets_zero "time --treelets 0" "option --treelets")
 agglo_cli_error(time_hybrid_zero "time --hybrid 0" "option --hybrid: '0': '0' is not an integer from 1 to 1073741824")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
