@@ -8,15 +8,18 @@ add_library(agglo_app STATIC
   agglo/argument_file.cpp
   agglo/camera_argument.cpp
   agglo/light_argument.cpp
+  agglo/option_groups.cpp
   agglo/build_command.cpp
   agglo/cluster_command.cpp
   agglo/lightcuts_command.cpp
   agglo/progress.cpp
+  agglo/recipe_options.cpp
   agglo/render_command.cpp
   agglo/scene_bvh.cpp
   agglo/scenes_command.cpp
   agglo/time_command.cpp
   agglo/timing.cpp
+  agglo/timing_writers.cpp
   agglo/commands.cpp)
 target_include_directories(agglo_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglo_app PUBLIC agglo::engine agglo::scene_files PRIVATE nlohmann_json::nlohmann_json agglo_warnings)

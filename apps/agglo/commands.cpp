@@ -4,6 +4,7 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -12,13 +13,11 @@
 
 namespace agglo::app {
 
-std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs) {
-    if (builder == BuilderKind::ploc) return "r=" + std::to_string(knobs.ploc_radius);
-    if (builder == BuilderKind::flann) return "c=" + std::to_string(knobs.flann_checks);
-    if (builder != BuilderKind::aac) return "";
-    char text[64];
-    std::snprintf(text, sizeof text, "d=%u e=%g", static_cast<unsigned>(knobs.aac_delta), knobs.aac_epsilon);
-    return text;
+std::span<const cli::Command* const> all_commands() {
+    static const std::array<const cli::Command*, 6> commands{&build_command(),  &cluster_command(),
+                                                             &render_command(), &lightcuts_command(),
+                                                             &scenes_command(), &time_command()};
+    return commands;
 }
 
 void write_file(const std::string& path, const std::string& text) {

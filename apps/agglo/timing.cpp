@@ -1,24 +1,24 @@
+// `agglo time`'s workload: the settings, the timed builds of each on a scene (build_bvh) or a
+// point set (cluster_points), and the checks of every tree.
+
 #include "timing.hpp"
 
 #include "allocation_meter.hpp"
 #include "arena.hpp"
 #include "commands.hpp"
+#include "recipe_options.hpp"
 #include "stopwatch.hpp"
 
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
-#include <agglo/optimize/hybrid_top.hpp>
-#include <agglo/optimize/reinsertion.hpp>
-#include <agglo/optimize/treelet.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene/spec.hpp>
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -28,23 +28,11 @@
 #include <functional>
 #include <optional>
 #include <span>
-#include <sstream>
 #include <thread>
 
 namespace agglo::app {
 
 namespace {
-
-/// "ploc r=16", "aac d=20 e=0.1", "local", "local + pass 8", "local + hybrid top S=128 + pass 8",
-/// "local + pass 8 + treelets 3":
-/// how the outputs name a setting.
-std::string setting_name(const BuilderSetting& s) {
-    const std::string knobs = knobs_text(s.builder, s.knobs);
-    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
-           (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
-           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "") +
-           (s.treelet_rounds > 0 ? " + treelets " + std::to_string(s.treelet_rounds) : "");
-}
 
 double median_of(std::vector<double> values) {
     std::sort(values.begin(), values.end());
@@ -67,21 +55,35 @@ double ray_cost_of(const ClusterTree& tree, const Scene& scene, ThreadArena& are
                                : double(image.eye.nodes_visited + image.eye.triangle_tests) / double(image.eye.rays);
 }
 
-/// What a scene or a point set gives its rows: how a setting builds on it, the cost of a tree
-/// and, for scenes with --rays, the ray cost.
+/// One build of a setting: its tree, the builder's own tree before any stage (when the first
+/// build keeps it), and the times of the build and of the stages after it.
+struct TimedBuild {
+    ClusterTree tree;
+    ClusterTree built;
+    double build_seconds = 0;
+    std::optional<double> hybrid_seconds; ///< hybrid_size > 0
+    std::optional<double> pass_seconds;   ///< has_pass(): reinsertion and treelets
+    double cost_before_pass = 0;          ///< SAH cost before the pass (first build, has_pass())
+};
+
+/// What a scene or a point set gives its rows: how a setting builds on it (`first`: the build
+/// whose trees and costs the row keeps), the cost of a tree and, for scenes with --rays, the ray
+/// cost.
 struct Workload {
     std::string spec;
     std::size_t elements = 0;
     std::size_t dimension = 3;
     CostKind cost_kind = CostKind::sah;
-    std::function<ClusterTree(const BuilderSetting&)> build;
-    std::function<ClusterTree(const ClusterTree&, const BuilderSetting&)> pass; ///< empty for point sets
-    std::function<ClusterTree(const ClusterTree&, std::uint32_t size)> hybrid;  ///< empty for point sets
+    std::function<TimedBuild(const BuilderSetting&, bool first)> build;
     std::function<double(const ClusterTree&)> cost;
     std::function<double(const ClusterTree&, ThreadArena&)> ray_cost; ///< empty: not measured
 };
 
-/// One row: `repeat` timed builds, then one more with the allocation meter (untimed).
+/// The setting's builder alone, without a hybrid top or a pass: what the allocation meter measures.
+BuilderSetting builder_only(const BuilderSetting& setting) { return {setting.builder, setting.knobs}; }
+
+/// One row: `repeat` timed builds, then one more of the builder alone with the allocation meter
+/// (untimed).
 TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double greedy_cost,
                        const BuilderSetting& setting, int threads, const TimingOptions& options, unsigned cores) {
     TimingRow row;
@@ -92,27 +94,15 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.threads = threads;
     row.oversubscribed = cores != 0 && unsigned(threads) > cores;
     ThreadArena arena(threads);
-    auto build = [&] { return work.build(setting); };
     std::vector<double> seconds, hybrid_seconds, pass_seconds;
-    ClusterTree tree, unpassed, before_pass;
+    TimedBuild first;
     for (int r = 0; r < options.repeat; ++r) {
-        const auto start = std::chrono::steady_clock::now();
-        ClusterTree built = arena.run(build);
-        seconds.push_back(seconds_since(start));
-        if (r == 0 && (setting.hybrid_size > 0 || setting.has_pass())) unpassed = built;
-        if (setting.hybrid_size > 0) {
-            const auto hybrid_start = std::chrono::steady_clock::now();
-            built = arena.run([&] { return work.hybrid(built, setting.hybrid_size); });
-            hybrid_seconds.push_back(seconds_since(hybrid_start));
-        }
-        if (setting.has_pass()) {
-            if (r == 0) before_pass = built;
-            const auto pass_start = std::chrono::steady_clock::now();
-            built = arena.run([&] { return work.pass(built, setting); });
-            pass_seconds.push_back(seconds_since(pass_start));
-        }
-        if (r == 0) tree = std::move(built);
-        else if (!bitwise_equal(built, tree))
+        TimedBuild timed = arena.run([&] { return work.build(setting, r == 0); });
+        seconds.push_back(timed.build_seconds);
+        if (timed.hybrid_seconds) hybrid_seconds.push_back(*timed.hybrid_seconds);
+        if (timed.pass_seconds) pass_seconds.push_back(*timed.pass_seconds);
+        if (r == 0) first = std::move(timed);
+        else if (!bitwise_equal(timed.tree, first.tree))
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
@@ -122,9 +112,10 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
     if (AllocationMeter::installed()) {
         const AllocationMeter meter;
-        (void)arena.run(build);
+        (void)arena.run([&] { return work.build(builder_only(setting), false); });
         row.peak_bytes = meter.peak();
     }
+    const ClusterTree& tree = first.tree;
     // Approximate builders and Ward linkage (not non-decreasing) may invert heights; BVHs of the
     // exact and divisive builders have monotone ones.
     const bool monotone = !is_approximate(setting.builder) && work.cost_kind == CostKind::sah;
@@ -135,14 +126,50 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.greedy_cost = greedy_cost;
     row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
-    const ClusterTree& built = setting.has_pass() || setting.hybrid_size > 0 ? unpassed : tree;
+    const ClusterTree& built = setting.has_pass() || setting.hybrid_size > 0 ? first.built : tree;
     if (is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0 exactly when identical
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
-    if (setting.has_pass() && row.cost > work.cost(before_pass))
+    if (setting.has_pass() && row.cost > first.cost_before_pass)
         throw InternalError("the optimizing pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
                             work.spec);
     if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
     return row;
+}
+
+/// The recipe of a setting over a scene: its builder with that builder's own knobs, then its
+/// hybrid top and passes.
+BvhRecipe recipe_of(const BuilderSetting& s) {
+    BvhRecipe recipe;
+    recipe.builder = s.builder;
+    if (s.builder == BuilderKind::ploc) recipe.knobs.ploc_radius = s.knobs.ploc_radius;
+    if (s.builder == BuilderKind::aac) {
+        recipe.knobs.aac_delta = s.knobs.aac_delta;
+        recipe.knobs.aac_epsilon = s.knobs.aac_epsilon;
+    }
+    recipe.hybrid_size = s.hybrid_size;
+    recipe.reinsertion_rounds = s.pass_rounds;
+    recipe.treelet_rounds = s.treelet_rounds;
+    return recipe;
+}
+
+/// One build of a recipe's setting over `boxes` (build_bvh): SAH costs and the builder's own tree
+/// only for the first.
+TimedBuild build_scene(const BuilderSetting& s, std::span<const Box> boxes, bool first) {
+    BvhRunOptions run;
+    run.costs = first;
+    run.keep_built = first && (s.has_pass() || s.hybrid_size > 0);
+    run.check = false; // time_setting validates the first tree itself
+    BvhResult bvh = build_bvh(recipe_of(s), boxes, run, recipe_option);
+    TimedBuild timed;
+    timed.tree = std::move(bvh.tree);
+    timed.built = std::move(bvh.built);
+    timed.build_seconds = bvh.build.seconds;
+    if (s.hybrid_size > 0) timed.hybrid_seconds = bvh.hybrid.seconds;
+    if (s.has_pass()) {
+        timed.pass_seconds = bvh.reinsertion.seconds + bvh.treelets.seconds;
+        timed.cost_before_pass = s.pass_rounds > 0 ? bvh.reinsertion.cost_before : bvh.treelets.cost_before;
+    }
+    return timed;
 }
 
 /// A point file: a path ending in .csv, any case.
@@ -165,29 +192,17 @@ double height_sum(const ClusterTree& tree) {
     return sum;
 }
 
-std::string csv_field(const std::string& text) {
-    if (text.find_first_of(",\"\n") == std::string::npos) return text;
-    std::string quoted = "\"";
-    for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return quoted + "\"";
-}
-
-std::string number(double value, const char* format = "%.9g") {
-    char text[64];
-    std::snprintf(text, sizeof text, format, value);
-    return text;
-}
-
-template <class T>
-std::string optional_number(const std::optional<T>& value) {
-    if (!value) return "";
-    if constexpr (std::is_integral_v<T>) return std::to_string(*value);
-    else return number(*value);
-}
-
 } // namespace
 
 const char* name_of(CostKind kind) { return kind == CostKind::sah ? "sah" : "height_sum"; }
+
+std::string setting_name(const BuilderSetting& s) {
+    const std::string knobs = knobs_text(s.builder, s.knobs);
+    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
+           (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
+           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "") +
+           (s.treelet_rounds > 0 ? " + treelets " + std::to_string(s.treelet_rounds) : "");
+}
 
 MachineInfo machine_info() {
     MachineInfo machine;
@@ -298,35 +313,20 @@ TimingResults run_timing(const TimingOptions& options) {
             work.elements = points.rows();
             work.dimension = points.dimension;
             work.cost_kind = CostKind::height_sum;
-            work.build = [&](const BuilderSetting& s) {
-                return cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
+            work.build = [&](const BuilderSetting& s, bool) {
+                TimedBuild timed;
+                const auto start = std::chrono::steady_clock::now();
+                timed.tree = cluster_points(s.builder, Linkage::ward, points, nullptr, s.knobs);
+                timed.build_seconds = seconds_since(start);
+                return timed;
             };
             work.cost = height_sum;
         } else {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.build = [&](const BuilderSetting& s) {
-                return build_boxes(s.builder, BoxMetric::area, boxes, nullptr, s.knobs);
-            };
+            work.build = [&](const BuilderSetting& s, bool first) { return build_scene(s, boxes, first); };
             work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
-            // Called only where has_pass(); each optimizer returns a new tree, so the input is
-            // never copied inside the timed pass.
-            work.pass = [&](const ClusterTree& tree, const BuilderSetting& s) {
-                ReinsertionConfig reinsertion;
-                reinsertion.rounds = s.pass_rounds;
-                TreeletConfig treelets;
-                treelets.rounds = s.treelet_rounds;
-                if (s.treelet_rounds == 0) return ReinsertionOptimizer::optimize(tree, boxes, reinsertion);
-                if (s.pass_rounds == 0) return TreeletOptimizer::optimize(tree, boxes, treelets);
-                return TreeletOptimizer::optimize(ReinsertionOptimizer::optimize(tree, boxes, reinsertion), boxes,
-                                                  treelets);
-            };
-            work.hybrid = [&](const ClusterTree& tree, std::uint32_t size) {
-                HybridTopConfig config;
-                config.cluster_size = size;
-                return HybridTopBuilder::build(tree, boxes, config);
-            };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
                 return ray_cost_of(tree, *scene, arena);
             };
@@ -334,7 +334,7 @@ TimingResults run_timing(const TimingOptions& options) {
         std::vector<BuilderSetting> settings;
         for (const BuilderSetting& setting : options.settings)
             if (applies(point_file, setting)) {
-                check_builder_size(setting.builder, work.elements);
+                check_element_count(setting.builder, work.elements, recipe_option);
                 settings.push_back(setting);
             }
         if (settings.empty())
@@ -345,7 +345,7 @@ TimingResults run_timing(const TimingOptions& options) {
         ClusterTree greedy;
         {
             ThreadArena arena(most_threads);
-            greedy = arena.run([&] { return work.build({BuilderKind::parallel, {}}); });
+            greedy = arena.run([&] { return work.build({BuilderKind::parallel, {}}, false).tree; });
         }
         const double greedy_cost = work.cost(greedy);
         for (const BuilderSetting& setting : settings) {
@@ -363,130 +363,6 @@ TimingResults run_timing(const TimingOptions& options) {
         }
     }
     return results;
-}
-
-std::string timing_table(const TimingResults& results) {
-    std::ostringstream out;
-    const MachineInfo& m = results.machine;
-    out << "machine: " << m.cores << " cores, " << m.cpu;
-    if (m.load_before >= 0)
-        out << ", load average " << number(m.load_before, "%.2f") << " before the run"
-            << (m.busy() ? " (other load present: timings are noisy)" : "");
-    const bool passes = std::any_of(results.rows.begin(), results.rows.end(),
-                                    [](const TimingRow& r) { return r.pass_median_seconds.has_value(); });
-    const bool hybrids = std::any_of(results.rows.begin(), results.rows.end(),
-                                     [](const TimingRow& r) { return r.hybrid_median_seconds.has_value(); });
-    out << "\nmedian of " << results.repeat << " builds per row; speedup against the same builder at 1 thread;"
-        << " excess: cost over the exact greedy tree's (SAH cost; for points the sum of merge heights);"
-        << " foreign: share of clusters not in it"
-        << (hybrids ? "; hybrid s: median of the hybrid top after the build, not in the build's times" : "")
-        << (passes ? "; pass s: median of the optimizing pass (reinsertion, treelets) after the build, not in the "
-                     "build's times"
-                   : "")
-        << "\n";
-    std::string scene;
-    char line[256];
-    for (const TimingRow& r : results.rows) {
-        if (r.scene != scene) {
-            scene = r.scene;
-            if (r.cost_kind == CostKind::sah)
-                out << "\nscene " << scene << ": " << r.elements << " triangles, greedy SAH cost "
-                    << number(r.greedy_cost, "%.6g") << "\n";
-            else
-                out << "\npoints " << scene << ": " << r.elements << " in " << r.dimension
-                    << " dimensions, Ward linkage, greedy height sum " << number(r.greedy_cost, "%.6g") << "\n";
-            std::snprintf(line, sizeof line, "  %-22s %7s %10s %10s %10s %8s%s%s %11s %9s %9s %9s%s\n", "builder",
-                          "threads", "median s", "min s", "max s", "speedup", hybrids ? "   hybrid s" : "",
-                          passes ? "     pass s" : "", r.cost_kind == CostKind::sah ? "SAH cost" : "height sum",
-                          "excess", "foreign", "peak MiB", r.ray_cost ? "  ray cost" : "");
-            out << line;
-        }
-        const std::string speedup = r.speedup ? number(*r.speedup, "%.2fx") : "-";
-        const std::string peak = r.peak_bytes ? number(double(*r.peak_bytes) / (1024.0 * 1024.0), "%.1f") : "n/a";
-        const std::string rays = r.ray_cost ? "  " + number(*r.ray_cost, "%8.2f") : "";
-        const std::string hybrid =
-            !hybrids ? "" : " " + (r.hybrid_median_seconds ? number(*r.hybrid_median_seconds, "%10.4f") : "         -");
-        const std::string pass =
-            !passes ? "" : " " + (r.pass_median_seconds ? number(*r.pass_median_seconds, "%10.4f") : "         -");
-        std::snprintf(line, sizeof line, "  %-22s %7d %10.4f %10.4f %10.4f %8s%s%s %11.6g %8.3f%% %8.3f%% %9s%s%s\n",
-                      setting_name(r.setting).c_str(), r.threads, r.median_seconds, r.min_seconds, r.max_seconds,
-                      speedup.c_str(), hybrid.c_str(), pass.c_str(), r.cost, 100.0 * r.excess, 100.0 * r.foreign_share,
-                      peak.c_str(), rays.c_str(), r.oversubscribed ? "  oversubscribed" : "");
-        out << line;
-    }
-    return out.str();
-}
-
-std::string timing_csv(const TimingResults& results) {
-    std::ostringstream out;
-    out << "scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,"
-           "oversubscribed,repeat,"
-           "median_seconds,min_seconds,max_seconds,pass_median_seconds,hybrid_cluster_size,hybrid_median_seconds,"
-           "speedup,cost_kind,cost,greedy_cost,excess,"
-           "foreign_share,peak_bytes,ray_cost,cores,cpu,load_before\n";
-    const MachineInfo& m = results.machine;
-    for (const TimingRow& r : results.rows) {
-        out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
-            << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
-            << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
-            << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ','
-            << (r.setting.builder == BuilderKind::flann ? std::to_string(r.setting.knobs.flann_checks) : "") << ','
-            << r.setting.pass_rounds << ',' << r.setting.treelet_rounds << ',' << r.threads << ','
-            << (r.oversubscribed ? "true" : "false") << ',' << results.repeat << ',' << number(r.median_seconds) << ','
-            << number(r.min_seconds) << ',' << number(r.max_seconds) << ',' << optional_number(r.pass_median_seconds)
-            << ',' << r.setting.hybrid_size << ',' << optional_number(r.hybrid_median_seconds) << ','
-            << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
-            << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
-            << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ',' << m.cores << ','
-            << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
-    }
-    return out.str();
-}
-
-std::string timing_json(const TimingResults& results) {
-    nlohmann::ordered_json json;
-    const MachineInfo& m = results.machine;
-    json["machine"] = {{"cores", m.cores},
-                       {"cpu", m.cpu},
-                       {"load_before", m.load_before >= 0 ? nlohmann::ordered_json(m.load_before) : nullptr},
-                       {"busy", m.busy()}};
-    json["repeat"] = results.repeat;
-    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    auto or_null = [](const auto& value) { return value ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(); };
-    for (const TimingRow& r : results.rows) {
-        nlohmann::ordered_json row;
-        row["scene"] = r.scene;
-        row["elements"] = r.elements;
-        row["dimension"] = r.dimension;
-        row["builder"] = name_of(r.setting.builder);
-        const bool ploc = r.setting.builder == BuilderKind::ploc, aac = r.setting.builder == BuilderKind::aac;
-        row["radius"] = ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius) : nlohmann::ordered_json();
-        row["delta"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_delta) : nlohmann::ordered_json();
-        row["epsilon"] = aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json();
-        row["checks"] = r.setting.builder == BuilderKind::flann ? nlohmann::ordered_json(r.setting.knobs.flann_checks)
-                                                                : nlohmann::ordered_json();
-        row["pass_rounds"] = r.setting.pass_rounds;
-        row["treelet_rounds"] = r.setting.treelet_rounds;
-        row["threads"] = r.threads;
-        row["oversubscribed"] = r.oversubscribed;
-        row["median_seconds"] = r.median_seconds;
-        row["min_seconds"] = r.min_seconds;
-        row["max_seconds"] = r.max_seconds;
-        row["pass_median_seconds"] = or_null(r.pass_median_seconds);
-        row["hybrid_cluster_size"] = r.setting.hybrid_size;
-        row["hybrid_median_seconds"] = or_null(r.hybrid_median_seconds);
-        row["speedup"] = or_null(r.speedup);
-        row["cost_kind"] = name_of(r.cost_kind);
-        row["cost"] = r.cost;
-        row["greedy_cost"] = r.greedy_cost;
-        row["excess"] = r.excess;
-        row["foreign_share"] = r.foreign_share;
-        row["peak_bytes"] = or_null(r.peak_bytes);
-        row["ray_cost"] = or_null(r.ray_cost);
-        rows.push_back(std::move(row));
-    }
-    json["rows"] = std::move(rows);
-    return json.dump() + "\n";
 }
 
 } // namespace agglo::app

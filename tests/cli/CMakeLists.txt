@@ -1,7 +1,8 @@
 # Command-line tests of the `agglo` app: exit codes, error messages, JSON fields, and that the
-# builders agree through the app, and that every name a --help offers works. Each test runs
-# check_agglo.cmake (one run, its expectations), same_tree_hash.cmake (one scene, several
-# builders) or help_names.cmake (one list of names of a --help).
+# builders and recipes agree through the app, and that every name a --help offers works. Each
+# test runs check_agglo.cmake (one run, its expectations), same_output.cmake (one command, several
+# variants, the same values), render_png.cmake (the PNG written) or help_names.cmake (one list of
+# names of a --help).
 
 set(AGGLO_CLI_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(AGGLO_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR})
@@ -25,20 +26,49 @@ function(agglo_cli_test name)
   add_test(NAME cli.${name} COMMAND ${CMAKE_COMMAND} ${defines} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_agglo.cmake)
 endfunction()
 
+# agglo_cli_time_csv(NAME "words" STDOUT "regex" LINES n [REGEX "regex"]): `agglo time words`
+# writing its rows as CSV to NAME.csv, which must hold n lines (and match REGEX).
+function(agglo_cli_time_csv name words)
+  cmake_parse_arguments(PARSE_ARGV 2 T "" "STDOUT;LINES;REGEX" "")
+  set(csv ${AGGLO_CLI_OUT}/${name}.csv)
+  set(expected STDOUT "${T_STDOUT}" OUTPUT_FILE ${csv} OUTPUT_LINES ${T_LINES})
+  if(DEFINED T_REGEX)
+    list(APPEND expected OUTPUT_REGEX "${T_REGEX}")
+  endif()
+  agglo_cli_test(${name} ARGS "time ${words} --csv '${csv}'" ${expected})
+endfunction()
+
 # agglo_cli_error(NAME "words" "regex the message must match"): exit code 2, one error line.
 function(agglo_cli_error name args message_regex)
   agglo_cli_test(error.${name} ARGS "${args}" RC 2 STDERR "${message_regex}")
 endfunction()
 
-# agglo_cli_same_tree(NAME SCENE BUILDERS [METRIC]): the builders report one tree_hash.
+# agglo_cli_same(NAME ARGS "words" VARIANTS "a|b|..." KEYS k1,k2,...): every variant, run as ARGS
+# followed by it, reports the same values of the JSON keys KEYS (same_output.cmake).
+function(agglo_cli_same name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "ARGS;VARIANTS;KEYS" "")
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=${T_ARGS}" "-DVARIANTS=${T_VARIANTS}"
+            -DKEYS=${T_KEYS} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_output.cmake)
+endfunction()
+
+# agglo_cli_same_tree(NAME SCENE BUILDERS [METRIC]): the builders (comma-separated) report one
+# tree: the same tree_hash, element count and SAH cost.
 function(agglo_cli_same_tree name scene builders)
   set(metric area)
   if(ARGC GREATER 3)
     set(metric ${ARGV3})
   endif()
-  add_test(NAME cli.same_tree.${name}
-    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=${scene} -DBUILDERS=${builders}
-            -DMETRIC=${metric} -P ${CMAKE_CURRENT_SOURCE_DIR}/same_tree_hash.cmake)
+  string(REPLACE "," "|--builder " variants "--builder ${builders}")
+  agglo_cli_same(same_tree.${name} ARGS "build ${scene} --metric ${metric} --json" VARIANTS "${variants}"
+    KEYS tree_hash,elements,sah_cost)
+endfunction()
+
+# agglo_cli_png(NAME "words" PNG WIDTH HEIGHT): the run writes PNG, a WIDTH x HEIGHT image.
+function(agglo_cli_png name args png width height)
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=${args}" -DPNG=${png} -DWIDTH=${width}
+            -DHEIGHT=${height} -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
 endfunction()
 
 # agglo_cli_names(ID HELP "words" LIST "regex" NAMES a b ... ARGS "words" EXPECT "regex"
@@ -63,7 +93,7 @@ function(agglo_cli_names id)
 endfunction()
 
 # --- help ---
-agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE.*cluster FILE")
+agglo_cli_test(help ARGS "--help" STDOUT "^Usage: agglo COMMAND.*build SCENE .*cluster POINTS.csv .*render SCENE .*lightcuts SCENE .*scenes fetch.list .*time \\[SCENE...\\] ")
 # The version is the project's, as the CMake package and agglo.__version__ give it.
 agglo_cli_test(version ARGS "--version" STDOUT "^agglo ${PROJECT_VERSION}[^ -~]$") # then the newline alone
 agglo_cli_test(build_help ARGS "build --help" STDOUT "^Usage: agglo build SCENE .*--builder.*--metric.*--json")
@@ -144,33 +174,29 @@ agglo_cli_error(bad_threads_text "build default --threads many" "option --thread
 
 # --- time --- (success also means an empty stderr: no progress bar when piped)
 agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE...\\] .*--threads.*--sweep")
-agglo_cli_test(time_csv ARGS "time random:1500:2 grid:300 --threads 1,2 --repeat 1 --csv '${AGGLO_CLI_OUT}/time.csv'"
-  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:"
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time.csv OUTPUT_LINES 33
-  OUTPUT_REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,")
+agglo_cli_time_csv(time_csv "random:1500:2 grid:300 --threads 1,2 --repeat 1"
+  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:" LINES 33
+  REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,")
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1
   OUTPUT_REGEX "^{\"machine\":{\"cores\":[0-9]+,.*\"rows\":\\[{\"scene\":\"grid:200\",\"elements\":200,\"dimension\":3,\"builder\":\"local\",\"radius\":null,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":1,.*\"radius\":128,\"delta\":null,\"epsilon\":null,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":3,.*\"builder\":\"aac\",\"radius\":null,\"delta\":80,\"epsilon\":0.05,\"checks\":null,\"pass_rounds\":0,\"treelet_rounds\":0,\"threads\":3,.*\"peak_bytes\":[0-9]+,\"ray_cost\":[0-9]")
-agglo_cli_test(time_points ARGS "time '${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1 --csv '${AGGLO_CLI_OUT}/time_points.csv'"
-  STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_points.csv OUTPUT_LINES 10
-  OUTPUT_REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,0,0,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,0,0,1,")
+agglo_cli_time_csv(time_points "'${AGGLO_CLI_DATA}/line4.csv' --builders local,flann,ploc --sweep --threads 1 --repeat 1"
+  STDOUT "points .*line4.csv: 4 in 1 dimensions, Ward linkage, greedy height sum 15[.]24.*flann c=512 +1 .*flann c=0 +1 " LINES 10
+  REGEX "^scene,.*\n[^\n]*line4.csv,4,1,local,,,,,0,0,1,false,1,[^\n]*,height_sum,15[.]24[0-9]*,15[.]24[0-9]*,0,0,.*line4.csv,4,1,flann,,,,0,0,0,1,")
 agglo_cli_error(time_points_boxes_only "time '${AGGLO_CLI_DATA}/line4.csv' --builders ploc,median"
   "line4.csv: none of the builders asked for clusters points")
 agglo_cli_error(time_threads_empty_item "time --threads 1,,2" "option --threads: '1,,2': '' is not an integer from 1 to 1024")
 agglo_cli_error(time_threads_zero "time --threads 0" "option --threads: '0': '0' is not an integer from 1 to 1024")
 agglo_cli_error(time_optimize_zero "time --optimize 2,0" "option --optimize: '2,0': '0' is not an integer from 1 to 1048576")
-agglo_cli_test(time_optimize ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4 --csv '${AGGLO_CLI_OUT}/time_optimize.csv'"
-  STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " OUTPUT_FILE ${AGGLO_CLI_OUT}/time_optimize.csv OUTPUT_LINES 5)
-agglo_cli_test(time_hybrid ARGS "time grid:300 --builders local,binned-sah --threads 1 --repeat 1 --hybrid 8 --optimize 2 --csv '${AGGLO_CLI_OUT}/time_hybrid.csv'"
-  STDOUT "local \\+ hybrid top S=8 .*local \\+ hybrid top S=8 \\+ pass 2 .*binned-sah \\+ hybrid top S=8 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_hybrid.csv OUTPUT_LINES 9
-  OUTPUT_REGEX "\ngrid:300,300,3,local,,,,,2,0,1,false,1,[^,]*,[^,]*,[^,]*,[^,]*,8,[0-9.e-]+,")
-agglo_cli_test(time_treelets ARGS "time grid:300 --builders local --threads 1 --repeat 1 --optimize 2 --treelets 3 --csv '${AGGLO_CLI_OUT}/time_treelets.csv'"
-  STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 "
-  OUTPUT_FILE ${AGGLO_CLI_OUT}/time_treelets.csv OUTPUT_LINES 5
-  OUTPUT_REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
+agglo_cli_time_csv(time_optimize "grid:300 --builders local,binned-sah --threads 1 --repeat 1 --optimize 4"
+  STDOUT "local \\+ pass 4 .*binned-sah \\+ pass 4 " LINES 5)
+agglo_cli_time_csv(time_hybrid "grid:300 --builders local,binned-sah --threads 1 --repeat 1 --hybrid 8 --optimize 2"
+  STDOUT "local \\+ hybrid top S=8 .*local \\+ hybrid top S=8 \\+ pass 2 .*binned-sah \\+ hybrid top S=8 " LINES 9
+  REGEX "\ngrid:300,300,3,local,,,,,2,0,1,false,1,[^,]*,[^,]*,[^,]*,[^,]*,8,[0-9.e-]+,")
+agglo_cli_time_csv(time_treelets "grid:300 --builders local --threads 1 --repeat 1 --optimize 2 --treelets 3"
+  STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 " LINES 5
+  REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
 agglo_cli_error(time_treelets_zero "time --treelets 0" "option --treelets")
 agglo_cli_error(time_hybrid_zero "time --hybrid 0" "option --hybrid: '0': '0' is not an integer from 1 to 1073741824")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
@@ -289,24 +315,31 @@ agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkag
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown linkage builder 'fast' .expected auto, matrix, vector or a point builder: naive, heap, local, parallel, flann.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.\n.*--bvh B is the same option.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.[\n ].*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
 agglo_cli_test(render_summary ARGS "render grid:200 --bvh median --width 16 --height 12 --camera 5,5,30,5,5,0,60"
   STDOUT "^scene grid:200: 200 triangles, median BVH built in .*\n16 x 12: 192 eye \\+ [0-9]+ shadow rays in .*rays/s\nper ray: ")
-add_test(NAME cli.render.png_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:500:2 --width 37 --height 21 --out '${AGGLO_CLI_OUT}/render_37x21.png'"
-          -DPNG=${AGGLO_CLI_OUT}/render_37x21.png -DWIDTH=37 -DHEIGHT=21 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
-add_test(NAME cli.render.png_default_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=render random:300 --bvh heap --out '${AGGLO_CLI_OUT}/render_default.png'"
-          -DPNG=${AGGLO_CLI_OUT}/render_default.png -DWIDTH=320 -DHEIGHT=240 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
-add_test(NAME cli.render.same_image
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=naive,heap,local,parallel,binned-sah,median
-          "-DOPTIONS=--width 48 --height 32 --spp 2 --threads 2" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
-add_test(NAME cli.render.same_image_with_leaves
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:600:5 -DBUILDERS=local,binned-sah
-          "-DOPTIONS=--width 48 --height 32 --spp 2 --leaves 8" -P ${CMAKE_CURRENT_SOURCE_DIR}/same_image_hash.cmake)
+agglo_cli_png(render.png_size "render random:500:2 --width 37 --height 21 --out '${AGGLO_CLI_OUT}/render_37x21.png'"
+  ${AGGLO_CLI_OUT}/render_37x21.png 37 21)
+agglo_cli_png(render.png_default_size "render random:300 --bvh heap --out '${AGGLO_CLI_OUT}/render_default.png'"
+  ${AGGLO_CLI_OUT}/render_default.png 320 240)
+set(agglo_cli_image image_hash,eye_rays,shadow_rays)
+agglo_cli_same(render.same_image ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --threads 2"
+  VARIANTS "--builder naive|--builder heap|--builder local|--builder parallel|--builder binned-sah|--builder median"
+  KEYS ${agglo_cli_image})
+agglo_cli_same(render.same_image_with_leaves ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --leaves 8"
+  VARIANTS "--builder local|--builder binned-sah" KEYS ${agglo_cli_image})
+# README's recommended recipe, over two builders: a different BVH, the same image.
+agglo_cli_same(render.same_image_recipe ARGS "render random:600:5 --json --width 48 --height 32 --spp 2 --threads 2"
+  VARIANTS "--builder local|--hybrid 1 --optimize 8 --treelets 3|--builder binned-sah --hybrid 1 --optimize 8 --treelets 3 --leaves 4"
+  KEYS ${agglo_cli_image})
+# README's recommended recipe reaches the traced BVH: the stages run, and the image is the same.
+agglo_cli_test(render_recipe ARGS "render random:600:5 --hybrid 1 --optimize 8 --treelets 3 --width 16 --height 12 --json"
+  STDOUT "\"builder\":\"local\",.*\"hybrid_cluster_size\":1,\"optimize_rounds\":8,\"treelet_rounds\":3,\"sah_cost_before_stages\":[0-9.e+-]+,\"sah_cost\":[0-9.e+-]+,.*\"eye_rays\":192,")
+agglo_cli_error(render_treelet_leaves_alone "render random:100 --treelet-leaves 5"
+  "--treelet-leaves applies to --treelets R, which is not given")
 agglo_cli_test(render_leaves_json ARGS "render grid:400 --leaves 4 --width 8 --height 6 --json"
   STDOUT "\"max_leaf_size\":4,\"leaves\":[1-9][0-9]*,\"sah_cost_with_leaves\":")
 agglo_cli_error(render_bad_width "render random:100 --width 0" "option --width: '0' is not an integer from 1 to 16384")
@@ -322,7 +355,7 @@ agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '
 
 # --- Lightcuts (light sets, light trees, the renderer against the reference) ---
 agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
-  STDOUT "^Usage: agglo lightcuts SCENE .--tree agglomerative.divisive3d.divisive6d.*--builder naive.heap.local.parallel.*--threshold.*--json")
+  STDOUT "^Usage: agglo lightcuts SCENE .*\\[--tree agglomerative.divisive3d.divisive6d\\].*\\[--builder naive.heap.local.parallel\\].*--threshold.*--json")
 agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
   JSON_FIELDS "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
   STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
@@ -330,19 +363,15 @@ agglo_cli_test(lightcuts_summary ARGS "lightcuts random:500:2 --tree divisive6d 
   STDOUT "^scene random:500:2: 500 triangles. 300 oriented .area light and VPL. lights placed in .*\nlight tree divisive6d: built in .*\n8 x 6 x 1 spp, threshold 0.02: average cut [0-9.]+ nodes")
 agglo_cli_test(lightcuts_omni_mono ARGS "lightcuts random:500:2 --light-kind omni --mono --tree divisive3d --lights 200 --width 8 --height 6 --json"
   STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"area_lights\":0,\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
-add_test(NAME cli.lightcuts.same_tree
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4
-          "-DVARIANTS=--builder naive|--builder heap|--builder local|--builder parallel"
-          "-DOPTIONS=--lights 700 --direct 100 --width 8 --height 6 --reference-pixels 0 --threads 2"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
+agglo_cli_same(lightcuts.same_tree
+  ARGS "lightcuts random:800:4 --lights 700 --direct 100 --width 8 --height 6 --reference-pixels 0 --threads 2 --json"
+  VARIANTS "--builder naive|--builder heap|--builder local|--builder parallel" KEYS tree_hash,avg_cut_size)
 # An omni set's compact summary (no direction box, 3-D key) gives the tree of the full one.
-add_test(NAME cli.lightcuts.omni_summaries
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> -DSCENE=random:800:4 "-DVARIANTS=--mono|--mono --full-summary"
-          "-DOPTIONS=--light-kind omni --lights 500 --width 8 --height 6 --reference-pixels 0"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/same_light_tree.cmake)
-add_test(NAME cli.lightcuts.png_size
-  COMMAND ${CMAKE_COMMAND} -DAGGLO=$<TARGET_FILE:agglo> "-DARGS=lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
-          -DPNG=${AGGLO_CLI_OUT}/lightcuts_19x11.png -DWIDTH=19 -DHEIGHT=11 -P ${CMAKE_CURRENT_SOURCE_DIR}/render_png.cmake)
+agglo_cli_same(lightcuts.omni_summaries
+  ARGS "lightcuts random:800:4 --light-kind omni --lights 500 --width 8 --height 6 --reference-pixels 0 --json"
+  VARIANTS "--mono|--mono --full-summary" KEYS tree_hash,avg_cut_size)
+agglo_cli_png(lightcuts.png_size "lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
+  ${AGGLO_CLI_OUT}/lightcuts_19x11.png 19 11)
 agglo_cli_error(lightcuts_bad_tree "lightcuts default --tree kd" "option --tree: unknown tree 'kd' .expected agglomerative, divisive3d or divisive6d.")
 agglo_cli_error(lightcuts_omni_6d "lightcuts random:100 --light-kind omni --tree divisive6d --lights 50"
   "--tree divisive6d splits on directions too, and omni lights have none: use divisive3d")
