@@ -31,19 +31,13 @@ struct AacBuilderConfig {
     BuildStats* stats = nullptr;   ///< where to add work counters; null to skip
 };
 
-/// Approximate agglomerative clustering (AAC) of Gu, He, Fatahalian and Blelloch (HPG 2013): the
-/// clusters are sorted by the Morton code of their k-d key and the set is split recursively at
-/// the highest bit in which a subset's codes differ (in the middle where they are all equal); a
-/// subset below delta elements is merged greedily down to f(delta) = delta / 2 clusters, a larger
-/// one greedily from the union of its halves' clusters down to f(n) = c n^(0.5 - epsilon) with
-/// c = delta^(0.5 + epsilon) / 2, the whole set down to one. Each greedy step sees its subset
-/// only, so the tree is approximate and heights may invert; at delta > N the whole set is one
-/// subset and the tree is the greedy one, for any d. About O(N) distance evaluations for
-/// epsilon > 0 (a level of subsets of n elements costs N n^(-2 epsilon)) after the O(N log N)
-/// sort. Every subset's clusters are a function of its elements alone and
-/// its merges take ids counted before any merging (the sequential recursion's order), so the
-/// tree is the same bits for every thread count and schedule; runs in the caller's task arena;
-/// reentrant.
+/// Approximate agglomerative clustering (AAC) of Gu, He, Fatahalian and Blelloch (HPG 2013):
+/// the clusters, sorted by the Morton code of their k-d key, split recursively at the highest
+/// differing bit; a subset below delta elements merges greedily down to delta / 2 clusters, a
+/// larger one from its halves' clusters down to c n^(0.5 - epsilon), the whole set to one.
+/// Approximate (heights may invert); the greedy tree at delta > N. About O(N) distance
+/// evaluations for epsilon > 0 after the O(N log N) sort; the same bits for every thread count
+/// and schedule (DESIGN.md, "AAC and PLOC"); runs in the caller's arena; reentrant.
 struct AacBuilder {
     using Config = AacBuilderConfig;
 

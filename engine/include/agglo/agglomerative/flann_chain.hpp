@@ -20,15 +20,12 @@ struct FlannChainBuilderConfig {
     BuildStats* stats = nullptr;  ///< where to add work counters; null to skip
 };
 
-/// Locally-ordered clustering (Walter et al., RT 2008, Sec. 3.3: the nearest-neighbour chain of
-/// detail::follow_chains) with best matches answered approximately by FLANN's k-means tree
-/// under a budget of `checks` points per query (Muja and Lowe 2009; FlannIndex). The knob trades
-/// error for time: checks = 0 (or a budget of every cluster) answers exactly and gives the
-/// greedy tree, ties included, for reducible dissimilarities with a key-gap bound (Ward);
-/// smaller budgets merge clusters that are mutual best matches among what FLANN returned. Where
-/// it pays: many key dimensions, where the exact k-d tree opens most of its leaves. O(N)
-/// queries of O(checks) points each; sequential and deterministic (the same tree on every run
-/// and in every arena); builds may run concurrently (FlannKMeansTree).
+/// Locally-ordered clustering (Walter et al., RT 2008, Sec. 3.3: detail::follow_chains) with best
+/// matches from FLANN's k-means tree under a budget of `checks` points per query (Muja and Lowe
+/// 2009; FlannIndex). checks = 0 gives the greedy tree, ties included, for reducible policies
+/// with a key-gap bound (DESIGN.md, "FLANN's answers, certified"); a budget approximates, which
+/// pays with many key dimensions. O(N) queries of O(checks) points; sequential, deterministic;
+/// builds may run concurrently.
 struct FlannChainBuilder {
     using Config = FlannChainBuilderConfig;
 

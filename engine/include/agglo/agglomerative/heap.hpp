@@ -11,14 +11,10 @@
 namespace agglo {
 
 /// Heap-based greedy clustering of Walter et al. (RT 2008, Sec. 3.2): a k-d tree finds each
-/// cluster's best match, a lazily updated min-heap holds one entry per active cluster. Popping
-/// (A, B): A dead -> drop; B dead -> A's best match is searched again and pushed; both alive ->
-/// merge them, replace them by A+B in the k-d tree, push A+B's best match.
-///
-/// Exact for any dissimilarity, non-monotone ones included: the first valid entry popped is the
-/// globally smallest pair in the strict pair order (an entry computed before its partner's
-/// birth is stale with a value no larger than the true one, so it surfaces first and is
-/// refreshed). O(N log N) heap work plus O(N) k-d tree queries; sequential; reentrant.
+/// cluster's best match and a lazily updated min-heap holds one entry per active cluster. Exact
+/// for any dissimilarity, non-monotone ones included: an entry computed before its partner's
+/// birth is no larger than the true value, so it surfaces first and is refreshed. O(N log N) heap
+/// work plus O(N) k-d tree queries; sequential; reentrant.
 struct HeapBuilder {
     using Config = KdBuilderConfig;
 

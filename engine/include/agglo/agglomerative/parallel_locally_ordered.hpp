@@ -27,18 +27,12 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
     std::uint64_t perturb_seed = 0;   ///< test hook: non-zero sleeps/yields randomly in every task
 };
 
-/// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008,
-/// Sec. 3.3) run by many threads at once, exact and deterministic. The build goes in phases;
-/// each splits the active clusters by median cuts into spatial parts with a k-d tree each, and
-/// one task per part runs the sequential chain (detail::follow_chains) with no lock. A chain
-/// only uses an answer that no other part's cluster, as the phase began (frozen bounds), beats;
-/// otherwise it parks for the next phase. Every merge is then a greedy merge, and the node
-/// arrays are put in greedy merge order (detail::tree_in_greedy_order), so they are the same
-/// bit for bit for every thread count, part count and schedule (DESIGN.md, "The parallel
-/// builder"). Runs in the caller's oneTBB task arena, honours tbb::global_control, starts no
-/// threads. O(N) chain queries plus border checks, O(N log N) per phase over O(log N) phases;
-/// O(N) memory. The speed-up needs best matches that are mostly local in key space
-/// (DESIGN.md, "Where it scales"); reentrant.
+/// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008, Sec.
+/// 3.3) run by many threads in phases. Median cuts split the active clusters into parts, each with
+/// a k-d tree and a lock-free chain task, which uses only answers that no other part's cluster beats
+/// (frozen bounds), else parks. Exact, and the same bits for every thread count, part count and
+/// schedule (DESIGN.md, "The parallel builder"). O(N) chain queries plus border checks, O(N log N)
+/// per phase over O(log N) phases, O(N) memory; runs in the caller's arena; reentrant.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 

@@ -21,16 +21,12 @@ struct PlocBuilderConfig {
     BuildStats* stats = nullptr;   ///< where to add work counters; null to skip
 };
 
-/// Parallel locally-ordered clustering (PLOC) of Meister and Bittner (IEEE TVCG 2018): the
-/// clusters are sorted by the Morton code of their k-d key, each one's best match is searched
-/// among the `radius` clusters on either side of it in that order, every mutual best pair merges
-/// at once and the union takes the place of the pair's first cluster, so the order holds; repeat
-/// until one cluster is left. Approximate, one knob: at radius >= N - 1 every cluster sees all
-/// others, a round merges mutual best pairs only, and the tree is the greedy one for a reducible
-/// d (DESIGN.md, "Why the locally-ordered result is the greedy result"); below it heights
-/// may invert. O(N r) distance evaluations per round, about
-/// O(log N) rounds on spatial data. Each round is a function of its input alone, so the tree is
-/// the same bits for every thread count and schedule; runs in the caller's task arena; reentrant.
+/// Parallel locally-ordered clustering (PLOC) of Meister and Bittner (IEEE TVCG 2018): clusters in
+/// the Morton order of their k-d key each search the `radius` clusters on either side, every mutual
+/// best pair merges at once into the pair's first place, until one is left. Approximate; the greedy
+/// tree at radius >= N - 1 for a reducible d (DESIGN.md, "AAC and PLOC"). O(N r) distance
+/// evaluations per round, about O(log N) rounds on spatial data; the same bits for every thread
+/// count and schedule; runs in the caller's arena; reentrant.
 struct PlocBuilder {
     using Config = PlocBuilderConfig;
 

@@ -6,14 +6,11 @@
 
 namespace agglo {
 
-/// A candidate merge seen from one cluster: the dissimilarity to the other cluster and the
-/// other cluster's smallest element index. Clusters are disjoint, so `partner_min` names the
-/// partner uniquely; comparing (d, partner_min) lexicographically orders the pairs of a fixed
-/// query cluster exactly as the global pair order below does (the sorted index pair is strictly
-/// increasing in partner_min for a fixed query), so "best match" and "global best pair" agree.
-///
-/// Why this tie key keeps the locally-ordered result equal to the greedy one: DESIGN.md,
-/// "The strict pair order (ties)".
+/// A candidate merge seen from one cluster: the dissimilarity to the other cluster and the other's
+/// smallest element index, which names it (clusters are disjoint). (d, partner_min) in
+/// lexicographic order orders the pairs of a fixed query cluster as the global pair order below
+/// does, so "best match" and "global best pair" agree (DESIGN.md, "The strict pair order
+/// (ties)").
 template <class Scalar>
 struct Candidate {
     Scalar d = std::numeric_limits<Scalar>::infinity();

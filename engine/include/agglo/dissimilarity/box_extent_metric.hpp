@@ -14,16 +14,12 @@
 
 namespace agglo {
 
-/// Base of the union-box metrics (area, volume): d(A, B) = Measure(extent of box(A + B)), with
-/// Measure non-decreasing in each extent. Summary: the cluster's box, merged exactly (min/max),
-/// so d is non-decreasing exactly as computed (DESIGN.md, "Why the locally-ordered result
-/// is the greedy result"). d is a double for float boxes too (Scalar = double, the faces stay
-/// float): finite for every finite float box; double boxes are range-checked by validate()
-/// (DESIGN.md, "Overflow"). NodeBound: per axis the smallest upper face, the largest
-/// lower face and the smallest extent below a node, the last rounded down to T; the bound
-/// evaluates Measure on the per-axis bounds of the union extent, a true lower bound of the
-/// computed d with no slack (DESIGN.md, "The k-d tree's lower bounds"). O(1) per
-/// evaluation; stateless, thread-safe.
+/// Base of the union-box metrics (area, volume): d(A, B) = Measure(extent of box(A + B)), Measure
+/// non-decreasing in each extent and the box merged exactly, so d is non-decreasing as computed
+/// (DESIGN.md, "Why the locally-ordered result is the greedy result"). d is a double for float
+/// boxes too; double boxes are range-checked (DESIGN.md, "Overflow"). The node bound is a true
+/// lower bound of the computed d (DESIGN.md, "The k-d tree's lower bounds"). O(1) per evaluation;
+/// stateless, thread-safe.
 template <class T, class Measure>
 struct BoxExtentMetric {
     using Element = BasicBox<T>;

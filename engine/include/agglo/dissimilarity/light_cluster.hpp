@@ -45,18 +45,12 @@ struct NoDirection {};
 
 } // namespace detail
 
-/// The light-cluster metric of Walter et al., "Fast Agglomerative Clustering for Rendering"
-/// (RT 2008), Sec. 5, for the light trees of Lightcuts (Walter et al., SIGGRAPH 2005):
-/// d(A, B) = I(A + B) (alpha^2 + c^2 (1 - cos beta)^2), I the summed intensity (all channels),
-/// alpha the diagonal of the union's position box, beta the half-angle of its directions
-/// (oriented lights only; omni lights keep no direction, have a 3-D key and no cone term).
-/// Positions are in units of c, the scene-size constant: the caller scales them (Walter et
-/// al. use the diagonal of a normalised scene, so c = 1 there). Summaries: position box,
-/// direction box and the intensity sum, so d is non-decreasing as computed (DESIGN.md,
-/// "Why the locally-ordered result is the greedy result") and every agglomerative builder gives
-/// the greedy tree; the k-d key is the box centre, and a tenth of the direction box centre for
-/// oriented lights; the bound composes the box metrics' bounds with the smallest intensity below a node
-/// ("The k-d tree's lower bounds"). O(1) per evaluation; stateless, thread-safe.
+/// The light-cluster metric of Walter et al. (RT 2008, Sec. 5), for the light trees of Lightcuts
+/// (SIGGRAPH 2005): d(A, B) = I(A + B) (alpha^2 + c^2 (1 - cos beta)^2), I the summed intensity,
+/// alpha the diagonal of the union's position box, beta the half-angle of its directions (oriented
+/// lights only), positions in units of c (DESIGN.md, "Lightcuts: the bounds and the scene
+/// constant"). Non-decreasing as computed, so every agglomerative builder gives the greedy tree
+/// (DESIGN.md, "Why the locally-ordered result is the greedy result"). O(1); stateless, thread-safe.
 template <class Light>
 struct LightCluster {
     static constexpr bool oriented = requires(const Light& light) { light.direction; };

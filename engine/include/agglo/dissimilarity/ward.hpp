@@ -9,12 +9,10 @@
 namespace agglo {
 
 /// Ward's criterion (Ward 1963): d(A, B) = nA nB / (nA + nB) |cA - cB|^2, the increase of the
-/// within-cluster sum of squares caused by merging A and B. Reducible (Lance-Williams), so the
-/// locally-ordered builders accept it, but not non-decreasing (merging a far cluster into B can
-/// move B's centroid towards A): DESIGN.md, "Why the locally-ordered result is the greedy
-/// result", says when the computed d keeps the greedy tree, "Ward on integer coordinates: one
-/// rounding" why exact ties there stay ties, and "Copies of one point: the centroid clamp" how
-/// zero ties stay exact. linkage_height maps d to SciPy's Ward height sqrt(2 d). O(D) per
+/// within-cluster sum of squares. Reducible, so the locally-ordered builders accept it, not
+/// non-decreasing: DESIGN.md, "Why the locally-ordered result is the greedy result", says when the
+/// computed d keeps the greedy tree, "Ward on integer coordinates: one rounding" and "Copies of one
+/// point: the centroid clamp" why ties stay ties. linkage_height is SciPy's sqrt(2 d). O(D) per
 /// evaluation; stateless, thread-safe.
 template <PointType P>
 struct Ward : PointClusterMetric<P, Ward<P>, true> {

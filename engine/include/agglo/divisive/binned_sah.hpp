@@ -20,17 +20,12 @@ struct BinnedSahBuilderConfig {
     BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
 };
 
-/// Binned surface-area-heuristic BVH of Wald, "On fast construction of SAH-based bounding volume
-/// hierarchies" (RT 2007): at each node the box centroids fall into 16 equal bins along the
-/// longest axis of their bounds, and of the 15 planes between bins the one minimising
-/// SA(left) n_left + SA(right) n_right (in double; ties: the lowest plane) splits the node,
-/// stably; coincident centroids are halved in element order. Leaves are single elements, as in
-/// every ClusterTree, so there is no termination rule; a node's height is the surface area of
-/// its box, and nodes are numbered in post-order (divisive/detail/top_down.hpp). Heuristic, not
-/// greedy: the baseline the greedy trees are compared against. O(N log N) expected (O(N^2) for
-/// adversarial chains), O(N) memory; runs in the caller's oneTBB arena (binning by
-/// parallel::reduce above `grain`, large subtrees in parallel), starts no threads, and gives the
-/// same arrays bit for bit for any thread count. Reentrant.
+/// Binned surface-area-heuristic BVH of Wald (RT 2007): at each node the box centroids fall into 16
+/// bins along the longest axis of their bounds, and the plane of least SA(left) n_left + SA(right)
+/// n_right (ties: the lowest) splits it, stably; coincident centroids are halved in element order.
+/// Heuristic: the baseline the greedy trees are compared against. O(N log N) expected (O(N^2) for
+/// adversarial chains), O(N) memory; the same bits for every thread count (DESIGN.md, "Top-down
+/// builds"); runs in the caller's arena; reentrant.
 struct BinnedSahBuilder {
     using Config = BinnedSahBuilderConfig;
 

@@ -17,14 +17,11 @@ struct MedianSplitBuilderConfig {
     BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
 };
 
-/// Object-median split BVH, the classic cheap divisive baseline (Kay and Kajiya 1986; the
-/// "median" builder of Wald, RT 2007): each node's elements are split at the median of their
-/// box centroids along the longest axis of the centroid bounds, ordered by (centroid
-/// coordinate, element index), so the split is unique; coincident centroids are halved in
-/// element order. Output as BinnedSahBuilder's (single-element leaves, heights the surface area
-/// of a node's box, post-order numbering). Heuristic, not greedy. O(N log N) time, O(N) memory;
-/// runs in the caller's oneTBB arena (subtrees above `grain` in parallel), starts no threads,
-/// and gives the same arrays bit for bit for any thread count. Reentrant.
+/// Object-median split BVH, the classic cheap divisive baseline (Kay and Kajiya 1986; the "median"
+/// builder of Wald, RT 2007): each node splits at the median of its box centroids along the
+/// longest axis of their bounds, by (centroid coordinate, element index), so the split is unique.
+/// Heuristic. O(N log N) time, O(N) memory; the same bits for every thread count (DESIGN.md,
+/// "Top-down builds"); runs in the caller's arena; reentrant.
 struct MedianSplitBuilder {
     using Config = MedianSplitBuilderConfig;
 

@@ -21,18 +21,12 @@ struct MiddleSplitBuilderConfig {
     BuildStats* stats = nullptr; ///< where to add work counters (merges = internal nodes); null to skip
 };
 
-/// Spatial-middle split over a dissimilarity's split key (`D::split_key` where the policy has
-/// one, else its k-d key), the divisive light trees Walter et al. compare against ("Fast
-/// Agglomerative Clustering for Rendering", RT 2008, Sec. 5.2): each node's elements are split
-/// at the middle of the largest axis of their keys' bounds (the first such axis on ties), keys
-/// below the middle to the left. With LightCluster's split key that is the paper's 3D tree
-/// (key_axes = 3: positions) and 6D tree (positions and directions, the positions in units of
-/// the scene constant c). A range whose keys all coincide, or whose split
-/// would leave a side empty, is halved in its current order. Heights are D::distance of each
-/// node's two children, so the tree is comparable with the greedy one under D; it is not greedy.
-/// O(N log N) time for balanced splits (O(N^2) at worst, for keys that halve geometrically),
-/// O(N) memory; runs in the caller's oneTBB arena (subtrees above `grain` in parallel), starts
-/// no threads, and gives the same arrays bit for bit for any thread count. Reentrant.
+/// Spatial-middle split over `D::split_key` (else the k-d key): the divisive light trees Walter et
+/// al. compare against (RT 2008, Sec. 5.2), 3D and 6D with LightCluster's split key. Each node
+/// splits at the middle of the largest axis of its keys' bounds; a range whose keys coincide, or
+/// whose split leaves a side empty, is halved in order. Heights are D::distance of the children;
+/// not greedy. O(N log N) for balanced splits (O(N^2) at worst), O(N) memory; the same bits for
+/// every thread count (DESIGN.md, "Top-down builds"); runs in the caller's arena; reentrant.
 struct MiddleSplitBuilder {
     using Config = MiddleSplitBuilderConfig;
 

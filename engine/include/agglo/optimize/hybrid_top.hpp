@@ -36,27 +36,12 @@ struct HybridTopConfig {
     HybridTopStats* stats = nullptr;                ///< where to write the counters; null to skip
 };
 
-/// A hybrid BVH over a finished one: the tree is cut into its maximal subtrees of at most
-/// cluster_size elements, each kept as it is, and the levels above them are rebuilt top-down by
-/// the SAH with each such cluster one item (its box, its weight). Meant for the exact greedy tree
-/// (Walter et al., "Fast Agglomerative Clustering for Rendering", RT 2008), whose bottom is where
-/// greedy merging is at its best and whose top it decides last, from clusters whose shapes the
-/// bottom already fixed; building the top differently is the idea of Gu et al.'s AAC (HPG 2013)
-/// turned over. The top is a full SAH sweep: at each node the clusters are sorted by box centroid
-/// along each axis and every cut is costed; with bins > 0 it is Wald's binned SAH ("On fast
-/// construction of SAH-based bounding volume hierarchies", RT 2007) instead.
-/// Exactness: the bottom clusters are the greedy ones (the input's, whatever built it), the top
-/// is heuristic, and its SAH cost may exceed the input's (DESIGN.md, "Why the hybrid's top
-/// is top-down"). With cluster_size >= N the input's clusters come back; with 1 and 16 bins,
-/// BinnedSahBuilder's tree bit for bit (every weight is then 1).
-/// O(N) to cut and reassemble, plus the top over K clusters: O(K log^2 K) expected for the sweep
-/// (a sort per node and axis), O(K log K) binned; O(N) memory.
-/// Thread safety and determinism: splits are functions of their range's contents alone and node
-/// ids of the ranges alone (divisive/detail/top_down.hpp), so the result is the same bits for
-/// every thread count; runs in the caller's oneTBB arena (large halves by parallel::invoke, large
-/// nodes sorted by parallel::sort or binned by parallel::reduce), starts no threads; reentrant.
-/// Output: internal nodes in post-order (root last), each node's height the surface area of its
-/// box, as the divisive builders give them.
+/// A hybrid BVH over a finished one: its maximal subtrees of at most cluster_size elements are
+/// kept, and the levels above them are rebuilt top-down by the SAH with each kept cluster one item
+/// (a full sweep, or Wald's binned SAH, RT 2007, with bins > 0). Meant for the greedy tree of
+/// Walter et al. (RT 2008): Gu et al.'s AAC (HPG 2013) turned over (DESIGN.md, "Why the hybrid's
+/// top is top-down"). Greedy bottom, heuristic top. O(N) plus O(K log^2 K) over K clusters
+/// (O(K log K) binned); the same bits for every thread count, in the caller's arena; reentrant.
 struct HybridTopBuilder {
     using Config = HybridTopConfig;
 

@@ -29,20 +29,12 @@ struct ReinsertionConfig {
     ReinsertionStats* stats = nullptr; ///< where to write the counters; null to skip
 };
 
-/// Reinsertion (Bittner, Hapala and Havran, "Fast Insertion-Based Optimization of Bounding
-/// Volume Hierarchies", CGF 2013), in rounds as madmann91/bvh v2 runs it: each round takes the
-/// candidate_share of non-root nodes with the largest boxes, searches for each in parallel the
-/// place where re-inserting its subtree (as the sibling of another node) costs least, by
-/// branch and bound from the root (Bittner's induced-cost bound), then applies the proposed
-/// moves one by one, largest estimated gain first, each only if it still lowers the cost of the
-/// tree as it then is. The cost is the sum of the internal nodes' surface areas, which orders
-/// trees as sah_cost does, so the SAH cost never rises (and the input comes back, renumbered,
-/// should rounding ever say otherwise). Applies to any BVH over `elements`, from any builder.
-/// A round is O(k (visited nodes + depth log k)) for k candidates; the searches read a frozen
-/// tree and the moves run in a fixed order, so the result is the same bits for every thread
-/// count and schedule; runs in the caller's task arena; reentrant. Output: internal nodes in
-/// post-order (root last), each node's height the surface area of its box, as the divisive
-/// builders give them.
+/// Reinsertion (Bittner, Hapala and Havran, CGF 2013) of any BVH over `elements`, in rounds as
+/// madmann91/bvh v2 runs it: the candidate_share of nodes with the largest boxes each search, in
+/// parallel by branch and bound, the cheapest place to reinsert their subtree; the moves then apply
+/// one by one, largest gain first, each only if it still lowers the cost: the SAH cost never rises.
+/// A round is O(k (visited nodes + depth log k)) for k candidates; the same bits for every thread
+/// count and schedule (DESIGN.md, "Why reinsertion is the same for every schedule"); reentrant.
 struct ReinsertionOptimizer {
     using Config = ReinsertionConfig;
 

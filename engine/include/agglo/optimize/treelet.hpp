@@ -28,20 +28,12 @@ struct TreeletConfig {
     TreeletStats* stats = nullptr;    ///< where to write the counters; null to skip
 };
 
-/// Treelet restructuring (Karras and Aila, "Fast Parallel Construction of High-Quality Bounding
-/// Volume Hierarchies", HPG 2013): every internal node, bottom-up, roots a treelet grown by
-/// opening its largest-area leaf until it has `treelet_leaves` leaves (subtrees, kept as they
-/// are), and the treelet is rebuilt as the binary tree over those leaves with the least sum of
-/// internal surface areas, found exactly by dynamic programming over the leaf subsets. The
-/// treelet's root box is the leaves' union whatever its shape, so a rebuild changes no box
-/// outside it, and one is kept only if it lowers the cost by more than rounding: the SAH cost
-/// never rises (and the input comes back, renumbered, should the total ever say otherwise).
-/// A sweep is O(N 3^treelet_leaves). A node is rebuilt once both of its subtrees are, as in a
-/// sequential post-order walk, so the result is the same bits for every thread count and
-/// schedule (DESIGN.md, "Why the treelet sweep is the same for every schedule"); runs in
-/// the caller's task arena; reentrant. Applies to any BVH over `elements`, from any builder or
-/// pass. Output: internal nodes in post-order (root last), each node's height the surface area
-/// of its box.
+/// Treelet restructuring (Karras and Aila, HPG 2013) of any BVH over `elements`: every internal
+/// node, bottom-up, roots a treelet of `treelet_leaves` leaves, grown by opening its largest-area
+/// leaf, which is rebuilt as the tree of least internal surface area (dynamic programming over leaf
+/// subsets) when that lowers the cost beyond rounding: the SAH cost never rises. A sweep is
+/// O(N 3^treelet_leaves); the same bits for every thread count and schedule (DESIGN.md, "Why the
+/// treelet sweep is the same for every schedule"); runs in the caller's arena; reentrant.
 struct TreeletOptimizer {
     using Config = TreeletConfig;
 

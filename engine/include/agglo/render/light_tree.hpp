@@ -59,15 +59,12 @@ namespace detail {
 struct NoCone {};
 } // namespace detail
 
-/// A light tree (Walter et al., "Lightcuts", SIGGRAPH 2005, Sec. 4): a ClusterTree over a
-/// light set with, per node, the position box, the summed intensity per channel, the
-/// representative light (chosen among the children's representatives with probability
-/// proportional to their summed intensity, from a hash of the seed and the cluster, so the same
-/// clusters give the same representatives whatever the builder's numbering) and, for oriented
-/// lights only, the cone of directions.
-/// Nodes keep the ClusterTree's numbering (leaf i is light i, the root last). Any tree works:
-/// agglomerative, divisive or approximate; its quality is what the cut sizes then show.
-/// Built in O(N) by make_light_tree; immutable plain data, safe to read from many threads.
+/// A light tree (Walter et al., "Lightcuts", SIGGRAPH 2005, Sec. 4): any ClusterTree over a light
+/// set, its numbering kept, with per node the position box, the summed intensity per channel, the
+/// representative light (drawn by intensity from a hash of the seed and the cluster, so the same
+/// clusters give the same representatives under any builder) and, for oriented lights, the cone
+/// of directions. Built in O(N) by make_light_tree; immutable plain data, safe to read from many
+/// threads.
 template <class Light>
 struct LightTree {
     static constexpr bool oriented = requires(const Light& light) { light.direction; };

@@ -14,19 +14,12 @@
 
 namespace agglo {
 
-/// A BVH laid out for traversal, built from any ClusterTree over triangles (leaf i is triangle
-/// i): nodes in depth-first order, the left child right after its parent, each node's box the
-/// union of its triangles' bounds (computed bottom-up in float, exact). 32 bytes per node. A
-/// leaf holds one triangle, or, given a LeafCollapse (render/leaf_collapse.hpp), the triangles
-/// of a collapsed subtree, tested one after the other.
-///
-/// closest_hit visits the nearer child first and skips a subtree whose box starts beyond the
-/// best hit so far; any_hit (shadow rays) stops at the first hit. Box tests use the slab method
-/// with the interval widened by a relative 2^-16 of t on both ends: far above the rounding
-/// error of either the slab or the triangle test, so a box never hides a hit the triangle test
-/// would find, and closest_hit always returns closest_hit_brute_force's answer, whatever the
-/// tree. O(N) construction; a query costs what the tree's quality allows (O(log N) for good
-/// trees). Immutable after construction: concurrent queries are safe.
+/// A BVH laid out for traversal, built from any ClusterTree over triangles: 32-byte nodes in
+/// depth-first order, boxes computed bottom-up in float, exact; a leaf holds one triangle, or the
+/// triangles of a collapsed subtree given a LeafCollapse. closest_hit equals
+/// closest_hit_brute_force for any tree, and any_hit stops at the first hit (DESIGN.md, "The ray
+/// caster"). O(N) construction; a query O(log N) on good trees. Immutable after construction:
+/// concurrent queries are safe.
 class RayBvh {
 public:
     /// Throws InputError when `tree` is not a valid cluster tree over `triangles` or a vertex

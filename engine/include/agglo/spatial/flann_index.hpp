@@ -35,13 +35,10 @@ struct FlannIndexConfig {
 };
 
 /// The active clusters of an agglomerative build in FLANN's k-means tree over their keys, with
-/// best_match as the k-d tree has it: the k key-nearest clusters are evaluated under D, and k
-/// grows fourfold until lower_bound_beyond at the k-th key distance shows that no other cluster
-/// can be better in the strict pair order, or k reaches `checks` (DESIGN.md, "FLANN's
-/// answers, certified"). With checks = 0 every answer is the exact best match, ties included;
-/// with a budget, an approximation. Ids are kept as given; insert() takes the next id after the
-/// highest so far (the merge order of a builder). Deterministic (FlannKMeansTree). Memory:
-/// `capacity` entries and keys. Sequential: queries use scratch buffers.
+/// best_match as the k-d tree has it: k key-nearest clusters evaluated under D, k growing until
+/// lower_bound_beyond shows that no other can be better or k reaches `checks` (DESIGN.md,
+/// "FLANN's answers, certified"): exact at checks = 0, else approximate. insert() takes the next
+/// id after the highest so far. Deterministic; O(capacity) memory; sequential (scratch buffers).
 template <KeyGapBound D>
 class FlannIndex {
 public:

@@ -15,18 +15,12 @@
 
 namespace agglo::detail {
 
-/// FLANN's hierarchical k-means tree (Muja and Lowe, "Fast approximate nearest neighbors with
-/// automatic algorithm configuration", VISAPP 2009) over rows of doubles in squared Euclidean
-/// distance: k-nearest queries that examine about `checks` points (0: exact), removal, insertion.
-/// Rows are kept by pointer and must outlive the tree; row i has id i, inserted rows the next
-/// ids in order; the tree rebuilds once fewer than half the rows it holds are live.
-/// Deterministic: Gonzales centres draw FLANN's std::rand, which every step that draws (build,
-/// a leaf split on insertion) seeds from the tree's own sequence under a process-wide lock (code
-/// outside agglo that draws std::rand on another thread meanwhile would change the tree).
-/// Debian's FLANN randomized k-d trees shuffle with std::random_device, a different tree every
-/// run, so they are not used. Build O(n log n) times FLANN's k-means iterations; a query
-/// O(checks + depth); queries may not run concurrently with each other (scratch buffers) nor
-/// with mutation; distinct trees may be used concurrently.
+/// FLANN's hierarchical k-means tree (Muja and Lowe, VISAPP 2009) over rows of doubles, kept by
+/// pointer, in squared Euclidean distance: k-nearest queries that examine about `checks` points
+/// (0: exact), removal and insertion. Deterministic: Gonzales centres draw std::rand, which each
+/// step that draws seeds from the tree's own sequence under a process-wide lock (CONTRIBUTING.md,
+/// "Dependencies, and why"). Build O(n log n) times the k-means iterations, a query O(checks +
+/// depth). One thread at a time per tree (scratch buffers); distinct trees concurrently.
 class FlannKMeansTree {
 public:
     FlannKMeansTree(const double* rows, std::size_t count, std::size_t dimension, std::uint32_t branching,

@@ -27,16 +27,11 @@ inline void validate_divisive_input(std::span<const Box> boxes) {
     for (std::size_t i = 0; i < boxes.size(); ++i) validate_box(boxes[i], i);
 }
 
-/// The node numbering of one top-down build over N elements. `order` is a permutation of the
-/// element indices; every node of the tree stands for a contiguous range of it, and splitting a
-/// node partitions its range in place.
-///
-/// Node numbering, fixed by the ranges alone (so the same splits give the same arrays whatever
-/// ran them): the subtree over a range of n >= 2 elements owns the n - 1 internal ids
-/// [base, base + n - 1), its left subtree (n_l elements) the first n_l - 1 of them, its right
-/// subtree the next n_r - 1, and its own node the last one. The whole tree has base N, so the
-/// root is node 2N - 2, children always precede their parent, and a single element of a range
-/// is the leaf whose index is that element.
+/// The node numbering of one top-down build over N elements: `order` is a permutation of the
+/// element indices, every node a contiguous range of it, which its split partitions in place. The
+/// ids are fixed by the ranges alone (DESIGN.md, "Top-down builds"): a subtree over n elements owns
+/// n - 1 ids [base, base + n - 1), its left subtree's first, then its right subtree's, its own node
+/// last; the root is 2N - 2.
 struct TopDownNumbering {
     std::vector<std::uint32_t> order;
     ClusterTree tree;
