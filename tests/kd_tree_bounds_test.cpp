@@ -2,18 +2,9 @@
 // computed distance(q, x) for every member x of a node, on stiff inputs, and those inputs through
 // whole trees; and that the frozen Bounds answer exactly for the entries they were taken with.
 
-#include "generators.hpp"
 #include "kd_tree_support.hpp"
 
-#include <agglo/core/pair_order.hpp>
-#include <agglo/dissimilarity/centroid.hpp>
-#include <agglo/dissimilarity/surface_area.hpp>
-#include <agglo/dissimilarity/volume.hpp>
-#include <agglo/dissimilarity/ward.hpp>
-#include <agglo/spatial/kd_tree.hpp>
-
 #include <doctest/doctest.h>
-#include <glm/vec3.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -27,9 +18,6 @@
 
 namespace {
 
-using agglo::Candidate;
-using agglo::KdTree;
-using agglo::KdTreeConfig;
 using namespace agglo::test::kd;
 
 // ---------------------------------------------------------------------------------------------

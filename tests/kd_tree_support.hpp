@@ -2,13 +2,17 @@
 // The k-d tree tests' shared parts: the brute-force oracle (Clusters, check_all), FLANN's exact
 // single k-d tree on point keys (only the nearest distance is compared: FLANN picks one of
 // several tied neighbours arbitrarily), the seeded inputs, and merge_run, which merges a set
-// down to one cluster in batches and checks every live cluster after each.
+// down to one cluster in batches and checks every live cluster after each; with the four
+// policies the tests run (Centroid, Ward, SurfaceArea, Volume).
 
 #include "generators.hpp"
 
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/pair_order.hpp>
 #include <agglo/dissimilarity/centroid.hpp>
+#include <agglo/dissimilarity/surface_area.hpp>
+#include <agglo/dissimilarity/volume.hpp>
+#include <agglo/dissimilarity/ward.hpp>
 #include <agglo/spatial/kd_tree.hpp>
 
 #include <doctest/doctest.h>
@@ -27,6 +31,10 @@
 #include <vector>
 
 namespace agglo::test::kd {
+
+using agglo::Candidate;
+using agglo::KdTree;
+using agglo::KdTreeConfig;
 
 /// Uniform integer in [lo, hi] from the suite's generator (replayable on every platform).
 template <class I>

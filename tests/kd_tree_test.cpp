@@ -3,16 +3,9 @@
 // exactly) and FLANN's exact single k-d tree (KDTreeSingleIndex, L2<double>) on point keys, on
 // static trees built once; and edge cases of tiny trees.
 
-#include "generators.hpp"
 #include "kd_tree_support.hpp"
 
-#include <agglo/dissimilarity/centroid.hpp>
-#include <agglo/dissimilarity/surface_area.hpp>
-#include <agglo/dissimilarity/volume.hpp>
-#include <agglo/spatial/kd_tree.hpp>
-
 #include <doctest/doctest.h>
-#include <glm/vec3.hpp>
 
 #include <cstdint>
 #include <string>
@@ -20,9 +13,6 @@
 
 namespace {
 
-using agglo::Candidate;
-using agglo::KdTree;
-using agglo::KdTreeConfig;
 using namespace agglo::test::kd;
 
 // ---------------------------------------------------------------------------------------------

@@ -3,29 +3,19 @@
 // updates they stand for, number_in_leaf_order, and trees grown by inserts and shrunk by removes;
 // after each step, that the incremental refits left each node as a refit from scratch (validate()).
 
-#include "generators.hpp"
 #include "kd_tree_support.hpp"
 
-#include <agglo/core/build_stats.hpp>
-#include <agglo/dissimilarity/centroid.hpp>
-#include <agglo/dissimilarity/surface_area.hpp>
-#include <agglo/dissimilarity/volume.hpp>
-#include <agglo/dissimilarity/ward.hpp>
-#include <agglo/spatial/kd_tree.hpp>
-
 #include <doctest/doctest.h>
-#include <glm/vec3.hpp>
 
 #include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
 
-using agglo::Candidate;
-using agglo::KdTree;
-using agglo::KdTreeConfig;
 using namespace agglo::test::kd;
 
 /// A tree built on a tenth of the clusters and grown by inserts to all of them (leaves far over
@@ -57,32 +47,53 @@ void grow_and_shrink(const std::vector<typename D::Summary>& all, std::uint32_t 
     check_all(tree, c, label + ", shrunk to a fifth", f);
 }
 
+/// Runs body(layout, leaf_size, rng, tag) for every leaf size and each of `layouts`: one
+/// generator per leaf size, seeded base_seed + leaf_size and drawn on across the layouts, and a
+/// label naming both.
+template <class Body>
+void for_each_leaf_and_layout(std::uint64_t base_seed, std::initializer_list<Layout> layouts, Body&& body) {
+    for (std::uint32_t leaf : leaf_sizes) {
+        agglo::test::Rng rng(base_seed + leaf);
+        for (Layout layout : layouts)
+            body(layout, leaf, rng, "leaf_size=" + std::to_string(leaf) + ", " + name(layout));
+    }
+}
+
+/// One of the two copies twin_merges updates: the clusters, their tree and its counters.
+template <class D>
+struct Twin {
+    Clusters<D> clusters;
+    KdTree<D> tree;
+    agglo::BuildStats stats;
+};
+
 /// Runs the same merges on two copies of the clusters, each with its own tree, updated the
 /// `first` and the `second` way: each merge joins a random cluster with its brute-force best
-/// match (usually in its leaf) or, one time in `any_one_in`, with any other cluster. After every
-/// merge, check(merges, one, first_tree, first_stats, two, second_tree, second_stats) may report
-/// a difference; it returns false to stop.
+/// match (usually in its leaf) or, one time in `any_one_in`, with any other cluster, drawn from
+/// a generator seeded with `seed`. After every merge, check(merges, generator, first twin,
+/// second twin) may report a difference; it returns false to stop.
 template <class D, class Check>
-void twin_merges(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, agglo::test::Rng& rng,
+void twin_merges(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
                  typename Clusters<D>::Update first, typename Clusters<D>::Update second, std::uint32_t any_one_in,
                  Check&& check) {
+    agglo::test::Rng rng(seed);
     const std::size_t n = leaves.size();
-    Clusters<D> one(leaves, shuffled_keys(n, rng), 2 * n - 1), two = one;
-    KdTree<D> first_tree(2 * n - 1, config), second_tree(2 * n - 1, config);
-    first_tree.build(one.live_entries());
-    second_tree.build(two.live_entries());
-    agglo::BuildStats first_stats, second_stats;
-    for (std::size_t merges = 0; one.live.size() > 1; ++merges) {
-        const std::uint32_t a = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
-        std::uint32_t b = one.brute_best(a, one.summary[a]).partner;
+    Twin<D> one{Clusters<D>(leaves, shuffled_keys(n, rng), 2 * n - 1), KdTree<D>(2 * n - 1, config), {}};
+    Twin<D> two{one.clusters, KdTree<D>(2 * n - 1, config), {}};
+    one.tree.build(one.clusters.live_entries());
+    two.tree.build(two.clusters.live_entries());
+    const Clusters<D>& c = one.clusters;
+    for (std::size_t merges = 0; c.live.size() > 1; ++merges) {
+        const std::uint32_t a = c.live[uniform_int(rng, std::size_t(0), c.live.size() - 1)];
+        std::uint32_t b = c.brute_best(a, c.summary[a]).partner;
         if (rng.below(any_one_in) == 0) {
             do {
-                b = one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)];
+                b = c.live[uniform_int(rng, std::size_t(0), c.live.size() - 1)];
             } while (b == a);
         }
-        one.merge(first_tree, a, b, &first_stats, first);
-        two.merge(second_tree, a, b, &second_stats, second);
-        if (!check(merges, one, first_tree, first_stats, two, second_tree, second_stats)) return;
+        one.clusters.merge(one.tree, a, b, &one.stats, first);
+        two.clusters.merge(two.tree, a, b, &two.stats, second);
+        if (!check(merges, rng, std::as_const(one), std::as_const(two))) return;
     }
 }
 
@@ -91,22 +102,19 @@ void twin_merges(const std::vector<typename D::Summary>& leaves, KdTreeConfig co
 template <class D>
 void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
                          const std::string& label, Failures& f) {
-    using Update = typename Clusters<D>::Update;
-    agglo::test::Rng rng(seed);
-    twin_merges<D>(
-        leaves, config, rng, Update::remove_pair, Update::two_removes, 4,
-        [&](std::size_t, const Clusters<D>& one, const KdTree<D>& paired, const agglo::BuildStats& paired_stats,
-            const Clusters<D>&, const KdTree<D>& single, const agglo::BuildStats& single_stats) {
-            std::vector<std::uint32_t> order_paired, order_single;
-            paired.for_each([&](const auto& e) { order_paired.push_back(e.id); });
-            single.for_each([&](const auto& e) { order_single.push_back(e.id); });
-            ++f.checked;
-            if (order_paired != order_single || paired_stats.rebuilds != single_stats.rebuilds) {
-                f.add(label + ": remove_pair and two removes differ at " + std::to_string(one.live.size()) + " live");
-                return false;
-            }
-            return validated(paired, label, f);
-        });
+    twin_merges<D>(leaves, config, seed, Clusters<D>::Update::remove_pair, Clusters<D>::Update::two_removes, 4,
+                   [&](std::size_t, agglo::test::Rng&, const Twin<D>& paired, const Twin<D>& single) {
+                       std::vector<std::uint32_t> order_paired, order_single;
+                       paired.tree.for_each([&](const auto& e) { order_paired.push_back(e.id); });
+                       single.tree.for_each([&](const auto& e) { order_single.push_back(e.id); });
+                       ++f.checked;
+                       if (order_paired != order_single || paired.stats.rebuilds != single.stats.rebuilds) {
+                           f.add(label + ": remove_pair and two removes differ at " +
+                                 std::to_string(paired.clusters.live.size()) + " live");
+                           return false;
+                       }
+                       return validated(paired.tree, label, f);
+                   });
 }
 
 /// The same merges with replace_pair (the union in a's leaf) and with remove_pair and insert
@@ -115,19 +123,17 @@ void same_as_two_removes(const std::vector<typename D::Summary>& leaves, KdTreeC
 template <class D>
 void replace_answers_as_insert(const std::vector<typename D::Summary>& leaves, KdTreeConfig config, std::uint64_t seed,
                                const std::string& label, Failures& f) {
-    using Update = typename Clusters<D>::Update;
-    agglo::test::Rng rng(seed);
     twin_merges<D>(
-        leaves, config, rng, Update::replace, Update::remove_pair, 3,
-        [&](std::size_t merges, const Clusters<D>& one, const KdTree<D>& replaced, const agglo::BuildStats&,
-            const Clusters<D>& two, const KdTree<D>& inserted, const agglo::BuildStats&) {
+        leaves, config, seed, Clusters<D>::Update::replace, Clusters<D>::Update::remove_pair, 3,
+        [&](std::size_t merges, agglo::test::Rng& rng, const Twin<D>& replaced, const Twin<D>& inserted) {
+            const Clusters<D>& one = replaced.clusters;
             if (merges % 7 != 0 && one.live.size() > 1) return true;
-            if (!validated(replaced, label, f)) return false;
+            if (!validated(replaced.tree, label, f)) return false;
             for (std::uint32_t id : one.live) {
                 const auto guess = one.entry(one.live[uniform_int(rng, std::size_t(0), one.live.size() - 1)]);
                 for (const auto* g : {static_cast<const typename KdTree<D>::Entry*>(nullptr), &guess}) {
-                    const auto got = replaced.best_match(id, one.summary[id], nullptr, g);
-                    const auto want = inserted.best_match(id, two.summary[id], nullptr, g);
+                    const auto got = replaced.tree.best_match(id, one.summary[id], nullptr, g);
+                    const auto want = inserted.tree.best_match(id, inserted.clusters.summary[id], nullptr, g);
                     ++f.checked;
                     if (got.d != want.d || got.partner != want.partner || got.partner_min != want.partner_min) {
                         f.add(label + ": query id " + std::to_string(id) + " at " + std::to_string(one.live.size()) +
@@ -171,17 +177,15 @@ TEST_CASE("kd_tree: merges (remove two, insert the union) and automatic rebuilds
 
 TEST_CASE("kd_tree: replace_pair gives the answers of remove_pair and insert") {
     Failures f;
-    for (std::uint32_t leaf : leaf_sizes) {
-        agglo::test::Rng rng(190 + leaf);
-        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
-            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
-            replace_answers_as_insert<agglo::SurfaceArea<float>>(make_boxes<float>(500, layout, rng), {leaf, 0.5}, 13,
-                                                                 "SurfaceArea<float>, " + tag, f);
-            replace_answers_as_insert<agglo::Ward<Pt<3>>>(
-                leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(400, layout, rng)), {leaf, 0.8}, 14, "Ward dim 3, " + tag,
-                f);
-        }
-    }
+    for_each_leaf_and_layout(190, {Layout::uniform, Layout::grid, Layout::duplicates},
+                             [&](Layout layout, std::uint32_t leaf, agglo::test::Rng& rng, const std::string& tag) {
+                                 replace_answers_as_insert<agglo::SurfaceArea<float>>(
+                                     make_boxes<float>(500, layout, rng), {leaf, 0.5}, 13, "SurfaceArea<float>, " + tag,
+                                     f);
+                                 replace_answers_as_insert<agglo::Ward<Pt<3>>>(
+                                     leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(400, layout, rng)), {leaf, 0.8}, 14,
+                                     "Ward dim 3, " + tag, f);
+                             });
     report(f);
 }
 
@@ -252,16 +256,14 @@ void numbered_in_leaf_order(const std::vector<typename D::Summary>& leaves, KdTr
 
 TEST_CASE("kd_tree: number_in_leaf_order renames the clusters, the answers stay") {
     Failures f;
-    for (std::uint32_t leaf : leaf_sizes) {
-        agglo::test::Rng rng(230 + leaf);
-        for (Layout layout : {Layout::uniform, Layout::grid, Layout::duplicates}) {
-            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
+    for_each_leaf_and_layout(
+        230, {Layout::uniform, Layout::grid, Layout::duplicates},
+        [&](Layout layout, std::uint32_t leaf, agglo::test::Rng& rng, const std::string& tag) {
             numbered_in_leaf_order<agglo::SurfaceArea<float>>(make_boxes<float>(300, layout, rng), {leaf, 0.5}, rng,
                                                               "SurfaceArea<float>, " + tag, f);
             numbered_in_leaf_order<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(300, layout, rng)),
                                                        {leaf, 0.8}, rng, "Ward dim 3, " + tag, f);
-        }
-    }
+        });
     report(f);
     // Only a tree that holds exactly the ids 0..size()-1 can be renamed.
     using D = agglo::SurfaceArea<float>;
@@ -272,16 +274,14 @@ TEST_CASE("kd_tree: number_in_leaf_order renames the clusters, the answers stay"
 
 TEST_CASE("kd_tree: remove_pair leaves the tree that two removes leave") {
     Failures f;
-    for (std::uint32_t leaf : leaf_sizes) {
-        agglo::test::Rng rng(90 + leaf);
-        for (Layout layout : {Layout::uniform, Layout::grid}) {
-            const std::string tag = "leaf_size=" + std::to_string(leaf) + ", " + name(layout);
+    for_each_leaf_and_layout(
+        90, {Layout::uniform, Layout::grid},
+        [&](Layout layout, std::uint32_t leaf, agglo::test::Rng& rng, const std::string& tag) {
             same_as_two_removes<agglo::SurfaceArea<float>>(make_boxes<float>(700, layout, rng), {leaf, 0.5}, 11,
                                                            "SurfaceArea<float>, " + tag, f);
             same_as_two_removes<agglo::Ward<Pt<3>>>(leaves_of<agglo::Ward<Pt<3>>>(make_points<3>(500, layout, rng)),
                                                     {leaf, 0.8}, 12, "Ward dim 3, " + tag, f);
-        }
-    }
+        });
     report(f);
 }
 
