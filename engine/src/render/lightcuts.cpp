@@ -9,9 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <mutex>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -210,45 +208,28 @@ LightcutsResult render_lightcuts(const RayBvh& bvh, const LightTree<Light>& tree
     const detail::ViewFrame view(settings.camera, settings.width, settings.height);
     const float offset = detail::shadow_offset(bvh);
 
-    const int tile = settings.tile_size;
-    const std::size_t tiles_x = std::size_t((settings.width + tile - 1) / tile);
-    const std::size_t tile_count = tiles_x * std::size_t((settings.height + tile - 1) / tile);
+    const detail::TileGrid tiles{settings.width, settings.height, settings.tile_size};
     struct TileWork {
         std::uint64_t samples = 0, cut_nodes = 0, at_maximum = 0;
         TraversalCounters eye, shadow;
     };
-    std::vector<TileWork> work(tile_count);
-    std::atomic<std::size_t> tiles_done{0};
-    std::mutex progress_mutex;
-    parallel::for_chunks(0, tile_count, {1, 0}, [&](std::size_t first, std::size_t last) {
-        for (std::size_t t = first; t < last; ++t) {
-            TileWork& w = work[t];
-            const int x0 = int(t % tiles_x) * tile, y0 = int(t / tiles_x) * tile;
-            const int x1 = std::min(settings.width, x0 + tile), y1 = std::min(settings.height, y0 + tile);
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    const std::size_t pixel = std::size_t(y) * std::size_t(settings.width) + std::size_t(x);
-                    glm::vec3 sum(0.0f);
-                    int hits = 0;
-                    for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                        const Ray ray = view.eye_ray(x, y, s);
-                        const RayHit hit = bvh.closest_hit(ray, w.eye);
-                        detail::SurfacePoint surface;
-                        if (!hit.found() || !detail::surface_at(bvh, ray, hit, surface)) continue;
-                        ++hits;
-                        ++w.samples;
-                        sum += light_with_cut(bvh, tree, shading_point(surface, offset, settings), settings,
-                                              w.cut_nodes, w.at_maximum, w.shadow);
-                    }
-                    result.radiance[pixel] = sum / float(settings.samples_per_pixel);
-                    result.coverage[pixel] = float(hits) / float(settings.samples_per_pixel);
-                }
-            const std::size_t done = ++tiles_done;
-            if (settings.progress) {
-                const std::lock_guard lock(progress_mutex);
-                settings.progress(done, tile_count);
-            }
+    std::vector<TileWork> work(tiles.count);
+    tiles.for_each_pixel(settings.progress, [&](std::size_t t, int x, int y, std::size_t pixel) {
+        TileWork& w = work[t];
+        glm::vec3 sum(0.0f);
+        int hits = 0;
+        for (int s = 0; s < settings.samples_per_pixel; ++s) {
+            const Ray ray = view.eye_ray(x, y, s);
+            const RayHit hit = bvh.closest_hit(ray, w.eye);
+            detail::SurfacePoint surface;
+            if (!hit.found() || !detail::surface_at(bvh, ray, hit, surface)) continue;
+            ++hits;
+            ++w.samples;
+            sum += light_with_cut(bvh, tree, shading_point(surface, offset, settings), settings, w.cut_nodes,
+                                  w.at_maximum, w.shadow);
         }
+        result.radiance[pixel] = sum / float(settings.samples_per_pixel);
+        result.coverage[pixel] = float(hits) / float(settings.samples_per_pixel);
     });
     for (const TileWork& w : work) {
         result.eye_samples += w.samples;

@@ -4,15 +4,12 @@
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
-#include <agglo/core/parallel.hpp>
 #include <agglo/core/random.hpp>
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <mutex>
 #include <string>
 
 namespace agglo {
@@ -51,39 +48,20 @@ RenderResult render(const RayBvh& bvh, const RenderSettings& settings) {
     const detail::ViewFrame view(settings.camera, settings.width, settings.height);
     const float offset = detail::shadow_offset(bvh);
 
-    const int tile = settings.tile_size;
-    const std::size_t tiles_x = std::size_t((settings.width + tile - 1) / tile);
-    const std::size_t tiles_y = std::size_t((settings.height + tile - 1) / tile);
-    const std::size_t tile_count = tiles_x * tiles_y;
-    std::vector<TraversalCounters> eye_counters(tile_count), shadow_counters(tile_count);
-    std::atomic<std::size_t> tiles_done{0};
-    std::mutex progress_mutex;
-
-    parallel::for_chunks(0, tile_count, {1, 0}, [&](std::size_t first, std::size_t last) {
-        for (std::size_t t = first; t < last; ++t) {
-            const int x0 = int(t % tiles_x) * tile, y0 = int(t / tiles_x) * tile;
-            const int x1 = std::min(settings.width, x0 + tile), y1 = std::min(settings.height, y0 + tile);
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    const std::size_t pixel = std::size_t(y) * std::size_t(settings.width) + std::size_t(x);
-                    glm::vec3 sum(0);
-                    for (int s = 0; s < settings.samples_per_pixel; ++s) {
-                        const Ray ray = view.eye_ray(x, y, s);
-                        const RayHit hit = bvh.closest_hit(ray, eye_counters[t]);
-                        if (s == 0) result.primary_hits[pixel] = hit;
-                        sum += shade(bvh, ray, hit, settings.light, offset, shadow_counters[t]);
-                    }
-                    const glm::vec3 colour = sum / float(settings.samples_per_pixel);
-                    for (int c = 0; c < 3; ++c) result.rgb[pixel * 3 + std::size_t(c)] = detail::to_byte(colour[c]);
-                }
-            const std::size_t done = ++tiles_done;
-            if (settings.progress) {
-                const std::lock_guard lock(progress_mutex);
-                settings.progress(done, tile_count);
-            }
+    const detail::TileGrid tiles{settings.width, settings.height, settings.tile_size};
+    std::vector<TraversalCounters> eye_counters(tiles.count), shadow_counters(tiles.count);
+    tiles.for_each_pixel(settings.progress, [&](std::size_t t, int x, int y, std::size_t pixel) {
+        glm::vec3 sum(0);
+        for (int s = 0; s < settings.samples_per_pixel; ++s) {
+            const Ray ray = view.eye_ray(x, y, s);
+            const RayHit hit = bvh.closest_hit(ray, eye_counters[t]);
+            if (s == 0) result.primary_hits[pixel] = hit;
+            sum += shade(bvh, ray, hit, settings.light, offset, shadow_counters[t]);
         }
+        const glm::vec3 colour = sum / float(settings.samples_per_pixel);
+        for (int c = 0; c < 3; ++c) result.rgb[pixel * 3 + std::size_t(c)] = detail::to_byte(colour[c]);
     });
-    for (std::size_t t = 0; t < tile_count; ++t) {
+    for (std::size_t t = 0; t < tiles.count; ++t) {
         result.eye += eye_counters[t];
         result.shadow += shadow_counters[t];
     }

@@ -3,6 +3,7 @@
 // the image encoding, so that both draw the same pixels from the same scene.
 
 #include <agglo/core/error.hpp>
+#include <agglo/core/parallel.hpp>
 #include <agglo/core/random.hpp>
 #include <agglo/core/triangle.hpp>
 #include <agglo/render/camera.hpp>
@@ -13,9 +14,12 @@
 #include <glm/vec3.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <mutex>
 #include <string>
 
 namespace agglo::detail {
@@ -117,5 +121,34 @@ inline std::uint8_t to_byte(float linear) {
     const float encoded = std::sqrt(std::clamp(linear, 0.0f, 1.0f));
     return static_cast<std::uint8_t>(encoded * 255.0f + 0.5f);
 }
+
+/// The square tiles of `tile` pixels a side of a width x height image, numbered row by row: the
+/// unit of the renderers' parallel work, whose counters are summed in tile order.
+struct TileGrid {
+    int width, height, tile;
+    std::size_t across = std::size_t((width + tile - 1) / tile);
+    std::size_t count = across * std::size_t((height + tile - 1) / tile);
+
+    /// pixel(t, x, y, index) for every pixel of every tile t, the tiles in parallel in the
+    /// caller's arena; progress(tiles done, count) after each tile, one call at a time.
+    template <class Pixel>
+    void for_each_pixel(const std::function<void(std::size_t, std::size_t)>& progress, Pixel&& pixel) const {
+        std::atomic<std::size_t> tiles_done{0};
+        std::mutex progress_mutex;
+        parallel::for_chunks(0, count, {1, 0}, [&](std::size_t first, std::size_t last) {
+            for (std::size_t t = first; t < last; ++t) {
+                const int x0 = int(t % across) * tile, y0 = int(t / across) * tile;
+                const int x1 = std::min(width, x0 + tile), y1 = std::min(height, y0 + tile);
+                for (int y = y0; y < y1; ++y)
+                    for (int x = x0; x < x1; ++x) pixel(t, x, y, std::size_t(y) * std::size_t(width) + std::size_t(x));
+                const std::size_t done = ++tiles_done;
+                if (progress) {
+                    const std::lock_guard lock(progress_mutex);
+                    progress(done, count);
+                }
+            }
+        });
+    }
+};
 
 } // namespace agglo::detail
