@@ -15,7 +15,6 @@
 #include <agglo/render/sah_cost.hpp>
 
 #include <doctest/doctest.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -43,10 +42,7 @@ ClusterTree aac(std::span<const typename D::Element> elements, AacSetting settin
     config.epsilon = setting.epsilon;
     config.schedule = schedule;
     config.stats = stats;
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = AacBuilder::build<D>(elements, {}, config); });
-    return tree;
+    return test::in_arena(threads, [&] { return AacBuilder::build<D>(elements, {}, config); });
 }
 
 /// One subset over everything: the greedy loop itself, for any d, heights included.

@@ -1,6 +1,6 @@
 #pragma once
-// Helpers the test files share to run builders: the parallel builder in an arena of its own,
-// and the loop over seeded small cases of every set kind.
+// Helpers the test files share to run builders: a build in an arena of its own (the parallel
+// builder's, say), and the loop over seeded small cases of every set kind.
 
 #include "generators.hpp"
 
@@ -20,6 +20,16 @@
 
 namespace agglo::test {
 
+/// make() run in an arena of `threads` threads, where the builders and passes it calls run
+/// their parallel work; the tree it returns.
+template <class Make>
+ClusterTree in_arena(int threads, Make&& make) {
+    tbb::task_arena arena(threads);
+    ClusterTree tree;
+    arena.execute([&] { tree = make(); });
+    return tree;
+}
+
 /// The parallel builder in an arena of `threads` threads. `parts` != 0 fixes the part count and
 /// lets parts be as small as 4 clusters, so even small inputs have many borders; 0 is the
 /// default configuration. `perturb_seed` != 0 perturbs the schedule.
@@ -32,10 +42,7 @@ ClusterTree parallel_build(std::span<const typename D::Element> elements, int th
         config.parts = parts;
         config.min_part_clusters = 4;
     }
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
-    return tree;
+    return in_arena(threads, [&] { return ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
 }
 
 /// True when AGGLO_TEST_QUICK is set to anything but 0 (tests/sanitize.sh sets it): the

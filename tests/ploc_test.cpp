@@ -40,10 +40,7 @@ ClusterTree ploc(std::span<const typename D::Element> elements, std::uint32_t ra
     config.radius = radius;
     config.schedule = schedule;
     config.stats = stats;
-    tbb::task_arena arena(threads);
-    ClusterTree tree;
-    arena.execute([&] { tree = PlocBuilder::build<D>(elements, {}, config); });
-    return tree;
+    return test::in_arena(threads, [&] { return PlocBuilder::build<D>(elements, {}, config); });
 }
 
 template <class D>

@@ -2,6 +2,7 @@
 // poor, the same bits for every thread count, and bad input refused by name.
 
 #include "builders.hpp"
+#include "passes.hpp"
 
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/divisive/binned_sah.hpp>
@@ -10,24 +11,16 @@
 #include <agglo/render/sah_cost.hpp>
 
 #include <doctest/doctest.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <cstdint>
 #include <limits>
 #include <vector>
 
 using namespace agglo;
+using agglo::test::optimized;
 using agglo::test::SetKind;
 
 namespace {
-
-ClusterTree optimized(const ClusterTree& tree, std::span<const Box> boxes, ReinsertionConfig config = {},
-                      int threads = 1) {
-    tbb::task_arena arena(threads);
-    ClusterTree out;
-    arena.execute([&] { out = ReinsertionOptimizer::optimize(tree, boxes, config); });
-    return out;
-}
 
 /// The trees the pass is meant for: the greedy tree and the two divisive ones.
 std::vector<ClusterTree> input_trees(std::span<const Box> boxes) {
@@ -43,7 +36,7 @@ TEST_CASE("reinsertion: never a higher SAH cost, every element exactly once") {
             ReinsertionStats stats;
             ReinsertionConfig config;
             config.stats = &stats;
-            const ClusterTree out = optimized(tree, boxes, config);
+            const ClusterTree out = optimized<ReinsertionOptimizer>(tree, boxes, config);
             CHECK(validate(out, boxes.size(), false).problem == "");
             CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
             CHECK(stats.cost_after <= stats.cost_before);
@@ -60,8 +53,8 @@ TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree sta
     one.rounds = 1;
     ReinsertionStats stats;
     eight.stats = &stats;
-    const double after_one = sah_cost(optimized(median, boxes, one), boxes);
-    const double after_eight = sah_cost(optimized(median, boxes, eight), boxes);
+    const double after_one = sah_cost(optimized<ReinsertionOptimizer>(median, boxes, one), boxes);
+    const double after_eight = sah_cost(optimized<ReinsertionOptimizer>(median, boxes, eight), boxes);
     CAPTURE(before);
     CAPTURE(after_one);
     CAPTURE(after_eight);
@@ -72,10 +65,11 @@ TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree sta
     // Zero rounds: the same clusters, renumbered.
     ReinsertionConfig none;
     none.rounds = 0;
-    CHECK(identical(optimized(median, boxes, none), median));
+    CHECK(identical(optimized<ReinsertionOptimizer>(median, boxes, none), median));
     // Two elements: one tree only.
     const std::vector<Box> two(boxes.begin(), boxes.begin() + 2);
-    CHECK(identical(optimized(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
+    CHECK(identical(optimized<ReinsertionOptimizer>(MedianSplitBuilder::build(two), two),
+                    MedianSplitBuilder::build(two)));
 }
 
 TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {
@@ -83,23 +77,14 @@ TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {
     for (const ClusterTree& tree : input_trees(boxes)) {
         ReinsertionConfig config;
         config.candidate_share = 0.2;
-        const ClusterTree reference = optimized(tree, boxes, config);
-        for (int threads : {2, 3, 8})
-            for (std::uint64_t run = 1; run <= 3; ++run) {
-                config.schedule = {1 + 7 * run, run * 7919};
-                CHECK(bitwise_equal(optimized(tree, boxes, config, threads), reference));
-            }
+        test::check_same_bits_for_every_schedule<ReinsertionOptimizer>(tree, boxes, config);
     }
 }
 
 TEST_CASE("reinsertion: bad trees, boxes and settings are refused by name") {
     auto boxes = test::make_boxes(SetKind::random, 10, 134);
     const ClusterTree tree = BinnedSahBuilder::build(boxes);
-    CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, std::span<const Box>(boxes).first(9)),
-                         doctest::Contains("reinsertion: not a tree over the 9 elements"), InputError);
-    ClusterTree cycle = tree;
-    cycle.nodes.back().left = cycle.root();
-    CHECK_THROWS_AS((void)ReinsertionOptimizer::optimize(cycle, boxes), InputError);
+    test::check_refuses_bad_trees<ReinsertionOptimizer>(tree, boxes, "reinsertion");
     ReinsertionConfig config;
     config.candidate_share = 0.0;
     CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, boxes, config),

@@ -3,6 +3,7 @@
 // for every thread count, and bad input refused by name.
 
 #include "builders.hpp"
+#include "passes.hpp"
 
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/divisive/binned_sah.hpp>
@@ -12,7 +13,6 @@
 #include <agglo/render/sah_cost.hpp>
 
 #include <doctest/doctest.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -20,16 +20,10 @@
 #include <vector>
 
 using namespace agglo;
+using agglo::test::optimized;
 using agglo::test::SetKind;
 
 namespace {
-
-ClusterTree optimized(const ClusterTree& tree, std::span<const Box> boxes, TreeletConfig config = {}, int threads = 1) {
-    tbb::task_arena arena(threads);
-    ClusterTree out;
-    arena.execute([&] { out = TreeletOptimizer::optimize(tree, boxes, config); });
-    return out;
-}
 
 /// The trees the pass is meant for: the greedy tree, the two divisive ones and a chain.
 std::vector<ClusterTree> input_trees(std::span<const Box> boxes) {
@@ -85,7 +79,7 @@ TEST_CASE("treelets: never a higher SAH cost, every element exactly once") {
                 TreeletConfig config;
                 config.treelet_leaves = leaves;
                 config.stats = &stats;
-                const ClusterTree out = optimized(tree, boxes, config);
+                const ClusterTree out = optimized<TreeletOptimizer>(tree, boxes, config);
                 CHECK(validate(out, boxes.size(), false).problem == "");
                 CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
                 CHECK(stats.cost_after <= stats.cost_before);
@@ -105,7 +99,7 @@ TEST_CASE("treelets: one treelet over the whole tree gives the optimal tree") {
                     TreeletConfig config;
                     config.rounds = 1;
                     config.treelet_leaves = 7;
-                    const ClusterTree out = optimized(tree, boxes, config);
+                    const ClusterTree out = optimized<TreeletOptimizer>(tree, boxes, config);
                     CAPTURE(test::name(kind));
                     CAPTURE(n);
                     CAPTURE(seed);
@@ -125,25 +119,25 @@ TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable
     many.rounds = 20;
     TreeletStats stats;
     many.stats = &stats;
-    const ClusterTree after_one = optimized(median, boxes, one);
-    const ClusterTree after_many = optimized(median, boxes, many);
+    const ClusterTree after_one = optimized<TreeletOptimizer>(median, boxes, one);
+    const ClusterTree after_many = optimized<TreeletOptimizer>(median, boxes, many);
     CAPTURE(before);
     CHECK(sah_cost(after_one, boxes) < before);
     CHECK(sah_cost(after_many, boxes) < sah_cost(after_one, boxes));
     CHECK(stats.restructured > 0);
     CHECK(stats.cost_after < stats.cost_before);
     // A sweep that rebuilds nothing ends the pass, and a converged tree stays as it is.
-    if (stats.rounds < many.rounds) CHECK(identical(optimized(after_many, boxes, one), after_many));
+    if (stats.rounds < many.rounds) CHECK(identical(optimized<TreeletOptimizer>(after_many, boxes, one), after_many));
     // Zero rounds: the same clusters, renumbered.
     TreeletConfig none;
     none.rounds = 0;
-    CHECK(identical(optimized(median, boxes, none), median));
+    CHECK(identical(optimized<TreeletOptimizer>(median, boxes, none), median));
     // It composes with reinsertion: a tree after both is no more costly than after either.
     const ClusterTree passed = ReinsertionOptimizer::optimize(median, boxes);
-    CHECK(sah_cost(optimized(passed, boxes), boxes) <= sah_cost(passed, boxes));
+    CHECK(sah_cost(optimized<TreeletOptimizer>(passed, boxes), boxes) <= sah_cost(passed, boxes));
     // Two elements: one tree only.
     const std::vector<Box> two(boxes.begin(), boxes.begin() + 2);
-    CHECK(identical(optimized(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
+    CHECK(identical(optimized<TreeletOptimizer>(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
 }
 
 TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
@@ -152,12 +146,7 @@ TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
         for (const ClusterTree& tree : input_trees(boxes)) {
             TreeletConfig config;
             config.rounds = 4;
-            const ClusterTree reference = optimized(tree, boxes, config);
-            for (int threads : {2, 3, 8})
-                for (std::uint64_t run = 1; run <= 3; ++run) {
-                    config.schedule = {1 + 7 * run, run * 7919};
-                    CHECK(bitwise_equal(optimized(tree, boxes, config, threads), reference));
-                }
+            test::check_same_bits_for_every_schedule<TreeletOptimizer>(tree, boxes, config);
         }
     }
 }
@@ -165,11 +154,7 @@ TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
 TEST_CASE("treelets: bad trees, boxes and settings are refused by name") {
     auto boxes = test::make_boxes(SetKind::random, 10, 145);
     const ClusterTree tree = BinnedSahBuilder::build(boxes);
-    CHECK_THROWS_WITH_AS((void)TreeletOptimizer::optimize(tree, std::span<const Box>(boxes).first(9)),
-                         doctest::Contains("treelets: not a tree over the 9 elements"), InputError);
-    ClusterTree cycle = tree;
-    cycle.nodes.back().left = cycle.root();
-    CHECK_THROWS_AS((void)TreeletOptimizer::optimize(cycle, boxes), InputError);
+    test::check_refuses_bad_trees<TreeletOptimizer>(tree, boxes, "treelets");
     for (const std::uint32_t leaves : {2u, 11u}) {
         TreeletConfig config;
         config.treelet_leaves = leaves;
