@@ -1,13 +1,14 @@
 #pragma once
 // Helpers the tests of the passes over a finished BVH (optimize/) share: a pass run in an arena
-// of its own, and two checks every pass must pass: the same bits for every thread count and
-// schedule, and bad trees refused by name.
+// of its own, and the checks every pass must pass: the same bits for every thread count and
+// schedule, trivial trees kept, and bad trees refused by name.
 
 #include "builders.hpp"
 
 #include <agglo/core/box.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
+#include <agglo/divisive/median_split.hpp>
 
 #include <doctest/doctest.h>
 
@@ -35,6 +36,17 @@ void check_same_bits_for_every_schedule(const ClusterTree& tree, std::span<const
             config.schedule = {1 + 7 * run, run * 7919};
             CHECK(bitwise_equal(optimized<Pass>(tree, boxes, config, threads), reference));
         }
+}
+
+/// At zero rounds the pass gives back the clusters of `tree`, renumbered, and over the first two
+/// of `boxes` the one tree there is.
+template <class Pass>
+void check_keeps_trivial_trees(const ClusterTree& tree, std::span<const Box> boxes) {
+    typename Pass::Config none;
+    none.rounds = 0;
+    CHECK(identical(optimized<Pass>(tree, boxes, none), tree));
+    const std::span<const Box> two = boxes.first(2);
+    CHECK(identical(optimized<Pass>(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
 }
 
 /// The pass, named `name` in its messages, refuses `tree` over all but the last of `boxes`

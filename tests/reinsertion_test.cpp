@@ -62,14 +62,7 @@ TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree sta
     CHECK(after_eight < after_one);
     CHECK(stats.moves_applied > 0);
     CHECK(stats.cost_after < stats.cost_before);
-    // Zero rounds: the same clusters, renumbered.
-    ReinsertionConfig none;
-    none.rounds = 0;
-    CHECK(identical(optimized<ReinsertionOptimizer>(median, boxes, none), median));
-    // Two elements: one tree only.
-    const std::vector<Box> two(boxes.begin(), boxes.begin() + 2);
-    CHECK(identical(optimized<ReinsertionOptimizer>(MedianSplitBuilder::build(two), two),
-                    MedianSplitBuilder::build(two)));
+    test::check_keeps_trivial_trees<ReinsertionOptimizer>(median, boxes);
 }
 
 TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {

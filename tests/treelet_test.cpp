@@ -128,16 +128,10 @@ TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable
     CHECK(stats.cost_after < stats.cost_before);
     // A sweep that rebuilds nothing ends the pass, and a converged tree stays as it is.
     if (stats.rounds < many.rounds) CHECK(identical(optimized<TreeletOptimizer>(after_many, boxes, one), after_many));
-    // Zero rounds: the same clusters, renumbered.
-    TreeletConfig none;
-    none.rounds = 0;
-    CHECK(identical(optimized<TreeletOptimizer>(median, boxes, none), median));
     // It composes with reinsertion: a tree after both is no more costly than after either.
     const ClusterTree passed = ReinsertionOptimizer::optimize(median, boxes);
     CHECK(sah_cost(optimized<TreeletOptimizer>(passed, boxes), boxes) <= sah_cost(passed, boxes));
-    // Two elements: one tree only.
-    const std::vector<Box> two(boxes.begin(), boxes.begin() + 2);
-    CHECK(identical(optimized<TreeletOptimizer>(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
+    test::check_keeps_trivial_trees<TreeletOptimizer>(median, boxes);
 }
 
 TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
