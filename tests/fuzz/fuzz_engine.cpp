@@ -90,17 +90,7 @@ void expect_input_error(const std::vector<typename D::Element>& elements, const 
         }
         fail(std::string(builder) + ": accepted bad input ('" + expected + "')");
     };
-    attempt("naive", [&] { return NaiveBuilder::build<D>(elements); });
-    attempt("heap", [&] { return HeapBuilder::build<D>(elements); });
-    if constexpr (ReducibleDissimilarity<D>) {
-        attempt("local", [&] { return LocallyOrderedBuilder::build<D>(elements); });
-        tbb::task_arena arena(2);
-        attempt("parallel", [&] {
-            ClusterTree t;
-            arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements); });
-            return t;
-        });
-    }
+    stability::for_each_exact_builder<D>(elements, 2, attempt);
 }
 
 template <class D>

@@ -224,6 +224,34 @@ Run timed_run(const std::string& name, Build&& build, ClusterTree& tree) {
     return run;
 }
 
+/// build(stats) for Builder over `elements`, its counters written to stats: what timed_run times.
+template <class Builder, class D>
+auto counted_build(std::span<const typename D::Element> elements) {
+    return [elements](BuildStats* stats) {
+        typename Builder::Config config;
+        config.stats = stats;
+        return Builder::template build<D>(elements, {}, config);
+    };
+}
+
+/// Calls attempt(name, build) for every exact builder that accepts D, build() returning its tree
+/// over `elements` with the default settings: naive, heap and, for a reducible D,
+/// locally-ordered and parallel (in an arena of `threads` threads).
+template <class D, class Attempt>
+void for_each_exact_builder(std::span<const typename D::Element> elements, int threads, Attempt&& attempt) {
+    attempt("naive", [&] { return NaiveBuilder::build<D>(elements); });
+    attempt("heap", [&] { return HeapBuilder::build<D>(elements); });
+    if constexpr (ReducibleDissimilarity<D>) {
+        attempt("local", [&] { return LocallyOrderedBuilder::build<D>(elements); });
+        tbb::task_arena arena(threads);
+        attempt("parallel", [&] {
+            ClusterTree t;
+            arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements); });
+            return t;
+        });
+    }
+}
+
 /// Runs every builder that accepts D on `elements` (N >= 1): naive (N <= naive_limit), heap,
 /// locally-ordered and parallel at 1, 2 and 3 threads, each in its own tbb::task_arena. Checks
 /// each tree (check_tree), its equality with the oracle (naive for small N, heap otherwise:
@@ -257,37 +285,16 @@ CaseResult check_case(std::span<const typename D::Element> elements, bool with_n
     };
     ClusterTree tree;
     if (with_naive && n <= naive_limit) {
-        Run run = timed_run(
-            "naive",
-            [&](BuildStats* s) {
-                NaiveBuilder::Config c;
-                c.stats = s;
-                return NaiveBuilder::build<D>(elements, {}, c);
-            },
-            tree);
+        Run run = timed_run("naive", counted_build<NaiveBuilder, D>(elements), tree);
         finish(std::move(run), tree);
     }
     {
-        Run run = timed_run(
-            "heap",
-            [&](BuildStats* s) {
-                HeapBuilder::Config c;
-                c.stats = s;
-                return HeapBuilder::build<D>(elements, {}, c);
-            },
-            tree);
+        Run run = timed_run("heap", counted_build<HeapBuilder, D>(elements), tree);
         finish(std::move(run), tree);
     }
     if constexpr (ReducibleDissimilarity<D>) {
         if (!monotone_as_computed) return result;
-        Run run = timed_run(
-            "local",
-            [&](BuildStats* s) {
-                LocallyOrderedBuilder::Config c;
-                c.stats = s;
-                return LocallyOrderedBuilder::build<D>(elements, {}, c);
-            },
-            tree);
+        Run run = timed_run("local", counted_build<LocallyOrderedBuilder, D>(elements), tree);
         finish(std::move(run), tree);
         ClusterTree first_parallel;
         for (int threads : {1, 2, 3}) {

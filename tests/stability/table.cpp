@@ -81,17 +81,7 @@ std::string error_of(const std::vector<typename D::Element>& elements) {
         if (all.empty()) all = message;
         else if (all != message) all += std::string(" / ") + name + ": " + message;
     };
-    attempt("naive", [&] { return NaiveBuilder::build<D>(elements); });
-    attempt("heap", [&] { return HeapBuilder::build<D>(elements); });
-    if constexpr (ReducibleDissimilarity<D>) {
-        attempt("local", [&] { return LocallyOrderedBuilder::build<D>(elements); });
-        tbb::task_arena arena(3);
-        attempt("parallel", [&] {
-            ClusterTree t;
-            arena.execute([&] { t = ParallelLocallyOrderedBuilder::build<D>(elements); });
-            return t;
-        });
-    }
+    stability::for_each_exact_builder<D>(elements, 3, attempt);
     return table_cell(all);
 }
 
