@@ -52,8 +52,7 @@ void check_one_subset_is_greedy(std::uint64_t seed_base) {
         const ClusterTree naive = NaiveBuilder::build<D>(elements);
         const AacSetting whole{static_cast<std::uint32_t>(elements.size() + 1), 0.1};
         const ClusterTree tree = aac<D>(elements, whole);
-        CHECK(validate(tree, elements.size(), D::non_decreasing).problem == "");
-        CHECK(identical(tree, naive));
+        test::check_greedy_clusters<D>(tree, elements, naive);
         CHECK(to_linkage(tree) == to_linkage(naive));
     });
 }

@@ -50,8 +50,7 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
         const ClusterTree naive = NaiveBuilder::build<D>(elements);
         REQUIRE(validate(naive, n, monotone<D>).problem == "");
         const ClusterTree heap = HeapBuilder::build<D>(elements);
-        CHECK(validate(heap, n, monotone<D>).problem == "");
-        CHECK(identical(heap, naive));
+        test::check_greedy_clusters<D>(heap, elements, naive);
         CHECK(to_linkage(heap) == to_linkage(naive));
         if constexpr (LocallyOrderedAccepts<D>) {
             // Leaf size 1 and 2 force deep trees and many rebuilds; 16 is the default.
@@ -60,14 +59,12 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
                 config.index.leaf_size = leaf_size;
                 const ClusterTree local = LocallyOrderedBuilder::build<D>(elements, {}, config);
                 CAPTURE(leaf_size);
-                CHECK(validate(local, n, monotone<D>).problem == "");
-                CHECK(identical(local, naive));
+                test::check_greedy_clusters<D>(local, elements, naive);
                 CHECK(to_linkage(local) == to_linkage(naive));
             }
             // The parallel builder accepts the same dissimilarities (default arena).
             const ClusterTree parallel = ParallelLocallyOrderedBuilder::build<D>(elements);
-            CHECK(validate(parallel, n, monotone<D>).problem == "");
-            CHECK(identical(parallel, naive));
+            test::check_greedy_clusters<D>(parallel, elements, naive);
         }
     });
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers the test files share to run builders: a build in an arena of its own (the parallel
-// builder's, say), and the loop over seeded small cases of every set kind.
+// builder's, say), the check against the naive greedy tree, and the loop over seeded small
+// cases of every set kind.
 
 #include "generators.hpp"
 
@@ -43,6 +44,21 @@ ClusterTree parallel_build(std::span<const typename D::Element> elements, int th
         config.min_part_clusters = 4;
     }
     return in_arena(threads, [&] { return ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
+}
+
+/// `tree` over `elements` is a valid cluster tree, its heights in order where D is
+/// non-decreasing as computed, with the clusters of `naive`, the naive greedy tree.
+template <class D>
+void check_greedy_clusters(const ClusterTree& tree, std::span<const typename D::Element> elements,
+                           const ClusterTree& naive) {
+    CHECK(validate(tree, elements.size(), D::non_decreasing).problem == "");
+    CHECK(identical(tree, naive));
+}
+
+/// The same check against the naive greedy tree over `elements`, built here.
+template <class D>
+void check_greedy_clusters(const ClusterTree& tree, std::span<const typename D::Element> elements) {
+    check_greedy_clusters<D>(tree, elements, NaiveBuilder::build<D>(elements));
 }
 
 /// True when AGGLO_TEST_QUICK is set to anything but 0 (tests/sanitize.sh sets it): the

@@ -46,7 +46,7 @@ void check_exact_is_greedy(std::uint64_t seed_base) {
     test::for_each_small_case<D>(40, 300, seed_base, [](std::span<const typename D::Element> elements) {
         const ClusterTree naive = NaiveBuilder::build<D>(elements);
         const ClusterTree exact = flann_chain<D>(elements, 0);
-        CHECK(validate(exact, elements.size(), D::non_decreasing).problem == "");
+        test::check_greedy_clusters<D>(exact, elements, naive);
         CHECK(same_linkage(exact, naive));
         // A budget of every cluster sees everything too.
         CHECK(same_linkage(flann_chain<D>(elements, static_cast<std::uint32_t>(elements.size())), naive));

@@ -37,10 +37,8 @@ using test::parallel_build;
 template <class D>
 void check_small_sets_against_naive(std::uint64_t seed_base) {
     test::for_each_small_case<D>(60, 400, seed_base, [](std::span<const typename D::Element> elements) {
-        const ClusterTree naive = NaiveBuilder::build<D>(elements);
         const ClusterTree reference = parallel_build<D>(elements, 1);
-        CHECK(validate(reference, elements.size(), D::non_decreasing).problem == "");
-        CHECK(identical(reference, naive));
+        test::check_greedy_clusters<D>(reference, elements);
         // Many small parts: most clusters sit near a border.
         for (int threads : {2, 3})
             CHECK(bitwise_equal(parallel_build<D>(elements, threads, 0, 2 * std::size_t(threads) + 1), reference));

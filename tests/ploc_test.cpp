@@ -46,11 +46,9 @@ ClusterTree ploc(std::span<const typename D::Element> elements, std::uint32_t ra
 template <class D>
 void check_full_window_is_greedy(std::uint64_t seed_base) {
     test::for_each_small_case<D>(40, 300, seed_base, [](std::span<const typename D::Element> elements) {
-        const ClusterTree naive = NaiveBuilder::build<D>(elements);
         const auto all = static_cast<std::uint32_t>(elements.size());
         const ClusterTree tree = ploc<D>(elements, all);
-        CHECK(validate(tree, elements.size(), D::non_decreasing).problem == "");
-        CHECK(identical(tree, naive));
+        test::check_greedy_clusters<D>(tree, elements);
         CHECK(bitwise_equal(ploc<D>(elements, all, 3, {7, 0}), tree));
     });
 }
