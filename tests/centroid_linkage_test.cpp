@@ -138,9 +138,7 @@ TEST_CASE("centroid linkage: one observation, bad coordinates named") {
 }
 
 TEST_CASE("linkage: above 48 coordinates the automatic choice is the matrix for Ward only") {
-    agglo::test::Rng rng(4);
-    agglo::PointTable wide{60, {}};
-    for (int i = 0; i < 50 * 60; ++i) wide.values.push_back(rng.uniform());
+    const agglo::PointTable wide = agglo::test::uniform_table(60, 50, 4);
     CHECK(agglo::linkage(agglo::Linkage::ward, wide) ==
           agglo::linkage(agglo::Linkage::ward, wide, {agglo::LinkageAlgorithm::matrix}));
     for (const agglo::Linkage method : {agglo::Linkage::centroid, agglo::Linkage::median})
@@ -148,9 +146,7 @@ TEST_CASE("linkage: above 48 coordinates the automatic choice is the matrix for 
 }
 
 TEST_CASE("linkage: the vector builder gives the matrix builders' clusters in 40 dimensions") {
-    agglo::test::Rng rng(9);
-    agglo::PointTable wide{40, {}};
-    for (int i = 0; i < 90 * 40; ++i) wide.values.push_back(rng.uniform());
+    const agglo::PointTable wide = agglo::test::uniform_table(40, 90, 9);
     for (const agglo::Linkage method : {agglo::Linkage::ward, agglo::Linkage::centroid, agglo::Linkage::median}) {
         CAPTURE(agglo::name_of(method));
         const auto vector = agglo::linkage(method, wide, agglo::parse_linkage_builder("vector"));

@@ -121,6 +121,14 @@ agglo::PointTable table_of(const std::vector<std::array<double, D>>& points) {
     return table;
 }
 
+/// n points of `dimension` coordinates, each uniform in [0, 1), as a table.
+inline agglo::PointTable uniform_table(std::size_t dimension, std::size_t n, std::uint64_t seed) {
+    Rng rng(seed);
+    agglo::PointTable table{dimension, {}};
+    for (std::size_t i = 0; i < n * dimension; ++i) table.values.push_back(rng.uniform());
+    return table;
+}
+
 /// n boxes of the given kind; the grid kind has integer corners and zero-size boxes among them.
 inline std::vector<Box> make_boxes(SetKind kind, std::size_t n, std::uint64_t seed) {
     Rng rng(seed);
