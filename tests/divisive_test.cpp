@@ -67,15 +67,8 @@ TEST_CASE("divisive: hand-checked tree over four cubes on a line") {
     for (float x : {0.0f, 2.0f, 4.0f, 6.0f}) boxes.push_back({{x, 0, 0}, {x + 1, 1, 1}});
     for (const ClusterTree& tree : {agglo::MedianSplitBuilder::build(boxes), agglo::BinnedSahBuilder::build(boxes)}) {
         REQUIRE(tree.nodes.size() == 7);
-        CHECK(tree.nodes[4].left == 0);
-        CHECK(tree.nodes[4].right == 1);
-        CHECK(tree.nodes[5].left == 2);
-        CHECK(tree.nodes[5].right == 3);
-        CHECK(tree.nodes[6].left == 4);
-        CHECK(tree.nodes[6].right == 5);
-        CHECK(tree.nodes[4].height == 14.0);
-        CHECK(tree.nodes[5].height == 14.0);
-        CHECK(tree.nodes[6].height == 30.0);
+        const std::vector<agglo::ClusterNode> internal(tree.nodes.begin() + 4, tree.nodes.end());
+        CHECK(internal == std::vector<agglo::ClusterNode>{{0, 1, 14.0}, {2, 3, 14.0}, {4, 5, 30.0}});
         CHECK(agglo::sah_cost(tree, boxes) == doctest::Approx(53.0 / 30.0).epsilon(1e-15));
     }
 }
