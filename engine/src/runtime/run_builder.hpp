@@ -22,6 +22,7 @@
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #if AGGLO_HAS_FLANN
@@ -34,56 +35,49 @@ namespace agglo::detail {
 inline constexpr std::string_view flann_missing =
     "the flann builder is not in this agglo: it was configured with AGGLO_WITH_FLANN=OFF";
 
+/// Builder's default Config, counting into `stats`.
+template <class Builder>
+typename Builder::Config counting(BuildStats* stats) {
+    typename Builder::Config config;
+    config.stats = stats;
+    return config;
+}
+
 /// Runs the chosen builder with dissimilarity Metric. The locally-ordered builder only exists
 /// for reducible metrics; asking for it with another one is an InputError, not a compile error.
 template <Dissimilarity Metric>
 ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::Element> elements, BuildStats* stats,
                         const ApproximateKnobs& knobs) {
+    constexpr bool reducible = ReducibleDissimilarity<Metric>;
+    constexpr bool boxes = std::is_same_v<typename Metric::Element, Box>;
     switch (builder) {
-    case BuilderKind::naive: {
-        NaiveBuilder::Config config;
-        config.stats = stats;
-        return NaiveBuilder::build<Metric>(elements, {}, config);
-    }
-    case BuilderKind::heap: {
-        HeapBuilder::Config config;
-        config.stats = stats;
-        return HeapBuilder::build<Metric>(elements, {}, config);
-    }
+    case BuilderKind::naive: return NaiveBuilder::build<Metric>(elements, {}, counting<NaiveBuilder>(stats));
+    case BuilderKind::heap: return HeapBuilder::build<Metric>(elements, {}, counting<HeapBuilder>(stats));
     case BuilderKind::local:
-        if constexpr (ReducibleDissimilarity<Metric>) {
-            LocallyOrderedBuilder::Config config;
-            config.stats = stats;
-            return LocallyOrderedBuilder::build<Metric>(elements, {}, config);
-        } else {
-            throw InputError("the locally-ordered builder needs a reducible dissimilarity");
-        }
+        if constexpr (reducible)
+            return LocallyOrderedBuilder::build<Metric>(elements, {}, counting<LocallyOrderedBuilder>(stats));
+        else throw InputError("the locally-ordered builder needs a reducible dissimilarity");
     case BuilderKind::parallel:
-        if constexpr (ReducibleDissimilarity<Metric>) {
-            ParallelLocallyOrderedBuilder::Config config;
-            config.stats = stats;
-            return ParallelLocallyOrderedBuilder::build<Metric>(elements, {}, config);
-        } else {
-            throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
-        }
+        if constexpr (reducible)
+            return ParallelLocallyOrderedBuilder::build<Metric>(elements, {},
+                                                                counting<ParallelLocallyOrderedBuilder>(stats));
+        else throw InputError("the parallel locally-ordered builder needs a reducible dissimilarity");
     case BuilderKind::ploc:
         // PLOC and AAC over boxes only: over points each would be one more instantiation per
         // dimension, and the approximate point builders are their own (cluster_points refuses
         // them first).
-        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
-            PlocBuilder::Config config;
+        if constexpr (boxes) {
+            auto config = counting<PlocBuilder>(stats);
             config.radius = knobs.ploc_radius;
-            config.stats = stats;
             return PlocBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the ploc builder builds BVHs over boxes only");
         }
     case BuilderKind::aac:
-        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
-            AacBuilder::Config config;
+        if constexpr (boxes) {
+            auto config = counting<AacBuilder>(stats);
             config.delta = knobs.aac_delta;
             config.epsilon = knobs.aac_epsilon;
-            config.stats = stats;
             return AacBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the aac builder builds BVHs over boxes only");
@@ -92,10 +86,9 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
 #if !AGGLO_HAS_FLANN
         throw InputError(std::string(flann_missing));
 #else
-        if constexpr (ReducibleDissimilarity<Metric> && KeyGapBound<Metric>) {
-            FlannChainBuilder::Config config;
+        if constexpr (reducible && KeyGapBound<Metric>) {
+            auto config = counting<FlannChainBuilder>(stats);
             config.checks = knobs.flann_checks;
-            config.stats = stats;
             return FlannChainBuilder::build<Metric>(elements, {}, config);
         } else {
             throw InputError("the flann builder clusters points under ward linkage only");
@@ -104,15 +97,10 @@ ClusterTree run_builder(BuilderKind builder, std::span<const typename Metric::El
     case BuilderKind::binned_sah:
     case BuilderKind::median:
         // Divisive builders split boxes by their centroids and ignore the metric.
-        if constexpr (std::is_same_v<typename Metric::Element, Box>) {
-            if (builder == BuilderKind::median) {
-                MedianSplitBuilder::Config config;
-                config.stats = stats;
-                return MedianSplitBuilder::build(elements, config);
-            }
-            BinnedSahBuilder::Config config;
-            config.stats = stats;
-            return BinnedSahBuilder::build(elements, config);
+        if constexpr (boxes) {
+            if (builder == BuilderKind::median)
+                return MedianSplitBuilder::build(elements, counting<MedianSplitBuilder>(stats));
+            return BinnedSahBuilder::build(elements, counting<BinnedSahBuilder>(stats));
         } else {
             throw InputError("the " + std::string(name_of(builder)) +
                              " builder is divisive and only builds BVHs over boxes");
@@ -143,27 +131,26 @@ ClusterTree dispatch_dimension(std::index_sequence<Dims...>, BuilderKind builder
     return tree;
 }
 
+/// The rows cluster_points passes on, float or double.
+using PointView = std::variant<PointRows<double>, PointRows<float>>;
+
 /// dispatch_dimension over every supported dimension.
-template <template <class> class Policy, class T>
-ClusterTree cluster_any_dimension(BuilderKind builder, PointRows<T> points, BuildStats* stats,
+template <template <class> class Policy>
+ClusterTree cluster_any_dimension(BuilderKind builder, PointView points, BuildStats* stats,
                                   const ApproximateKnobs& knobs) {
-    return dispatch_dimension<Policy>(std::make_index_sequence<max_point_dimension>{}, builder, points, stats, knobs);
+    return std::visit(
+        [&](auto rows) {
+            return dispatch_dimension<Policy>(std::make_index_sequence<max_point_dimension>{}, builder, rows, stats,
+                                              knobs);
+        },
+        points);
 }
 
 /// One translation unit each (build_ward.cpp, build_centroid.cpp, build_median.cpp): 16
 /// dimensions times the builders each policy accepts; float rows share the builders of double
 /// points (only the copy differs).
-ClusterTree cluster_ward(BuilderKind builder, PointRows<double> points, BuildStats* stats,
-                         const ApproximateKnobs& knobs);
-ClusterTree cluster_ward(BuilderKind builder, PointRows<float> points, BuildStats* stats,
-                         const ApproximateKnobs& knobs);
-ClusterTree cluster_centroid(BuilderKind builder, PointRows<double> points, BuildStats* stats,
-                             const ApproximateKnobs& knobs);
-ClusterTree cluster_centroid(BuilderKind builder, PointRows<float> points, BuildStats* stats,
-                             const ApproximateKnobs& knobs);
-ClusterTree cluster_median(BuilderKind builder, PointRows<double> points, BuildStats* stats,
-                           const ApproximateKnobs& knobs);
-ClusterTree cluster_median(BuilderKind builder, PointRows<float> points, BuildStats* stats,
-                           const ApproximateKnobs& knobs);
+ClusterTree cluster_ward(BuilderKind builder, PointView points, BuildStats* stats, const ApproximateKnobs& knobs);
+ClusterTree cluster_centroid(BuilderKind builder, PointView points, BuildStats* stats, const ApproximateKnobs& knobs);
+ClusterTree cluster_median(BuilderKind builder, PointView points, BuildStats* stats, const ApproximateKnobs& knobs);
 
 } // namespace agglo::detail

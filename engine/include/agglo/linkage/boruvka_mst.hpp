@@ -127,6 +127,66 @@ struct MstEdge {
     }
 };
 
+/// Of each subtree of `tree`, its points' one component, or no_cluster where they span several.
+/// Children come after their parent, so a reverse pass sees them first.
+template <class Tree>
+void subtree_components(const Tree& tree, const std::vector<std::uint32_t>& component,
+                        std::vector<std::uint32_t>& node_component) {
+    const auto& nodes = tree.nodes();
+    for (std::size_t v = nodes.size(); v-- > 0;) {
+        const auto& node = nodes[v];
+        if (node.left == 0) {
+            std::uint32_t c = component[tree.order()[node.begin]];
+            for (std::uint32_t k = node.begin + 1; k < node.end && c != no_cluster; ++k)
+                if (component[tree.order()[k]] != c) c = no_cluster;
+            node_component[v] = c;
+        } else {
+            const std::uint32_t a = node_component[node.left], b = node_component[node.right];
+            node_component[v] = a == b ? a : no_cluster;
+        }
+    }
+}
+
+/// Lowers `mine` to p's shortest edge out of its component c = component[p], by a
+/// branch-and-bound search of `tree` that skips subtrees wholly in c and boxes farther than
+/// mine or c's shared `bound` (bits of a length). Returns the nodes visited.
+template <class Tree>
+std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t p, const std::vector<std::uint32_t>& component,
+                                const std::vector<std::uint32_t>& node_component,
+                                const std::atomic<std::uint64_t>& bound, MstEdge& mine,
+                                std::vector<std::uint32_t>& stack) {
+    const auto& nodes = tree.nodes();
+    const std::size_t dim = tree.dimension();
+    const std::uint32_t c = component[p];
+    const auto* x = tree.point(p);
+    std::uint64_t visits = 0;
+    stack.assign(1, 0u);
+    while (!stack.empty()) {
+        const std::uint32_t v = stack.back();
+        stack.pop_back();
+        ++visits;
+        if (node_component[v] == c) continue;
+        const double limit = std::min(mine.length, std::bit_cast<double>(bound.load(std::memory_order_relaxed)));
+        if (box_distance(x, tree.lower(v), tree.upper(v), dim) > limit) continue;
+        const auto& node = nodes[v];
+        if (node.left == 0) {
+            for (std::uint32_t j = node.begin; j < node.end; ++j) {
+                const std::uint32_t q = tree.order()[j];
+                if (component[q] == c) continue;
+                const MstEdge e{pdist_euclidean(x, tree.point(q), dim), std::min(p, q), std::max(p, q)};
+                if (e < mine) mine = e;
+            }
+            continue;
+        }
+        // Nearer child last, so it is searched first.
+        const double dl = box_distance(x, tree.lower(node.left), tree.upper(node.left), dim);
+        const double dr = box_distance(x, tree.lower(node.right), tree.upper(node.right), dim);
+        stack.push_back(dl <= dr ? node.right : node.left);
+        stack.push_back(dl <= dr ? node.left : node.right);
+    }
+    return visits;
+}
+
 } // namespace detail
 
 template <RowsOfPoints Points>
@@ -136,7 +196,6 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     if (n == 1) return ClusterTree{{ClusterNode{}}};
     const detail::StaticKdTree<Points> tree(points, config.leaf_size);
     const auto& nodes = tree.nodes();
-    const std::size_t dim = tree.dimension();
     std::vector<std::uint32_t> parent(n); // union-find over points; a component is named by its root
     std::iota(parent.begin(), parent.end(), 0u);
     auto find = [&](std::uint32_t v) {
@@ -154,20 +213,7 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     std::size_t components = n;
     while (components > 1) {
         for (std::uint32_t i = 0; i < n; ++i) component[i] = find(i);
-        // The one component of each subtree, or no_cluster when it holds several; children
-        // come after their parent, so a reverse pass sees them first.
-        for (std::size_t v = nodes.size(); v-- > 0;) {
-            const auto& node = nodes[v];
-            if (node.left == 0) {
-                std::uint32_t c = component[tree.order()[node.begin]];
-                for (std::uint32_t k = node.begin + 1; k < node.end && c != detail::no_cluster; ++k)
-                    if (component[tree.order()[k]] != c) c = detail::no_cluster;
-                node_component[v] = c;
-            } else {
-                const std::uint32_t a = node_component[node.left], b = node_component[node.right];
-                node_component[v] = a == b ? a : detail::no_cluster;
-            }
-        }
+        detail::subtree_components(tree, component, node_component);
         for (std::size_t c = 0; c < n; ++c) {
             bound[c].store(std::bit_cast<std::uint64_t>(std::numeric_limits<double>::infinity()),
                            std::memory_order_relaxed);
@@ -182,36 +228,10 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
             for (std::size_t k = first; k < last; ++k) {
                 const std::uint32_t p = tree.order()[k];
                 const std::uint32_t c = component[p];
-                const auto* x = tree.point(p);
                 detail::MstEdge mine;
                 if (const detail::MstEdge& last = found[p]; last.lo != detail::no_cluster)
                     if (component[last.lo == p ? last.hi : last.lo] != c) mine = last;
-                stack.assign(1, 0u);
-                while (!stack.empty()) {
-                    const std::uint32_t v = stack.back();
-                    stack.pop_back();
-                    ++local_visits;
-                    if (node_component[v] == c) continue;
-                    const double limit =
-                        std::min(mine.length, std::bit_cast<double>(bound[c].load(std::memory_order_relaxed)));
-                    if (detail::box_distance(x, tree.lower(v), tree.upper(v), dim) > limit) continue;
-                    const auto& node = nodes[v];
-                    if (node.left == 0) {
-                        for (std::uint32_t j = node.begin; j < node.end; ++j) {
-                            const std::uint32_t q = tree.order()[j];
-                            if (component[q] == c) continue;
-                            const detail::MstEdge e{pdist_euclidean(x, tree.point(q), dim), std::min(p, q),
-                                                    std::max(p, q)};
-                            if (e < mine) mine = e;
-                        }
-                        continue;
-                    }
-                    // Nearer child last, so it is searched first.
-                    const double dl = detail::box_distance(x, tree.lower(node.left), tree.upper(node.left), dim);
-                    const double dr = detail::box_distance(x, tree.lower(node.right), tree.upper(node.right), dim);
-                    stack.push_back(dl <= dr ? node.right : node.left);
-                    stack.push_back(dl <= dr ? node.left : node.right);
-                }
+                local_visits += detail::shortest_edge_out(tree, p, component, node_component, bound[c], mine, stack);
                 found[p] = mine;
                 // Lengths are non-negative, so their bit patterns order as they do.
                 const std::uint64_t bits = std::bit_cast<std::uint64_t>(mine.length);
