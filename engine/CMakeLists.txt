@@ -4,6 +4,7 @@ file(GLOB AGGLO_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/agglomerative/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dissimilarity/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/optimize/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/lightcuts/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/scene/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cpp)
 if(AGGLO_WITH_FLANN)
   list(APPEND AGGLO_ENGINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/spatial/flann_kmeans_tree.cpp)
@@ -46,13 +47,11 @@ include(CMakePackageConfigHelpers)
 install(TARGETS agglo_engine EXPORT aggloTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-# The scene-file library's headers (its sources are src/scene_files/) only with that library.
-set(AGGLO_SCENE_FILES_HEADERS io/bsp.hpp io/pk3.hpp io/scene_file.hpp scene/spec.hpp)
+# The scene-file library's headers (include/agglo/scene_files/, its sources src/scene_files/)
+# only with that library.
 set(agglo_header_excludes)
 if(NOT AGGLO_WITH_SCENE_FILES)
-  foreach(header IN LISTS AGGLO_SCENE_FILES_HEADERS)
-    list(APPEND agglo_header_excludes PATTERN ${header} EXCLUDE)
-  endforeach()
+  set(agglo_header_excludes PATTERN scene_files EXCLUDE)
 endif()
 install(DIRECTORY include/agglo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${agglo_header_excludes})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/agglo/config.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/agglo)

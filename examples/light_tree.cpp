@@ -6,8 +6,8 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/light.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
-#include <agglo/render/light_sets.hpp>
-#include <agglo/render/light_tree.hpp>
+#include <agglo/lightcuts/light_sets.hpp>
+#include <agglo/lightcuts/light_tree.hpp>
 
 #include <glm/geometric.hpp>
 

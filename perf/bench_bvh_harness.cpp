@@ -12,7 +12,7 @@
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/scene/scene.hpp>
-#include <agglo/scene/spec.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>

@@ -7,10 +7,10 @@
 #include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/divisive/binned_sah.hpp>
 #include <agglo/divisive/middle_split.hpp>
+#include <agglo/lightcuts/light_sets.hpp>
+#include <agglo/lightcuts/light_tree.hpp>
+#include <agglo/lightcuts/lightcuts.hpp>
 #include <agglo/render/camera.hpp>
-#include <agglo/render/light_sets.hpp>
-#include <agglo/render/light_tree.hpp>
-#include <agglo/render/lightcuts.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/scene/scene.hpp>
 

@@ -2,7 +2,7 @@
 // `--area-light` of `agglo lightcuts`: the primary lights of a VPL set, on the command line or
 // in a light file.
 
-#include <agglo/render/light_sets.hpp>
+#include <agglo/lightcuts/light_sets.hpp>
 
 #include <glm/vec3.hpp>
 

@@ -20,10 +20,10 @@
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/divisive/middle_split.hpp>
+#include <agglo/lightcuts/light_sets.hpp>
+#include <agglo/lightcuts/light_tree.hpp>
+#include <agglo/lightcuts/lightcuts.hpp>
 #include <agglo/render/camera.hpp>
-#include <agglo/render/light_sets.hpp>
-#include <agglo/render/light_tree.hpp>
-#include <agglo/render/lightcuts.hpp>
 #include <agglo/render/ray_bvh.hpp>
 
 #include <glm/geometric.hpp>

@@ -18,7 +18,7 @@
 #include <agglo/render/render.hpp>
 #include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
-#include <agglo/scene/spec.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 #include <nlohmann/json.hpp>
 

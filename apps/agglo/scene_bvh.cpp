@@ -2,7 +2,7 @@
 
 #include "recipe_options.hpp"
 
-#include <agglo/scene/spec.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 namespace agglo::app {
 

@@ -6,9 +6,9 @@
 #include "commands.hpp"
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/pk3.hpp>
 #include <agglo/scene/scene.hpp>
-#include <agglo/scene/spec.hpp>
+#include <agglo/scene_files/pk3.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 #include <sys/wait.h>
 #include <unistd.h>

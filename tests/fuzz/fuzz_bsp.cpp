@@ -5,9 +5,9 @@
 //     tests/fuzz/fuzz_bsp.cpp engine/src/scene_files/*.cpp engine/src/scene.cpp -lassimp -lzip -ltbb
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/bsp.hpp>
-#include <agglo/io/pk3.hpp>
 #include <agglo/scene/scene.hpp>
+#include <agglo/scene_files/bsp.hpp>
+#include <agglo/scene_files/pk3.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -3,8 +3,8 @@
 // come back. Build as fuzz_bsp.cpp (clang++-14 -fsanitize=fuzzer,address,undefined).
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/scene_file.hpp>
 #include <agglo/scene/scene.hpp>
+#include <agglo/scene_files/scene_file.hpp>
 
 #include <array>
 #include <cstddef>

@@ -45,7 +45,7 @@ for f in include/agglo/config.hpp lib/cmake/agglo/aggloConfigVersion.cmake share
 done
 grep -q '#define AGGLO_HAS_FLANN 0' "$prefix/include/agglo/config.hpp" ||
   { echo "packaging: the engine-only install says it holds FLANN" >&2; exit 1; }
-[[ ! -e $prefix/include/agglo/io/bsp.hpp ]] ||
+[[ ! -e $prefix/include/agglo/scene_files/bsp.hpp ]] ||
   { echo "packaging: the engine-only install has the scene-file headers" >&2; exit 1; }
 
 for project in tests/consumer/project examples; do

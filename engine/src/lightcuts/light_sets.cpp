@@ -1,6 +1,6 @@
-#include <agglo/render/light_sets.hpp>
+#include <agglo/lightcuts/light_sets.hpp>
 
-#include "shading.hpp"
+#include "../render/shading.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>

@@ -1,6 +1,6 @@
-#include <agglo/render/lightcuts.hpp>
+#include <agglo/lightcuts/lightcuts.hpp>
 
-#include "shading.hpp"
+#include "../render/shading.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>

@@ -3,8 +3,8 @@
 // as in the game's qfiles.h (dheader_t, drawVert_t, dsurface_t). Every number read from the
 // file is checked before it is used: the file is untrusted input (and fuzzed).
 
-#include <agglo/io/bsp.hpp>
 #include <agglo/scene/scene.hpp>
+#include <agglo/scene_files/bsp.hpp>
 
 #include <agglo/core/error.hpp>
 

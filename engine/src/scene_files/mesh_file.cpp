@@ -6,7 +6,7 @@
 #include "file_bytes.hpp"
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/scene_file.hpp>
+#include <agglo/scene_files/scene_file.hpp>
 
 #include <assimp/BaseImporter.h>
 #include <assimp/Importer.hpp>

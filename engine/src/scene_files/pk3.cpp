@@ -4,7 +4,7 @@
 #include "file_bytes.hpp"
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/pk3.hpp>
+#include <agglo/scene_files/pk3.hpp>
 
 #include <zip.h>
 

@@ -5,13 +5,13 @@
 #include "mesh_file.hpp"
 
 #include <agglo/core/error.hpp>
-#include <agglo/io/bsp.hpp>
-#include <agglo/io/pk3.hpp>
-#include <agglo/io/scene_file.hpp>
 #include <agglo/scene/generators.hpp>
 #include <agglo/scene/scene.hpp>
-#include <agglo/scene/spec.hpp>
 #include <agglo/scene/subdivide.hpp>
+#include <agglo/scene_files/bsp.hpp>
+#include <agglo/scene_files/pk3.hpp>
+#include <agglo/scene_files/scene_file.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 #include <charconv>
 

@@ -3,8 +3,8 @@
 // sums every light.
 
 #include <agglo/core/light.hpp>
+#include <agglo/lightcuts/light_tree.hpp>
 #include <agglo/render/camera.hpp>
-#include <agglo/render/light_tree.hpp>
 #include <agglo/render/ray.hpp>
 #include <agglo/render/ray_bvh.hpp>
 

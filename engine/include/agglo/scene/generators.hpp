@@ -21,7 +21,7 @@ namespace agglo {
 [[nodiscard]] Scene grid_triangles(std::size_t count);
 
 /// Parses a generator spec: "default", "random:N[:SEED]", "grid:N". Throws InputError naming
-/// the bad part of the spec. load_scene (scene/spec.hpp) takes these and every other SCENE.
+/// the bad part of the spec. load_scene (scene_files/spec.hpp) takes these and every other SCENE.
 [[nodiscard]] Scene make_scene(std::string_view spec);
 
 } // namespace agglo
