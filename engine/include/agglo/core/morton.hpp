@@ -20,26 +20,30 @@ namespace agglo {
 /// axis at 8 axes).
 inline constexpr std::size_t max_morton_axes = 8;
 
+/// The (shift, mask) steps that spread 21 or 31 bits to strides 3 or 2 (Baert, "Morton
+/// encoding/decoding through bit interleaving", 2013): each step x = (x | x << shift) & mask.
+inline constexpr std::array<std::pair<unsigned, std::uint64_t>, 5> spread_steps_2{{{16, 0x0000ffff0000ffff},
+                                                                                   {8, 0x00ff00ff00ff00ff},
+                                                                                   {4, 0x0f0f0f0f0f0f0f0f},
+                                                                                   {2, 0x3333333333333333},
+                                                                                   {1, 0x5555555555555555}}};
+inline constexpr std::array<std::pair<unsigned, std::uint64_t>, 5> spread_steps_3{{{32, 0x001f00000000ffff},
+                                                                                   {16, 0x001f0000ff0000ff},
+                                                                                   {8, 0x100f00f00f00f00f},
+                                                                                   {4, 0x10c30c30c30c30c3},
+                                                                                   {2, 0x1249249249249249}}};
+
 /// The low 63 / stride bits of x, bit b moved to bit b * stride (the other bits zero): shifts
-/// and masks for the strides 2 and 3 (Baert, "Morton encoding/decoding through bit
-/// interleaving", 2013), bit by bit for the others.
+/// and masks for the strides 2 and 3, bit by bit for the others.
 [[nodiscard]] constexpr std::uint64_t spread_bits(std::uint64_t x, std::size_t stride) {
+    const auto spread = [](std::uint64_t v, const auto& steps) {
+        for (const auto& [shift, mask] : steps) v = (v | v << shift) & mask;
+        return v;
+    };
     switch (stride) {
     case 1: return x & ~(std::uint64_t{1} << 63);
-    case 2:
-        x &= 0x7fffffff;
-        x = (x | x << 16) & 0x0000ffff0000ffff;
-        x = (x | x << 8) & 0x00ff00ff00ff00ff;
-        x = (x | x << 4) & 0x0f0f0f0f0f0f0f0f;
-        x = (x | x << 2) & 0x3333333333333333;
-        return (x | x << 1) & 0x5555555555555555;
-    case 3:
-        x &= 0x1fffff;
-        x = (x | x << 32) & 0x001f00000000ffff;
-        x = (x | x << 16) & 0x001f0000ff0000ff;
-        x = (x | x << 8) & 0x100f00f00f00f00f;
-        x = (x | x << 4) & 0x10c30c30c30c30c3;
-        return (x | x << 2) & 0x1249249249249249;
+    case 2: return spread(x & 0x7fffffff, spread_steps_2);
+    case 3: return spread(x & 0x1fffff, spread_steps_3);
     default: {
         std::uint64_t spread = 0;
         for (std::size_t b = 0; b < 63 / stride; ++b) spread |= ((x >> b) & 1u) << (b * stride);
