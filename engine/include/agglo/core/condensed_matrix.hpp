@@ -2,6 +2,7 @@
 // The condensed dissimilarity matrix of scipy.spatial.distance.pdist: what the matrix
 // linkage builders take.
 
+#include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 
 #include <cmath>
@@ -32,12 +33,7 @@ namespace agglo {
 /// coordinates are widened first, as SciPy converts its input to double.
 template <class T>
 [[nodiscard]] double pdist_euclidean(const T* a, const T* b, std::size_t dim) {
-    double sum = 0;
-    for (std::size_t k = 0; k < dim; ++k) {
-        const double delta = double(a[k]) - double(b[k]);
-        sum += delta * delta;
-    }
-    return std::sqrt(sum);
+    return std::sqrt(squared_distance(a, b, dim));
 }
 
 /// A view of the n (n - 1) / 2 pairwise dissimilarities of n observations in pdist's order:
