@@ -12,6 +12,7 @@
 #include <agglo/lightcuts/lightcuts.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
+#include <agglo/runtime/light_tree.hpp>
 #include <agglo/scene/scene.hpp>
 
 #include "generators.hpp"
@@ -166,6 +167,35 @@ TEST_CASE("middle split: 3D ignores directions, 6D does not, and bad input is na
     lights[17].intensity[1] = -1.0f;
     CHECK_THROWS_WITH_AS((void)MiddleSplitBuilder::build<Oriented>(lights), doctest::Contains("element 17"),
                          InputError);
+}
+
+TEST_CASE("light trees by name: each kind and builder is its builder's tree, omni sets named") {
+    const auto lights = in_scene_units(test::make_lights<OrientedLight<3>>(test::LightSet::clumps, 300, 5), 1.0);
+    const std::span<const OrientedLight<3>> span(lights);
+    MiddleSplitBuilder::Config three;
+    three.key_axes = 3;
+    CHECK(identical(build_light_tree({LightTreeKind::divisive3d}, span),
+                    MiddleSplitBuilder::build<Oriented>(lights, {}, three)));
+    CHECK(identical(build_light_tree({LightTreeKind::divisive6d}, span), MiddleSplitBuilder::build<Oriented>(lights)));
+    const ClusterTree greedy = HeapBuilder::build<Oriented>(lights);
+    for (const BuilderKind builder : {BuilderKind::naive, BuilderKind::heap, BuilderKind::local, BuilderKind::parallel})
+        CHECK(identical(build_light_tree({LightTreeKind::agglomerative, builder}, span), greedy));
+    CHECK_THROWS_WITH_AS((void)build_light_tree({LightTreeKind::agglomerative, BuilderKind::ploc}, span),
+                         doctest::Contains("the ploc builder does not build light trees"), InputError);
+
+    std::vector<OmniLight<3>> omni(lights.size());
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+        omni[i].position = lights[i].position;
+        omni[i].intensity = lights[i].intensity;
+    }
+    const std::span<const OmniLight<3>> omni_span(omni);
+    CHECK(identical(build_light_tree({LightTreeKind::agglomerative, BuilderKind::local, true}, omni_span),
+                    build_light_tree({LightTreeKind::agglomerative}, omni_span)));
+    CHECK_THROWS_WITH_AS((void)build_light_tree({LightTreeKind::divisive6d}, omni_span),
+                         doctest::Contains("omni lights have none"), InputError);
+    CHECK(parse_light_tree("divisive6d") == LightTreeKind::divisive6d);
+    CHECK(name_of(LightTreeKind::divisive3d) == "divisive3d");
+    CHECK_THROWS_WITH_AS((void)parse_light_tree("kd"), doctest::Contains("unknown tree 'kd'"), InputError);
 }
 
 TEST_CASE("cone union: holds both cones, the whole sphere for opposite directions") {

@@ -12,21 +12,16 @@
 #include "scene_bvh.hpp"
 #include "stopwatch.hpp"
 
-#include <agglo/agglomerative/heap.hpp>
-#include <agglo/agglomerative/locally_ordered.hpp>
-#include <agglo/agglomerative/naive.hpp>
-#include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
-#include <agglo/divisive/middle_split.hpp>
 #include <agglo/lightcuts/light_sets.hpp>
 #include <agglo/lightcuts/light_tree.hpp>
 #include <agglo/lightcuts/lightcuts.hpp>
 #include <agglo/render/camera.hpp>
 #include <agglo/render/ray_bvh.hpp>
+#include <agglo/runtime/light_tree.hpp>
 
-#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -91,29 +86,10 @@ constexpr std::array<cli::OptionSpec, 15> lightcuts_specs{{
 constexpr std::array<cli::OptionSpec, 1> shadow_bvh{
     {{"--bvh", "B", "the builder of the shadow rays' BVH, as for 'agglo render --builder'", "Image", "local"}}};
 
-enum class TreeKind { agglomerative, divisive3d, divisive6d };
-
-TreeKind parse_tree(std::string_view name) {
-    if (name == "agglomerative") return TreeKind::agglomerative;
-    if (name == "divisive3d") return TreeKind::divisive3d;
-    if (name == "divisive6d") return TreeKind::divisive6d;
-    throw InputError("option --tree: unknown tree '" + std::string(name) +
-                     "' (expected agglomerative, divisive3d or divisive6d)");
-}
-
-const char* name_of(TreeKind tree) {
-    switch (tree) {
-    case TreeKind::agglomerative: return "agglomerative";
-    case TreeKind::divisive3d: return "divisive3d";
-    case TreeKind::divisive6d: return "divisive6d";
-    }
-    return "?";
-}
-
 /// What the command was asked for.
 struct Request {
     std::string scene;
-    TreeKind tree = TreeKind::agglomerative;
+    LightTreeKind tree = LightTreeKind::agglomerative;
     BuilderKind builder = BuilderKind::local;
     BuilderKind bvh = BuilderKind::local; ///< --bvh: the builder of the shadow rays' BVH
     std::size_t lights = 20000, direct = 1024;
@@ -138,60 +114,16 @@ struct Report {
     std::vector<double> errors;
 };
 
-/// The lights with positions in units of c scene diagonals, from the light set's lower corner:
-/// what the light metric and the divisive keys see.
-template <class Light>
-std::vector<Light> in_scene_units(std::vector<Light> lights, double c) {
-    Box bounds = empty_box();
-    for (const Light& light : lights) bounds = box_union(bounds, Box{light.position, light.position});
-    const double diagonal = glm::length(glm::dvec3(bounds.upper) - glm::dvec3(bounds.lower));
-    const double scale = diagonal > 0 ? 1.0 / (c * diagonal) : 1.0;
-    for (Light& light : lights)
-        light.position = glm::vec3((glm::dvec3(light.position) - glm::dvec3(bounds.lower)) * scale);
-    return lights;
-}
-
-template <class Light>
-ClusterTree build_light_tree(const Request& request, std::span<const Light> scaled) {
-    if constexpr (!LightTree<Light>::oriented) {
-        if (request.full_summary) {
-            // The summary of oriented lights, every direction the same: the same tree (the
-            // cone term is 0), at the cost of the direction box and the 6-D key.
-            std::vector<OrientedLight<Light::channels>> oriented(scaled.size());
-            for (std::size_t i = 0; i < scaled.size(); ++i) {
-                oriented[i].position = scaled[i].position;
-                oriented[i].intensity = scaled[i].intensity;
-            }
-            Request compact = request;
-            compact.full_summary = false;
-            return build_light_tree<OrientedLight<Light::channels>>(compact, oriented);
-        }
-    }
-    using Metric = LightCluster<Light>;
-    if (request.tree != TreeKind::agglomerative) {
-        MiddleSplitBuilder::Config config;
-        config.key_axes = request.tree == TreeKind::divisive3d ? 3 : 0;
-        return MiddleSplitBuilder::build<Metric>(scaled, {}, config);
-    }
-    switch (request.builder) {
-    case BuilderKind::naive: return NaiveBuilder::build<Metric>(scaled);
-    case BuilderKind::heap: return HeapBuilder::build<Metric>(scaled);
-    case BuilderKind::parallel: return ParallelLocallyOrderedBuilder::build<Metric>(scaled);
-    default: return LocallyOrderedBuilder::build<Metric>(scaled);
-    }
-}
-
 template <class Light>
 void build_and_render(const Request& request, const std::vector<Light>& lights, const RayBvh& bvh,
                       const LightcutsSettings& settings, ThreadArena& arena, Report& report) {
-    if (request.tree == TreeKind::divisive6d && !LightTree<Light>::oriented)
-        throw InputError("--tree divisive6d splits on directions too, and omni lights have none: use divisive3d");
     report.lights = lights.size();
     const std::vector<Light> scaled = in_scene_units(lights, request.c);
     auto start = std::chrono::steady_clock::now();
-    const ClusterTree tree = arena.run([&] { return build_light_tree<Light>(request, scaled); });
+    const LightTreeChoice choice{request.tree, request.builder, request.full_summary};
+    const ClusterTree tree = arena.run([&] { return build_light_tree<Light>(choice, std::span<const Light>(scaled)); });
     report.tree_build_seconds = seconds_since(start);
-    if (const Validation check = validate(tree, lights.size(), request.tree == TreeKind::agglomerative); !check)
+    if (const Validation check = validate(tree, lights.size(), request.tree == LightTreeKind::agglomerative); !check)
         throw InternalError("the light tree is invalid: " + check.problem);
     report.tree_hash = agglo::tree_hash(tree);
     start = std::chrono::steady_clock::now();
@@ -246,8 +178,8 @@ void print_json(const Request& request, const LightcutsSettings& settings, const
     json["area_lights"] = r.area_lights;
     json["channels"] = request.mono ? 1 : 3;
     json["summary"] = request.full_summary || !request.omni ? "oriented" : "omni";
-    json["tree"] = name_of(request.tree);
-    json["builder"] = request.tree == TreeKind::agglomerative
+    json["tree"] = std::string(name_of(request.tree));
+    json["builder"] = request.tree == LightTreeKind::agglomerative
                           ? nlohmann::ordered_json(std::string(agglo::name_of(request.builder)))
                           : nlohmann::ordered_json(nullptr);
     json["c"] = request.c;
@@ -284,10 +216,11 @@ void print_summary(const Request& request, const LightcutsSettings& settings, co
                 r.lights_seconds);
     if (r.area_lights > 0) std::printf(" from %zu area light%s", r.area_lights, r.area_lights == 1 ? "" : "s");
     std::printf("\n");
-    std::printf("light tree %s%s%s: built in %.3f s (annotated in %.3f s), %zu bytes per cluster, hash %s\n",
-                name_of(request.tree), request.tree == TreeKind::agglomerative ? ", builder " : "",
-                request.tree == TreeKind::agglomerative ? std::string(agglo::name_of(request.builder)).c_str() : "",
-                r.tree_build_seconds, r.light_tree_seconds, r.bytes_per_cluster, hex64(r.tree_hash).c_str());
+    std::printf(
+        "light tree %s%s%s: built in %.3f s (annotated in %.3f s), %zu bytes per cluster, hash %s\n",
+        std::string(name_of(request.tree)).c_str(), request.tree == LightTreeKind::agglomerative ? ", builder " : "",
+        request.tree == LightTreeKind::agglomerative ? std::string(agglo::name_of(request.builder)).c_str() : "",
+        r.tree_build_seconds, r.light_tree_seconds, r.bytes_per_cluster, hex64(r.tree_hash).c_str());
     std::printf("%d x %d x %d spp, threshold %g: average cut %.1f nodes, %llu shadow rays, %.3f s\n", settings.width,
                 settings.height, settings.samples_per_pixel, double(settings.error_ratio), r.image.average_cut_size(),
                 static_cast<unsigned long long>(r.image.shadow.rays), r.render_seconds);
@@ -301,9 +234,13 @@ void print_summary(const Request& request, const LightcutsSettings& settings, co
 int run_lightcuts(const cli::Arguments& arguments) {
     Request request;
     request.scene = arguments.positionals[0];
-    request.tree = parse_tree(arguments.get("--tree"));
+    try {
+        request.tree = parse_light_tree(arguments.get("--tree"));
+    } catch (const InputError& e) {
+        throw InputError(std::string("option --tree: ") + e.what());
+    }
     if (const auto builder = arguments.value("--builder")) {
-        if (request.tree != TreeKind::agglomerative)
+        if (request.tree != LightTreeKind::agglomerative)
             throw InputError("--builder picks the agglomerative builder; the " + std::string(name_of(request.tree)) +
                              " tree has none");
         if (*builder != "naive" && *builder != "heap" && *builder != "local" && *builder != "parallel")
@@ -328,7 +265,7 @@ int run_lightcuts(const cli::Arguments& arguments) {
         throw InputError("--area-light gives the primary lights of a vpl set; omni sets have none");
     request.mono = arguments.flag("--mono");
     request.full_summary = arguments.flag("--full-summary");
-    if (request.full_summary && (!request.omni || request.tree != TreeKind::agglomerative))
+    if (request.full_summary && (!request.omni || request.tree != LightTreeKind::agglomerative))
         throw InputError("--full-summary compares the agglomerative tree of an omni set with the oriented summary: "
                          "give it with --light-kind omni and --tree agglomerative");
     request.c = cli::number_in("--c", arguments.get("--c"), 1e-6, 1e6);
@@ -341,7 +278,8 @@ int run_lightcuts(const cli::Arguments& arguments) {
     request.reference_out = arguments.value("--reference-out");
     request.threads = cli::thread_count(arguments);
     request.bvh = parse_bvh_builder(arguments.get("--bvh"));
-    if (request.tree == TreeKind::agglomerative) check_element_count(request.builder, request.lights, recipe_option);
+    if (request.tree == LightTreeKind::agglomerative)
+        check_element_count(request.builder, request.lights, recipe_option);
 
     LightcutsSettings settings;
     const ImageArguments image = image_arguments(arguments);
