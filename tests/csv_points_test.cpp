@@ -46,22 +46,26 @@ TEST_CASE("csv points: plain rows, header, spaces, CRLF, trailing blank lines") 
 }
 
 TEST_CASE("csv points: every error names file, line and column") {
-    CHECK(csv_error("1,2,3\n4,5,6\n7,abc,9\n") == "points.csv:3:2: 'abc' is not a number");
-    CHECK(csv_error("x,y,z\n1,2,3\n1,2\n") == "points.csv:3: expected 3 columns (as in the header), found 2");
-    CHECK(csv_error("1,2\n1,2,3\n") == "points.csv:2: expected 2 columns, found 3");
-    CHECK(csv_error("1,2\n3,nan\n") == "points.csv:2:2: 'nan' is NaN, coordinates must be finite");
-    CHECK(csv_error("1,2\n-inf,2\n") == "points.csv:2:1: '-inf' is infinite, coordinates must be finite");
-    CHECK(csv_error("nan,1\n") == "points.csv:1:1: 'nan' is NaN, coordinates must be finite");
-    CHECK(csv_error("1,2\n1e999,2\n") == "points.csv:2:1: '1e999' is out of the range of a double");
-    CHECK(csv_error("1,,2\n") == "points.csv:1:2: empty field, expected a number");
-    CHECK(csv_error("1,2\n3,4,\n") == "points.csv:2: expected 2 columns, found 3");
-    CHECK(csv_error("1,2\n1 2,3\n") == "points.csv:2:1: '1 2' is not a number");
-    CHECK(csv_error("") == "points.csv: empty file, expected one point per line");
-    CHECK(csv_error("\n\n") == "points.csv: no data rows");
-    CHECK(csv_error("x,y\n") == "points.csv: no data rows after the header");
-    CHECK(csv_error("1,2\n\n3,4\n") == "points.csv:2: blank line inside the data (blank lines may only end the file)");
-    // Only line 1 can be a header: text later is an error, the header check does not move.
-    CHECK(csv_error("1,2\nx,y\n") == "points.csv:2:1: 'x' is not a number");
+    agglo::test::check_errors(
+        {
+            {"1,2,3\n4,5,6\n7,abc,9\n", "points.csv:3:2: 'abc' is not a number"},
+            {"x,y,z\n1,2,3\n1,2\n", "points.csv:3: expected 3 columns (as in the header), found 2"},
+            {"1,2\n1,2,3\n", "points.csv:2: expected 2 columns, found 3"},
+            {"1,2\n3,nan\n", "points.csv:2:2: 'nan' is NaN, coordinates must be finite"},
+            {"1,2\n-inf,2\n", "points.csv:2:1: '-inf' is infinite, coordinates must be finite"},
+            {"nan,1\n", "points.csv:1:1: 'nan' is NaN, coordinates must be finite"},
+            {"1,2\n1e999,2\n", "points.csv:2:1: '1e999' is out of the range of a double"},
+            {"1,,2\n", "points.csv:1:2: empty field, expected a number"},
+            {"1,2\n3,4,\n", "points.csv:2: expected 2 columns, found 3"},
+            {"1,2\n1 2,3\n", "points.csv:2:1: '1 2' is not a number"},
+            {"", "points.csv: empty file, expected one point per line"},
+            {"\n\n", "points.csv: no data rows"},
+            {"x,y\n", "points.csv: no data rows after the header"},
+            {"1,2\n\n3,4\n", "points.csv:2: blank line inside the data (blank lines may only end the file)"},
+            // Only line 1 can be a header: text later is an error, the header check does not move.
+            {"1,2\nx,y\n", "points.csv:2:1: 'x' is not a number"},
+        },
+        csv_error);
     // Hexadecimal is not a decimal number: this line 1 is text, hence a header.
     CHECK(read_text("0x10,1\n2,3\n").values == std::vector<double>{2, 3});
 

@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <initializer_list>
 #include <string>
 
 namespace agglo::test {
@@ -23,5 +24,20 @@ std::string input_error(F&& f) {
 
 /// True when `part` occurs in `text`.
 inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+/// One bad input and the message it must give.
+struct ExpectedError {
+    std::string input;
+    std::string message;
+};
+
+/// `error_of(input)` is the expected message for every case of `cases`.
+template <class F>
+void check_errors(std::initializer_list<ExpectedError> cases, F&& error_of) {
+    for (const ExpectedError& expected : cases) {
+        CAPTURE(expected.input);
+        CHECK(error_of(expected.input) == expected.message);
+    }
+}
 
 } // namespace agglo::test

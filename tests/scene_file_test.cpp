@@ -45,6 +45,7 @@ std::set<Vertex> vertex_set(const agglo::Scene& scene) {
     return vertices;
 }
 
+using agglo::test::check_errors;
 using agglo::test::contains;
 using agglo::test::input_error;
 
@@ -309,22 +310,21 @@ TEST_CASE("scene files: bad mesh files are InputErrors naming the file and the p
         return input_error([&] { return agglo::load_scene_file(folder.write("bad.off", text)); });
     };
     const std::string bad_off = (folder.path / "bad.off").string();
-    CHECK(off_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n") ==
-          bad_off + ":6: face 0: vertex index '7' is not an integer from 0 to 3 - 1");
-    CHECK(off_error("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") ==
-          bad_off + ": expected 2 faces, the file ends after 1");
-    CHECK(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n") ==
-          bad_off + ": expected 1 faces, the file ends after 0");
-    CHECK(off_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0\n") == bad_off + ":6: vertex 3: expected 3 coordinates");
-    CHECK(off_error("OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n") == bad_off + ":4: vertex 1: z 'x' is not a number");
-    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n") ==
-          bad_off + ":6: face 0: 2 vertices, at least 3 expected");
-    CHECK(off_error("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n") ==
-          bad_off + ":6: face 0: 4 vertex indices expected, 3 found");
-    CHECK(off_error("OFF\n99999999 1 0\n0 0 0\n") ==
-          bad_off + ":2: 99999999 vertices and 1 faces cannot fit in 23 bytes");
-    CHECK(off_error("4OFF\n") == bad_off + ":1: '4OFF' is not a 3D OFF variant (OFF, COFF, NOFF, CNOFF, STOFF...)");
-    CHECK(off_error("OFF\n") == bad_off + ": the file ends before the counts line");
+    check_errors(
+        {
+            {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+             bad_off + ":6: face 0: vertex index '7' is not an integer from 0 to 3 - 1"},
+            {"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", bad_off + ": expected 2 faces, the file ends after 1"},
+            {"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", bad_off + ": expected 1 faces, the file ends after 0"},
+            {"OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0\n", bad_off + ":6: vertex 3: expected 3 coordinates"},
+            {"OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n", bad_off + ":4: vertex 1: z 'x' is not a number"},
+            {"OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", bad_off + ":6: face 0: 2 vertices, at least 3 expected"},
+            {"OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", bad_off + ":6: face 0: 4 vertex indices expected, 3 found"},
+            {"OFF\n99999999 1 0\n0 0 0\n", bad_off + ":2: 99999999 vertices and 1 faces cannot fit in 23 bytes"},
+            {"4OFF\n", bad_off + ":1: '4OFF' is not a 3D OFF variant (OFF, COFF, NOFF, CNOFF, STOFF...)"},
+            {"OFF\n", bad_off + ": the file ends before the counts line"},
+        },
+        off_error);
     // Colours after the coordinates and the indices (CGAL's mesh_with_colors.off), counts on
     // the keyword line, comments, CRLF and a pentagon (3 triangles, a fan).
     const agglo::Scene coloured = agglo::load_scene_file(

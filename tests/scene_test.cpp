@@ -34,20 +34,22 @@ bool same_triangles(const agglo::Scene& x, const agglo::Scene& y) {
 } // namespace
 
 TEST_CASE("scene: make_scene errors name the bad part") {
-    CHECK(scene_error("random:abc") == "scene 'random:abc': N 'abc' is not a positive integer");
-    CHECK(scene_error("random:0") == "scene 'random:0': N '0' is not a positive integer");
-    CHECK(scene_error("random:-5") == "scene 'random:-5': N '-5' is not a positive integer");
-    CHECK(scene_error("random:10:x") == "scene 'random:10:x': SEED 'x' is not an unsigned 64-bit integer");
-    CHECK(scene_error("random:10:1:2") == "scene 'random:10:1:2': unexpected extra field '2'");
-    CHECK(scene_error("random") == "scene 'random': missing N (expected random:N[:SEED])");
-    CHECK(scene_error("grid:") == "scene 'grid:': N '' is not a positive integer");
-    CHECK(scene_error("grid:4:4") == "scene 'grid:4:4': unexpected extra field '4' (expected grid:N)");
-    CHECK(scene_error("grid:200000000") ==
-          "scene 'grid:200000000': N 200000000 exceeds the limit of 100000000 triangles");
-    CHECK(scene_error("default:1") == "scene 'default:1': 'default' takes no parameters");
-    CHECK(scene_error("") == "scene '': unknown scene '' (expected default, random:N[:SEED] or grid:N)");
-    CHECK(scene_error("cornell") ==
-          "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED] or grid:N)");
+    agglo::test::check_errors(
+        {
+            {"random:abc", "scene 'random:abc': N 'abc' is not a positive integer"},
+            {"random:0", "scene 'random:0': N '0' is not a positive integer"},
+            {"random:-5", "scene 'random:-5': N '-5' is not a positive integer"},
+            {"random:10:x", "scene 'random:10:x': SEED 'x' is not an unsigned 64-bit integer"},
+            {"random:10:1:2", "scene 'random:10:1:2': unexpected extra field '2'"},
+            {"random", "scene 'random': missing N (expected random:N[:SEED])"},
+            {"grid:", "scene 'grid:': N '' is not a positive integer"},
+            {"grid:4:4", "scene 'grid:4:4': unexpected extra field '4' (expected grid:N)"},
+            {"grid:200000000", "scene 'grid:200000000': N 200000000 exceeds the limit of 100000000 triangles"},
+            {"default:1", "scene 'default:1': 'default' takes no parameters"},
+            {"", "scene '': unknown scene '' (expected default, random:N[:SEED] or grid:N)"},
+            {"cornell", "scene 'cornell': unknown scene 'cornell' (expected default, random:N[:SEED] or grid:N)"},
+        },
+        scene_error);
 }
 
 TEST_CASE("scene: generators are deterministic and pinned") {

@@ -2,6 +2,8 @@
 // on one printable line, and no input -- endless lines, endless files, binary junk -- makes the
 // reader allocate more than its limits (agglo::CsvLimits).
 
+#include "input_error.hpp"
+
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
 
@@ -49,17 +51,21 @@ private:
 } // namespace
 
 TEST_CASE("stability csv: truncated rows, wrong column counts, NaN and text name line and column") {
-    CHECK(error_of("1,2\n3,") == "points.csv:2:2: empty field, expected a number");
-    CHECK(error_of("1,2\n3\n") == "points.csv:2: expected 2 columns, found 1");
-    CHECK(error_of("x,y\n1,2\n3,4,5\n") == "points.csv:3: expected 2 columns (as in the header), found 3");
-    CHECK(error_of("1,2\n3,nan\n") == "points.csv:2:2: 'nan' is NaN, coordinates must be finite");
-    CHECK(error_of("1,2\n-inf,3\n") == "points.csv:2:1: '-inf' is infinite, coordinates must be finite");
-    CHECK(error_of("1,2\n3,4x\n") == "points.csv:2:2: '4x' is not a number");
-    CHECK(error_of("1,2\n3,1e999\n") == "points.csv:2:2: '1e999' is out of the range of a double");
-    CHECK(error_of("1,2\n3,0x1p3\n") == "points.csv:2:2: '0x1p3' is not a number");
-    CHECK(error_of("1,2\n\n3,4\n") == "points.csv:2: blank line inside the data (blank lines may only end the file)");
-    CHECK(error_of("") == "points.csv: empty file, expected one point per line");
-    CHECK(error_of("x,y\n") == "points.csv: no data rows after the header");
+    agglo::test::check_errors(
+        {
+            {"1,2\n3,", "points.csv:2:2: empty field, expected a number"},
+            {"1,2\n3\n", "points.csv:2: expected 2 columns, found 1"},
+            {"x,y\n1,2\n3,4,5\n", "points.csv:3: expected 2 columns (as in the header), found 3"},
+            {"1,2\n3,nan\n", "points.csv:2:2: 'nan' is NaN, coordinates must be finite"},
+            {"1,2\n-inf,3\n", "points.csv:2:1: '-inf' is infinite, coordinates must be finite"},
+            {"1,2\n3,4x\n", "points.csv:2:2: '4x' is not a number"},
+            {"1,2\n3,1e999\n", "points.csv:2:2: '1e999' is out of the range of a double"},
+            {"1,2\n3,0x1p3\n", "points.csv:2:2: '0x1p3' is not a number"},
+            {"1,2\n\n3,4\n", "points.csv:2: blank line inside the data (blank lines may only end the file)"},
+            {"", "points.csv: empty file, expected one point per line"},
+            {"x,y\n", "points.csv: no data rows after the header"},
+        },
+        [](const std::string& text) { return error_of(text); });
     // Denormal and extreme but finite values are data, not errors.
     CHECK(error_of("4.9e-324,1.7976931348623157e308\n-2.2e-308,0\n") == "accepted 2x2");
 }
