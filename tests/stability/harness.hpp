@@ -55,22 +55,27 @@ void for_each_number(const Hull& h, F&& f) {
     for (const auto& v : h.vertices) f(v.x), f(v.y), f(v.z);
     f(h.volume);
 }
-template <class S, class F>
-requires requires(const S& s) {
+/// Diameter's summary: the points that span the cluster and its squared diameter.
+template <class S>
+concept DiameterSummary = requires(const S& s) {
     s.points;
     s.squared_diameter;
-}
+};
+/// A light cluster's summary: a position box, an intensity and, for oriented lights, a cone.
+template <class S>
+concept LightSummary = requires(const S& s) {
+    s.position;
+    s.intensity;
+};
+
+template <DiameterSummary S, class F>
 void for_each_number(const S& s, F&& f) {
     for (const auto& p : s.points)
         for (double c : p) f(c);
     f(s.squared_diameter);
 }
 
-template <class S, class F>
-requires requires(const S& s) {
-    s.position;
-    s.intensity;
-}
+template <LightSummary S, class F>
 void for_each_number(const S& s, F&& f) {
     for_each_number(s.position, f);
     if constexpr (requires { s.direction.lower; }) for_each_number(s.direction, f);
@@ -405,6 +410,18 @@ inline std::vector<DBox> random_boxes(std::size_t n, std::uint64_t seed, double 
     return boxes;
 }
 
+/// Cubes of sizes 10^[-30, size_hi] at x = 10^[offset_lo, offset_hi] x uniform(-0.5, 0.5), y
+/// and z uniform in [0, 1]: every scale at once.
+inline std::vector<DBox> log_uniform_cubes(std::size_t n, std::uint64_t seed, double offset_lo, double offset_hi,
+                                           double size_hi) {
+    test::Rng rng(seed);
+    std::vector<DBox> boxes(n);
+    for (DBox& b : boxes)
+        b = cube(log_uniform(rng, offset_lo, offset_hi) * (rng.uniform() - 0.5), rng.uniform(), rng.uniform(),
+                 log_uniform(rng, -30, size_hi));
+    return boxes;
+}
+
 /// Boxes on a lattice of pitch `step`: per axis lower = origin + step * integer(corner_lo,
 /// corner_hi), upper = lower + step * integer(0, size_hi). Exact ties by construction.
 inline std::vector<DBox> lattice_boxes(std::size_t n, std::uint64_t seed, double origin, double step, int corner_lo,
@@ -472,23 +489,9 @@ inline const std::vector<NamedCase>& named_cases() {
         {"stiff", "offset 10^7, features 10^-3",
          [](std::size_t n, std::uint64_t seed) { return random_boxes(n, seed, 1e7, 1e-2, 1e-3); }},
         {"stiff", "sizes 10^-30 to 10^30",
-         [](std::size_t n, std::uint64_t seed) {
-             test::Rng rng(seed);
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 b = cube(log_uniform(rng, -30, 30) * (rng.uniform() - 0.5), rng.uniform(), rng.uniform(),
-                          log_uniform(rng, -30, 30));
-             return boxes;
-         },
+         [](std::size_t n, std::uint64_t seed) { return log_uniform_cubes(n, seed, -30, 30, 30); },
          // float: offsets and sizes up to 10^12, so every union area (<= 6 x 10^24) fits a float
-         [](std::size_t n, std::uint64_t seed) {
-             test::Rng rng(seed);
-             std::vector<DBox> boxes(n);
-             for (DBox& b : boxes)
-                 b = cube(log_uniform(rng, -12, 12) * (rng.uniform() - 0.5), rng.uniform(), rng.uniform(),
-                          log_uniform(rng, -30, 12));
-             return boxes;
-         }},
+         [](std::size_t n, std::uint64_t seed) { return log_uniform_cubes(n, seed, -12, 12, 12); }},
         {"stiff", "float denormals (multiples of 2^-149)",
          [](std::size_t n, std::uint64_t seed) {
              return lattice_boxes(n, seed, 0.0, std::ldexp(1.0, -149), -20, 20, 3);
