@@ -40,9 +40,7 @@ ClusterTree aac(std::span<const typename D::Element> elements, AacSetting settin
     AacBuilder::Config config;
     config.delta = setting.delta;
     config.epsilon = setting.epsilon;
-    config.schedule = schedule;
-    config.stats = stats;
-    return test::in_arena(threads, [&] { return AacBuilder::build<D>(elements, {}, config); });
+    return test::build_in_arena<AacBuilder, D>(elements, config, threads, schedule, stats);
 }
 
 /// One subset over everything: the greedy loop itself, for any d, heights included.
@@ -139,17 +137,13 @@ void check_subsets_match_the_reference(std::uint64_t seed_base) {
 TEST_CASE("aac: every subset's merges are its naive greedy merges, ids in the plan's order") {
     // The cached pair matrices, the halves' best matches handed up and the scans over merged
     // places must not change one merge: the plain recursion is the oracle.
-    check_subsets_match_the_reference<SurfaceArea<>>(121);
-    check_subsets_match_the_reference<Volume<double>>(122);
-    check_subsets_match_the_reference<Ward<P3>>(123);
-    check_subsets_match_the_reference<Centroid<P3>>(124);
+    test::for_each_dissimilarity<SurfaceArea<>, Volume<double>, Ward<P3>, Centroid<P3>>(
+        121, []<class D>(std::uint64_t seed) { check_subsets_match_the_reference<D>(seed); });
 }
 
 TEST_CASE("aac: one subset over every element gives the greedy tree, for any d") {
-    check_one_subset_is_greedy<SurfaceArea<>>(101);
-    check_one_subset_is_greedy<Volume<>>(102);
-    check_one_subset_is_greedy<Ward<P3>>(103);
-    check_one_subset_is_greedy<Centroid<P3>>(104);
+    test::for_each_dissimilarity<SurfaceArea<>, Volume<>, Ward<P3>, Centroid<P3>>(
+        101, []<class D>(std::uint64_t seed) { check_one_subset_is_greedy<D>(seed); });
 }
 
 TEST_CASE("aac: a subset above the pair matrix's size gives the greedy tree too") {
@@ -206,21 +200,15 @@ TEST_CASE("aac: the halves' pair matrices are reused, not re-evaluated") {
 }
 
 TEST_CASE("aac: small subsets give valid trees, the same bits at 1, 2, 3 and 8 threads") {
-    check_subsets_are_deterministic<SurfaceArea<>>(105);
-    check_subsets_are_deterministic<Volume<double>>(106);
-    check_subsets_are_deterministic<Ward<P3>>(107);
-    check_subsets_are_deterministic<Centroid<P3>>(108);
+    test::for_each_dissimilarity<SurfaceArea<>, Volume<double>, Ward<P3>, Centroid<P3>>(
+        105, []<class D>(std::uint64_t seed) { check_subsets_are_deterministic<D>(seed); });
 }
 
 TEST_CASE("aac: 10 perturbed schedules x 5 thread counts give byte-identical trees") {
     const auto boxes = test::make_boxes(SetKind::random, 3000, 109);
-    const ClusterTree reference = aac<SurfaceArea<>>(boxes, {4, 0.2});
-    int mismatches = 0;
-    for (int threads : {1, 2, 3, 4, 8})
-        for (std::uint64_t run = 1; run <= 10; ++run)
-            mismatches += !bitwise_equal(aac<SurfaceArea<>>(boxes, {4, 0.2}, threads, {16 + 8 * (run % 5), run * 7919}),
-                                         reference);
-    CHECK(mismatches == 0);
+    test::check_same_bits_under_perturbed_schedules([&](int threads, parallel::Schedule schedule) {
+        return aac<SurfaceArea<>>(boxes, {4, 0.2}, threads, schedule);
+    });
 }
 
 TEST_CASE("aac: SAH cost near the greedy tree's at the paper's settings, fewer evaluations when fast") {

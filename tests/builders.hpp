@@ -7,7 +7,9 @@
 
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
+#include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/parallel.hpp>
 
 #include <doctest/doctest.h>
 #include <oneapi/tbb/task_arena.h>
@@ -29,6 +31,16 @@ ClusterTree in_arena(int threads, Make&& make) {
     ClusterTree tree;
     arena.execute([&] { tree = make(); });
     return tree;
+}
+
+/// Builder::build<D>(elements, {}, config) in an arena of `threads` threads, with `schedule` and
+/// `stats` set in `config`.
+template <class Builder, class D>
+ClusterTree build_in_arena(std::span<const typename D::Element> elements, typename Builder::Config config, int threads,
+                           parallel::Schedule schedule, BuildStats* stats) {
+    config.schedule = schedule;
+    config.stats = stats;
+    return in_arena(threads, [&] { return Builder::template build<D>(elements, {}, config); });
 }
 
 /// The parallel builder in an arena of `threads` threads. `parts` != 0 fixes the part count and
@@ -90,6 +102,26 @@ void for_each_small_case(int cases, std::size_t max_n, std::uint64_t seed_base, 
         CAPTURE(seed);
         check(std::span<const typename D::Element>(elements));
     }
+}
+
+/// build(threads, schedule) gives at each of 1, 2, 3, 4 and 8 threads, under 10 perturbed
+/// schedules each (grains 16 to 48), the bits of build(1, {}).
+template <class Build>
+void check_same_bits_under_perturbed_schedules(Build&& build) {
+    const ClusterTree reference = build(1, parallel::Schedule{});
+    int mismatches = 0;
+    for (int threads : {1, 2, 3, 4, 8})
+        for (std::uint64_t run = 1; run <= 10; ++run)
+            mismatches += !bitwise_equal(build(threads, parallel::Schedule{16 + 8 * (run % 5), run * 7919}), reference);
+    CHECK(mismatches == 0);
+}
+
+/// check.template operator()<D>(seed) for each D of Ds in turn, with the seeds first_seed,
+/// first_seed + 1, ...: one check over a list of dissimilarities.
+template <class... Ds, class Check>
+void for_each_dissimilarity(std::uint64_t first_seed, Check&& check) {
+    std::uint64_t seed = first_seed;
+    (check.template operator()<Ds>(seed++), ...);
 }
 
 } // namespace agglo::test

@@ -38,9 +38,7 @@ ClusterTree ploc(std::span<const typename D::Element> elements, std::uint32_t ra
                  parallel::Schedule schedule = {}, BuildStats* stats = nullptr) {
     PlocBuilder::Config config;
     config.radius = radius;
-    config.schedule = schedule;
-    config.stats = stats;
-    return test::in_arena(threads, [&] { return PlocBuilder::build<D>(elements, {}, config); });
+    return test::build_in_arena<PlocBuilder, D>(elements, config, threads, schedule, stats);
 }
 
 template <class D>
@@ -69,27 +67,19 @@ void check_small_windows(std::uint64_t seed_base) {
 } // namespace
 
 TEST_CASE("ploc: a window over every cluster gives the greedy tree") {
-    check_full_window_is_greedy<SurfaceArea<>>(81);
-    check_full_window_is_greedy<Volume<>>(82);
-    check_full_window_is_greedy<Ward<P3>>(83);
+    test::for_each_dissimilarity<SurfaceArea<>, Volume<>, Ward<P3>>(
+        81, []<class D>(std::uint64_t seed) { check_full_window_is_greedy<D>(seed); });
 }
 
 TEST_CASE("ploc: small windows give valid trees, the same bits at 1, 2, 3, 4, 8 threads") {
-    check_small_windows<SurfaceArea<>>(84);
-    check_small_windows<Volume<double>>(85);
-    check_small_windows<Ward<P3>>(86);
-    check_small_windows<Centroid<P3>>(87);
+    test::for_each_dissimilarity<SurfaceArea<>, Volume<double>, Ward<P3>, Centroid<P3>>(
+        84, []<class D>(std::uint64_t seed) { check_small_windows<D>(seed); });
 }
 
 TEST_CASE("ploc: 10 perturbed schedules x 5 thread counts give byte-identical trees") {
     const auto boxes = test::make_boxes(SetKind::random, 1500, 88);
-    const ClusterTree reference = ploc<SurfaceArea<>>(boxes, 8);
-    int mismatches = 0;
-    for (int threads : {1, 2, 3, 4, 8})
-        for (std::uint64_t run = 1; run <= 10; ++run)
-            mismatches +=
-                !bitwise_equal(ploc<SurfaceArea<>>(boxes, 8, threads, {16 + 8 * (run % 5), run * 7919}), reference);
-    CHECK(mismatches == 0);
+    test::check_same_bits_under_perturbed_schedules(
+        [&](int threads, parallel::Schedule schedule) { return ploc<SurfaceArea<>>(boxes, 8, threads, schedule); });
 }
 
 TEST_CASE("ploc: SAH cost near the greedy tree's at radius 1 and 64, the greedy tree at N - 1") {
