@@ -9,12 +9,15 @@
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/divisive/median_split.hpp>
+#include <agglo/render/sah_cost.hpp>
 
 #include <doctest/doctest.h>
 
 #include <cstdint>
 #include <span>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 namespace agglo::test {
 
@@ -25,17 +28,47 @@ ClusterTree optimized(const ClusterTree& tree, std::span<const Box> boxes, const
     return in_arena(threads, [&] { return Pass::optimize(tree, boxes, config); });
 }
 
-/// The pass gives `tree` at 2, 3 and 8 threads, under three schedules each, the bits it gives
-/// at 1 thread.
+/// A poor tree for a pass to improve: the median-split tree over 3000 random boxes of `seed`,
+/// and its SAH cost.
+struct PoorTree {
+    std::vector<Box> boxes;
+    ClusterTree median;
+    double cost = 0;
+};
+inline PoorTree poor_tree(std::uint64_t seed) {
+    PoorTree poor{make_boxes(SetKind::random, 3000, seed), {}, 0};
+    poor.median = MedianSplitBuilder::build(poor.boxes);
+    poor.cost = sah_cost(poor.median, poor.boxes);
+    return poor;
+}
+
+/// Runs the pass with `config` on `tree` and checks that it gives a valid tree over `boxes` of no
+/// higher SAH cost, as its stats say too; returns the stats for the pass's own checks.
 template <class Pass>
-void check_same_bits_for_every_schedule(const ClusterTree& tree, std::span<const Box> boxes,
-                                        typename Pass::Config config) {
-    const ClusterTree reference = optimized<Pass>(tree, boxes, config);
-    for (int threads : {2, 3, 8})
-        for (std::uint64_t run = 1; run <= 3; ++run) {
-            config.schedule = {1 + 7 * run, run * 7919};
-            CHECK(bitwise_equal(optimized<Pass>(tree, boxes, config, threads), reference));
-        }
+auto check_no_higher_cost(const ClusterTree& tree, std::span<const Box> boxes, typename Pass::Config config = {}) {
+    std::remove_pointer_t<decltype(config.stats)> stats;
+    config.stats = &stats;
+    const ClusterTree out = optimized<Pass>(tree, boxes, config);
+    CHECK(validate(out, boxes.size(), false).problem == "");
+    CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
+    CHECK(stats.cost_after <= stats.cost_before);
+    return stats;
+}
+
+/// The pass gives each of `trees` at 2, 3 and 8 threads, under three schedules each, the bits
+/// it gives at 1 thread.
+template <class Pass>
+void check_same_bits_for_every_schedule(std::span<const ClusterTree> trees, std::span<const Box> boxes,
+                                        const typename Pass::Config& settings) {
+    for (const ClusterTree& tree : trees) {
+        typename Pass::Config config = settings;
+        const ClusterTree reference = optimized<Pass>(tree, boxes, config);
+        for (int threads : {2, 3, 8})
+            for (std::uint64_t run = 1; run <= 3; ++run) {
+                config.schedule = {1 + 7 * run, run * 7919};
+                CHECK(bitwise_equal(optimized<Pass>(tree, boxes, config, threads), reference));
+            }
+    }
 }
 
 /// At zero rounds the pass gives back the clusters of `tree`, renumbered, and over the first two
@@ -50,7 +83,7 @@ void check_keeps_trivial_trees(const ClusterTree& tree, std::span<const Box> box
 }
 
 /// The pass, named `name` in its messages, refuses `tree` over all but the last of `boxes`
-/// (naming their count) and a copy of `tree` whose root is its own child.
+/// (naming their count), a copy of `tree` whose root is its own child, and the empty tree.
 template <class Pass>
 void check_refuses_bad_trees(const ClusterTree& tree, std::span<const Box> boxes, const std::string& name) {
     const std::string message = name + ": not a tree over the " + std::to_string(boxes.size() - 1) + " elements";
@@ -59,6 +92,14 @@ void check_refuses_bad_trees(const ClusterTree& tree, std::span<const Box> boxes
     ClusterTree cycle = tree;
     cycle.nodes.back().left = cycle.root();
     CHECK_THROWS_AS((void)Pass::optimize(cycle, boxes), InputError);
+    CHECK_THROWS_AS((void)Pass::optimize(ClusterTree{}, std::span<const Box>{}), InputError);
+}
+
+/// The pass refuses `config` for `tree` over `boxes` with an InputError saying `message`.
+template <class Pass>
+void check_refuses_setting(const ClusterTree& tree, std::span<const Box> boxes, const typename Pass::Config& config,
+                           const std::string& message) {
+    CHECK_THROWS_WITH_AS((void)Pass::optimize(tree, boxes, config), message.c_str(), InputError);
 }
 
 } // namespace agglo::test

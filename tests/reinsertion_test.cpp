@@ -33,22 +33,14 @@ std::vector<ClusterTree> input_trees(std::span<const Box> boxes) {
 TEST_CASE("reinsertion: never a higher SAH cost, every element exactly once") {
     test::for_each_small_case<SurfaceArea<>>(24, 400, 131, [](std::span<const Box> boxes) {
         for (const ClusterTree& tree : input_trees(boxes)) {
-            ReinsertionStats stats;
-            ReinsertionConfig config;
-            config.stats = &stats;
-            const ClusterTree out = optimized<ReinsertionOptimizer>(tree, boxes, config);
-            CHECK(validate(out, boxes.size(), false).problem == "");
-            CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
-            CHECK(stats.cost_after <= stats.cost_before);
+            const ReinsertionStats stats = test::check_no_higher_cost<ReinsertionOptimizer>(tree, boxes);
             CHECK(stats.moves_applied <= stats.moves_proposed);
         }
     });
 }
 
 TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree stays put") {
-    const auto boxes = test::make_boxes(SetKind::random, 3000, 132);
-    const ClusterTree median = MedianSplitBuilder::build(boxes);
-    const double before = sah_cost(median, boxes);
+    const auto [boxes, median, before] = test::poor_tree(132);
     ReinsertionConfig one, eight;
     one.rounds = 1;
     ReinsertionStats stats;
@@ -67,23 +59,16 @@ TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree sta
 
 TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {
     const auto boxes = test::make_boxes(SetKind::clumps, 2000, 133);
-    for (const ClusterTree& tree : input_trees(boxes)) {
-        ReinsertionConfig config;
-        config.candidate_share = 0.2;
-        test::check_same_bits_for_every_schedule<ReinsertionOptimizer>(tree, boxes, config);
-    }
+    test::check_same_bits_for_every_schedule<ReinsertionOptimizer>(input_trees(boxes), boxes, {.candidate_share = 0.2});
 }
 
 TEST_CASE("reinsertion: bad trees, boxes and settings are refused by name") {
     auto boxes = test::make_boxes(SetKind::random, 10, 134);
     const ClusterTree tree = BinnedSahBuilder::build(boxes);
+    test::check_refuses_setting<ReinsertionOptimizer>(tree, boxes, {.candidate_share = 0.0},
+                                                      "reinsertion: candidate_share 0.000000 must lie in (0, 1]");
     test::check_refuses_bad_trees<ReinsertionOptimizer>(tree, boxes, "reinsertion");
-    ReinsertionConfig config;
-    config.candidate_share = 0.0;
-    CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, boxes, config),
-                         "reinsertion: candidate_share 0.000000 must lie in (0, 1]", InputError);
     boxes[3].upper.z = std::numeric_limits<float>::infinity();
     CHECK_THROWS_WITH_AS((void)ReinsertionOptimizer::optimize(tree, boxes), "element 3: upper.z is infinite",
                          InputError);
-    CHECK_THROWS_AS((void)ReinsertionOptimizer::optimize(ClusterTree{}, std::span<const Box>{}), InputError);
 }

@@ -75,14 +75,9 @@ TEST_CASE("treelets: never a higher SAH cost, every element exactly once") {
     test::for_each_small_case<SurfaceArea<>>(24, 400, 141, [](std::span<const Box> boxes) {
         for (const ClusterTree& tree : input_trees(boxes))
             for (const std::uint32_t leaves : {3u, 7u, 10u}) {
-                TreeletStats stats;
                 TreeletConfig config;
                 config.treelet_leaves = leaves;
-                config.stats = &stats;
-                const ClusterTree out = optimized<TreeletOptimizer>(tree, boxes, config);
-                CHECK(validate(out, boxes.size(), false).problem == "");
-                CHECK(sah_cost(out, boxes) <= sah_cost(tree, boxes));
-                CHECK(stats.cost_after <= stats.cost_before);
+                const TreeletStats stats = test::check_no_higher_cost<TreeletOptimizer>(tree, boxes, config);
                 CHECK(stats.restructured <= stats.treelets);
                 CHECK(stats.rounds <= config.rounds);
             }
@@ -111,9 +106,7 @@ TEST_CASE("treelets: one treelet over the whole tree gives the optimal tree") {
 }
 
 TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable") {
-    const auto boxes = test::make_boxes(SetKind::random, 3000, 143);
-    const ClusterTree median = MedianSplitBuilder::build(boxes);
-    const double before = sah_cost(median, boxes);
+    const auto [boxes, median, before] = test::poor_tree(143);
     TreeletConfig one, many;
     one.rounds = 1;
     many.rounds = 20;
@@ -137,11 +130,7 @@ TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable
 TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
     for (const SetKind kind : {SetKind::clumps, SetKind::integer_grid}) {
         const auto boxes = test::make_boxes(kind, 2000, 144);
-        for (const ClusterTree& tree : input_trees(boxes)) {
-            TreeletConfig config;
-            config.rounds = 4;
-            test::check_same_bits_for_every_schedule<TreeletOptimizer>(tree, boxes, config);
-        }
+        test::check_same_bits_for_every_schedule<TreeletOptimizer>(input_trees(boxes), boxes, {.rounds = 4});
     }
 }
 
@@ -149,14 +138,10 @@ TEST_CASE("treelets: bad trees, boxes and settings are refused by name") {
     auto boxes = test::make_boxes(SetKind::random, 10, 145);
     const ClusterTree tree = BinnedSahBuilder::build(boxes);
     test::check_refuses_bad_trees<TreeletOptimizer>(tree, boxes, "treelets");
-    for (const std::uint32_t leaves : {2u, 11u}) {
-        TreeletConfig config;
-        config.treelet_leaves = leaves;
-        CHECK_THROWS_WITH_AS((void)TreeletOptimizer::optimize(tree, boxes, config),
-                             ("treelets: treelet_leaves " + std::to_string(leaves) + " must lie in [3, 10]").c_str(),
-                             InputError);
-    }
+    for (const std::uint32_t leaves : {2u, 11u})
+        test::check_refuses_setting<TreeletOptimizer>(tree, boxes, {.treelet_leaves = leaves},
+                                                      "treelets: treelet_leaves " + std::to_string(leaves) +
+                                                          " must lie in [3, 10]");
     boxes[3].lower.y = std::numeric_limits<float>::quiet_NaN();
     CHECK_THROWS_WITH_AS((void)TreeletOptimizer::optimize(tree, boxes), doctest::Contains("element 3"), InputError);
-    CHECK_THROWS_AS((void)TreeletOptimizer::optimize(ClusterTree{}, std::span<const Box>{}), InputError);
 }
