@@ -24,9 +24,7 @@ using agglo::test::SetKind;
 
 namespace {
 
-using P2 = std::array<double, 2>;
 using P3 = std::array<double, 3>;
-using P5 = std::array<double, 5>;
 
 template <class D>
 concept LocallyOrderedAccepts = requires(std::span<const typename D::Element> s) {
@@ -92,8 +90,8 @@ TEST_CASE("ward 3D: heap, locally-ordered and parallel equal the naive greedy tr
     check_against_naive<Ward<P3>>(200, 400, 14);
 }
 TEST_CASE("ward 2D and 5D: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<Ward<P2>>(60, 200, 15);
-    check_against_naive<Ward<P5>>(60, 200, 16);
+    check_against_naive<Ward<test::Point<2>>>(60, 200, 15);
+    check_against_naive<Ward<test::Point<5>>>(60, 200, 16);
 }
 TEST_CASE("ward on GLM points") { check_against_naive<Ward<glm::dvec3>>(20, 100, 17); }
 TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
@@ -156,6 +154,6 @@ TEST_CASE("ward on small integers: every exact builder gives the naive tree, any
     const int sets = test::quick_run() ? 75 : 300;
     ward_on_small_integers<P3>(sets, 21, 4, 160);
     ward_on_small_integers<glm::vec3>(sets, 22, 3, 160);
-    ward_on_small_integers<P5>(sets, 24, 3, 160);
-    ward_on_small_integers<P2>(sets, 23, 7, 48);
+    ward_on_small_integers<test::Point<5>>(sets, 24, 3, 160);
+    ward_on_small_integers<test::Point<2>>(sets, 23, 7, 48);
 }

@@ -25,9 +25,7 @@ using agglo::test::SetKind;
 
 namespace {
 
-using P2 = std::array<double, 2>;
 using P3 = std::array<double, 3>;
-using P7 = std::array<double, 7>;
 
 template <class D>
 ClusterTree flann_chain(std::span<const typename D::Element> elements, std::uint32_t checks,
@@ -56,9 +54,9 @@ void check_exact_is_greedy(std::uint64_t seed_base) {
 } // namespace
 
 TEST_CASE("flann chain: checks 0 gives the naive greedy tree, ward, 2, 3 and 7 dimensions") {
-    check_exact_is_greedy<Ward<P2>>(9100);
+    check_exact_is_greedy<Ward<test::Point<2>>>(9100);
     check_exact_is_greedy<Ward<P3>>(9200);
-    check_exact_is_greedy<Ward<P7>>(9300);
+    check_exact_is_greedy<Ward<test::Point<7>>>(9300);
 }
 
 TEST_CASE("flann chain: checks 0 gives the heap builder's tree on 6000 points (ties, copies)") {

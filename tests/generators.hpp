@@ -83,6 +83,10 @@ std::vector<Light> make_lights(LightSet kind, std::size_t n, std::uint64_t seed)
     return lights;
 }
 
+/// A point of N coordinates, the element type of the point dissimilarities (Ward, centroid...).
+template <std::size_t N>
+using Point = std::array<double, N>;
+
 /// n points of dimension D (as std::array<double, D>) of the given kind.
 template <std::size_t D>
 std::vector<std::array<double, D>> make_points(SetKind kind, std::size_t n, std::uint64_t seed) {
