@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <new>
+#include <numeric>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -166,6 +167,39 @@ struct AacKeptPairs {
     std::uint32_t first = 0;           ///< the parent's place of the first kept cluster
 };
 
+/// The cluster of the smallest best-match key among place(0), ..., place(places - 1): d first,
+/// the whole key only on a tie in d.
+template <class Scalar, class Place, class Key>
+std::uint32_t smallest_key(std::size_t places, Place&& place, const Candidate<Scalar>* best, Key&& key) {
+    std::uint32_t a = place(0);
+    Scalar a_d = best[a].d;
+    for (std::size_t p = 0; p < places; ++p) {
+        const std::uint32_t i = place(p);
+        const Scalar d = best[i].d;
+        if (d < a_d || (d == a_d && key(i) < key(a))) a = i, a_d = d;
+    }
+    return a;
+}
+
+/// The kept clusters' pairs and best matches among them into `kept`, for the parent: the
+/// clusters at places live[0, size) of the m x m matrix `pairs`, `place` scratch of m entries.
+template <class Scalar>
+void keep_pairs(AacKeptPairs<Scalar> kept, std::span<const std::uint32_t> live, const Scalar* pairs, std::size_t m,
+                const Candidate<Scalar>* best, std::uint32_t* place) {
+    const std::size_t size = live.size();
+    if (kept.data)
+        for (std::size_t p = 0; p < size; ++p)
+            for (std::size_t q = 0; q < size; ++q)
+                if (q != p) kept.data[p * kept.stride + q] = pairs[live[p] * m + live[q]];
+    if (!kept.best) return;
+    for (std::size_t p = 0; p < size; ++p) place[live[p]] = static_cast<std::uint32_t>(p);
+    for (std::size_t p = 0; p < size; ++p) {
+        const Candidate<Scalar>& found = best[live[p]];
+        kept.best[p] = found.found() ? Candidate<Scalar>{found.d, found.partner_min, place[found.partner] + kept.first}
+                                     : Candidate<Scalar>{};
+    }
+}
+
 /// Greedy merging of `clusters` down to `target`, each cluster's best match cached and
 /// re-searched only when it was one of the merged pair (the brute-force search of AAC's paper),
 /// from `matrix` where there is one; the merges take ids first_id, first_id + 1, ...; the lower
@@ -198,11 +232,9 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
         if (best[i].better_than(d, smallest[j])) return;
         best[i] = {d, smallest[j], static_cast<std::uint32_t>(j)};
     };
-    for (std::size_t i = 0; i < m; ++i) {
-        live[i] = static_cast<std::uint32_t>(i);
-        smallest[i] = clusters[i].min_element;
-        best[i] = {};
-    }
+    std::iota(live.begin(), live.begin() + m, 0u);
+    std::fill(best.begin(), best.begin() + m, Candidate<Scalar>{});
+    for (std::size_t i = 0; i < m; ++i) smallest[i] = clusters[i].min_element;
     // With a matrix a best match is a scan of a row, the minimum held in registers, rather than
     // an offer to both clusters of every pair (scattered stores, branches hard to predict).
     const auto row_best = [&](std::size_t i, std::size_t from, std::size_t to, Candidate<Scalar> found) {
@@ -244,14 +276,10 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
     while (size > target) {
         // d first, the whole key only on a tie in d. With a matrix the scan runs over every place
         // in order, a merged-away one never the smallest (below).
-        std::uint32_t a = live[0];
-        Scalar a_d = best[a].d;
-        const std::size_t places = pairs ? m : size;
-        for (std::size_t p = 0; p < places; ++p) {
-            const std::uint32_t i = pairs ? static_cast<std::uint32_t>(p) : live[p];
-            const Scalar d = best[i].d;
-            if (d < a_d || (d == a_d && key(i) < key(a))) a = i, a_d = d;
-        }
+        const auto every_place = [](std::size_t p) { return static_cast<std::uint32_t>(p); };
+        const auto live_place = [&](std::size_t p) { return live[p]; };
+        const std::uint32_t a =
+            pairs ? smallest_key(m, every_place, best.begin(), key) : smallest_key(size, live_place, best.begin(), key);
         const std::uint32_t b = best[a].partner;
         const bool a_left = smallest[a] < smallest[b];
         clusters[a] = state.merge_into(first_id++, clusters[a_left ? a : b], clusters[a_left ? b : a], best[a].d);
@@ -298,20 +326,8 @@ std::uint64_t merge_greedily(MergeState<D>& state, std::span<typename MergeState
     // Ascending places move down, never onto a place still to be read.
     std::sort(live.begin(), live.begin() + size);
     for (std::size_t p = 0; p < size; ++p) clusters[p] = clusters[live[p]];
-    if (pairs && kept.data)
-        for (std::size_t p = 0; p < size; ++p)
-            for (std::size_t q = 0; q < size; ++q)
-                if (q != p) kept.data[p * kept.stride + q] = pairs[live[p] * m + live[q]];
-    if (pairs && kept.best) {
-        std::uint32_t* const place = stale.begin(); // a cluster's place among the kept
-        for (std::size_t p = 0; p < size; ++p) place[live[p]] = static_cast<std::uint32_t>(p);
-        for (std::size_t p = 0; p < size; ++p) {
-            const Candidate<Scalar>& found = best[live[p]];
-            kept.best[p] = found.found()
-                               ? Candidate<Scalar>{found.d, found.partner_min, place[found.partner] + kept.first}
-                               : Candidate<Scalar>{};
-        }
-    }
+    if (pairs)
+        keep_pairs(kept, std::span<const std::uint32_t>(live.begin(), size), pairs, m, best.begin(), stale.begin());
     return evaluations;
 }
 
