@@ -129,48 +129,30 @@ void bm_ceiling(benchmark::State& state) {
     state.counters["threads"] = threads;
 }
 
+/// Every case: one build per repetition, nine repetitions, their aggregates only (the
+/// median is what perf/ reads).
+void nine_builds(benchmark::internal::Benchmark* b) {
+    b->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(9)->ReportAggregatesOnly(true);
+}
+
 } // namespace
 
-BENCHMARK(bm_ceiling)
-    ->ArgNames({"N", "threads"})
-    ->ArgsProduct({{1000000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(9)
-    ->ReportAggregatesOnly(true);
-BENCHMARK(bm_sequential)
-    ->ArgName("N")
-    ->Arg(0)
-    ->Arg(100000)
-    ->Arg(1000000)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(9)
-    ->ReportAggregatesOnly(true);
+BENCHMARK(bm_ceiling)->ArgNames({"N", "threads"})->ArgsProduct({{1000000}, {1, 2}})->Apply(nine_builds);
+BENCHMARK(bm_sequential)->ArgName("N")->Arg(0)->Arg(100000)->Arg(1000000)->Apply(nine_builds);
 BENCHMARK(bm_parallel<agglo::SurfaceArea<>>)
     ->Name("bm_parallel")
     ->ArgNames({"N", "threads"})
     ->ArgsProduct({{0, 100000, 1000000}, {1, 2, 4}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(9)
-    ->ReportAggregatesOnly(true);
-
+    ->Apply(nine_builds);
 BENCHMARK(bm_parallel<agglo::Volume<>>)
     ->Name("bm_metric_volume")
     ->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(9)
-    ->ReportAggregatesOnly(true);
+    ->Apply(nine_builds);
 BENCHMARK(bm_parallel<agglo::Ward<Point3>>)
     ->Name("bm_metric_ward")
     ->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1)
-    ->Repetitions(9)
-    ->ReportAggregatesOnly(true);
+    ->Apply(nine_builds);
 
 BENCHMARK_MAIN();
