@@ -40,7 +40,11 @@ TEST_CASE("reinsertion: never a higher SAH cost, every element exactly once") {
 }
 
 TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree stays put") {
-    const auto [boxes, median, before] = test::poor_tree(132);
+    // Named copies, not a structured binding: clang 14 cannot capture a binding (CAPTURE does).
+    const test::PoorTree poor = test::poor_tree(132);
+    const std::vector<Box>& boxes = poor.boxes;
+    const ClusterTree& median = poor.median;
+    const double before = poor.cost;
     ReinsertionConfig one, eight;
     one.rounds = 1;
     ReinsertionStats stats;

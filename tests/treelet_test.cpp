@@ -106,7 +106,11 @@ TEST_CASE("treelets: one treelet over the whole tree gives the optimal tree") {
 }
 
 TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable") {
-    const auto [boxes, median, before] = test::poor_tree(143);
+    // Named copies, not a structured binding: clang 14 cannot capture a binding (CAPTURE does).
+    const test::PoorTree poor = test::poor_tree(143);
+    const std::vector<Box>& boxes = poor.boxes;
+    const ClusterTree& median = poor.median;
+    const double before = poor.cost;
     TreeletConfig one, many;
     one.rounds = 1;
     many.rounds = 20;
