@@ -28,4 +28,15 @@ struct OrientedLight {
     std::array<float, Channels> intensity{};
 };
 
+/// Whether a light type carries a direction (OrientedLight) or not (OmniLight).
+template <class Light>
+inline constexpr bool is_oriented = requires(const Light& light) {
+    light.direction;
+};
+
+namespace detail {
+/// What the light metric and the light tree keep of an omni light's directions: nothing.
+struct NoDirections {};
+} // namespace detail
+
 } // namespace agglo

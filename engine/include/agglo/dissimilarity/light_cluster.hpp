@@ -40,9 +40,6 @@ struct ConeSpread {
     }
 };
 
-/// What an omni light set keeps of directions: nothing.
-struct NoDirection {};
-
 } // namespace detail
 
 /// The light-cluster metric of Walter et al. (RT 2008, Sec. 5), for the light trees of Lightcuts
@@ -53,15 +50,15 @@ struct NoDirection {};
 /// (DESIGN.md, "Why the locally-ordered result is the greedy result"). O(1); stateless, thread-safe.
 template <class Light>
 struct LightCluster {
-    static constexpr bool oriented = requires(const Light& light) { light.direction; };
+    static constexpr bool oriented = is_oriented<Light>;
     static constexpr std::size_t channels = Light::channels;
     static constexpr const char* name = "light";
     using Element = Light;
     using Scalar = double;
     using Positions = BoxExtentMetric<float, detail::SquaredDiagonal>;
     using Directions = BoxExtentMetric<float, detail::ConeSpread>;
-    using DirectionBox = std::conditional_t<oriented, Box, detail::NoDirection>;
-    using DirectionBound = std::conditional_t<oriented, typename Directions::NodeBound, detail::NoDirection>;
+    using DirectionBox = std::conditional_t<oriented, Box, detail::NoDirections>;
+    using DirectionBound = std::conditional_t<oriented, typename Directions::NodeBound, detail::NoDirections>;
 
     struct Summary {
         Box position;

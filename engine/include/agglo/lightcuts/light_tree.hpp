@@ -54,11 +54,6 @@ struct DirectionCone {
     return {glm::vec3(glm::normalize(axis)), float(half_angle + padding)};
 }
 
-namespace detail {
-/// What an omni light tree keeps of directions: nothing.
-struct NoCone {};
-} // namespace detail
-
 /// A light tree (Walter et al., "Lightcuts", SIGGRAPH 2005, Sec. 4): any ClusterTree over a light
 /// set, its numbering kept, with per node the position box, the summed intensity per channel, the
 /// representative light (drawn by intensity from a hash of the seed and the cluster, so the same
@@ -67,9 +62,9 @@ struct NoCone {};
 /// threads.
 template <class Light>
 struct LightTree {
-    static constexpr bool oriented = requires(const Light& light) { light.direction; };
+    static constexpr bool oriented = is_oriented<Light>;
     static constexpr std::size_t channels = Light::channels;
-    using Cone = std::conditional_t<oriented, DirectionCone, detail::NoCone>;
+    using Cone = std::conditional_t<oriented, DirectionCone, detail::NoDirections>;
 
     struct Node {
         Box position;
