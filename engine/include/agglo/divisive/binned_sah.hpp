@@ -38,9 +38,7 @@ struct BinnedSahBuilder {
         auto split = [&state, grain](std::size_t begin, std::size_t end) {
             return split_range(state, begin, end, grain);
         };
-        ClusterTree tree = detail::build_top_down(state, grain, split);
-        if (config.stats) config.stats->merges += boxes.size() - 1;
-        return tree;
+        return detail::build_top_down(state, grain, split, config.stats);
     }
 
 private:

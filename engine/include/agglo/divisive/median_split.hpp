@@ -44,9 +44,7 @@ struct MedianSplitBuilder {
                              });
             return middle;
         };
-        ClusterTree tree = detail::build_top_down(state, config.grain, split);
-        if (config.stats) config.stats->merges += boxes.size() - 1;
-        return tree;
+        return detail::build_top_down(state, config.grain, split, config.stats);
     }
 };
 

@@ -44,9 +44,7 @@ struct MiddleSplitBuilder {
         auto split = [&state, axes](std::size_t begin, std::size_t end) {
             return split_range(state, axes, begin, end);
         };
-        ClusterTree tree = detail::build_top_down(state, grain, split);
-        if (config.stats) config.stats->merges += elements.size() - 1;
-        return tree;
+        return detail::build_top_down(state, grain, split, config.stats);
     }
 
 private:

@@ -4,6 +4,7 @@
 // centroid bins of a binned SAH split.
 
 #include <agglo/core/box.hpp>
+#include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/parallel.hpp>
@@ -178,12 +179,13 @@ void build_parallel(State& state, std::size_t begin, std::size_t end, std::size_
 }
 
 /// Runs a whole top-down build: the driver over all elements, then the heights (State is a
-/// TopDownNumbering with a set_heights()).
+/// TopDownNumbering with a set_heights()); counts its merges into `stats` unless it is null.
 template <class State, class Split>
-ClusterTree build_top_down(State& state, std::size_t grain, Split& split) {
+ClusterTree build_top_down(State& state, std::size_t grain, Split& split, BuildStats* stats) {
     const std::size_t n = state.element_count();
     if (n > 1) build_parallel(state, 0, n, n, grain == 0 ? 1 : grain, split);
     state.set_heights();
+    if (stats && n > 1) stats->merges += n - 1;
     return std::move(state.tree);
 }
 
