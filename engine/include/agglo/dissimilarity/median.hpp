@@ -2,23 +2,16 @@
 
 #include <agglo/dissimilarity/point_cluster_metric.hpp>
 
-#include <cmath>
-
 namespace agglo {
 
 /// Median linkage (WPGMC, Gower 1967): each cluster is represented by the midpoint of its two
-/// parts' representatives, whatever their sizes, and d(A, B) = |mA - mB|^2 (stored squared,
-/// reported as the distance by linkage_height, as SciPy does). Neither non-decreasing nor
-/// reducible, so only the naive and heap builders accept it. The midpoint 0.5 (a + b) of two
-/// coordinates lies between them, so copies of one point keep it bit for bit; the k-d bound is
-/// PointClusterMetric's with weight 1. O(D) per evaluation; stateless, thread-safe.
+/// parts' representatives, whatever their sizes, and d(A, B) = |mA - mB|^2; not monotone
+/// (UnitWeightPointMetric). The midpoint 0.5 (a + b) of two coordinates lies between them, so
+/// copies of one point keep it bit for bit; the k-d bound is PointClusterMetric's with weight 1.
+/// O(D) per evaluation; stateless, thread-safe.
 template <PointType P>
-struct Median : PointClusterMetric<P, Median<P>> {
-    static constexpr bool non_decreasing = false;
-    static constexpr bool reducible = false;
+struct Median : UnitWeightPointMetric<P, Median<P>> {
     static constexpr const char* name = "median";
-    static double weight(double, double) { return 1.0; }
-    static double linkage_height(double d) { return std::sqrt(d); }
     /// The midpoint of the parts' representatives, whatever their sizes.
     static double merged_coordinate(double, double, double a, double b) { return without_negative_zero(0.5 * (a + b)); }
 };

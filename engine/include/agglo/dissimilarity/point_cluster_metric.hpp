@@ -1,5 +1,5 @@
 #pragma once
-// Shared machinery of the centroid-based point metrics (Ward, centroid distance).
+// Shared machinery of the centroid-based point metrics (Ward, centroid and median linkage).
 
 #include <agglo/core/float.hpp>
 #include <agglo/core/point.hpp>
@@ -141,6 +141,18 @@ private:
         }
         return sum * (1.0 - double(dim + 8) * 0x1p-52);
     }
+};
+
+/// Base of centroid and median linkage: weight 1 whatever the sizes, d stored squared and
+/// reported as the distance, as SciPy does. Neither non-decreasing nor reducible (a merge can
+/// bring a representative closer to a third cluster, heights can invert), so only the naive and
+/// heap builders accept them; the locally-ordered builders refuse them at compile time.
+template <PointType P, class Policy>
+struct UnitWeightPointMetric : PointClusterMetric<P, Policy> {
+    static constexpr bool non_decreasing = false;
+    static constexpr bool reducible = false;
+    static double weight(double, double) { return 1.0; }
+    static double linkage_height(double d) { return std::sqrt(d); }
 };
 
 } // namespace agglo
