@@ -77,31 +77,30 @@ static_assert(LocallyOrderedAccepts<ConvexHullVolume<P3>>);
 static_assert(!LocallyOrderedAccepts<Centroid<P3>>, "centroid linkage is not reducible");
 static_assert(sizeof(Centroid<P3>::Summary) == 7 * sizeof(double), "only Ward's summaries carry the integer flag");
 
-TEST_CASE("surface area: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<SurfaceArea<float>>(200, 400, 11);
-}
-TEST_CASE("surface area in double: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<SurfaceArea<double>>(40, 200, 12);
-}
-TEST_CASE("volume: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<Volume<float>>(200, 400, 13);
-}
-TEST_CASE("ward 3D: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<Ward<P3>>(200, 400, 14);
-}
-TEST_CASE("ward 2D and 5D: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<Ward<test::Point<2>>>(60, 200, 15);
-    check_against_naive<Ward<test::Point<5>>>(60, 200, 16);
-}
-TEST_CASE("ward on GLM points") { check_against_naive<Ward<glm::dvec3>>(20, 100, 17); }
-TEST_CASE("centroid: heap equals the naive greedy tree (non-monotone, heights may invert)") {
-    check_against_naive<Centroid<P3>>(200, 400, 18);
-}
-TEST_CASE("diameter: heap, locally-ordered and parallel equal the naive greedy tree") {
-    check_against_naive<Diameter<P3>>(200, 400, 19);
-}
-TEST_CASE("convex hull volume: heap, locally-ordered and parallel equal the naive greedy tree (sets of 2 to 40)") {
-    check_against_naive<ConvexHullVolume<P3>>(200, 40, 20);
+namespace {
+
+/// One row of the table below: metric D, `Sets` cases of 2 to MaxN elements from seed `Seed`.
+template <class D, int Sets, std::size_t MaxN, std::uint64_t Seed>
+struct NaiveCase {
+    using Metric = D;
+    static constexpr int sets = Sets;
+    static constexpr std::size_t max_n = MaxN;
+    static constexpr std::uint64_t seed = Seed;
+};
+
+} // namespace
+
+// Centroid linkage is not monotone (heights may invert): only the heap builder takes it. The
+// convex hull's cost per evaluation keeps its sets at 40 elements.
+TEST_CASE_TEMPLATE("every builder that accepts the metric equals the naive greedy tree", Case,
+                   NaiveCase<SurfaceArea<float>, 200, 400, 11>, NaiveCase<SurfaceArea<double>, 40, 200, 12>,
+                   NaiveCase<Volume<float>, 200, 400, 13>, NaiveCase<Ward<P3>, 200, 400, 14>,
+                   NaiveCase<Ward<test::Point<2>>, 60, 200, 15>, NaiveCase<Ward<test::Point<5>>, 60, 200, 16>,
+                   NaiveCase<Ward<glm::dvec3>, 20, 100, 17>, NaiveCase<Centroid<P3>, 200, 400, 18>,
+                   NaiveCase<Diameter<P3>, 200, 400, 19>, NaiveCase<ConvexHullVolume<P3>, 200, 40, 20>) {
+    const std::uint64_t seed = Case::seed; // names the row in a failure
+    CAPTURE(seed);
+    check_against_naive<typename Case::Metric>(Case::sets, Case::max_n, seed);
 }
 
 namespace {

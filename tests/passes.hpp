@@ -1,7 +1,7 @@
 #pragma once
 // Helpers the tests of the passes over a finished BVH (optimize/) share: a pass run in an arena
-// of its own, and the checks every pass must pass: the same bits for every thread count and
-// schedule, trivial trees kept, and bad trees refused by name.
+// of its own, and the checks every pass must pass: a poor tree improved, the same bits for every
+// thread count and schedule, trivial trees kept, and bad trees refused by name.
 
 #include "builders.hpp"
 
@@ -80,6 +80,40 @@ void check_keeps_trivial_trees(const ClusterTree& tree, std::span<const Box> box
     CHECK(identical(optimized<Pass>(tree, boxes, none), tree));
     const std::span<const Box> two = boxes.first(2);
     CHECK(identical(optimized<Pass>(MedianSplitBuilder::build(two), two), MedianSplitBuilder::build(two)));
+}
+
+/// A poor tree improved by one round of the pass and by `rounds` of them, with the counters of
+/// the longer run.
+template <class Pass>
+struct PoorTreeRuns {
+    PoorTree poor;
+    ClusterTree after_one, after_many;
+    std::remove_pointer_t<decltype(typename Pass::Config{}.stats)> stats{};
+};
+
+/// Runs the pass on poor_tree(seed) for one round and for `rounds`, and checks that each run is
+/// cheaper than the last, as the counters say too, and that trivial trees are kept; returns the
+/// runs for the pass's own checks.
+template <class Pass>
+PoorTreeRuns<Pass> check_improves_poor_tree(std::uint64_t seed, std::uint32_t rounds) {
+    PoorTreeRuns<Pass> runs{poor_tree(seed), {}, {}, {}};
+    const PoorTree& poor = runs.poor;
+    typename Pass::Config one, many;
+    one.rounds = 1;
+    many.rounds = rounds;
+    many.stats = &runs.stats;
+    runs.after_one = optimized<Pass>(poor.median, poor.boxes, one);
+    runs.after_many = optimized<Pass>(poor.median, poor.boxes, many);
+    const double before = poor.cost, after_one = sah_cost(runs.after_one, poor.boxes),
+                 after_many = sah_cost(runs.after_many, poor.boxes);
+    CAPTURE(before);
+    CAPTURE(after_one);
+    CAPTURE(after_many);
+    CHECK(after_one < before);
+    CHECK(after_many < after_one);
+    CHECK(runs.stats.cost_after < runs.stats.cost_before);
+    check_keeps_trivial_trees<Pass>(poor.median, poor.boxes);
+    return runs;
 }
 
 /// The pass, named `name` in its messages, refuses `tree` over all but the last of `boxes`

@@ -40,25 +40,9 @@ TEST_CASE("reinsertion: never a higher SAH cost, every element exactly once") {
 }
 
 TEST_CASE("reinsertion: a poor tree gets cheaper, rounds help, the best tree stays put") {
-    // Named copies, not a structured binding: clang 14 cannot capture a binding (CAPTURE does).
-    const test::PoorTree poor = test::poor_tree(132);
-    const std::vector<Box>& boxes = poor.boxes;
-    const ClusterTree& median = poor.median;
-    const double before = poor.cost;
-    ReinsertionConfig one, eight;
-    one.rounds = 1;
-    ReinsertionStats stats;
-    eight.stats = &stats;
-    const double after_one = sah_cost(optimized<ReinsertionOptimizer>(median, boxes, one), boxes);
-    const double after_eight = sah_cost(optimized<ReinsertionOptimizer>(median, boxes, eight), boxes);
-    CAPTURE(before);
-    CAPTURE(after_one);
-    CAPTURE(after_eight);
-    CHECK(after_one < before);
-    CHECK(after_eight < after_one);
-    CHECK(stats.moves_applied > 0);
-    CHECK(stats.cost_after < stats.cost_before);
-    test::check_keeps_trivial_trees<ReinsertionOptimizer>(median, boxes);
+    const auto runs = test::check_improves_poor_tree<ReinsertionOptimizer>(132, 8);
+    CHECK(runs.stats.moves_applied > 0);
+    CHECK(runs.stats.moves_applied <= runs.stats.moves_proposed);
 }
 
 TEST_CASE("reinsertion: the same bits at 1, 2, 3 and 8 threads, any grain") {

@@ -106,29 +106,19 @@ TEST_CASE("treelets: one treelet over the whole tree gives the optimal tree") {
 }
 
 TEST_CASE("treelets: a poor tree gets cheaper, rounds help, the result is stable") {
-    // Named copies, not a structured binding: clang 14 cannot capture a binding (CAPTURE does).
-    const test::PoorTree poor = test::poor_tree(143);
-    const std::vector<Box>& boxes = poor.boxes;
-    const ClusterTree& median = poor.median;
-    const double before = poor.cost;
-    TreeletConfig one, many;
-    one.rounds = 1;
-    many.rounds = 20;
-    TreeletStats stats;
-    many.stats = &stats;
-    const ClusterTree after_one = optimized<TreeletOptimizer>(median, boxes, one);
-    const ClusterTree after_many = optimized<TreeletOptimizer>(median, boxes, many);
-    CAPTURE(before);
-    CHECK(sah_cost(after_one, boxes) < before);
-    CHECK(sah_cost(after_many, boxes) < sah_cost(after_one, boxes));
-    CHECK(stats.restructured > 0);
-    CHECK(stats.cost_after < stats.cost_before);
+    constexpr std::uint32_t rounds = 20;
+    const auto runs = test::check_improves_poor_tree<TreeletOptimizer>(143, rounds);
+    const std::vector<Box>& boxes = runs.poor.boxes;
+    CHECK(runs.stats.restructured > 0);
     // A sweep that rebuilds nothing ends the pass, and a converged tree stays as it is.
-    if (stats.rounds < many.rounds) CHECK(identical(optimized<TreeletOptimizer>(after_many, boxes, one), after_many));
+    if (runs.stats.rounds < rounds) {
+        TreeletConfig one;
+        one.rounds = 1;
+        CHECK(identical(optimized<TreeletOptimizer>(runs.after_many, boxes, one), runs.after_many));
+    }
     // It composes with reinsertion: a tree after both is no more costly than after either.
-    const ClusterTree passed = ReinsertionOptimizer::optimize(median, boxes);
+    const ClusterTree passed = ReinsertionOptimizer::optimize(runs.poor.median, boxes);
     CHECK(sah_cost(optimized<TreeletOptimizer>(passed, boxes), boxes) <= sah_cost(passed, boxes));
-    test::check_keeps_trivial_trees<TreeletOptimizer>(median, boxes);
 }
 
 TEST_CASE("treelets: the same bits at 1, 2, 3 and 8 threads, any grain") {
