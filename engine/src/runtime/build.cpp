@@ -18,9 +18,6 @@
 
 namespace agglo {
 
-namespace {
-
-/// "a, b or c".
 std::string choice_list(std::span<const std::string_view> names) {
     std::string list;
     for (std::size_t i = 0; i < names.size(); ++i)
@@ -28,15 +25,7 @@ std::string choice_list(std::span<const std::string_view> names) {
     return list;
 }
 
-/// Finds `name` among the enumerators' names (indexed by enumerator value), or throws naming
-/// the kind of choice, the bad name and the valid ones.
-template <class Enum>
-Enum parse_choice(std::string_view what, std::string_view name, std::span<const std::string_view> names) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-        if (names[i] == name) return static_cast<Enum>(i);
-    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + choice_list(names) +
-                     ")");
-}
+namespace {
 
 // Indexed by the enumerators: the one table of each kind of name.
 constexpr std::array<std::string_view, 9> builder_table{"naive", "heap",  "local",      "parallel", "ploc",

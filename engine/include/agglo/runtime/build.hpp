@@ -6,6 +6,7 @@
 #include <agglo/core/box.hpp>
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
+#include <agglo/core/error.hpp>
 #include <agglo/core/point_table.hpp>
 
 #include <array>
@@ -17,6 +18,19 @@
 #include <vector>
 
 namespace agglo {
+
+/// Names as a message lists them: "a, b or c".
+[[nodiscard]] std::string choice_list(std::span<const std::string_view> names);
+
+/// The enumerator named `name` among `names` (indexed by enumerator value); InputError naming the
+/// kind of choice (`what`), the bad name and the valid ones for anything else.
+template <class Enum>
+[[nodiscard]] Enum parse_choice(std::string_view what, std::string_view name, std::span<const std::string_view> names) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return static_cast<Enum>(i);
+    throw InputError("unknown " + std::string(what) + " '" + std::string(name) + "' (expected " + choice_list(names) +
+                     ")");
+}
 
 /// Which builder runs. Agglomerative and exact (the greedy tree, the same from each):
 /// NaiveBuilder (O(N^3) oracle), HeapBuilder (Walter et al. Sec. 3.2), LocallyOrderedBuilder

@@ -40,9 +40,7 @@ inline constexpr std::array<std::string_view, 3> light_tree_names{"agglomerative
 
 /// InputError listing the names for anything else.
 [[nodiscard]] inline LightTreeKind parse_light_tree(std::string_view name) {
-    for (std::size_t k = 0; k < light_tree_names.size(); ++k)
-        if (name == light_tree_names[k]) return static_cast<LightTreeKind>(k);
-    throw InputError("unknown tree '" + std::string(name) + "' (expected agglomerative, divisive3d or divisive6d)");
+    return parse_choice<LightTreeKind>("tree", name, light_tree_names);
 }
 
 /// What to build over a light set.
