@@ -21,17 +21,12 @@ struct BoruvkaMstBuilderConfig {
     BuildStats* stats = nullptr;      ///< where to add work counters; null to skip
 };
 
-/// Single linkage of points under the Euclidean distance through Boruvka's minimum spanning
-/// tree (Boruvka 1926): each round, every component takes its shortest edge to another one,
-/// found by a branch-and-bound search of a static k-d tree (Bentley 1975) that skips subtrees
-/// lying wholly in the searcher's component; the dendrogram is the tree's edges in increasing
-/// order (Gower and Ross 1969). Exact: edges are ordered by (length, lower end, upper end), a
-/// strict order, so the tree is the unique minimum one under it, and each length is computed as
-/// pdist does; where no two lengths tie the rows equal scipy.cluster.hierarchy.linkage(method=
-/// "single") bit for bit. O(log n) rounds of n searches, O(n) memory; any dimension, fastest in
-/// few. The searches of a round run in parallel in the caller's task arena; a shared per-component
-/// bound prunes only what is strictly longer, so the answer is the same for every thread count
-/// and schedule (DESIGN.md, "Boruvka's tree under a shared bound"). Reentrant.
+/// Single linkage of points under the Euclidean distance via Boruvka's minimum spanning tree
+/// (Boruvka 1926; each component's shortest edge by branch and bound over a static k-d tree,
+/// Bentley 1975; the dendrogram as Gower and Ross 1969). Exact: a strict edge order and pdist's
+/// lengths, so tie-free rows equal SciPy's single linkage bit for bit. O(log n) rounds of n
+/// searches, O(n) memory, fastest in few dimensions. Each round in parallel in the caller's arena,
+/// the same tree for every schedule (DESIGN.md, "Boruvka's tree under a shared bound"); reentrant.
 struct BoruvkaMstBuilder {
     using Config = BoruvkaMstBuilderConfig;
 

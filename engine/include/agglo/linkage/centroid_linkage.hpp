@@ -135,18 +135,13 @@ struct CentroidLinkageConfig {
     BuildStats* stats = nullptr;    ///< where to add work counters; null to skip
 };
 
-/// Ward, centroid and median linkage on observation vectors of any dimension from the clusters'
-/// summaries alone, with no distance matrix (Muellner 2011, as fastcluster's linkage_vector).
-/// Ward, reducible: nearest-neighbour chains (detail/linkage_core.hpp). Centroid and median:
-/// the generic algorithm with new ids (fastcluster's "alternative" scheme), each cluster
-/// keeping its nearest neighbour among the lower ids in a heap; a merged cluster takes the next
-/// id, above all, so no other cluster's candidate changes value, and only candidates whose
-/// neighbour was merged are re-scanned, when they reach the top. Exact: the greedy tree of the
-/// policy's own d (Ward<P>, Centroid<P>, Median<P>, computed with their steps, so on tie-free
-/// input it is the naive builder's tree bit for bit); ties by a fixed order (scans: the first
-/// lowest id). O(n^2 D) time for chains and typically for the generic algorithm (O(n^3 D) at
-/// worst); O(n D) memory. Each scan runs in parallel in the caller's task arena, the same
-/// answer for every thread count; reentrant.
+/// Ward, centroid and median linkage of observation vectors of any dimension from the clusters'
+/// summaries alone, with no distance matrix (Muellner 2011, as fastcluster's linkage_vector):
+/// nearest-neighbour chains for Ward, the generic algorithm with new ids for centroid and median.
+/// Exact: the greedy tree of the policy's own d, on tie-free input the naive builder's bit for
+/// bit (DESIGN.md, "Linkage from the clusters' summaries"). O(n^2 D) time typically (O(n^3 D) at
+/// worst), O(n D) memory; scans in parallel in the caller's arena, the same answer for every
+/// thread count; reentrant.
 struct CentroidLinkageBuilder {
     using Config = CentroidLinkageConfig;
 

@@ -11,13 +11,11 @@
 
 namespace agglo {
 
-/// Single linkage through a minimum spanning tree (Prim's algorithm from observation 0; the
-/// dendrogram is the tree's edges stably sorted by length; Muellner 2011, Fig. 6, as SciPy's
-/// and fastcluster's single linkage). Exact: the greedy single-linkage tree, with SciPy's ties
-/// (the first observation of the smallest distance in index order), so its rows equal
-/// scipy.cluster.hierarchy.linkage(method="single") bit for bit (DESIGN.md, "SciPy's linkage, tie for tie").
-/// O(n^2) distance reads, O(n) extra memory; from points it computes each distance as pdist does, when needed, in O(n
-/// D) memory. Each step's scan runs in parallel in the caller's task arena, the same answer for every thread count;
+/// Single linkage through Prim's minimum spanning tree from observation 0, the dendrogram its
+/// edges stably sorted by length (Muellner 2011, Fig. 6, as SciPy and fastcluster). Exact, with
+/// SciPy's ties: rows equal SciPy's bit for bit (DESIGN.md, "SciPy's linkage, tie for tie").
+/// O(n^2) distance reads, O(n) extra memory (from points, each distance as pdist computes it).
+/// Each step's scan in parallel in the caller's arena, the same answer for every thread count;
 /// reentrant.
 struct MatrixMstBuilder {
     using Config = MatrixBuilderConfig;
