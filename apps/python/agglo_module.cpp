@@ -46,15 +46,26 @@ py::array_t<double> to_array(const std::vector<agglo::LinkageRow>& rows) {
     return z;
 }
 
+/// The columns of a 2-D observation array; ValueError with `not_2d` for any other shape, and for
+/// no coordinates.
+std::size_t observation_columns(const py::array& x, const char* not_2d) {
+    if (x.ndim() != 2) throw py::value_error(not_2d);
+    if (x.shape(1) == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
+    return static_cast<std::size_t>(x.shape(1));
+}
+
+/// The rows of a C-ordered float64 array of `dimension` columns, in NumPy's buffer.
+agglo::PointRows<double> rows_of(const DoubleArray& rows, std::size_t dimension) {
+    return {{rows.data(), static_cast<std::size_t>(rows.size())}, dimension};
+}
+
 /// run(rows) on the rows of the 2-D array `x` in NumPy's buffer: a C-ordered float32 array as
 /// it is (the engine widens each coordinate as SciPy's conversion to float64 does), anything
 /// else converted to C-ordered float64 only where it is not that already. `x` holds the buffer
 /// while `run` reads it.
 template <class Run>
 auto with_rows(const py::array& x, Run&& run) {
-    if (x.ndim() != 2) throw py::value_error("observations must be a 2-D array");
-    const auto dimension = static_cast<std::size_t>(x.shape(1));
-    if (x.shape(0) > 0 && dimension == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
+    const std::size_t dimension = observation_columns(x, "observations must be a 2-D array");
     using FloatArray = py::array_t<float, py::array::c_style>;
     if (FloatArray::check_(x)) {
         const auto rows = py::reinterpret_borrow<FloatArray>(x);
@@ -62,7 +73,7 @@ auto with_rows(const py::array& x, Run&& run) {
     }
     const auto rows = DoubleArray::ensure(x);
     if (!rows) throw py::error_already_set();
-    return run(agglo::PointRows<double>{{rows.data(), static_cast<std::size_t>(rows.size())}, dimension});
+    return run(rows_of(rows, dimension));
 }
 
 /// A 1-D array (the caller checks ndim) as a condensed matrix. The builders only read it:
@@ -113,10 +124,7 @@ std::optional<std::vector<double>> to_vector(const std::optional<DoubleArray>& a
 py::array_t<double> pdist(const DoubleArray& x, const std::string& metric, std::optional<double> p,
                           const std::optional<DoubleArray>& w, const std::optional<DoubleArray>& v,
                           const std::optional<DoubleArray>& vi, std::optional<int> threads) {
-    if (x.ndim() != 2) throw py::value_error("A 2-dimensional array must be passed.");
-    if (x.shape(1) == 0) throw py::value_error("observations have no coordinates (shape (N, 0))");
-    const agglo::PointRows<double> points{{x.data(), static_cast<std::size_t>(x.size())},
-                                          static_cast<std::size_t>(x.shape(1))};
+    const agglo::PointRows<double> points = rows_of(x, observation_columns(x, "A 2-dimensional array must be passed."));
     const agglo::PdistMetric parsed = agglo::parse_pdist_metric(metric);
     if (vi && (vi->ndim() != 2 || vi->shape(0) != x.shape(1) || vi->shape(1) != x.shape(1)))
         throw py::value_error("VI must be a " + std::to_string(x.shape(1)) + " x " + std::to_string(x.shape(1)) +
