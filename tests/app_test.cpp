@@ -8,6 +8,9 @@
 
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
+#include <agglo/scene/scene.hpp>
+#include <agglo/scene_files/spec.hpp>
 
 #include <doctest/doctest.h>
 #include <glm/geometric.hpp>
@@ -247,6 +250,64 @@ TEST_CASE("app: agglo time --treelets: a treelet row after each BVH row, never a
     CHECK(csv.find(",pass_rounds,treelet_rounds,threads,") != std::string::npos);
 }
 
+TEST_CASE("app: agglo time with build's recipe: the rows are the trees build_bvh gives, knobs replace defaults") {
+    using agglo::BuilderKind;
+    agglo::BuilderKnobs knobs;
+    knobs.ploc_radius = 3;
+    knobs.aac_epsilon = 0.2;
+    agglo::app::TimingOptions options = one_build_per_row(
+        "random:900:6",
+        agglo::app::timing_settings({BuilderKind::local, BuilderKind::ploc, BuilderKind::aac, BuilderKind::binned_sah},
+                                    false, {2}, {8}, 1, knobs));
+    // Four builders (one AAC setting: delta at its default) times the eight stage combinations.
+    REQUIRE(options.settings.size() == 4 * 8);
+    CHECK(options.settings[8].knobs.ploc_radius == 3);
+    CHECK(options.settings[16].knobs.aac_delta == agglo::ApproximateKnobs{}.aac_delta);
+    CHECK(options.settings[16].knobs.aac_epsilon == 0.2);
+    options.recipe.metric = agglo::BoxMetric::volume;
+    options.recipe.hybrid_weight = agglo::HybridTopWeight::elements;
+    options.recipe.treelet_leaves = 4;
+    options.recipe.leaf_size = 4;
+    // Every exact row is checked against the greedy tree under the same metric (run_timing throws
+    // otherwise), so volume reaches both.
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    REQUIRE(results.rows.size() == 4 * 8 * 2);
+    const agglo::Scene scene = agglo::load_scene("random:900:6");
+    const std::vector<agglo::Box> boxes = agglo::triangle_boxes(scene.triangles);
+    for (std::size_t i = 0; i < results.rows.size(); i += 2) {
+        const agglo::app::TimingRow& row = results.rows[i];
+        const agglo::app::BuilderSetting& s = row.setting;
+        CAPTURE(i);
+        agglo::BvhRecipe recipe;
+        recipe.builder = s.builder;
+        if (!agglo::is_divisive(s.builder)) recipe.metric = agglo::BoxMetric::volume;
+        if (s.builder == BuilderKind::ploc) recipe.knobs.ploc_radius = 3;
+        if (s.builder == BuilderKind::aac) recipe.knobs.aac_epsilon = 0.2;
+        recipe.hybrid_size = s.hybrid_size;
+        if (s.hybrid_size > 0) recipe.hybrid_weight = agglo::HybridTopWeight::elements;
+        recipe.reinsertion_rounds = s.pass_rounds;
+        recipe.treelet_rounds = s.treelet_rounds;
+        if (s.treelet_rounds > 0) recipe.treelet_leaves = 4;
+        recipe.leaf_size = 4;
+        const agglo::BvhResult bvh = agglo::build_bvh(recipe, boxes);
+        CHECK(row.cost == bvh.sah_cost);
+        REQUIRE(row.collapsed_cost.has_value());
+        CHECK(*row.collapsed_cost == bvh.collapse.cost_after);
+    }
+    const std::string table = agglo::app::timing_table(results);
+    CHECK(table.find("every BVH row: metric volume, hybrid weights elements, treelets of 4 leaves, leaf collapse up "
+                     "to 4") != std::string::npos);
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    CHECK(json.at("recipe").at("metric") == "volume");
+    CHECK(json.at("recipe").at("max_leaf_size") == 4);
+    CHECK(json.at("rows")[0].at("collapsed_cost") == *results.rows[0].collapsed_cost);
+    // A knob of a builder not timed, or with the sweep, is refused by its option.
+    CHECK_THROWS_WITH_AS((void)agglo::app::timing_settings({BuilderKind::local}, false, {}, {}, 0, knobs),
+                         "option --radius: ploc only, and it is not timed", agglo::InputError);
+    CHECK_THROWS_WITH_AS((void)agglo::app::timing_settings({BuilderKind::ploc}, true, {}, {}, 0, knobs),
+                         "option --radius: --sweep runs every value of it", agglo::InputError);
+}
+
 TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
     CHECK(agglo::cli::positive_int_list("--threads", "4,1,2,2", 1024) == std::vector<int>{1, 2, 4});
     CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "1,,2", 1024),
@@ -322,8 +383,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 30 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 29);
+        // 31 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 30);
     }
     CHECK(lines == expected + 1);
 

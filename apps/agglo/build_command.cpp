@@ -34,10 +34,6 @@ struct BuildReport {
     std::size_t max_depth = 0;
 };
 
-const char* hybrid_weight_name(HybridTopWeight weight) {
-    return weight == HybridTopWeight::unit ? "unit" : weight == HybridTopWeight::elements ? "elements" : "cost";
-}
-
 void print_json(const BuildReport& r) {
     const BvhRecipe& recipe = r.recipe;
     const ApproximateKnobs knobs = recipe.knobs.values();

@@ -58,7 +58,8 @@ const std::array<cli::OptionSpec, 12> recipe_specs{{
      stage_group},
     {"--leaves", "N",
      "the SAH leaf collapse of the final tree: subtrees of up to N triangles made one leaf where the SAH says so; "
-     "build reports it (the tree itself is unchanged), render traces it (default 1: one triangle per leaf; the image "
+     "build and time report it (the tree itself is unchanged), render traces it (default 1: one triangle per leaf; the "
+     "image "
      "is the same)",
      stage_group},
 }};
@@ -139,6 +140,10 @@ BvhRecipe parse_recipe(const cli::Arguments& arguments) {
     recipe.leaf_size = count_option(arguments, "--leaves", max_collapse_leaf_size);
     validate(recipe, 0, recipe_option);
     return recipe;
+}
+
+const char* hybrid_weight_name(HybridTopWeight weight) {
+    return weight == HybridTopWeight::unit ? "unit" : weight == HybridTopWeight::elements ? "elements" : "cost";
 }
 
 std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs) {

@@ -30,6 +30,9 @@ namespace agglo::app {
 /// for the other builders.
 [[nodiscard]] std::string knobs_text(BuilderKind builder, const ApproximateKnobs& knobs);
 
+/// A hybrid weight as --hybrid-weight names it: "unit", "cost" or "elements".
+[[nodiscard]] const char* hybrid_weight_name(HybridTopWeight weight);
+
 /// The BVH builders as a usage text writes them: "naive|heap|local|parallel|ploc|binned-sah|median".
 [[nodiscard]] inline std::string bvh_builder_choices() { return builder_names("|", BuilderNames::boxes); }
 

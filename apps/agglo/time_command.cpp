@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "option_groups.hpp"
 #include "progress.hpp"
+#include "recipe_options.hpp"
 #include "timing.hpp"
 
 #include <agglo/config.hpp>
@@ -15,7 +16,10 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <span>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace agglo::app {
 
@@ -39,6 +43,16 @@ const std::string& sweep_help() {
 }
 
 constexpr std::string_view builders_group = "Builders and knobs", runs_group = "Threads and repeats";
+
+/// The recipe group of 'agglo build' but the options `own` defines: its lists (--hybrid,
+/// --optimize, --treelets) take one value or several.
+std::vector<cli::OptionSpec> shared_recipe_options(std::span<const cli::OptionSpec> own) {
+    std::vector<cli::OptionSpec> rest;
+    for (const cli::OptionSpec& spec : recipe_options())
+        if (std::none_of(own.begin(), own.end(), [&](const cli::OptionSpec& o) { return o.name == spec.name; }))
+            rest.push_back(spec);
+    return rest;
+}
 
 std::vector<cli::OptionSpec> time_options() {
     const std::array<cli::OptionSpec, 11> own{{
@@ -71,7 +85,7 @@ std::vector<cli::OptionSpec> time_options() {
         {"--csv", "FILE", "write the rows as CSV (a header, then one line per row, the machine in each)", "Output"},
         {"--json", "FILE", "write the machine and the rows as one JSON object", "Output"},
     }};
-    return cli::options_of({own, progress_option()});
+    return cli::options_of({own, shared_recipe_options(own), progress_option()});
 }
 
 /// Most timed builds per row.
@@ -89,6 +103,26 @@ std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     return builders;
 }
 
+/// What every BVH row shares of the recipe options (metric, hybrid weight and binning, treelet
+/// leaves, leaf collapse), checked as 'agglo build' checks them with the first of each list.
+BvhRecipe shared_recipe(const cli::Arguments& arguments, const std::vector<int>& hybrid_sizes,
+                        const std::vector<int>& pass_rounds, int treelet_rounds) {
+    cli::Arguments shared = arguments;
+    for (const std::string_view option : {"--builder", "--radius", "--delta", "--epsilon"})
+        shared.values.erase(std::string(option));
+    auto first_of = [&](std::string_view option, const std::vector<int>& list) {
+        if (list.empty()) shared.values.erase(std::string(option));
+        else shared.values[std::string(option)] = std::to_string(list.front());
+    };
+    first_of("--hybrid", hybrid_sizes);
+    first_of("--optimize", pass_rounds);
+    first_of("--treelets", treelet_rounds > 0 ? std::vector<int>{treelet_rounds} : std::vector<int>{});
+    BvhRecipe recipe = parse_recipe(shared);
+    recipe.hybrid_size = 0;
+    recipe.reinsertion_rounds = recipe.treelet_rounds = 0;
+    return recipe;
+}
+
 int run_time(const cli::Arguments& arguments) {
     TimingOptions options;
     if (!arguments.positionals.empty()) options.scenes = arguments.positionals;
@@ -104,8 +138,14 @@ int run_time(const cli::Arguments& arguments) {
     int treelet_rounds = 0;
     if (const auto rounds = arguments.value("--treelets"))
         treelet_rounds = cli::positive_int("--treelets", *rounds, int(max_pass_rounds));
-    options.settings = timing_settings(builders ? parse_builder_list(*builders) : default_timing_builders(),
-                                       arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds);
+    const auto builder = arguments.value("--builder");
+    if (builder && builders) throw InputError("options --builder and --builders: give one of them");
+    options.settings =
+        timing_settings(builder    ? std::vector<BuilderKind>{parse_any_builder(*builder)}
+                        : builders ? parse_builder_list(*builders)
+                                   : default_timing_builders(),
+                        arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds, parse_knobs(arguments));
+    options.recipe = shared_recipe(arguments, hybrid_sizes, pass_rounds, treelet_rounds);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");
     // Unwritable outputs fail now, not after the timings.
@@ -133,14 +173,16 @@ slowest, the speedup against the same setting at 1 thread, the tree's cost, its 
 the exact greedy tree's and the share of its clusters not in that tree (both 0 for the exact
 builders), the heap bytes of one more build at its peak, and the machine (cores, CPU, load
 average before the run). A thread count above the machine's cores still runs and is marked
-oversubscribed. An exact builder that misses the greedy tree is an internal error.
+oversubscribed. An exact builder that misses the greedy tree is an internal error. The recipe
+options of 'agglo build' apply to every BVH row (--hybrid, --optimize and --treelets as lists).
 )",
         "time every builder on 1, 2 and 4 threads, with its error against the greedy tree",
         time_options(),
         "",
         R"(  agglo time
   agglo time random:100000 grid:20000 --builders local,parallel,ploc --threads 1,2 --csv t.csv
-  agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json)",
+  agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json
+  agglo time default --builder parallel --hybrid 8 --optimize 2 --treelets 1 --leaves 8)",
         run_time};
     return command;
 }

@@ -64,6 +64,7 @@ struct TimedBuild {
     std::optional<double> hybrid_seconds; ///< hybrid_size > 0
     std::optional<double> pass_seconds;   ///< has_pass(): reinsertion and treelets
     double cost_before_pass = 0;          ///< SAH cost before the pass (first build, has_pass())
+    std::optional<double> collapsed_cost; ///< SAH cost after the leaf collapse (first build, leaf_size > 0)
 };
 
 /// What a scene or a point set gives its rows: how a setting builds on it (`first`: the build
@@ -133,33 +134,43 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
         throw InternalError("the optimizing pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
                             work.spec);
     if (options.rays && work.ray_cost) row.ray_cost = work.ray_cost(tree, arena);
+    row.collapsed_cost = first.collapsed_cost;
     return row;
 }
 
-/// The recipe of a setting over a scene: its builder with that builder's own knobs, then its
-/// hybrid top and passes.
-BvhRecipe recipe_of(const BuilderSetting& s) {
-    BvhRecipe recipe;
+/// The recipe of a setting over a scene: the shared fields of `shared` where they apply to the
+/// setting (the metric to agglomerative builders, hybrid and treelet settings to rows with those
+/// stages), its builder with that builder's own knobs, its hybrid top and passes.
+BvhRecipe recipe_of(const BuilderSetting& s, const BvhRecipe& shared) {
+    BvhRecipe recipe = shared;
     recipe.builder = s.builder;
+    recipe.knobs = {};
+    if (is_divisive(s.builder)) recipe.metric.reset();
     if (s.builder == BuilderKind::ploc) recipe.knobs.ploc_radius = s.knobs.ploc_radius;
     if (s.builder == BuilderKind::aac) {
         recipe.knobs.aac_delta = s.knobs.aac_delta;
         recipe.knobs.aac_epsilon = s.knobs.aac_epsilon;
     }
     recipe.hybrid_size = s.hybrid_size;
+    if (s.hybrid_size == 0) {
+        recipe.hybrid_weight.reset();
+        recipe.hybrid_binned = false;
+    }
     recipe.reinsertion_rounds = s.pass_rounds;
     recipe.treelet_rounds = s.treelet_rounds;
+    if (s.treelet_rounds == 0) recipe.treelet_leaves.reset();
     return recipe;
 }
 
-/// One build of a recipe's setting over `boxes` (build_bvh): SAH costs and the builder's own tree
+/// One build of a setting's recipe over `boxes` (build_bvh): SAH costs and the builder's own tree
 /// only for the first.
-TimedBuild build_scene(const BuilderSetting& s, std::span<const Box> boxes, bool first) {
+TimedBuild build_scene(const BuilderSetting& s, const BvhRecipe& shared, std::span<const Box> boxes, bool first) {
     BvhRunOptions run;
     run.costs = first;
     run.keep_built = first && (s.has_pass() || s.hybrid_size > 0);
     run.check = false; // time_setting validates the first tree itself
-    BvhResult bvh = build_bvh(recipe_of(s), boxes, run, recipe_option);
+    const BvhRecipe recipe = recipe_of(s, shared);
+    BvhResult bvh = build_bvh(recipe, boxes, run, recipe_option);
     TimedBuild timed;
     timed.tree = std::move(bvh.tree);
     timed.built = std::move(bvh.built);
@@ -169,6 +180,7 @@ TimedBuild build_scene(const BuilderSetting& s, std::span<const Box> boxes, bool
         timed.pass_seconds = bvh.reinsertion.seconds + bvh.treelets.seconds;
         timed.cost_before_pass = s.pass_rounds > 0 ? bvh.reinsertion.cost_before : bvh.treelets.cost_before;
     }
+    if (first && recipe.leaf_size > 0) timed.collapsed_cost = bvh.collapse.cost_after;
     return timed;
 }
 
@@ -190,6 +202,22 @@ double height_sum(const ClusterTree& tree) {
     double sum = 0;
     for (const LinkageRow& row : scipy_linkage(Linkage::ward, tree)) sum += row.height;
     return sum;
+}
+
+/// The knobs `agglo time` takes beside its builder list: each for a builder of the list, none
+/// with the sweep, which runs every value.
+void check_knobs(const std::vector<BuilderKind>& builders, bool sweep, const BuilderKnobs& knobs) {
+    auto check = [&](bool set, RecipeField field, BuilderKind builder) {
+        if (!set) return;
+        const std::string option(recipe_option(field));
+        if (sweep) throw InputError("option " + option + ": --sweep runs every value of it");
+        if (std::find(builders.begin(), builders.end(), builder) == builders.end())
+            throw InputError("option " + option + ": " + std::string(name_of(builder)) + " only, and it is not timed");
+    };
+    check(knobs.ploc_radius.has_value(), RecipeField::ploc_radius, BuilderKind::ploc);
+    check(knobs.aac_delta.has_value(), RecipeField::aac_delta, BuilderKind::aac);
+    check(knobs.aac_epsilon.has_value(), RecipeField::aac_epsilon, BuilderKind::aac);
+    check(knobs.flann_checks.has_value(), RecipeField::flann_checks, BuilderKind::flann);
 }
 
 } // namespace
@@ -231,7 +259,10 @@ std::vector<BuilderKind> default_timing_builders() {
 
 std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep,
                                             const std::vector<int>& pass_rounds, const std::vector<int>& hybrid_sizes,
-                                            int treelet_rounds) {
+                                            int treelet_rounds, const BuilderKnobs& knobs) {
+    check_knobs(builders, sweep, knobs);
+    const ApproximateKnobs values = knobs.values();
+    const bool one_aac = knobs.aac_delta || knobs.aac_epsilon;
     std::vector<BuilderSetting> settings;
     for (const BuilderKind builder : builders) {
         if (builder == BuilderKind::ploc && sweep) {
@@ -246,6 +277,8 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
                 setting.knobs.flann_checks = checks;
                 settings.push_back(setting);
             }
+        } else if (builder == BuilderKind::aac && one_aac) {
+            settings.push_back({builder, values});
         } else if (builder == BuilderKind::aac) {
             for (const AacSetting& aac :
                  sweep ? std::span<const AacSetting>(sweep_aac) : std::span<const AacSetting>(aac_settings)) {
@@ -255,7 +288,7 @@ std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& buil
                 settings.push_back(setting);
             }
         } else {
-            settings.push_back({builder, {}});
+            settings.push_back({builder, values});
         }
     }
     if (pass_rounds.empty() && hybrid_sizes.empty() && treelet_rounds == 0) return settings;
@@ -296,6 +329,7 @@ TimingResults run_timing(const TimingOptions& options) {
     TimingResults results;
     results.machine = machine_info();
     results.repeat = options.repeat;
+    results.recipe = options.recipe;
     const int most_threads = *std::max_element(options.threads.begin(), options.threads.end());
     std::size_t total = 0;
     for (const std::string& spec : options.scenes)
@@ -325,7 +359,9 @@ TimingResults run_timing(const TimingOptions& options) {
             scene = load_scene(spec);
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
-            work.build = [&](const BuilderSetting& s, bool first) { return build_scene(s, boxes, first); };
+            work.build = [&](const BuilderSetting& s, bool first) {
+                return build_scene(s, options.recipe, boxes, first);
+            };
             work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {
                 return ray_cost_of(tree, *scene, arena);

@@ -5,6 +5,7 @@
 // timing_writers.cpp writes them.
 
 #include <agglo/runtime/build.hpp>
+#include <agglo/runtime/bvh_recipe.hpp>
 
 #include <array>
 #include <cstddef>
@@ -68,11 +69,13 @@ inline constexpr std::array<std::uint32_t, 8> sweep_checks{1, 4, 16, 32, 64, 128
 /// copy per entry of `pass_rounds` with that reinsertion pass after it, then one per entry of
 /// `hybrid_sizes` with that hybrid top after it, each followed by its copies with every pass.
 /// With `treelet_rounds` > 0 every BVH row, passed or not, gets a copy with that many treelet
-/// sweeps after it.
+/// sweeps after it. Without `sweep`, a knob set in `knobs` replaces its default (an AAC delta or
+/// epsilon gives one AAC setting, the other at its default); InputError for a knob with `sweep`
+/// or of a builder not in `builders`.
 [[nodiscard]] std::vector<BuilderSetting> timing_settings(const std::vector<BuilderKind>& builders, bool sweep,
                                                           const std::vector<int>& pass_rounds = {},
                                                           const std::vector<int>& hybrid_sizes = {},
-                                                          int treelet_rounds = 0);
+                                                          int treelet_rounds = 0, const BuilderKnobs& knobs = {});
 
 /// The default builders of `agglo time`: every one but the O(N^3) naive loop.
 [[nodiscard]] std::vector<BuilderKind> default_timing_builders();
@@ -83,7 +86,10 @@ struct TimingOptions {
     std::vector<int> threads{1, 2, 4};          ///< arena sizes, ascending, each once
     int repeat = 3;                             ///< timed builds per row; the median is reported
     std::vector<BuilderSetting> settings;       ///< what runs, in this order
-    bool rays = false;                          ///< also ray cast each tree (ray cost per primary ray)
+    /// What every BVH row shares of its recipe: metric (agglomerative builders), hybrid weight and
+    /// binning, treelet leaves, leaf collapse; builder, knobs and stage sizes come from the row.
+    BvhRecipe recipe;
+    bool rays = false; ///< also ray cast each tree (ray cost per primary ray)
     /// Called after each row with (rows done, rows in all, "scene builder threads"); empty to skip.
     std::function<void(std::size_t, std::size_t, const std::string&)> progress;
 };
@@ -115,11 +121,13 @@ struct TimingRow {
     double foreign_share = 0;              ///< foreign_cluster_share(tree, greedy tree): 0 when exact
     std::optional<std::size_t> peak_bytes; ///< heap bytes of one more build at its peak, if measurable
     std::optional<double> ray_cost;        ///< k-d nodes visited plus triangle tests per primary ray (rays)
+    std::optional<double> collapsed_cost;  ///< SAH cost after the recipe's leaf collapse (recipe.leaf_size > 0)
 };
 
 struct TimingResults {
     MachineInfo machine;
     int repeat = 0;
+    BvhRecipe recipe; ///< TimingOptions::recipe: what every BVH row shares
     std::vector<TimingRow> rows;
 };
 

@@ -198,6 +198,16 @@ agglo_cli_time_csv(time_treelets "grid:300 --builders local --threads 1 --repeat
   STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 " LINES 5
   REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
 agglo_cli_error(time_treelets_zero "time --treelets 0" "option --treelets")
+# Every recipe option of build: the lists as lists, the rest shared by every BVH row.
+agglo_cli_time_csv(time_recipe "grid:300 --builder local --threads 1 --repeat 1 --metric volume --hybrid 8 --hybrid-weight cost --hybrid-binned --optimize 2 --treelets 1 --treelet-leaves 5 --leaves 4"
+  STDOUT "every BVH row: metric volume, hybrid weights cost, hybrid top binned, treelets of 5 leaves, leaf collapse up to 4\n.* leaf cost .*local \\+ hybrid top S=8 \\+ pass 2 \\+ treelets 1 " LINES 9
+  REGEX ",collapsed_cost,.*\ngrid:300,300,3,local,,,,,2,1,1,false,1,")
+agglo_cli_time_csv(time_knobs "grid:300 --builders ploc,aac --radius 3 --delta 4 --threads 1 --repeat 1"
+  STDOUT "ploc r=3 +1 .*aac d=4 e=0.1 +1 " LINES 3)
+agglo_cli_error(time_knob_not_timed "time --builders local --radius 3" "option --radius: ploc only, and it is not timed")
+agglo_cli_error(time_knob_sweep "time --builders ploc --radius 3 --sweep" "option --radius: --sweep runs every value of it")
+agglo_cli_error(time_builder_and_list "time --builder local --builders heap" "options --builder and --builders: give one of them")
+agglo_cli_error(time_weight_without_hybrid "time --hybrid-weight cost" "--hybrid-weight applies to --hybrid S, which is not given")
 agglo_cli_error(time_hybrid_zero "time --hybrid 0" "option --hybrid: '0': '0' is not an integer from 1 to 1073741824")
 agglo_cli_error(time_repeat_zero "time --repeat 0" "option --repeat: '0' is not an integer from 1 to 1000")
 agglo_cli_error(time_unknown_builder "time --builders local,fast" "unknown builder 'fast'")
