@@ -30,6 +30,7 @@ struct BuildReport {
     BvhRecipe recipe;
     int threads = 1;
     BvhResult bvh;
+    double init_seconds = 0; ///< the arena's start, before the build
     std::uint64_t tree_hash = 0;
     std::size_t max_depth = 0;
 };
@@ -49,6 +50,7 @@ void print_json(const BuildReport& r) {
     }
     json["threads"] = r.threads;
     json["metric"] = name_of(recipe.box_metric());
+    json["init_seconds"] = r.init_seconds;
     json["build_seconds"] = r.bvh.build.seconds;
     json["sah_cost"] = r.bvh.sah_cost;
     json["tree_hash"] = hex64(r.tree_hash);
@@ -142,6 +144,7 @@ int run_build(const cli::Arguments& arguments) {
     SceneBvh built = build_scene_bvh(report.scene, report.recipe, arena, options);
     report.elements = built.boxes.size();
     report.bvh = std::move(built.bvh);
+    report.init_seconds = built.init_seconds;
     report.tree_hash = tree_hash(report.bvh.tree);
     report.max_depth = max_depth(report.bvh.tree);
     (arguments.flag("--json") ? print_json : print_summary)(report);

@@ -12,6 +12,7 @@ SceneBvh build_scene_bvh(std::string_view spec, const BvhRecipe& recipe, ThreadA
     result.scene = load_scene(spec);
     result.boxes = triangle_boxes(result.scene.triangles);
     validate(recipe, result.boxes.size(), recipe_option);
+    result.init_seconds = arena.start();
     result.bvh = arena.run([&] { return build_bvh(recipe, result.boxes, options, recipe_option); });
     return result;
 }

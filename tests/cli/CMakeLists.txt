@@ -102,7 +102,7 @@ agglo_cli_test(help_wins ARGS "build --no-such-flag --help" STDOUT "^Usage: aggl
 
 # --- build ---
 agglo_cli_test(build_default_json ARGS "build default --json"
-  JSON_FIELDS "scene,elements,builder,threads,metric,build_seconds,sah_cost,tree_hash,best_match_queries,nodes_visited,max_depth"
+  JSON_FIELDS "scene,elements,builder,threads,metric,init_seconds,build_seconds,sah_cost,tree_hash,best_match_queries,nodes_visited,max_depth"
   STDOUT "\"scene\":\"default\",\"elements\":[1-9][0-9][0-9][0-9][0-9],\"builder\":\"local\",\"threads\":1,\"metric\":\"area\".*\"tree_hash\":\"[0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]\"")
 agglo_cli_test(build_summary ARGS "build grid:300 --builder heap --metric volume"
   STDOUT "^scene grid:300: 300 triangles\nbuilder heap, metric volume: .*SAH cost [0-9]")
