@@ -10,6 +10,7 @@
 #include <agglo/divisive/middle_split.hpp>
 #include <agglo/lightcuts/light_tree.hpp>
 #include <agglo/lightcuts/saoh_builder.hpp>
+#include <agglo/runtime/light_tree.hpp>
 
 #include "builders.hpp"
 #include "generators.hpp"
@@ -283,4 +284,20 @@ TEST_CASE("saoh light tree: its SAOH cost is below the middle splits' on random 
     }
     MESSAGE("SAOH cost over the middle split's, mean of " << sets << " sets: " << ratio_sum / sets);
     CHECK(ratio_sum < 0.95 * sets);
+}
+
+TEST_CASE("light trees by name: saoh is SaohLightBuilder's tree over the scaled lights") {
+    const auto lights = in_scene_units(test::make_lights<OrientedLight<3>>(test::LightSet::clumps, 300, 81), 1.0);
+    const std::span<const OrientedLight<3>> span(lights);
+    CHECK(bitwise_equal(build_light_tree({LightTreeKind::saoh}, span), SaohLightBuilder::build(span)));
+    std::vector<OmniLight<3>> omni(lights.size());
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+        omni[i].position = lights[i].position;
+        omni[i].intensity = lights[i].intensity;
+    }
+    const std::span<const OmniLight<3>> omni_span(omni);
+    CHECK(bitwise_equal(build_light_tree({LightTreeKind::saoh}, omni_span), SaohLightBuilder::build(omni_span)));
+    CHECK(parse_light_tree("saoh") == LightTreeKind::saoh);
+    CHECK(name_of(LightTreeKind::saoh) == "saoh");
+    CHECK_THROWS_WITH_AS((void)parse_light_tree("sah"), doctest::Contains("divisive6d or saoh"), InputError);
 }

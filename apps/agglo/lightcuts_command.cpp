@@ -1,6 +1,6 @@
 // `agglo lightcuts`: a light set on a scene (an area light and instant-radiosity VPLs, or omni
-// lights), a light tree over it (agglomerative under the light metric, or divisive 3D/6D), a
-// Lightcuts render, and its error against the reference at sampled pixels.
+// lights), a light tree over it (agglomerative under the light metric, divisive 3D/6D, or the
+// SAOH light BVH), a Lightcuts render, and its error against the reference at sampled pixels.
 
 #include "arena.hpp"
 #include "cli.hpp"
@@ -58,9 +58,9 @@ constexpr std::array<cli::OptionSpec, 15> lightcuts_specs{{
     {"--mono", "", "one intensity channel (the mean of the three) instead of RGB", lights_group},
     {"--seed", "S", "seed of the light set and of the representatives", lights_group, "1"},
     {"--tree", "T",
-     "agglomerative (the light metric), divisive3d (middle splits of positions) or divisive6d (positions and "
-     "directions; vpl sets only)",
-     tree_group, "agglomerative", "agglomerative|divisive3d|divisive6d"},
+     "agglomerative (the light metric), divisive3d (middle splits of positions), divisive6d (positions and "
+     "directions; vpl sets only) or saoh (pbrt-v4's top-down light BVH, surface area orientation heuristic)",
+     tree_group, "agglomerative", "agglomerative|divisive3d|divisive6d|saoh"},
     {"--builder", "B",
      "agglomerative only: naive (at most 5000 lights), heap, local (default) or parallel; all give the same tree",
      tree_group, "", "naive|heap|local|parallel"},
@@ -349,9 +349,9 @@ const cli::Command& lightcuts_command() {
         "lightcuts",
         R"(Renders SCENE with many point lights through a light tree (Lightcuts, Walter et al. 2005):
 places a light set, builds the tree (agglomerative under the light metric of Walter et al.
-2008, or a divisive middle split), cuts it per eye ray until every cut node's error bound is
-below the threshold of the estimate, and measures the relative error against the sum of every
-light at sampled pixels. Shadow rays go through a BVH of agglo's own builders.
+2008, a divisive middle split, or pbrt-v4's SAOH light BVH), cuts it per eye ray until every
+cut node's error bound is below the threshold of the estimate, and measures the relative error
+against the sum of every light at sampled pixels. Shadow rays go through a BVH of agglo's own builders.
 )",
         "render with many lights through a light tree (Lightcuts), measure cut size and error",
         cli::options_of(

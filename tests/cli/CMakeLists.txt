@@ -355,12 +355,24 @@ agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '
 
 # --- Lightcuts (light sets, light trees, the renderer against the reference) ---
 agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
-  STDOUT "^Usage: agglo lightcuts SCENE .*\\[--tree agglomerative.divisive3d.divisive6d\\].*\\[--builder naive.heap.local.parallel\\].*--threshold.*--json")
+  STDOUT "^Usage: agglo lightcuts SCENE .*\\[--tree agglomerative.divisive3d.divisive6d.saoh\\].*\\[--builder naive.heap.local.parallel\\].*--threshold.*--json")
+set(agglo_cli_lightcuts_fields "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out")
 agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
-  JSON_FIELDS "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out"
+  JSON_FIELDS "${agglo_cli_lightcuts_fields}"
   STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")
 agglo_cli_test(lightcuts_summary ARGS "lightcuts random:500:2 --tree divisive6d --lights 300 --direct 300 --width 8 --height 6"
   STDOUT "^scene random:500:2: 500 triangles. 300 oriented .area light and VPL. lights placed in .*\nlight tree divisive6d: built in .*\n8 x 6 x 1 spp, threshold 0.02: average cut [0-9.]+ nodes")
+# The SAOH light BVH reports what every other tree does, vpl and omni sets alike.
+agglo_cli_test(lightcuts_saoh_json ARGS "lightcuts default --tree saoh --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
+  JSON_FIELDS "${agglo_cli_lightcuts_fields}"
+  STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"saoh\",\"builder\":null,.*\"reference_pixels\":[1-9]")
+agglo_cli_test(lightcuts_saoh_omni_json ARGS "lightcuts random:500:2 --light-kind omni --tree saoh --lights 200 --width 8 --height 6 --reference-pixels 8 --json"
+  JSON_FIELDS "${agglo_cli_lightcuts_fields}"
+  STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"area_lights\":0,.*\"tree\":\"saoh\",\"builder\":null,")
+# Above the builder's grain of 4096 lights the top splits run in parallel: the same tree.
+agglo_cli_same(lightcuts.saoh_threads
+  ARGS "lightcuts random:800:4 --tree saoh --lights 9000 --direct 100 --width 8 --height 6 --reference-pixels 0 --json"
+  VARIANTS "--threads 1|--threads 2|--threads 3" KEYS tree_hash,avg_cut_size)
 agglo_cli_test(lightcuts_omni_mono ARGS "lightcuts random:500:2 --light-kind omni --mono --tree divisive3d --lights 200 --width 8 --height 6 --json"
   STDOUT "\"lights\":200,\"light_kind\":\"omni\",\"area_lights\":0,\"channels\":1,\"summary\":\"omni\",\"tree\":\"divisive3d\",\"builder\":null,")
 agglo_cli_same(lightcuts.same_tree
@@ -372,7 +384,7 @@ agglo_cli_same(lightcuts.omni_summaries
   VARIANTS "--mono|--mono --full-summary" KEYS tree_hash,avg_cut_size)
 agglo_cli_png(lightcuts.png_size "lightcuts random:300:2 --lights 200 --width 19 --height 11 --out '${AGGLO_CLI_OUT}/lightcuts_19x11.png'"
   ${AGGLO_CLI_OUT}/lightcuts_19x11.png 19 11)
-agglo_cli_error(lightcuts_bad_tree "lightcuts default --tree kd" "option --tree: unknown tree 'kd' .expected agglomerative, divisive3d or divisive6d.")
+agglo_cli_error(lightcuts_bad_tree "lightcuts default --tree kd" "option --tree: unknown tree 'kd' .expected agglomerative, divisive3d, divisive6d or saoh.")
 agglo_cli_error(lightcuts_omni_6d "lightcuts random:100 --light-kind omni --tree divisive6d --lights 50"
   "--tree divisive6d splits on directions too, and omni lights have none: use divisive3d")
 agglo_cli_error(lightcuts_builder_divisive "lightcuts default --tree divisive3d --builder heap"
@@ -450,7 +462,7 @@ agglo_cli_names(cluster.linkage HELP "cluster --help" LIST "--linkage ([a-z|]+)"
 set(agglo_cli_lightcuts "lightcuts grid:300 --lights 200 --width 8 --height 6 --reference-pixels 48 --json")
 set(agglo_cli_cut ".*\"avg_cut_size\":[1-9][0-9.]*,.*\"reference_pixels\":[1-9]")
 agglo_cli_names(lightcuts.tree HELP "lightcuts --help" LIST "\\[--tree ([a-z0-9|-]+)\\]"
-  NAMES agglomerative divisive3d divisive6d
+  NAMES agglomerative divisive3d divisive6d saoh
   ARGS "${agglo_cli_lightcuts} --tree @NAME@" EXPECT "\"tree\":\"@NAME@\",${agglo_cli_cut}")
 agglo_cli_names(lightcuts.builder HELP "lightcuts --help" LIST "${agglo_cli_list}" NAMES naive heap local parallel
   ARGS "${agglo_cli_lightcuts} --builder @NAME@" EXPECT "\"tree\":\"agglomerative\",\"builder\":\"@NAME@\",${agglo_cli_cut}")

@@ -1,7 +1,8 @@
 #pragma once
 // The light tree chosen at run time: the agglomerative tree under the light metric (any exact
-// builder) or a divisive middle split of its key, over lights placed in scene units. What
-// `agglo lightcuts` and the light-tree benchmarks build; LightTree (lightcuts/) annotates it.
+// builder), a divisive middle split of its key or the SAOH light BVH, over lights placed in
+// scene units. What `agglo lightcuts` and the light-tree benchmarks build; LightTree
+// (lightcuts/) annotates it.
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
@@ -13,6 +14,7 @@
 #include <agglo/core/light.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/divisive/middle_split.hpp>
+#include <agglo/lightcuts/saoh_builder.hpp>
 #include <agglo/runtime/build.hpp>
 
 #include <glm/geometric.hpp>
@@ -30,9 +32,10 @@ enum class LightTreeKind {
     agglomerative, ///< the greedy tree under LightCluster, by an exact builder
     divisive3d,    ///< middle splits of the position
     divisive6d,    ///< middle splits of position and direction (oriented lights only)
+    saoh,          ///< pbrt-v4's top-down light BVH under the surface area orientation heuristic
 };
 
-inline constexpr std::array<std::string_view, 3> light_tree_names{"agglomerative", "divisive3d", "divisive6d"};
+inline constexpr std::array<std::string_view, 4> light_tree_names{"agglomerative", "divisive3d", "divisive6d", "saoh"};
 
 [[nodiscard]] inline std::string_view name_of(LightTreeKind kind) {
     return light_tree_names[static_cast<std::size_t>(kind)];
@@ -42,7 +45,8 @@ inline constexpr std::array<std::string_view, 3> light_tree_names{"agglomerative
 [[nodiscard]] inline LightTreeKind parse_light_tree(std::string_view name) {
     for (std::size_t k = 0; k < light_tree_names.size(); ++k)
         if (name == light_tree_names[k]) return static_cast<LightTreeKind>(k);
-    throw InputError("unknown tree '" + std::string(name) + "' (expected agglomerative, divisive3d or divisive6d)");
+    throw InputError("unknown tree '" + std::string(name) +
+                     "' (expected agglomerative, divisive3d, divisive6d or saoh)");
 }
 
 /// What to build over a light set.
@@ -84,6 +88,7 @@ template <class Light>
         }
     }
     using Metric = LightCluster<Light>;
+    if (choice.kind == LightTreeKind::saoh) return SaohLightBuilder::build(scaled);
     if (choice.kind != LightTreeKind::agglomerative) {
         MiddleSplitBuilder::Config config;
         config.key_axes = choice.kind == LightTreeKind::divisive3d ? 3 : 0;
