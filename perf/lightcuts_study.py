@@ -31,7 +31,7 @@ import math
 import subprocess
 import sys
 
-TREES = ["agglomerative", "divisive3d", "divisive6d"]
+TREES = ["agglomerative", "divisive3d", "divisive6d", "saoh"]
 
 
 def run(agglo, scene, tree, extra):
