@@ -10,6 +10,11 @@ setting) so that a noisy machine hurts every tree alike.
   trees     SCENE...: each tree type once per scene (the scene table)
   threshold SCENE: each tree type at each of --thresholds (error against render time)
   lights    SCENE: each tree type at each of --counts lights (the paper's light-count study)
+  build     SCENE...: the tree build time alone, medians of --repeat, of every tree at each of
+            --counts lights and each of --threads (the agglomerative tree by the locally-ordered
+            builder at 1 thread and the parallel one at each count), runs interleaved, a tiny
+            image and no reference; a Markdown table, each cell over divisive 6D's at the same
+            threads
   plot      CSV: error against render time (threshold study) or cut size, build and render
             time against the light count (lights study), one curve per tree type, as PNG
   equal-error CSV...: from a threshold study, the agglomerative tree's cut size and render time
@@ -28,6 +33,7 @@ import argparse
 import csv
 import json
 import math
+import statistics
 import subprocess
 import sys
 
@@ -65,6 +71,38 @@ def study(args, extra):
             for tree in TREES:
                 rows.append(run(args.agglo, args.scenes[0], tree, extra + ["--lights", count]))
     write_csv(args.csv, rows)
+
+
+def build_times(args, extra):
+    """The tree build times of the build study, as CSV rows and a Markdown table."""
+    tiny = ["--width", "8", "--height", "8", "--reference-pixels", "0"]
+    threads = [int(t) for t in args.threads.split(",")]
+    columns = [("agglomerative", "local", 1)] + [("agglomerative", "parallel", t) for t in threads]
+    columns += [(tree, None, t) for tree in TREES[1:] for t in threads]
+    rows, times = [], {}
+    for scene in args.scenes:
+        for count in args.counts.split(","):
+            for _ in range(args.repeat):
+                for tree, builder, t in columns:
+                    options = extra + tiny + ["--lights", count, "--threads", str(t)]
+                    if builder:
+                        options += ["--builder", builder]
+                    row = run(args.agglo, scene, tree, options)
+                    row.update({"tree": tree, "builder": builder or "", "threads": t, "lights": count})
+                    rows.append(row)
+                    times.setdefault((scene, count, tree, builder, t), []).append(float(row["tree_build_seconds"]))
+    write_csv(args.csv, rows)
+    median = lambda key: statistics.median(times[key])
+    names = ["%s %s %dT" % (tree, builder, t) if builder else "%s %dT" % (tree, t) for tree, builder, t in columns]
+    print("| scene | lights | " + " | ".join(names) + " |")
+    print("|---|---:|" + "---:|" * len(columns))
+    for scene in args.scenes:
+        for count in args.counts.split(","):
+            cells = []
+            for tree, builder, t in columns:
+                seconds, six = median((scene, count, tree, builder, t)), median((scene, count, "divisive6d", None, t))
+                cells.append("%.4f (%.1fx)" % (seconds, seconds / six))
+            print("| %s | %s | %s |" % (scene.split("/")[-1], count, " | ".join(cells)))
 
 
 def plot(args):
@@ -174,15 +212,19 @@ def main():
         extra = argv[argv.index("--") + 1:]
         argv = argv[:argv.index("--")]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=["trees", "threshold", "lights", "plot", "equal-error"])
+    parser.add_argument("study", choices=["trees", "threshold", "lights", "build", "plot", "equal-error"])
     parser.add_argument("scenes", nargs="+", help="scene specs (a CSV file for plot)")
     parser.add_argument("--agglo", default="build/apps/agglo")
     parser.add_argument("--csv", default="lightcuts.csv")
     parser.add_argument("--thresholds", default="0.005,0.01,0.02,0.04,0.08")
     parser.add_argument("--counts", default="10000,25000,50000,100000,200000")
     parser.add_argument("--out", default="lightcuts.png")
+    parser.add_argument("--threads", default="1,2", help="build: arena sizes")
+    parser.add_argument("--repeat", type=int, default=3, help="build: runs per cell")
     args = parser.parse_args(argv)
-    if args.study == "plot":
+    if args.study == "build":
+        build_times(args, extra)
+    elif args.study == "plot":
         plot(args)
     elif args.study == "equal-error":
         equal_error(args)

@@ -506,6 +506,10 @@ g_lightcuts() {
         "$PY" "$study" plot "$d/threshold_${plotted}_seed1.csv" --out "$d/threshold_$plotted.png"
     fi
     if ((quick)); then return 0; fi
+    echo
+    echo "Light-tree build time alone, medians of 3 (each over divisive 6D's at the same threads):"
+    "$PY" "$study" build "${scenes[@]}" --agglo "$agglo" --csv "$d/build.csv" --counts 20000,200000 --threads 1,2 \
+        --repeat 3 2>>"$d/runs.log" | tee "$d/build.md"
     show "$PY" "$study" trees default --agglo "$agglo" --csv "$d/trees_200k.csv" -- "${common[@]}" --lights 200000 \
         --reference-pixels 64 2>>"$d/runs.log"
     lc_table 0.02 "$d/trees_200k.csv" | tee -a "$d/trees.md"
