@@ -3,6 +3,7 @@
 
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
+#include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
 #include <agglo/divisive/binned_sah.hpp>
@@ -178,8 +179,21 @@ TEST_CASE("light trees by name: each kind and builder is its builder's tree, omn
                     MiddleSplitBuilder::build<Oriented>(lights, {}, three)));
     CHECK(identical(build_light_tree({LightTreeKind::divisive6d}, span), MiddleSplitBuilder::build<Oriented>(lights)));
     const ClusterTree greedy = HeapBuilder::build<Oriented>(lights);
-    for (const BuilderKind builder : {BuilderKind::naive, BuilderKind::heap, BuilderKind::local, BuilderKind::parallel})
+    for (const BuilderKind builder :
+         {BuilderKind::naive, BuilderKind::heap, BuilderKind::local, BuilderKind::parallel}) {
         CHECK(identical(build_light_tree({LightTreeKind::agglomerative, builder}, span), greedy));
+        // The work counters reach the chosen builder: every builder merges n - 1 times, and
+        // all but the naive loop search a k-d tree.
+        BuildStats stats;
+        (void)build_light_tree({LightTreeKind::agglomerative, builder, false, &stats}, span);
+        CHECK(stats.merges == lights.size() - 1);
+        CHECK((stats.nodes_visited > 0) == (builder != BuilderKind::naive));
+    }
+    for (const LightTreeKind divisive : {LightTreeKind::divisive3d, LightTreeKind::divisive6d, LightTreeKind::saoh}) {
+        BuildStats stats;
+        (void)build_light_tree({divisive, BuilderKind::local, false, &stats}, span);
+        CHECK(stats.merges == lights.size() - 1);
+    }
     CHECK_THROWS_WITH_AS((void)build_light_tree({LightTreeKind::agglomerative, BuilderKind::ploc}, span),
                          doctest::Contains("the ploc builder does not build light trees"), InputError);
 

@@ -12,6 +12,7 @@
 #include "scene_bvh.hpp"
 #include "stopwatch.hpp"
 
+#include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/dissimilarity/light_cluster.hpp>
@@ -109,6 +110,7 @@ struct Report {
     double bvh_seconds = 0, lights_seconds = 0, tree_build_seconds = 0, light_tree_seconds = 0;
     double render_seconds = 0, reference_seconds = 0;
     std::uint64_t tree_hash = 0;
+    BuildStats tree_stats; ///< the light tree builder's work counters
     std::size_t bytes_per_cluster = 0, bytes_per_summary = 0;
     LightcutsResult image;
     std::vector<double> errors;
@@ -120,7 +122,7 @@ void build_and_render(const Request& request, const std::vector<Light>& lights, 
     report.lights = lights.size();
     const std::vector<Light> scaled = in_scene_units(lights, request.c);
     auto start = std::chrono::steady_clock::now();
-    const LightTreeChoice choice{request.tree, request.builder, request.full_summary};
+    const LightTreeChoice choice{request.tree, request.builder, request.full_summary, &report.tree_stats};
     const ClusterTree tree = arena.run([&] { return build_light_tree<Light>(choice, std::span<const Light>(scaled)); });
     report.tree_build_seconds = seconds_since(start);
     if (const Validation check = validate(tree, lights.size(), request.tree == LightTreeKind::agglomerative); !check)
@@ -195,6 +197,9 @@ void print_json(const Request& request, const LightcutsSettings& settings, const
     json["lights_seconds"] = r.lights_seconds;
     json["tree_build_seconds"] = r.tree_build_seconds;
     json["light_tree_seconds"] = r.light_tree_seconds;
+    json["tree_best_match_queries"] = r.tree_stats.best_match_queries;
+    json["tree_nodes_visited"] = r.tree_stats.nodes_visited;
+    json["tree_distance_evaluations"] = r.tree_stats.distance_evaluations;
     json["bytes_per_cluster"] = r.bytes_per_cluster;
     json["bytes_per_summary"] = r.bytes_per_summary;
     json["tree_hash"] = hex64(r.tree_hash);

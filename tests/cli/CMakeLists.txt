@@ -366,7 +366,7 @@ agglo_cli_error(render_unwritable "render random:50 --width 4 --height 4 --out '
 # --- Lightcuts (light sets, light trees, the renderer against the reference) ---
 agglo_cli_test(lightcuts_help ARGS "lightcuts --help"
   STDOUT "^Usage: agglo lightcuts SCENE .*\\[--tree agglomerative.divisive3d.divisive6d.saoh\\].*\\[--builder naive.heap.local.parallel\\].*--threshold.*--json")
-set(agglo_cli_lightcuts_fields "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out")
+set(agglo_cli_lightcuts_fields "scene,triangles,lights,light_kind,area_lights,channels,summary,tree,builder,c,threads,width,height,spp,threshold,max_cut,min_distance,bvh_seconds,lights_seconds,tree_build_seconds,light_tree_seconds,tree_best_match_queries,tree_nodes_visited,tree_distance_evaluations,bytes_per_cluster,bytes_per_summary,tree_hash,avg_cut_size,cuts_at_max,shadow_rays,render_seconds,reference_pixels,relative_error_mean,relative_error_p99,reference_seconds,out")
 agglo_cli_test(lightcuts_json ARGS "lightcuts default --lights 600 --direct 64 --width 24 --height 18 --reference-pixels 32 --threads 2 --json"
   JSON_FIELDS "${agglo_cli_lightcuts_fields}"
   STDOUT "\"lights\":600,\"light_kind\":\"vpl\",\"area_lights\":1,\"channels\":3,\"summary\":\"oriented\",\"tree\":\"agglomerative\",\"builder\":\"local\",.*\"reference_pixels\":[1-9]")

@@ -9,6 +9,7 @@
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/box.hpp>
+#include <agglo/core/build_stats.hpp>
 #include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/error.hpp>
 #include <agglo/core/light.hpp>
@@ -51,6 +52,7 @@ struct LightTreeChoice {
     LightTreeKind kind = LightTreeKind::agglomerative; ///< the tree
     BuilderKind builder = BuilderKind::local;          ///< the exact builder of the agglomerative tree
     bool full_summary = false;                         ///< omni lights: cluster them with the oriented lights' summary
+    BuildStats* stats = nullptr;                       ///< where to add the builder's work counters; null to skip
 };
 
 /// The lights with positions in units of c scene diagonals, from the light set's lower corner:
@@ -81,21 +83,33 @@ template <class Light>
                 oriented[i].position = scaled[i].position;
                 oriented[i].intensity = scaled[i].intensity;
             }
-            return build_light_tree<OrientedLight<Light::channels>>({choice.kind, choice.builder, false}, oriented);
+            return build_light_tree<OrientedLight<Light::channels>>({choice.kind, choice.builder, false, choice.stats},
+                                                                    oriented);
         }
     }
     using Metric = LightCluster<Light>;
-    if (choice.kind == LightTreeKind::saoh) return SaohLightBuilder::build(scaled);
+    if (choice.kind == LightTreeKind::saoh) {
+        SaohLightBuilder::Config config;
+        config.stats = choice.stats;
+        return SaohLightBuilder::build(scaled, config);
+    }
     if (choice.kind != LightTreeKind::agglomerative) {
         MiddleSplitBuilder::Config config;
         config.key_axes = choice.kind == LightTreeKind::divisive3d ? 3 : 0;
+        config.stats = choice.stats;
         return MiddleSplitBuilder::build<Metric>(scaled, {}, config);
     }
+    KdBuilderConfig kd;
+    kd.stats = choice.stats;
     switch (choice.builder) {
-    case BuilderKind::naive: return NaiveBuilder::build<Metric>(scaled);
-    case BuilderKind::heap: return HeapBuilder::build<Metric>(scaled);
-    case BuilderKind::parallel: return ParallelLocallyOrderedBuilder::build<Metric>(scaled);
-    case BuilderKind::local: return LocallyOrderedBuilder::build<Metric>(scaled);
+    case BuilderKind::naive: return NaiveBuilder::build<Metric>(scaled, {}, {choice.stats});
+    case BuilderKind::heap: return HeapBuilder::build<Metric>(scaled, {}, kd);
+    case BuilderKind::parallel: {
+        ParallelLocallyOrderedBuilder::Config config;
+        config.stats = choice.stats;
+        return ParallelLocallyOrderedBuilder::build<Metric>(scaled, {}, config);
+    }
+    case BuilderKind::local: return LocallyOrderedBuilder::build<Metric>(scaled, {}, kd);
     default:
         throw InputError("the " + std::string(name_of(choice.builder)) +
                          " builder does not build light trees: use naive, heap, local or parallel");
