@@ -180,27 +180,34 @@ private:
         return binning;
     }
 
+    /// f(summary, j) for each light of [first, last) in `order` and each binned axis, j the
+    /// light's bucket in the axis-major table.
+    template <class Light, class F>
+    static void for_each_entry(const State<Light>& s, const Binning& binning, std::size_t first, std::size_t last,
+                               F&& f) {
+        for (std::size_t i = first; i < last; ++i) {
+            const auto& summary = s.summaries[s.order[i]];
+            for (std::size_t k = 0; k < 3; ++k)
+                if (binning.axes[k]) f(summary, k * s.buckets + binning.axes[k]->bin_of(summary.position.lower));
+        }
+    }
+
     /// The buckets of every binned axis, axis-major.
     template <class Light>
     static std::vector<Bucket> fill_buckets(const State<Light>& s, const Binning& binning, std::size_t begin,
                                             std::size_t end) {
-        const std::size_t b = s.buckets;
-        std::vector<Bucket> table(3 * b);
+        std::vector<Bucket> table(3 * s.buckets);
         fold(
             begin, end, s.grain, table,
             [&](std::size_t first, std::size_t last, std::vector<Bucket>& partial) {
-                for (std::size_t i = first; i < last; ++i) {
-                    const auto& summary = s.summaries[s.order[i]];
-                    for (std::size_t k = 0; k < 3; ++k) {
-                        if (!binning.axes[k]) continue;
-                        Bucket& bucket = partial[k * b + binning.axes[k]->bin_of(summary.position.lower)];
-                        bucket.bounds = box_union(bucket.bounds, summary.position);
-                        bucket.power += summary.intensity;
-                        if constexpr (LightCluster<Light>::oriented)
-                            bucket.direction_sum += glm::dvec3(summary.direction.lower);
-                        ++bucket.count;
-                    }
-                }
+                for_each_entry(s, binning, first, last, [&](const auto& summary, std::size_t j) {
+                    Bucket& bucket = partial[j];
+                    bucket.bounds = box_union(bucket.bounds, summary.position);
+                    bucket.power += summary.intensity;
+                    if constexpr (LightCluster<Light>::oriented)
+                        bucket.direction_sum += glm::dvec3(summary.direction.lower);
+                    ++bucket.count;
+                });
             },
             [](std::vector<Bucket>& total, const std::vector<Bucket>& partial) {
                 for (std::size_t j = 0; j < total.size(); ++j) {
@@ -218,7 +225,6 @@ private:
     template <class Light>
     static std::vector<DirectionCone> fit_cones(const State<Light>& s, const Binning& binning,
                                                 const std::vector<Bucket>& table, std::size_t begin, std::size_t end) {
-        const std::size_t b = s.buckets;
         std::vector<DirectionCone> cones(table.size());
         for (std::size_t j = 0; j < table.size(); ++j) {
             const double length = glm::length(table[j].direction_sum);
@@ -228,15 +234,10 @@ private:
         fold(
             begin, end, s.grain, min_cos,
             [&](std::size_t first, std::size_t last, std::vector<double>& partial) {
-                for (std::size_t i = first; i < last; ++i) {
-                    const auto& summary = s.summaries[s.order[i]];
-                    for (std::size_t k = 0; k < 3; ++k) {
-                        if (!binning.axes[k]) continue;
-                        const std::size_t j = k * b + binning.axes[k]->bin_of(summary.position.lower);
-                        const double c = glm::dot(glm::dvec3(cones[j].axis), glm::dvec3(summary.direction.lower));
-                        partial[j] = std::min(partial[j], c);
-                    }
-                }
+                for_each_entry(s, binning, first, last, [&](const auto& summary, std::size_t j) {
+                    const double c = glm::dot(glm::dvec3(cones[j].axis), glm::dvec3(summary.direction.lower));
+                    partial[j] = std::min(partial[j], c);
+                });
             },
             [](std::vector<double>& total, const std::vector<double>& partial) {
                 for (std::size_t j = 0; j < total.size(); ++j) total[j] = std::min(total[j], partial[j]);
