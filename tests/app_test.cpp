@@ -9,6 +9,7 @@
 #include <agglo/core/error.hpp>
 #include <agglo/core/random.hpp>
 #include <agglo/runtime/bvh_recipe.hpp>
+#include <agglo/scene/generators.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene_files/spec.hpp>
 
@@ -317,6 +318,37 @@ TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
     CHECK_THROWS_AS((void)agglo::cli::positive_int_list("--threads", "1,2,", 1024), agglo::InputError);
 }
 
+TEST_CASE("app: agglo time preset rows: each preset's whole recipe, named by it") {
+    agglo::app::TimingOptions options;
+    options.scenes = {"random:500:7"};
+    options.threads = {1, 2};
+    options.repeat = 1;
+    for (std::size_t i = 0; i < agglo::bvh_preset_names.size(); ++i)
+        options.settings.push_back(agglo::app::preset_setting(static_cast<agglo::BvhPreset>(i)));
+    options.recipe.leaf_size = 4; // shared: the presets take the leaf collapse, nothing else
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    REQUIRE(results.rows.size() == 2 * agglo::bvh_preset_names.size());
+    const std::vector<agglo::Box> boxes = agglo::triangle_boxes(agglo::make_scene("random:500:7").triangles);
+    for (const agglo::app::TimingRow& row : results.rows) {
+        REQUIRE(row.setting.preset.has_value());
+        const agglo::BvhPreset preset = *row.setting.preset;
+        CAPTURE(agglo::name_of(preset));
+        const agglo::BvhRecipe recipe = agglo::preset_recipe(preset);
+        CHECK(row.setting.builder == recipe.builder);
+        CHECK(row.setting.pass_rounds == recipe.reinsertion_rounds);
+        CHECK(row.setting.treelet_rounds == recipe.treelet_rounds);
+        CHECK(row.cost == agglo::build_bvh(recipe, boxes).sah_cost);
+        CHECK(row.collapsed_cost.has_value());
+        CHECK(agglo::app::setting_name(row.setting)
+                  .starts_with("preset " + std::string(agglo::name_of(preset)) + ": " +
+                               std::string(agglo::name_of(recipe.builder))));
+        if (preset == agglo::BvhPreset::exact) CHECK(row.excess == 0.0);
+    }
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    CHECK(json.at("rows").at(0).at("preset") == "exact");
+    CHECK(json.at("rows").at(5).at("preset") == "quality");
+}
+
 TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact builders at error 0") {
     agglo::app::TimingOptions options;
     const agglo::test::TempFolder folder{"agglo_app_test"};
@@ -383,8 +415,8 @@ TEST_CASE("app: agglo time rows: one per scene, setting and thread count, exact 
     std::size_t lines = 0;
     while (std::getline(csv, line)) {
         ++lines;
-        // 31 fields: no field here holds a comma (the CPU name would be quoted if it did).
-        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 30);
+        // 32 fields: no field here holds a comma (the CPU name would be quoted if it did).
+        if (results.machine.cpu.find(',') == std::string::npos) CHECK(std::count(line.begin(), line.end(), ',') == 31);
     }
     CHECK(lines == expected + 1);
 

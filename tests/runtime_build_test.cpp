@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -324,6 +325,15 @@ TEST_CASE("runtime validate(BvhRecipe): each refusal names its field") {
     agglo::BvhRecipe leaves;
     leaves.treelet_leaves = 5;
     CHECK(refusal(leaves) == "treelet_leaves applies to treelet_rounds, which is not given");
+    agglo::BvhRecipe share;
+    share.reinsertion_share = 0.5;
+    CHECK(refusal(share) == "reinsertion_share applies to reinsertion_rounds, which is not given");
+    for (const double bad : {0.0, -0.25, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+        share.reinsertion_rounds = 1;
+        share.reinsertion_share = bad;
+        CHECK(contains(refusal(share), "reinsertion_share: "));
+        CHECK(contains(refusal(share), " is not above 0 and at most 1"));
+    }
     agglo::BvhRecipe binned;
     binned.hybrid_binned = true;
     CHECK(refusal(binned) == "hybrid_binned applies to hybrid_size, which is not given");
@@ -341,4 +351,52 @@ TEST_CASE("runtime validate(BvhRecipe): each refusal names its field") {
     good.reinsertion_rounds = 8;
     good.treelet_rounds = 3;
     CHECK_NOTHROW(agglo::validate(good, 100));
+}
+
+TEST_CASE("runtime build_bvh: a reinsertion share gives the optimizer's tree with that share") {
+    const std::vector<agglo::Box> boxes = agglo::test::make_boxes(agglo::test::SetKind::random, 600, 23);
+    agglo::BvhRecipe recipe;
+    recipe.builder = agglo::BuilderKind::binned_sah;
+    recipe.reinsertion_rounds = 3;
+    recipe.reinsertion_share = 0.1;
+    const agglo::ClusterTree built = agglo::build_boxes(agglo::BuilderKind::binned_sah, agglo::BoxMetric::area, boxes);
+    agglo::ReinsertionConfig config;
+    config.rounds = 3;
+    config.candidate_share = 0.1;
+    const agglo::BvhResult shared = agglo::build_bvh(recipe, boxes);
+    CHECK(agglo::bitwise_equal(shared.tree, agglo::ReinsertionOptimizer::optimize(built, boxes, config)));
+    recipe.reinsertion_share.reset();
+    const agglo::BvhResult whole = agglo::build_bvh(recipe, boxes);
+    config.candidate_share = 1.0;
+    CHECK(agglo::bitwise_equal(whole.tree, agglo::ReinsertionOptimizer::optimize(built, boxes, config)));
+    CHECK(shared.reinsertion.cost_after <= shared.reinsertion.cost_before);
+    CHECK(shared.reinsertion_stats.searches < whole.reinsertion_stats.searches);
+}
+
+TEST_CASE("runtime preset_recipe: every preset is a valid recipe named as it parses") {
+    using agglo::test::contains;
+    using agglo::test::input_error;
+    const std::vector<agglo::Box> boxes = agglo::test::make_boxes(agglo::test::SetKind::random, 800, 29);
+    const agglo::BvhResult greedy = agglo::build_bvh(agglo::BvhRecipe{}, boxes);
+    for (std::size_t i = 0; i < agglo::bvh_preset_names.size(); ++i) {
+        const auto preset = static_cast<agglo::BvhPreset>(i);
+        CAPTURE(agglo::name_of(preset));
+        CHECK(agglo::parse_bvh_preset(agglo::name_of(preset)) == preset);
+        const agglo::BvhRecipe recipe = agglo::preset_recipe(preset);
+        CHECK_NOTHROW(agglo::validate(recipe, boxes.size()));
+        CHECK(recipe.leaf_size == 0);
+        const agglo::BvhResult built = agglo::build_bvh(recipe, boxes);
+        CHECK(agglo::validate(built.tree, boxes.size(), false));
+        CHECK(built.sah_cost > 0);
+    }
+    // exact is the default recipe: the greedy tree itself.
+    const agglo::BvhRecipe exact = agglo::preset_recipe(agglo::BvhPreset::exact);
+    CHECK(exact.builder == agglo::BvhRecipe{}.builder);
+    CHECK_FALSE(exact.has_stages());
+    CHECK(agglo::bitwise_equal(agglo::build_bvh(exact, boxes).tree, greedy.tree));
+    // fast builds without passes; quality runs stages after its build.
+    CHECK_FALSE(agglo::preset_recipe(agglo::BvhPreset::fast).has_stages());
+    CHECK(agglo::preset_recipe(agglo::BvhPreset::quality).has_stages());
+    const std::string unknown = input_error([] { return agglo::parse_bvh_preset("best"); });
+    CHECK(unknown == "unknown preset 'best' (expected exact, fast or quality)");
 }

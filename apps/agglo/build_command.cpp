@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,7 @@ namespace {
 struct BuildReport {
     std::string scene;
     std::size_t elements = 0;
+    std::optional<std::string> preset; ///< the --preset the recipe starts from
     BvhRecipe recipe;
     int threads = 1;
     BvhResult bvh;
@@ -50,6 +52,7 @@ void print_json(const BuildReport& r) {
     }
     json["threads"] = r.threads;
     json["metric"] = name_of(recipe.box_metric());
+    json["preset"] = r.preset ? nlohmann::ordered_json(*r.preset) : nlohmann::ordered_json();
     json["init_seconds"] = r.init_seconds;
     json["build_seconds"] = r.bvh.build.seconds;
     json["sah_cost"] = r.bvh.sah_cost;
@@ -82,6 +85,7 @@ void print_json(const BuildReport& r) {
         json["sah_cost_before_pass"] = bvh.reinsertion.cost_before;
         json["pass_rounds_run"] = passes.rounds;
         json["pass_moves_applied"] = passes.moves_applied;
+        json["optimize_share"] = recipe.reinsertion_share.value_or(1.0);
     }
     if (recipe.treelet_rounds > 0) {
         json["treelet_rounds"] = recipe.treelet_rounds;
@@ -106,19 +110,25 @@ void print_summary(const BuildReport& r) {
     std::printf("scene %s: %zu triangles\n", r.scene.c_str(), r.elements);
     const std::string knobs = knobs_text(recipe.builder, recipe.knobs.values());
     const std::string knobs_note = knobs.empty() ? "" : " (" + knobs + ")";
-    std::printf("builder %s%s, metric %s: built in %.3f s\n", std::string(name_of(recipe.builder)).c_str(),
-                knobs_note.c_str(), std::string(name_of(recipe.box_metric())).c_str(), bvh.build.seconds);
+    const std::string preset_note = r.preset ? "preset " + *r.preset + ", " : "";
+    std::printf("%sbuilder %s%s, metric %s: built in %.3f s\n", preset_note.c_str(),
+                std::string(name_of(recipe.builder)).c_str(), knobs_note.c_str(),
+                std::string(name_of(recipe.box_metric())).c_str(), bvh.build.seconds);
     if (recipe.hybrid_size > 0)
         std::printf("hybrid top, S = %zu (%zu clusters, %s weights, %s) in %.3f s: SAH cost %.6g -> %.6g\n",
                     recipe.hybrid_size, bvh.hybrid_stats.clusters,
                     hybrid_weight_name(recipe.hybrid_weight.value_or(HybridTopWeight::unit)),
                     recipe.hybrid_binned ? "16 bins" : "full sweep", bvh.hybrid.seconds, bvh.hybrid.cost_before,
                     bvh.hybrid.cost_after);
-    if (recipe.reinsertion_rounds > 0)
-        std::printf("reinsertion, %u rounds (%u run, %llu moves) in %.3f s: SAH cost %.6g -> %.6g\n",
-                    recipe.reinsertion_rounds, bvh.reinsertion_stats.rounds,
+    if (recipe.reinsertion_rounds > 0) {
+        char share[48] = "";
+        if (recipe.reinsertion_share)
+            std::snprintf(share, sizeof share, " over %g of the nodes", *recipe.reinsertion_share);
+        std::printf("reinsertion, %u rounds%s (%u run, %llu moves) in %.3f s: SAH cost %.6g -> %.6g\n",
+                    recipe.reinsertion_rounds, share, bvh.reinsertion_stats.rounds,
                     static_cast<unsigned long long>(bvh.reinsertion_stats.moves_applied), bvh.reinsertion.seconds,
                     bvh.reinsertion.cost_before, bvh.reinsertion.cost_after);
+    }
     if (recipe.treelet_rounds > 0)
         std::printf("treelets of %u leaves, %u rounds (%u run, %llu rebuilt) in %.3f s: SAH cost %.6g -> %.6g\n",
                     recipe.treelet_leaves.value_or(TreeletConfig{}.treelet_leaves), recipe.treelet_rounds,
@@ -137,6 +147,7 @@ int run_build(const cli::Arguments& arguments) {
     BuildReport report;
     report.scene = arguments.positionals[0];
     report.recipe = parse_recipe(arguments);
+    report.preset = arguments.value("--preset");
     report.threads = cli::thread_count(arguments);
     ThreadArena arena(report.threads);
     BvhRunOptions options;
@@ -166,6 +177,7 @@ the work done. Every exact builder gives the same tree (the same hash) for any t
         "",
         R"(  agglo build default --builder parallel --threads 4
   agglo build random:100000 --builder ploc --radius 32 --json
+  agglo build scene.obj --preset quality
   agglo build scene.obj --hybrid 1 --optimize 8 --treelets 3)",
         run_build};
     return command;

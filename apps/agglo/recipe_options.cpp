@@ -17,7 +17,12 @@ constexpr std::string_view stage_group =
     "and after)";
 
 /// The recipe group; --builder's choices are filled in by recipe_options.
-const std::array<cli::OptionSpec, 12> recipe_specs{{
+const std::array<cli::OptionSpec, 14> recipe_specs{{
+    {"--preset", "P",
+     "a named recipe: exact (the greedy tree; the default), fast (the fastest setting within 2% of the greedy "
+     "tree's SAH cost) or quality (the cheapest trees at most 5x Embree's build time), each measured on the real "
+     "scenes of perf/RESULTS.md; the options below replace its fields (another --builder drops its knobs)",
+     builder_group, "", "exact|fast|quality"},
     {"--builder", "B",
      "exact greedy: naive (O(N^3), at most 5000 triangles), heap, local (default) or parallel; approximate: ploc "
      "(Meister and Bittner 2018) or aac (Gu et al. 2013); divisive baselines: binned-sah (Wald 2007, 16 bins) or "
@@ -50,6 +55,10 @@ const std::array<cli::OptionSpec, 12> recipe_specs{{
      "R rounds of reinsertion (Bittner et al. 2013): subtrees moved where the SAH cost falls, never where it rises "
      "('greedy + pass')",
      stage_group},
+    {"--optimize-share", "F",
+     "--optimize only: each round searches a new place for the subtrees of the share F (above 0, at most 1; default 1) "
+     "of the nodes with the largest boxes, as madmann91/bvh v2 does",
+     stage_group},
     {"--treelets", "R",
      "R bottom-up sweeps of treelet restructuring (Karras and Aila 2013): each node's treelet rebuilt as its cheapest "
      "tree, found exactly ('greedy + pass')",
@@ -73,9 +82,9 @@ std::uint32_t count_option(const cli::Arguments& arguments, std::string_view opt
 
 std::span<const cli::OptionSpec> recipe_options() {
     static const std::string builders = bvh_builder_choices();
-    static const std::array<cli::OptionSpec, 12> specs = [] {
-        std::array<cli::OptionSpec, 12> table = recipe_specs;
-        table[0].choices = builders;
+    static const std::array<cli::OptionSpec, 14> specs = [] {
+        std::array<cli::OptionSpec, 14> table = recipe_specs;
+        table[1].choices = builders;
         return table;
     }();
     return specs;
@@ -93,6 +102,7 @@ std::string_view recipe_option(RecipeField field) {
     case RecipeField::hybrid_weight: return "--hybrid-weight";
     case RecipeField::hybrid_binned: return "--hybrid-binned";
     case RecipeField::reinsertion_rounds: return "--optimize R";
+    case RecipeField::reinsertion_share: return "--optimize-share";
     case RecipeField::treelet_rounds: return "--treelets R";
     case RecipeField::treelet_leaves: return "--treelet-leaves";
     case RecipeField::leaf_size: return "--leaves";
@@ -119,24 +129,42 @@ BuilderKnobs parse_knobs(const cli::Arguments& arguments) {
 
 BvhRecipe parse_recipe(const cli::Arguments& arguments) {
     BvhRecipe recipe;
-    recipe.builder = parse_bvh_builder(arguments.value("--builder").value_or("local"));
+    if (const auto preset = arguments.value("--preset")) {
+        try {
+            recipe = preset_recipe(parse_bvh_preset(*preset));
+        } catch (const InputError& error) {
+            throw InputError(std::string("option --preset: ") + error.what());
+        }
+    }
+    if (const auto builder = arguments.value("--builder")) {
+        const BuilderKind kind = parse_bvh_builder(*builder);
+        if (kind != recipe.builder) recipe.knobs = {};
+        recipe.builder = kind;
+    }
     if (const auto metric = arguments.value("--metric")) recipe.metric = parse_box_metric(*metric);
-    recipe.knobs = parse_knobs(arguments);
-    recipe.reinsertion_rounds = count_option(arguments, "--optimize", max_pass_rounds);
-    recipe.treelet_rounds = count_option(arguments, "--treelets", max_pass_rounds);
+    const BuilderKnobs knobs = parse_knobs(arguments);
+    if (knobs.ploc_radius) recipe.knobs.ploc_radius = knobs.ploc_radius;
+    if (knobs.aac_delta) recipe.knobs.aac_delta = knobs.aac_delta;
+    if (knobs.aac_epsilon) recipe.knobs.aac_epsilon = knobs.aac_epsilon;
+    if (knobs.flann_checks) recipe.knobs.flann_checks = knobs.flann_checks;
+    if (arguments.value("--optimize"))
+        recipe.reinsertion_rounds = count_option(arguments, "--optimize", max_pass_rounds);
+    if (const auto share = arguments.value("--optimize-share"))
+        recipe.reinsertion_share = cli::number_in("--optimize-share", *share, 0.0, 1.0);
+    if (arguments.value("--treelets")) recipe.treelet_rounds = count_option(arguments, "--treelets", max_pass_rounds);
     if (const auto leaves = arguments.value("--treelet-leaves")) {
         recipe.treelet_leaves = count_option(arguments, "--treelet-leaves", max_treelet_leaves);
         if (*recipe.treelet_leaves < min_treelet_leaves)
             throw InputError("option --treelet-leaves: " + *leaves + " is below " + std::to_string(min_treelet_leaves));
     }
-    recipe.hybrid_size = count_option(arguments, "--hybrid", max_hybrid_size);
+    if (arguments.value("--hybrid")) recipe.hybrid_size = count_option(arguments, "--hybrid", max_hybrid_size);
     if (const auto weight = arguments.value("--hybrid-weight")) {
         if (*weight == "elements") recipe.hybrid_weight = HybridTopWeight::elements;
         else if (*weight == "cost") recipe.hybrid_weight = HybridTopWeight::subtree_cost;
         else if (*weight == "unit") recipe.hybrid_weight = HybridTopWeight::unit;
         else throw InputError("option --hybrid-weight: '" + *weight + "' is not unit, cost or elements");
     }
-    recipe.hybrid_binned = arguments.flag("--hybrid-binned");
+    recipe.hybrid_binned = recipe.hybrid_binned || arguments.flag("--hybrid-binned");
     recipe.leaf_size = count_option(arguments, "--leaves", max_collapse_leaf_size);
     validate(recipe, 0, recipe_option);
     return recipe;

@@ -55,7 +55,7 @@ std::vector<cli::OptionSpec> shared_recipe_options(std::span<const cli::OptionSp
 }
 
 std::vector<cli::OptionSpec> time_options() {
-    const std::array<cli::OptionSpec, 11> own{{
+    const std::array<cli::OptionSpec, 12> own{{
         {"SCENE...", "",
          "scenes as for 'agglo build' (default: default), or CSV point files (*.csv, as for 'agglo cluster'): a point "
          "file is clustered under Ward linkage by the builders that cluster points, its cost the sum of the merge "
@@ -63,6 +63,11 @@ std::vector<cli::OptionSpec> time_options() {
          "Input"},
         {"--builders", "LIST", builder_list_help(), builders_group},
         {"--sweep", "", sweep_help(), builders_group},
+        {"--preset", "LIST",
+         "rows 'preset P: ...' for each preset of the comma-separated list (exact, fast, quality; as 'agglo build "
+         "--preset'), each its whole recipe, after the builders' rows; alone, without --builder or --builders, only "
+         "these rows",
+         builders_group},
         {"--optimize", "LIST",
          "after each BVH setting, rows 'BUILDER + pass R': the same build, then R rounds of reinsertion, for each R "
          "of the list (as 'agglo build --optimize'); the pass is timed apart (column 'pass s'), the cost is the "
@@ -91,6 +96,23 @@ std::vector<cli::OptionSpec> time_options() {
 /// Most timed builds per row.
 constexpr int max_repeat = 1000;
 
+std::vector<BvhPreset> parse_preset_list(const std::string& text) {
+    std::vector<BvhPreset> presets;
+    for (const std::string_view item : cli::split_list(text)) {
+        if (item.empty()) throw InputError("option --preset: '" + text + "' has an empty item");
+        BvhPreset preset{};
+        try {
+            preset = parse_bvh_preset(item);
+        } catch (const InputError& error) {
+            throw InputError(std::string("option --preset: ") + error.what());
+        }
+        if (std::find(presets.begin(), presets.end(), preset) != presets.end())
+            throw InputError("option --preset: '" + std::string(item) + "' is listed twice");
+        presets.push_back(preset);
+    }
+    return presets;
+}
+
 std::vector<BuilderKind> parse_builder_list(const std::string& text) {
     std::vector<BuilderKind> builders;
     for (const std::string_view item : cli::split_list(text)) {
@@ -108,7 +130,7 @@ std::vector<BuilderKind> parse_builder_list(const std::string& text) {
 BvhRecipe shared_recipe(const cli::Arguments& arguments, const std::vector<int>& hybrid_sizes,
                         const std::vector<int>& pass_rounds, int treelet_rounds) {
     cli::Arguments shared = arguments;
-    for (const std::string_view option : {"--builder", "--radius", "--delta", "--epsilon"})
+    for (const std::string_view option : {"--preset", "--builder", "--radius", "--delta", "--epsilon"})
         shared.values.erase(std::string(option));
     auto first_of = [&](std::string_view option, const std::vector<int>& list) {
         if (list.empty()) shared.values.erase(std::string(option));
@@ -140,11 +162,22 @@ int run_time(const cli::Arguments& arguments) {
         treelet_rounds = cli::positive_int("--treelets", *rounds, int(max_pass_rounds));
     const auto builder = arguments.value("--builder");
     if (builder && builders) throw InputError("options --builder and --builders: give one of them");
-    options.settings =
-        timing_settings(builder    ? std::vector<BuilderKind>{parse_any_builder(*builder)}
-                        : builders ? parse_builder_list(*builders)
-                                   : default_timing_builders(),
-                        arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds, parse_knobs(arguments));
+    const std::vector<BvhPreset> presets =
+        arguments.value("--preset") ? parse_preset_list(*arguments.value("--preset")) : std::vector<BvhPreset>{};
+    if (!presets.empty() && !builder && !builders) {
+        const BuilderKnobs knobs = parse_knobs(arguments);
+        if (!pass_rounds.empty() || !hybrid_sizes.empty() || treelet_rounds > 0 || arguments.flag("--sweep") ||
+            knobs.ploc_radius || knobs.aac_delta || knobs.aac_epsilon || knobs.flann_checks)
+            throw InputError("option --preset: a preset is a whole recipe; --optimize, --hybrid, --treelets, --sweep "
+                             "and the knobs apply to the rows of --builder or --builders");
+    } else {
+        options.settings = timing_settings(builder    ? std::vector<BuilderKind>{parse_any_builder(*builder)}
+                                           : builders ? parse_builder_list(*builders)
+                                                      : default_timing_builders(),
+                                           arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds,
+                                           parse_knobs(arguments));
+    }
+    for (const BvhPreset preset : presets) options.settings.push_back(preset_setting(preset));
     options.recipe = shared_recipe(arguments, hybrid_sizes, pass_rounds, treelet_rounds);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");
@@ -182,6 +215,7 @@ options of 'agglo build' apply to every BVH row (--hybrid, --optimize and --tree
         R"(  agglo time
   agglo time random:100000 grid:20000 --builders local,parallel,ploc --threads 1,2 --csv t.csv
   agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json
+  agglo time default --preset exact,fast,quality --threads 1,2
   agglo time default --builder parallel --hybrid 8 --optimize 2 --treelets 1 --leaves 8)",
         run_time};
     return command;

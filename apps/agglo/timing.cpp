@@ -140,8 +140,14 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
 
 /// The recipe of a setting over a scene: the shared fields of `shared` where they apply to the
 /// setting (the metric to agglomerative builders, hybrid and treelet settings to rows with those
-/// stages), its builder with that builder's own knobs, its hybrid top and passes.
+/// stages), its builder with that builder's own knobs, its hybrid top and passes. A preset's row
+/// takes its recipe whole, with the shared leaf collapse.
 BvhRecipe recipe_of(const BuilderSetting& s, const BvhRecipe& shared) {
+    if (s.preset) {
+        BvhRecipe recipe = preset_recipe(*s.preset);
+        recipe.leaf_size = shared.leaf_size;
+        return recipe;
+    }
     BvhRecipe recipe = shared;
     recipe.builder = s.builder;
     recipe.knobs = {};
@@ -157,6 +163,7 @@ BvhRecipe recipe_of(const BuilderSetting& s, const BvhRecipe& shared) {
         recipe.hybrid_binned = false;
     }
     recipe.reinsertion_rounds = s.pass_rounds;
+    if (s.pass_rounds == 0) recipe.reinsertion_share.reset();
     recipe.treelet_rounds = s.treelet_rounds;
     if (s.treelet_rounds == 0) recipe.treelet_leaves.reset();
     return recipe;
@@ -226,10 +233,28 @@ const char* name_of(CostKind kind) { return kind == CostKind::sah ? "sah" : "hei
 
 std::string setting_name(const BuilderSetting& s) {
     const std::string knobs = knobs_text(s.builder, s.knobs);
-    return std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
+    std::string share;
+    if (s.preset && s.pass_rounds > 0)
+        if (const auto part = preset_recipe(*s.preset).reinsertion_share) {
+            char text[32];
+            std::snprintf(text, sizeof text, " over %g", *part);
+            share = text;
+        }
+    return (s.preset ? "preset " + std::string(name_of(*s.preset)) + ": " : std::string()) +
+           std::string(name_of(s.builder)) + (knobs.empty() ? "" : " " + knobs) +
            (s.hybrid_size > 0 ? " + hybrid top S=" + std::to_string(s.hybrid_size) : "") +
-           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) : "") +
+           (s.pass_rounds > 0 ? " + pass " + std::to_string(s.pass_rounds) + share : "") +
            (s.treelet_rounds > 0 ? " + treelets " + std::to_string(s.treelet_rounds) : "");
+}
+
+BuilderSetting preset_setting(BvhPreset preset) {
+    const BvhRecipe recipe = preset_recipe(preset);
+    BuilderSetting setting{recipe.builder, recipe.knobs.values()};
+    setting.hybrid_size = static_cast<std::uint32_t>(recipe.hybrid_size);
+    setting.pass_rounds = recipe.reinsertion_rounds;
+    setting.treelet_rounds = recipe.treelet_rounds;
+    setting.preset = preset;
+    return setting;
 }
 
 MachineInfo machine_info() {

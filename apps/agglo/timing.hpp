@@ -35,14 +35,20 @@ struct BuilderSetting {
     std::uint32_t hybrid_size = 0;    ///< then a hybrid top over the BVH's clusters of at most this many; 0: none
     std::uint32_t pass_rounds = 0;    ///< then (after any hybrid top) this many rounds of reinsertion; 0: none
     std::uint32_t treelet_rounds = 0; ///< then (after any reinsertion) this many treelet sweeps; 0: none
+    std::optional<BvhPreset> preset =
+        std::nullopt; ///< a preset's row: the fields above are its recipe's (preset_setting)
 
     /// Whether an optimizing pass (reinsertion, treelets or both) follows the build.
     [[nodiscard]] bool has_pass() const { return pass_rounds > 0 || treelet_rounds > 0; }
 };
 
 /// How the outputs name a setting: "ploc r=16", "aac d=20 e=0.1", "local + pass 8",
-/// "local + hybrid top S=128 + pass 8", "local + pass 8 + treelets 3".
+/// "local + hybrid top S=128 + pass 8", "local + pass 8 + treelets 3", and a preset's
+/// "preset quality: binned-sah + pass 2 over 0.2 + treelets 2".
 [[nodiscard]] std::string setting_name(const BuilderSetting& s);
+
+/// The row of a preset: its recipe's builder, knobs and stages (preset_recipe).
+[[nodiscard]] BuilderSetting preset_setting(BvhPreset preset);
 
 /// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
 inline constexpr std::array<std::uint32_t, 8> sweep_radii{1, 2, 4, 8, 16, 32, 64, 128};

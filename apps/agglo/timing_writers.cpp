@@ -122,7 +122,7 @@ std::string timing_csv(const TimingResults& results) {
            "oversubscribed,repeat,"
            "median_seconds,min_seconds,max_seconds,pass_median_seconds,hybrid_cluster_size,hybrid_median_seconds,"
            "speedup,cost_kind,cost,greedy_cost,excess,"
-           "foreign_share,peak_bytes,ray_cost,collapsed_cost,cores,cpu,load_before\n";
+           "foreign_share,peak_bytes,ray_cost,collapsed_cost,preset,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
         out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
@@ -137,8 +137,8 @@ std::string timing_csv(const TimingResults& results) {
             << optional_number(r.speedup) << ',' << name_of(r.cost_kind) << ',' << number(r.cost) << ','
             << number(r.greedy_cost) << ',' << number(r.excess) << ',' << number(r.foreign_share) << ','
             << optional_number(r.peak_bytes) << ',' << optional_number(r.ray_cost) << ','
-            << optional_number(r.collapsed_cost) << ',' << m.cores << ',' << csv_field(m.cpu) << ','
-            << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
+            << optional_number(r.collapsed_cost) << ',' << (r.setting.preset ? name_of(*r.setting.preset) : "") << ','
+            << m.cores << ',' << csv_field(m.cpu) << ',' << (m.load_before >= 0 ? number(m.load_before) : "") << '\n';
     }
     return out.str();
 }
@@ -189,7 +189,9 @@ std::string timing_json(const TimingResults& results) {
             {"foreign_share", r.foreign_share},
             {"peak_bytes", or_null(r.peak_bytes)},
             {"ray_cost", or_null(r.ray_cost)},
-            {"collapsed_cost", or_null(r.collapsed_cost)}};
+            {"collapsed_cost", or_null(r.collapsed_cost)},
+            {"preset",
+             r.setting.preset ? nlohmann::ordered_json(name_of(*r.setting.preset)) : nlohmann::ordered_json()}};
         rows.push_back(std::move(row));
     }
     json["rows"] = std::move(rows);

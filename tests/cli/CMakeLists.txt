@@ -129,6 +129,26 @@ agglo_cli_test(build_treelets_json ARGS "build grid:400 --treelets 2 --treelet-l
 agglo_cli_error(treelet_leaves_alone "build default --treelet-leaves 5" "--treelet-leaves applies to --treelets R, which is not given")
 agglo_cli_error(treelet_leaves_small "build default --treelets 1 --treelet-leaves 2" "option --treelet-leaves: 2 is below 3")
 agglo_cli_error(treelet_leaves_large "build default --treelets 1 --treelet-leaves 11" "option --treelet-leaves")
+agglo_cli_test(build_optimize_share_json ARGS "build grid:400 --optimize 2 --optimize-share 0.25 --json"
+  STDOUT "\"optimize_rounds\":2,\"optimize_seconds\":.*,\"pass_moves_applied\":[0-9]+,\"optimize_share\":0.25[,}]")
+agglo_cli_test(build_optimize_share_summary ARGS "build grid:400 --optimize 2 --optimize-share 0.25"
+  STDOUT "\nreinsertion, 2 rounds over 0.25 of the nodes \\([1-2] run, [0-9]+ moves\\) in ")
+agglo_cli_error(optimize_share_alone "build default --optimize-share 0.5" "--optimize-share applies to --optimize R, which is not given")
+agglo_cli_error(optimize_share_zero "build default --optimize 1 --optimize-share 0" "--optimize-share: 0[.]?0* is not above 0 and at most 1")
+agglo_cli_error(optimize_share_large "build default --optimize 1 --optimize-share 1.5" "option --optimize-share")
+# The presets are the library's recipes (preset_recipe); the options after one replace its fields.
+agglo_cli_test(build_preset_json ARGS "build grid:400 --preset quality --json"
+  STDOUT "\"builder\":\"binned-sah\",.*\"preset\":\"quality\",.*\"optimize_rounds\":[1-9][0-9]*,.*\"optimize_share\":0[.][0-9]+,.*\"treelet_rounds\":[1-9]")
+agglo_cli_test(build_preset_summary ARGS "build grid:400 --preset fast"
+  STDOUT "preset fast, builder aac \\(d=[0-9]+ e=[0-9.]+\\), metric area")
+agglo_cli_test(build_preset_knob ARGS "build grid:400 --preset fast --delta 6 --json" STDOUT "\"builder\":\"aac\",\"delta\":6,")
+agglo_cli_test(build_preset_builder ARGS "build grid:400 --preset fast --builder local --json"
+  STDOUT "\"builder\":\"local\",\"threads\":1,\"metric\":\"area\",\"preset\":\"fast\",")
+agglo_cli_test(build_preset_stage ARGS "build grid:400 --preset quality --treelets 1 --json" STDOUT "\"treelet_rounds\":1,")
+agglo_cli_same(build.preset_exact ARGS "build grid:400 --json" VARIANTS "--builder local|--preset exact" KEYS tree_hash,sah_cost)
+agglo_cli_error(preset_unknown "build default --preset best" "option --preset: unknown preset 'best' \\(expected exact, fast or quality\\)")
+agglo_cli_error(preset_knob_of_other_builder "build default --preset quality --delta 6"
+  "--delta is the .* of --builder aac; the binned-sah builder has none")
 agglo_cli_test(build_hybrid_summary ARGS "build random:3000:4 --hybrid 32 --optimize 2 --threads 2"
   STDOUT "builder local, metric area: built in [^\n]*\nhybrid top, S = 32 \\([1-9][0-9]* clusters, unit weights, full sweep\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\nreinsertion, 2 rounds \\([1-2] run, [0-9]+ moves\\) in [0-9.]+ s: SAH cost [0-9.]+ -> [0-9.]+\n")
 agglo_cli_test(build_hybrid_json ARGS "build grid:400 --builder median --hybrid 8 --hybrid-weight elements --hybrid-binned --json"
@@ -198,6 +218,14 @@ agglo_cli_time_csv(time_treelets "grid:300 --builders local --threads 1 --repeat
   STDOUT "local \\+ treelets 3 .*local \\+ pass 2 \\+ treelets 3 " LINES 5
   REGEX "\ngrid:300,300,3,local,,,,,2,3,1,false,1,")
 agglo_cli_error(time_treelets_zero "time --treelets 0" "option --treelets")
+agglo_cli_time_csv(time_preset "grid:300 --preset exact,fast,quality --threads 1 --repeat 1"
+  STDOUT "preset exact: local +1 .*preset fast: aac d=[0-9]+ e=[0-9.]+ +1 .*preset quality: binned-sah \\+ pass [0-9]+ over [0-9.]+ \\+ treelets [0-9]+ +1 " LINES 4
+  REGEX "\ngrid:300,300,3,local,[^\n]*,exact,[0-9]+,[^\n]*\ngrid:300,300,3,aac,[^\n]*,fast,[0-9]+,[^\n]*\ngrid:300,300,3,binned-sah,[^\n]*,quality,[0-9]+,")
+agglo_cli_time_csv(time_preset_with_builders "grid:300 --builders local,aac --preset quality --threads 1 --repeat 1"
+  STDOUT "local +1 .*aac d=4 e=0.2 +1 .*preset quality: " LINES 5)
+agglo_cli_error(time_preset_twice "time --preset fast,fast" "option --preset: 'fast' is listed twice")
+agglo_cli_error(time_preset_unknown "time --preset fast,best" "option --preset: unknown preset 'best'")
+agglo_cli_error(time_preset_stages "time --preset fast --optimize 2" "option --preset: a preset is a whole recipe")
 # Every recipe option of build: the lists as lists, the rest shared by every BVH row.
 agglo_cli_time_csv(time_recipe "grid:300 --builder local --threads 1 --repeat 1 --metric volume --hybrid 8 --hybrid-weight cost --hybrid-binned --optimize 2 --treelets 1 --treelet-leaves 5 --leaves 4"
   STDOUT "every BVH row: metric volume, hybrid weights cost, hybrid top binned, treelets of 5 leaves, leaf collapse up to 4\n.* leaf cost .*local \\+ hybrid top S=8 \\+ pass 2 \\+ treelets 1 " LINES 9
@@ -325,7 +353,7 @@ agglo_cli_error(cluster_divisive "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkag
 agglo_cli_error(cluster_unknown_builder "cluster '${AGGLO_CLI_DATA}/line4.csv' --linkage ward --builder fast --out '${AGGLO_CLI_OUT}/z.csv'"
   "unknown linkage builder 'fast' .expected auto, matrix, vector or a point builder: naive, heap, local, parallel, flann.")
 
-agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.[\n ].*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
+agglo_cli_test(render_help ARGS "render --help" STDOUT "^Usage: agglo render SCENE .--preset exact.fast.quality.[\n ]+.--builder naive.heap.local.parallel.ploc.aac.binned-sah.median.[\n ].*--hybrid S .*--optimize R .*--treelets R .*--bvh B +the older name of --builder.*--spp.*--camera.*--out.*--json")
 agglo_cli_test(render_json ARGS "render random:2000:3 --builder binned-sah --width 40 --height 30 --spp 2 --threads 2 --json"
   JSON_FIELDS "scene,elements,builder,threads,width,height,spp,build_seconds,sah_cost,render_seconds,eye_rays,shadow_rays,rays_per_second,nodes_per_ray,triangle_tests_per_ray,image_hash,out"
   STDOUT "\"builder\":\"binned-sah\",\"threads\":2,\"width\":40,\"height\":30,\"spp\":2,.*\"eye_rays\":2400,")
@@ -452,6 +480,8 @@ set(agglo_cli_list "\\[--builder ([a-z0-9|-]+)\\]")
 agglo_cli_names(build.builder HELP "build --help" LIST "${agglo_cli_list}"
   NAMES naive heap local parallel ploc aac binned-sah median
   ARGS "build grid:300 --builder @NAME@ --json" EXPECT "^{\"scene\":\"grid:300\",\"elements\":300,\"builder\":\"@NAME@\",")
+agglo_cli_names(build.preset HELP "build --help" LIST "\\[--preset ([a-z0-9|-]+)\\]" NAMES exact fast quality
+  ARGS "build grid:300 --preset @NAME@ --json" EXPECT "\"metric\":\"area\",\"preset\":\"@NAME@\",")
 agglo_cli_names(build.metric HELP "build --help" LIST "\\[--metric ([a-z0-9|-]+)\\]" NAMES area volume
   ARGS "build grid:300 --metric @NAME@ --json" EXPECT "\"builder\":\"local\",\"threads\":1,\"metric\":\"@NAME@\",")
 agglo_cli_names(build.hybrid_weight HELP "build --help" LIST "\\[--hybrid-weight ([a-z0-9|-]+)\\]" NAMES unit cost elements

@@ -55,6 +55,7 @@ HybridTopConfig hybrid_config(const BvhRecipe& recipe, HybridTopStats* stats) {
 ReinsertionConfig reinsertion_config(const BvhRecipe& recipe, ReinsertionStats* stats) {
     ReinsertionConfig config;
     config.rounds = recipe.reinsertion_rounds;
+    config.candidate_share = recipe.reinsertion_share.value_or(1.0);
     config.stats = stats;
     return config;
 }
@@ -105,11 +106,34 @@ ApproximateKnobs BuilderKnobs::values() const {
     return knobs;
 }
 
+BvhRecipe preset_recipe(BvhPreset preset) {
+    BvhRecipe recipe;
+    switch (preset) {
+    case BvhPreset::exact: break;
+    case BvhPreset::fast:
+        // The fastest AAC setting whose trees stayed within 2% of the greedy ones on the BVH
+        // table's scenes; a larger delta or a smaller epsilon is slower, not always closer.
+        recipe.builder = BuilderKind::aac;
+        recipe.knobs.aac_delta = 10;
+        recipe.knobs.aac_epsilon = 0.1;
+        break;
+    case BvhPreset::quality:
+        // Binned SAH's top-down tree, then reinsertion of the subtrees under the largest fifth
+        // of the boxes and two treelet sweeps: the most SAH removed per unit of time measured.
+        recipe.builder = BuilderKind::binned_sah;
+        recipe.reinsertion_rounds = 2;
+        recipe.reinsertion_share = 0.2;
+        recipe.treelet_rounds = 2;
+        break;
+    }
+    return recipe;
+}
+
 std::string_view field_name(RecipeField field) {
-    static constexpr std::array<std::string_view, 13> names{
-        "builder",        "metric",         "ploc_radius",   "aac_delta",     "aac_epsilon",
-        "flann_checks",   "hybrid_size",    "hybrid_weight", "hybrid_binned", "reinsertion_rounds",
-        "treelet_rounds", "treelet_leaves", "leaf_size"};
+    static constexpr std::array<std::string_view, 14> names{
+        "builder",           "metric",         "ploc_radius",    "aac_delta",     "aac_epsilon",
+        "flann_checks",      "hybrid_size",    "hybrid_weight",  "hybrid_binned", "reinsertion_rounds",
+        "reinsertion_share", "treelet_rounds", "treelet_leaves", "leaf_size"};
     return names[static_cast<std::size_t>(field)];
 }
 
@@ -150,11 +174,16 @@ void validate(const BvhRecipe& recipe, std::size_t elements, FieldNames names) {
     };
     check_range(RecipeField::hybrid_size, count(recipe.hybrid_size), std::size_t(1), max_hybrid_size, names);
     check_range(RecipeField::reinsertion_rounds, count(recipe.reinsertion_rounds), 1u, max_pass_rounds, names);
+    if (recipe.reinsertion_share && !(*recipe.reinsertion_share > 0.0 && *recipe.reinsertion_share <= 1.0))
+        throw InputError(text(names(RecipeField::reinsertion_share)) + ": " +
+                         std::to_string(*recipe.reinsertion_share) + " is not above 0 and at most 1");
     check_range(RecipeField::treelet_rounds, count(recipe.treelet_rounds), 1u, max_pass_rounds, names);
     check_range(RecipeField::treelet_leaves, recipe.treelet_leaves, min_treelet_leaves, max_treelet_leaves, names);
     check_range(RecipeField::leaf_size, count(recipe.leaf_size), 1u, max_collapse_leaf_size, names);
     check_needs(recipe.treelet_leaves.has_value(), RecipeField::treelet_leaves, recipe.treelet_rounds > 0,
                 RecipeField::treelet_rounds, names);
+    check_needs(recipe.reinsertion_share.has_value(), RecipeField::reinsertion_share, recipe.reinsertion_rounds > 0,
+                RecipeField::reinsertion_rounds, names);
     check_needs(recipe.hybrid_weight.has_value(), RecipeField::hybrid_weight, recipe.hybrid_size > 0,
                 RecipeField::hybrid_size, names);
     check_needs(recipe.hybrid_binned, RecipeField::hybrid_binned, recipe.hybrid_size > 0, RecipeField::hybrid_size,

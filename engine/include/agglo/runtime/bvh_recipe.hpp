@@ -12,6 +12,7 @@
 #include <agglo/render/leaf_collapse.hpp>
 #include <agglo/runtime/build.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -56,6 +57,7 @@ struct BvhRecipe {
     std::optional<HybridTopWeight> hybrid_weight; ///< hybrid top only: a kept cluster's weight; unset: unit
     bool hybrid_binned = false;                   ///< hybrid top only: 16 bins instead of the full sweep
     std::uint32_t reinsertion_rounds = 0;         ///< then rounds of reinsertion; 0: none
+    std::optional<double> reinsertion_share;      ///< reinsertion only: share of nodes searched, (0, 1]; unset: 1
     std::uint32_t treelet_rounds = 0;             ///< then sweeps of treelet restructuring; 0: none
     std::optional<std::uint32_t> treelet_leaves;  ///< treelets only: leaves per treelet, 3 to 10; unset: 7
     std::uint32_t leaf_size = 0;                  ///< then the SAH leaf collapse up to this many; 0: none
@@ -65,6 +67,28 @@ struct BvhRecipe {
     /// Whether any stage follows the build (hybrid top, reinsertion or treelets).
     [[nodiscard]] bool has_stages() const { return hybrid_size > 0 || reinsertion_rounds > 0 || treelet_rounds > 0; }
 };
+
+/// The named recipes a renderer picks from; the recipes themselves are chosen by measurement
+/// on the real scenes of perf/RESULTS.md.
+enum class BvhPreset {
+    exact,   ///< the greedy tree of the locally-ordered builder: the default recipe
+    fast,    ///< the fastest setting measured within 2% of the greedy tree's SAH cost
+    quality, ///< the cheapest trees measured at no more than 5x Embree MEDIUM's build time
+};
+
+inline constexpr std::array<std::string_view, 3> bvh_preset_names{"exact", "fast", "quality"};
+
+[[nodiscard]] inline std::string_view name_of(BvhPreset preset) {
+    return bvh_preset_names[static_cast<std::size_t>(preset)];
+}
+
+/// InputError listing the names for anything else.
+[[nodiscard]] inline BvhPreset parse_bvh_preset(std::string_view name) {
+    return parse_choice<BvhPreset>("preset", name, bvh_preset_names);
+}
+
+/// The recipe a preset names: builder, knobs and stages; no leaf collapse.
+[[nodiscard]] BvhRecipe preset_recipe(BvhPreset preset);
 
 /// The fields of a recipe, as the errors of validate name them.
 enum class RecipeField {
@@ -78,6 +102,7 @@ enum class RecipeField {
     hybrid_weight,
     hybrid_binned,
     reinsertion_rounds,
+    reinsertion_share,
     treelet_rounds,
     treelet_leaves,
     leaf_size
