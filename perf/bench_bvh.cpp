@@ -20,6 +20,9 @@
 //   - the hybrid top (optimize/hybrid_top.hpp, S = 8) over the locally-ordered tree, and the pass
 //     over that, each timed alone at 1 and 2 threads, SAH cost and ray time against Embree
 //     MEDIUM's, named "greedy + hybrid", never the greedy tree;
+//   - the presets fast and quality (agglo::preset_recipe; exact is the locally-ordered column),
+//     build and passes timed together at 1 and 2 threads, their SAH cost, excess over the greedy
+//     tree and ray time against Embree MEDIUM's, in a table of their own;
 //   - Embree HIGH with spatial splits (splitPrimitive clipping each triangle, agglo::split_bounds),
 //     the strongest divisive reference: its leaves are pieces of triangles (references), so its
 //     SAH cost is over the pieces and it is traced as a BVH over references; in a table of its own;
@@ -27,8 +30,8 @@
 //     and the Embree MEDIUM tree: its cost, leaf count and time, and ray casting through both, in
 //     a table of its own (every other table has one triangle per leaf);
 //   - ray casting with our own tracer (RayBvh + render) through the agglomerative, binned-SAH,
-//     greedy + pass and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited and triangle
-//     tests per ray.
+//     greedy + pass, preset and Embree MEDIUM / HIGH trees: render time (median of R), nodes visited
+//     and triangle tests per ray.
 // Why: the question is whether exact greedy clustering gives better BVHs than the divisive
 // heuristics users run today (Embree is the peer), at what build cost. Tracing every tree with
 // the same tracer compares the trees, not two traversal kernels; Embree's own kernels would
@@ -36,9 +39,9 @@
 //
 // Checks that fail loudly (message on stderr, exit code 1): heap, locally-ordered and parallel
 // trees must hold the same clusters (they are the same greedy tree), the parallel, binned,
-// PLOC and AAC trees must be bit-identical at 1 and 2 threads, every tree must pass validate, and every
-// render must give the same image and the same primary hits (the tracer returns the nearest
-// hit independently of the tree).
+// PLOC, AAC and preset trees must be bit-identical at 1 and 2 threads, every tree must pass
+// validate, and every render must give the same image and the same primary hits (the tracer
+// returns the nearest hit independently of the tree).
 //
 // Repetitions are interleaved (rep 1 of every builder, then rep 2, ...), so a slow phase of the
 // shared machine hits all builders alike. Timed: the build call alone (Embree: rtcBuildBVH

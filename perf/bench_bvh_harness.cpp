@@ -111,6 +111,11 @@ double build_column(int c, const std::vector<Box>& boxes, const Builds& b, Scene
     case hybrid_2t: return agglo_hybrid(b.first[local], boxes, c - hybrid_1t + 1, tree);
     case hybrid_pass_1t:
     case hybrid_pass_2t: return agglo_pass(b.first[hybrid_1t], boxes, c - hybrid_pass_1t + 1, tree);
+    case fast_1t:
+    case fast_2t: return agglo_recipe(agglo::preset_recipe(agglo::BvhPreset::fast), boxes, c - fast_1t + 1, tree);
+    case quality_1t:
+    case quality_2t:
+        return agglo_recipe(agglo::preset_recipe(agglo::BvhPreset::quality), boxes, c - quality_1t + 1, tree);
     default: {
         const int q = (c - low_1t) / 2;
         const int threads = (c - low_1t) % 2 + 1;
@@ -203,6 +208,11 @@ void check_trees(const std::string& spec, const std::vector<Box>& boxes, const O
         fail(spec + ": the hybrid top differs between 1 and 2 threads");
     if (!agglo::bitwise_equal(b.first[hybrid_pass_1t], b.first[hybrid_pass_2t]))
         fail(spec + ": the pass over the hybrid differs between 1 and 2 threads");
+    for (const Column preset : {fast_1t, quality_1t})
+        if (!agglo::bitwise_equal(b.first[preset], b.first[preset + 1]))
+            fail(spec + ": " + column_names[preset] + " tree differs between 1 and 2 threads");
+    if (agglo::sah_cost(b.first[quality_1t], boxes) > agglo::sah_cost(b.first[binned_1t], boxes))
+        fail(spec + ": the quality preset's passes raised the SAH cost of binned SAH's tree");
     for (const ApproximateColumn& a : approximate_columns)
         if (!agglo::bitwise_equal(b.first[a.one_thread], b.first[a.one_thread + 1]))
             fail(spec + ": " + column_names[a.one_thread] + " tree differs between 1 and 2 threads");
@@ -245,8 +255,9 @@ void trace_trees(const std::string& spec, const agglo::Scene& scene, const Optio
                  const std::array<ClusterTree, column_count>& first, const ReferenceTree& spatial,
                  const std::array<agglo::LeafCollapse, collapsed_count>& collapse, SceneResult& r) {
     const std::array<const ClusterTree*, traced_count> traced{
-        &first[local],     &first[binned_1t],      &first[pass_1t], &first[medium_2t], &first[high_2t],
-        &first[hybrid_1t], &first[hybrid_pass_1t], &first[local],   &first[medium_2t]};
+        &first[local],     &first[binned_1t], &first[pass_1t],        &first[medium_2t],
+        &first[high_2t],   &first[hybrid_1t], &first[hybrid_pass_1t], &first[local],
+        &first[medium_2t], &first[fast_1t],   &first[quality_1t]};
     std::vector<agglo::RayBvh> bvhs;
     bvhs.reserve(traced_count);
     std::vector<agglo::Triangle> copies; // one per reference of the tree with spatial splits
@@ -330,7 +341,7 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     // hundreds of MB that the four RayBvh copies below would otherwise sit on top of.
     for (int c = 0; c < column_count; ++c)
         if (c != local && c != binned_1t && c != pass_1t && c != hybrid_1t && c != hybrid_pass_1t && c != medium_2t &&
-            c != high_2t)
+            c != high_2t && c != fast_1t && c != quality_1t)
             b.first[c] = ClusterTree{};
 
     const auto collapse = collapse_trees(spec, boxes, options, b.first, r);

@@ -44,6 +44,10 @@ enum Column : int {
     hybrid_2t,
     hybrid_pass_1t, ///< the pass alone, over the hybrid tree
     hybrid_pass_2t,
+    fast_1t, ///< the presets (agglo::preset_recipe) but exact, which is the local column
+    fast_2t,
+    quality_1t,
+    quality_2t,
     low_1t,
     low_2t,
     medium_1t,
@@ -76,6 +80,10 @@ inline constexpr std::array<const char*, column_count> column_names{"binned-sah 
                                                                     "hybrid 8 on local 2T",
                                                                     "pass 8+t3 on hybrid 1T",
                                                                     "pass 8+t3 on hybrid 2T",
+                                                                    "preset fast 1T",
+                                                                    "preset fast 2T",
+                                                                    "preset quality 1T",
+                                                                    "preset quality 2T",
                                                                     "embree low 1T",
                                                                     "embree low 2T",
                                                                     "embree medium 1T",
@@ -106,6 +114,10 @@ inline constexpr std::array<const char*, column_count> column_keys{"binned_1t",
                                                                    "hybrid8_local_2t",
                                                                    "pass8t3_hybrid_1t",
                                                                    "pass8t3_hybrid_2t",
+                                                                   "preset_fast_1t",
+                                                                   "preset_fast_2t",
+                                                                   "preset_quality_1t",
+                                                                   "preset_quality_2t",
                                                                    "embree_low_1t",
                                                                    "embree_low_2t",
                                                                    "embree_medium_1t",
@@ -139,14 +151,23 @@ enum Traced : int {
     traced_hybrid_pass,
     traced_agglo_leaves,
     traced_medium_leaves,
+    traced_fast,
+    traced_quality,
     traced_spatial,
     traced_count
 };
-inline constexpr std::array<const char*, traced_count> traced_keys{
-    "agglomerative",          "binned_sah",        "greedy_pass8t3",
-    "embree_medium",          "embree_high",       "greedy_hybrid8",
-    "greedy_hybrid8_pass8t3", "greedy_sah_leaves", "embree_medium_sah_leaves",
-    "embree_high_spatial"};
+inline constexpr std::array<const char*, traced_count> traced_keys{"agglomerative",
+                                                                   "binned_sah",
+                                                                   "greedy_pass8t3",
+                                                                   "embree_medium",
+                                                                   "embree_high",
+                                                                   "greedy_hybrid8",
+                                                                   "greedy_hybrid8_pass8t3",
+                                                                   "greedy_sah_leaves",
+                                                                   "embree_medium_sah_leaves",
+                                                                   "preset_fast",
+                                                                   "preset_quality",
+                                                                   "embree_high_spatial"};
 /// The two trees whose leaves are also collapsed (render/leaf_collapse.hpp, default settings).
 enum Collapsed : int { collapsed_greedy, collapsed_medium, collapsed_count };
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <string>
 
@@ -208,6 +209,33 @@ void print_hybrid(const std::vector<SceneResult>& results) {
     }
 }
 
+/// The presets against Embree MEDIUM: exact (the local column at 1 thread, the parallel one at 2:
+/// the same tree), fast and quality (agglo::preset_recipe), each build and passes together.
+void print_presets(const std::vector<SceneResult>& results) {
+    print_head("The presets against Embree MEDIUM (goals: fast within 2% of the greedy SAH at <= 0.5x MEDIUM's "
+               "time; quality <= 0.97x MEDIUM's SAH on meshes, <= 0.86x on levels, at <= 5x its time)",
+               "| scene | preset | SAH cost | / greedy | / Embree MEDIUM | build + passes 1T / MEDIUM 1T | 2T / MEDIUM "
+               "2T | ray ms | / MEDIUM ray |",
+               "|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    struct Row {
+        const char* name;
+        Column one, two;
+        Traced traced;
+    };
+    const std::array<Row, 3> rows{{{"exact (local 1T, parallel 2T)", local, parallel_2t, traced_agglo},
+                                   {"fast", fast_1t, fast_2t, traced_fast},
+                                   {"quality", quality_1t, quality_2t, traced_quality}}};
+    for (const SceneResult& r : results)
+        for (const Row& row : rows)
+            std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", display_name(r.scene).c_str(), row.name,
+                        fixed(r.sah[row.one], 2).c_str(), ratio(r.sah[row.one], r.sah[local]).c_str(),
+                        ratio(r.sah[row.one], r.sah[medium_2t]).c_str(),
+                        ratio(r.build_ms[row.one], r.build_ms[medium_1t]).c_str(),
+                        ratio(r.build_ms[row.two], r.build_ms[medium_2t]).c_str(),
+                        fixed(r.render_ms[row.traced], 1).c_str(),
+                        ratio(r.render_ms[row.traced], r.render_ms[traced_medium]).c_str());
+}
+
 /// Embree HIGH with spatial splits.
 void print_spatial(const std::vector<SceneResult>& results) {
     print_head("Embree HIGH with spatial splits (splitPrimitive: agglo::split_bounds clips the triangle; room for "
@@ -234,8 +262,8 @@ void print_spatial(const std::vector<SceneResult>& results) {
 /// What was checked, and what Embree did, per scene.
 void print_checks(const std::vector<SceneResult>& results, const Options& o) {
     std::printf("\nChecks passed: heap = locally-ordered = parallel tree (identical)%s; parallel, binned SAH, "
-                "PLOC, AAC, the pass and the hybrid bit-identical at 1 and 2 threads; the pass never raises the SAH "
-                "cost; every tree valid; every traced BVH gives the same image and "
+                "PLOC, AAC, the pass, the hybrid and the presets bit-identical at 1 and 2 threads; the passes never "
+                "raise the SAH cost; every tree valid; every traced BVH gives the same image and "
                 "primary hits.\n",
                 o.skip_heap ? " (heap skipped)" : "");
     for (const SceneResult& r : results) {
@@ -261,6 +289,7 @@ void print_tables(const std::vector<SceneResult>& results, const Options& o) {
     print_leaf_collapse(results);
     print_pass(results);
     print_hybrid(results);
+    print_presets(results);
     print_spatial(results);
     print_checks(results, o);
 }

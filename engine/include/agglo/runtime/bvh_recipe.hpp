@@ -69,7 +69,7 @@ struct BvhRecipe {
 };
 
 /// The named recipes a renderer picks from; the recipes themselves are chosen by measurement
-/// on the real scenes of perf/RESULTS.md.
+/// (perf/RESULTS.md, "BVH presets").
 enum class BvhPreset {
     exact,   ///< the greedy tree of the locally-ordered builder: the default recipe
     fast,    ///< the fastest setting measured within 2% of the greedy tree's SAH cost
