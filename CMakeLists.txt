@@ -23,6 +23,7 @@ option(AGGLO_WITH_SCENE_FILES "agglo::scene_files: mesh files and Quake III leve
 option(AGGLO_BUILD_APPS "The agglo command line (needs scene files and nlohmann-json)" ${agglo_part_default})
 option(AGGLO_BUILD_TESTS "The test suite (needs doctest, FLANN, scene files and the apps' libraries)" ${agglo_part_default})
 option(AGGLO_BUILD_PERF "The perf/ programs (Google Benchmark; Embree 3 for the BVH table)" ${agglo_part_default})
+option(AGGLO_WITH_EMBREE "Embree 3 as the peer of agglo time's BVH rows and the BVH table, where found (libembree-dev)" ${agglo_part_default})
 option(AGGLO_BUILD_PYTHON "The Python module agglo (pybind11, NumPy at run time; apps/python)" ${agglo_part_default})
 option(AGGLO_WERROR "Treat warnings as errors" OFF)
 foreach(need IN ITEMS "AGGLO_BUILD_APPS;AGGLO_WITH_SCENE_FILES" "AGGLO_BUILD_TESTS;AGGLO_WITH_FLANN"

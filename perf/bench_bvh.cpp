@@ -48,10 +48,12 @@
 // alone; the primitive array, which Embree partitions in place, is copied fresh before each
 // build, outside the timer; converting its nodes to a ClusterTree is not timed either).
 //
-// Embree is a perf/ dependency only; this file uses the library's public headers only.
+// Embree is a dependency of perf/ and of agglo time's peer rows only; this file uses the
+// library's public headers only.
 //
-// The parts: bench_bvh_harness (the columns, one scene measured), bench_bvh_embree (Embree's
-// builder as a ClusterTree) and bench_bvh_tables (the tables and the JSON lines).
+// The parts: bench_bvh_harness (the columns, one scene measured), the Embree peer of the apps
+// (apps/peers/embree_bvh.hpp: Embree's builder as a ClusterTree) and bench_bvh_tables (the
+// tables and the JSON lines).
 
 #include "bench_bvh_harness.hpp"
 #include "bench_bvh_tables.hpp"

@@ -3,7 +3,7 @@
 
 #include "bench_bvh_harness.hpp"
 
-#include "bench_bvh_embree.hpp"
+#include "peers/embree_bvh.hpp"
 
 #include <agglo/core/error.hpp>
 #include <agglo/render/camera.hpp>
@@ -25,6 +25,10 @@
 namespace agglo_bench {
 
 namespace {
+
+using agglo::peers::embree_build;
+using agglo::peers::EmbreeResult;
+using agglo::peers::ReferenceTree;
 
 /// Runs f() in an arena of `threads` threads (TBB's global limit matching).
 template <class F>

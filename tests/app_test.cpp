@@ -4,6 +4,7 @@
 #include "agglo/cli.hpp"
 #include "agglo/light_argument.hpp"
 #include "agglo/timing.hpp"
+#include "input_error.hpp"
 #include "temp_folder.hpp"
 
 #include <agglo/core/error.hpp>
@@ -316,6 +317,41 @@ TEST_CASE("app: --threads lists: sorted, each once, and the bad item named") {
     CHECK_THROWS_WITH_AS((void)agglo::cli::positive_int_list("--threads", "2,0", 1024),
                          "option --threads: '2,0': '0' is not an integer from 1 to 1024", agglo::InputError);
     CHECK_THROWS_AS((void)agglo::cli::positive_int_list("--threads", "1,2,", 1024), agglo::InputError);
+}
+
+TEST_CASE("app: agglo time peer rows: Embree's trees costed as agglo's, where the app has Embree") {
+    if (!agglo::app::has_embree_peer()) {
+        const std::string message =
+            agglo::test::input_error([] { return agglo::app::peer_setting(agglo::app::PeerBuilder::embree_low); });
+        CHECK(message == "embree-low: this agglo was built without Embree 3");
+        return;
+    }
+    agglo::app::TimingOptions options;
+    options.scenes = {"random:600:9"};
+    options.threads = {1, 2};
+    options.repeat = 2;
+    options.settings = {agglo::app::peer_setting(agglo::app::PeerBuilder::embree_low),
+                        agglo::app::peer_setting(agglo::app::PeerBuilder::embree_medium)};
+    const agglo::app::TimingResults results = agglo::app::run_timing(options);
+    REQUIRE(results.rows.size() == 4);
+    agglo::BvhRecipe binned;
+    binned.builder = agglo::BuilderKind::binned_sah;
+    const std::vector<agglo::Box> boxes = agglo::triangle_boxes(agglo::make_scene("random:600:9").triangles);
+    const double greedy = agglo::build_bvh(agglo::BvhRecipe{}, boxes).sah_cost;
+    for (const agglo::app::TimingRow& row : results.rows) {
+        REQUIRE(row.setting.peer.has_value());
+        CHECK(agglo::app::builder_name(row.setting) == agglo::app::setting_name(row.setting));
+        CHECK(row.greedy_cost == greedy);
+        CHECK(row.cost > 0);
+        CHECK(row.excess == doctest::Approx(row.cost / greedy - 1));
+        CHECK_FALSE(row.peak_bytes.has_value()); // Embree allocates outside operator new
+    }
+    // MEDIUM is a binned SAH build: within a few percent of ours, unlike LOW's Morton tree.
+    const double ours = agglo::build_bvh(binned, boxes).sah_cost;
+    CHECK(results.rows[2].cost == doctest::Approx(ours).epsilon(0.05));
+    const nlohmann::json json = nlohmann::json::parse(agglo::app::timing_json(results));
+    CHECK(json.at("rows").at(0).at("builder") == "embree-low");
+    CHECK(json.at("rows").at(3).at("builder") == "embree-medium");
 }
 
 TEST_CASE("app: agglo time preset rows: each preset's whole recipe, named by it") {

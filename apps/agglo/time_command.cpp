@@ -42,6 +42,38 @@ const std::string& sweep_help() {
     return text;
 }
 
+const std::string& peers_help() {
+    static const std::string text =
+        std::string("comma-separated peers timed after agglo's rows on scenes, each once, or none: embree-low and "
+                    "embree-medium, Embree 3's rtcBuildBVH at LOW (Morton) and MEDIUM (binned SAH), agglo's SAH "
+                    "constants, one triangle per leaf, a device per build (") +
+        (has_embree_peer() ? "built in" : "not built in: Embree 3 was not found") +
+        "; default: both when neither --builder, --builders nor --preset is given, else none)";
+    return text;
+}
+
+constexpr std::array<std::string_view, 2> peer_names{"embree-low", "embree-medium"};
+
+std::vector<PeerBuilder> parse_peer_list(const std::string& text) {
+    std::vector<PeerBuilder> peers;
+    if (text == "none") return peers;
+    for (const std::string_view item : cli::split_list(text)) {
+        if (item.empty()) throw InputError("option --peers: '" + text + "' has an empty item");
+        PeerBuilder peer{};
+        try {
+            peer = parse_choice<PeerBuilder>("peer", item, peer_names);
+        } catch (const InputError& error) {
+            throw InputError(std::string("option --peers: ") + error.what() + " or none");
+        }
+        if (std::find(peers.begin(), peers.end(), peer) != peers.end())
+            throw InputError("option --peers: '" + std::string(item) + "' is listed twice");
+        if (!has_embree_peer())
+            throw InputError("option --peers: " + std::string(item) + ": this agglo was built without Embree 3");
+        peers.push_back(peer);
+    }
+    return peers;
+}
+
 constexpr std::string_view builders_group = "Builders and knobs", runs_group = "Threads and repeats";
 
 /// The recipe group of 'agglo build' but the options `own` defines: its lists (--hybrid,
@@ -55,7 +87,7 @@ std::vector<cli::OptionSpec> shared_recipe_options(std::span<const cli::OptionSp
 }
 
 std::vector<cli::OptionSpec> time_options() {
-    const std::array<cli::OptionSpec, 12> own{{
+    const std::array<cli::OptionSpec, 13> own{{
         {"SCENE...", "",
          "scenes as for 'agglo build' (default: default), or CSV point files (*.csv, as for 'agglo cluster'): a point "
          "file is clustered under Ward linkage by the builders that cluster points, its cost the sum of the merge "
@@ -68,6 +100,7 @@ std::vector<cli::OptionSpec> time_options() {
          "--preset'), each its whole recipe, after the builders' rows; alone, without --builder or --builders, only "
          "these rows",
          builders_group},
+        {"--peers", "LIST", peers_help(), builders_group},
         {"--optimize", "LIST",
          "after each BVH setting, rows 'BUILDER + pass R': the same build, then R rounds of reinsertion, for each R "
          "of the list (as 'agglo build --optimize'); the pass is timed apart (column 'pass s'), the cost is the "
@@ -178,6 +211,13 @@ int run_time(const cli::Arguments& arguments) {
                                            parse_knobs(arguments));
     }
     for (const BvhPreset preset : presets) options.settings.push_back(preset_setting(preset));
+    const auto peers = arguments.value("--peers");
+    const bool all_rows = !builder && !builders && presets.empty();
+    for (const PeerBuilder peer : peers ? parse_peer_list(*peers)
+                                  : all_rows&& has_embree_peer()
+                                      ? std::vector<PeerBuilder>({PeerBuilder::embree_low, PeerBuilder::embree_medium})
+                                      : std::vector<PeerBuilder>{})
+        options.settings.push_back(peer_setting(peer));
     options.recipe = shared_recipe(arguments, hybrid_sizes, pass_rounds, treelet_rounds);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");
@@ -208,6 +248,8 @@ builders), the heap bytes of one more build at its peak, and the machine (cores,
 average before the run). A thread count above the machine's cores still runs and is marked
 oversubscribed. An exact builder that misses the greedy tree is an internal error. The recipe
 options of 'agglo build' apply to every BVH row (--hybrid, --optimize and --treelets as lists).
+Where agglo was built with Embree 3, its LOW and MEDIUM builders follow on every scene, timed
+and costed the same way (--peers).
 )",
         "time every builder on 1, 2 and 4 threads, with its error against the greedy tree",
         time_options(),
@@ -216,6 +258,7 @@ options of 'agglo build' apply to every BVH row (--hybrid, --optimize and --tree
   agglo time random:100000 grid:20000 --builders local,parallel,ploc --threads 1,2 --csv t.csv
   agglo time default --builders ploc,aac --sweep --threads 1 --json sweep.json
   agglo time default --preset exact,fast,quality --threads 1,2
+  agglo time default --builders local,parallel --peers embree-medium
   agglo time default --builder parallel --hybrid 8 --optimize 2 --treelets 1 --leaves 8)",
         run_time};
     return command;

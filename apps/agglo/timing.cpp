@@ -13,12 +13,19 @@
 #include <agglo/core/error.hpp>
 #include <agglo/io/csv_points.hpp>
 #include <agglo/render/camera.hpp>
+#include <agglo/render/leaf_collapse.hpp>
 #include <agglo/render/ray_bvh.hpp>
 #include <agglo/render/render.hpp>
 #include <agglo/render/sah_cost.hpp>
 #include <agglo/runtime/bvh_recipe.hpp>
 #include <agglo/scene/scene.hpp>
 #include <agglo/scene_files/spec.hpp>
+
+#if AGGLO_HAS_EMBREE
+#include "peers/embree_bvh.hpp"
+#endif
+
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cctype>
@@ -81,7 +88,11 @@ struct Workload {
 };
 
 /// The setting's builder alone, without a hybrid top or a pass: what the allocation meter measures.
-BuilderSetting builder_only(const BuilderSetting& setting) { return {setting.builder, setting.knobs}; }
+BuilderSetting builder_only(const BuilderSetting& setting) {
+    BuilderSetting only{setting.builder, setting.knobs};
+    only.peer = setting.peer;
+    return only;
+}
 
 /// One row: `repeat` timed builds, then one more of the builder alone with the allocation meter
 /// (untimed).
@@ -103,7 +114,7 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
         if (timed.hybrid_seconds) hybrid_seconds.push_back(*timed.hybrid_seconds);
         if (timed.pass_seconds) pass_seconds.push_back(*timed.pass_seconds);
         if (r == 0) first = std::move(timed);
-        else if (!bitwise_equal(timed.tree, first.tree))
+        else if (!setting.peer && !bitwise_equal(timed.tree, first.tree)) // Embree's 2-thread builds may differ
             throw InternalError("the " + setting_name(setting) + " builder gave two different trees of " + work.spec);
     }
     row.median_seconds = median_of(seconds);
@@ -111,7 +122,7 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     if (!pass_seconds.empty()) row.pass_median_seconds = median_of(pass_seconds);
     row.min_seconds = *std::min_element(seconds.begin(), seconds.end());
     row.max_seconds = *std::max_element(seconds.begin(), seconds.end());
-    if (AllocationMeter::installed()) {
+    if (AllocationMeter::installed() && !setting.peer) { // Embree allocates outside operator new
         const AllocationMeter meter;
         (void)arena.run([&] { return work.build(builder_only(setting), false); });
         row.peak_bytes = meter.peak();
@@ -128,7 +139,7 @@ TimingRow time_setting(const Workload& work, const ClusterTree& greedy, double g
     row.excess = greedy_cost > 0 ? (row.cost - greedy_cost) / greedy_cost : 0.0;
     row.foreign_share = foreign_cluster_share(tree, greedy);
     const ClusterTree& built = setting.has_pass() || setting.hybrid_size > 0 ? first.built : tree;
-    if (is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0 exactly when identical
+    if (!setting.peer && is_exact(setting.builder) && foreign_cluster_share(built, greedy) != 0.0) // 0: identical
         throw InternalError("the exact " + setting_name(setting) + " builder missed the greedy tree of " + work.spec);
     if (setting.has_pass() && row.cost > first.cost_before_pass)
         throw InternalError("the optimizing pass raised the SAH cost of the " + setting_name(setting) + " tree of " +
@@ -169,9 +180,32 @@ BvhRecipe recipe_of(const BuilderSetting& s, const BvhRecipe& shared) {
     return recipe;
 }
 
+/// One build of a peer's builder over `boxes`, in the calling arena's thread count, with the
+/// shared leaf collapse for the first.
+TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first) {
+    TimedBuild timed;
+#if AGGLO_HAS_EMBREE
+    peers::EmbreeResult built =
+        peers::embree_build(boxes, peer == PeerBuilder::embree_low ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM,
+                            tbb::this_task_arena::max_concurrency());
+    timed.tree = std::move(built.tree);
+    timed.build_seconds = built.seconds;
+    if (first && shared.leaf_size > 0) {
+        LeafCollapseConfig config;
+        config.max_leaf_size = shared.leaf_size;
+        timed.collapsed_cost = collapse_leaves(timed.tree, boxes, config).cost;
+    }
+#else
+    (void)shared, (void)boxes, (void)first;
+    throw InputError(std::string(name_of(peer)) + ": this agglo was built without Embree 3");
+#endif
+    return timed;
+}
+
 /// One build of a setting's recipe over `boxes` (build_bvh): SAH costs and the builder's own tree
 /// only for the first.
-TimedBuild build_scene(const BuilderSetting& s, const BvhRecipe& shared, std::span<const Box> boxes, bool first) {
+TimedBuild build_scene(const BuilderSetting& s, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first) {
+    if (s.peer) return build_peer(*s.peer, shared, boxes, first);
     BvhRunOptions run;
     run.costs = first;
     run.keep_built = first && (s.has_pass() || s.hybrid_size > 0);
@@ -201,6 +235,7 @@ bool is_point_file(const std::string& spec) {
 
 /// Whether a setting runs on a point file (Ward linkage, no pass, no hybrid top) or on a scene (BVHs).
 bool applies(bool point_file, const BuilderSetting& s) {
+    if (s.peer) return !point_file;
     return point_file ? clusters_points(s.builder) && !s.has_pass() && s.hybrid_size == 0 : builds_boxes(s.builder);
 }
 
@@ -231,7 +266,21 @@ void check_knobs(const std::vector<BuilderKind>& builders, bool sweep, const Bui
 
 const char* name_of(CostKind kind) { return kind == CostKind::sah ? "sah" : "height_sum"; }
 
+const char* name_of(PeerBuilder peer) { return peer == PeerBuilder::embree_low ? "embree-low" : "embree-medium"; }
+
+bool has_embree_peer() { return AGGLO_HAS_EMBREE != 0; }
+
+BuilderSetting peer_setting(PeerBuilder peer) {
+    if (!has_embree_peer()) throw InputError(std::string(name_of(peer)) + ": this agglo was built without Embree 3");
+    BuilderSetting setting;
+    setting.peer = peer;
+    return setting;
+}
+
+std::string_view builder_name(const BuilderSetting& s) { return s.peer ? name_of(*s.peer) : name_of(s.builder); }
+
 std::string setting_name(const BuilderSetting& s) {
+    if (s.peer) return name_of(*s.peer);
     const std::string knobs = knobs_text(s.builder, s.knobs);
     std::string share;
     if (s.preset && s.pass_rounds > 0)

@@ -28,6 +28,17 @@ struct MachineInfo {
 /// What this machine is: cores, CPU model, load average now.
 [[nodiscard]] MachineInfo machine_info();
 
+/// A peer's builder, timed beside agglo's on scenes: Embree 3's rtcBuildBVH
+/// (peers/embree_bvh.hpp) at LOW (Morton) or MEDIUM (binned SAH), with agglo's SAH constants and
+/// one triangle per leaf, on a device made per build; only where the app was built with Embree.
+enum class PeerBuilder { embree_low, embree_medium };
+
+/// "embree-low", "embree-medium".
+[[nodiscard]] const char* name_of(PeerBuilder peer);
+
+/// Whether this copy of agglo holds the Embree peer (CMake found Embree 3).
+[[nodiscard]] bool has_embree_peer();
+
 /// One builder with its knobs: a point of the error-against-time plane.
 struct BuilderSetting {
     BuilderKind builder = BuilderKind::local;
@@ -35,8 +46,8 @@ struct BuilderSetting {
     std::uint32_t hybrid_size = 0;    ///< then a hybrid top over the BVH's clusters of at most this many; 0: none
     std::uint32_t pass_rounds = 0;    ///< then (after any hybrid top) this many rounds of reinsertion; 0: none
     std::uint32_t treelet_rounds = 0; ///< then (after any reinsertion) this many treelet sweeps; 0: none
-    std::optional<BvhPreset> preset =
-        std::nullopt; ///< a preset's row: the fields above are its recipe's (preset_setting)
+    std::optional<BvhPreset> preset = std::nullopt; ///< a preset's row: the fields above are its recipe's
+    std::optional<PeerBuilder> peer = std::nullopt; ///< a peer's row: the fields above are unused
 
     /// Whether an optimizing pass (reinsertion, treelets or both) follows the build.
     [[nodiscard]] bool has_pass() const { return pass_rounds > 0 || treelet_rounds > 0; }
@@ -49,6 +60,12 @@ struct BuilderSetting {
 
 /// The row of a preset: its recipe's builder, knobs and stages (preset_recipe).
 [[nodiscard]] BuilderSetting preset_setting(BvhPreset preset);
+
+/// How the CSV and JSON name a setting's builder: its BuilderKind's name, or the peer's.
+[[nodiscard]] std::string_view builder_name(const BuilderSetting& s);
+
+/// The row of a peer's builder; InputError where this copy of agglo lacks it.
+[[nodiscard]] BuilderSetting peer_setting(PeerBuilder peer);
 
 /// The PLOC radii `--sweep` runs: from the smallest window to far more than the default.
 inline constexpr std::array<std::uint32_t, 8> sweep_radii{1, 2, 4, 8, 16, 32, 64, 128};

@@ -125,7 +125,7 @@ std::string timing_csv(const TimingResults& results) {
            "foreign_share,peak_bytes,ray_cost,collapsed_cost,preset,cores,cpu,load_before\n";
     const MachineInfo& m = results.machine;
     for (const TimingRow& r : results.rows) {
-        out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << name_of(r.setting.builder) << ','
+        out << csv_field(r.scene) << ',' << r.elements << ',' << r.dimension << ',' << builder_name(r.setting) << ','
             << (r.setting.builder == BuilderKind::ploc ? std::to_string(r.setting.knobs.ploc_radius) : "") << ','
             << (r.setting.builder == BuilderKind::aac ? std::to_string(r.setting.knobs.aac_delta) : "") << ','
             << (r.setting.builder == BuilderKind::aac ? number(r.setting.knobs.aac_epsilon) : "") << ','
@@ -165,7 +165,7 @@ std::string timing_json(const TimingResults& results) {
             {"scene", r.scene},
             {"elements", r.elements},
             {"dimension", r.dimension},
-            {"builder", name_of(r.setting.builder)},
+            {"builder", builder_name(r.setting)},
             {"radius", ploc ? nlohmann::ordered_json(r.setting.knobs.ploc_radius) : nlohmann::ordered_json()},
             {"delta", aac ? nlohmann::ordered_json(r.setting.knobs.aac_delta) : nlohmann::ordered_json()},
             {"epsilon", aac ? nlohmann::ordered_json(r.setting.knobs.aac_epsilon) : nlohmann::ordered_json()},

@@ -194,9 +194,28 @@ agglo_cli_error(bad_threads_text "build default --threads many" "option --thread
 
 # --- time --- (success also means an empty stderr: no progress bar when piped)
 agglo_cli_test(time_help ARGS "time --help" STDOUT "^Usage: agglo time \\[SCENE...\\] .*--threads.*--sweep")
+# Every builder, then Embree's LOW and MEDIUM where the app has the peer (apps/peers).
+if(TARGET agglo_embree_peer)
+  set(agglo_cli_default_rows 41)
+  set(agglo_cli_peer_rows ".*\ngrid:300,300,3,embree-low,,,,,0,0,1,false,1,.*\ngrid:300,300,3,embree-medium,,,,,0,0,2,")
+else()
+  set(agglo_cli_default_rows 33)
+  set(agglo_cli_peer_rows "")
+endif()
 agglo_cli_time_csv(time_csv "random:1500:2 grid:300 --threads 1,2 --repeat 1"
-  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:" LINES 33
-  REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,")
+  STDOUT "^machine: [0-9]+ cores, .*scene random:1500:2: 1500 triangles.*parallel +2 .*scene grid:300:" LINES ${agglo_cli_default_rows}
+  REGEX "^scene,elements,dimension,builder,radius,delta,epsilon,checks,pass_rounds,treelet_rounds,threads,oversubscribed,.*\nrandom:1500:2,1500,3,heap,,,,,0,0,1,false,1,.*\nrandom:1500:2,1500,3,aac,,4,0.2,,0,0,2,${agglo_cli_peer_rows}")
+if(TARGET agglo_embree_peer)
+  agglo_cli_time_csv(time_peers "grid:300 --builders local --peers embree-medium,embree-low --threads 1,2 --repeat 1"
+    STDOUT "local +2 .*embree-medium +1 .*embree-medium +2 .*embree-low +2 " LINES 7
+    REGEX "\ngrid:300,300,3,embree-medium,,,,,0,0,1,false,1,[^\n]*,sah,[0-9.]+,[0-9.]+,[0-9e.-]+,[0-9.]+,,,")
+  agglo_cli_error(time_peers_twice "time --peers embree-low,embree-low" "option --peers: 'embree-low' is listed twice")
+else()
+  agglo_cli_error(time_peers_missing "time --peers embree-low" "option --peers: embree-low: this agglo was built without Embree 3")
+endif()
+agglo_cli_error(time_peers_unknown "time --peers embree-high"
+  "option --peers: unknown peer 'embree-high' \\(expected embree-low or embree-medium\\) or none")
+agglo_cli_time_csv(time_peers_none "grid:300 --peers none --threads 1 --repeat 1" STDOUT "median +1 " LINES 9)
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
   OUTPUT_FILE ${AGGLO_CLI_OUT}/time.json OUTPUT_LINES 1

@@ -1,8 +1,9 @@
-// agglo_bench_bvh's Embree adaptor: rtcBuildBVH's callbacks, and its node graph
-// converted to a ClusterTree (bench_bvh_embree.hpp).
+// The Embree peer: rtcBuildBVH's callbacks, and its node graph converted to a ClusterTree
+// (embree_bvh.hpp).
 
-#include "bench_bvh_embree.hpp"
+#include "peers/embree_bvh.hpp"
 
+#include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
 
 #include <glm/vector_relational.hpp>
@@ -12,14 +13,21 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <new>
 #include <string>
 #include <unordered_map>
 #include <utility>
 
-namespace agglo_bench {
+namespace agglo::peers {
 
 namespace {
+
+[[noreturn]] void fail(const std::string& message) { throw InternalError(message); }
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 using agglo::Fnv1a64;
 using agglo::NodeIndex;
@@ -357,4 +365,4 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
     return result;
 }
 
-} // namespace agglo_bench
+} // namespace agglo::peers

@@ -1,10 +1,11 @@
 #pragma once
-// agglo_bench_bvh's adaptor of Embree 3's rtcBuildBVH: one build, timed alone,
-// converted to a ClusterTree over the triangles (or, with spatial splits, over
-// pieces of them).
+// Embree 3's rtcBuildBVH as a peer of agglo's builders, for `agglo time` and agglo_bench_bvh:
+// one build, timed alone, converted to a ClusterTree over the triangles (or, with spatial
+// splits, over pieces of them). Built only where CMake finds Embree 3 (AGGLO_HAS_EMBREE); uses
+// agglo's public headers only.
 
-#include "bench_bvh_common.hpp"
-
+#include <agglo/core/box.hpp>
+#include <agglo/core/cluster_tree.hpp>
 #include <agglo/core/triangle.hpp>
 
 #include <embree3/rtcore.h>
@@ -14,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace agglo_bench {
+namespace agglo::peers {
 
 /// A BVH over references (pieces of triangles), as spatial splits leave it:
 /// element j is the piece pieces[j] of triangle source[j]; the references are
@@ -35,8 +36,9 @@ struct EmbreeResult {
 
 /// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as
 /// many; given the triangles, at HIGH quality with spatial splits (room for
-/// twice as many references).
+/// twice as many references). InternalError when Embree fails or breaks its
+/// promises (a node of other than 2 children, a leaf of other than 1 primitive).
 EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
                           const std::vector<agglo::Triangle>* split_triangles = nullptr);
 
-} // namespace agglo_bench
+} // namespace agglo::peers
