@@ -45,8 +45,9 @@
 //
 // Repetitions are interleaved (rep 1 of every builder, then rep 2, ...), so a slow phase of the
 // shared machine hits all builders alike. Timed: the build call alone (Embree: rtcBuildBVH
-// alone; the primitive array, which Embree partitions in place, is copied fresh before each
-// build, outside the timer; converting its nodes to a ClusterTree is not timed either).
+// alone, in one device kept for the scene's builds as a renderer keeps one; the primitive
+// array, which Embree partitions in place, is copied fresh before each build, outside the
+// timer; converting its nodes to a ClusterTree is not timed either).
 //
 // Embree is a dependency of perf/ and of agglo time's peer rows only; this file uses the
 // library's public headers only.

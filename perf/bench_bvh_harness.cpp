@@ -27,6 +27,7 @@ namespace agglo_bench {
 namespace {
 
 using agglo::peers::embree_build;
+using agglo::peers::EmbreeDevice;
 using agglo::peers::EmbreeResult;
 using agglo::peers::ReferenceTree;
 
@@ -82,6 +83,7 @@ struct Builds {
     std::array<std::uint64_t, column_count> first_hash{};
     std::array<std::vector<double>, 2> spatial_times;
     ReferenceTree spatial;
+    EmbreeDevice* device = nullptr; ///< kept for every Embree build of the scene, as a renderer keeps it
 };
 
 /// One build of column `c` into `tree`; returns its seconds (Embree's: rtcBuildBVH alone).
@@ -126,7 +128,7 @@ double build_column(int c, const std::vector<Box>& boxes, const Builds& b, Scene
         const RTCBuildQuality quality = q == 0   ? RTC_BUILD_QUALITY_LOW
                                         : q == 1 ? RTC_BUILD_QUALITY_MEDIUM
                                                  : RTC_BUILD_QUALITY_HIGH;
-        EmbreeResult e = embree_build(boxes, quality, threads);
+        EmbreeResult e = embree_build(*b.device, boxes, quality, threads);
         tree = std::move(e.tree);
         r.threads_seen[c] = std::max(r.threads_seen[c], e.threads_seen);
         if (quality == RTC_BUILD_QUALITY_LOW) r.low_relabelled = std::max(r.low_relabelled, e.relabelled);
@@ -159,7 +161,7 @@ void build_spatial(const std::string& spec, int rep, const std::vector<Box>& box
     std::array<std::vector<double>, 2>& spatial_times = b.spatial_times;
     // Embree HIGH with spatial splits, in the same repetition: its tree is over references.
     for (int threads : {1, 2}) {
-        EmbreeResult e = embree_build(boxes, RTC_BUILD_QUALITY_HIGH, threads, &scene.triangles);
+        EmbreeResult e = embree_build(*b.device, boxes, RTC_BUILD_QUALITY_HIGH, threads, &scene.triangles);
         spatial_times[std::size_t(threads - 1)].push_back(e.seconds);
         if (rep > 0) continue;
         if (const agglo::Validation v = agglo::validate(e.references.tree, e.references.pieces.size()); !v)
@@ -333,12 +335,19 @@ SceneResult run_scene(const std::string& spec, const Options& options) {
     if (r.triangles < 2) fail(spec + ": fewer than 2 triangles");
     std::fprintf(stderr, "[%s] %zu triangles, loaded in %.2f s\n", spec.c_str(), r.triangles, r.load_seconds);
 
-    // Untimed warm-up: Embree initialises itself lazily on first use and TBB starts its worker on
-    // the first 2-thread arena; neither belongs in the first repetition's figures.
-    (void)embree_build(boxes, RTC_BUILD_QUALITY_LOW, 2);
-
     Builds b;
-    build_all(spec, boxes, scene, options, b, r);
+    {
+        // One Embree device for the scene's builds, kept as a renderer keeps it: made for 2
+        // threads, each build in an arena of its own count, released before the renders (its
+        // thread cap would bind them). Untimed warm-up: Embree initialises itself lazily on first
+        // use and TBB starts its worker on the first 2-thread arena; neither belongs in the first
+        // repetition's figures.
+        EmbreeDevice device(2);
+        (void)embree_build(device, boxes, RTC_BUILD_QUALITY_LOW, 2);
+        b.device = &device;
+        build_all(spec, boxes, scene, options, b, r);
+        b.device = nullptr;
+    }
     check_trees(spec, boxes, options, b, r);
 
     // Only the traced trees are needed from here on; at millions of triangles the others are

@@ -46,7 +46,7 @@ const std::string& peers_help() {
     static const std::string text =
         std::string("comma-separated peers timed after agglo's rows on scenes, each once, or none: embree-low and "
                     "embree-medium, Embree 3's rtcBuildBVH at LOW (Morton) and MEDIUM (binned SAH), agglo's SAH "
-                    "constants, one triangle per leaf, a device per build (") +
+                    "constants, one triangle per leaf, one device kept for the run (") +
         (has_embree_peer() ? "built in" : "not built in: Embree 3 was not found") +
         "; default: both when neither --builder, --builders nor --preset is given, else none)";
     return text;

@@ -180,14 +180,24 @@ BvhRecipe recipe_of(const BuilderSetting& s, const BvhRecipe& shared) {
     return recipe;
 }
 
-/// One build of a peer's builder over `boxes`, in the calling arena's thread count, with the
-/// shared leaf collapse for the first.
-TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first) {
+#if AGGLO_HAS_EMBREE
+using PeerDevice = peers::EmbreeDevice;
+#else
+/// No peer: nothing to keep.
+struct PeerDevice {
+    explicit PeerDevice(int) {}
+};
+#endif
+
+/// One build of a peer's builder over `boxes` in the kept `device`, in the calling arena's
+/// thread count, with the shared leaf collapse for the first.
+TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first,
+                      PeerDevice& device) {
     TimedBuild timed;
 #if AGGLO_HAS_EMBREE
-    peers::EmbreeResult built =
-        peers::embree_build(boxes, peer == PeerBuilder::embree_low ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM,
-                            tbb::this_task_arena::max_concurrency());
+    peers::EmbreeResult built = peers::embree_build(
+        device, boxes, peer == PeerBuilder::embree_low ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM,
+        tbb::this_task_arena::max_concurrency());
     timed.tree = std::move(built.tree);
     timed.build_seconds = built.seconds;
     if (first && shared.leaf_size > 0) {
@@ -196,7 +206,7 @@ TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vect
         timed.collapsed_cost = collapse_leaves(timed.tree, boxes, config).cost;
     }
 #else
-    (void)shared, (void)boxes, (void)first;
+    (void)shared, (void)boxes, (void)first, (void)device;
     throw InputError(std::string(name_of(peer)) + ": this agglo was built without Embree 3");
 #endif
     return timed;
@@ -204,8 +214,12 @@ TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vect
 
 /// One build of a setting's recipe over `boxes` (build_bvh): SAH costs and the builder's own tree
 /// only for the first.
-TimedBuild build_scene(const BuilderSetting& s, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first) {
-    if (s.peer) return build_peer(*s.peer, shared, boxes, first);
+TimedBuild build_scene(const BuilderSetting& s, const BvhRecipe& shared, const std::vector<Box>& boxes, bool first,
+                       PeerDevice* device) {
+    if (s.peer) {
+        if (!device) throw InternalError("a peer row without its device");
+        return build_peer(*s.peer, shared, boxes, first, *device);
+    }
     BvhRunOptions run;
     run.costs = first;
     run.keep_built = first && (s.has_pass() || s.hybrid_size > 0);
@@ -409,6 +423,11 @@ TimingResults run_timing(const TimingOptions& options) {
     for (const std::string& spec : options.scenes)
         for (const BuilderSetting& setting : options.settings)
             if (applies(is_point_file(spec), setting)) total += options.threads.size();
+    // One peer device for every peer row, kept as a renderer keeps one, for the most threads.
+    std::optional<PeerDevice> device;
+    if (std::any_of(options.settings.begin(), options.settings.end(),
+                    [](const BuilderSetting& s) { return s.peer.has_value(); }))
+        device.emplace(most_threads);
     for (const std::string& spec : options.scenes) {
         Workload work;
         work.spec = spec;
@@ -434,7 +453,7 @@ TimingResults run_timing(const TimingOptions& options) {
             boxes = triangle_boxes(scene->triangles);
             work.elements = boxes.size();
             work.build = [&](const BuilderSetting& s, bool first) {
-                return build_scene(s, options.recipe, boxes, first);
+                return build_scene(s, options.recipe, boxes, first, device ? &*device : nullptr);
             };
             work.cost = [&](const ClusterTree& tree) { return sah_cost(tree, boxes); };
             work.ray_cost = [&](const ClusterTree& tree, ThreadArena& arena) {

@@ -30,7 +30,8 @@ struct MachineInfo {
 
 /// A peer's builder, timed beside agglo's on scenes: Embree 3's rtcBuildBVH
 /// (peers/embree_bvh.hpp) at LOW (Morton) or MEDIUM (binned SAH), with agglo's SAH constants and
-/// one triangle per leaf, on a device made per build; only where the app was built with Embree.
+/// one triangle per leaf, in one device kept for the whole run, as a renderer keeps one; only
+/// where the app was built with Embree.
 enum class PeerBuilder { embree_low, embree_medium };
 
 /// "embree-low", "embree-medium".

@@ -283,21 +283,24 @@ void embree_error(void* user, RTCError code, const char* message) {
 
 } // namespace
 
-/// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as
-/// many; given the triangles, at HIGH quality with spatial splits (room for
-/// twice as many references).
-EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
+EmbreeDevice::EmbreeDevice(int most_threads) : most_threads_(most_threads) {
+    const std::string config = "threads=" + std::to_string(most_threads);
+    device_ = rtcNewDevice(config.c_str());
+    if (!device_) fail("rtcNewDevice(\"" + config + "\") failed");
+    rtcSetDeviceErrorFunction(device_, embree_error, &error_);
+}
+
+EmbreeDevice::~EmbreeDevice() { rtcReleaseDevice(device_); }
+
+std::string EmbreeDevice::take_error() { return std::exchange(error_, std::string()); }
+
+EmbreeResult embree_build(EmbreeDevice& device, const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
                           const std::vector<agglo::Triangle>* split_triangles) {
-    // The device is made and released per build: Embree's "threads=N" (TBB
-    // tasking) installs a process-wide tbb::global_control while the device
-    // lives, and a live 1-thread device would cap every later 2-thread run, ours
-    // included.
-    const std::string config = "threads=" + std::to_string(threads);
-    RTCDevice device = rtcNewDevice(config.c_str());
-    if (!device) fail("rtcNewDevice(\"" + config + "\") failed");
-    std::string error;
-    rtcSetDeviceErrorFunction(device, embree_error, &error);
-    RTCBVH bvh = rtcNewBVH(device);
+    if (threads > device.most_threads())
+        fail("an Embree build of " + std::to_string(threads) + " threads in a device of " +
+             std::to_string(device.most_threads()));
+    (void)device.take_error();
+    RTCBVH bvh = rtcNewBVH(device.get());
 
     std::vector<RTCBuildPrimitive> prims(split_triangles ? 2 * boxes.size() : boxes.size());
     for (std::size_t i = 0; i < boxes.size(); ++i) {
@@ -349,9 +352,8 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
             result.seconds = seconds_since(start);
         });
     }
-    if (!error.empty() || !root) {
+    if (const std::string error = device.take_error(); !error.empty() || !root) {
         rtcReleaseBVH(bvh);
-        rtcReleaseDevice(device);
         fail(std::string("rtcBuildBVH ") + quality_name(quality) + ": " + (error.empty() ? "returned null" : error));
     }
     if (state.bad_shape)
@@ -361,7 +363,6 @@ EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality
     if (split_triangles) result.references = to_reference_tree(static_cast<EmbreeNode*>(root), boxes);
     else result.tree = to_cluster_tree(static_cast<const EmbreeNode*>(root), boxes, result.relabelled);
     rtcReleaseBVH(bvh); // frees the nodes (rtcThreadLocalAlloc memory)
-    rtcReleaseDevice(device);
     return result;
 }
 

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace agglo::peers {
@@ -34,11 +35,34 @@ struct EmbreeResult {
     ReferenceTree references; ///< with spatial splits, instead of tree
 };
 
-/// One rtcBuildBVH on a device of `threads` threads, run inside an arena of as
-/// many; given the triangles, at HIGH quality with spatial splits (room for
-/// twice as many references). InternalError when Embree fails or breaks its
+/// An Embree device kept across builds, as a renderer keeps one and rebuilds into it. Made
+/// with "threads=N" for the most threads any build will use: with oneTBB tasking Embree holds
+/// a process-wide tbb::global_control of N while the device lives, so a device of fewer
+/// threads would cap every other arena; each build runs in an arena of its own thread count.
+/// Not copyable; one build at a time.
+class EmbreeDevice {
+public:
+    explicit EmbreeDevice(int most_threads);
+    ~EmbreeDevice();
+    EmbreeDevice(const EmbreeDevice&) = delete;
+    EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+
+    [[nodiscard]] RTCDevice get() const { return device_; }
+    [[nodiscard]] int most_threads() const { return most_threads_; }
+    /// The first error Embree reported since the last call, cleared; empty for none.
+    [[nodiscard]] std::string take_error();
+
+private:
+    RTCDevice device_ = nullptr;
+    int most_threads_ = 1;
+    std::string error_;
+};
+
+/// One rtcBuildBVH in `device`, run inside an arena of `threads` threads (at most the device's);
+/// given the triangles, at HIGH quality with spatial splits (room for twice as many
+/// references). Times the build call alone. InternalError when Embree fails or breaks its
 /// promises (a node of other than 2 children, a leaf of other than 1 primitive).
-EmbreeResult embree_build(const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
+EmbreeResult embree_build(EmbreeDevice& device, const std::vector<Box>& boxes, RTCBuildQuality quality, int threads,
                           const std::vector<agglo::Triangle>* split_triangles = nullptr);
 
 } // namespace agglo::peers
