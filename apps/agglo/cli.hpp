@@ -2,6 +2,9 @@
 // The small command-line layer every agglo subcommand shares (no external CLI library): each
 // command is one table of options, from which parsing, --help and the error messages come.
 
+#include <agglo/core/error.hpp>
+
+#include <algorithm>
 #include <cstddef>
 #include <initializer_list>
 #include <map>
@@ -97,6 +100,32 @@ int run(const Command& command, std::span<const std::string> args);
 /// `text` as a comma-separated list of integers in [1, max] ("1,2,4"), sorted, each once; an
 /// InputError naming the option, the list and the bad item otherwise.
 [[nodiscard]] std::vector<int> positive_int_list(std::string_view option, std::string_view text, int max);
+
+/// `parse()`, its InputError prefixed with the option: "option --tree: unknown tree 'x' (...)".
+template <class Parse>
+[[nodiscard]] auto naming_option(std::string_view option, Parse&& parse) -> decltype(parse()) {
+    try {
+        return parse();
+    } catch (const InputError& error) {
+        throw InputError("option " + std::string(option) + ": " + error.what());
+    }
+}
+
+/// The comma-separated items of `text`, each parsed by `parse(item)` and given once; an
+/// InputError naming the option for an empty item or one listed twice.
+template <class T, class Parse>
+[[nodiscard]] std::vector<T> parse_list(std::string_view option, std::string_view text, Parse&& parse) {
+    std::vector<T> values;
+    for (const std::string_view item : split_list(text)) {
+        if (item.empty())
+            throw InputError("option " + std::string(option) + ": '" + std::string(text) + "' has an empty item");
+        const T value = parse(item);
+        if (std::find(values.begin(), values.end(), value) != values.end())
+            throw InputError("option " + std::string(option) + ": '" + std::string(item) + "' is listed twice");
+        values.push_back(value);
+    }
+    return values;
+}
 
 /// The most threads a command's arena may have (--threads).
 inline constexpr int max_threads = 1024;

@@ -239,11 +239,7 @@ void print_summary(const Request& request, const LightcutsSettings& settings, co
 int run_lightcuts(const cli::Arguments& arguments) {
     Request request;
     request.scene = arguments.positionals[0];
-    try {
-        request.tree = parse_light_tree(arguments.get("--tree"));
-    } catch (const InputError& e) {
-        throw InputError(std::string("option --tree: ") + e.what());
-    }
+    request.tree = cli::naming_option("--tree", [&] { return parse_light_tree(arguments.get("--tree")); });
     if (const auto builder = arguments.value("--builder")) {
         if (request.tree != LightTreeKind::agglomerative)
             throw InputError("--builder picks the agglomerative builder; the " + std::string(name_of(request.tree)) +

@@ -129,13 +129,8 @@ BuilderKnobs parse_knobs(const cli::Arguments& arguments) {
 
 BvhRecipe parse_recipe(const cli::Arguments& arguments) {
     BvhRecipe recipe;
-    if (const auto preset = arguments.value("--preset")) {
-        try {
-            recipe = preset_recipe(parse_bvh_preset(*preset));
-        } catch (const InputError& error) {
-            throw InputError(std::string("option --preset: ") + error.what());
-        }
-    }
+    if (const auto preset = arguments.value("--preset"))
+        recipe = preset_recipe(cli::naming_option("--preset", [&] { return parse_bvh_preset(*preset); }));
     if (const auto builder = arguments.value("--builder")) {
         const BuilderKind kind = parse_bvh_builder(*builder);
         if (kind != recipe.builder) recipe.knobs = {};

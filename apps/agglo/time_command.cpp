@@ -54,26 +54,6 @@ const std::string& peers_help() {
 
 constexpr std::array<std::string_view, 2> peer_names{"embree-low", "embree-medium"};
 
-std::vector<PeerBuilder> parse_peer_list(const std::string& text) {
-    std::vector<PeerBuilder> peers;
-    if (text == "none") return peers;
-    for (const std::string_view item : cli::split_list(text)) {
-        if (item.empty()) throw InputError("option --peers: '" + text + "' has an empty item");
-        PeerBuilder peer{};
-        try {
-            peer = parse_choice<PeerBuilder>("peer", item, peer_names);
-        } catch (const InputError& error) {
-            throw InputError(std::string("option --peers: ") + error.what() + " or none");
-        }
-        if (std::find(peers.begin(), peers.end(), peer) != peers.end())
-            throw InputError("option --peers: '" + std::string(item) + "' is listed twice");
-        if (!has_embree_peer())
-            throw InputError("option --peers: " + std::string(item) + ": this agglo was built without Embree 3");
-        peers.push_back(peer);
-    }
-    return peers;
-}
-
 constexpr std::string_view builders_group = "Builders and knobs", runs_group = "Threads and repeats";
 
 /// The recipe group of 'agglo build' but the options `own` defines: its lists (--hybrid,
@@ -129,35 +109,6 @@ std::vector<cli::OptionSpec> time_options() {
 /// Most timed builds per row.
 constexpr int max_repeat = 1000;
 
-std::vector<BvhPreset> parse_preset_list(const std::string& text) {
-    std::vector<BvhPreset> presets;
-    for (const std::string_view item : cli::split_list(text)) {
-        if (item.empty()) throw InputError("option --preset: '" + text + "' has an empty item");
-        BvhPreset preset{};
-        try {
-            preset = parse_bvh_preset(item);
-        } catch (const InputError& error) {
-            throw InputError(std::string("option --preset: ") + error.what());
-        }
-        if (std::find(presets.begin(), presets.end(), preset) != presets.end())
-            throw InputError("option --preset: '" + std::string(item) + "' is listed twice");
-        presets.push_back(preset);
-    }
-    return presets;
-}
-
-std::vector<BuilderKind> parse_builder_list(const std::string& text) {
-    std::vector<BuilderKind> builders;
-    for (const std::string_view item : cli::split_list(text)) {
-        if (item.empty()) throw InputError("option --builders: '" + text + "' has an empty item");
-        const BuilderKind builder = parse_any_builder(item);
-        if (std::find(builders.begin(), builders.end(), builder) != builders.end())
-            throw InputError("option --builders: '" + std::string(item) + "' is listed twice");
-        builders.push_back(builder);
-    }
-    return builders;
-}
-
 /// What every BVH row shares of the recipe options (metric, hybrid weight and binning, treelet
 /// leaves, leaf collapse), checked as 'agglo build' checks them with the first of each list.
 BvhRecipe shared_recipe(const cli::Arguments& arguments, const std::vector<int>& hybrid_sizes,
@@ -195,8 +146,11 @@ int run_time(const cli::Arguments& arguments) {
         treelet_rounds = cli::positive_int("--treelets", *rounds, int(max_pass_rounds));
     const auto builder = arguments.value("--builder");
     if (builder && builders) throw InputError("options --builder and --builders: give one of them");
-    const std::vector<BvhPreset> presets =
-        arguments.value("--preset") ? parse_preset_list(*arguments.value("--preset")) : std::vector<BvhPreset>{};
+    std::vector<BvhPreset> presets;
+    if (const auto list = arguments.value("--preset"))
+        presets = cli::parse_list<BvhPreset>("--preset", *list, [](std::string_view item) {
+            return cli::naming_option("--preset", [&] { return parse_bvh_preset(item); });
+        });
     if (!presets.empty() && !builder && !builders) {
         const BuilderKnobs knobs = parse_knobs(arguments);
         if (!pass_rounds.empty() || !hybrid_sizes.empty() || treelet_rounds > 0 || arguments.flag("--sweep") ||
@@ -204,20 +158,26 @@ int run_time(const cli::Arguments& arguments) {
             throw InputError("option --preset: a preset is a whole recipe; --optimize, --hybrid, --treelets, --sweep "
                              "and the knobs apply to the rows of --builder or --builders");
     } else {
-        options.settings = timing_settings(builder    ? std::vector<BuilderKind>{parse_any_builder(*builder)}
-                                           : builders ? parse_builder_list(*builders)
-                                                      : default_timing_builders(),
-                                           arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds,
-                                           parse_knobs(arguments));
+        options.settings = timing_settings(
+            builder    ? std::vector<BuilderKind>{parse_any_builder(*builder)}
+            : builders ? cli::parse_list<BuilderKind>("--builders", *builders, parse_any_builder)
+                       : default_timing_builders(),
+            arguments.flag("--sweep"), pass_rounds, hybrid_sizes, treelet_rounds, parse_knobs(arguments));
     }
     for (const BvhPreset preset : presets) options.settings.push_back(preset_setting(preset));
-    const auto peers = arguments.value("--peers");
-    const bool all_rows = !builder && !builders && presets.empty();
-    for (const PeerBuilder peer : peers ? parse_peer_list(*peers)
-                                  : all_rows&& has_embree_peer()
-                                      ? std::vector<PeerBuilder>({PeerBuilder::embree_low, PeerBuilder::embree_medium})
-                                      : std::vector<PeerBuilder>{})
-        options.settings.push_back(peer_setting(peer));
+    // The peers follow the default rows unless --peers says which (none: no peer).
+    std::vector<PeerBuilder> peers;
+    if (const auto list = arguments.value("--peers"); list && *list != "none")
+        peers = cli::parse_list<PeerBuilder>("--peers", *list, [](std::string_view item) {
+            return cli::naming_option("--peers", [&] {
+                const auto peer = parse_choice<PeerBuilder>("peer", item, peer_names);
+                (void)peer_setting(peer); // refuses a peer this agglo lacks
+                return peer;
+            });
+        });
+    else if (!list && !builder && !builders && presets.empty() && has_embree_peer())
+        peers = {PeerBuilder::embree_low, PeerBuilder::embree_medium};
+    for (const PeerBuilder peer : peers) options.settings.push_back(peer_setting(peer));
     options.recipe = shared_recipe(arguments, hybrid_sizes, pass_rounds, treelet_rounds);
     options.rays = arguments.flag("--rays");
     const auto csv = arguments.value("--csv"), json = arguments.value("--json");

@@ -206,8 +206,8 @@ TimedBuild build_peer(PeerBuilder peer, const BvhRecipe& shared, const std::vect
         timed.collapsed_cost = collapse_leaves(timed.tree, boxes, config).cost;
     }
 #else
-    (void)shared, (void)boxes, (void)first, (void)device;
-    throw InputError(std::string(name_of(peer)) + ": this agglo was built without Embree 3");
+    (void)peer, (void)shared, (void)boxes, (void)first, (void)device;
+    throw InternalError("a peer row in an agglo without Embree 3 (peer_setting refuses it)");
 #endif
     return timed;
 }

@@ -214,7 +214,7 @@ else()
   agglo_cli_error(time_peers_missing "time --peers embree-low" "option --peers: embree-low: this agglo was built without Embree 3")
 endif()
 agglo_cli_error(time_peers_unknown "time --peers embree-high"
-  "option --peers: unknown peer 'embree-high' \\(expected embree-low or embree-medium\\) or none")
+  "option --peers: unknown peer 'embree-high' \\(expected embree-low or embree-medium\\)")
 agglo_cli_time_csv(time_peers_none "grid:300 --peers none --threads 1 --repeat 1" STDOUT "median +1 " LINES 9)
 agglo_cli_test(time_sweep_json ARGS "time grid:200 --threads 1,3 --repeat 2 --builders local,ploc,aac --sweep --rays --json '${AGGLO_CLI_OUT}/time.json'"
   STDOUT "ploc r=128 +3 .*aac d=80 e=0.05 +3 "
