@@ -3,6 +3,8 @@
 
 #include "peers/embree_bvh.hpp"
 
+#include "agglo/stopwatch.hpp"
+
 #include <agglo/core/error.hpp>
 #include <agglo/core/hash.hpp>
 
@@ -25,9 +27,7 @@ namespace {
 
 [[noreturn]] void fail(const std::string& message) { throw InternalError(message); }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+using app::seconds_since;
 
 using agglo::Fnv1a64;
 using agglo::NodeIndex;
