@@ -23,7 +23,7 @@ Groups, with the expected wall time on an otherwise idle 2-core VM (full; --quic
   parallel    agglo_bench_parallel with perf/parallel_ratios.py, one build per
               process, agglo_peak_memory                                           3 min; 12 s
   time        agglo time on the default scene (README's first command)            10 s; 1 s
-  single      agglo_single_linkage: Boruvka against Prim                           2 min; 2 s
+  single      agglo_single_linkage: Boruvka against Prim                           7 min; 2 s
   python      perf/python_linkage.py: agglo.linkage against fastcluster and SciPy at
               10^3, 10^4 (medians of REPEAT=3; the report's table is medians of 5),
               10^5 and 10^6 points, and peak memory                               20 min; 7 s
@@ -361,8 +361,11 @@ g_single() {
     if ((quick)); then
         show "$build/perf/agglo_single_linkage" 10000 6 | tee "$out/single/single.txt"
     else
-        show "$build/perf/agglo_single_linkage" 10000 | tee "$out/single/single.txt"
-        show "$build/perf/agglo_single_linkage" 100000 7 | tee -a "$out/single/single.txt"
+        show "$build/perf/agglo_single_linkage" 1000 12 | tee "$out/single/single.txt"
+        show "$build/perf/agglo_single_linkage" 2048 12 | tee -a "$out/single/single.txt"
+        show "$build/perf/agglo_single_linkage" 4096 12 | tee -a "$out/single/single.txt"
+        show "$build/perf/agglo_single_linkage" 10000 16 | tee -a "$out/single/single.txt"
+        show "$build/perf/agglo_single_linkage" 100000 14 | tee -a "$out/single/single.txt"
     fi
 }
 

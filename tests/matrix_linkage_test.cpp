@@ -440,18 +440,28 @@ std::vector<std::vector<std::uint32_t>> partitions_by_height(const ClusterTree& 
     return out;
 }
 
-template <std::size_t D>
-void check_boruvka_against_prim(agglo::test::SetKind kind, std::size_t n, std::uint64_t seed) {
-    const agglo::PointTable points = agglo::test::table_of(agglo::test::make_points<D>(kind, n, seed));
-    const ClusterTree boruvka = agglo::BoruvkaMstBuilder::build(points, {2});
+/// Boruvka's tree against Prim's: the same bits where no lengths tie, else the same heights and
+/// partitions.
+template <agglo::RowsOfPoints Points>
+void check_against_prim(const Points& points, bool tie_free, const agglo::BoruvkaMstBuilder::Config& config) {
+    const std::size_t n = points.rows();
+    const ClusterTree boruvka = agglo::BoruvkaMstBuilder::build(points, config);
     const ClusterTree prim = agglo::MatrixMstBuilder::build_euclidean(points);
-    CAPTURE(agglo::test::name(kind));
-    CAPTURE(D);
     CAPTURE(n);
+    CAPTURE(points.dimension);
+    CAPTURE(config.leaf_size);
     REQUIRE(agglo::validate(boruvka, n));
-    if (kind == agglo::test::SetKind::random) CHECK(agglo::bitwise_equal(boruvka, prim));
+    if (tie_free) CHECK(agglo::bitwise_equal(boruvka, prim));
     for (std::size_t i = n; i < prim.nodes.size(); ++i) CHECK(boruvka.nodes[i].height == prim.nodes[i].height);
     CHECK(partitions_by_height(boruvka) == partitions_by_height(prim));
+}
+
+template <std::size_t D>
+void check_boruvka_against_prim(agglo::test::SetKind kind, std::size_t n, std::uint64_t seed,
+                                std::uint32_t leaf_size = 2) {
+    CAPTURE(agglo::test::name(kind));
+    check_against_prim(agglo::test::table_of(agglo::test::make_points<D>(kind, n, seed)),
+                       kind == agglo::test::SetKind::random, {leaf_size});
 }
 
 } // namespace
@@ -474,10 +484,47 @@ TEST_CASE("boruvka: Prim's tree where no lengths tie, its partitions where they 
     CHECK(copies.nodes.back().height == 0.0);
 }
 
+TEST_CASE("boruvka: Prim's tree in every unrolled dimension, with the default leaves") {
+    // The searches are compiled for 1 to 8 coordinates and run-time ones above; leaves of 32 to
+    // 128 points, scanned four at a time, partly filled where the set is not a multiple of four.
+    for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
+        check_boruvka_against_prim<1>(kind, 901, 5, 0);
+        check_boruvka_against_prim<2>(kind, 1203, 5, 0);
+        check_boruvka_against_prim<3>(kind, 1500, 5, 0);
+        check_boruvka_against_prim<4>(kind, 1000, 5, 0);
+        check_boruvka_against_prim<5>(kind, 999, 5, 0);
+        check_boruvka_against_prim<6>(kind, 800, 5, 0);
+        check_boruvka_against_prim<7>(kind, 777, 5, 0);
+        check_boruvka_against_prim<8>(kind, 1100, 5, 0);
+        check_boruvka_against_prim<9>(kind, 650, 5, 0);
+        check_boruvka_against_prim<12>(kind, 700, 5, 0);
+        check_boruvka_against_prim<8>(kind, 300, 6, 5);
+    }
+}
+
+TEST_CASE("boruvka: Prim's tree on float rows and at the ends of the double range") {
+    const agglo::PointTable base =
+        agglo::test::table_of(agglo::test::make_points<4>(agglo::test::SetKind::random, 1500, 11));
+    // Lengths near 1e-155 have subnormal squares (the searches' looser threshold), 1e-300 squares
+    // that vanish (every length 0, all tied), 1e150 squares near the top of the range.
+    for (const double scale : {1.0, 1e-155, 1e-300, 1e150}) {
+        CAPTURE(scale);
+        agglo::PointTable scaled = base;
+        for (double& v : scaled.values) v *= scale;
+        check_against_prim(scaled, scale == 1.0 || scale == 1e150, {});
+        check_against_prim(scaled, scale == 1.0 || scale == 1e150, {3});
+    }
+    std::vector<float> narrow(base.values.begin(), base.values.end());
+    check_against_prim(agglo::PointRows<float>{narrow, 4}, true, {});
+}
+
 TEST_CASE("boruvka: the same bits for 1, 2 and 4 threads and perturbed schedules") {
     const agglo::PointTable points =
         agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::integer_grid, 3000, 8));
+    const agglo::PointTable normal =
+        agglo::test::table_of(agglo::test::make_points<6>(agglo::test::SetKind::random, 20000, 9));
     const ClusterTree one = agglo::BoruvkaMstBuilder::build(points);
+    const ClusterTree normal_one = agglo::BoruvkaMstBuilder::build(normal);
     for (const int threads : {1, 2, 4})
         for (const std::uint64_t perturb : {std::uint64_t{0}, std::uint64_t{17}}) {
             tbb::task_arena arena(threads);
@@ -485,5 +532,11 @@ TEST_CASE("boruvka: the same bits for 1, 2 and 4 threads and perturbed schedules
                 return agglo::BoruvkaMstBuilder::build(points, {4, agglo::parallel::Schedule{7, perturb}});
             });
             CHECK(agglo::bitwise_equal(many, one));
+            // Default leaves: what each point knows of its edge across rounds depends on the
+            // schedule; the tree must not.
+            const ClusterTree normal_many = arena.execute([&] {
+                return agglo::BoruvkaMstBuilder::build(normal, {0, agglo::parallel::Schedule{64, perturb}});
+            });
+            CHECK(agglo::bitwise_equal(normal_many, normal_one));
         }
 }

@@ -150,8 +150,15 @@ bool vectors_pay(Linkage method, PointRows<T> points) {
 /// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 template <class T>
 bool boruvka_pays(PointRows<T> points) {
-    const std::size_t n = points.rows(), dim = points.dimension;
-    return dim <= 2 || (dim <= 4 && n >= 2048) || (dim <= 8 && n >= (std::size_t(1) << 15));
+    // From `points` rows on, Boruvka is faster up to `dimension` coordinates.
+    struct Reach {
+        std::size_t points, dimension;
+    };
+    constexpr Reach reach[] = {{0, 2}, {1000, 5}, {2048, 8}, {8192, 10}, {65536, 13}};
+    std::size_t most = 0;
+    for (const Reach& r : reach)
+        if (points.rows() >= r.points) most = r.dimension;
+    return points.dimension <= most;
 }
 
 /// automatic_linkage() on checked points.

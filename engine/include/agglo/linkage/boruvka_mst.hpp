@@ -10,13 +10,15 @@
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace agglo {
 
 /// Settings of BoruvkaMstBuilder.
 struct BoruvkaMstBuilderConfig {
-    std::uint32_t leaf_size = 8;      ///< points per k-d tree leaf
+    std::uint32_t leaf_size = 0;      ///< points per k-d tree leaf; 0: 32 up to 3 coordinates, 64 up to 8, then 128
     parallel::Schedule schedule{256}; ///< points per task in each round's searches
     BuildStats* stats = nullptr;      ///< where to add work counters; null to skip
 };
@@ -24,9 +26,11 @@ struct BoruvkaMstBuilderConfig {
 /// Single linkage of points under the Euclidean distance via Boruvka's minimum spanning tree
 /// (Boruvka 1926; each component's shortest edge by branch and bound over a static k-d tree,
 /// Bentley 1975; the dendrogram as Gower and Ross 1969). Exact: a strict edge order and pdist's
-/// lengths, so tie-free rows equal SciPy's single linkage bit for bit. O(log n) rounds of n
-/// searches, O(n) memory, fastest in few dimensions. Each round in parallel in the caller's arena,
-/// the same tree for every schedule (DESIGN.md, "Boruvka's tree under a shared bound"); reentrant.
+/// lengths, so tie-free rows equal SciPy's single linkage bit for bit. O(log n) rounds, each
+/// searching only the points whose edge may be their component's shortest (about 2 searches per
+/// point in all), leaves scanned four points at a time; O(n) memory, fastest in few dimensions.
+/// Each round in parallel in the caller's arena, the same tree for every schedule (DESIGN.md,
+/// "Boruvka's tree under a shared bound"); reentrant.
 struct BoruvkaMstBuilder {
     using Config = BoruvkaMstBuilderConfig;
 
@@ -37,41 +41,47 @@ struct BoruvkaMstBuilder {
 
 namespace detail {
 
-/// A static k-d tree over the rows of points (read in place), split at the median of the widest
-/// axis; nodes hold their points' bounding box. Built once, O(n log n); read-only afterwards.
+/// A static k-d tree over the rows of points, split at the median of the widest axis; nodes hold
+/// their points' bounding box, and the tree keeps a copy of the rows in its leaf order, so that a
+/// leaf's points are read one after the other. Built once, O(n log n); read-only afterwards.
 template <RowsOfPoints Points>
 class StaticKdTree {
 public:
+    using Coordinate = std::remove_cvref_t<decltype(*std::declval<const Points&>().row(0))>;
     struct Node {
-        std::uint32_t begin = 0, end = 0;  // range of order()
+        std::uint32_t begin = 0, end = 0;  // range of positions (of order())
         std::uint32_t left = 0, right = 0; // children; 0 for a leaf (the root is node 0)
     };
-    StaticKdTree(const Points& points, std::uint32_t leaf_size)
-            : points_(points), dim_(points.dimension), order_(points.rows()) {
+    StaticKdTree(const Points& points, std::uint32_t leaf_size) : dim_(points.dimension), order_(points.rows()) {
         std::iota(order_.begin(), order_.end(), 0u);
         nodes_.reserve(2 * (order_.size() / std::max<std::uint32_t>(1, leaf_size)) + 2);
-        split(0, static_cast<std::uint32_t>(order_.size()), std::max<std::uint32_t>(1, leaf_size));
+        split(points, 0, static_cast<std::uint32_t>(order_.size()), std::max<std::uint32_t>(1, leaf_size));
+        rows_.resize(order_.size() * dim_);
+        for (std::size_t k = 0; k < order_.size(); ++k)
+            std::copy_n(points.row(order_[k]), dim_, rows_.begin() + static_cast<std::ptrdiff_t>(k * dim_));
     }
     [[nodiscard]] const std::vector<Node>& nodes() const { return nodes_; }
+    /// The point at each position.
     [[nodiscard]] const std::vector<std::uint32_t>& order() const { return order_; }
     [[nodiscard]] const double* lower(std::size_t node) const { return &bounds_[node * 2 * dim_]; }
     [[nodiscard]] const double* upper(std::size_t node) const { return &bounds_[node * 2 * dim_ + dim_]; }
-    [[nodiscard]] auto point(std::uint32_t i) const { return points_.row(i); }
+    /// The coordinates of the point at a position.
+    [[nodiscard]] const Coordinate* at(std::uint32_t position) const { return &rows_[std::size_t(position) * dim_]; }
     [[nodiscard]] std::size_t dimension() const { return dim_; }
 
 private:
-    std::uint32_t split(std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_size) {
+    std::uint32_t split(const Points& points, std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_size) {
         const auto id = static_cast<std::uint32_t>(nodes_.size());
         nodes_.push_back({begin, end, 0, 0});
         bounds_.resize(bounds_.size() + 2 * dim_);
         double* lo = &bounds_[std::size_t(id) * 2 * dim_];
         double* hi = lo + dim_;
-        std::copy_n(point(order_[begin]), dim_, lo);
-        std::copy_n(point(order_[begin]), dim_, hi);
+        std::copy_n(points.row(order_[begin]), dim_, lo);
+        std::copy_n(points.row(order_[begin]), dim_, hi);
         for (std::uint32_t k = begin + 1; k < end; ++k)
             for (std::size_t a = 0; a < dim_; ++a) {
-                lo[a] = std::min(lo[a], double(point(order_[k])[a]));
-                hi[a] = std::max(hi[a], double(point(order_[k])[a]));
+                lo[a] = std::min(lo[a], double(points.row(order_[k])[a]));
+                hi[a] = std::max(hi[a], double(points.row(order_[k])[a]));
             }
         if (end - begin <= leaf_size) return id;
         std::size_t axis = 0;
@@ -81,34 +91,44 @@ private:
         const std::uint32_t middle = begin + (end - begin) / 2;
         std::nth_element(order_.begin() + begin, order_.begin() + middle, order_.begin() + end,
                          [&](std::uint32_t a, std::uint32_t b) {
-                             const double pa = point(a)[axis], pb = point(b)[axis];
+                             const double pa = points.row(a)[axis], pb = points.row(b)[axis];
                              return pa < pb || (pa == pb && a < b);
                          });
-        const std::uint32_t left = split(begin, middle, leaf_size);
-        const std::uint32_t right = split(middle, end, leaf_size);
+        const std::uint32_t left = split(points, begin, middle, leaf_size);
+        const std::uint32_t right = split(points, middle, end, leaf_size);
         nodes_[id].left = left;
         nodes_[id].right = right;
         return id;
     }
 
-    const Points& points_;
     std::size_t dim_;
     std::vector<std::uint32_t> order_;
     std::vector<Node> nodes_;
     std::vector<double> bounds_; // per node: lower corner, then upper corner
+    std::vector<Coordinate> rows_;
 };
 
-/// sqrt of the squared gap from p to the box, summed as pdist_euclidean sums: for every point q in
-/// the box each rounded |q_k - p_k| is at least the rounded gap, so this is <= euclidean(p, q).
+/// The squared gap from p to the box, summed as pdist_euclidean sums: for every point q in the
+/// box each rounded |q_k - p_k| is at least the rounded gap, so this is <= the sum whose sqrt is
+/// euclidean(p, q).
 template <class T>
-double box_distance(const T* p, const double* lo, const double* hi, std::size_t dim) {
+double squared_box_gap(const T* p, const double* lo, const double* hi, std::size_t dim) {
     double sum = 0;
     for (std::size_t k = 0; k < dim; ++k) {
         const double x = p[k];
-        const double gap = x < lo[k] ? lo[k] - x : x > hi[k] ? x - hi[k] : 0.0;
+        // lo - x where x is below, x - hi where above, 0 inside (both differences negative).
+        const double gap = std::max(std::max(lo[k] - x, x - hi[k]), 0.0);
         sum += gap * gap;
     }
-    return std::sqrt(sum);
+    return sum;
+}
+
+/// A sum of squares above which sqrt(sum) > length for certain, so that searches compare sums
+/// and take no root (DESIGN.md, "Boruvka's tree under a shared bound"). Infinite for an infinite
+/// length; for lengths whose square would not be a normal number, a looser threshold.
+inline double beyond_squared(double length) {
+    if (length < 0x1p-500) return 0x1p-1000;
+    return length * length * (1 + 0x1p-48);
 }
 
 /// An MST edge candidate in the strict order (length, lower end, upper end).
@@ -120,10 +140,11 @@ struct MstEdge {
         if (lo != o.lo) return lo < o.lo;
         return hi < o.hi;
     }
+    [[nodiscard]] std::uint32_t other(std::uint32_t end) const { return lo == end ? hi : lo; }
 };
 
-/// Of each subtree of `tree`, its points' one component, or no_cluster where they span several.
-/// Children come after their parent, so a reverse pass sees them first.
+/// Of each subtree of `tree`, its points' one component, or no_cluster where they span several
+/// (`component` by position). Children come after their parent, so a reverse pass sees them first.
 template <class Tree>
 void subtree_components(const Tree& tree, const std::vector<std::uint32_t>& component,
                         std::vector<std::uint32_t>& node_component) {
@@ -131,9 +152,9 @@ void subtree_components(const Tree& tree, const std::vector<std::uint32_t>& comp
     for (std::size_t v = nodes.size(); v-- > 0;) {
         const auto& node = nodes[v];
         if (node.left == 0) {
-            std::uint32_t c = component[tree.order()[node.begin]];
+            std::uint32_t c = component[node.begin];
             for (std::uint32_t k = node.begin + 1; k < node.end && c != no_cluster; ++k)
-                if (component[tree.order()[k]] != c) c = no_cluster;
+                if (component[k] != c) c = no_cluster;
             node_component[v] = c;
         } else {
             const std::uint32_t a = node_component[node.left], b = node_component[node.right];
@@ -142,42 +163,76 @@ void subtree_components(const Tree& tree, const std::vector<std::uint32_t>& comp
     }
 }
 
-/// Lowers `mine` to p's shortest edge out of its component c = component[p], by a
-/// branch-and-bound search of `tree` that skips subtrees wholly in c and boxes farther than
-/// mine or c's shared `bound` (bits of a length). Returns the nodes visited.
-template <class Tree>
-std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t p, const std::vector<std::uint32_t>& component,
+/// Lowers `mine` to the shortest edge out of the component c of the point at `position`
+/// (`component` by position), by a branch-and-bound search of `tree` that skips subtrees wholly
+/// in c and boxes or points farther than mine or c's shared `bound` (bits of a length). Returns
+/// the nodes visited. Dim is the tree's dimension where known at compile time, else 0.
+template <std::size_t Dim, class Tree>
+std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const std::vector<std::uint32_t>& component,
                                 const std::vector<std::uint32_t>& node_component,
                                 const std::atomic<std::uint64_t>& bound, MstEdge& mine,
-                                std::vector<std::uint32_t>& stack) {
+                                std::vector<std::pair<std::uint32_t, double>>& stack) {
     const auto& nodes = tree.nodes();
-    const std::size_t dim = tree.dimension();
-    const std::uint32_t c = component[p];
-    const auto* x = tree.point(p);
+    const std::size_t dim = Dim != 0 ? Dim : tree.dimension();
+    const std::uint32_t c = component[position];
+    const std::uint32_t p = tree.order()[position];
+    const auto* x = tree.at(position);
+    const auto beyond = [&] {
+        return beyond_squared(std::min(mine.length, std::bit_cast<double>(bound.load(std::memory_order_relaxed))));
+    };
     std::uint64_t visits = 0;
-    stack.assign(1, 0u);
+    stack.assign(1, {0u, 0.0});
     while (!stack.empty()) {
-        const std::uint32_t v = stack.back();
+        const auto [v, gap] = stack.back();
         stack.pop_back();
         ++visits;
         if (node_component[v] == c) continue;
-        const double limit = std::min(mine.length, std::bit_cast<double>(bound.load(std::memory_order_relaxed)));
-        if (box_distance(x, tree.lower(v), tree.upper(v), dim) > limit) continue;
+        double limit = beyond();
+        if (gap > limit) continue;
         const auto& node = nodes[v];
         if (node.left == 0) {
+            // Four sums at once (pdist's order in each, so its bits), as independent chains.
+            constexpr std::uint32_t lanes = 4;
+            std::uint32_t ends[lanes];
+            std::uint32_t filled = 0;
+            const auto take = [&] {
+                double sum[lanes] = {};
+                for (std::size_t k = 0; k < dim; ++k)
+                    for (std::uint32_t l = 0; l < lanes; ++l) {
+                        const double diff = double(x[k]) - double(tree.at(ends[l])[k]);
+                        sum[l] += diff * diff;
+                    }
+                for (std::uint32_t l = 0; l < filled; ++l) {
+                    if (sum[l] > limit) continue;
+                    const std::uint32_t q = tree.order()[ends[l]];
+                    const MstEdge e{std::sqrt(sum[l]), std::min(p, q), std::max(p, q)};
+                    if (e < mine) {
+                        mine = e;
+                        limit = beyond();
+                    }
+                }
+            };
             for (std::uint32_t j = node.begin; j < node.end; ++j) {
-                const std::uint32_t q = tree.order()[j];
-                if (component[q] == c) continue;
-                const MstEdge e{pdist_euclidean(x, tree.point(q), dim), std::min(p, q), std::max(p, q)};
-                if (e < mine) mine = e;
+                if (component[j] == c) continue;
+                ends[filled++] = j;
+                if (filled == lanes) {
+                    take();
+                    filled = 0;
+                }
+            }
+            if (filled != 0) {
+                for (std::uint32_t l = filled; l < lanes; ++l) ends[l] = ends[0];
+                take();
             }
             continue;
         }
         // Nearer child last, so it is searched first.
-        const double dl = box_distance(x, tree.lower(node.left), tree.upper(node.left), dim);
-        const double dr = box_distance(x, tree.lower(node.right), tree.upper(node.right), dim);
-        stack.push_back(dl <= dr ? node.right : node.left);
-        stack.push_back(dl <= dr ? node.left : node.right);
+        const double gl = squared_box_gap(x, tree.lower(node.left), tree.upper(node.left), dim);
+        const double gr = squared_box_gap(x, tree.lower(node.right), tree.upper(node.right), dim);
+        const auto [near, far] = gl <= gr ? std::pair{node.left, node.right} : std::pair{node.right, node.left};
+        const auto [near_gap, far_gap] = gl <= gr ? std::pair{gl, gr} : std::pair{gr, gl};
+        if (!(far_gap > limit)) stack.emplace_back(far, far_gap);
+        if (!(near_gap > limit)) stack.emplace_back(near, near_gap);
     }
     return visits;
 }
@@ -189,7 +244,14 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     const std::size_t n = points.rows();
     check_element_count(n);
     if (n == 1) return ClusterTree{{ClusterNode{}}};
-    const detail::StaticKdTree<Points> tree(points, config.leaf_size);
+    // Leaves are scanned four points at a time, cheaply, so they are large, and larger the more
+    // the boxes overlap: measured in perf/RESULTS.md, "Single linkage: Boruvka against Prim".
+    const std::uint32_t leaf_size = config.leaf_size != 0   ? config.leaf_size
+                                    : points.dimension <= 3 ? 32
+                                    : points.dimension <= 8 ? 64
+                                                            : 128;
+    const detail::StaticKdTree<Points> tree(points, leaf_size);
+    const auto& order = tree.order();
     const auto& nodes = tree.nodes();
     std::vector<std::uint32_t> parent(n); // union-find over points; a component is named by its root
     std::iota(parent.begin(), parent.end(), 0u);
@@ -197,53 +259,96 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
         while (parent[v] != v) v = parent[v] = parent[parent[v]];
         return v;
     };
-    std::vector<std::uint32_t> component(n); // root of each point, frozen for a round
+    std::vector<std::uint32_t> component(n); // root of the point at each position, frozen for a round
     std::vector<std::uint32_t> node_component(nodes.size());
     std::vector<std::atomic<std::uint64_t>> bound(n); // per component: bits of its best length so far
-    // found[p]: p's shortest edge out of its component in the last round; where its far end is
-    // still outside, it is the first candidate of p's next search.
-    std::vector<detail::MstEdge> best(n), found(n), edges;
+    // By position, what the searches so far know of the point's shortest edge out of its
+    // component: found, an edge out of it (while its far end stays outside), the shortest where
+    // exact; a length it is never below. Components only grow, so each stays true until the point
+    // is searched again (DESIGN.md, "Boruvka's tree under a shared bound").
+    std::vector<detail::MstEdge> found(n), best(n), edges;
+    std::vector<std::uint8_t> exact(n, 0);
+    std::vector<double> at_least(n, 0.0);
     edges.reserve(n - 1);
     std::uint64_t searches = 0, visits = 0;
     std::size_t components = n;
+    // Lengths are non-negative, so their bit patterns order as they do.
+    const auto lower_bound_to = [&](std::uint32_t c, double length) {
+        const std::uint64_t bits = std::bit_cast<std::uint64_t>(length);
+        std::uint64_t seen = bound[c].load(std::memory_order_relaxed);
+        while (bits < seen && !bound[c].compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {}
+    };
+    std::vector<std::uint32_t> root_of(n); // root of each point, frozen for a round
+    const auto still_out = [&](std::uint32_t k) {
+        return found[k].lo != detail::no_cluster && root_of[found[k].other(order[k])] != component[k];
+    };
+    // Few coordinates, known at compile time, unroll the searches' loops.
+    const auto search = [&](std::uint32_t position, std::uint32_t c, detail::MstEdge& mine, auto& stack) {
+        const auto in = [&]<std::size_t Dim>(std::integral_constant<std::size_t, Dim>) {
+            return detail::shortest_edge_out<Dim>(tree, position, component, node_component, bound[c], mine, stack);
+        };
+        switch (tree.dimension()) {
+        case 1: return in(std::integral_constant<std::size_t, 1>{});
+        case 2: return in(std::integral_constant<std::size_t, 2>{});
+        case 3: return in(std::integral_constant<std::size_t, 3>{});
+        case 4: return in(std::integral_constant<std::size_t, 4>{});
+        case 5: return in(std::integral_constant<std::size_t, 5>{});
+        case 6: return in(std::integral_constant<std::size_t, 6>{});
+        case 7: return in(std::integral_constant<std::size_t, 7>{});
+        case 8: return in(std::integral_constant<std::size_t, 8>{});
+        default: return in(std::integral_constant<std::size_t, 0>{});
+        }
+    };
     while (components > 1) {
-        for (std::uint32_t i = 0; i < n; ++i) component[i] = find(i);
+        for (std::uint32_t i = 0; i < n; ++i) root_of[i] = find(i);
+        for (std::uint32_t k = 0; k < n; ++k) component[k] = root_of[order[k]];
         detail::subtree_components(tree, component, node_component);
         for (std::size_t c = 0; c < n; ++c) {
             bound[c].store(std::bit_cast<std::uint64_t>(std::numeric_limits<double>::infinity()),
                            std::memory_order_relaxed);
             best[c] = {};
         }
-        // Each point's shortest edge out of its component, points in k-d order so that a
-        // task's points share components and bounds.
-        std::atomic<std::uint64_t> round_visits{0};
+        // The exact edges that still leave their component first: they need no search, and they
+        // lower the shared bounds that the searches prune with.
         parallel::for_chunks(0, n, config.schedule, [&](std::size_t first, std::size_t last) {
-            std::vector<std::uint32_t> stack;
-            std::uint64_t local_visits = 0;
+            for (std::size_t k = first; k < last; ++k)
+                if (exact[k] && still_out(std::uint32_t(k))) lower_bound_to(component[k], found[k].length);
+        });
+        // Then every other point whose edge may be shorter than its component's bound, in k-d
+        // order, so that a task's points share components and bounds.
+        std::atomic<std::uint64_t> round_searches{0}, round_visits{0};
+        parallel::for_chunks(0, n, config.schedule, [&](std::size_t first, std::size_t last) {
+            std::vector<std::pair<std::uint32_t, double>> stack;
+            std::uint64_t local_searches = 0, local_visits = 0;
             for (std::size_t k = first; k < last; ++k) {
-                const std::uint32_t p = tree.order()[k];
-                const std::uint32_t c = component[p];
-                detail::MstEdge mine;
-                if (const detail::MstEdge& last = found[p]; last.lo != detail::no_cluster)
-                    if (component[last.lo == p ? last.hi : last.lo] != c) mine = last;
-                local_visits += detail::shortest_edge_out(tree, p, component, node_component, bound[c], mine, stack);
-                found[p] = mine;
-                // Lengths are non-negative, so their bit patterns order as they do.
-                const std::uint64_t bits = std::bit_cast<std::uint64_t>(mine.length);
-                std::uint64_t seen = bound[c].load(std::memory_order_relaxed);
-                while (bits < seen && !bound[c].compare_exchange_weak(seen, bits, std::memory_order_relaxed)) {}
+                const auto position = std::uint32_t(k);
+                const bool out = still_out(position);
+                if (exact[k] && out) continue;
+                const std::uint32_t c = component[k];
+                if (at_least[k] > std::bit_cast<double>(bound[c].load(std::memory_order_relaxed))) continue;
+                detail::MstEdge mine = out ? found[k] : detail::MstEdge{};
+                local_visits += search(position, c, mine, stack);
+                ++local_searches;
+                // The search pruned at no less than min(mine, the bound now): below mine, it
+                // may have missed a shorter edge, but none shorter than the bound.
+                const double now = std::bit_cast<double>(bound[c].load(std::memory_order_relaxed));
+                exact[k] = !(now < mine.length);
+                at_least[k] = exact[k] ? mine.length : std::max(at_least[k], now);
+                found[k] = mine;
+                lower_bound_to(c, mine.length);
             }
+            round_searches.fetch_add(local_searches, std::memory_order_relaxed);
             round_visits.fetch_add(local_visits, std::memory_order_relaxed);
         });
-        searches += n;
+        searches += round_searches.load();
         visits += round_visits.load();
-        for (std::uint32_t p = 0; p < n; ++p)
-            if (found[p] < best[component[p]]) best[component[p]] = found[p];
+        for (std::uint32_t k = 0; k < n; ++k)
+            if (still_out(k) && found[k] < best[component[k]]) best[component[k]] = found[k];
         // Every component's shortest edge joins the forest; an edge two components both chose
         // is added once (the second find sees one root).
         std::vector<detail::MstEdge> chosen;
         for (std::uint32_t c = 0; c < n; ++c)
-            if (component[c] == c) {
+            if (root_of[c] == c) {
                 if (best[c].lo == detail::no_cluster)
                     throw InputError(
                         "single linkage: a distance between observations overflows (coordinates too large)");
