@@ -153,6 +153,18 @@ TEST_CASE("matrix builders: Prim from points is Prim from the matrix, bit for bi
         CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(points),
                                    agglo::MatrixMstBuilder::build(agglo::euclidean_distances(points))));
     }
+    // The scans take eight rows at a time: a dimension and a count that are no multiples of
+    // eight, and float rows, widened as pdist widens them.
+    const agglo::PointTable wide =
+        agglo::test::table_of(agglo::test::make_points<13>(agglo::test::SetKind::random, 203, 9));
+    CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(wide),
+                               agglo::MatrixMstBuilder::build(agglo::euclidean_distances(wide))));
+    const std::vector<float> narrow(wide.values.begin(), wide.values.end());
+    const agglo::PointTable widened{13, std::vector<double>(narrow.begin(), narrow.end())};
+    CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_euclidean(agglo::PointRows<float>{narrow, 13}),
+                               agglo::MatrixMstBuilder::build(agglo::euclidean_distances(widened))));
+    CHECK(agglo::bitwise_equal(agglo::MatrixMstBuilder::build_squared_euclidean(agglo::PointRows<float>{narrow, 13}),
+                               agglo::MatrixMstBuilder::build_squared_euclidean(widened)));
     // Ordered by squared distances: the same tree where no two squares round to one distance
     // (random coordinates), the same heights and partitions where lengths tie.
     for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {

@@ -154,7 +154,7 @@ bool boruvka_pays(PointRows<T> points) {
     struct Reach {
         std::size_t points, dimension;
     };
-    constexpr Reach reach[] = {{0, 2}, {1000, 5}, {2048, 8}, {8192, 10}, {65536, 13}};
+    constexpr Reach reach[] = {{0, 2}, {1000, 4}, {4096, 5}, {8192, 7}, {65536, 12}};
     std::size_t most = 0;
     for (const Reach& r : reach)
         if (points.rows() >= r.points) most = r.dimension;

@@ -56,12 +56,12 @@ template <class T>
 /// j < Lanes, in the same order, so sums started at 0 and run over [0, dim) in pieces equal
 /// squared_distance bit for bit. The lanes interleave: independent additions in flight instead
 /// of one chain of dependent ones.
-template <std::size_t Lanes>
-void add_squared_distances(const double* a, const double* const (&b)[Lanes], std::size_t first, std::size_t last,
+template <std::size_t Lanes, class T>
+void add_squared_distances(const T* a, const T* const (&b)[Lanes], std::size_t first, std::size_t last,
                            double (&sum)[Lanes]) {
     for (std::size_t k = first; k < last; ++k)
         for (std::size_t j = 0; j < Lanes; ++j) {
-            const double diff = a[k] - b[j][k];
+            const double diff = double(a[k]) - double(b[j][k]);
             sum[j] += diff * diff;
         }
 }

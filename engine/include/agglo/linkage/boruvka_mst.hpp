@@ -2,6 +2,7 @@
 
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/condensed_matrix.hpp>
+#include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 #include <agglo/linkage/detail/matrix_scan.hpp>
 
@@ -196,12 +197,10 @@ std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const 
             std::uint32_t ends[lanes];
             std::uint32_t filled = 0;
             const auto take = [&] {
+                const typename Tree::Coordinate* rows[lanes];
+                for (std::uint32_t l = 0; l < lanes; ++l) rows[l] = tree.at(ends[l]);
                 double sum[lanes] = {};
-                for (std::size_t k = 0; k < dim; ++k)
-                    for (std::uint32_t l = 0; l < lanes; ++l) {
-                        const double diff = double(x[k]) - double(tree.at(ends[l])[k]);
-                        sum[l] += diff * diff;
-                    }
+                add_squared_distances(x, rows, 0, dim, sum);
                 for (std::uint32_t l = 0; l < filled; ++l) {
                     if (sum[l] > limit) continue;
                     const std::uint32_t q = tree.order()[ends[l]];

@@ -6,7 +6,9 @@
 #include <agglo/core/point_table.hpp>
 #include <agglo/linkage/detail/matrix_scan.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace agglo {
@@ -39,10 +41,10 @@ struct MatrixMstBuilder {
     /// take another of the tied edges than SciPy's.
     template <RowsOfPoints Points>
     [[nodiscard]] static ClusterTree build_squared_euclidean(const Points& points, const Config& config = {}) {
-        const auto squared = [&](std::uint32_t x, std::uint32_t i) {
-            return squared_distance(points.row(x), points.row(i), points.dimension);
-        };
-        ClusterTree result = tree(points.rows(), prim(points.rows(), config, squared));
+        ClusterTree result = tree(points.rows(), prim(points.rows(), for_points(config, points.dimension),
+                                                      [&](std::uint32_t x, double* reach) {
+                                                          return PointReach<Points, false>{points, reach, x};
+                                                      }));
         for (ClusterNode& node : result.nodes)
             if (!node.is_leaf()) node.height = std::sqrt(node.height);
         return result;
@@ -52,25 +54,68 @@ struct MatrixMstBuilder {
     /// next (y) at y's distance to the tree so far, as scikit-learn's single linkage records
     /// it. build() is these edges stably sorted by length.
     [[nodiscard]] static std::vector<detail::MatrixMerge> walk(CondensedView matrix, const Config& config = {}) {
-        return prim(matrix.observations, config, [&](std::uint32_t x, std::uint32_t i) { return matrix(x, i); });
+        return prim(matrix.observations, config, [&](std::uint32_t x, double* reach) {
+            return [&matrix, reach, x](std::uint32_t i) {
+                const double d = matrix(x, i);
+                if (reach[i] > d) reach[i] = d;
+                return reach[i];
+            };
+        });
     }
     /// walk() under the Euclidean distance between the rows of `points`.
     template <RowsOfPoints Points>
     [[nodiscard]] static std::vector<detail::MatrixMerge> walk_euclidean(const Points& points,
                                                                          const Config& config = {}) {
-        return prim(points.rows(), config, [&](std::uint32_t x, std::uint32_t i) {
-            return pdist_euclidean(points.row(x), points.row(i), points.dimension);
+        return prim(points.rows(), for_points(config, points.dimension), [&](std::uint32_t x, double* reach) {
+            return PointReach<Points, true>{points, reach, x};
         });
     }
 
 private:
+    /// A point costs `dimension` coordinates where a matrix entry costs one: fewer per task, so
+    /// that both threads share the short scans of the last steps (0.135 s against 0.182 s at
+    /// 10^4 points in 16 coordinates, 2 threads).
+    static Config for_points(Config config, std::size_t dimension) {
+        config.schedule.grain = std::max<std::size_t>(256, config.schedule.grain / std::max<std::size_t>(1, dimension));
+        return config;
+    }
+
+    /// A step's value of observation i, its distance to the tree so far after x joined it: reach[i]
+    /// lowered to d(x, i), the Euclidean distance where Root, else its square. Eight observations
+    /// at a time as independent sums (detail::BatchValue), each in squared_distance's order.
+    template <RowsOfPoints Points, bool Root>
+    struct PointReach {
+        static constexpr std::size_t batch = 8;
+        const Points& points;
+        double* reach;
+        std::uint32_t x;
+
+        double operator()(std::uint32_t i) const {
+            const double squared = squared_distance(points.row(x), points.row(i), points.dimension);
+            return lower(i, Root ? std::sqrt(squared) : squared);
+        }
+        // Every reach is lowered, so the bound cannot cut a sum short.
+        void operator()(const std::uint32_t* ids, double* out, double) const {
+            const std::remove_cvref_t<decltype(*points.row(0))>* rows[batch];
+            for (std::size_t j = 0; j < batch; ++j) rows[j] = points.row(ids[j]);
+            double sum[batch] = {};
+            add_squared_distances(points.row(x), rows, 0, points.dimension, sum);
+            for (std::size_t j = 0; j < batch; ++j) out[j] = lower(ids[j], Root ? std::sqrt(sum[j]) : sum[j]);
+        }
+        double lower(std::uint32_t i, double d) const {
+            if (reach[i] > d) reach[i] = d;
+            return reach[i];
+        }
+    };
+
     static ClusterTree tree(std::size_t n, std::vector<detail::MatrixMerge> edges) {
         if (n == 1) return ClusterTree{{ClusterNode{}}};
         return detail::tree_of_sorted_merges(n, std::move(edges));
     }
 
-    template <class Distance>
-    static std::vector<detail::MatrixMerge> prim(std::size_t n, const Config& config, Distance&& distance) {
+    /// value_of(x, reach) is the step's value function (PointReach's contract) after x joined.
+    template <class ValueOf>
+    static std::vector<detail::MatrixMerge> prim(std::size_t n, const Config& config, ValueOf&& value_of) {
         check_element_count(n);
         if (n == 1) return {};
         std::vector<double> reach(n, std::numeric_limits<double>::infinity()); // to the tree so far
@@ -80,11 +125,7 @@ private:
         std::uint32_t x = 0;
         for (std::size_t k = 0; k + 1 < n; ++k) {
             outside.remove(x);
-            const detail::ScanBest next = detail::scan_minimum(outside, config.schedule, {}, [&](std::uint32_t i) {
-                const double d = distance(x, i);
-                if (reach[i] > d) reach[i] = d;
-                return reach[i];
-            });
+            const detail::ScanBest next = detail::scan_minimum(outside, config.schedule, {}, value_of(x, reach.data()));
             detail::check_candidate(next, "single");
             edges.push_back({x, next.id, next.value});
             x = next.id;

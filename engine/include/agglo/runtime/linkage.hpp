@@ -20,8 +20,8 @@ enum class LinkageAlgorithm {
     /// parallel locally-ordered builder for Ward, the heap builder for the others) where
     /// automatic_linkage() finds that they pay, else `vectors` (for Ward above 48 coordinates
     /// up to 11585 points, where the matrix fits a 1 GiB square, `matrix`).
-    /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (5 from
-    /// 1000 points on, 8 from 2048, 10 from 8192, 13 from 65536), else Prim's on squared
+    /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (4 from
+    /// 1000 points on, 5 from 4096, 7 from 8192, 12 from 65536), else Prim's on squared
     /// distances computed on the fly (both O(n) memory). Otherwise `matrix`. The k-d builders,
     /// `vectors`, Boruvka and Prim on squares break exact ties by agglo's orders, not SciPy's.
     automatic,
