@@ -2,7 +2,8 @@
 // times both builders (Prim on squared distances, as the automatic choice runs it) on the same N
 // standard normal points (Box-Muller over SplitMix64, seed D) for D = MIN_D (default 2) to MAX_D
 // (default 10) in a 2-thread arena, once each, and prints the seconds, the k-d nodes per
-// Boruvka search and whether the two trees are bit-identical. The measurement behind the
+// Boruvka search, the sample's search share (BoruvkaMstBuilder::search_share) and whether the
+// two trees are bit-identical. The measurement behind the
 // dimension at which runtime/linkage.cpp switches from one to the other:
 // perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 
@@ -49,9 +50,9 @@ int main(int argc, char** argv) {
         config.stats = &stats;
         const auto [boruvka_s, boruvka] = timed([&] { return agglo::BoruvkaMstBuilder::build(points, config); });
         const auto [prim_s, prim] = timed([&] { return agglo::MatrixMstBuilder::build_squared_euclidean(points); });
-        std::printf("N=%zu D=%d boruvka %.4f s (%.1f k-d nodes per search) prim %.4f s identical=%s\n", n, d, boruvka_s,
-                    double(stats.nodes_visited) / double(stats.best_match_queries), prim_s,
-                    agglo::bitwise_equal(boruvka, prim) ? "yes" : "no");
+        std::printf("N=%zu D=%d boruvka %.4f s (%.1f k-d nodes per search) prim %.4f s share %.4f identical=%s\n", n, d,
+                    boruvka_s, double(stats.nodes_visited) / double(stats.best_match_queries), prim_s,
+                    agglo::BoruvkaMstBuilder::search_share(points), agglo::bitwise_equal(boruvka, prim) ? "yes" : "no");
         std::fflush(stdout);
     }
     return 0;

@@ -530,6 +530,34 @@ TEST_CASE("boruvka: Prim's tree on float rows and at the ends of the double rang
     check_against_prim(agglo::PointRows<float>{narrow, 4}, true, {});
 }
 
+TEST_CASE("boruvka: the search share tells data near a curve from data that fill their coordinates") {
+    agglo::test::Rng rng(41);
+    const std::size_t n = 4096, dim = 16;
+    agglo::PointTable filled{dim, {}}, curve{dim, {}};
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = rng.uniform();
+        for (std::size_t k = 0; k < dim; ++k) {
+            filled.values.push_back(rng.uniform());
+            curve.values.push_back(std::sin(3.0 * t * double(k + 1)) + 1e-6 * rng.uniform());
+        }
+    }
+    const double full = agglo::BoruvkaMstBuilder::search_share(filled);
+    CHECK(full > 0.3);
+    // Stopped early once past the limit, and then above it.
+    const double stopped = agglo::BoruvkaMstBuilder::search_share(filled, 128, 0.05);
+    CHECK(stopped > 0.05);
+    CHECK(stopped < full);
+    const double near_curve = agglo::BoruvkaMstBuilder::search_share(curve);
+    CHECK(near_curve < 0.05);
+    CHECK(agglo::BoruvkaMstBuilder::search_share(curve, 128, 0.05) == near_curve);
+    CHECK(agglo::BoruvkaMstBuilder::search_share(curve) == near_curve);
+    // So single linkage takes Boruvka's tree for the curve, Prim's for the rest; both are the
+    // matrix's rows on tie-free data.
+    for (const agglo::PointTable* points : {&filled, &curve})
+        CHECK(agglo::linkage(agglo::Linkage::single, *points) ==
+              agglo::linkage(agglo::Linkage::single, *points, {agglo::LinkageAlgorithm::matrix}));
+}
+
 TEST_CASE("boruvka: the same bits for 1, 2 and 4 threads and perturbed schedules") {
     const agglo::PointTable points =
         agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::integer_grid, 3000, 8));

@@ -146,11 +146,12 @@ bool vectors_pay(Linkage method, PointRows<T> points) {
 }
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
-/// dimension, Prim with n. The crossover is measured in
-/// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
+/// data's intrinsic dimension, Prim with n. Up to a few coordinates by n alone; beyond, from 4096
+/// rows on, where a sample's nearest-neighbour searches compare fewer than 5% of the points
+/// (data near few dimensions). Measured in perf/RESULTS.md, "Single linkage: Boruvka against Prim".
 template <class T>
 bool boruvka_pays(PointRows<T> points) {
-    // From `points` rows on, Boruvka is faster up to `dimension` coordinates.
+    // From `points` rows on, Boruvka is faster up to `dimension` coordinates on standard normal data.
     struct Reach {
         std::size_t points, dimension;
     };
@@ -158,7 +159,9 @@ bool boruvka_pays(PointRows<T> points) {
     std::size_t most = 0;
     for (const Reach& r : reach)
         if (points.rows() >= r.points) most = r.dimension;
-    return points.dimension <= most;
+    if (points.dimension <= most) return true;
+    constexpr double share = 0.05;
+    return points.rows() >= 4096 && BoruvkaMstBuilder::search_share(points, 128, share) < share;
 }
 
 /// automatic_linkage() on checked points.

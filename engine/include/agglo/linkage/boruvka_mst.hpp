@@ -38,6 +38,17 @@ struct BoruvkaMstBuilder {
     /// From the rows of `points` (a PointTable or PointRows; at least 1, finite coordinates).
     template <RowsOfPoints Points>
     [[nodiscard]] static ClusterTree build(const Points& points, const Config& config = {});
+
+    /// The share of the points that a nearest-neighbour search of the build's k-d tree compares
+    /// with the query, over a stride sample of `sample` rows: about what a round's search costs
+    /// against a scan of all points, as in Prim's steps. High where the data fill their
+    /// coordinates, low where they lie near few dimensions. The searches stop once the share
+    /// passes `limit` (the value returned is then above it), so that a sample costs at most
+    /// about limit x sample x n distances besides the O(n log n) tree. A count, not a time: the
+    /// same points give the same share everywhere. One thread.
+    template <RowsOfPoints Points>
+    [[nodiscard]] static double search_share(const Points& points, std::size_t sample = 128, double limit = 1.0,
+                                             const Config& config = {});
 };
 
 namespace detail {
@@ -164,15 +175,19 @@ void subtree_components(const Tree& tree, const std::vector<std::uint32_t>& comp
     }
 }
 
+/// What a search did: nodes visited, points whose distance it summed.
+struct SearchWork {
+    std::uint64_t nodes = 0, points = 0;
+};
+
 /// Lowers `mine` to the shortest edge out of the component c of the point at `position`
 /// (`component` by position), by a branch-and-bound search of `tree` that skips subtrees wholly
-/// in c and boxes or points farther than mine or c's shared `bound` (bits of a length). Returns
-/// the nodes visited. Dim is the tree's dimension where known at compile time, else 0.
+/// in c and boxes or points farther than mine or c's shared `bound` (bits of a length). Dim is
+/// the tree's dimension where known at compile time, else 0.
 template <std::size_t Dim, class Tree>
-std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const std::vector<std::uint32_t>& component,
-                                const std::vector<std::uint32_t>& node_component,
-                                const std::atomic<std::uint64_t>& bound, MstEdge& mine,
-                                std::vector<std::pair<std::uint32_t, double>>& stack) {
+SearchWork shortest_edge_out(const Tree& tree, std::uint32_t position, const std::vector<std::uint32_t>& component,
+                             const std::vector<std::uint32_t>& node_component, const std::atomic<std::uint64_t>& bound,
+                             MstEdge& mine, std::vector<std::pair<std::uint32_t, double>>& stack) {
     const auto& nodes = tree.nodes();
     const std::size_t dim = Dim != 0 ? Dim : tree.dimension();
     const std::uint32_t c = component[position];
@@ -181,12 +196,12 @@ std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const 
     const auto beyond = [&] {
         return beyond_squared(std::min(mine.length, std::bit_cast<double>(bound.load(std::memory_order_relaxed))));
     };
-    std::uint64_t visits = 0;
+    SearchWork work;
     stack.assign(1, {0u, 0.0});
     while (!stack.empty()) {
         const auto [v, gap] = stack.back();
         stack.pop_back();
-        ++visits;
+        ++work.nodes;
         if (node_component[v] == c) continue;
         double limit = beyond();
         if (gap > limit) continue;
@@ -201,6 +216,7 @@ std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const 
                 for (std::uint32_t l = 0; l < lanes; ++l) rows[l] = tree.at(ends[l]);
                 double sum[lanes] = {};
                 add_squared_distances(x, rows, 0, dim, sum);
+                work.points += filled;
                 for (std::uint32_t l = 0; l < filled; ++l) {
                     if (sum[l] > limit) continue;
                     const std::uint32_t q = tree.order()[ends[l]];
@@ -233,7 +249,35 @@ std::uint64_t shortest_edge_out(const Tree& tree, std::uint32_t position, const 
         if (!(far_gap > limit)) stack.emplace_back(far, far_gap);
         if (!(near_gap > limit)) stack.emplace_back(near, near_gap);
     }
-    return visits;
+    return work;
+}
+
+/// shortest_edge_out, compiled for the tree's dimension up to 8 (unrolled loops).
+template <class Tree>
+SearchWork shortest_edge_out(const Tree& tree, std::uint32_t position, const std::vector<std::uint32_t>& component,
+                             const std::vector<std::uint32_t>& node_component, const std::atomic<std::uint64_t>& bound,
+                             MstEdge& mine, std::vector<std::pair<std::uint32_t, double>>& stack) {
+    const auto in = [&]<std::size_t Dim>(std::integral_constant<std::size_t, Dim>) {
+        return shortest_edge_out<Dim>(tree, position, component, node_component, bound, mine, stack);
+    };
+    switch (tree.dimension()) {
+    case 1: return in(std::integral_constant<std::size_t, 1>{});
+    case 2: return in(std::integral_constant<std::size_t, 2>{});
+    case 3: return in(std::integral_constant<std::size_t, 3>{});
+    case 4: return in(std::integral_constant<std::size_t, 4>{});
+    case 5: return in(std::integral_constant<std::size_t, 5>{});
+    case 6: return in(std::integral_constant<std::size_t, 6>{});
+    case 7: return in(std::integral_constant<std::size_t, 7>{});
+    case 8: return in(std::integral_constant<std::size_t, 8>{});
+    default: return in(std::integral_constant<std::size_t, 0>{});
+    }
+}
+
+/// Points per leaf: leaves are scanned four points at a time, cheaply, so they are large, and
+/// larger the more the boxes overlap (perf/RESULTS.md, "Single linkage: Boruvka against Prim").
+inline std::uint32_t boruvka_leaf_size(std::uint32_t configured, std::size_t dimension) {
+    if (configured != 0) return configured;
+    return dimension <= 3 ? 32 : dimension <= 8 ? 64 : 128;
 }
 
 } // namespace detail
@@ -243,13 +287,7 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     const std::size_t n = points.rows();
     check_element_count(n);
     if (n == 1) return ClusterTree{{ClusterNode{}}};
-    // Leaves are scanned four points at a time, cheaply, so they are large, and larger the more
-    // the boxes overlap: measured in perf/RESULTS.md, "Single linkage: Boruvka against Prim".
-    const std::uint32_t leaf_size = config.leaf_size != 0   ? config.leaf_size
-                                    : points.dimension <= 3 ? 32
-                                    : points.dimension <= 8 ? 64
-                                                            : 128;
-    const detail::StaticKdTree<Points> tree(points, leaf_size);
+    const detail::StaticKdTree<Points> tree(points, detail::boruvka_leaf_size(config.leaf_size, points.dimension));
     const auto& order = tree.order();
     const auto& nodes = tree.nodes();
     std::vector<std::uint32_t> parent(n); // union-find over points; a component is named by its root
@@ -269,7 +307,7 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     std::vector<std::uint8_t> exact(n, 0);
     std::vector<double> at_least(n, 0.0);
     edges.reserve(n - 1);
-    std::uint64_t searches = 0, visits = 0;
+    std::uint64_t searches = 0, visits = 0, evaluations = 0;
     std::size_t components = n;
     // Lengths are non-negative, so their bit patterns order as they do.
     const auto lower_bound_to = [&](std::uint32_t c, double length) {
@@ -280,23 +318,6 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     std::vector<std::uint32_t> root_of(n); // root of each point, frozen for a round
     const auto still_out = [&](std::uint32_t k) {
         return found[k].lo != detail::no_cluster && root_of[found[k].other(order[k])] != component[k];
-    };
-    // Few coordinates, known at compile time, unroll the searches' loops.
-    const auto search = [&](std::uint32_t position, std::uint32_t c, detail::MstEdge& mine, auto& stack) {
-        const auto in = [&]<std::size_t Dim>(std::integral_constant<std::size_t, Dim>) {
-            return detail::shortest_edge_out<Dim>(tree, position, component, node_component, bound[c], mine, stack);
-        };
-        switch (tree.dimension()) {
-        case 1: return in(std::integral_constant<std::size_t, 1>{});
-        case 2: return in(std::integral_constant<std::size_t, 2>{});
-        case 3: return in(std::integral_constant<std::size_t, 3>{});
-        case 4: return in(std::integral_constant<std::size_t, 4>{});
-        case 5: return in(std::integral_constant<std::size_t, 5>{});
-        case 6: return in(std::integral_constant<std::size_t, 6>{});
-        case 7: return in(std::integral_constant<std::size_t, 7>{});
-        case 8: return in(std::integral_constant<std::size_t, 8>{});
-        default: return in(std::integral_constant<std::size_t, 0>{});
-        }
     };
     while (components > 1) {
         for (std::uint32_t i = 0; i < n; ++i) root_of[i] = find(i);
@@ -315,10 +336,10 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
         });
         // Then every other point whose edge may be shorter than its component's bound, in k-d
         // order, so that a task's points share components and bounds.
-        std::atomic<std::uint64_t> round_searches{0}, round_visits{0};
+        std::atomic<std::uint64_t> round_searches{0}, round_visits{0}, round_evaluations{0};
         parallel::for_chunks(0, n, config.schedule, [&](std::size_t first, std::size_t last) {
             std::vector<std::pair<std::uint32_t, double>> stack;
-            std::uint64_t local_searches = 0, local_visits = 0;
+            std::uint64_t local_searches = 0, local_visits = 0, local_evaluations = 0;
             for (std::size_t k = first; k < last; ++k) {
                 const auto position = std::uint32_t(k);
                 const bool out = still_out(position);
@@ -326,7 +347,10 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
                 const std::uint32_t c = component[k];
                 if (at_least[k] > std::bit_cast<double>(bound[c].load(std::memory_order_relaxed))) continue;
                 detail::MstEdge mine = out ? found[k] : detail::MstEdge{};
-                local_visits += search(position, c, mine, stack);
+                const detail::SearchWork work =
+                    detail::shortest_edge_out(tree, position, component, node_component, bound[c], mine, stack);
+                local_visits += work.nodes;
+                local_evaluations += work.points;
                 ++local_searches;
                 // The search pruned at no less than min(mine, the bound now): below mine, it
                 // may have missed a shorter edge, but none shorter than the bound.
@@ -338,9 +362,11 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
             }
             round_searches.fetch_add(local_searches, std::memory_order_relaxed);
             round_visits.fetch_add(local_visits, std::memory_order_relaxed);
+            round_evaluations.fetch_add(local_evaluations, std::memory_order_relaxed);
         });
         searches += round_searches.load();
         visits += round_visits.load();
+        evaluations += round_evaluations.load();
         for (std::uint32_t k = 0; k < n; ++k)
             if (still_out(k) && found[k] < best[component[k]]) best[component[k]] = found[k];
         // Every component's shortest edge joins the forest; an edge two components both chose
@@ -365,6 +391,7 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     if (config.stats) {
         config.stats->best_match_queries += searches;
         config.stats->nodes_visited += visits;
+        config.stats->distance_evaluations += evaluations;
         config.stats->merges += n - 1;
     }
     std::sort(edges.begin(), edges.end());
@@ -372,6 +399,29 @@ ClusterTree BoruvkaMstBuilder::build(const Points& points, const Config& config)
     merges.reserve(edges.size());
     for (const detail::MstEdge& e : edges) merges.push_back({e.lo, e.hi, e.length});
     return detail::tree_of_sorted_merges(n, std::move(merges));
+}
+
+template <RowsOfPoints Points>
+double BoruvkaMstBuilder::search_share(const Points& points, std::size_t sample, double limit, const Config& config) {
+    const std::size_t n = points.rows();
+    if (n < 2 || sample == 0) return 0.0;
+    const detail::StaticKdTree<Points> tree(points, detail::boruvka_leaf_size(config.leaf_size, points.dimension));
+    // Boruvka's first round: every point a component of its own (named by its position).
+    std::vector<std::uint32_t> component(n), node_component(tree.nodes().size());
+    std::iota(component.begin(), component.end(), 0u);
+    detail::subtree_components(tree, component, node_component);
+    const std::atomic<std::uint64_t> unbounded{std::bit_cast<std::uint64_t>(std::numeric_limits<double>::infinity())};
+    std::vector<std::pair<std::uint32_t, double>> stack;
+    std::uint64_t compared = 0;
+    const std::size_t taken = std::min(sample, n);
+    const double all = double(taken) * double(n - 1);
+    for (std::size_t i = 0; i < taken && !(double(compared) > limit * all); ++i) {
+        detail::MstEdge mine;
+        compared += detail::shortest_edge_out(tree, std::uint32_t(i * n / taken), component, node_component, unbounded,
+                                              mine, stack)
+                        .points;
+    }
+    return double(compared) / all;
 }
 
 } // namespace agglo

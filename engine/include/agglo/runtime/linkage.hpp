@@ -21,8 +21,9 @@ enum class LinkageAlgorithm {
     /// automatic_linkage() finds that they pay, else `vectors` (for Ward above 48 coordinates
     /// up to 11585 points, where the matrix fits a 1 GiB square, `matrix`).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (4 from
-    /// 1000 points on, 5 from 4096, 7 from 8192, 12 from 65536), else Prim's on squared
-    /// distances computed on the fly (both O(n) memory). Otherwise `matrix`. The k-d builders,
+    /// 1000 points on, 5 from 4096, 7 from 8192, 12 from 65536, and from 4096 points on at any
+    /// dimension where a 128-row sample's searches compare under 5% of the points), else Prim's
+    /// on squared distances computed on the fly (both O(n) memory). Otherwise `matrix`. The k-d builders,
     /// `vectors`, Boruvka and Prim on squares break exact ties by agglo's orders, not SciPy's.
     automatic,
     /// SciPy's own algorithms (Prim, nearest-neighbour chains, the generic algorithm) on the
