@@ -55,11 +55,7 @@ struct MatrixMstBuilder {
     /// it. build() is these edges stably sorted by length.
     [[nodiscard]] static std::vector<detail::MatrixMerge> walk(CondensedView matrix, const Config& config = {}) {
         return prim(matrix.observations, config, [&](std::uint32_t x, double* reach) {
-            return [&matrix, reach, x](std::uint32_t i) {
-                const double d = matrix(x, i);
-                if (reach[i] > d) reach[i] = d;
-                return reach[i];
-            };
+            return [&matrix, reach, x](std::uint32_t i) { return lowered(reach, i, matrix(x, i)); };
         });
     }
     /// walk() under the Euclidean distance between the rows of `points`.
@@ -92,7 +88,7 @@ private:
 
         double operator()(std::uint32_t i) const {
             const double squared = squared_distance(points.row(x), points.row(i), points.dimension);
-            return lower(i, Root ? std::sqrt(squared) : squared);
+            return lowered(reach, i, Root ? std::sqrt(squared) : squared);
         }
         // Every reach is lowered, so the bound cannot cut a sum short.
         void operator()(const std::uint32_t* ids, double* out, double) const {
@@ -100,13 +96,15 @@ private:
             for (std::size_t j = 0; j < batch; ++j) rows[j] = points.row(ids[j]);
             double sum[batch] = {};
             add_squared_distances(points.row(x), rows, 0, points.dimension, sum);
-            for (std::size_t j = 0; j < batch; ++j) out[j] = lower(ids[j], Root ? std::sqrt(sum[j]) : sum[j]);
-        }
-        double lower(std::uint32_t i, double d) const {
-            if (reach[i] > d) reach[i] = d;
-            return reach[i];
+            for (std::size_t j = 0; j < batch; ++j) out[j] = lowered(reach, ids[j], Root ? std::sqrt(sum[j]) : sum[j]);
         }
     };
+
+    /// Observation i's distance to the tree so far, once x at distance d joined it.
+    static double lowered(double* reach, std::uint32_t i, double d) {
+        if (reach[i] > d) reach[i] = d;
+        return reach[i];
+    }
 
     static ClusterTree tree(std::size_t n, std::vector<detail::MatrixMerge> edges) {
         if (n == 1) return ClusterTree{{ClusterNode{}}};
