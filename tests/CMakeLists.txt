@@ -59,3 +59,10 @@ if(TARGET agglo_python)
 endif()
 # Every heading of DESIGN.md, CONTRIBUTING.md and perf/RESULTS.md that code or documents cite exists.
 add_test(NAME docs.references COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_references.cmake)
+# core/lanes.hpp's portable form (compilers without GCC's vector extension), on its own: the
+# engine's templates stay with one form per program.
+add_executable(agglo_scalar_lanes_tests main.cpp lanes_test.cpp)
+target_include_directories(agglo_scalar_lanes_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(agglo_scalar_lanes_tests PRIVATE AGGLO_SCALAR_LANES)
+target_link_libraries(agglo_scalar_lanes_tests PRIVATE agglo::engine doctest::doctest agglo_warnings)
+doctest_discover_tests(agglo_scalar_lanes_tests TEST_PREFIX "scalar_lanes.")

@@ -15,6 +15,9 @@
 #include <doctest/doctest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <cmath>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -98,6 +101,69 @@ TEST_CASE("centroid linkage: a greedy tree on grids and duplicates") {
             check_greedy_replay<agglo::Median>(points, agglo::CentroidLinkageBuilder::build<agglo::Median>(table));
         }
     }
+}
+
+/// The block scans' contract (detail::SlotBlockValue) checked lane by lane against the one-pair
+/// d, through merges in threes (centroids that round, integer sums that do not) and the slot
+/// list's compactions and appends: a block with a lane below the bound says so, and that lane's
+/// value is the pair's d bit for bit.
+template <template <class> class Policy>
+void check_block_scans(bool new_ids) {
+    using Rows = agglo::detail::CentroidRows<Policy<std::array<double, 1>>>;
+    using agglo::detail::no_cluster;
+    for (const SetKind kind : {SetKind::integer_grid, SetKind::random}) {
+        const std::size_t n = 150;
+        const agglo::PointTable table = agglo::test::table_of(agglo::test::make_points<11>(kind, n, 5));
+        Rows rows(table);
+        agglo::detail::ActiveList active(n, 2 * n);
+        std::vector<std::uint32_t> ids(n);
+        std::iota(ids.begin(), ids.end(), 0u);
+        std::uint32_t next_id = std::uint32_t(n);
+        std::size_t checked = 0, compactions = 0;
+        for (std::size_t step = 0; ids.size() > 3; ++step) {
+            // The first alive cluster joins one further on, into the latter's row.
+            const std::uint32_t a = ids[step % ids.size()], b = ids[(step * 7 + 3) % ids.size()];
+            if (a == b) continue;
+            std::erase(ids, a);
+            if (new_ids) {
+                std::erase(ids, b);
+                active.remove(a);
+                active.remove(b);
+                active.append(next_id);
+                rows.merge_as(a, b, next_id, active);
+                ids.push_back(next_id++);
+            } else {
+                const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+                if (lo != a) std::erase(ids, lo), ids.push_back(a);
+                active.remove(lo);
+                rows.merge(lo, hi, 0.0, active);
+            }
+            std::sort(ids.begin(), ids.end());
+            compactions = active.compactions();
+            if (step % 5 != 0) continue;
+            for (const std::uint32_t x : ids) {
+                const auto from = rows.from(x);
+                for (std::size_t p = 0; p < active.slots(); ++p) {
+                    const std::uint32_t id = active.at(p);
+                    if (id == no_cluster || id == x) continue;
+                    const double d = rows(x, id);
+                    double out[Rows::slot_block];
+                    const std::size_t block = p / Rows::slot_block, lane = p % Rows::slot_block;
+                    REQUIRE(from.block(block, out, std::nextafter(d, HUGE_VAL)));
+                    REQUIRE(out[lane] == d);
+                    ++checked;
+                }
+            }
+        }
+        CHECK(compactions > 2);
+        CHECK(checked > 10000);
+    }
+}
+
+TEST_CASE("centroid linkage: block scans give each pair's d through merges and compactions") {
+    check_block_scans<agglo::Ward>(false);
+    check_block_scans<agglo::Centroid>(true);
+    check_block_scans<agglo::Median>(true);
 }
 
 TEST_CASE("centroid linkage: the same bits for 1, 2 and 4 threads, scans split into small chunks") {

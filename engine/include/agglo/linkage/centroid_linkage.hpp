@@ -1,6 +1,7 @@
 #pragma once
 
 #include <agglo/core/build_stats.hpp>
+#include <agglo/core/lanes.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 #include <agglo/dissimilarity/point_cluster_metric.hpp>
@@ -26,9 +27,16 @@ namespace detail {
 /// loop. d is computed on demand with the policy's own steps (Rule: the policy at any
 /// dimension; only its per-coordinate rules and its distance from sums are used), so it equals
 /// the fixed-dimension policy's d bit for bit.
+///
+/// Scans read a mirror of the representatives in the ActiveList's slot order, blocks of
+/// `slot_block` slots with each coordinate's lanes side by side, so that a scan's eight sums
+/// load contiguous lanes (vector loads) rather than eight rows; about n D more doubles. The
+/// mirror follows every merge (merge, merge_as) and is rebuilt when the list compacts.
 template <class Rule>
 class CentroidRows {
 public:
+    static constexpr std::size_t slot_block = 8;
+
     /// InputError naming the observation and coordinate that is not finite or beyond the
     /// policy's range.
     template <RowsOfPoints Points>
@@ -44,6 +52,8 @@ public:
             integer_sums_.resize(points.rows());
             for (std::size_t r = 0; r < points.rows(); ++r) integer_sums_[r] = row_of_integers(r);
         }
+        resize_mirror(points.rows());
+        for (std::uint32_t i = 0; i < points.rows(); ++i) mirror(i, i);
     }
 
     [[nodiscard]] double operator()(std::uint32_t i, std::uint32_t j) const {
@@ -52,42 +62,74 @@ public:
         return Rule::weight(count_[a], count_[b]) *
                squared_distance(&representative_[a * dim_], &representative_[b * dim_], dim_);
     }
-    /// d(x, i) for scans, eight clusters at a time where it can (detail::BatchValue). A batch
-    /// stops once every lane's d over the coordinates so far reaches the bound: the rest of a
-    /// sum of squares cannot lower it (DESIGN.md, "SciPy's linkage, tie for tie").
+    /// d(x, i) for scans, a block of slots at a time (detail::SlotBlockValue). A block stops
+    /// once every lane's d over the coordinates so far reaches the bound: the rest of a sum of
+    /// squares cannot lower it (DESIGN.md, "SciPy's linkage, tie for tie").
     struct From {
-        static constexpr std::size_t batch = 8;
+        static constexpr std::size_t slot_block = CentroidRows::slot_block;
         static constexpr std::size_t coordinates_per_check = 8;
         const CentroidRows* rows;
         std::uint32_t x;
         double operator()(std::uint32_t i) const { return (*rows)(x, i); }
-        void operator()(const std::uint32_t* ids, double* out, double bound) const {
+        bool block(std::size_t b, double* out, double bound) const {
+            constexpr std::size_t lanes = slot_block;
             const std::size_t dim = rows->dim_, row_x = rows->row_of_[x];
-            const double* b[batch];
-            double weight[batch];
-            double sum[batch] = {};
-            for (std::size_t j = 0; j < batch; ++j) {
-                const std::size_t row = rows->row_of_[ids[j]];
-                b[j] = &rows->representative_[row * dim];
-                weight[j] = Rule::weight(rows->count_[row_x], rows->count_[row]);
-            }
             const double* a = &rows->representative_[row_x * dim];
+            const double* lane = &rows->lanes_[b * dim * lanes];
+            double weight[lanes];
+            double sum[lanes] = {};
+            for (std::size_t j = 0; j < lanes; ++j)
+                weight[j] = Rule::weight(rows->count_[row_x], rows->lane_count_[b * lanes + j]);
+            constexpr std::size_t pairs = lanes / 2;
+            DoublePair pair_sum[pairs];
+            for (DoublePair& p : pair_sum) p = both_lanes(0.0);
+            bool below = false;
             for (std::size_t first = 0; first < dim; first += coordinates_per_check) {
-                add_squared_distances(a, b, first, std::min(dim, first + coordinates_per_check), sum);
-                bool below = false;
-                for (std::size_t j = 0; j < batch; ++j) below |= weight[j] * sum[j] < bound;
+                const std::size_t last = std::min(dim, first + coordinates_per_check);
+                for (std::size_t k = first; k < last; ++k) {
+                    const DoublePair ak = both_lanes(a[k]);
+                    for (std::size_t q = 0; q < pairs; ++q) {
+                        const DoublePair diff = ak - load_pair(lane + k * lanes + 2 * q);
+                        pair_sum[q] += diff * diff;
+                    }
+                }
+                for (std::size_t q = 0; q < pairs; ++q) {
+                    sum[2 * q] = pair_sum[q][0];
+                    sum[2 * q + 1] = pair_sum[q][1];
+                }
+                below = false;
+                for (std::size_t j = 0; j < lanes; ++j) below |= weight[j] * sum[j] < bound;
                 if (!below) break;
             }
-            for (std::size_t j = 0; j < batch; ++j) out[j] = weight[j] * sum[j];
-            if (Rule::exact_on_integers && rows->integer_sums_[row_x])
-                for (std::size_t j = 0; j < batch; ++j) (void)rows->from_sums(row_x, rows->row_of_[ids[j]], out[j]);
+            // The integer sums' d may be lower than the sums of squares': those lanes always count.
+            bool exact_sums = false;
+            if constexpr (Rule::exact_on_integers) exact_sums = rows->integer_sums_[row_x] != 0;
+            if (!below && !exact_sums) return false;
+            for (std::size_t j = 0; j < lanes; ++j) out[j] = weight[j] * sum[j];
+            if (exact_sums)
+                for (std::size_t j = 0; j < lanes; ++j)
+                    if (const std::uint32_t row = rows->lane_row_[b * lanes + j]; row != no_cluster)
+                        (void)rows->from_sums(row_x, row, out[j]);
+            return true;
         }
     };
     [[nodiscard]] From from(std::uint32_t x) const { return {this, x}; }
 
-    /// Cluster `kept` becomes the union of `removed` and itself (the chain loop's merge).
-    void merge(std::uint32_t removed, std::uint32_t kept, double, const ActiveList&) { merge_as(removed, kept, kept); }
-    /// Cluster `merged` (new, or one of the two) becomes the union of a and b, in b's row.
+    /// Cluster `kept` becomes the union of `removed` and itself (the chain loop's merge), after
+    /// `removed` left `active`.
+    void merge(std::uint32_t removed, std::uint32_t kept, double, const ActiveList& active) {
+        merge_as(removed, kept, kept);
+        follow(active, removed, no_cluster, kept);
+    }
+    /// Cluster `merged` (new, or one of the two) becomes the union of a and b, in b's row; with
+    /// `active`, after a and b left it and a new `merged` joined it.
+    void merge_as(std::uint32_t a, std::uint32_t b, std::uint32_t merged, const ActiveList& active) {
+        merge_as(a, b, merged);
+        follow(active, a, b, merged);
+    }
+    [[nodiscard]] static const char* name() { return Rule::name; }
+
+private:
     void merge_as(std::uint32_t a, std::uint32_t b, std::uint32_t merged) {
         const std::size_t row_a = row_of_[a], row_b = row_of_[b];
         const double count = count_[row_a] + count_[row_b];
@@ -103,9 +145,47 @@ public:
             integer_sums_[row_b] = integer_sums_[row_a] && integer_sums_[row_b] && row_of_integers(row_b);
         row_of_[merged] = static_cast<std::uint32_t>(row_b);
     }
-    [[nodiscard]] static const char* name() { return Rule::name; }
 
-private:
+    /// The mirror after `gone` (one or two ids, or no_cluster) left `active` and `changed`
+    /// (alive) took new values: the whole of it again after a compaction.
+    void follow(const ActiveList& active, std::uint32_t gone, std::uint32_t also_gone, std::uint32_t changed) {
+        if (active.compactions() != compactions_) {
+            compactions_ = active.compactions();
+            mirrored_ = 0; // every slot moved: all vacant, then the alive ones written again
+            resize_mirror(active.slots());
+            for (std::size_t p = 0; p < active.slots(); ++p)
+                if (const std::uint32_t id = active.at(p); id != no_cluster) mirror(p, row_of_[id]);
+            return;
+        }
+        for (const std::uint32_t id : {gone, also_gone})
+            if (id != no_cluster && id != changed) vacate(active.slot_of(id));
+        if (active.slots() > mirrored_) resize_mirror(active.slots());
+        mirror(active.slot_of(changed), row_of_[changed]);
+    }
+    /// Room for `slots` slots, the new ones (and the last block's padding) vacant.
+    void resize_mirror(std::size_t slots) {
+        const std::size_t blocks = (slots + slot_block - 1) / slot_block;
+        lanes_.resize(blocks * slot_block * dim_);
+        lane_count_.resize(blocks * slot_block);
+        lane_row_.resize(blocks * slot_block);
+        for (std::size_t p = mirrored_; p < blocks * slot_block; ++p) vacate(p);
+        mirrored_ = slots;
+    }
+    /// Slot p holds the cluster in `row`.
+    void mirror(std::size_t p, std::size_t row) {
+        double* lane = &lanes_[(p / slot_block) * dim_ * slot_block + p % slot_block];
+        for (std::size_t k = 0; k < dim_; ++k) lane[k * slot_block] = representative_[row * dim_ + k];
+        lane_count_[p] = count_[row];
+        lane_row_[p] = static_cast<std::uint32_t>(row);
+    }
+    /// Slot p holds no cluster: infinite coordinates, so that its d never keeps a block going.
+    void vacate(std::size_t p) {
+        double* lane = &lanes_[(p / slot_block) * dim_ * slot_block + p % slot_block];
+        for (std::size_t k = 0; k < dim_; ++k) lane[k * slot_block] = std::numeric_limits<double>::infinity();
+        lane_count_[p] = 1;
+        lane_row_[p] = no_cluster;
+    }
+
     /// The policy's d from the integer sums of rows a and b, where it has that path and it applies.
     bool from_sums(std::size_t a, std::size_t b, double& d) const {
         if constexpr (Rule::exact_on_integers)
@@ -125,6 +205,11 @@ private:
     std::vector<double> count_;
     std::vector<std::uint32_t> row_of_;
     std::vector<unsigned char> integer_sums_; // empty unless Rule::exact_on_integers
+    std::vector<double> lanes_;               // the mirror: block b, coordinate k, lane j at (b D + k) slot_block + j
+    std::vector<double> lane_count_;          // the count of each slot's cluster (1 where vacant)
+    std::vector<std::uint32_t> lane_row_;     // each slot's row, no_cluster where vacant
+    std::size_t mirrored_ = 0;                // slots the mirror follows
+    std::size_t compactions_ = 0;             // the list's compactions when last rebuilt
 };
 
 } // namespace detail
@@ -211,10 +296,10 @@ private:
             tree.nodes[merged] = {std::min(x, y), std::max(x, y), dist};
             heap.change_value(x, infinity);
             heap.change_value(y, infinity);
-            d.merge_as(x, y, merged);
             active.remove(x);
             active.remove(y);
             active.append(merged);
+            d.merge_as(x, y, merged, active);
             if (k + 2 < n) {
                 nearest_below(merged);
                 ++rescans;

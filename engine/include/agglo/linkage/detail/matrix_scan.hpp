@@ -8,6 +8,7 @@
 #include <agglo/core/parallel.hpp>
 
 #include <algorithm>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -39,8 +40,10 @@ namespace detail {
 inline constexpr std::uint32_t no_cluster = std::numeric_limits<std::uint32_t>::max();
 
 /// The clusters still active, in increasing index order (the order SciPy scans them in, which
-/// decides ties). Removal marks a slot dead; the list is compacted, keeping the order, once
-/// half of it is dead, so a scan costs O(active) amortised.
+/// decides ties). Removal marks a slot dead; the list is compacted, keeping the order, once a
+/// sixteenth of it is dead: a scan then passes at most 1/15 more slots than clusters, for
+/// O(active) work per compaction (about 1.3x fewer slots than compacting at half, measured on
+/// Ward's vector scans).
 class ActiveList {
 public:
     /// Clusters 0..n-1, room for ids below `capacity` (appended ones).
@@ -61,8 +64,12 @@ public:
     /// Cluster in slot p, or no_cluster once removed.
     [[nodiscard]] std::uint32_t at(std::size_t p) const { return ids_[p]; }
     [[nodiscard]] bool alive(std::uint32_t id) const { return alive_[id] != 0; }
-    /// The slot of an alive cluster: the clusters above it are in the slots after it.
+    /// The slot of an alive cluster: the clusters above it are in the slots after it. A removed
+    /// cluster keeps the slot it had until the next compaction.
     [[nodiscard]] std::size_t slot_of(std::uint32_t id) const { return slot_[id]; }
+    /// How many times the list has been compacted (every slot moved): a store that mirrors the
+    /// slots rebuilds its mirror when this changes.
+    [[nodiscard]] std::size_t compactions() const { return compactions_; }
     [[nodiscard]] std::uint32_t first() const {
         for (const std::uint32_t id : ids_)
             if (id != no_cluster) return id;
@@ -71,7 +78,7 @@ public:
     void remove(std::uint32_t id) {
         alive_[id] = 0;
         ids_[slot_[id]] = no_cluster;
-        if (++dead_ * 2 <= ids_.size()) return;
+        if (++dead_ * 16 <= ids_.size()) return;
         std::size_t kept = 0;
         for (const std::uint32_t alive_id : ids_) {
             if (alive_id == no_cluster) continue;
@@ -80,6 +87,7 @@ public:
         }
         ids_.resize(kept);
         dead_ = 0;
+        ++compactions_;
     }
 
 private:
@@ -87,6 +95,7 @@ private:
     std::vector<std::uint32_t> slot_; // where each alive id is in ids_
     std::vector<std::uint8_t> alive_;
     std::size_t dead_ = 0;
+    std::size_t compactions_ = 0;
 };
 
 /// A candidate of a minimum scan: the smallest value seen and the cluster holding it.
@@ -104,13 +113,39 @@ concept BatchValue = requires(const Value& value, const std::uint32_t* ids, doub
     value(ids, out, bound);
 };
 
+/// A value function over the slots of an ActiveList that its store mirrors block by block:
+/// value.block(b, out, bound) sets out[j] for the cluster in slot b * slot_block + j as a
+/// BatchValue does, whatever that slot holds (a removed or missing cluster's is ignored), and
+/// returns whether any lane may be below `bound`, so that the values of neighbouring slots come
+/// from contiguous memory and a block with none below is passed over whole.
+template <class Value>
+concept SlotBlockValue = requires(const Value& value, std::size_t block, double* out, double bound) {
+    Value::slot_block;
+    { value.block(block, out, bound) } -> std::same_as<bool>;
+};
+
 /// value(i) for the active clusters in slots [first, last) but `excluded`, in slot order, handed
-/// to take(ids, values, count): `batch` at a time through the batch form where Value has one,
-/// exact below bound() (read before each batch), at least bound() otherwise.
+/// to take(ids, values, count): a block or a batch at a time where Value has that form, exact
+/// below bound() (read before each block or batch); values at or above it may be left out.
 template <class Value, class Bound, class Take>
 void evaluate_active(const ActiveList& active, std::size_t first, std::size_t last, std::uint32_t excluded,
                      const Value& value, Bound&& bound, Take&& take) {
-    if constexpr (BatchValue<Value>) {
+    if constexpr (SlotBlockValue<Value>) {
+        constexpr std::size_t lanes = Value::slot_block;
+        std::uint32_t ids[lanes];
+        double values[lanes], block_values[lanes];
+        for (std::size_t block = first / lanes; block * lanes < last; ++block) {
+            if (!value.block(block, block_values, bound())) continue;
+            std::size_t held = 0;
+            for (std::size_t p = std::max(first, block * lanes); p < std::min(last, (block + 1) * lanes); ++p) {
+                const std::uint32_t i = active.at(p);
+                if (i == no_cluster || i == excluded) continue;
+                ids[held] = i;
+                values[held++] = block_values[p - block * lanes];
+            }
+            take(ids, values, held);
+        }
+    } else if constexpr (BatchValue<Value>) {
         std::uint32_t ids[Value::batch];
         double values[Value::batch];
         std::size_t held = 0;

@@ -1,0 +1,40 @@
+// DoublePair (core/lanes.hpp), the scans' two-lane arithmetic: each lane rounds as the scalar
+// code does. Compiled twice, with the vector extension (agglo_tests) and with the portable struct
+// (agglo_scalar_lanes_tests, AGGLO_SCALAR_LANES).
+
+#include <agglo/core/lanes.hpp>
+#include <agglo/core/random.hpp>
+
+#include <doctest/doctest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+TEST_CASE("lanes: two-lane sums of squares equal the scalar sums bit for bit") {
+    agglo::SplitMix64 rng(7);
+    const double special[] = {0.0, -0.0, 1e-310, -1e308, std::numeric_limits<double>::infinity()};
+    for (int trial = 0; trial < 200; ++trial) {
+        const std::size_t dim = 1 + rng.below(40);
+        std::vector<double> a(dim), rows(2 * dim);
+        for (double& v : a) v = (rng.uniform() - 0.5) * std::ldexp(1.0, int(rng.below(200)) - 100);
+        for (double& v : rows) v = (rng.uniform() - 0.5) * std::ldexp(1.0, int(rng.below(200)) - 100);
+        if (trial % 10 == 0) rows[rng.below(rows.size())] = special[rng.below(5)];
+        // Lanes side by side: coordinate k of lane j at rows[2 k + j].
+        agglo::DoublePair sum = agglo::both_lanes(0.0);
+        double scalar[2] = {0.0, 0.0};
+        for (std::size_t k = 0; k < dim; ++k) {
+            const agglo::DoublePair diff = agglo::both_lanes(a[k]) - agglo::load_pair(&rows[2 * k]);
+            sum += diff * diff;
+            for (std::size_t j = 0; j < 2; ++j) {
+                const double d = a[k] - rows[2 * k + j];
+                scalar[j] = scalar[j] + d * d;
+            }
+        }
+        CAPTURE(trial);
+        for (int j = 0; j < 2; ++j)
+            CHECK(std::bit_cast<std::uint64_t>(double(sum[j])) == std::bit_cast<std::uint64_t>(scalar[j]));
+    }
+}
