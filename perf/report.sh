@@ -27,8 +27,9 @@ Groups, with the expected wall time on an otherwise idle 2-core VM (full; --quic
   python      perf/python_linkage.py: agglo.linkage against fastcluster and SciPy at
               10^3, 10^4 (medians of REPEAT=3; the report's table is medians of 5),
               10^5 and 10^6 points, and peak memory                               20 min; 7 s
-  crossover   agglo.linkage builder="vector" against "matrix" above 16 coordinates 1 min; 2 s
-  choice      perf/linkage_choice.py: the automatic builder from 6 to 16 coordinates 2 min; 10 s
+  crossover   perf/linkage_choice.py: the centroid scans against the matrix in 16 to
+              128 coordinates                                                      6 min; 5 s
+  choice      perf/linkage_choice.py: the automatic builder from 3 to 16 coordinates 8 min; 5 s
   lightcuts   perf/lightcuts_study.py: threshold sweeps over three light sets on
               three scenes (equal-error ratios), 200,000 lights, the light count,
               the scene constant c, tree build times, the plots                   13 min; 5 s
@@ -422,36 +423,27 @@ g_grid() {
 }
 
 g_crossover() {
-    section "crossover: builder=\"vector\" against \"matrix\" above 16 coordinates" crossover
+    section "crossover: the centroid scans against the matrix by rows and coordinates" crossover
     need_python crossover || return 0
-    "$PY" - "$quick" <<'EOF' | tee "$out/crossover/crossover.md"
-import sys, time
-import numpy as np
-import agglo
-quick = sys.argv[1] == "1"
-cells = [("ward", 1000, 128), ("ward", 3000, 128), ("centroid", 1000, 128), ("median", 3000, 128)]
-if not quick:
-    cells += [("ward", 10000, 32), ("ward", 10000, 64), ("ward", 10000, 128), ("centroid", 10000, 32),
-              ("median", 10000, 32), ("centroid", 10000, 128), ("median", 10000, 128)]
-print("agglo.linkage(X, method, threads=2, builder=B), one call each, standard normal points (seed 1)\n")
-print("| method | N | D | vector s | matrix s |\n|---|---:|---:|---:|---:|")
-for method, n, d in cells:
-    x = np.random.default_rng(1).standard_normal((n, d))
-    seconds = []
-    for builder in ("vector", "matrix"):
-        start = time.perf_counter()
-        agglo.linkage(x, method, threads=2, builder=builder)
-        seconds.append(time.perf_counter() - start)
-    print("| %s | %d | %d | %.3f | %.3f |" % (method, n, d, *seconds), flush=True)
-EOF
+    local sizes=500,1000,2000,3000,5000,10000 dims=16,24,32,64,128
+    ((quick)) && sizes=500,1000 dims=16,64
+    "$PY" "$root/perf/linkage_choice.py" --kinds normal --sizes "$sizes" --dims "$dims" --repeat 3 --no-fastcluster |
+        tee "$out/crossover/crossover.md"
 }
 
 g_choice() {
-    section "choice: the automatic linkage builder from 6 to 16 coordinates" choice
+    section "choice: the automatic linkage builder from 3 to 16 coordinates" choice
     need_python choice || return 0
-    local sizes=1000,4000
-    ((quick)) && sizes=1000
-    "$PY" "$root/perf/linkage_choice.py" --sizes "$sizes" | tee "$out/choice/choice.md"
+    local d=$out/choice
+    if ((quick)); then
+        "$PY" "$root/perf/linkage_choice.py" --sizes 1000 --dims 5,12 --repeat 1 | tee "$d/quick.md"
+        return 0
+    fi
+    # The k-d tree against the scans on standard normal data: where they cross, by rows.
+    "$PY" "$root/perf/linkage_choice.py" --kinds normal --sizes 500,1000,2000,4000,8192,20000 --dims 3,5,7,8,9,10,12 \
+        --methods ward,centroid --repeat 3 --matrix-max 2000 --no-fastcluster | tee "$d/normal.md"
+    # Every kind against fastcluster.
+    "$PY" "$root/perf/linkage_choice.py" --sizes 1000,4000 --dims 5,8,12,16 | tee "$d/kinds.md"
 }
 
 # The rows of lightcuts_study.py CSVs at one threshold, in the columns of the report's scene table.

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -203,12 +204,33 @@ TEST_CASE("centroid linkage: one observation, bad coordinates named") {
                          agglo::InputError);
 }
 
-TEST_CASE("linkage: above 48 coordinates the automatic choice is the matrix for Ward only") {
-    const agglo::PointTable wide = agglo::test::uniform_table(60, 50, 4);
-    CHECK(agglo::linkage(agglo::Linkage::ward, wide) ==
-          agglo::linkage(agglo::Linkage::ward, wide, {agglo::LinkageAlgorithm::matrix}));
-    for (const agglo::Linkage method : {agglo::Linkage::centroid, agglo::Linkage::median})
-        CHECK(agglo::linkage(method, wide) == agglo::linkage(method, wide, {agglo::LinkageAlgorithm::vectors}));
+TEST_CASE("linkage: the matrix for few rows in many coordinates, the scans beyond") {
+    using agglo::Linkage;
+    using agglo::LinkageAlgorithm;
+    // Above 16 coordinates no k-d tree: the choice is by rows and coordinates alone.
+    struct Case {
+        std::size_t rows, dim;
+        LinkageAlgorithm ward, centroid, median;
+    };
+    const Case cases[] = {
+        {60, 50, LinkageAlgorithm::matrix, LinkageAlgorithm::matrix, LinkageAlgorithm::matrix},
+        {60, 8, LinkageAlgorithm::vectors, LinkageAlgorithm::vectors, LinkageAlgorithm::vectors},
+        {1000, 18, LinkageAlgorithm::matrix, LinkageAlgorithm::vectors, LinkageAlgorithm::matrix},
+        {2500, 20, LinkageAlgorithm::vectors, LinkageAlgorithm::vectors, LinkageAlgorithm::vectors},
+        {2500, 30, LinkageAlgorithm::matrix, LinkageAlgorithm::vectors, LinkageAlgorithm::vectors},
+    };
+    for (const Case& c : cases) {
+        CAPTURE(c.rows);
+        CAPTURE(c.dim);
+        const agglo::PointTable points = agglo::test::uniform_table(c.dim, c.rows, 4);
+        for (const auto& [method, expected] :
+             {std::pair{Linkage::ward, c.ward}, std::pair{Linkage::centroid, c.centroid},
+              std::pair{Linkage::median, c.median}}) {
+            CAPTURE(agglo::name_of(method));
+            CHECK(agglo::automatic_linkage(method, points).algorithm == expected);
+            if (c.rows <= 1000) CHECK(agglo::linkage(method, points) == agglo::linkage(method, points, {expected}));
+        }
+    }
 }
 
 TEST_CASE("linkage: the vector builder gives the matrix builders' clusters in 40 dimensions") {

@@ -283,10 +283,10 @@ TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matr
                                         agglo::Linkage::centroid, agglo::Linkage::median}) {
         CAPTURE(agglo::name_of(method));
         const auto automatic = agglo::linkage(method, wide);
-        // Up to 48 coordinates the point policies run on their centroids, the others on the matrix.
-        const agglo::LinkageAlgorithm expected =
-            agglo::has_point_policy(method) ? agglo::LinkageAlgorithm::vectors : agglo::LinkageAlgorithm::matrix;
-        CHECK(automatic == agglo::linkage(method, wide, {expected}));
+        // 60 rows in 40 coordinates: every method on the matrix (its n^2 reads beat the scans' n^2 D).
+        if (agglo::has_point_policy(method))
+            CHECK(agglo::automatic_linkage(method, wide).algorithm == agglo::LinkageAlgorithm::matrix);
+        CHECK(automatic == agglo::linkage(method, wide, {agglo::LinkageAlgorithm::matrix}));
         CHECK(automatic.size() == 59);
     }
     const agglo::PointTable narrow =
@@ -325,14 +325,19 @@ TEST_CASE("linkage: the automatic choice follows the data, and gives the chosen 
     }
     for (const agglo::Linkage method : {agglo::Linkage::ward, agglo::Linkage::centroid, agglo::Linkage::median}) {
         CAPTURE(agglo::name_of(method));
-        CHECK(agglo::automatic_linkage(method, normal).algorithm == agglo::LinkageAlgorithm::vectors);
+        // 1500 rows: Ward's chains scan 2 to 3 times per merge, and the matrix beats them from 11 coordinates.
+        const agglo::LinkageAlgorithm scans =
+            method == agglo::Linkage::ward ? agglo::LinkageAlgorithm::matrix : agglo::LinkageAlgorithm::vectors;
+        CHECK(agglo::automatic_linkage(method, normal).algorithm == scans);
         CHECK(agglo::automatic_linkage(method, blobs).algorithm == agglo::LinkageAlgorithm::points);
         CHECK(agglo::automatic_linkage(method, curve).algorithm == agglo::LinkageAlgorithm::points);
         for (const agglo::PointTable* points : {&normal, &blobs, &curve}) {
             const auto automatic = agglo::linkage(method, *points);
             CHECK(automatic == agglo::linkage(method, *points, agglo::automatic_linkage(method, *points)));
-            // Tie-free data: the k-d and the centroid builders agree bit for bit.
-            CHECK(automatic == agglo::linkage(method, *points, {agglo::LinkageAlgorithm::vectors}));
+            // Tie-free data: the k-d and the centroid builders agree bit for bit (the matrix's
+            // Lance-Williams heights are SciPy's arithmetic, not the centroids').
+            if (agglo::automatic_linkage(method, *points).algorithm != agglo::LinkageAlgorithm::matrix)
+                CHECK(automatic == agglo::linkage(method, *points, {agglo::LinkageAlgorithm::vectors}));
         }
     }
     CHECK_THROWS_AS((void)agglo::automatic_linkage(agglo::Linkage::average, normal), agglo::InputError);

@@ -93,6 +93,35 @@ py::array_t<double> linkage_points(const py::array& x, const std::string& method
     });
 }
 
+/// The builder linkage_points takes by default for a point method, and the k-d sample it
+/// weighed (from 3 to max_point_dimension coordinates).
+py::dict automatic_builder(const py::array& x, const std::string& method, std::optional<int> threads) {
+    const agglo::Linkage linkage = agglo::parse_linkage(method);
+    return with_rows(x, [&](auto points) {
+        struct Choice {
+            agglo::LinkageOptions options;
+            std::optional<agglo::KdSample> sample;
+        };
+        const Choice choice = in_arena(threads, [&] {
+            Choice c{agglo::automatic_linkage(linkage, points), std::nullopt};
+            if (points.dimension > 2 && points.dimension <= agglo::max_point_dimension)
+                c.sample = agglo::kd_sample(linkage, points);
+            return c;
+        });
+        py::dict out;
+        switch (choice.options.algorithm) {
+        case agglo::LinkageAlgorithm::points:
+            out["builder"] = std::string(agglo::name_of(choice.options.point_builder));
+            break;
+        case agglo::LinkageAlgorithm::vectors: out["builder"] = "vector"; break;
+        default: out["builder"] = "matrix"; break;
+        }
+        out["kd_sample_fraction"] = choice.sample ? py::object(py::float_(choice.sample->fraction)) : py::none();
+        out["kd_crossover"] = choice.sample ? py::object(py::float_(choice.sample->crossover)) : py::none();
+        return out;
+    });
+}
+
 py::array_t<double> linkage_condensed(const DoubleArray& y, const std::string& method, std::optional<int> threads) {
     if (y.ndim() != 1) throw py::value_error("a condensed distance matrix must be a 1-D array");
     const agglo::Linkage linkage = agglo::parse_linkage(method);
@@ -149,6 +178,9 @@ PYBIND11_MODULE(_core, m) {
           py::arg("builder") = "auto",
           "Linkage matrix of the rows of X (float32 read in place, else as C-ordered float64) under Euclidean "
           "distances.");
+    m.def("automatic_builder", &automatic_builder, py::arg("X"), py::arg("method"), py::arg("threads") = py::none(),
+          "The builder linkage_points(X, method, threads) takes by default (ward, centroid, median), with the k-d "
+          "sample it weighed.");
     m.def("linkage_condensed", &linkage_condensed, py::arg("y"), py::arg("method"), py::arg("threads") = py::none(),
           "Linkage matrix of a condensed distance matrix as scipy.spatial.distance.pdist returns it.");
     m.def("single_linkage_walk_points", &single_linkage_walk_points, py::arg("X"), py::arg("threads") = py::none(),

@@ -138,8 +138,9 @@ def test_large_scans_split_across_threads_give_the_same_bytes():
 @pytest.mark.parametrize("method", ["ward", "centroid", "median"])
 @pytest.mark.parametrize("kind", ["normal", "blobs", "curve"])
 def test_automatic_choice_gives_the_named_builders_tree(method, kind):
-    """From 7 to 16 coordinates the default samples the data to choose between the k-d tree and
-    the centroid scans; whichever it takes, on tie-free data the result is both builders' bytes."""
+    """From 3 to 16 coordinates the default samples the data to choose between the k-d tree and
+    the centroid scans (or the matrix, where few rows have many coordinates); whichever it takes,
+    the result is the named builder's bytes, and on tie-free data the k-d and vector builders agree."""
     for seed, d in enumerate((7, 9, 12, 16)):
         rng = np.random.default_rng(100 + seed)
         n = 600
@@ -151,8 +152,9 @@ def test_automatic_choice_gives_the_named_builders_tree(method, kind):
             t = rng.uniform(0, 1, n)
             x = np.sin(np.outer(t, np.arange(1, d + 1))) + 1e-6 * rng.standard_normal((n, d))
         default = agglo.linkage(x, method, threads=2)
-        assert np.array_equal(default, agglo.linkage(x, method, builder="vector"))
-        assert np.array_equal(default, agglo.linkage(x, method, builder="heap"))
+        named = agglo.automatic_builder(x, method, threads=2)["builder"]
+        assert np.array_equal(default, agglo.linkage(x, method, threads=2, builder=named))
+        assert np.array_equal(agglo.linkage(x, method, builder="vector"), agglo.linkage(x, method, builder="heap"))
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -251,3 +253,44 @@ def test_bad_input_raises_value_error(call, message):
     with pytest.raises(ValueError) as error:
         call()
     assert message in str(error.value)
+
+
+@pytest.mark.parametrize("method", ["ward", "centroid", "median"])
+def test_automatic_builder_names_the_default(method):
+    # Every branch of the choice: the k-d tree at 2 coordinates and by the sample, the scans, and
+    # the matrix at few rows in many coordinates; the named builder gives the default's bytes,
+    # also on tied grids and at float32.
+    rng = np.random.default_rng(3)
+    seen = set()
+    for n, d, kind in [(80, 2, "normal"), (300, 3, "normal"), (600, 4, "curve"), (1200, 6, "normal"),
+                       (1200, 12, "normal"), (900, 12, "curve"), (400, 30, "normal"), (3000, 20, "normal"),
+                       (700, 5, "grid")]:
+        if kind == "curve":
+            t = rng.uniform(0, 1, (n, 1))
+            x = np.sin(t * np.arange(1, d + 1) * 3.0)
+        elif kind == "grid":
+            x = rng.integers(0, 3, size=(n, d)).astype(float)
+        else:
+            x = rng.standard_normal((n, d))
+        for data in (x, x.astype(np.float32)):
+            choice = agglo.automatic_builder(data, method, threads=2)
+            assert set(choice) == {"builder", "kd_sample_fraction", "kd_crossover"}
+            assert (choice["kd_sample_fraction"] is None) == (d <= 2 or d > 16)
+            seen.add(choice["builder"])
+            z = agglo.linkage(data, method, threads=2)
+            assert np.array_equal(z, agglo.linkage(data, method, threads=2, builder=choice["builder"])), (n, d, kind)
+    assert {"vector", "matrix"} <= seen and seen & {"parallel", "heap"}
+
+
+def test_automatic_builder_refuses_what_linkage_refuses():
+    x = np.random.default_rng(1).standard_normal((50, 3))
+    for bad in ("single", "average", "nonsense"):
+        with pytest.raises(ValueError):
+            agglo.automatic_builder(x, bad)
+    for shape in ((1, 3), (5, 0), (6,)):
+        with pytest.raises(ValueError):
+            agglo.automatic_builder(np.zeros(shape), "ward")
+    y = x.copy()
+    y[7, 1] = np.nan
+    with pytest.raises(ValueError):
+        agglo.automatic_builder(y, "ward")

@@ -18,7 +18,7 @@ from . import _core
 
 __version__ = _core.__version__
 
-__all__ = ["linkage", "METHODS", "__version__"]
+__all__ = ["linkage", "automatic_builder", "METHODS", "__version__"]
 
 #: The methods of scipy.cluster.hierarchy.linkage, all supported.
 METHODS = ("single", "complete", "average", "weighted", "centroid", "median", "ward")
@@ -64,6 +64,30 @@ def linkage(y, method="single", metric="euclidean", optimal_ordering=False, *, t
         from scipy.cluster.hierarchy import optimal_leaf_ordering
         z = optimal_leaf_ordering(z, distances)
     return z
+
+
+def automatic_builder(X, method="ward", *, threads=None):
+    """The builder linkage(X, method, threads=threads) runs by default for ward, centroid or median
+    on (N, D) observations under the Euclidean metric, and what it weighed:
+
+        {"builder": "parallel" | "local" | "heap" | "vector" | "matrix",
+         "kd_sample_fraction": f, "kd_crossover": c}
+
+    builder is the name linkage's `builder` argument takes, so that linkage(X, method,
+    builder=name) gives the default's result bit for bit ("parallel" or "local" is Ward's k-d
+    builder, by the thread count; "heap" centroid's and median's). From 3 to 16 coordinates the
+    choice runs the k-d heap builder on 128 stride-sampled rows: f is its distance evaluations per
+    query as a fraction of the sample, and from 256 rows on the k-d tree is taken where f < c,
+    the fraction at which the two cost the same on standard normal data at N rows; None
+    elsewhere. Raises ValueError for another method or observations linkage refuses.
+    """
+    if method not in _EUCLIDEAN_METHODS:
+        raise ValueError("automatic_builder: method must be one of {0}, got {1!r}".format(_EUCLIDEAN_METHODS, method))
+    X = _observations(_np.asarray(X))
+    if X.ndim != 2 or X.shape[0] < 2 or X.shape[1] < 1:
+        raise ValueError("automatic_builder: X must be an (N, D) array with N >= 2, D >= 1, got shape {0}".format(X.shape))
+    _check_finite(X, condensed=False)
+    return _core.automatic_builder(X, method, threads)
 
 
 def _observations(X):

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <numeric>
 #include <string>
 #include <type_traits>
@@ -116,33 +117,70 @@ double kd_search_fraction(Linkage method, PointRows<T> points, std::size_t sampl
            double(sample);
 }
 
-/// Whether the k-d builders beat the centroid scans on these points (DESIGN.md, "The
-/// automatic linkage builder"): always up to 6 coordinates, never above max_point_dimension;
-/// in between by the search fraction of a 128-row sample against the one of standard normal
-/// data at the measured crossover (7.5 coordinates below 8192 points, 9.5 from there on), or,
-/// below 256 rows, up to 7 coordinates.
-template <class T>
-bool kd_tree_pays(Linkage method, PointRows<T> points) {
-    constexpr std::size_t sample = 128;
-    if (points.dimension <= 6) return true;
-    if (points.dimension > max_point_dimension) return false;
-    if (points.rows() < 2 * sample) return points.dimension <= 7;
-    const bool large = points.rows() >= 8192;
-    const double crossover = method == Linkage::ward ? (large ? 0.567 : 0.505) : (large ? 0.60 : 0.53);
-    return kd_search_fraction(method, points, sample) < crossover;
+/// Rows of the sample the automatic choice runs the k-d heap builder on.
+constexpr std::size_t kd_sample_rows = 128;
+
+/// A threshold measured at a few sizes: `value` at `rows` rows.
+struct ByRows {
+    double rows, value;
+};
+/// The threshold at n rows: linear in n between the sizes measured, the nearest one's outside
+/// them. Plain arithmetic, so the same on every machine.
+template <std::size_t Sizes>
+double at_rows(const ByRows (&measured)[Sizes], std::size_t rows) {
+    const double n = double(rows);
+    if (n <= measured[0].rows) return measured[0].value;
+    for (std::size_t i = 1; i < Sizes; ++i)
+        if (n <= measured[i].rows) {
+            const ByRows &low = measured[i - 1], &high = measured[i];
+            return low.value + (n - low.rows) / (high.rows - low.rows) * (high.value - low.value);
+        }
+    return measured[Sizes - 1].value;
 }
 
-/// Whether the centroid builder beats the matrix ones above max_point_dimension. For centroid
-/// and median always: one scan per merge. Ward's chains scan 2 to 3 times per merge, n D each,
-/// which outgrows the matrix's one n^2 D / 2 fill and n^2 reads from about 48 coordinates on,
-/// while the matrix is a square (its default limit, not this machine's memory, so that the
-/// choice is the same everywhere). The crossover is measured in perf/RESULTS.md, "Linkage
-/// above 16 coordinates".
+/// The sample's search fraction at which the k-d builders and the centroid scans took the same
+/// time on standard normal data, by rows: the mean of two runs' crossovers up to 20,000 rows
+/// (perf/RESULTS.md, "The automatic linkage builder from 3 to 16 coordinates").
+double kd_crossover(Linkage method, std::size_t rows) {
+    constexpr ByRows ward[] = {{256, 0.17},  {500, 0.235},  {1000, 0.345}, {2000, 0.44},  {4000, 0.46},
+                               {8192, 0.49}, {20000, 0.52}, {50000, 0.55}, {100000, 0.56}};
+    constexpr ByRows centroid[] = {{256, 0.14},  {500, 0.165},  {1000, 0.21},   {2000, 0.30},  {4000, 0.41},
+                                   {8192, 0.44}, {20000, 0.48}, {50000, 0.565}, {100000, 0.58}};
+    return method == Linkage::ward ? at_rows(ward, rows) : at_rows(centroid, rows);
+}
+
+/// Whether the k-d builders beat the centroid scans on these points (DESIGN.md, "The
+/// automatic linkage builder"): always up to 2 coordinates, never above max_point_dimension,
+/// nor in more than 2 below 256 rows (where the sample would be most of the build); in between
+/// by the search fraction of a 128-row sample against kd_crossover.
+template <class T>
+bool kd_tree_pays(Linkage method, PointRows<T> points) {
+    if (points.dimension <= 2) return true;
+    if (points.dimension > max_point_dimension || points.rows() < 2 * kd_sample_rows) return false;
+    return kd_search_fraction(method, points, kd_sample_rows) < kd_crossover(method, points.rows());
+}
+
+/// Whether the centroid scans beat the matrix builders (perf/RESULTS.md, "The centroid scans
+/// against the matrix"). The scans cost about n^2 D (Ward's chains 2 to 3 times that), the matrix n^2 D / 2
+/// to fill and then n^2 reads, fast while the square stays in cache: so the matrix wins from a
+/// number of coordinates that rises with n, and never from a few thousand rows on (centroid and
+/// median from 1500 and 2000, Ward from 10,000). The thresholds are where the matrix was 10%
+/// faster on standard normal data, so that it is not taken, at n^2 memory, for less.
 template <class T>
 bool vectors_pay(Linkage method, PointRows<T> points) {
-    const std::size_t n = points.rows();
-    return method != Linkage::ward || points.dimension <= 48 ||
-           n * n * sizeof(double) > MatrixBuilderConfig{}.square_limit_bytes;
+    constexpr ByRows ward[] = {{500, 14},  {1000, 11}, {1500, 11}, {2000, 16},  {2500, 24},
+                               {3000, 40}, {4000, 60}, {5000, 80}, {7000, 100}, {10000, 128}};
+    constexpr ByRows centroid[] = {{500, 24}, {1000, 20}, {1500, 28}};
+    constexpr ByRows median[] = {{500, 22}, {1000, 14}, {1500, 20}, {2000, 28}};
+    const auto scans_win = [&](const auto& measured) {
+        return double(points.rows()) > measured[std::size(measured) - 1].rows ||
+               double(points.dimension) < at_rows(measured, points.rows());
+    };
+    switch (method) {
+    case Linkage::ward: return scans_win(ward);
+    case Linkage::median: return scans_win(median);
+    default: return scans_win(centroid);
+    }
 }
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
@@ -205,13 +243,28 @@ std::vector<LinkageRow> walk_of(PointRows<T> points) {
     return walk_rows(points.rows(), MatrixMstBuilder::walk_euclidean(points));
 }
 
+/// InputError unless `method` has a point policy and `points` are rows linkage() takes.
 template <class T>
-LinkageOptions automatic_of(Linkage method, PointRows<T> points) {
+void check_point_method(Linkage method, PointRows<T> points) {
     if (!has_point_policy(method))
         throw InputError(std::string(name_of(method)) + " linkage has no point policy: the automatic choice is " +
                          (method == Linkage::single ? "Boruvka or Prim" : "the matrix"));
     check_table(points);
+}
+
+template <class T>
+LinkageOptions automatic_of(Linkage method, PointRows<T> points) {
+    check_point_method(method, points);
     return choose_point_algorithm(method, points);
+}
+
+template <class T>
+KdSample kd_sample_of(Linkage method, PointRows<T> points) {
+    check_point_method(method, points);
+    if (points.dimension > max_point_dimension)
+        throw InputError("the k-d builders take at most " + std::to_string(max_point_dimension) + " coordinates, got " +
+                         std::to_string(points.dimension));
+    return {kd_search_fraction(method, points, kd_sample_rows), kd_crossover(method, points.rows())};
 }
 
 template <class T>
@@ -253,6 +306,8 @@ LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
 }
 LinkageOptions automatic_linkage(Linkage method, PointRows<double> points) { return automatic_of(method, points); }
 LinkageOptions automatic_linkage(Linkage method, PointRows<float> points) { return automatic_of(method, points); }
+KdSample kd_sample(Linkage method, PointRows<double> points) { return kd_sample_of(method, points); }
+KdSample kd_sample(Linkage method, PointRows<float> points) { return kd_sample_of(method, points); }
 
 std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const LinkageOptions& options) {
     return linkage_of(method, rows_of(points), options);

@@ -18,8 +18,8 @@ namespace agglo {
 enum class LinkageAlgorithm {
     /// The fastest exact one. For Ward, centroid and median: the k-d tree builders (the
     /// parallel locally-ordered builder for Ward, the heap builder for the others) where
-    /// automatic_linkage() finds that they pay, else `vectors` (for Ward above 48 coordinates
-    /// up to 11585 points, where the matrix fits a 1 GiB square, `matrix`).
+    /// automatic_linkage() finds that they pay, else `vectors`, or `matrix` where few rows
+    /// have many coordinates (Ward up to 10,000 rows, centroid and median up to 2000).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (4 from
     /// 1000 points on, 5 from 4096, 7 from 8192, 12 from 65536, and from 4096 points on at any
     /// dimension where a 128-row sample's searches compare under 5% of the points), else Prim's
@@ -44,11 +44,24 @@ struct LinkageOptions {
 };
 
 /// What LinkageAlgorithm::automatic runs for Ward, centroid or median linkage of `points`
-/// (never `automatic`): the k-d builders up to 6 coordinates; from 7 to 16 where a sample's k-d
-/// searches prune well enough (the heap builder on 128 of the rows, under a millisecond), the
-/// centroid scans otherwise. The cost model and its measurements: DESIGN.md, "The automatic
-/// linkage builder". Deterministic: the same points, the same choice. InputError for another
-/// method or for points linkage() refuses.
+/// (never `automatic`): the k-d builders up to 2 coordinates; from 3 to 16, from 256 rows on,
+/// where a sample's k-d searches prune well enough for this many rows (kd_sample); otherwise
+/// the centroid scans, or the matrix where it beats them (few rows in many coordinates). The
+/// cost model and its measurements: DESIGN.md, "The automatic linkage builder". Deterministic:
+/// the same points, the same choice. InputError for another method or for points linkage()
+/// refuses.
+/// The sample automatic_linkage() weighs the k-d tree by: the heap builder's distance
+/// evaluations per best-match query on a stride sample of 128 rows, as a fraction of the sample
+/// (0 where the policy refuses a coordinate), and the fraction below which the k-d tree is
+/// taken at this many rows (the measured crossover). InputError for a method without a point
+/// policy or for points linkage() refuses.
+struct KdSample {
+    double fraction = 0;  ///< evaluations per query / 128
+    double crossover = 0; ///< the k-d tree from 3 to 16 coordinates and from 256 rows where fraction < crossover
+};
+[[nodiscard]] KdSample kd_sample(Linkage method, PointRows<double> points);
+[[nodiscard]] KdSample kd_sample(Linkage method, PointRows<float> points);
+
 [[nodiscard]] LinkageOptions automatic_linkage(Linkage method, const PointTable& points);
 [[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<double> points);
 [[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<float> points);
