@@ -204,6 +204,22 @@ TEST_CASE("centroid linkage: one observation, bad coordinates named") {
                          agglo::InputError);
 }
 
+TEST_CASE("linkage: the automatic choice reports the sample it weighed") {
+    // 1000 rows in 6 coordinates: the sample runs; its fraction decides, against the crossover.
+    const agglo::PointTable points = agglo::test::uniform_table(6, 1000, 2);
+    for (const agglo::Linkage method : {agglo::Linkage::ward, agglo::Linkage::centroid}) {
+        agglo::KdSample sample{-1, -1};
+        const agglo::LinkageOptions chosen = agglo::automatic_linkage(method, points, &sample);
+        CHECK(sample.fraction > 0);
+        CHECK(sample.fraction <= 1);
+        CHECK(sample.crossover > 0.1);
+        CHECK((chosen.algorithm == agglo::LinkageAlgorithm::points) == (sample.fraction < sample.crossover));
+        agglo::KdSample again;
+        CHECK(agglo::automatic_linkage(method, points, &again).algorithm == chosen.algorithm);
+        CHECK(again.fraction == sample.fraction);
+    }
+}
+
 TEST_CASE("linkage: the matrix for few rows in many coordinates, the scans beyond") {
     using agglo::Linkage;
     using agglo::LinkageAlgorithm;
@@ -223,11 +239,16 @@ TEST_CASE("linkage: the matrix for few rows in many coordinates, the scans beyon
         CAPTURE(c.rows);
         CAPTURE(c.dim);
         const agglo::PointTable points = agglo::test::uniform_table(c.dim, c.rows, 4);
-        for (const auto& [method, expected] :
+        for (const std::pair<Linkage, LinkageAlgorithm>& choice :
              {std::pair{Linkage::ward, c.ward}, std::pair{Linkage::centroid, c.centroid},
               std::pair{Linkage::median, c.median}}) {
+            const Linkage method = choice.first;
+            const LinkageAlgorithm expected = choice.second;
             CAPTURE(agglo::name_of(method));
-            CHECK(agglo::automatic_linkage(method, points).algorithm == expected);
+            // Above 16 coordinates or below 256 rows the choice runs no sample, and leaves it alone.
+            agglo::KdSample sample{-1, -1};
+            CHECK(agglo::automatic_linkage(method, points, &sample).algorithm == expected);
+            CHECK(sample.fraction == -1);
             if (c.rows <= 1000) CHECK(agglo::linkage(method, points) == agglo::linkage(method, points, {expected}));
         }
     }

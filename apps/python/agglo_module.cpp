@@ -94,30 +94,25 @@ py::array_t<double> linkage_points(const py::array& x, const std::string& method
 }
 
 /// The builder linkage_points takes by default for a point method, and the k-d sample it
-/// weighed (from 3 to max_point_dimension coordinates).
+/// weighed where it ran one.
 py::dict automatic_builder(const py::array& x, const std::string& method, std::optional<int> threads) {
     const agglo::Linkage linkage = agglo::parse_linkage(method);
     return with_rows(x, [&](auto points) {
-        struct Choice {
-            agglo::LinkageOptions options;
-            std::optional<agglo::KdSample> sample;
-        };
-        const Choice choice = in_arena(threads, [&] {
-            Choice c{agglo::automatic_linkage(linkage, points), std::nullopt};
-            if (points.dimension > 2 && points.dimension <= agglo::max_point_dimension)
-                c.sample = agglo::kd_sample(linkage, points);
-            return c;
+        std::optional<agglo::KdSample> sample;
+        const agglo::LinkageOptions chosen = in_arena(threads, [&] {
+            agglo::KdSample taken{-1, -1};
+            const agglo::LinkageOptions options = agglo::automatic_linkage(linkage, points, &taken);
+            if (taken.fraction >= 0) sample = taken;
+            return options;
         });
         py::dict out;
-        switch (choice.options.algorithm) {
-        case agglo::LinkageAlgorithm::points:
-            out["builder"] = std::string(agglo::name_of(choice.options.point_builder));
-            break;
+        switch (chosen.algorithm) {
+        case agglo::LinkageAlgorithm::points: out["builder"] = std::string(agglo::name_of(chosen.point_builder)); break;
         case agglo::LinkageAlgorithm::vectors: out["builder"] = "vector"; break;
         default: out["builder"] = "matrix"; break;
         }
-        out["kd_sample_fraction"] = choice.sample ? py::object(py::float_(choice.sample->fraction)) : py::none();
-        out["kd_crossover"] = choice.sample ? py::object(py::float_(choice.sample->crossover)) : py::none();
+        out["kd_sample_fraction"] = sample ? py::object(py::float_(sample->fraction)) : py::none();
+        out["kd_crossover"] = sample ? py::object(py::float_(sample->crossover)) : py::none();
         return out;
     });
 }

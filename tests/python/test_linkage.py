@@ -262,7 +262,7 @@ def test_automatic_builder_names_the_default(method):
     # also on tied grids and at float32.
     rng = np.random.default_rng(3)
     seen = set()
-    for n, d, kind in [(80, 2, "normal"), (300, 3, "normal"), (600, 4, "curve"), (1200, 6, "normal"),
+    for n, d, kind in [(80, 2, "normal"), (200, 7, "normal"), (300, 3, "normal"), (600, 4, "curve"), (1200, 6, "normal"),
                        (1200, 12, "normal"), (900, 12, "curve"), (400, 30, "normal"), (3000, 20, "normal"),
                        (700, 5, "grid")]:
         if kind == "curve":
@@ -275,7 +275,7 @@ def test_automatic_builder_names_the_default(method):
         for data in (x, x.astype(np.float32)):
             choice = agglo.automatic_builder(data, method, threads=2)
             assert set(choice) == {"builder", "kd_sample_fraction", "kd_crossover"}
-            assert (choice["kd_sample_fraction"] is None) == (d <= 2 or d > 16)
+            assert (choice["kd_sample_fraction"] is None) == (d <= 2 or d > 16 or n < 256)
             seen.add(choice["builder"])
             z = agglo.linkage(data, method, threads=2)
             assert np.array_equal(z, agglo.linkage(data, method, threads=2, builder=choice["builder"])), (n, d, kind)

@@ -75,11 +75,12 @@ def automatic_builder(X, method="ward", *, threads=None):
 
     builder is the name linkage's `builder` argument takes, so that linkage(X, method,
     builder=name) gives the default's result bit for bit ("parallel" or "local" is Ward's k-d
-    builder, by the thread count; "heap" centroid's and median's). From 3 to 16 coordinates the
-    choice runs the k-d heap builder on 128 stride-sampled rows: f is its distance evaluations per
-    query as a fraction of the sample, and from 256 rows on the k-d tree is taken where f < c,
-    the fraction at which the two cost the same on standard normal data at N rows; None
-    elsewhere. Raises ValueError for another method or observations linkage refuses.
+    builder, by the thread count; "heap" centroid's and median's). From 3 to 16 coordinates and
+    256 rows on, the choice runs the k-d heap builder on 128 stride-sampled rows: f is its
+    distance evaluations per query as a fraction of the sample, and the k-d tree is taken where
+    f < c, the fraction at which the two cost the same on standard normal data at N rows; both
+    are None where it ran no sample. Raises ValueError for another method or observations
+    linkage refuses.
     """
     if method not in _EUCLIDEAN_METHODS:
         raise ValueError("automatic_builder: method must be one of {0}, got {1!r}".format(_EUCLIDEAN_METHODS, method))

@@ -154,10 +154,12 @@ double kd_crossover(Linkage method, std::size_t rows) {
 /// nor in more than 2 below 256 rows (where the sample would be most of the build); in between
 /// by the search fraction of a 128-row sample against kd_crossover.
 template <class T>
-bool kd_tree_pays(Linkage method, PointRows<T> points) {
+bool kd_tree_pays(Linkage method, PointRows<T> points, KdSample* sample) {
     if (points.dimension <= 2) return true;
     if (points.dimension > max_point_dimension || points.rows() < 2 * kd_sample_rows) return false;
-    return kd_search_fraction(method, points, kd_sample_rows) < kd_crossover(method, points.rows());
+    const KdSample taken{kd_search_fraction(method, points, kd_sample_rows), kd_crossover(method, points.rows())};
+    if (sample) *sample = taken;
+    return taken.fraction < taken.crossover;
 }
 
 /// Whether the centroid scans beat the matrix builders (perf/RESULTS.md, "The centroid scans
@@ -204,8 +206,8 @@ bool boruvka_pays(PointRows<T> points) {
 
 /// automatic_linkage() on checked points.
 template <class T>
-LinkageOptions choose_point_algorithm(Linkage method, PointRows<T> points) {
-    if (kd_tree_pays(method, points))
+LinkageOptions choose_point_algorithm(Linkage method, PointRows<T> points, KdSample* sample = nullptr) {
+    if (kd_tree_pays(method, points, sample))
         return {LinkageAlgorithm::points, method != Linkage::ward ? BuilderKind::heap
                                           : parallel_arena()      ? BuilderKind::parallel
                                                                   : BuilderKind::local};
@@ -243,28 +245,13 @@ std::vector<LinkageRow> walk_of(PointRows<T> points) {
     return walk_rows(points.rows(), MatrixMstBuilder::walk_euclidean(points));
 }
 
-/// InputError unless `method` has a point policy and `points` are rows linkage() takes.
 template <class T>
-void check_point_method(Linkage method, PointRows<T> points) {
+LinkageOptions automatic_of(Linkage method, PointRows<T> points, KdSample* sample) {
     if (!has_point_policy(method))
         throw InputError(std::string(name_of(method)) + " linkage has no point policy: the automatic choice is " +
                          (method == Linkage::single ? "Boruvka or Prim" : "the matrix"));
     check_table(points);
-}
-
-template <class T>
-LinkageOptions automatic_of(Linkage method, PointRows<T> points) {
-    check_point_method(method, points);
-    return choose_point_algorithm(method, points);
-}
-
-template <class T>
-KdSample kd_sample_of(Linkage method, PointRows<T> points) {
-    check_point_method(method, points);
-    if (points.dimension > max_point_dimension)
-        throw InputError("the k-d builders take at most " + std::to_string(max_point_dimension) + " coordinates, got " +
-                         std::to_string(points.dimension));
-    return {kd_search_fraction(method, points, kd_sample_rows), kd_crossover(method, points.rows())};
+    return choose_point_algorithm(method, points, sample);
 }
 
 template <class T>
@@ -301,13 +288,15 @@ std::vector<LinkageRow> single_linkage_walk(const PointTable& points) { return w
 std::vector<LinkageRow> single_linkage_walk(PointRows<double> points) { return walk_of(points); }
 std::vector<LinkageRow> single_linkage_walk(PointRows<float> points) { return walk_of(points); }
 
-LinkageOptions automatic_linkage(Linkage method, const PointTable& points) {
-    return automatic_of(method, rows_of(points));
+LinkageOptions automatic_linkage(Linkage method, const PointTable& points, KdSample* sample) {
+    return automatic_of(method, rows_of(points), sample);
 }
-LinkageOptions automatic_linkage(Linkage method, PointRows<double> points) { return automatic_of(method, points); }
-LinkageOptions automatic_linkage(Linkage method, PointRows<float> points) { return automatic_of(method, points); }
-KdSample kd_sample(Linkage method, PointRows<double> points) { return kd_sample_of(method, points); }
-KdSample kd_sample(Linkage method, PointRows<float> points) { return kd_sample_of(method, points); }
+LinkageOptions automatic_linkage(Linkage method, PointRows<double> points, KdSample* sample) {
+    return automatic_of(method, points, sample);
+}
+LinkageOptions automatic_linkage(Linkage method, PointRows<float> points, KdSample* sample) {
+    return automatic_of(method, points, sample);
+}
 
 std::vector<LinkageRow> linkage(Linkage method, const PointTable& points, const LinkageOptions& options) {
     return linkage_of(method, rows_of(points), options);

@@ -43,28 +43,26 @@ struct LinkageOptions {
     BuilderKind point_builder = BuilderKind::local;           ///< for LinkageAlgorithm::points only
 };
 
-/// What LinkageAlgorithm::automatic runs for Ward, centroid or median linkage of `points`
-/// (never `automatic`): the k-d builders up to 2 coordinates; from 3 to 16, from 256 rows on,
-/// where a sample's k-d searches prune well enough for this many rows (kd_sample); otherwise
-/// the centroid scans, or the matrix where it beats them (few rows in many coordinates). The
-/// cost model and its measurements: DESIGN.md, "The automatic linkage builder". Deterministic:
-/// the same points, the same choice. InputError for another method or for points linkage()
-/// refuses.
-/// The sample automatic_linkage() weighs the k-d tree by: the heap builder's distance
+/// The sample the automatic choice weighs the k-d tree by: the heap builder's distance
 /// evaluations per best-match query on a stride sample of 128 rows, as a fraction of the sample
 /// (0 where the policy refuses a coordinate), and the fraction below which the k-d tree is
-/// taken at this many rows (the measured crossover). InputError for a method without a point
-/// policy or for points linkage() refuses.
+/// taken at this many rows (the measured crossover).
 struct KdSample {
     double fraction = 0;  ///< evaluations per query / 128
-    double crossover = 0; ///< the k-d tree from 3 to 16 coordinates and from 256 rows where fraction < crossover
+    double crossover = 0; ///< the k-d tree where fraction < crossover
 };
-[[nodiscard]] KdSample kd_sample(Linkage method, PointRows<double> points);
-[[nodiscard]] KdSample kd_sample(Linkage method, PointRows<float> points);
 
-[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, const PointTable& points);
-[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<double> points);
-[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<float> points);
+/// What LinkageAlgorithm::automatic runs for Ward, centroid or median linkage of `points`
+/// (never `automatic`): the k-d builders up to 2 coordinates; from 3 to 16, from 256 rows on,
+/// where a sample's k-d searches prune well enough for this many rows; otherwise the centroid
+/// scans, or the matrix where it beats them (few rows in many coordinates). Where it ran the
+/// sample it stores it in `*sample` (when not null), and leaves `*sample` alone otherwise.
+/// The cost model and its measurements: DESIGN.md, "The automatic linkage builder".
+/// Deterministic: the same points, the same choice. InputError for another method or for
+/// points linkage() refuses.
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, const PointTable& points, KdSample* sample = nullptr);
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<double> points, KdSample* sample = nullptr);
+[[nodiscard]] LinkageOptions automatic_linkage(Linkage method, PointRows<float> points, KdSample* sample = nullptr);
 
 /// Parses "auto", "matrix", "vector" or a point builder's name (naive, heap, local, parallel,
 /// flann) into options; InputError listing the names otherwise.
