@@ -23,7 +23,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER=
 # What the other CI steps cover is not built again here: the fuzz regression replays (the
 # libFuzzer targets run them under ASan and UBSan first thing, tests/fuzz/run.sh) and the
 # stability table tool (no test runs it).
-cmake --build build-asan -j"$(nproc)" --target agglo_tests agglo agglo_soak
+cmake --build build-asan -j"$(nproc)" --target agglo_tests agglo_scalar_lanes_tests agglo agglo_soak
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # A quarter of the seeded small cases (tests/builders.hpp, quick_run): every builder, policy and
 # set kind still runs. AGGLO_TEST_QUICK=0 bash tests/sanitize.sh runs them all.
