@@ -275,6 +275,15 @@ TEST_CASE("linkage: bad condensed matrices and point tables are named") {
                          agglo::InputError);
 }
 
+TEST_CASE("linkage builders: name_of reads back what parse_linkage_builder parses") {
+    for (const char* name : {"auto", "matrix", "vector", "naive", "heap", "local", "parallel"}) {
+        CAPTURE(name);
+        const agglo::LinkageOptions options = agglo::parse_linkage_builder(name);
+        CHECK(agglo::name_of(options) == name);
+    }
+    CHECK(agglo::name_of(agglo::LinkageOptions{agglo::LinkageAlgorithm::points, agglo::BuilderKind::heap}) == "heap");
+}
+
 TEST_CASE("linkage: any dimension, and the automatic choice agrees with the matrix builders") {
     agglo::test::Rng rng(9);
     agglo::PointTable wide{40, {}};

@@ -106,11 +106,7 @@ py::dict automatic_builder(const py::array& x, const std::string& method, std::o
             return options;
         });
         py::dict out;
-        switch (chosen.algorithm) {
-        case agglo::LinkageAlgorithm::points: out["builder"] = std::string(agglo::name_of(chosen.point_builder)); break;
-        case agglo::LinkageAlgorithm::vectors: out["builder"] = "vector"; break;
-        default: out["builder"] = "matrix"; break;
-        }
+        out["builder"] = std::string(agglo::name_of(chosen));
         out["kd_sample_fraction"] = sample ? py::object(py::float_(sample->fraction)) : py::none();
         out["kd_crossover"] = sample ? py::object(py::float_(sample->crossover)) : py::none();
         return out;

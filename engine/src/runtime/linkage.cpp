@@ -163,11 +163,12 @@ bool kd_tree_pays(Linkage method, PointRows<T> points, KdSample* sample) {
 }
 
 /// Whether the centroid scans beat the matrix builders (perf/RESULTS.md, "The centroid scans
-/// against the matrix"). The scans cost about n^2 D (Ward's chains 2 to 3 times that), the matrix n^2 D / 2
-/// to fill and then n^2 reads, fast while the square stays in cache: so the matrix wins from a
-/// number of coordinates that rises with n, and never from a few thousand rows on (centroid and
-/// median from 1500 and 2000, Ward from 10,000). The thresholds are where the matrix was 10%
-/// faster on standard normal data, so that it is not taken, at n^2 memory, for less.
+/// against the matrix"). The scans cost about n^2 D (Ward's chains 2 to 3 times that), the
+/// matrix n^2 D / 2 to fill and then n^2 reads, fast while the square stays in cache: so the
+/// matrix wins from a number of coordinates that rises with n, and never from a few thousand
+/// rows on (centroid and median from 1500 and 2000, Ward from 10,000). The thresholds are where
+/// the matrix was 10% faster on standard normal data, so that it is not taken, at n^2 memory,
+/// for less.
 template <class T>
 bool vectors_pay(Linkage method, PointRows<T> points) {
     constexpr ByRows ward[] = {{500, 14},  {1000, 11}, {1500, 11}, {2000, 16},  {2500, 24},
@@ -331,6 +332,16 @@ LinkageOptions parse_linkage_builder(std::string_view name) {
             "unknown linkage builder '" + std::string(name) +
             "' (expected auto, matrix, vector or a point builder: " + builder_names(", ", BuilderNames::points) + ")");
     }
+}
+
+std::string_view name_of(const LinkageOptions& options) {
+    switch (options.algorithm) {
+    case LinkageAlgorithm::automatic: return "auto";
+    case LinkageAlgorithm::matrix: return "matrix";
+    case LinkageAlgorithm::vectors: return "vector";
+    case LinkageAlgorithm::points: return name_of(options.point_builder);
+    }
+    return "auto";
 }
 
 std::vector<LinkageRow> linkage(Linkage method, CondensedView distances) {

@@ -67,6 +67,9 @@ struct KdSample {
 /// Parses "auto", "matrix", "vector" or a point builder's name (naive, heap, local, parallel,
 /// flann) into options; InputError listing the names otherwise.
 [[nodiscard]] LinkageOptions parse_linkage_builder(std::string_view name);
+/// The name parse_linkage_builder reads back into `options`: "auto", "matrix", "vector" or the
+/// point builder's name.
+[[nodiscard]] std::string_view name_of(const LinkageOptions& options);
 
 /// The linkage matrix of the rows of `points` (Euclidean distances), as
 /// scipy.cluster.hierarchy.linkage(points, method) returns it: N-1 rows (id1 < id2, height,
