@@ -1,16 +1,18 @@
-// ThreadSanitizer check of ParallelLocallyOrderedBuilder, the linkage builders and the reinsertion pass. Built by
-// tests/race/run.sh with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel pattern (for_chunks, invoke,
-// sort) runs on plain std::thread workers that TSan fully sees. Each case builds one input with the sequential
-// LocallyOrderedBuilder and then with the parallel builder at 2, 3 and 4 worker threads, without and with a perturbed
-// schedule; every parallel tree must be identical() to the sequential one and bit-for-bit equal to the first parallel
-// tree of that case. Many small parts make every phase run many part tasks concurrently, each reading the others'
-// frozen entries. Exit code 0: all trees agree (TSan reports, if any, are printed by TSan itself and turned into a
-// failure by run.sh / TSAN_OPTIONS exitcode).
+// ThreadSanitizer check of ParallelLocallyOrderedBuilder and ChainRoundsBuilder, the linkage builders and the
+// reinsertion pass. Built by tests/race/run.sh with -fsanitize=thread -DAGGLO_PARALLEL_STD_THREADS, so every parallel
+// pattern (for_chunks, invoke, sort) runs on plain std::thread workers that TSan fully sees. Each case builds one
+// input with the sequential LocallyOrderedBuilder and then with the parallel builder and the chain rounds at 2, 3 and
+// 4 worker threads, without and with a perturbed schedule; every parallel tree must be identical() to the sequential
+// one and bit-for-bit equal to the first parallel tree of that case. Many small parts make every phase run many part
+// tasks concurrently, each reading the others' frozen entries; small rounds make the chain rounds' workers read the
+// shared tree between many serial updates. Exit code 0: all trees agree (TSan reports, if any, are printed by TSan
+// itself and turned into a failure by run.sh / TSAN_OPTIONS exitcode).
 //
 // Usage: race_check [--quick]     (--quick: only the cases up to 2000 elements)
 
 #include "../generators.hpp"
 
+#include <agglo/agglomerative/chain_rounds.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/core/cluster_tree.hpp>
@@ -46,6 +48,7 @@ using agglo::test::SetKind;
 namespace {
 
 using P3 = std::array<double, 3>;
+using P8 = std::array<double, 8>;
 
 int failures = 0;
 int runs = 0;
@@ -110,6 +113,18 @@ void run_case(const Case& c) {
             } else {
                 if (!bitwise_equal(tree, first)) fail(run + ": node arrays differ from the first parallel run");
             }
+            // The chains in rounds: every worker reads the one tree that the serial steps
+            // between rounds update; small rounds make many of them.
+            ChainRoundsBuilder::Config rounds;
+            rounds.index.leaf_size = c.leaf_size;
+            rounds.rebuild_fraction = c.rebuild_fraction;
+            rounds.queries_per_thread = 4;
+            rounds.grain = 2;
+            rounds.perturb_seed = config.perturb_seed;
+            rounds.stats = &stats;
+            ++runs;
+            if (!bitwise_equal(ChainRoundsBuilder::build<D>(elements, {}, rounds), first))
+                fail(run + ": chain rounds' node arrays differ from the first parallel run");
         }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("race_check: %-70s ok, %.1f s\n", label.c_str(), seconds);
@@ -208,6 +223,8 @@ int main(int argc, char** argv) {
         {"ward", SetKind::random, 9000, 9, 0, 16, 0.5, false},
         {"volume", SetKind::duplicates, 6000, 11, 9, 16, 0.9, false},
         {"surface_area", SetKind::random, 20000, 10, 0, 16, 0.5, false},
+        {"ward8", SetKind::random, 800, 12, 0, 8, 0.7, true},
+        {"ward8", SetKind::duplicates, 5000, 13, 0, 16, 0.7, false},
     };
     run_matrix_cases();
     run_pass_cases();
@@ -216,6 +233,7 @@ int main(int argc, char** argv) {
         const std::string metric = c.metric;
         if (metric == "surface_area") run_case<SurfaceArea<>>(c);
         else if (metric == "volume") run_case<Volume<>>(c);
+        else if (metric == "ward8") run_case<Ward<P8>>(c); // the parallel builder runs chain rounds
         else run_case<Ward<P3>>(c);
     }
     if (failures) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <agglo/agglomerative/chain_rounds.hpp>
 #include <agglo/agglomerative/config.hpp>
 #include <agglo/agglomerative/detail/greedy_order.hpp>
 #include <agglo/agglomerative/detail/merge_state.hpp>
@@ -25,6 +26,7 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
     std::size_t min_part_clusters = 2048; ///< a phase has at most clusters / this many parts (so one below twice it)
     double min_phase_progress = 0.25; ///< a phase that merges under this share of its clusters halves the part count
     std::uint64_t perturb_seed = 0;   ///< test hook: non-zero sleeps/yields randomly in every task
+    double rounds_from_search_cost = 110; ///< ChainRoundsBuilder instead, on 2+ threads, from this search_cost
 };
 
 /// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008, Sec.
@@ -32,7 +34,9 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
 /// a k-d tree and a lock-free chain task, which uses only answers that no other part's cluster beats
 /// (frozen bounds), else parks. Exact, and the same bits for every thread count, part count and
 /// schedule (DESIGN.md, "The parallel builder"). O(N) chain queries plus border checks, O(N log N)
-/// per phase over O(log N) phases, O(N) memory; runs in the caller's arena; reentrant.
+/// per phase over O(log N) phases, O(N) memory; runs in the caller's arena; reentrant. Where
+/// queries are expensive (ChainRoundsBuilder::search_cost, as for points in many coordinates,
+/// whose best matches cross every cut), it runs ChainRoundsBuilder instead: the same tree.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
@@ -252,6 +256,14 @@ ClusterTree ParallelLocallyOrderedBuilder::build(std::span<const typename D::Ele
     detail::validate_elements<D>(elements);
     const std::size_t n = elements.size();
     const std::size_t threads = parallel::concurrency();
+    if (threads > 1 && config.parts == 0 && n >= 1024 &&
+        ChainRoundsBuilder::search_cost<D>(elements) >= config.rounds_from_search_cost) {
+        ChainRoundsBuilder::Config rounds;
+        rounds.index = config.index;
+        rounds.stats = config.stats;
+        rounds.perturb_seed = config.perturb_seed;
+        return ChainRoundsBuilder::build<D>(elements, {}, rounds);
+    }
     std::size_t part_count = config.parts ? config.parts : threads <= 1 ? 1 : config.parts_per_thread * threads;
     Phase<D> phase{elements, {}, {}, {}, 0};
     std::size_t active = n;

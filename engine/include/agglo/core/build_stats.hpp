@@ -16,7 +16,7 @@ struct BuildStats {
     std::uint64_t heap_pops = 0;            ///< entries taken from the priority queue
     std::uint64_t rebuilds = 0;             ///< k-d tree rebuilds after shrinking
     std::uint64_t phases = 0;               ///< phases of the parallel builder (cut, chains, gather)
-    std::uint64_t rounds = 0;               ///< rounds of PLOC (search every window, merge every mutual pair)
+    std::uint64_t rounds = 0; ///< rounds of PLOC or of ChainRoundsBuilder (search in parallel, merge every mutual pair)
 
     BuildStats& operator+=(const BuildStats& o) {
         merges += o.merges;
