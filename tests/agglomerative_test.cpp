@@ -3,6 +3,7 @@
 
 #include "builders.hpp"
 
+#include <agglo/agglomerative/chain_rounds.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -30,7 +31,8 @@ template <class D>
 concept LocallyOrderedAccepts = requires(std::span<const typename D::Element> s) {
     LocallyOrderedBuilder::build<D>(s);
 }
-&&requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); };
+&&requires(std::span<const typename D::Element> s) { ParallelLocallyOrderedBuilder::build<D>(s); }
+&&requires(std::span<const typename D::Element> s) { ChainRoundsBuilder::build<D>(s); };
 
 /// Heights can be checked for monotonicity exactly where d is non-decreasing as computed. Ward
 /// is reducible only in exact arithmetic: where d comes from rounded centroids its heights can
@@ -60,9 +62,13 @@ void check_against_naive(int sets, std::size_t max_n, std::uint64_t seed_base) {
                 test::check_greedy_clusters<D>(local, elements, naive);
                 CHECK(to_linkage(local) == to_linkage(naive));
             }
-            // The parallel builder accepts the same dissimilarities (default arena).
+            // The parallel builder and the chain rounds accept the same dissimilarities (default
+            // arena; rounds of two queries per thread).
             const ClusterTree parallel = ParallelLocallyOrderedBuilder::build<D>(elements);
             test::check_greedy_clusters<D>(parallel, elements, naive);
+            ChainRoundsBuilder::Config rounds;
+            rounds.queries_per_thread = 2;
+            test::check_greedy_clusters<D>(ChainRoundsBuilder::build<D>(elements, {}, rounds), elements, naive);
         }
     });
 }

@@ -7,7 +7,6 @@
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
-#include <agglo/dissimilarity/centroid.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
@@ -77,15 +76,7 @@ void check_perturbed_schedules(SetKind kind, std::size_t n, std::uint64_t seed) 
     CHECK(mismatches == 0);
 }
 
-template <class D>
-concept RoundsAccept = requires(std::span<const typename D::Element> s) {
-    ChainRoundsBuilder::build<D>(s);
-};
-
 } // namespace
-
-static_assert(RoundsAccept<SurfaceArea<>> && RoundsAccept<Volume<>> && RoundsAccept<Ward<P3>>);
-static_assert(!RoundsAccept<Centroid<P3>>, "centroid linkage is not reducible");
 
 TEST_CASE("chain rounds: equal naive greedy on small sets, the parallel builder's bytes at 1-3 threads") {
     check_small_sets_against_naive<SurfaceArea<>>(131);
@@ -133,14 +124,7 @@ TEST_CASE("chain rounds: every cluster asks at least once, in rounds, and the tr
 TEST_CASE("chain rounds: a line with growing gaps, and all-equal elements (one chain, a round per link)") {
     // Every point's best match is its left neighbour: one chain through all of them, which the
     // rounds grow one link at a time. Copies of one box all answer the smallest element.
-    constexpr int n = 2000;
-    std::vector<Box> boxes(n);
-    std::vector<P3> points(n);
-    for (int i = 0; i < n; ++i) {
-        const float x = float(i) * float(i);
-        boxes[std::size_t(i)] = {glm::vec3(x, 0, 0), glm::vec3(x, 0.5f, 0.5f)};
-        points[std::size_t(i)] = {double(i) * double(i), 0, 0};
-    }
+    const auto [boxes, points] = test::growing_gaps_line(2000);
     const ClusterTree area = rounds_build<SurfaceArea<>>(boxes, 2);
     CHECK(identical(area, HeapBuilder::build<SurfaceArea<>>(boxes)));
     CHECK(bitwise_equal(rounds_build<SurfaceArea<>>(boxes, 3, 1), area));
@@ -153,38 +137,29 @@ TEST_CASE("chain rounds: a line with growing gaps, and all-equal elements (one c
     CHECK(stats.best_match_queries < 4 * same.size());
 }
 
-TEST_CASE("chain rounds: bad input and tiny inputs") {
-    std::vector<Box> boxes(3, Box{glm::vec3(0), glm::vec3(1)});
-    boxes[1].upper.y = std::numeric_limits<float>::quiet_NaN();
-    CHECK_THROWS_WITH_AS((void)ChainRoundsBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN",
-                         InputError);
-    CHECK_THROWS_AS((void)ChainRoundsBuilder::build<SurfaceArea<>>(std::span<const Box>{}), InputError);
-    for (std::size_t n : {1u, 2u, 3u}) {
-        const std::vector<Box> same(n, Box{glm::vec3(0), glm::vec3(1)});
-        const ClusterTree tree = rounds_build<SurfaceArea<>>(same, 4);
-        CHECK(validate(tree, n));
-        CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
-    }
-}
-
 TEST_CASE("parallel: chain rounds where queries are expensive, on 2+ threads, the same tree") {
-    const auto points = test::make_set<Ward<P8>>(SetKind::clumps, 4000, 171);
+    const auto points = test::make_set<Ward<P8>>(SetKind::random, 4000, 171);
     const auto boxes = test::make_boxes(SetKind::random, 4000, 172);
-    CHECK(ChainRoundsBuilder::search_cost<Ward<P8>>(points) > 110); // 8 coordinates: most of the sample
-    CHECK(ChainRoundsBuilder::search_cost<SurfaceArea<>>(boxes) < 110);
+    const auto point_sample = ChainRoundsBuilder::sample_search<Ward<P8>>(points);
+    const auto box_sample = ChainRoundsBuilder::sample_search<SurfaceArea<>>(boxes);
+    CHECK(point_sample.evaluations > 60); // 8 coordinates: much of the sample
+    CHECK(point_sample.crossing > 0.04);
+    CHECK(box_sample.crossing < 0.04); // boxes in 3-D: answers near
+    CHECK(box_sample.crossing >= 0);
     auto run = [](const auto& elements, int threads, double from_cost) {
         using D = std::conditional_t<std::is_same_v<typename std::decay_t<decltype(elements)>::value_type, Box>,
                                      SurfaceArea<>, Ward<P8>>;
         BuildStats stats;
         ParallelLocallyOrderedBuilder::Config config;
         config.stats = &stats;
-        config.rounds_from_search_cost = from_cost;
+        config.rounds_from_evaluations = from_cost;
+        config.rounds_from_crossing = from_cost == 0 ? 0 : 0.04;
         const ClusterTree tree = test::in_arena(
             threads, [&] { return ParallelLocallyOrderedBuilder::build<D>(std::span(elements), {}, config); });
         return std::pair(tree, stats);
     };
     const double never = std::numeric_limits<double>::infinity();
-    const auto one = run(points, 1, 110), two = run(points, 2, 110), parts = run(points, 2, never);
+    const auto one = run(points, 1, 60), two = run(points, 2, 60), parts = run(points, 2, never);
     CHECK(one.second.rounds == 0);
     CHECK(one.second.phases == 1);
     CHECK(two.second.rounds > 0);
@@ -194,7 +169,7 @@ TEST_CASE("parallel: chain rounds where queries are expensive, on 2+ threads, th
     CHECK(bitwise_equal(two.first, one.first));
     CHECK(bitwise_equal(parts.first, one.first));
     CHECK(identical(one.first, HeapBuilder::build<Ward<P8>>(points)));
-    const auto box_default = run(boxes, 2, 110), box_rounds = run(boxes, 2, 0);
+    const auto box_default = run(boxes, 2, 60), box_rounds = run(boxes, 2, 0);
     CHECK(box_default.second.rounds == 0);
     CHECK(box_rounds.second.rounds > 0);
     CHECK(bitwise_equal(box_rounds.first, box_default.first));

@@ -133,6 +133,23 @@ inline agglo::PointTable uniform_table(std::size_t dimension, std::size_t n, std
     return table;
 }
 
+/// n elements on a line with growing gaps (x = i^2): every element's best match is its left
+/// neighbour, so one nearest-neighbour chain runs through all of them. As flat boxes (0.5 high
+/// and deep) and as 3-D points.
+struct GrowingGaps {
+    std::vector<Box> boxes;
+    std::vector<std::array<double, 3>> points;
+};
+inline GrowingGaps growing_gaps_line(int n) {
+    GrowingGaps line{std::vector<Box>(std::size_t(n)), std::vector<std::array<double, 3>>(std::size_t(n))};
+    for (int i = 0; i < n; ++i) {
+        const float x = float(i) * float(i);
+        line.boxes[std::size_t(i)] = {glm::vec3(x, 0, 0), glm::vec3(x, 0.5f, 0.5f)};
+        line.points[std::size_t(i)] = {double(i) * double(i), 0, 0};
+    }
+    return line;
+}
+
 /// n boxes of the given kind; the grid kind has integer corners and zero-size boxes among them.
 inline std::vector<Box> make_boxes(SetKind kind, std::size_t n, std::uint64_t seed) {
     Rng rng(seed);

@@ -3,6 +3,7 @@
 
 #include "builders.hpp"
 
+#include <agglo/agglomerative/chain_rounds.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/naive.hpp>
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
@@ -138,17 +139,24 @@ TEST_CASE("parallel: honours tbb::global_control and reports work") {
     CHECK(stats.best_match_queries < 5 * boxes.size());
 }
 
-TEST_CASE("parallel: bad input and tiny inputs") {
+TEST_CASE("parallel: bad input and tiny inputs, in parts and in chain rounds") {
     std::vector<Box> boxes(3, Box{glm::vec3(0), glm::vec3(1)});
     boxes[1].upper.y = std::numeric_limits<float>::quiet_NaN();
     CHECK_THROWS_WITH_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN",
                          InputError);
+    CHECK_THROWS_WITH_AS((void)ChainRoundsBuilder::build<SurfaceArea<>>(boxes), "element 1: upper.y is NaN",
+                         InputError);
     CHECK_THROWS_AS((void)ParallelLocallyOrderedBuilder::build<SurfaceArea<>>(std::span<const Box>{}), InputError);
+    CHECK_THROWS_AS((void)ChainRoundsBuilder::build<SurfaceArea<>>(std::span<const Box>{}), InputError);
     for (std::size_t n : {1u, 2u, 3u}) {
         const std::vector<Box> same(n, Box{glm::vec3(0), glm::vec3(1)});
+        const ClusterTree naive = NaiveBuilder::build<SurfaceArea<>>(same);
         const ClusterTree tree = parallel_build<SurfaceArea<>>(same, 4);
         CHECK(validate(tree, n));
-        CHECK(identical(tree, NaiveBuilder::build<SurfaceArea<>>(same)));
+        CHECK(identical(tree, naive));
+        const ClusterTree rounds = test::in_arena(4, [&] { return ChainRoundsBuilder::build<SurfaceArea<>>(same); });
+        CHECK(validate(rounds, n));
+        CHECK(identical(rounds, naive));
     }
 }
 
@@ -156,14 +164,7 @@ TEST_CASE("parallel: a line with growing gaps (one long chain across every borde
     // Every point's best match is its left neighbour: one chain runs through every part, so
     // every border parks it and the phases must fall back to fewer parts. It must still
     // terminate, with the greedy tree, at any thread and part count.
-    constexpr int n = 2000;
-    std::vector<Box> boxes(n);
-    std::vector<P3> points(n);
-    for (int i = 0; i < n; ++i) {
-        const float x = float(i) * float(i);
-        boxes[std::size_t(i)] = {glm::vec3(x, 0, 0), glm::vec3(x, 0.5f, 0.5f)};
-        points[std::size_t(i)] = {double(i) * double(i), 0, 0};
-    }
+    const auto [boxes, points] = test::growing_gaps_line(2000);
     const ClusterTree area = parallel_build<SurfaceArea<>>(boxes, 1);
     CHECK(identical(area, HeapBuilder::build<SurfaceArea<>>(boxes)));
     CHECK(bitwise_equal(parallel_build<SurfaceArea<>>(boxes, 3), area));

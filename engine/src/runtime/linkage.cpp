@@ -139,11 +139,12 @@ double at_rows(const ByRows (&measured)[Sizes], std::size_t rows) {
 }
 
 /// The sample's search fraction at which the k-d builders and the centroid scans took the same
-/// time on standard normal data, by rows: the mean of two runs' crossovers up to 20,000 rows
-/// (perf/RESULTS.md, "The automatic linkage builder from 3 to 16 coordinates").
+/// time on standard normal data at 2 threads, by rows (perf/RESULTS.md, "The automatic linkage
+/// builder from 3 to 16 coordinates"): the mean of two runs' crossovers up to 20,000 rows (Ward
+/// from 2000 rows on: the parallel builder's chain rounds), one run beyond.
 double kd_crossover(Linkage method, std::size_t rows) {
-    constexpr ByRows ward[] = {{256, 0.17},  {500, 0.235},  {1000, 0.345}, {2000, 0.44},  {4000, 0.46},
-                               {8192, 0.49}, {20000, 0.52}, {50000, 0.55}, {100000, 0.56}};
+    constexpr ByRows ward[] = {{256, 0.17},   {500, 0.235},  {1000, 0.345},  {2000, 0.475},  {4000, 0.525},
+                               {8192, 0.555}, {20000, 0.57}, {50000, 0.578}, {100000, 0.578}};
     constexpr ByRows centroid[] = {{256, 0.14},  {500, 0.165},  {1000, 0.21},   {2000, 0.30},  {4000, 0.41},
                                    {8192, 0.44}, {20000, 0.48}, {50000, 0.565}, {100000, 0.58}};
     return method == Linkage::ward ? at_rows(ward, rows) : at_rows(centroid, rows);

@@ -42,33 +42,48 @@ struct ChainRoundsBuilder {
     [[nodiscard]] static ClusterTree build(std::span<const typename D::Element> elements, D = {},
                                            const Config& config = {});
 
-    /// What a best-match query costs here: the mean d evaluations of 256 queries over a k-d
-    /// tree of a stride sample of up to 4096 elements (valid ones). The rounds pay where it is
-    /// high, since their serial steps cost about the same per merge whatever the query costs
-    /// (DESIGN.md, "Chains in rounds"). Deterministic; sequential; about a millisecond.
+    /// What a stride sample of up to 4096 elements (valid ones) says of the input: over 256
+    /// best-match queries on its k-d tree, the mean d evaluations per query and the share of
+    /// answers that cross the median of the widest key axis, where spatial parts would have
+    /// their border. The rounds pay where both are high (DESIGN.md, "Chains in rounds").
+    /// Deterministic; sequential; about a millisecond.
+    struct SearchSample {
+        double evaluations = 0; ///< d evaluations per query
+        double crossing = 0;    ///< share of the answers across the median cut
+    };
     template <Dissimilarity D>
-    [[nodiscard]] static double search_cost(std::span<const typename D::Element> elements);
+    [[nodiscard]] static SearchSample sample_search(std::span<const typename D::Element> elements);
 };
 
 template <Dissimilarity D>
-double ChainRoundsBuilder::search_cost(std::span<const typename D::Element> elements) {
+ChainRoundsBuilder::SearchSample ChainRoundsBuilder::sample_search(std::span<const typename D::Element> elements) {
     using Entry = typename KdTree<D>::Entry;
     const std::size_t n = elements.size(), sample = std::min<std::size_t>(n, 4096);
-    if (sample < 2) return 0;
+    if (sample < 2) return {};
     KdTree<D> index(sample);
     std::vector<Entry> entries(sample);
+    KeyRange<D> range;
     for (std::size_t i = 0; i < sample; ++i) {
         const auto element = static_cast<std::uint32_t>(i * n / sample);
         entries[i] = {D::leaf(elements[element]), static_cast<std::uint32_t>(i), element};
+        range.add(entries[i].summary);
     }
+    const std::size_t axis = range.widest_axis();
+    std::vector<double> keys(sample);
+    for (std::size_t i = 0; i < sample; ++i) keys[i] = double(D::key(entries[i].summary, axis));
+    std::vector<double> sorted = keys;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sample / 2), sorted.end());
+    const double median = sorted[sample / 2];
     index.build(std::move(entries));
     BuildStats stats;
     const std::size_t queries = std::min<std::size_t>(sample, 256);
+    std::size_t crossing = 0;
     for (std::size_t k = 0; k < queries; ++k) {
         const auto id = static_cast<std::uint32_t>(k * sample / queries);
-        (void)index.best_match(id, index.entry(id).summary, &stats);
+        const auto best = index.best_match(id, index.entry(id).summary, &stats);
+        crossing += (keys[id] < median) != (keys[best.partner] < median);
     }
-    return double(stats.distance_evaluations) / double(queries);
+    return {double(stats.distance_evaluations) / double(queries), double(crossing) / double(queries)};
 }
 
 // Out of the class, so that the explicit instantiations of agglomerative/precompiled.hpp

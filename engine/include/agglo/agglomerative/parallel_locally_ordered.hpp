@@ -24,9 +24,10 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
     std::size_t parts_per_thread = 1; ///< spatial parts per arena thread: load balance against border work
     std::size_t parts = 0;            ///< fixed part count (tests); 0: 1 on one thread, else parts_per_thread x threads
     std::size_t min_part_clusters = 2048; ///< a phase has at most clusters / this many parts (so one below twice it)
-    double min_phase_progress = 0.25; ///< a phase that merges under this share of its clusters halves the part count
-    std::uint64_t perturb_seed = 0;   ///< test hook: non-zero sleeps/yields randomly in every task
-    double rounds_from_search_cost = 110; ///< ChainRoundsBuilder instead, on 2+ threads, from this search_cost
+    double min_phase_progress = 0.25;    ///< a phase that merges under this share of its clusters halves the part count
+    std::uint64_t perturb_seed = 0;      ///< test hook: non-zero sleeps/yields randomly in every task
+    double rounds_from_evaluations = 60; ///< ChainRoundsBuilder on 2+ threads from this sample_search cost...
+    double rounds_from_crossing = 0.04;  ///< ...and this share of answers across the cut (0, 0: always)
 };
 
 /// Parallel locally-ordered clustering: Walter et al.'s nearest-neighbour chains (RT 2008, Sec.
@@ -34,9 +35,9 @@ struct ParallelLocallyOrderedBuilderConfig : KdBuilderConfig {
 /// a k-d tree and a lock-free chain task, which uses only answers that no other part's cluster beats
 /// (frozen bounds), else parks. Exact, and the same bits for every thread count, part count and
 /// schedule (DESIGN.md, "The parallel builder"). O(N) chain queries plus border checks, O(N log N)
-/// per phase over O(log N) phases, O(N) memory; runs in the caller's arena; reentrant. Where
-/// queries are expensive (ChainRoundsBuilder::search_cost, as for points in many coordinates,
-/// whose best matches cross every cut), it runs ChainRoundsBuilder instead: the same tree.
+/// per phase over O(log N) phases, O(N) memory; runs in the caller's arena; reentrant. Where a
+/// sample's queries are expensive and cross the cuts (ChainRoundsBuilder::sample_search: points
+/// in several coordinates), it runs ChainRoundsBuilder instead: the same tree.
 struct ParallelLocallyOrderedBuilder {
     using Config = ParallelLocallyOrderedBuilderConfig;
 
@@ -45,6 +46,14 @@ struct ParallelLocallyOrderedBuilder {
                                            const Config& config = {});
 
 private:
+    /// Whether ChainRoundsBuilder beats the parts here: queries expensive enough to outweigh its
+    /// serial steps, and answers that cross the parts' borders (DESIGN.md, "Chains in rounds").
+    template <class D>
+    static bool rounds_pay(std::span<const typename D::Element> elements, const Config& config) {
+        const ChainRoundsBuilder::SearchSample sample = ChainRoundsBuilder::sample_search<D>(elements);
+        return sample.evaluations >= config.rounds_from_evaluations && sample.crossing >= config.rounds_from_crossing;
+    }
+
     /// What every phase shares: its clusters, the record of all merges so far, and `order`,
     /// the clusters' positions by part (in each part's k-d leaf order once the part is built),
     /// through which the parts read each other's frozen entries.
@@ -256,8 +265,7 @@ ClusterTree ParallelLocallyOrderedBuilder::build(std::span<const typename D::Ele
     detail::validate_elements<D>(elements);
     const std::size_t n = elements.size();
     const std::size_t threads = parallel::concurrency();
-    if (threads > 1 && config.parts == 0 && n >= 1024 &&
-        ChainRoundsBuilder::search_cost<D>(elements) >= config.rounds_from_search_cost) {
+    if (threads > 1 && config.parts == 0 && n >= 1024 && rounds_pay<D>(elements, config)) {
         ChainRoundsBuilder::Config rounds;
         rounds.index = config.index;
         rounds.stats = config.stats;

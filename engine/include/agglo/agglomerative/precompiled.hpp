@@ -8,6 +8,7 @@
 // compiled with the -ffp-contract=off it imposes on its users.
 
 #include <agglo/agglomerative/aac.hpp>
+#include <agglo/agglomerative/chain_rounds.hpp>
 #include <agglo/agglomerative/heap.hpp>
 #include <agglo/agglomerative/locally_ordered.hpp>
 #include <agglo/agglomerative/naive.hpp>
@@ -55,11 +56,12 @@ using ConvexHullVolumeVec3 = ConvexHullVolume<glm::vec3>;
     AGGLO_PRECOMPILED_BUILD(KIND, HeapBuilder, POLICY);                                                                \
     AGGLO_PRECOMPILED_BUILD(KIND, PlocBuilder, POLICY);                                                                \
     AGGLO_PRECOMPILED_BUILD(KIND, AacBuilder, POLICY)
-/// Those and the two that need a reducible one.
+/// Those and the three that need a reducible one.
 #define AGGLO_PRECOMPILED_REDUCIBLE(KIND, POLICY)                                                                      \
     AGGLO_PRECOMPILED_ANY(KIND, POLICY);                                                                               \
     AGGLO_PRECOMPILED_BUILD(KIND, LocallyOrderedBuilder, POLICY);                                                      \
-    AGGLO_PRECOMPILED_BUILD(KIND, ParallelLocallyOrderedBuilder, POLICY)
+    AGGLO_PRECOMPILED_BUILD(KIND, ParallelLocallyOrderedBuilder, POLICY);                                              \
+    AGGLO_PRECOMPILED_BUILD(KIND, ChainRoundsBuilder, POLICY)
 
 // AGGLO_NO_PRECOMPILED leaves the declarations out, so that every build is instantiated where it
 // is used: the fuzz targets define it, whose coverage instrumentation must see the builders.
