@@ -1,6 +1,7 @@
 // ParallelLocallyOrderedBuilder at 1, 2 and 4 threads against the sequential
 // LocallyOrderedBuilder, SurfaceArea on random triangles and on the default scene; volume and
-// Ward (on the boxes' centres) at 1 and 2 threads on 10^5 of those triangles. Thread
+// Ward (on the boxes' centres) at 1 and 2 threads on 10^5 of those triangles; Ward on normal
+// points in 3 to 8 coordinates, the spatial parts against the chain rounds. Thread
 // counts are oneTBB task arenas (the builders never start threads). Repetitions are
 // interleaved at random so a slow phase of the shared machine hits every variant alike; ratios
 // are taken from medians of 9 repetitions in one run (perf/RESULTS.md, perf/parallel_ratios.py):
@@ -10,6 +11,7 @@
 #include <agglo/agglomerative/parallel_locally_ordered.hpp>
 #include <agglo/agglomerative/precompiled.hpp>
 #include <agglo/core/box.hpp>
+#include <agglo/core/random.hpp>
 #include <agglo/dissimilarity/surface_area.hpp>
 #include <agglo/dissimilarity/volume.hpp>
 #include <agglo/dissimilarity/ward.hpp>
@@ -22,6 +24,8 @@
 #include <tbb/task_arena.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <span>
 #include <type_traits>
@@ -75,6 +79,26 @@ const std::vector<Point3>& input_centres(std::size_t n) {
     return it->second;
 }
 
+/// ParallelLocallyOrderedBuilder with dissimilarity D and `config` over `elements`, in an arena
+/// of range(1) threads: what every parallel case times.
+template <class D>
+void time_parallel(benchmark::State& state, std::span<const typename D::Element> elements,
+                   agglo::ParallelLocallyOrderedBuilder::Config config) {
+    const int threads = int(state.range(1));
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    tbb::task_arena arena(threads);
+    agglo::BuildStats stats;
+    config.stats = &stats;
+    for (auto _ : state) {
+        agglo::ClusterTree tree;
+        arena.execute([&] { tree = agglo::ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
+        benchmark::DoNotOptimize(tree.nodes.data());
+    }
+    state.counters["threads"] = threads;
+    state.counters["rounds"] = double(stats.rounds) / double(state.iterations());
+    report(state, elements.size(), stats);
+}
+
 /// Parallel phases with dissimilarity D in an arena of range(1) threads: surface area for the
 /// main ratios, volume and Ward for how the speed-up depends on the metric (a best match across
 /// a part border parks the chain).
@@ -84,19 +108,36 @@ void bm_parallel(benchmark::State& state) {
     std::span<const typename D::Element> elements;
     if constexpr (std::is_same_v<typename D::Element, agglo::Box>) elements = input_boxes(n);
     else elements = input_centres(n);
-    const int threads = int(state.range(1));
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-    tbb::task_arena arena(threads);
-    agglo::BuildStats stats;
-    agglo::ParallelLocallyOrderedBuilder::Config config;
-    config.stats = &stats;
-    for (auto _ : state) {
-        agglo::ClusterTree tree;
-        arena.execute([&] { tree = agglo::ParallelLocallyOrderedBuilder::build<D>(elements, {}, config); });
-        benchmark::DoNotOptimize(tree.nodes.data());
+    time_parallel<D>(state, elements, {});
+}
+
+/// n standard normal points in Dim coordinates (Box-Muller over SplitMix64, seed 1). Cached.
+template <std::size_t Dim>
+const std::vector<std::array<double, Dim>>& normal_points(std::size_t n) {
+    static std::map<std::size_t, std::vector<std::array<double, Dim>>> cache;
+    auto it = cache.find(n);
+    if (it == cache.end()) {
+        agglo::SplitMix64 random(1);
+        std::vector<std::array<double, Dim>> points(n);
+        for (auto& point : points)
+            for (double& c : point) {
+                const double u = 1.0 - random.uniform(), v = random.uniform();
+                c = std::sqrt(-2.0 * std::log(u)) * std::cos(6.283185307179586 * v);
+            }
+        it = cache.emplace(n, std::move(points)).first;
     }
-    state.counters["threads"] = threads;
-    report(state, elements.size(), stats);
+    return it->second;
+}
+
+/// Ward on normal points in Dim coordinates, range(1) threads: the parallel builder's spatial
+/// parts (range(2) = 0) against its chain rounds (1), whichever its sample would choose:
+/// where best matches cross every cut, which of the two pays. One thread runs one chain.
+template <std::size_t Dim>
+void bm_normal_ward(benchmark::State& state) {
+    agglo::ParallelLocallyOrderedBuilder::Config config;
+    config.rounds_from_evaluations = state.range(2) == 0 ? std::numeric_limits<double>::infinity() : 0.0;
+    config.rounds_from_crossing = 0;
+    time_parallel<agglo::Ward<std::array<double, Dim>>>(state, normal_points<Dim>(std::size_t(state.range(0))), config);
 }
 
 /// The machine's own ceiling for this workload: the sequential builder on the two halves of the
@@ -154,5 +195,15 @@ BENCHMARK(bm_parallel<agglo::Ward<Point3>>)
     ->ArgNames({"N", "threads"})
     ->ArgsProduct({{100000}, {1, 2}})
     ->Apply(nine_builds);
+/// One chain at 1 thread, the parts and the rounds at 2, on 40,000 points.
+void normal_ward_args(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"N", "threads", "rounds"})->Args({40000, 1, 0})->Args({40000, 2, 0})->Args({40000, 2, 1});
+    nine_builds(b);
+}
+BENCHMARK(bm_normal_ward<3>)->Name("bm_normal_ward_d3")->Apply(normal_ward_args);
+BENCHMARK(bm_normal_ward<4>)->Name("bm_normal_ward_d4")->Apply(normal_ward_args);
+BENCHMARK(bm_normal_ward<5>)->Name("bm_normal_ward_d5")->Apply(normal_ward_args);
+BENCHMARK(bm_normal_ward<6>)->Name("bm_normal_ward_d6")->Apply(normal_ward_args);
+BENCHMARK(bm_normal_ward<8>)->Name("bm_normal_ward_d8")->Apply(normal_ward_args);
 
 BENCHMARK_MAIN();
