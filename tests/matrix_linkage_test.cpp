@@ -234,6 +234,31 @@ TEST_CASE("matrix builders: the square and the triangle give the same bits") {
     CHECK_FALSE(agglo::detail::square_layout(1001, automatic));
 }
 
+TEST_CASE("matrix builders: a kept buffer gives a fresh buffer's bits, and is released") {
+    // A larger matrix's kept buffer holds its distances when a smaller build takes it over:
+    // every entry the smaller one reads must be its own.
+    using Layout = agglo::MatrixBuilderConfig::Layout;
+    const agglo::PointTable large =
+        agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::random, 400, 8));
+    const agglo::PointTable small =
+        agglo::test::table_of(agglo::test::make_points<3>(agglo::test::SetKind::duplicates, 150, 9));
+    for (const Layout layout : {Layout::square, Layout::triangle}) {
+        CAPTURE(int(layout));
+        agglo::MatrixBuilderConfig config;
+        config.layout = layout;
+        (void)agglo::release_kept_memory();
+        const ClusterTree fresh = agglo::MatrixNnChainBuilder::build_euclidean(small, lw::Average{}, config);
+        const ClusterTree fresh_generic = agglo::MatrixGenericBuilder::build_euclidean(small, lw::Median{}, config);
+        (void)agglo::MatrixNnChainBuilder::build_euclidean(large, lw::Complete{}, config);
+        CHECK(agglo::bitwise_equal(agglo::MatrixNnChainBuilder::build_euclidean(small, lw::Average{}, config), fresh));
+        CHECK(agglo::bitwise_equal(agglo::MatrixGenericBuilder::build_euclidean(small, lw::Median{}, config),
+                                   fresh_generic));
+        // 400 x 400 doubles, rounded up to whole 2 MiB pages: the square's 1.2 MiB, the triangle's 0.6 MiB.
+        CHECK(agglo::release_kept_memory() == std::size_t(2) << 20);
+        CHECK(agglo::release_kept_memory() == 0);
+    }
+}
+
 TEST_CASE("matrix builders: one and two observations") {
     const CondensedMatrix two{2, {3.5}};
     for (const ClusterTree& tree :

@@ -182,6 +182,8 @@ PYBIND11_MODULE(_core, m) {
           py::arg("V") = py::none(), py::arg("VI") = py::none(), py::arg("threads") = py::none(),
           "scipy.spatial.distance.pdist(X, metric, p=, w=, V=, VI=) of the rows of X (float64, C order); "
           "V and VI have no default here (agglo's Python side computes SciPy's).");
+    m.def("release_memory", &agglo::release_kept_memory,
+          "Frees the matrix buffer kept for the next call (lazily freed pages); returns its size in bytes.");
     py::dict aliases;
     for (const auto& [alias, metric] : agglo::pdist_metric_aliases())
         aliases[py::str(alias)] = py::str(std::string(agglo::pdist_metric_name(metric)));

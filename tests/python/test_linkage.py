@@ -294,3 +294,17 @@ def test_automatic_builder_refuses_what_linkage_refuses():
     y[7, 1] = np.nan
     with pytest.raises(ValueError):
         agglo.automatic_builder(y, "ward")
+
+
+def test_release_memory_gives_back_the_kept_matrix():
+    """A matrix method keeps its buffer for the next call (the same result from it) until
+    release_memory frees it."""
+    rng = np.random.default_rng(5)
+    x, y = rng.standard_normal((600, 3)), rng.standard_normal((300, 5))
+    agglo.release_memory()
+    fresh = agglo.linkage(y, "average")
+    agglo.linkage(x, "complete")
+    np.testing.assert_array_equal(agglo.linkage(y, "average"), fresh)
+    kept = agglo.release_memory()
+    assert kept >= 600 * 599 // 2 * 8
+    assert agglo.release_memory() == 0

@@ -18,7 +18,7 @@ from . import _core
 
 __version__ = _core.__version__
 
-__all__ = ["linkage", "automatic_builder", "METHODS", "__version__"]
+__all__ = ["linkage", "automatic_builder", "release_memory", "METHODS", "__version__"]
 
 #: The methods of scipy.cluster.hierarchy.linkage, all supported.
 METHODS = ("single", "complete", "average", "weighted", "centroid", "median", "ward")
@@ -89,6 +89,18 @@ def automatic_builder(X, method="ward", *, threads=None):
         raise ValueError("automatic_builder: X must be an (N, D) array with N >= 2, D >= 1, got shape {0}".format(X.shape))
     _check_finite(X, condensed=False)
     return _core.automatic_builder(X, method, threads)
+
+
+def release_memory():
+    """Frees the memory agglo keeps between calls and returns how many bytes that was (0 if none).
+
+    complete, average and weighted linkage (and builder="matrix") keep the largest distance
+    matrix they used for the next call, so that repeated calls skip the kernel's page faults on
+    fresh memory (at 10^4 observations a third of the call). Its pages are lazily freed: the
+    kernel takes them back whenever it needs memory, but until then they count in the process's
+    resident memory. Call this to give them back at once.
+    """
+    return _core.release_memory()
 
 
 def _observations(X):

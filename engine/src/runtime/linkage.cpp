@@ -352,4 +352,6 @@ std::vector<LinkageRow> linkage(Linkage method, CondensedView distances) {
     return node_order_linkage(build_matrix(method, distances));
 }
 
+std::size_t release_kept_memory() { return detail::MatrixBuffer::release_kept(); }
+
 } // namespace agglo

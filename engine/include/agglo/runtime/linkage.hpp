@@ -7,6 +7,7 @@
 #include <agglo/core/point_table.hpp>
 #include <agglo/runtime/build.hpp>
 
+#include <cstddef>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -100,5 +101,11 @@ struct KdSample {
 /// The same from a condensed dissimilarity matrix (pdist's layout; validate_condensed runs
 /// first), always on the matrix builders, which only read it.
 [[nodiscard]] std::vector<LinkageRow> linkage(Linkage method, CondensedView distances);
+
+/// Frees the memory that the matrix methods keep between calls (the largest matrix released,
+/// up to a quarter of the machine's memory, its pages lazily freed: the kernel takes them back
+/// under memory pressure) and returns its size in bytes; 0 where none is kept. Later calls
+/// then start from fresh pages again (DESIGN.md, "The matrix in a square or in a triangle").
+std::size_t release_kept_memory();
 
 } // namespace agglo

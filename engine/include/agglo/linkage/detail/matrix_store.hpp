@@ -33,9 +33,13 @@ namespace agglo::detail {
 
 /// An uninitialised buffer of doubles for a matrix, 2 MiB-aligned and, on Linux, backed by
 /// transparent huge pages where the kernel offers them on request (a fresh buffer otherwise
-/// costs a page fault per 4 KiB). The last buffer released, up to 64 MiB, is kept for the next
-/// build (a mutex guards it): early in a process, page faults and the kernel's huge-page
-/// compaction took longer than a 1000-point build itself.
+/// costs a page fault per 4 KiB). The largest buffer released is kept for the next build (a
+/// mutex guards it), its pages lazily freed (MADV_FREE: the kernel takes them back under memory
+/// pressure, and a later build that finds them still there writes over them without a page
+/// fault): up to a quarter of the memory where the kernel takes that advice, up to 64 MiB
+/// where it does not. Fresh pages are the cost that a repeated call would otherwise pay every
+/// time: on a 2-core VM, a 10^4-point square (763 MiB) took 0.9 s from fresh pages against 0.6
+/// s on kept ones (DESIGN.md, "The matrix in a square or in a triangle").
 class MatrixBuffer {
 public:
     /// `count` doubles; MemoryError naming `what`, before allocating, where they would not
@@ -44,6 +48,13 @@ public:
     [[nodiscard]] double* data() { return values_.get(); }
     [[nodiscard]] const double* data() const { return values_.get(); }
 
+    /// Frees the kept buffer, if any; returns its size in bytes.
+    static std::size_t release_kept() {
+        const std::lock_guard lock(cache().mutex);
+        std::free(std::exchange(cache().buffer, nullptr));
+        return std::exchange(cache().bytes, 0);
+    }
+
 private:
     struct Release {
         std::size_t bytes = 0;
@@ -51,7 +62,6 @@ private:
     };
     using Buffer = std::unique_ptr<double[], Release>;
     struct Cache {
-        static constexpr std::size_t max_bytes = std::size_t(64) << 20;
         std::mutex mutex;
         double* buffer = nullptr;
         std::size_t bytes = 0;
@@ -61,8 +71,18 @@ private:
         static Cache kept;
         return kept;
     }
+    /// Whether a released buffer of `bytes` at p may be kept: its pages lazily freed, or small.
+    static bool keepable(double* p, std::size_t bytes) {
+        constexpr std::size_t small = std::size_t(64) << 20;
+#ifdef MADV_FREE
+        const std::uint64_t memory = physical_memory_bytes();
+        if (memory != 0 && bytes <= memory / 4 && madvise(p, bytes, MADV_FREE) == 0) return true;
+#endif
+        (void)p;
+        return bytes <= small;
+    }
     static void release(double* p, std::size_t bytes) {
-        if (bytes <= Cache::max_bytes) {
+        if (keepable(p, bytes)) {
             const std::lock_guard lock(cache().mutex);
             if (cache().bytes <= bytes) {
                 std::swap(cache().buffer, p);
@@ -77,7 +97,7 @@ private:
         constexpr std::size_t huge_page = std::size_t(1) << 21;
         const std::size_t bytes =
             (std::max<std::size_t>(count, 1) * sizeof(double) + huge_page - 1) / huge_page * huge_page;
-        if (bytes <= Cache::max_bytes) {
+        {
             const std::lock_guard lock(cache().mutex);
             if (cache().buffer && cache().bytes >= bytes)
                 return Buffer(std::exchange(cache().buffer, nullptr), Release{std::exchange(cache().bytes, 0)});
