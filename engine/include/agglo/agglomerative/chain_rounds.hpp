@@ -99,15 +99,7 @@ ClusterTree ChainRoundsBuilder::build(std::span<const typename D::Element> eleme
     const std::size_t ids = 2 * std::size_t(n) - 1;
     KdTreeConfig tree_config = config.index;
     tree_config.rebuild_fraction = 0; // rebuilt here, in parallel
-    KdTree<D> index(ids, tree_config);
-    {
-        std::vector<Entry> leaves(n);
-        parallel::for_chunks(0, n, schedule, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i)
-                leaves[i] = detail::MergeState<D>::leaf(elements, static_cast<std::uint32_t>(i));
-        });
-        index.build(std::move(leaves), &schedule);
-    }
+    KdTree<D> index = detail::MergeState<D>::leaf_index(elements, tree_config, &schedule);
     // Leaves numbered in the tree's leaf order, in which the chains start: a round's new
     // chains are then neighbours, and so are the entries their queries read.
     std::vector<std::uint32_t> element_of(n);

@@ -69,11 +69,11 @@ struct MergeState {
         return {D::merge(a.summary, b.summary), id, std::min(a.min_element, b.min_element)};
     }
 
-    /// A k-d tree holding the N leaves; built in parallel when `schedule` is given. `capacity`
-    /// bounds the ids it will hold: all cluster ids by default.
-    [[nodiscard]] KdTree<D> leaf_index(std::span<const typename D::Element> elements, const KdTreeConfig& config,
-                                       const parallel::Schedule* schedule = nullptr, std::size_t capacity = 0) const {
-        KdTree<D> index(capacity ? capacity : id_count(), config);
+    /// A k-d tree holding the N leaves, with room for every cluster id (2N - 1); built in
+    /// parallel when `schedule` is given.
+    [[nodiscard]] static KdTree<D> leaf_index(std::span<const typename D::Element> elements, const KdTreeConfig& config,
+                                              const parallel::Schedule* schedule = nullptr) {
+        KdTree<D> index(2 * elements.size() - 1, config);
         std::vector<Entry> entries(elements.size());
         auto fill = [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) entries[i] = leaf(elements, static_cast<std::uint32_t>(i));
