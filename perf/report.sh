@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# perf/report.sh: runs the measurements behind every table of perf/RESULTS.md, one group of
+# perf/report.sh: runs the measurements behind every table of perf/RESULTS.md (and the
+# measurement tables of DESIGN.md), one group of
 # tables per subcommand, through the perf/ programs and scripts; see usage below.
 set -euo pipefail
 
@@ -7,7 +8,8 @@ usage() {
     cat <<'EOF'
 Usage: perf/report.sh [--quick] [--build DIR] [--out DIR] GROUP...
 
-Regenerates the tables of perf/RESULTS.md: the line above each table there names its GROUP.
+Regenerates the tables of perf/RESULTS.md and the measurement tables of DESIGN.md: the line
+above each table names its GROUP.
 Prints the machine (nproc, CPU model, memory, load, git describe) once, then each group's
 tables as the perf/ programs print them; every raw output (JSON, CSV, logs) goes to OUT/GROUP/.
 
@@ -17,9 +19,12 @@ Groups, with the expected wall time on an otherwise idle 2-core VM (full; --quic
               PLOC and AAC against Embree MEDIUM                                     6 min; 5 s
   recipe      agglo build: every start (greedy, binned SAH, hybrid S) + reinsertion and
               treelets; SAH over Embree MEDIUM's, read from bvh's output           2 min; 2 s
-  approx      agglo time --sweep: every PLOC radius and AAC setting, 1 and 2 threads 2 min; 2 s
-  flann       perf/make_points.py sets, agglo time --sweep with the FLANN chain    4 min; 8 s
-  builders    perf/run_builders.sh: heap against locally-ordered, growth in N      1 min; 5 s
+  approx      agglo time --sweep: every PLOC radius and AAC setting, 1 and 2 threads,
+              the error-against-time plots of perf/images                         2 min; 2 s
+  flann       perf/make_points.py sets, agglo time --sweep with the FLANN chain
+              (no table of its own)                                                4 min; 8 s
+  builders    perf/run_builders.sh: heap against locally-ordered, growth in N
+              (no table of its own)                                                1 min; 5 s
   parallel    agglo_bench_parallel with perf/parallel_ratios.py, one build per
               process, agglo_peak_memory                                           3 min; 12 s
   time        agglo time on the default scene (README's first command)            10 s; 1 s

@@ -5,7 +5,7 @@
 // Boruvka search, the sample's search share (BoruvkaMstBuilder::search_share) and whether the
 // two trees are bit-identical. The measurement behind the
 // dimension at which runtime/linkage.cpp switches from one to the other:
-// perf/RESULTS.md, "Single linkage: Boruvka against Prim".
+// DESIGN.md, "The automatic linkage builder".
 
 #include <agglo/core/random.hpp>
 #include <agglo/linkage/boruvka_mst.hpp>

@@ -139,8 +139,8 @@ double at_rows(const ByRows (&measured)[Sizes], std::size_t rows) {
 }
 
 /// The sample's search fraction at which the k-d builders and the centroid scans took the same
-/// time on standard normal data at 2 threads, by rows (perf/RESULTS.md, "The automatic linkage
-/// builder from 3 to 16 coordinates"): the mean of two runs' crossovers up to 20,000 rows (Ward
+/// time on standard normal data at 2 threads, by rows (DESIGN.md, "The automatic linkage
+/// builder"): the mean of two runs' crossovers up to 20,000 rows (Ward
 /// from 2000 rows on: the parallel builder's chain rounds), one run beyond.
 double kd_crossover(Linkage method, std::size_t rows) {
     constexpr ByRows ward[] = {{256, 0.17},   {500, 0.235},  {1000, 0.345},  {2000, 0.475},  {4000, 0.525},
@@ -163,8 +163,8 @@ bool kd_tree_pays(Linkage method, PointRows<T> points, KdSample* sample) {
     return taken.fraction < taken.crossover;
 }
 
-/// Whether the centroid scans beat the matrix builders (perf/RESULTS.md, "The centroid scans
-/// against the matrix"). The scans cost about n^2 D (Ward's chains 2 to 3 times that), the
+/// Whether the centroid scans beat the matrix builders (DESIGN.md, "The automatic linkage
+/// builder"). The scans cost about n^2 D (Ward's chains 2 to 3 times that), the
 /// matrix n^2 D / 2 to fill and then n^2 reads, fast while the square stays in cache: so the
 /// matrix wins from a number of coordinates that rises with n, and never from a few thousand
 /// rows on (centroid and median from 1500 and 2000, Ward from 10,000). The thresholds are where
@@ -190,7 +190,7 @@ bool vectors_pay(Linkage method, PointRows<T> points) {
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
 /// data's intrinsic dimension, Prim with n. Up to a few coordinates by n alone; beyond, from 4096
 /// rows on, where a sample's nearest-neighbour searches compare fewer than 5% of the points
-/// (data near few dimensions). Measured in perf/RESULTS.md, "Single linkage: Boruvka against Prim".
+/// (data near few dimensions). Measured in DESIGN.md, "The automatic linkage builder".
 template <class T>
 bool boruvka_pays(PointRows<T> points) {
     // From `points` rows on, Boruvka is faster up to `dimension` coordinates on standard normal data.

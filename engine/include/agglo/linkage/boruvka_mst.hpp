@@ -274,7 +274,7 @@ SearchWork shortest_edge_out(const Tree& tree, std::uint32_t position, const std
 }
 
 /// Points per leaf: leaves are scanned four points at a time, cheaply, so they are large, and
-/// larger the more the boxes overlap (perf/RESULTS.md, "Single linkage: Boruvka against Prim").
+/// larger the more the boxes overlap (DESIGN.md, "The automatic linkage builder").
 inline std::uint32_t boruvka_leaf_size(std::uint32_t configured, std::size_t dimension) {
     if (configured != 0) return configured;
     return dimension <= 3 ? 32 : dimension <= 8 ? 64 : 128;
