@@ -177,6 +177,33 @@ TEST_CASE("matrix builders: Prim from points is Prim from the matrix, bit for bi
     }
 }
 
+TEST_CASE("matrix builders: the matrix from points holds pdist's bits, eight rows at a time") {
+    // A dimension and a count that are no multiples of eight, double and float rows.
+    const agglo::PointTable wide =
+        agglo::test::table_of(agglo::test::make_points<13>(agglo::test::SetKind::clumps, 203, 11));
+    const std::vector<float> narrow(wide.values.begin(), wide.values.end());
+    const agglo::PointTable widened{13, std::vector<double>(narrow.begin(), narrow.end())};
+    const CondensedMatrix expected = agglo::euclidean_distances(wide),
+                          expected_float = agglo::euclidean_distances(widened);
+    const agglo::parallel::Schedule schedule{16, 3};
+    const auto square = agglo::detail::euclidean_matrix<agglo::detail::SquareMatrix>(wide, schedule);
+    const auto triangle = agglo::detail::euclidean_matrix<agglo::detail::TriangleMatrix>(wide, schedule);
+    const auto square_float =
+        agglo::detail::euclidean_matrix<agglo::detail::SquareMatrix>(agglo::PointRows<float>{narrow, 13}, schedule);
+    std::size_t mismatches = 0;
+    for (std::size_t i = 0; i < 203; ++i)
+        for (std::size_t j = 0; j < 203; ++j) {
+            if (i == j) continue;
+            mismatches += square(i, j) != expected(i, j) || triangle(i, j) != expected(i, j) ||
+                          square_float(i, j) != expected_float(i, j);
+        }
+    CHECK(mismatches == 0);
+    CHECK(agglo::bitwise_equal(agglo::MatrixNnChainBuilder::build_euclidean(wide, lw::Average{}),
+                               agglo::MatrixNnChainBuilder::build(expected, lw::Average{})));
+    CHECK(agglo::bitwise_equal(agglo::MatrixGenericBuilder::build_euclidean(wide, lw::Centroid{}),
+                               agglo::MatrixGenericBuilder::build(expected, lw::Centroid{})));
+}
+
 TEST_CASE("matrix builders: the same bits for 1, 2 and 4 threads, scans split into small chunks") {
     const agglo::PointTable points =
         agglo::test::table_of(agglo::test::make_points<2>(agglo::test::SetKind::integer_grid, 400, 3));

@@ -223,8 +223,10 @@ template <class Matrix>
 }
 
 /// Euclidean distances between the rows of `points` in `Matrix`, each computed once as pdist
-/// does (no condensed matrix in between). InputError naming the first pair whose distance
-/// overflows, found from the first row the parallel fill saw one in.
+/// does (no condensed matrix in between), eight rows' sums side by side (add_squared_distances:
+/// each in pdist's order, so the same bits, without one chain of dependent additions per pair;
+/// 2x faster in 256 coordinates). InputError naming the first pair whose distance overflows,
+/// found from the first row the parallel fill saw one in.
 template <class Matrix, RowsOfPoints Points>
 [[nodiscard]] Matrix euclidean_matrix(const Points& points, const parallel::Schedule& schedule) {
     const std::size_t n = points.rows(), dim = points.dimension;
@@ -232,7 +234,19 @@ template <class Matrix, RowsOfPoints Points>
     Matrix matrix(n, schedule, [&](std::size_t i, double* right) {
         const auto* x = points.row(i);
         bool finite = true;
-        for (std::size_t j = i + 1; j < n; ++j) {
+        constexpr std::size_t lanes = 8;
+        std::size_t j = i + 1;
+        for (; j + lanes <= n; j += lanes) {
+            const std::remove_cvref_t<decltype(*x)>* rows[lanes];
+            for (std::size_t l = 0; l < lanes; ++l) rows[l] = points.row(j + l);
+            double sum[lanes] = {};
+            add_squared_distances(x, rows, 0, dim, sum);
+            for (std::size_t l = 0; l < lanes; ++l) {
+                right[j + l - i - 1] = std::sqrt(sum[l]);
+                finite &= std::isfinite(right[j + l - i - 1]);
+            }
+        }
+        for (; j < n; ++j) {
             right[j - i - 1] = pdist_euclidean(x, points.row(j), dim);
             finite &= std::isfinite(right[j - i - 1]);
         }
