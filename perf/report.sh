@@ -44,9 +44,9 @@ Not in all:
               triangles; the passes at 3.3 million triangles                      25 min; -
   python-big  10^5 points in 32 and 128 dimensions, 2 x 10^4 in 128              4 hours; -
   grid        perf/python_linkage.py on three kinds of data, every method: every D
-              from 1 to 20, then 24 to 256, at 10^3 (with scikit-learn); nine
-              of them up to 64 at 10^4 (no SciPy; the point methods one call
-              each, the others medians of 5)                                      50 min; 8 min
+              from 1 to 20, then 24 to 256, at 10^3 (with scikit-learn) and at
+              10^4 (no SciPy; the point methods one call each, the others medians
+              of 3)                                                              75 min; 8 min
 Without the real scenes, bvh, recipe and approx run on the default room alone, lightcuts on
 the default room, and scenes is skipped: each says so.
 
@@ -419,9 +419,9 @@ g_grid() {
     fi
     linkage --sizes 1000 --dims "$every" --kinds normal,blobs,curve --repeat 5 --sklearn --csv "$d/n1e3.csv" |
         tee "$d/n1e3.md"
-    linkage --sizes 10000 --dims 1,2,3,4,8,12,16,32,64 --kinds normal,blobs,curve --repeat 1 --scipy-max 0 \
+    linkage --sizes 10000 --dims "$every" --kinds normal,blobs,curve --repeat 1 --scipy-max 0 \
         --methods ward,centroid,median --csv "$d/n1e4.csv" | tee "$d/n1e4.md"
-    linkage --sizes 10000 --dims 1,2,3,4,8,12,16,32,64 --kinds normal,blobs,curve --repeat 5 --scipy-max 0 \
+    linkage --sizes 10000 --dims "$every" --kinds normal,blobs,curve --repeat 3 --scipy-max 0 \
         --methods single,complete,average,weighted --csv "$d/n1e4_matrix.csv" | tee "$d/n1e4_matrix.md"
     linkage --memory --sizes 20000 --dims 3 | tee "$d/memory.md"
     linkage --memory --sizes 100000 --dims 3 --methods ward,centroid,median,single | tee -a "$d/memory.md"

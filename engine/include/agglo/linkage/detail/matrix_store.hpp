@@ -37,9 +37,9 @@ namespace agglo::detail {
 /// mutex guards it), its pages lazily freed (MADV_FREE: the kernel takes them back under memory
 /// pressure, and a later build that finds them still there writes over them without a page
 /// fault): up to a quarter of the memory where the kernel takes that advice, up to 64 MiB
-/// where it does not. Fresh pages are the cost that a repeated call would otherwise pay every
-/// time: on a 2-core VM, a 10^4-point square (763 MiB) took 0.9 s from fresh pages against 0.6
-/// s on kept ones (DESIGN.md, "The matrix in a square or in a triangle").
+/// where it does not. Fresh pages are a cost that repeated calls would otherwise pay every time,
+/// a third of a call in the runs measured (DESIGN.md, "The matrix in a square or in a
+/// triangle").
 class MatrixBuffer {
 public:
     /// `count` doubles; MemoryError naming `what`, before allocating, where they would not
@@ -224,9 +224,9 @@ template <class Matrix>
 
 /// Euclidean distances between the rows of `points` in `Matrix`, each computed once as pdist
 /// does (no condensed matrix in between), eight rows' sums side by side (add_squared_distances:
-/// each in pdist's order, so the same bits, without one chain of dependent additions per pair;
-/// 2x faster in 256 coordinates). InputError naming the first pair whose distance overflows,
-/// found from the first row the parallel fill saw one in.
+/// each in pdist's order, so the same bits, without one chain of dependent additions per pair).
+/// InputError naming the first pair whose distance overflows, found from the first row the
+/// parallel fill saw one in.
 template <class Matrix, RowsOfPoints Points>
 [[nodiscard]] Matrix euclidean_matrix(const Points& points, const parallel::Schedule& schedule) {
     const std::size_t n = points.rows(), dim = points.dimension;
