@@ -24,10 +24,19 @@ struct Rows {
     [[nodiscard]] const double* row(std::size_t i) const { return x + i * dim; }
 };
 
-/// Runs kernel(i, j) for every pair i < j into pdist's order. make_kernel() gives each chunk
-/// its own kernel, so a kernel may keep scratch space (mahalanobis). Row i costs n - 1 - i
-/// pairs: small chunks keep the triangle balanced. Each entry is written by one task from its
-/// own inputs, so the bits do not depend on the schedule.
+/// A kernel that also computes `lanes` pairs at once: batch(i, j, out) sets out[l] to
+/// kernel(i, j + l), bit for bit, for l < lanes.
+template <class Kernel>
+concept BatchKernel = requires(const Kernel& kernel, std::size_t i, double* out) {
+    Kernel::lanes;
+    kernel.batch(i, i, out);
+};
+
+/// Runs kernel(i, j) for every pair i < j into pdist's order, `lanes` pairs at a time where the
+/// kernel has a batch. make_kernel() gives each chunk its own kernel, so a kernel may keep
+/// scratch space (mahalanobis). Row i costs n - 1 - i pairs: small chunks keep the triangle
+/// balanced. Each entry is written by one task from its own inputs, so the bits do not depend
+/// on the schedule.
 template <class MakeKernel>
 CondensedMatrix fill(std::size_t n, MakeKernel&& make_kernel) {
     check_condensed_fits(n);
@@ -35,9 +44,13 @@ CondensedMatrix fill(std::size_t n, MakeKernel&& make_kernel) {
     if (n < 2) return matrix;
     parallel::for_chunks(0, n - 1, parallel::Schedule{16}, [&](std::size_t first, std::size_t last) {
         auto kernel = make_kernel();
+        using Kernel = decltype(kernel);
         for (std::size_t i = first; i < last; ++i) {
             double* out = &matrix.values[condensed_index(n, i, i + 1)];
-            for (std::size_t j = i + 1; j < n; ++j) *out++ = kernel(i, j);
+            std::size_t j = i + 1;
+            if constexpr (BatchKernel<Kernel>)
+                for (; j + Kernel::lanes <= n; j += Kernel::lanes, out += Kernel::lanes) kernel.batch(i, j, out);
+            for (; j < n; ++j) *out++ = kernel(i, j);
         }
     });
     return matrix;
@@ -106,6 +119,18 @@ struct CoordinateSum : Rows {
         for (std::size_t k = 0; k < dim; ++k) s += metric.term(weight, k, u[k], v[k]);
         return metric.finish(s);
     }
+    /// Eight pairs' sums side by side, each in coordinate order: independent additions in
+    /// flight instead of one chain of dependent ones.
+    static constexpr std::size_t lanes = 8;
+    void batch(std::size_t i, std::size_t j, double* out) const {
+        const double* u = row(i);
+        const double* v[lanes];
+        for (std::size_t l = 0; l < lanes; ++l) v[l] = row(j + l);
+        double s[lanes] = {};
+        for (std::size_t k = 0; k < dim; ++k)
+            for (std::size_t l = 0; l < lanes; ++l) s[l] += metric.term(weight, k, u[k], v[l][k]);
+        for (std::size_t l = 0; l < lanes; ++l) out[l] = metric.finish(s[l]);
+    }
 };
 
 struct CanberraTerm {
@@ -166,6 +191,14 @@ struct WeightedChebyshev : Rows {
 
 struct Euclidean : Rows {
     double operator()(std::size_t i, std::size_t j) const { return pdist_euclidean(row(i), row(j), dim); }
+    static constexpr std::size_t lanes = 8;
+    void batch(std::size_t i, std::size_t j, double* out) const {
+        const double* v[lanes];
+        for (std::size_t l = 0; l < lanes; ++l) v[l] = row(j + l);
+        double s[lanes] = {};
+        add_squared_distances(row(i), v, 0, dim, s);
+        for (std::size_t l = 0; l < lanes; ++l) out[l] = std::sqrt(s[l]);
+    }
 };
 
 /// Weighted only: the unweighted kernel is pdist_euclidean, the one definition.
