@@ -7,6 +7,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -37,4 +38,17 @@ TEST_CASE("lanes: two-lane sums of squares equal the scalar sums bit for bit") {
         for (int j = 0; j < 2; ++j)
             CHECK(std::bit_cast<std::uint64_t>(double(sum[j])) == std::bit_cast<std::uint64_t>(scalar[j]));
     }
+}
+
+TEST_CASE("lanes: max_lanes picks as std::max does, lane by lane") {
+    const double values[] = {0.0, -0.0, 1e-310, -2.5, 3.0, 1e308, -std::numeric_limits<double>::infinity()};
+    for (const double a0 : values)
+        for (const double b0 : values)
+            for (const double a1 : values) {
+                const double b1 = -a1;
+                const double as[2] = {a0, a1}, bs[2] = {b0, b1};
+                const agglo::DoublePair m = agglo::max_lanes(agglo::load_pair(as), agglo::load_pair(bs));
+                CHECK(std::bit_cast<std::uint64_t>(double(m[0])) == std::bit_cast<std::uint64_t>(std::max(a0, b0)));
+                CHECK(std::bit_cast<std::uint64_t>(double(m[1])) == std::bit_cast<std::uint64_t>(std::max(a1, b1)));
+            }
 }

@@ -564,7 +564,7 @@ TEST_CASE("boruvka: Prim's tree where no lengths tie, its partitions where they 
 
 TEST_CASE("boruvka: Prim's tree in every unrolled dimension, with the default leaves") {
     // The searches are compiled for 1 to 8 coordinates and run-time ones above; leaves of 32 to
-    // 128 points, scanned four at a time, partly filled where the set is not a multiple of four.
+    // 128 points, scanned eight at a time, partly filled where the set is not a multiple of eight.
     for (const agglo::test::SetKind kind : agglo::test::all_set_kinds) {
         check_boruvka_against_prim<1>(kind, 901, 5, 0);
         check_boruvka_against_prim<2>(kind, 1203, 5, 0);

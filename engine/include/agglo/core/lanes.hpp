@@ -24,6 +24,15 @@ struct DoublePair {
 };
 #endif
 
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(AGGLO_SCALAR_LANES)
+/// Lane by lane, b where a < b, else a (std::max's choice).
+[[nodiscard]] inline DoublePair max_lanes(DoublePair a, DoublePair b) { return a < b ? b : a; }
+#else
+[[nodiscard]] inline DoublePair max_lanes(DoublePair a, DoublePair b) {
+    return {{a.lane[0] < b.lane[0] ? b.lane[0] : a.lane[0], a.lane[1] < b.lane[1] ? b.lane[1] : a.lane[1]}};
+}
+#endif
+
 /// The pair at p[0], p[1] (no alignment needed).
 [[nodiscard]] inline DoublePair load_pair(const double* p) {
     DoublePair v;

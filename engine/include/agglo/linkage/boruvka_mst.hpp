@@ -2,6 +2,7 @@
 
 #include <agglo/core/build_stats.hpp>
 #include <agglo/core/condensed_matrix.hpp>
+#include <agglo/core/lanes.hpp>
 #include <agglo/core/point.hpp>
 #include <agglo/core/point_table.hpp>
 #include <agglo/linkage/detail/matrix_scan.hpp>
@@ -29,7 +30,7 @@ struct BoruvkaMstBuilderConfig {
 /// Bentley 1975; the dendrogram as Gower and Ross 1969). Exact: a strict edge order and pdist's
 /// lengths, so tie-free rows equal SciPy's single linkage bit for bit. O(log n) rounds, each
 /// searching only the points whose edge may be their component's shortest (about 2 searches per
-/// point in all), leaves scanned four points at a time; O(n) memory, fastest in few dimensions.
+/// point in all), leaves scanned eight points at a time; O(n) memory, fastest in few dimensions.
 /// Each round in parallel in the caller's arena, the same tree for every schedule (DESIGN.md,
 /// "Boruvka's tree under a shared bound"); reentrant.
 struct BoruvkaMstBuilder {
@@ -53,9 +54,11 @@ struct BoruvkaMstBuilder {
 
 namespace detail {
 
-/// A static k-d tree over the rows of points, split at the median of the widest axis; nodes hold
-/// their points' bounding box, and the tree keeps a copy of the rows in its leaf order, so that a
-/// leaf's points are read one after the other. Built once, O(n log n); read-only afterwards.
+/// A static k-d tree over the rows of points, split at the median of the widest axis. Laid out
+/// for the searches' two inner loops: an inner node holds its two children's bounding boxes side
+/// by side (both gaps in one pass of two-lane arithmetic), and a leaf its points' coordinates
+/// axis by axis (eight points' sums in one pass from contiguous values). Built once,
+/// O(n log n); read-only afterwards.
 template <RowsOfPoints Points>
 class StaticKdTree {
 public:
@@ -64,29 +67,61 @@ public:
         std::uint32_t begin = 0, end = 0;  // range of positions (of order())
         std::uint32_t left = 0, right = 0; // children; 0 for a leaf (the root is node 0)
     };
-    StaticKdTree(const Points& points, std::uint32_t leaf_size) : dim_(points.dimension), order_(points.rows()) {
+    /// Points per block of a leaf scan; the columns end with this many values of padding, so that
+    /// a block may read past a leaf's end (and ignore what it reads there).
+    static constexpr std::uint32_t block_points = 8;
+
+    /// Over `points`, which must outlive the tree.
+    StaticKdTree(const Points& points, std::uint32_t leaf_size)
+            : points_(points), dim_(points.dimension), order_(points.rows()) {
         std::iota(order_.begin(), order_.end(), 0u);
         nodes_.reserve(2 * (order_.size() / std::max<std::uint32_t>(1, leaf_size)) + 2);
-        split(points, 0, static_cast<std::uint32_t>(order_.size()), std::max<std::uint32_t>(1, leaf_size));
-        rows_.resize(order_.size() * dim_);
-        for (std::size_t k = 0; k < order_.size(); ++k)
-            std::copy_n(points.row(order_[k]), dim_, rows_.begin() + static_cast<std::ptrdiff_t>(k * dim_));
+        std::vector<double> bounds; // per node: lower corner, then upper corner
+        split(points, bounds, 0, static_cast<std::uint32_t>(order_.size()), std::max<std::uint32_t>(1, leaf_size));
+        columns_.resize(order_.size() * dim_ + block_points);
+        child_bounds_.resize(nodes_.size() * 4 * dim_);
+        for (std::size_t v = 0; v < nodes_.size(); ++v) {
+            const Node& node = nodes_[v];
+            if (node.left != 0) {
+                double* out = &child_bounds_[v * 4 * dim_];
+                const double* left = &bounds[std::size_t(node.left) * 2 * dim_];
+                const double* right = &bounds[std::size_t(node.right) * 2 * dim_];
+                for (std::size_t a = 0; a < dim_; ++a) {
+                    out[4 * a + 0] = left[a];
+                    out[4 * a + 1] = right[a];
+                    out[4 * a + 2] = left[dim_ + a];
+                    out[4 * a + 3] = right[dim_ + a];
+                }
+                continue;
+            }
+            const std::size_t m = node.end - node.begin;
+            Coordinate* block = &columns_[std::size_t(node.begin) * dim_];
+            for (std::size_t j = 0; j < m; ++j)
+                for (std::size_t a = 0; a < dim_; ++a) block[a * m + j] = points.row(order_[node.begin + j])[a];
+        }
     }
     [[nodiscard]] const std::vector<Node>& nodes() const { return nodes_; }
     /// The point at each position.
     [[nodiscard]] const std::vector<std::uint32_t>& order() const { return order_; }
-    [[nodiscard]] const double* lower(std::size_t node) const { return &bounds_[node * 2 * dim_]; }
-    [[nodiscard]] const double* upper(std::size_t node) const { return &bounds_[node * 2 * dim_ + dim_]; }
+    /// An inner node's children's bounds: per axis a, [4a] and [4a + 1] the left and right lower
+    /// corners' coordinate a, [4a + 2] and [4a + 3] their upper corners'.
+    [[nodiscard]] const double* child_bounds(std::size_t node) const { return &child_bounds_[node * 4 * dim_]; }
+    /// A leaf's coordinates axis by axis: coordinate a of the point at position begin + j is at
+    /// [a (end - begin) + j].
+    [[nodiscard]] const Coordinate* columns(const Node& leaf) const {
+        return &columns_[std::size_t(leaf.begin) * dim_];
+    }
     /// The coordinates of the point at a position.
-    [[nodiscard]] const Coordinate* at(std::uint32_t position) const { return &rows_[std::size_t(position) * dim_]; }
+    [[nodiscard]] const Coordinate* at(std::uint32_t position) const { return points_.row(order_[position]); }
     [[nodiscard]] std::size_t dimension() const { return dim_; }
 
 private:
-    std::uint32_t split(const Points& points, std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_size) {
+    std::uint32_t split(const Points& points, std::vector<double>& bounds, std::uint32_t begin, std::uint32_t end,
+                        std::uint32_t leaf_size) {
         const auto id = static_cast<std::uint32_t>(nodes_.size());
         nodes_.push_back({begin, end, 0, 0});
-        bounds_.resize(bounds_.size() + 2 * dim_);
-        double* lo = &bounds_[std::size_t(id) * 2 * dim_];
+        bounds.resize(bounds.size() + 2 * dim_);
+        double* lo = &bounds[std::size_t(id) * 2 * dim_];
         double* hi = lo + dim_;
         std::copy_n(points.row(order_[begin]), dim_, lo);
         std::copy_n(points.row(order_[begin]), dim_, hi);
@@ -106,33 +141,61 @@ private:
                              const double pa = points.row(a)[axis], pb = points.row(b)[axis];
                              return pa < pb || (pa == pb && a < b);
                          });
-        const std::uint32_t left = split(points, begin, middle, leaf_size);
-        const std::uint32_t right = split(points, middle, end, leaf_size);
+        const std::uint32_t left = split(points, bounds, begin, middle, leaf_size);
+        const std::uint32_t right = split(points, bounds, middle, end, leaf_size);
         nodes_[id].left = left;
         nodes_[id].right = right;
         return id;
     }
 
+    const Points& points_;
     std::size_t dim_;
     std::vector<std::uint32_t> order_;
     std::vector<Node> nodes_;
-    std::vector<double> bounds_; // per node: lower corner, then upper corner
-    std::vector<Coordinate> rows_;
+    std::vector<Coordinate> columns_;  // by leaf, axis after axis
+    std::vector<double> child_bounds_; // by inner node
 };
 
-/// The squared gap from p to the box, summed as pdist_euclidean sums: for every point q in the
-/// box each rounded |q_k - p_k| is at least the rounded gap, so this is <= the sum whose sqrt is
-/// euclidean(p, q).
+/// The squared gaps from p to an inner node's two children (StaticKdTree::child_bounds), each
+/// summed as pdist_euclidean sums: for every point q in a box each rounded |q_k - p_k| is at
+/// least the rounded gap, so the sum is <= the one whose sqrt is euclidean(p, q).
 template <class T>
-double squared_box_gap(const T* p, const double* lo, const double* hi, std::size_t dim) {
-    double sum = 0;
+std::pair<double, double> squared_child_gaps(const T* p, const double* bounds, std::size_t dim) {
+    DoublePair sum = {};
     for (std::size_t k = 0; k < dim; ++k) {
-        const double x = p[k];
+        const DoublePair x = both_lanes(double(p[k]));
         // lo - x where x is below, x - hi where above, 0 inside (both differences negative).
-        const double gap = std::max(std::max(lo[k] - x, x - hi[k]), 0.0);
+        const DoublePair gap =
+            max_lanes(max_lanes(load_pair(bounds + 4 * k) - x, x - load_pair(bounds + 4 * k + 2)), DoublePair{});
         sum += gap * gap;
     }
-    return sum;
+    return {sum[0], sum[1]};
+}
+
+/// The pair of coordinates at v[0], v[1], widened to double.
+inline DoublePair load_coordinates(const double* v) { return load_pair(v); }
+inline DoublePair load_coordinates(const float* v) {
+    const double wide[2] = {double(v[0]), double(v[1])};
+    return load_pair(wide);
+}
+
+/// The squared distances from p to `Lanes` consecutive points of a leaf's columns (`columns`
+/// at the first, `stride` the leaf's size), each summed over the axes in pdist's order, so
+/// their bits: the lanes add side by side, in independent chains.
+template <std::size_t Lanes, class T, class C>
+void squared_distances_to_columns(const T* p, const C* columns, std::size_t stride, std::size_t dim,
+                                  double (&out)[Lanes]) {
+    static_assert(Lanes % 2 == 0);
+    DoublePair sum[Lanes / 2] = {};
+    for (std::size_t k = 0; k < dim; ++k) {
+        const DoublePair x = both_lanes(double(p[k]));
+        const C* column = columns + k * stride;
+        for (std::size_t l = 0; l < Lanes / 2; ++l) {
+            const DoublePair diff = x - load_coordinates(column + 2 * l);
+            sum[l] += diff * diff;
+        }
+    }
+    for (std::size_t l = 0; l < Lanes; ++l) out[l] = sum[l / 2][int(l % 2)];
 }
 
 /// A sum of squares above which sqrt(sum) > length for certain, so that searches compare sums
@@ -207,43 +270,36 @@ SearchWork shortest_edge_out(const Tree& tree, std::uint32_t position, const std
         if (gap > limit) continue;
         const auto& node = nodes[v];
         if (node.left == 0) {
-            // Four sums at once (pdist's order in each, so its bits), as independent chains.
-            constexpr std::uint32_t lanes = 4;
-            std::uint32_t ends[lanes];
-            std::uint32_t filled = 0;
-            const auto take = [&] {
-                const typename Tree::Coordinate* rows[lanes];
-                for (std::uint32_t l = 0; l < lanes; ++l) rows[l] = tree.at(ends[l]);
-                double sum[lanes] = {};
-                add_squared_distances(x, rows, 0, dim, sum);
-                work.points += filled;
-                for (std::uint32_t l = 0; l < filled; ++l) {
-                    if (sum[l] > limit) continue;
-                    const std::uint32_t q = tree.order()[ends[l]];
+            // Blocks of consecutive points, skipped where all are in c.
+            constexpr std::uint32_t lanes = Tree::block_points;
+            const auto* columns = tree.columns(node);
+            const std::uint32_t m = node.end - node.begin;
+            for (std::uint32_t j = node.begin; j < node.end; j += lanes) {
+                const std::uint32_t count = std::min(lanes, node.end - j);
+                std::uint32_t others = 0;
+                for (std::uint32_t l = 0; l < count; ++l) others += component[j + l] != c;
+                if (others == 0) continue;
+                work.points += others;
+                double sum[lanes];
+                squared_distances_to_columns(x, columns + (j - node.begin), m, dim, sum);
+                // Rarely is any lane near enough: one branch for the block.
+                std::uint32_t near = 0;
+                for (std::uint32_t l = 0; l < lanes; ++l) near |= std::uint32_t(!(sum[l] > limit)) << l;
+                for (near &= (1u << count) - 1; near != 0; near &= near - 1) {
+                    const auto l = std::uint32_t(std::countr_zero(near));
+                    if (component[j + l] == c) continue;
+                    const std::uint32_t q = tree.order()[j + l];
                     const MstEdge e{std::sqrt(sum[l]), std::min(p, q), std::max(p, q)};
                     if (e < mine) {
                         mine = e;
                         limit = beyond();
                     }
                 }
-            };
-            for (std::uint32_t j = node.begin; j < node.end; ++j) {
-                if (component[j] == c) continue;
-                ends[filled++] = j;
-                if (filled == lanes) {
-                    take();
-                    filled = 0;
-                }
-            }
-            if (filled != 0) {
-                for (std::uint32_t l = filled; l < lanes; ++l) ends[l] = ends[0];
-                take();
             }
             continue;
         }
         // Nearer child last, so it is searched first.
-        const double gl = squared_box_gap(x, tree.lower(node.left), tree.upper(node.left), dim);
-        const double gr = squared_box_gap(x, tree.lower(node.right), tree.upper(node.right), dim);
+        const auto [gl, gr] = squared_child_gaps(x, tree.child_bounds(v), dim);
         const auto [near, far] = gl <= gr ? std::pair{node.left, node.right} : std::pair{node.right, node.left};
         const auto [near_gap, far_gap] = gl <= gr ? std::pair{gl, gr} : std::pair{gr, gl};
         if (!(far_gap > limit)) stack.emplace_back(far, far_gap);
@@ -273,7 +329,7 @@ SearchWork shortest_edge_out(const Tree& tree, std::uint32_t position, const std
     }
 }
 
-/// Points per leaf: leaves are scanned four points at a time, cheaply, so they are large, and
+/// Points per leaf: leaves are scanned eight points at a time, cheaply, so they are large, and
 /// larger the more the boxes overlap (DESIGN.md, "The automatic linkage builder").
 inline std::uint32_t boruvka_leaf_size(std::uint32_t configured, std::size_t dimension) {
     if (configured != 0) return configured;
