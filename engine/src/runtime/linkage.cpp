@@ -189,7 +189,7 @@ bool vectors_pay(Linkage method, PointRows<T> points) {
 
 /// Whether Boruvka's k-d searches beat Prim's n^2 distances: the searches grow quickly with the
 /// data's intrinsic dimension, Prim with n. Up to a few coordinates by n alone; beyond, from 4096
-/// rows on, where a sample's nearest-neighbour searches compare fewer than 5% of the points
+/// rows on, where a sample's nearest-neighbour searches compare fewer than 10% of the points
 /// (data near few dimensions). Measured in DESIGN.md, "The automatic linkage builder".
 template <class T>
 bool boruvka_pays(PointRows<T> points) {
@@ -197,12 +197,12 @@ bool boruvka_pays(PointRows<T> points) {
     struct Reach {
         std::size_t points, dimension;
     };
-    constexpr Reach reach[] = {{0, 2}, {1000, 4}, {4096, 5}, {8192, 7}, {65536, 12}};
+    constexpr Reach reach[] = {{0, 2}, {1000, 4}, {2048, 6}, {4096, 8}, {8192, 9}, {65536, 12}};
     std::size_t most = 0;
     for (const Reach& r : reach)
         if (points.rows() >= r.points) most = r.dimension;
     if (points.dimension <= most) return true;
-    constexpr double share = 0.05;
+    constexpr double share = 0.10;
     return points.rows() >= 4096 && BoruvkaMstBuilder::search_share(points, 128, share) < share;
 }
 
