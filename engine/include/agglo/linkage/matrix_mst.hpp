@@ -70,9 +70,14 @@ struct MatrixMstBuilder {
 private:
     /// A point costs `dimension` coordinates where a matrix entry costs one: fewer per task, so
     /// that both threads share the short scans of the last steps (0.135 s against 0.182 s at
-    /// 10^4 points in 16 coordinates, 2 threads).
+    /// 10^4 points in 16 coordinates, 2 threads), but at least `serial_coordinates` per task,
+    /// below which waking the other thread costs more than it saves: at 10^3 points a step's scan
+    /// runs in one thread (1.8 ms against 2.6 ms in 8 coordinates, 2.6 against 3.6 in 16), and
+    /// 10^4 points take the same time as with 256 rows per task.
     static Config for_points(Config config, std::size_t dimension) {
-        config.schedule.grain = std::max<std::size_t>(256, config.schedule.grain / std::max<std::size_t>(1, dimension));
+        constexpr std::size_t serial_coordinates = 16384;
+        const std::size_t d = std::max<std::size_t>(1, dimension);
+        config.schedule.grain = std::max({std::size_t(256), config.schedule.grain / d, serial_coordinates / d});
         return config;
     }
 
