@@ -421,8 +421,10 @@ g_grid() {
         tee "$d/n1e3.md"
     linkage --sizes 10000 --dims "$every" --kinds normal,blobs,curve --repeat 1 --scipy-max 0 \
         --methods ward,centroid,median --csv "$d/n1e4.csv" | tee "$d/n1e4.md"
+    linkage --sizes 10000 --dims "$every" --kinds normal,blobs,curve --repeat 5 --scipy-max 0 \
+        --methods single --csv "$d/n1e4_single.csv" | tee "$d/n1e4_single.md"
     linkage --sizes 10000 --dims "$every" --kinds normal,blobs,curve --repeat 3 --scipy-max 0 \
-        --methods single,complete,average,weighted --csv "$d/n1e4_matrix.csv" | tee "$d/n1e4_matrix.md"
+        --methods complete,average,weighted --csv "$d/n1e4_matrix.csv" | tee "$d/n1e4_matrix.md"
     linkage --memory --sizes 20000 --dims 3 | tee "$d/memory.md"
     linkage --memory --sizes 100000 --dims 3 --methods ward,centroid,median,single | tee -a "$d/memory.md"
 }
