@@ -52,3 +52,14 @@ TEST_CASE("lanes: max_lanes picks as std::max does, lane by lane") {
                 CHECK(std::bit_cast<std::uint64_t>(double(m[1])) == std::bit_cast<std::uint64_t>(std::max(a1, b1)));
             }
 }
+
+TEST_CASE("lanes: load_pair widens floats exactly") {
+    const float values[] = {0.0f, -0.0f, 1e-40f, -3.25f, 3.4e38f, 0.1f};
+    for (const float a : values)
+        for (const float b : values) {
+            const float pair[2] = {a, b};
+            const agglo::DoublePair v = agglo::load_pair(pair);
+            CHECK(std::bit_cast<std::uint64_t>(double(v[0])) == std::bit_cast<std::uint64_t>(double(a)));
+            CHECK(std::bit_cast<std::uint64_t>(double(v[1])) == std::bit_cast<std::uint64_t>(double(b)));
+        }
+}

@@ -39,6 +39,11 @@ struct DoublePair {
     std::memcpy(&v, p, sizeof v);
     return v;
 }
+/// The floats at p[0], p[1], widened to double.
+[[nodiscard]] inline DoublePair load_pair(const float* p) {
+    const double wide[2] = {double(p[0]), double(p[1])};
+    return load_pair(wide);
+}
 /// x in both lanes.
 [[nodiscard]] inline DoublePair both_lanes(double x) {
     DoublePair v;

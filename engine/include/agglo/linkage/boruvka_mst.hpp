@@ -172,13 +172,6 @@ std::pair<double, double> squared_child_gaps(const T* p, const double* bounds, s
     return {sum[0], sum[1]};
 }
 
-/// The pair of coordinates at v[0], v[1], widened to double.
-inline DoublePair load_coordinates(const double* v) { return load_pair(v); }
-inline DoublePair load_coordinates(const float* v) {
-    const double wide[2] = {double(v[0]), double(v[1])};
-    return load_pair(wide);
-}
-
 /// The squared distances from p to `Lanes` consecutive points of a leaf's columns (`columns`
 /// at the first, `stride` the leaf's size), each summed over the axes in pdist's order, so
 /// their bits: the lanes add side by side, in independent chains.
@@ -191,7 +184,7 @@ void squared_distances_to_columns(const T* p, const C* columns, std::size_t stri
         const DoublePair x = both_lanes(double(p[k]));
         const C* column = columns + k * stride;
         for (std::size_t l = 0; l < Lanes / 2; ++l) {
-            const DoublePair diff = x - load_coordinates(column + 2 * l);
+            const DoublePair diff = x - load_pair(column + 2 * l);
             sum[l] += diff * diff;
         }
     }

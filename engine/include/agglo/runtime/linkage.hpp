@@ -23,9 +23,10 @@ enum class LinkageAlgorithm {
     /// have many coordinates (Ward up to 10,000 rows, centroid and median up to 2000).
     /// For single linkage on points: Boruvka's tree over a k-d tree up to 2 coordinates (4 from
     /// 1000 points on, 6 from 2048, 8 from 4096, 9 from 8192, 12 from 65536, and from 4096 points
-    /// on at any dimension where a 128-row sample's searches compare under 10% of the points), else Prim's
-    /// on squared distances computed on the fly (both O(n) memory). Otherwise `matrix`. The k-d builders,
-    /// `vectors`, Boruvka and Prim on squares break exact ties by agglo's orders, not SciPy's.
+    /// on at any dimension where a 128-row sample's searches compare under 10% of the points),
+    /// else Prim's on squared distances computed on the fly (both O(n) memory). Otherwise
+    /// `matrix`. The k-d builders, `vectors`, Boruvka and Prim on squares break exact ties by
+    /// agglo's orders, not SciPy's.
     automatic,
     /// SciPy's own algorithms (Prim, nearest-neighbour chains, the generic algorithm) on the
     /// condensed matrix, with SciPy's arithmetic and ties: its rows bit for bit. O(n^2) memory.
