@@ -169,7 +169,7 @@ std::pair<double, double> squared_child_gaps(const T* p, const double* bounds, s
             max_lanes(max_lanes(load_pair(bounds + 4 * k) - x, x - load_pair(bounds + 4 * k + 2)), DoublePair{});
         sum += gap * gap;
     }
-    return {sum[0], sum[1]};
+    return {double(sum[0]), double(sum[1])};
 }
 
 /// The squared distances from p to `Lanes` consecutive points of a leaf's columns (`columns`
